@@ -1,0 +1,18 @@
+# Paper §4.1.1, Situation I (Fig. 11a, 12a): the robot faces the goal, its
+# wide side across the gap between the two columns; the FPM chooses the
+# roundabout direction, reported as -1.35 rad clockwise from the front.
+# The goal is not in the paper's text; (4.0, 0.0) is consistent with the
+# reported directions (DESIGN.md §7).
+name: paper_situation_1
+description: >-
+  Paper §4.1 Situation I: robot at (1, 2) heading -pi/4, columns at (1.5, 0.5)
+  and (3, 2); expected phi_out = -1.35 rad clockwise (goes round).
+method: capsule
+robot:
+  start: {x: 1.0, y: 2.0, theta: -0.7853981633974483}
+  capsule: {radius: 0.3, left: 0.3, right: 0.3}
+goal: {x: 4.0, y: 0.0, theta: 0.0}
+world:
+  cylinders:
+    - {name: column_a, x: 1.5, y: 0.5, radius: 0.3}
+    - {name: column_b, x: 3.0, y: 2.0, radius: 0.3}

@@ -1,0 +1,72 @@
+"""The ``fpm-drake`` command line.
+
+User errors (bad scenario files, values out of range, unknown scenarios) print
+one line ``fpm-drake: error: …`` and exit with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from fpm_drake.validation import ParameterError
+
+DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
+
+
+def _print_decision(scenario, summary: dict) -> None:
+    print(f"scenario {scenario.name} ({scenario.method}): one FPM decision at the start pose")
+    print(f"  translation: phi_out = {summary['phi_out']:+.4f} rad CCW "
+          f"({summary['phi_out_paper_cw']:+.4f} rad clockwise, the paper's convention), "
+          f"v_out = {summary['v_out']:.4f} m/s")
+    print(f"  rotation:    phi_ori = {summary['phi_ori']:+.4f} rad CCW "
+          f"({math.degrees(summary['phi_ori']):+.1f} deg), omega = {summary['omega']:+.4f} rad/s")
+
+
+def cmd_decide(args) -> int:
+    from fpm_drake.decision import decide_in_scene
+    from fpm_drake.robot_model import robot_capsule
+    from fpm_drake.scenario import load_named_scenario
+
+    scenario = load_named_scenario(args.scenario)
+    params = scenario.fpm_params(robot_capsule(scenario.robot))
+    decision = decide_in_scene(params, scenario.world.planar_scene(0.0),
+                               scenario.robot.start.as_array(), scenario.goal.as_array())
+    summary = {"scenario": scenario.name, "method": scenario.method, **decision.summary()}
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        _print_decision(scenario, summary)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fpm-drake",
+        description="Fuzzy Potential Method with a capsule case for wide omnidirectional robots.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    decide = commands.add_parser(
+        "decide", help="one FPM decision at a scenario's start state",
+        description="One FPM decision (translation and rotation) at the scenario's start state.")
+    decide.add_argument("scenario", nargs="?", default=DEFAULT_DECIDE_SCENARIO,
+                        help="scenario file or built-in name (default: %(default)s)")
+    decide.add_argument("--json", action="store_true", help="print one JSON object")
+    decide.set_defaults(func=cmd_decide)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, FileNotFoundError) as error:
+        print(f"fpm-drake: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

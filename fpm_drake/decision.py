@@ -1,0 +1,90 @@
+"""One full FPM decision: translation (eqs. 4–15) and rotation (eqs. 16–20).
+
+This composes :mod:`fpm_drake.translational` and :mod:`fpm_drake.rotational`
+for one control step; the Drake controllers call the two halves separately.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpm_drake.directions import ccw_to_paper_cw, direction_grid, wrap_angle
+from fpm_drake.parameters import FpmParams
+from fpm_drake.planar_scene import (
+    DetectedObstacles,
+    PlanarScene,
+    detect_obstacles,
+    range_scan,
+    world_to_robot,
+)
+from fpm_drake.rotational import RotationalDecision, rotational_decision
+from fpm_drake.translational import TranslationalDecision, translational_decision
+
+
+@dataclass
+class FpmDecision:
+    """The outcome of one FPM step, in the robot frame."""
+
+    translational: TranslationalDecision
+    rotational: RotationalDecision
+
+    @property
+    def twist_R(self) -> np.ndarray:
+        """(v_x, v_y, ω) in the robot frame, before wheel saturation."""
+        v = self.translational.velocity_R
+        return np.array([v[0], v[1], self.rotational.omega])
+
+    def summary(self) -> dict:
+        """JSON-ready numbers (angles in rad; the paper's clockwise convention
+        for φ_out is ``phi_out_paper_cw = −phi_out``)."""
+        t, r = self.translational, self.rotational
+        return {
+            "phi_out": t.phi_out,
+            "phi_out_paper_cw": float(ccw_to_paper_cw(t.phi_out)),
+            "v_out": t.v_out,
+            "phi_ori": r.phi_ori,
+            "phi_ori_paper_cw": float(ccw_to_paper_cw(r.phi_ori)),
+            "omega": r.omega,
+            "v_x": float(self.twist_R[0]),
+            "v_y": float(self.twist_R[1]),
+        }
+
+
+def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_heading_R: float,
+           previous_target_R: float | None = None, directions=None) -> FpmDecision:
+    """One FPM decision from robot-frame observations.
+
+    Args:
+        params: the parameters (capsule, grid size, translational, rotational).
+        obstacles: detected obstacle circles and scan points (robot frame).
+        ranges: the range profile d(ψ) on the direction grid [m].
+        p_RG: goal position in the robot frame [m].
+        goal_heading_R: goal heading minus robot heading [rad].
+        previous_target_R: previous target orientation, current robot frame.
+        directions: the grid (computed from ``params`` if None).
+    """
+    if directions is None:
+        directions = direction_grid(params.num_directions)
+    translational = translational_decision(directions, params.capsule, obstacles.p_RQ,
+                                           obstacles.radii, p_RG, params.translational)
+    rotational = rotational_decision(
+        directions, params.capsule, ranges, p_RG, goal_heading_R, params.rotational,
+        sensing_range=params.translational.sensing_range, alpha=params.alpha,
+        eta=params.translational.eta, control_period=params.control_period,
+        previous_target_R=previous_target_R)
+    return FpmDecision(translational, rotational)
+
+
+def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmDecision:
+    """One decision for a robot at ``X_WR = (x, y, θ)`` in a planar scene, with
+    the goal ``goal_W = (x, y, θ)``: senses like the Drake sensors, then
+    :func:`decide`."""
+    directions = direction_grid(params.num_directions)
+    a = params.translational.sensing_range
+    scan = range_scan(scene, X_WR, directions, a)
+    obstacles = detect_obstacles(scene, X_WR, a, scan, directions)
+    p_RG = world_to_robot(np.asarray(goal_W[:2], dtype=float), X_WR)
+    goal_heading_R = float(wrap_angle(goal_W[2] - X_WR[2]))
+    return decide(params, obstacles, scan.ranges, p_RG, goal_heading_R, directions=directions)

@@ -1,0 +1,81 @@
+"""Angle conventions and the direction grid (DESIGN.md §1).
+
+All angles in the API are counter-clockwise (CCW) positive radians, wrapped to
+(-π, π]. The robot frame R has x pointing to the front and y to the left.
+
+The paper measures directions *clockwise* from the robot's front (§3.1) and the
+capsule contour of eq. (1) *clockwise from the robot's back*. Each of these
+conversions lives here and only here.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+MIN_DIRECTIONS = 36
+
+
+def wrap_angle(angle):
+    """Wraps ``angle`` (scalar or array, rad) to the interval (-π, π]."""
+    if isinstance(angle, (float, int)):
+        return math.pi - (math.pi - angle) % (2.0 * math.pi)
+    # remainder(π − x, 2π) lies in [0, 2π), so π minus it lies in (−π, π].
+    return np.pi - np.remainder(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_grid(num_directions: int) -> np.ndarray:
+    grid = (2.0 * np.arange(num_directions) - num_directions) * (np.pi / num_directions)
+    grid.setflags(write=False)
+    return grid
+
+
+def direction_grid(num_directions: int) -> np.ndarray:
+    """Returns N equally spaced robot-frame directions over [-π, π) (rad, CCW).
+
+    ``ψ_k = (2k − N)·π/N`` for k = 0…N−1. Writing the grid as an integer times a
+    constant makes it exactly mirror-symmetric in floating point: ``−ψ_k`` equals
+    ``ψ_{N−k}`` bit for bit, so mirrored situations give mirrored decisions.
+    """
+    validate_num_directions(num_directions)
+    return _cached_grid(int(num_directions))
+
+
+def validate_num_directions(num_directions) -> None:
+    if int(num_directions) != num_directions or num_directions < MIN_DIRECTIONS:
+        raise ValueError(
+            f"num_directions must be an integer >= {MIN_DIRECTIONS}; got {num_directions!r}"
+        )
+
+
+def grid_index(angle, num_directions: int):
+    """Index of the grid direction nearest to ``angle`` (rad, CCW)."""
+    step = 2.0 * np.pi / num_directions
+    return np.mod(np.rint((np.asarray(angle) + np.pi) / step), num_directions).astype(int)
+
+
+def ccw_to_paper_cw(angle):
+    """A robot-frame CCW direction expressed as the paper reports it.
+
+    The paper measures directions clockwise from the front (§3.1, Figs. 3, 7,
+    12): paper_cw = −ccw (then wrapped).
+    """
+    return wrap_angle(-np.asarray(angle, dtype=float))
+
+
+def paper_cw_to_ccw(angle):
+    """Inverse of :func:`ccw_to_paper_cw`."""
+    return wrap_angle(-np.asarray(angle, dtype=float))
+
+
+def ccw_to_paper_contour_angle(angle):
+    """The angle φ of eq. (1) for a robot-frame CCW direction ``angle``.
+
+    Eq. (1) measures φ clockwise from the robot's *back*: the back (ψ = π) is
+    φ = 0 and turning clockwise from the back swings toward the robot's left,
+    so φ = π − ψ, taken in [0, 2π).
+    """
+    return np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)

@@ -1,0 +1,74 @@
+"""Omni-wheel kinematics (paper §3.6, eqs. 21–23).
+
+A body twist ``V_R = (v_x, v_y, ω)`` is expressed in the robot frame R
+(x front, y left; v in m/s, ω in rad/s). Wheel speeds are surface speeds
+[m/s], positive in each wheel's drive direction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def wheel_angles(gradient_angle: float) -> np.ndarray:
+    """β_i: the angular positions of the four wheels around the centre [rad].
+
+    Eq. (23)'s rows ``(±cos δ, ±sin δ, R)`` are ``(−sin β_i, cos β_i, R)``: the
+    drive direction of a wheel at β_i driving tangentially. Hence
+    β = (δ − π/2, π/2 − δ, π/2 + δ, −π/2 − δ): front-right, front-left,
+    back-left, back-right.
+    """
+    d = gradient_angle
+    return np.array([d - np.pi / 2, np.pi / 2 - d, np.pi / 2 + d, -np.pi / 2 - d])
+
+
+def wheel_positions(gradient_angle: float, half_diagonal: float) -> np.ndarray:
+    """(4, 2) wheel centres p_RWi in the robot frame [m]."""
+    beta = wheel_angles(gradient_angle)
+    return half_diagonal * np.stack([np.cos(beta), np.sin(beta)], axis=1)
+
+
+def wheel_jacobian(gradient_angle: float, half_diagonal: float) -> np.ndarray:
+    """The 4×3 matrix of eq. (23), mapping (v_x, v_y, ω) to wheel speeds."""
+    c, s, R = np.cos(gradient_angle), np.sin(gradient_angle), half_diagonal
+    return np.array([[c, s, R], [-c, s, R], [-c, -s, R], [c, -s, R]])
+
+
+def inverse_kinematics(twist_R, gradient_angle: float, half_diagonal: float) -> np.ndarray:
+    """Eq. (23): wheel speeds (…, 4) [m/s] for body twists (…, 3)."""
+    return np.asarray(twist_R, dtype=float) @ wheel_jacobian(gradient_angle, half_diagonal).T
+
+
+def forward_kinematics(wheel_speeds, gradient_angle: float, half_diagonal: float) -> np.ndarray:
+    """Least-squares inverse of eq. (23): body twists (…, 3) from wheel speeds (…, 4).
+
+    For four wheels the system is over-determined; the pseudo-inverse gives the
+    twist that best explains the measured speeds (exact when they are
+    consistent, e.g. produced by :func:`inverse_kinematics`).
+    """
+    J_pinv = np.linalg.pinv(wheel_jacobian(gradient_angle, half_diagonal))
+    return np.asarray(wheel_speeds, dtype=float) @ J_pinv.T
+
+
+def saturation_scale(wheel_speeds, max_wheel_speed: float):
+    """The factor s ≥ 1 such that wheel_speeds / s respects the limit."""
+    peak = np.max(np.abs(np.asarray(wheel_speeds, dtype=float)), axis=-1)
+    return np.maximum(peak / max_wheel_speed, 1.0)
+
+
+def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
+                   max_wheel_speed: float):
+    """Scales the whole twist so that no wheel exceeds ``max_wheel_speed``.
+
+    Clipping wheels one by one would change the direction of motion; scaling
+    the twist keeps it (DESIGN.md §5).
+
+    Returns:
+        (twist_R, wheel_speeds, scale): the scaled twist (…, 3), its wheel
+        speeds (…, 4) and the factor (≥ 1) it was divided by.
+    """
+    twist_R = np.asarray(twist_R, dtype=float)
+    speeds = inverse_kinematics(twist_R, gradient_angle, half_diagonal)
+    scale = saturation_scale(speeds, max_wheel_speed)
+    scale_b = np.asarray(scale)[..., None]
+    return twist_R / scale_b, speeds / scale_b, scale

@@ -1,0 +1,208 @@
+"""FPM parameters as dataclasses; defaults are the paper's §4 values.
+
+Values the paper does not give (ω limits, ζ, N, the control period, …) have
+documented defaults chosen for the paper's §4.2 gap; DESIGN.md marks them
+"free".
+
+Every dataclass validates itself on construction and again through
+``validate()`` (the YAML loader calls it after filling the fields), raising
+:class:`fpm_drake.validation.ParameterError` (a ``ValueError``) that names the
+parameter and its allowed range.
+"""
+
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from fpm_drake.capsule import Capsule
+from fpm_drake.directions import MIN_DIRECTIONS
+from fpm_drake.validation import ParameterError, require_choice, require_range
+
+
+@dataclass
+class TranslationalParams:
+    """Translational FPM (paper §3.2–3.3, eqs. 4–15).
+
+    Attributes:
+        sensing_range: a [m], eq. (8): obstacles at or beyond it get no PMF;
+            also the range sensor's maximum range. > 0.
+        safety_distance: d_s [m], eq. (9): extra clearance kept to obstacles. ≥ 0.
+        epsilon: ε [m], eq. (12): below this goal distance the goal PMF's
+            height g_a = ‖r_rg‖/ε shrinks, so the robot slows to a stop. > 0.
+        eta: η, eq. (13): g_b = η·g_a, the goal PMF's grade opposite the goal.
+            In [0, 1).
+        v_max: v_max [m/s], eq. (15). > 0.
+        v_min: v_min [m/s], eq. (15). In [0, v_max].
+    """
+
+    sensing_range: float = 4.0
+    safety_distance: float = 0.3
+    epsilon: float = 1.0
+    eta: float = 0.2
+    v_max: float = 0.5
+    v_min: float = 0.0
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "translational") -> None:
+        require_range(f"{prefix}.sensing_range", self.sensing_range, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.safety_distance", self.safety_distance, low=0.0)
+        require_range(f"{prefix}.epsilon", self.epsilon, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.eta", self.eta, low=0.0, high=1.0, high_inclusive=False)
+        require_range(f"{prefix}.v_max", self.v_max, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.v_min", self.v_min, low=0.0, high=self.v_max)
+
+
+@dataclass
+class RotationalParams:
+    """Rotational FPM (paper §3.4–3.5, eqs. 16–20) and the ω law.
+
+    Attributes:
+        enabled: False gives Method I (no rotation control, ω = 0).
+        alpha: α [m], eqs. (16)–(17): normalisation of the range profile;
+            0 means "use the sensing range a" (the default reading). ≥ 0.
+        window_half_width: ζ [rad], eq. (19): half-width of the window integral
+            that rejects single-beam noise. In [0, π/2].
+        omega_max: ω_max [rad/s]: upper limit of |ω| (§3.5). > 0.
+        omega_min: ω_min [rad/s]: lower limit of |ω| while turning. In [0, ω_max].
+        omega_gain: [1/s]: |ω| = clip(gain·|φ_ori|, ω_min, ω_max) (our reading
+            of the truncated eq. 20). > 0.
+        heading_deadband: [rad]: |φ_ori| at or below this gives ω = 0. ≥ 0.
+        hysteresis: keep turning toward the previous target orientation while
+            its window integral is within ``hysteresis·(max h − min h)`` of the
+            global minimum (the tie-break between equal candidates). In [0, 1].
+        goal_heading_radius: [m]: within this goal distance the desired
+            heading is the goal's own heading; beyond twice it, the goal
+            bearing; linear blend between. > 0.
+        front_back_symmetric: turn the front *or the back* toward the closest
+            obstacle (DESIGN.md §4), i.e. use min(μ_o^r(ψ), μ_o^r(ψ+π)).
+    """
+
+    enabled: bool = True
+    alpha: float = 0.0
+    window_half_width: float = math.radians(10.0)
+    omega_max: float = 1.0
+    omega_min: float = 0.05
+    omega_gain: float = 2.0
+    heading_deadband: float = 0.0
+    hysteresis: float = 0.05
+    goal_heading_radius: float = 1.0
+    front_back_symmetric: bool = True
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "rotational") -> None:
+        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
+        require_range(f"{prefix}.alpha", self.alpha, low=0.0)
+        require_range(f"{prefix}.window_half_width", self.window_half_width, low=0.0,
+                      high=math.pi / 2)
+        require_range(f"{prefix}.omega_max", self.omega_max, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.omega_min", self.omega_min, low=0.0, high=self.omega_max)
+        require_range(f"{prefix}.omega_gain", self.omega_gain, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.heading_deadband", self.heading_deadband, low=0.0,
+                      high=math.pi)
+        require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
+        require_range(f"{prefix}.goal_heading_radius", self.goal_heading_radius, low=0.0,
+                      low_inclusive=False)
+        require_choice(f"{prefix}.front_back_symmetric", self.front_back_symmetric,
+                       (True, False))
+
+
+@dataclass
+class OmniWheelParams:
+    """Four-omni-wheel X layout (paper §3.6, eq. 23; Fig. 10).
+
+    Wheel i sits at angle β_i = (δ − π/2, π/2 − δ, π/2 + δ, −π/2 − δ) around the
+    centre (front-right, front-left, back-left, back-right) at distance R and
+    drives tangentially; this is the geometry whose kinematics is eq. (23).
+
+    Attributes:
+        gradient_angle: δ [rad], eq. (23). In (0, π/2).
+        half_diagonal: R [m], half the distance between diagonal wheels. > 0.
+        wheel_radius: [m], converts surface speed to joint speed. > 0.
+        max_wheel_speed: [m/s] surface speed limit of each wheel (motor limit);
+            saturation scales the whole twist. > 0.
+    """
+
+    gradient_angle: float = math.pi / 8
+    half_diagonal: float = 0.38
+    wheel_radius: float = 0.05
+    max_wheel_speed: float = 1.0
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "wheels") -> None:
+        require_range(f"{prefix}.gradient_angle", self.gradient_angle, low=0.0,
+                      high=math.pi / 2, low_inclusive=False, high_inclusive=False)
+        require_range(f"{prefix}.half_diagonal", self.half_diagonal, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.wheel_radius", self.wheel_radius, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.max_wheel_speed", self.max_wheel_speed, low=0.0,
+                      low_inclusive=False)
+
+
+METHODS = ("capsule", "circle")
+"""Method II (the paper's capsule with rotation control) and Method I (circle)."""
+
+METHOD_I_CIRCLE_RADIUS = 0.6
+"""Method I's circle radius [m] (paper §4.2)."""
+
+
+@dataclass
+class FpmParams:
+    """Everything one FPM decision needs.
+
+    Attributes:
+        capsule: the capsule case (§2); Method I uses a circle (CL = CR = 0).
+        num_directions: N, directions of the grid over [-π, π). ≥ 36.
+        translational: eqs. 4–15.
+        rotational: eqs. 16–20.
+        control_period: [s] period of the controllers' discrete update (the
+            paper implies a camera rate; 20 Hz by default). > 0.
+    """
+
+    capsule: Capsule = field(default_factory=Capsule)
+    num_directions: int = 360
+    translational: TranslationalParams = field(default_factory=TranslationalParams)
+    rotational: RotationalParams = field(default_factory=RotationalParams)
+    control_period: float = 0.05
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
+        self.capsule.validate("capsule")
+        if (not isinstance(self.num_directions, int) or isinstance(self.num_directions, bool)
+                or self.num_directions < MIN_DIRECTIONS):
+            raise ParameterError(
+                f"num_directions must be an integer >= {MIN_DIRECTIONS} "
+                f"(got {self.num_directions!r})")
+        self.translational.validate("translational")
+        self.rotational.validate("rotational")
+        require_range("control_period", self.control_period, low=0.0, low_inclusive=False)
+
+    @property
+    def alpha(self) -> float:
+        """α of eq. (17): the configured value, or the sensing range a if 0."""
+        return self.rotational.alpha or self.translational.sensing_range
+
+
+def method_params(method: str, base: FpmParams | None = None) -> FpmParams:
+    """Parameters of the paper's Method I ("circle") or II ("capsule").
+
+    Method I is Method II's machinery with a circle of radius 0.6 m and no
+    rotation control (paper §4.2; DESIGN.md §3): a parameter set, not a second
+    code path. ``base`` supplies everything else (defaults: the paper's §4).
+    """
+    require_choice("method", method, METHODS)
+    base = base if base is not None else FpmParams()
+    if method == "capsule":
+        return dataclasses.replace(base)
+    return dataclasses.replace(
+        base,
+        capsule=Capsule.circle(METHOD_I_CIRCLE_RADIUS),
+        rotational=dataclasses.replace(base.rotational, enabled=False),
+    )

@@ -1,0 +1,167 @@
+"""A planar (2-D) cut of the world: circles and oriented rectangles, and exact
+vectorised ray casting against them.
+
+This is the sensing geometry in one place. The Drake sensors
+(:mod:`fpm_drake.sensors`) build a :class:`PlanarScene` from SceneGraph's query
+object every time they are evaluated; ``fpm-drake decide`` builds one from a
+scenario file. Both then call :func:`range_scan` and :func:`detect_obstacles`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _empty(columns: int) -> np.ndarray:
+    return np.zeros((0, columns))
+
+
+@dataclass
+class PlanarScene:
+    """Obstacles cut by the sensing plane, in the world frame W.
+
+    Attributes:
+        circles: (n, 3) rows ``[x, y, radius]`` [m] (cylinders, spheres).
+        boxes: (m, 5) rows ``[x, y, yaw, half_length_x, half_length_y]``
+            ([m], yaw in rad): rectangles such as boxes, walls, other robots.
+    """
+
+    circles: np.ndarray = field(default_factory=lambda: _empty(3))
+    boxes: np.ndarray = field(default_factory=lambda: _empty(5))
+
+    def __post_init__(self):
+        self.circles = np.asarray(self.circles, dtype=float).reshape(-1, 3)
+        self.boxes = np.asarray(self.boxes, dtype=float).reshape(-1, 5)
+
+    @staticmethod
+    def concatenate(scenes) -> PlanarScene:
+        scenes = list(scenes)
+        return PlanarScene(
+            np.concatenate([s.circles for s in scenes] + [_empty(3)]),
+            np.concatenate([s.boxes for s in scenes] + [_empty(5)]),
+        )
+
+
+def ray_circle_distances(origin, directions_W, circles) -> np.ndarray:
+    """Distance along each ray to each circle, (n, N) [m]; inf for a miss.
+
+    0 where the origin is inside (or on) the circle.
+    """
+    centre = circles[:, None, :2] - np.asarray(origin, dtype=float)[None, None, :]
+    u = np.stack([np.cos(directions_W), np.sin(directions_W)], axis=-1)[None, :, :]
+    b = np.sum(centre * u, axis=-1)  # projection of the centre on the ray
+    c = np.sum(centre**2, axis=-1) - circles[:, None, 2] ** 2  # > 0: origin outside
+    disc = b**2 - c
+    with np.errstate(invalid="ignore"):
+        t = b - np.sqrt(disc)
+    hit = (disc >= 0.0) & (t >= 0.0)
+    return np.where(c <= 0.0, 0.0, np.where(hit, t, np.inf))
+
+
+def ray_box_distances(origin, directions_W, boxes) -> np.ndarray:
+    """Distance along each ray to each oriented rectangle (slab method), (m, N).
+
+    inf for a miss, 0 where the origin is inside the rectangle.
+    """
+    origin = np.asarray(origin, dtype=float)
+    c, s = np.cos(boxes[:, 2]), np.sin(boxes[:, 2])
+    offset = origin[None, :] - boxes[:, :2]
+    # Origin and ray directions in each box frame B.
+    o_x = (c * offset[:, 0] + s * offset[:, 1])[:, None]
+    o_y = (-s * offset[:, 0] + c * offset[:, 1])[:, None]
+    relative = np.asarray(directions_W)[None, :] - boxes[:, 2, None]
+    u_x, u_y = np.cos(relative), np.sin(relative)
+    h_x, h_y = boxes[:, 3, None], boxes[:, 4, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_x, inv_y = 1.0 / u_x, 1.0 / u_y
+        tx1, tx2 = (-h_x - o_x) * inv_x, (h_x - o_x) * inv_x
+        ty1, ty2 = (-h_y - o_y) * inv_y, (h_y - o_y) * inv_y
+    # A ray parallel to a slab: inside it for all t (±inf) or never (nan→miss).
+    t_near = np.maximum(np.fmin(tx1, tx2), np.fmin(ty1, ty2))
+    t_far = np.minimum(np.fmax(tx1, tx2), np.fmax(ty1, ty2))
+    inside = (np.abs(o_x) <= h_x) & (np.abs(o_y) <= h_y)
+    hit = (t_near <= t_far) & (t_far >= 0.0)
+    return np.where(inside, 0.0, np.where(hit, np.maximum(t_near, 0.0), np.inf))
+
+
+@dataclass
+class RangeScan:
+    """A planar range scan from the robot centre.
+
+    Attributes:
+        ranges: (N,) distance to the first surface along each beam, capped at
+            the maximum range [m].
+        hit_box: (N,) True where that first surface belongs to a rectangle
+            (reported to the translational PMF as a scan point).
+    """
+
+    ranges: np.ndarray
+    hit_box: np.ndarray
+
+
+def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:
+    """Casts one ray per robot-frame direction from the robot centre.
+
+    Args:
+        scene: the obstacles (world frame).
+        X_WR: robot pose ``(x, y, theta)`` in the world [m, m, rad].
+        directions_R: beam directions in the robot frame [rad, CCW].
+        max_range: the range cap a [m].
+    """
+    x, y, theta = (float(v) for v in X_WR)
+    directions_W = np.asarray(directions_R, dtype=float) + theta
+    n_beams = directions_W.shape[0]
+    to_circles = (ray_circle_distances((x, y), directions_W, scene.circles).min(axis=0)
+                  if len(scene.circles) else np.full(n_beams, np.inf))
+    to_boxes = (ray_box_distances((x, y), directions_W, scene.boxes).min(axis=0)
+                if len(scene.boxes) else np.full(n_beams, np.inf))
+    nearest = np.minimum(to_circles, to_boxes)
+    ranges = np.minimum(nearest, max_range)
+    hit_box = (to_boxes <= to_circles) & (to_boxes < max_range)
+    return RangeScan(ranges, hit_box)
+
+
+@dataclass
+class DetectedObstacles:
+    """Obstacles as the translational PMF sees them, in the robot frame.
+
+    Attributes:
+        p_RQ: (n, 2) centres [m]: circles first, then scan points.
+        radii: (n,) radii r_o [m]; 0 for scan points.
+        num_circles: how many of the rows are circles.
+    """
+
+    p_RQ: np.ndarray
+    radii: np.ndarray
+    num_circles: int
+
+
+def world_to_robot(points_W, X_WR) -> np.ndarray:
+    """Expresses world points (…, 2) in the robot frame: p_RQ = R_WRᵀ(p_WQ − p_WR)."""
+    x, y, theta = (float(v) for v in X_WR)
+    c, s = np.cos(theta), np.sin(theta)
+    d = np.asarray(points_W, dtype=float) - np.array([x, y])
+    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: RangeScan,
+                     directions_R) -> DetectedObstacles:
+    """Circles whose centre lies within ``sensing_range`` (eq. 8) as circles;
+    the scan's hits on rectangles as points of radius 0 (DESIGN.md §6).
+
+    Circle detection is not occluded (the paper's omnidirectional camera sees
+    every column); scan points are, since they come from the range scan.
+    """
+    centres_R = world_to_robot(scene.circles[:, :2], X_WR)
+    in_range = np.hypot(centres_R[:, 0], centres_R[:, 1]) < sensing_range
+    beams = np.flatnonzero(scan.hit_box)
+    d = scan.ranges[beams]
+    psi = np.asarray(directions_R)[beams]
+    points_R = np.stack([d * np.cos(psi), d * np.sin(psi)], axis=-1)
+    return DetectedObstacles(
+        p_RQ=np.concatenate([centres_R[in_range], points_R]),
+        radii=np.concatenate([scene.circles[in_range, 2], np.zeros(len(beams))]),
+        num_circles=int(np.count_nonzero(in_range)),
+    )

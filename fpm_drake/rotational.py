@@ -1,0 +1,227 @@
+"""Rotational PMFs, the window integral and the ω law (paper §3.4–3.5, eqs. 16–20).
+
+The rotational problem picks a target orientation φ_ori (robot frame, CCW):
+the direction the robot's front should turn to. All functions are vectorised
+over the direction grid.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpm_drake.capsule import Capsule, capsule_contour_on_grid
+from fpm_drake.directions import wrap_angle
+from fpm_drake.translational import triangle_pmf
+
+RANGE_UNKNOWN = 0.0
+"""Range used for beams that returned NaN, −inf or a negative value: unknown
+is never read as free space, it counts as an obstacle touching the robot."""
+
+
+def sanitize_ranges(ranges, sensing_range: float) -> np.ndarray:
+    """The range profile d(ψ) the PMFs use.
+
+    +inf (no return) becomes the sensing range a; NaN, −inf and negative
+    values become RANGE_UNKNOWN (0: occupied); everything is capped at a.
+    """
+    ranges = np.asarray(ranges, dtype=float)
+    capped = np.minimum(ranges, sensing_range)  # +inf → a; NaN stays NaN
+    if np.all(capped >= 0.0):  # the common case: no NaN, nothing negative
+        return capped
+    return np.where(capped >= 0.0, capped, RANGE_UNKNOWN)
+
+
+def half_turn(values: np.ndarray) -> np.ndarray:
+    """``values(ψ + π)`` on the direction grid (exact roll for even N)."""
+    n = values.shape[-1]
+    if n % 2 == 0:
+        return np.concatenate((values[n // 2:], values[:n // 2]))
+    # Odd N: ψ + π falls half-way between two grid directions; interpolate.
+    positions = (np.arange(n) + n / 2.0) % n
+    return np.interp(positions, np.arange(n + 1), np.append(values, values[0]))
+
+
+def rotational_obstacle_pmf(directions, capsule: Capsule, ranges, sensing_range: float,
+                            alpha: float, front_back_symmetric: bool = True) -> np.ndarray:
+    """μ_o^r = clip(μ_e^r − μ_c^r, 0, 1), eqs. (16)–(17).
+
+    ``μ_e^r = d(ψ)/α`` from the range profile and ``μ_c^r(ψ) = l(ψ)/α`` from
+    the capsule contour, both along the same robot-frame direction; their
+    difference is the normalised clearance between capsule and obstacles.
+    With ``front_back_symmetric`` the robot may turn its front *or* back to the
+    closest obstacle: ``min(μ_o^r(ψ), μ_o^r(ψ+π))`` (DESIGN.md §4).
+    """
+    d = sanitize_ranges(ranges, sensing_range)
+    clearance = d - capsule_contour_on_grid(capsule, len(directions))
+    mu_obstacle = np.minimum(np.maximum(clearance / alpha, 0.0), 1.0)
+    if front_back_symmetric:
+        mu_obstacle = np.minimum(mu_obstacle, half_turn(mu_obstacle))
+    return mu_obstacle
+
+
+def desired_heading(p_RG, goal_heading_R: float, goal_heading_radius: float) -> float:
+    """Where the front should point when nothing is in the way (robot frame).
+
+    The goal bearing beyond 2·radius, the goal's own heading within radius,
+    blended linearly in between (DESIGN.md §4 reading).
+    """
+    distance = math.hypot(p_RG[0], p_RG[1])
+    bearing = math.atan2(p_RG[1], p_RG[0])
+    weight = min(1.0, max(0.0, (2.0 * goal_heading_radius - distance) / goal_heading_radius))
+    return float(wrap_angle(bearing + weight * wrap_angle(goal_heading_R - bearing)))
+
+
+def rotational_goal_pmf(directions, heading: float, eta: float) -> np.ndarray:
+    """μ_g^r: the goal triangle of eqs. (12)–(13) turned upside down.
+
+    Because φ_ori is an argmin (eq. 19), the PMF is lowest, g_b = η, at the
+    desired heading and highest, g_a = 1, opposite it. Reading: g_a stays 1 at
+    every goal distance, so the robot still turns to the goal heading when it
+    has arrived (with g_a → 0 the rotational PMF would vanish there).
+    """
+    return triangle_pmf(directions, heading + np.pi, 1.0, eta)
+
+
+_ZERO = np.zeros(1)
+
+
+def window_integral(values: np.ndarray, half_width: float) -> np.ndarray:
+    """h(φ) of eq. (19): ∫_{φ−ζ}^{φ+ζ} values(ψ) dψ over the circular grid.
+
+    A rectangle-rule sum over the grid directions within ±ζ (the nearest whole
+    number of grid steps), via a cumulative sum: O(N).
+    """
+    n = values.shape[-1]
+    step = 2.0 * np.pi / n
+    w = min(int(round(half_width / step)), (n - 1) // 2)
+    if w == 0:
+        return values * step
+    padded = np.concatenate((_ZERO, values[-w:], values, values[:w]))
+    cumulative = np.cumsum(padded)  # cumulative[i] = sum of the first i padded values
+    return (cumulative[2 * w + 1:] - cumulative[:-2 * w - 1]) * step
+
+
+HYSTERESIS_WINDOW = math.radians(15.0)
+"""Half-width of the neighbourhood of the previous target searched for the
+hysteresis candidate (see :func:`choose_orientation_index`)."""
+
+
+@functools.lru_cache(maxsize=32)
+def _window_offsets(num_directions: int) -> np.ndarray:
+    half = max(1, int(round(HYSTERESIS_WINDOW * num_directions / (2.0 * math.pi))))
+    offsets = np.arange(-half, half + 1)
+    offsets.setflags(write=False)
+    return offsets
+
+
+def choose_orientation_index(directions, h, previous_target_R: float | None,
+                             hysteresis: float) -> int:
+    """φ_ori = argmin h (eq. 19) with hysteresis between near-equal candidates.
+
+    Without a previous target, the global minimum wins; exact ties go to the
+    smallest rotation |φ|, then to the lowest index. With a previous target
+    (expressed in the current robot frame), the best direction within
+    ±HYSTERESIS_WINDOW of it is kept while ``h`` there is within
+    ``hysteresis·(max h − min h)`` of the global minimum: two equally near
+    obstacles left and right of a gap then do not make the target flip every
+    step, and the kept target follows its own minimum as the robot turns.
+    """
+    h = np.asarray(h)
+    best = int(h.argmin())
+    h_min = float(h[best])
+    is_tied = h <= h_min + 1e-12 * max(1.0, abs(h_min))
+    if np.count_nonzero(is_tied) > 1:
+        tied = np.flatnonzero(is_tied)
+        best = int(tied[np.argmin(np.abs(np.asarray(directions)[tied]))])
+    if previous_target_R is None or not math.isfinite(previous_target_R) or hysteresis <= 0.0:
+        return best
+    n = h.shape[0]
+    k_previous = round((previous_target_R + math.pi) * n / (2.0 * math.pi)) % n
+    neighbourhood = (k_previous + _window_offsets(n)) % n
+    nearest = int(neighbourhood[np.argmin(h[neighbourhood])])
+    if h[nearest] <= h_min + hysteresis * (float(h.max()) - h_min):
+        return nearest
+    return best
+
+
+def refine_minimum(directions, h, index: int) -> float:
+    """Sub-grid φ_ori: vertex of the parabola through h at index−1, index, index+1."""
+    n = h.shape[0]
+    h_left, h_mid, h_right = float(h[(index - 1) % n]), float(h[index]), float(h[(index + 1) % n])
+    curvature = h_left - 2.0 * h_mid + h_right
+    offset = 0.0
+    if curvature > 0.0:
+        offset = min(0.5, max(-0.5, 0.5 * (h_left - h_right) / curvature))
+    return wrap_angle(float(directions[index]) + offset * 2.0 * np.pi / n)
+
+
+def omega_command(phi_ori: float, params, control_period: float) -> float:
+    """ω from φ_ori: our completion of the truncated eq. (20).
+
+    ``ω = sgn(φ_ori)·f`` with ``f = clip(k_ω·|φ_ori|, ω_min, ω_max)``, further
+    limited to ``|φ_ori|/T`` so that one control period T never turns past the
+    target (no overshoot, hence no chatter), and 0 within the dead band.
+    """
+    error = abs(phi_ori)
+    if not params.enabled or error <= params.heading_deadband or error == 0.0:
+        return 0.0
+    speed = min(max(params.omega_gain * error, params.omega_min), params.omega_max)
+    speed = min(speed, error / control_period)
+    return math.copysign(speed, phi_ori)
+
+
+@dataclass
+class RotationalDecision:
+    """One rotational FPM step (robot frame).
+
+    Attributes:
+        phi_ori: target orientation φ_ori [rad, CCW]: how far to turn.
+        omega: commanded yaw rate [rad/s].
+        index: grid index of the chosen minimum of h.
+        heading: the desired heading used by μ_g^r [rad, robot frame].
+        mu_goal, mu_obstacle, mu_mix, h: μ_g^r, μ_o^r, μ_mix^r (eq. 18) and the
+            window integral h (eq. 19) over the grid.
+    """
+
+    phi_ori: float
+    omega: float
+    index: int
+    heading: float
+    mu_goal: np.ndarray
+    mu_obstacle: np.ndarray
+    mu_mix: np.ndarray
+    h: np.ndarray
+
+
+def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading_R: float,
+                        params, sensing_range: float, alpha: float, eta: float,
+                        control_period: float,
+                        previous_target_R: float | None = None) -> RotationalDecision:
+    """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
+
+    Args:
+        directions: the direction grid (rad).
+        capsule: the capsule case.
+        ranges: d(ψ) on the grid [m] (see :func:`sanitize_ranges`).
+        p_RG: goal position in the robot frame [m].
+        goal_heading_R: the goal's heading relative to the robot's [rad].
+        params: a :class:`fpm_drake.parameters.RotationalParams`.
+        sensing_range, alpha, eta: a, α and η.
+        control_period: T [s] for the no-overshoot limit of the ω law.
+        previous_target_R: the previous step's target orientation in the
+            current robot frame, for the hysteresis (None on the first step).
+    """
+    heading = desired_heading(p_RG, goal_heading_R, params.goal_heading_radius)
+    mu_obstacle = rotational_obstacle_pmf(directions, capsule, ranges, sensing_range, alpha,
+                                          params.front_back_symmetric)
+    mu_goal = rotational_goal_pmf(directions, heading, eta)
+    mu_mix = mu_goal * mu_obstacle  # eq. (18)
+    h = window_integral(mu_mix, params.window_half_width)  # eq. (19)
+    index = choose_orientation_index(directions, h, previous_target_R, params.hysteresis)
+    phi_ori = refine_minimum(directions, h, index)
+    omega = omega_command(phi_ori, params, control_period)
+    return RotationalDecision(phi_ori, omega, index, heading, mu_goal, mu_obstacle, mu_mix, h)

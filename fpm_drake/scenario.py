@@ -1,0 +1,413 @@
+"""Scenarios: the world, the robot, the goal, the controller and the run.
+
+A scenario is a :class:`Scenario` dataclass. Files in ``diagrams/`` are loaded
+with Drake's ``yaml_load_typed``; unknown keys are an error (reported with
+their full path), and every value is range-checked after loading. The schema
+is documented in ``diagrams/README.md``.
+"""
+
+
+import dataclasses
+import importlib.resources
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from fpm_drake.capsule import Capsule
+from fpm_drake.parameters import (
+    METHODS,
+    FpmParams,
+    RotationalParams,
+    TranslationalParams,
+    method_params,
+)
+from fpm_drake.planar_scene import PlanarScene
+from fpm_drake.validation import ParameterError, require_choice, require_finite, require_range
+
+
+class ScenarioError(ParameterError):
+    """A scenario file or value is invalid (a ``ValueError``)."""
+
+
+def _require_point(name: str, value) -> None:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {value!r})")
+    require_finite(name, value)
+
+
+@dataclass
+class Pose2d:
+    """A planar pose in the world frame: x, y [m], theta [rad, CCW from +x]."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+
+    def validate(self, prefix: str) -> None:
+        for key in ("x", "y", "theta"):
+            require_range(f"{prefix}.{key}", getattr(self, key))
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.x, self.y, self.theta])
+
+
+@dataclass
+class CylinderSpec:
+    """A static upright cylinder (a column): centre x, y [m], radius, height [m]."""
+
+    name: str = ""
+    x: float = 0.0
+    y: float = 0.0
+    radius: float = 0.3
+    height: float = 1.0
+
+    def validate(self, prefix: str) -> None:
+        require_range(f"{prefix}.x", self.x)
+        require_range(f"{prefix}.y", self.y)
+        require_range(f"{prefix}.radius", self.radius, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+
+
+@dataclass
+class BoxSpec:
+    """A static upright box: centre x, y [m], yaw [rad], length (along its own
+    x), width (along its own y) and height [m]."""
+
+    name: str = ""
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    length: float = 1.0
+    width: float = 1.0
+    height: float = 1.0
+
+    def validate(self, prefix: str) -> None:
+        for key in ("x", "y", "yaw"):
+            require_range(f"{prefix}.{key}", getattr(self, key))
+        for key in ("length", "width", "height"):
+            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
+
+
+@dataclass
+class WallSpec:
+    """A straight wall from ``start`` to ``end`` ([x, y], m) of a thickness and
+    height [m]. It is a box in the world and in sensing."""
+
+    name: str = ""
+    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    end: list[float] = field(default_factory=lambda: [1.0, 0.0])
+    thickness: float = 0.1
+    height: float = 1.0
+
+    def validate(self, prefix: str) -> None:
+        _require_point(f"{prefix}.start", self.start)
+        _require_point(f"{prefix}.end", self.end)
+        if math.dist(self.start, self.end) <= 0.0:
+            raise ScenarioError(f"{prefix}: start and end must differ (a wall of length > 0)")
+        require_range(f"{prefix}.thickness", self.thickness, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+
+    def as_box(self) -> BoxSpec:
+        (x0, y0), (x1, y1) = self.start, self.end
+        return BoxSpec(name=self.name, x=0.5 * (x0 + x1), y=0.5 * (y0 + y1),
+                       yaw=math.atan2(y1 - y0, x1 - x0), length=math.hypot(x1 - x0, y1 - y0),
+                       width=self.thickness, height=self.height)
+
+
+@dataclass
+class MovingCylinderSpec:
+    """A cylinder that moves in the plane.
+
+    It starts at ``start`` and either moves with the constant ``velocity``
+    ([vx, vy], m/s) or, if ``waypoints`` are given, follows start → waypoints
+    at ``speed`` [m/s], then back to start and round again if ``loop``
+    (otherwise it stops at the last waypoint).
+    """
+
+    name: str = ""
+    radius: float = 0.3
+    height: float = 1.0
+    start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    waypoints: list[list[float]] = field(default_factory=list)
+    speed: float = 0.3
+    loop: bool = True
+
+    def validate(self, prefix: str) -> None:
+        require_range(f"{prefix}.radius", self.radius, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+        _require_point(f"{prefix}.start", self.start)
+        _require_point(f"{prefix}.velocity", self.velocity)
+        for i, point in enumerate(self.waypoints):
+            _require_point(f"{prefix}.waypoints[{i}]", point)
+        require_range(f"{prefix}.speed", self.speed, low=0.0, low_inclusive=False)
+        require_choice(f"{prefix}.loop", self.loop, (True, False))
+
+    def position(self, t) -> np.ndarray:
+        """Centre [x, y] at time(s) ``t`` [s]; shape (..., 2)."""
+        t = np.asarray(t, dtype=float)
+        start = np.asarray(self.start, dtype=float)
+        if not self.waypoints:
+            return start + t[..., None] * np.asarray(self.velocity, dtype=float)
+        path = np.vstack([start, np.asarray(self.waypoints, dtype=float)])
+        if self.loop:
+            path = np.vstack([path, start])
+        segment = np.linalg.norm(np.diff(path, axis=0), axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(segment)])
+        s = t * self.speed
+        s = np.mod(s, arc[-1]) if self.loop and arc[-1] > 0 else np.minimum(s, arc[-1])
+        return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
+
+
+@dataclass
+class WorldSpec:
+    """The obstacles. Everything is upright and stands on the floor."""
+
+    cylinders: list[CylinderSpec] = field(default_factory=list)
+    boxes: list[BoxSpec] = field(default_factory=list)
+    walls: list[WallSpec] = field(default_factory=list)
+    moving_cylinders: list[MovingCylinderSpec] = field(default_factory=list)
+
+    def validate(self, prefix: str = "world") -> None:
+        for group in ("cylinders", "boxes", "walls", "moving_cylinders"):
+            for i, item in enumerate(getattr(self, group)):
+                item.validate(f"{prefix}.{group}[{i}]")
+
+    def all_boxes(self) -> list[BoxSpec]:
+        """Boxes and walls (walls converted to boxes)."""
+        return list(self.boxes) + [wall.as_box() for wall in self.walls]
+
+    def planar_scene(self, t: float = 0.0) -> PlanarScene:
+        """The obstacles at time ``t`` cut by the sensing plane (world frame)."""
+        circles = [[c.x, c.y, c.radius] for c in self.cylinders]
+        circles += [[*m.position(t), m.radius] for m in self.moving_cylinders]
+        boxes = [[b.x, b.y, b.yaw, 0.5 * b.length, 0.5 * b.width] for b in self.all_boxes()]
+        return PlanarScene(circles=circles, boxes=boxes)
+
+
+ARM_SIDES = ("none", "left", "right")
+
+
+@dataclass
+class DriveSpec:
+    """The omni base's actuation (the wheel layout itself comes from the model).
+
+    Attributes:
+        max_wheel_speed: wheel surface-speed limit [m/s]; the IK scales the
+            whole twist to respect it (eq. 23). > 0.
+        motor_time_constant: first-order lag of each wheel motor [s]. ≥ 0.
+        tracking_time_constant: time constant of the force that makes the
+            base follow the wheels' twist (plant mode) [s]. > 0.
+        max_force: limit of that force [N]. > 0.
+        max_torque: limit of the yaw torque [N·m]. > 0.
+    """
+
+    max_wheel_speed: float = 1.0
+    motor_time_constant: float = 0.05
+    tracking_time_constant: float = 0.05
+    max_force: float = 400.0
+    max_torque: float = 100.0
+
+    def validate(self, prefix: str = "robot.drive") -> None:
+        require_range(f"{prefix}.max_wheel_speed", self.max_wheel_speed, low=0.0,
+                      low_inclusive=False)
+        require_range(f"{prefix}.motor_time_constant", self.motor_time_constant, low=0.0)
+        require_range(f"{prefix}.tracking_time_constant", self.tracking_time_constant,
+                      low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.max_force", self.max_force, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.max_torque", self.max_torque, low=0.0, low_inclusive=False)
+
+
+@dataclass
+class RobotSpec:
+    """The wide robot.
+
+    Attributes:
+        start: initial pose.
+        capsule: the controller's capsule case; null fits it to the robot
+            model's collision geometry (see :mod:`fpm_drake.robot_model`).
+        arm: "none", or "left"/"right" for an arm held out to that side
+            (paper Fig. 1), which makes the body — and its capsule — asymmetric.
+        drive: wheel-speed limit, motor lag and base tracking.
+    """
+
+    start: Pose2d = field(default_factory=Pose2d)
+    capsule: Capsule | None = None
+    arm: str = "none"
+    drive: DriveSpec = field(default_factory=DriveSpec)
+
+    def validate(self, prefix: str = "robot") -> None:
+        self.start.validate(f"{prefix}.start")
+        if self.capsule is not None:
+            self.capsule.validate(f"{prefix}.capsule")
+        require_choice(f"{prefix}.arm", self.arm, ARM_SIDES)
+        self.drive.validate(f"{prefix}.drive")
+
+
+@dataclass
+class GoalSpec:
+    """The goal pose and when it counts as reached (position [m], heading [rad])."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    position_tolerance: float = 0.05
+    heading_tolerance: float = 0.05
+
+    def validate(self, prefix: str = "goal") -> None:
+        for key in ("x", "y", "theta"):
+            require_range(f"{prefix}.{key}", getattr(self, key))
+        require_range(f"{prefix}.position_tolerance", self.position_tolerance, low=0.0,
+                      low_inclusive=False)
+        require_range(f"{prefix}.heading_tolerance", self.heading_tolerance, low=0.0,
+                      low_inclusive=False, high=math.pi)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.x, self.y, self.theta])
+
+
+@dataclass
+class ControllerSpec:
+    """FPM settings (see :class:`fpm_drake.parameters.FpmParams`)."""
+
+    num_directions: int = 360
+    control_period: float = 0.05
+    translational: TranslationalParams = field(default_factory=TranslationalParams)
+    rotational: RotationalParams = field(default_factory=RotationalParams)
+
+
+@dataclass
+class Scenario:
+    """A whole scenario.
+
+    Attributes:
+        name: identifier, used for the output folder.
+        description: free text.
+        method: "capsule" (Method II, the paper's proposal) or "circle"
+            (Method I: a 0.6 m circle, no rotation control).
+        robot, goal, world, controller: see their classes.
+    """
+
+    name: str = "unnamed"
+    description: str = ""
+    method: str = "capsule"
+    robot: RobotSpec = field(default_factory=RobotSpec)
+    goal: GoalSpec = field(default_factory=GoalSpec)
+    world: WorldSpec = field(default_factory=WorldSpec)
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+
+    def validate(self) -> "Scenario":
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ScenarioError(f"name must be a non-empty string (got {self.name!r})")
+        require_choice("method", self.method, METHODS)
+        self.robot.validate("robot")
+        self.goal.validate("goal")
+        self.world.validate("world")
+        self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
+        return self
+
+    def fpm_params(self, capsule: Capsule) -> FpmParams:
+        """The controller parameters for this scenario's method.
+
+        ``capsule`` is the robot's capsule (the scenario's, or one fitted to
+        the model); Method I replaces it by its circle.
+        """
+        c = self.controller
+        try:
+            base = FpmParams(capsule=capsule, num_directions=c.num_directions,
+                             translational=c.translational, rotational=c.rotational,
+                             control_period=c.control_period)
+        except ParameterError as error:
+            raise ScenarioError(f"controller.{error}") from None
+        return method_params(self.method, base)
+
+
+def _check_keys(data, schema, path: str) -> None:
+    """Rejects YAML keys the schema does not have, naming the full path."""
+    origin = typing.get_origin(schema)
+    args = typing.get_args(schema)
+    if origin is typing.Union or origin is types.UnionType:  # X | None
+        inner = [a for a in args if a is not type(None)]
+        if data is not None and len(inner) == 1:
+            _check_keys(data, inner[0], path)
+        return
+    if origin is list and isinstance(data, list):
+        for i, item in enumerate(data):
+            _check_keys(item, args[0], f"{path}[{i}]")
+        return
+    if dataclasses.is_dataclass(schema):
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{path or 'scenario'} must be a mapping of "
+                                f"{', '.join(f.name for f in dataclasses.fields(schema))} "
+                                f"(got {data!r})")
+        hints = typing.get_type_hints(schema)
+        names = [f.name for f in dataclasses.fields(schema)]
+        for key, value in data.items():
+            where = f"{path}.{key}" if path else str(key)
+            if key not in names:
+                raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
+                                    f"{', '.join(names)}")
+            _check_keys(value, hints[key], where)
+
+
+def load_scenario(path=None, *, data: str | None = None) -> Scenario:
+    """Loads and validates a scenario from a YAML file (or a YAML string).
+
+    Raises:
+        ScenarioError: unknown keys, wrong types or values out of range; the
+            message names the field.
+        FileNotFoundError: no such file.
+    """
+    if (path is None) == (data is None):
+        raise TypeError("pass exactly one of path or data")
+    source = str(path) if path is not None else "<string>"
+    text = Path(path).read_text() if path is not None else data
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"{source}: not valid YAML: {error}") from None
+    if raw is None:
+        raw = {}
+    _check_keys(raw, Scenario, "")
+    from pydrake.common.yaml import yaml_load_typed
+
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    try:
+        return scenario.validate()
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    except ParameterError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+
+
+def builtin_scenarios() -> list[str]:
+    """Names of the scenario files shipped in ``diagrams/``."""
+    folder = importlib.resources.files("fpm_drake.diagrams")
+    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir()
+                  if p.name.endswith(".yaml"))
+
+
+def scenario_path(name_or_path: str) -> Path:
+    """A scenario file: an existing path, or the name of a built-in scenario
+    (the files of ``diagrams/``, installed with the package)."""
+    candidate = Path(name_or_path)
+    if candidate.exists():
+        return candidate
+    stem = candidate.name.removesuffix(".yaml")
+    resource = importlib.resources.files("fpm_drake.diagrams") / f"{stem}.yaml"
+    if resource.is_file():
+        return Path(str(resource))
+    raise ScenarioError(f"scenario '{name_or_path}' is neither a file nor a built-in "
+                        f"scenario; built-in: {', '.join(builtin_scenarios())}")
+
+
+def load_named_scenario(name_or_path: str) -> Scenario:
+    return load_scenario(scenario_path(name_or_path))

@@ -1,0 +1,271 @@
+"""Translational PMFs and their defuzzification (paper §3.2–3.3, eqs. 4–15).
+
+All functions are vectorised over the direction grid and over obstacles; all
+directions are robot-frame, CCW from the front (rad).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpm_drake.capsule import Capsule
+from fpm_drake.directions import wrap_angle
+
+TIE_TOLERANCE = 1e-12
+"""Grades within this of the maximum count as tied (see :func:`defuzzify`)."""
+
+
+def obstacle_blocked_arcs(capsule: Capsule, p_RQ, obstacle_radii, safety_distance: float):
+    """The arc of directions each obstacle blocks, eqs. (4)–(7) and (9)–(10).
+
+    For each end-circle centre P ∈ {P_L, P_R}, moving in a direction within
+    ``bearing(P→Q_O) ± φ'_P`` brings that circle within D = Ca + r_o + d_s of
+    the obstacle centre Q_O (eq. 9), with (eqs. 6–7)
+
+        φ'_P = arcsin(D/‖PQ_O‖)                         if D < ‖PQ_O‖
+        φ'_P = π − arcsin((‖PQ_O‖ − d_s)/(D − d_s))     otherwise.
+
+    φ_L and φ_R of eqs. (4)–(5) are the angles between ``bearing(P_O→Q_O)``
+    (eq. 10) and ``bearing(P_L→Q_O)``, ``bearing(P_R→Q_O)``; we use them signed.
+    The blocked set is the hull of the two intervals, returned relative to
+    ``bearing(P_O→Q_O)``.
+
+    Args:
+        capsule: the capsule case.
+        p_RQ: (n, 2) obstacle centres in the robot frame [m].
+        obstacle_radii: (n,) r_o [m] (0 for scan points).
+        safety_distance: d_s [m].
+
+    Returns:
+        (bearing, low, high): (n,) arrays [rad]; obstacle j blocks the
+        directions ψ with ``low_j ≤ wrap(ψ − bearing_j) ≤ high_j``. If
+        ``high − low ≥ 2π`` it blocks every direction.
+    """
+    p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    x, y = p_RQ[:, 0], p_RQ[:, 1]
+    return _blocked_arcs(capsule, x, y, x * x + y * y, radii + (capsule.radius + safety_distance),
+                         safety_distance)
+
+
+def _blocked_arcs(capsule: Capsule, x, y, r_squared, D, safety_distance: float):
+    """:func:`obstacle_blocked_arcs` on coordinate arrays (the hot path)."""
+    # Rows: the end-circle centres P_L = (0, CL) and P_R = (0, −CR).
+    c = np.array([[capsule.left], [-capsule.right]])
+    c_y = c * y
+    dot = r_squared - c_y  # (P_O→Q_O)·(P→Q_O)
+    dist = np.sqrt(np.maximum(dot - c_y + c * c, 0.0))  # ‖P→Q_O‖
+    # Signed angle from bearing(P_O→Q_O) to bearing(P→Q_O): φ_L, φ_R (eqs. 4–5),
+    # from the cross product (−c·x) and the dot product; already in (−π, π].
+    offset = np.arctan2(-c * x, dot)
+    far = D < dist
+    # D − d_s = Ca + r_o > 0 (Ca > 0), so the near branch never divides by 0;
+    # the far branch only uses dist > D > 0.
+    argument = np.where(far, D / np.maximum(dist, D),
+                        np.minimum(np.maximum((dist - safety_distance) / (D - safety_distance),
+                                              -1.0), 1.0))
+    half_width = np.arcsin(argument)
+    half_width = np.where(far, half_width, np.pi - half_width)  # eqs. (6)–(7)
+    bearing = np.arctan2(y, x)  # eq. (10)
+    return bearing, (offset - half_width).min(axis=0), (offset + half_width).max(axis=0)
+
+
+def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
+                   sensing_range: float) -> np.ndarray:
+    """Depth of each obstacle's notch, eq. (8) (reading, DESIGN.md §3).
+
+    ``depth = clip((a − ‖r_ro‖)/(a − D), 0, 1)`` for ‖r_ro‖ < a, else 0. If
+    D ≥ a, any obstacle in range has full depth.
+    """
+    p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    D = np.asarray(obstacle_radii, dtype=float).reshape(-1) + (capsule.radius + safety_distance)
+    return _depth(np.hypot(p_RQ[:, 0], p_RQ[:, 1]), D, sensing_range)
+
+
+def _depth(distance, D, sensing_range: float):
+    # With a − D ≤ 0 the tiny span makes any obstacle in range fully deep; at
+    # or beyond the range, a − ‖r‖ ≤ 0 gives depth 0 (no PMF).
+    depth = (sensing_range - distance) / np.maximum(sensing_range - D, 1e-12)
+    return np.minimum(np.maximum(depth, 0.0), 1.0)
+
+
+@functools.lru_cache(maxsize=32)
+def _indices(num_directions: int, dtype=np.int64) -> np.ndarray:
+    indices = np.arange(num_directions, dtype=dtype)
+    indices.setflags(write=False)
+    return indices
+
+
+DENSE_ARC_LIMIT = 7200
+"""Up to this many (arc, direction) pairs (20 arcs at N = 360, the measured
+crossover), :func:`max_over_arcs` uses a dense mask."""
+
+
+def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
+    """For each grid index, the largest value among the circular arcs covering it.
+
+    Arc j covers indices ``starts[j], …, starts[j] + lengths[j] − 1`` (mod N),
+    with 0 ≤ starts < N and lengths ≤ N (≤ 0: empty). Uncovered indices get 0.
+
+    A sparse table run backwards: each arc is two (overlapping) blocks of
+    length 2^k, written at level k; levels are then pushed down to single
+    indices. The cost is O(N log N + n) for n arcs, so the PMF of many
+    obstacles costs little more than that of one. The circle is unrolled onto
+    2N cells and folded back at the end. For few arcs a dense (n, N) mask is
+    used instead (same result, lower fixed cost).
+    """
+    starts = np.asarray(starts, dtype=np.int64)
+    lengths = np.asarray(lengths, dtype=np.int64)
+    if starts.size * num_directions <= DENSE_ARC_LIMIT:
+        # Few arcs: an (n, N) mask is cheaper than the table's fixed cost.
+        # With d = k − start ∈ (−N, N), index k is covered iff
+        # (k − start) mod N < length, i.e. d < length and (d ≥ 0 or d < length − N).
+        dtype = np.int16 if num_directions < 2**14 else np.int64
+        d = _indices(num_directions, dtype) - starts.astype(dtype)[:, None]
+        length = lengths.astype(dtype)[:, None]
+        covered = (d < length) & ((d >= 0) | (d < length - num_directions))
+        return np.where(covered, np.asarray(values, dtype=float)[:, None], 0.0).max(axis=0)
+    # An empty arc (length ≤ 0: a very narrow arc between two grid
+    # directions) covers nothing: one cell of value 0.
+    empty = lengths < 1
+    if np.any(empty):
+        values = np.where(empty, 0.0, values)
+        lengths = np.where(empty, 1, lengths)
+    levels = np.frexp(lengths)[1] - 1  # floor(log2(length)), exactly
+    top = int(levels.max()) + 1
+    table = np.zeros((top, 2 * num_directions))
+    block = 1 << levels
+    np.maximum.at(table, (levels, starts), values)
+    np.maximum.at(table, (levels, starts + lengths - block), values)
+    for level in range(top - 1, 0, -1):
+        half = 1 << (level - 1)
+        row, below = table[level], table[level - 1]
+        np.maximum(below, row, out=below)
+        np.maximum(below[half:], row[:-half], out=below[half:])
+    line = table[0]
+    return np.maximum(line[:num_directions], line[num_directions:])
+
+
+ARC_EDGE_TOLERANCE = 1e-9
+"""Grid directions within this many grid steps of an arc's end count as inside."""
+
+
+def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_distance: float,
+                 sensing_range: float) -> np.ndarray:
+    """μ_o^t over the grid: flat-bottomed notches combined by min (eq. 11).
+
+    Each obstacle within the sensing range contributes grade ``1 − depth``
+    (eq. 8) inside its blocked arc (eqs. 4–7, closed) and 1 elsewhere.
+
+    Args:
+        directions: the grid of :func:`fpm_drake.directions.direction_grid`.
+    """
+    num_directions = len(directions)
+    p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    if p_RQ.shape[0] == 0:
+        return np.ones(num_directions)
+    x, y = p_RQ[:, 0], p_RQ[:, 1]
+    r_squared = x * x + y * y
+    D = np.asarray(obstacle_radii, dtype=float).reshape(-1) + (capsule.radius + safety_distance)
+    depth = _depth(np.sqrt(r_squared), D, sensing_range)
+    bearing, low, high = _blocked_arcs(capsule, x, y, r_squared, D, safety_distance)
+    # Grid direction k is ψ_k = −π + k·step: the arc [bearing + low,
+    # bearing + high] covers the indices first … last (mod N).
+    scale = num_directions / (2.0 * np.pi)
+    first = np.ceil((bearing + low) * scale + (np.pi * scale - ARC_EDGE_TOLERANCE))
+    last = np.floor((bearing + high) * scale + (np.pi * scale + ARC_EDGE_TOLERANCE))
+    lengths = np.minimum(last - first + 1.0, num_directions).astype(np.int64)
+    deepest = max_over_arcs(num_directions, first.astype(np.int64) % num_directions, lengths,
+                            depth)
+    return 1.0 - deepest
+
+
+def goal_heights(goal_distance: float, epsilon: float, eta: float) -> tuple[float, float]:
+    """(g_a, g_b) of eqs. (12)–(13): g_a = min(1, ‖r_rg‖/ε), g_b = η·g_a."""
+    g_a = min(1.0, float(goal_distance) / epsilon)
+    return g_a, eta * g_a
+
+
+def triangle_pmf(directions, peak_direction: float, peak: float, trough: float) -> np.ndarray:
+    """A triangle over the circle: ``peak`` at ``peak_direction``, falling
+    linearly to ``trough`` at the opposite direction (Fig. 6b)."""
+    distance = np.abs(np.asarray(directions, dtype=float) - wrap_angle(peak_direction))
+    distance = np.minimum(distance, 2.0 * np.pi - distance)  # |wrap(ψ − peak)|
+    return peak - (peak - trough) * distance / np.pi
+
+
+def goal_pmf(directions, p_RG, epsilon: float, eta: float) -> np.ndarray:
+    """μ_g^t, eqs. (12)–(13): triangle toward the goal at ``p_RG`` (robot frame).
+
+    At the goal itself g_a = 0, so the PMF is identically 0 (the robot stops).
+    """
+    g_x, g_y = float(p_RG[0]), float(p_RG[1])
+    g_a, g_b = goal_heights(math.hypot(g_x, g_y), epsilon, eta)
+    return triangle_pmf(directions, math.atan2(g_y, g_x), g_a, g_b)
+
+
+def defuzzify(directions, mu_mix, preferred_direction: float) -> int:
+    """Index of φ_out = argmax μ_mix (eq. 15) with a deterministic tie-break.
+
+    Directions whose grade is within TIE_TOLERANCE of the maximum are tied;
+    among them the one closest to ``preferred_direction`` (the goal bearing)
+    wins, then the one closest to the front, then the lowest index.
+    """
+    mu_mix = np.asarray(mu_mix)
+    best = int(np.argmax(mu_mix))
+    tied = np.flatnonzero(mu_mix >= mu_mix[best] - TIE_TOLERANCE)
+    if tied.size == 1:
+        return best
+    directions = np.asarray(directions)[tied]
+    order = np.lexsort((tied, np.abs(directions),
+                        np.abs(wrap_angle(directions - preferred_direction))))
+    return int(tied[order[0]])
+
+
+@dataclass
+class TranslationalDecision:
+    """One translational FPM step (robot frame).
+
+    Attributes:
+        phi_out: chosen direction φ_out [rad, CCW from the front].
+        v_out: speed ‖v_out‖ of eq. (15) [m/s].
+        index: grid index of φ_out.
+        mu_goal, mu_obstacle, mu_mix: μ_g^t, μ_o^t, μ_mix^t over the grid.
+    """
+
+    phi_out: float
+    v_out: float
+    index: int
+    mu_goal: np.ndarray
+    mu_obstacle: np.ndarray
+    mu_mix: np.ndarray
+
+    @property
+    def velocity_R(self) -> np.ndarray:
+        """(v_x, v_y) in the robot frame, eqs. (21)–(22) [m/s]."""
+        return self.v_out * np.array([np.cos(self.phi_out), np.sin(self.phi_out)])
+
+
+def translational_decision(directions, capsule: Capsule, p_RQ, obstacle_radii, p_RG,
+                           params) -> TranslationalDecision:
+    """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
+
+    Args:
+        directions: the direction grid (rad).
+        capsule: the capsule case.
+        p_RQ, obstacle_radii: detected obstacles (robot frame, [m]).
+        p_RG: goal position in the robot frame [m].
+        params: a :class:`fpm_drake.parameters.TranslationalParams`.
+    """
+    mu_obstacle = obstacle_pmf(directions, capsule, p_RQ, obstacle_radii,
+                               params.safety_distance, params.sensing_range)
+    mu_goal = goal_pmf(directions, p_RG, params.epsilon, params.eta)
+    mu_mix = mu_goal * mu_obstacle  # eq. (14)
+    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]))
+    v_out = float(mu_mix[index]) * (params.v_max - params.v_min) + params.v_min  # eq. (15)
+    return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
+                                 mu_mix)

@@ -1,0 +1,41 @@
+"""The fpm-drake command line (run as a subprocess, as users do)."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "fpm_drake.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_decide_json_default_is_situation_two():
+    result = run_cli("decide", "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    for key in ("phi_out", "phi_out_paper_cw", "v_out", "phi_ori", "omega"):
+        assert math.isfinite(summary[key])
+    assert summary["scenario"] == "paper_situation_2"
+    assert summary["phi_out_paper_cw"] == pytest.approx(-summary["phi_out"])
+    assert abs(summary["phi_out_paper_cw"] - 1.37) <= 0.1
+
+
+def test_decide_human_output_names_both_conventions():
+    result = run_cli("decide", "paper_situation_1")
+    assert result.returncode == 0, result.stderr
+    assert "clockwise" in result.stdout and "phi_out" in result.stdout
+
+
+def test_user_errors_exit_2_without_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nworld: {cylinders: [{x: 1, y: 1, radius: -1}]}\n")
+    result = run_cli("decide", str(bad))
+    assert result.returncode == 2
+    assert "world.cylinders[0].radius must be > 0" in result.stderr
+    assert "Traceback" not in result.stderr
+    missing = run_cli("decide", "no_such_scenario")
+    assert missing.returncode == 2 and "Traceback" not in missing.stderr

@@ -1,0 +1,90 @@
+"""Exact ray casting and detection in the planar scene."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fpm_drake.directions import direction_grid
+from fpm_drake.planar_scene import (
+    PlanarScene,
+    detect_obstacles,
+    range_scan,
+    ray_box_distances,
+    ray_circle_distances,
+    world_to_robot,
+)
+
+GRID = direction_grid(360)
+
+
+def test_circle_range_is_analytic():
+    scene = PlanarScene(circles=[[3.0, 0.0, 0.5]])
+    scan = range_scan(scene, (0.0, 0.0, 0.0), GRID, 4.0)
+    front = int(np.argmin(np.abs(GRID)))
+    assert scan.ranges[front] == pytest.approx(2.5)
+    # A beam at angle ψ hits at t = 3cosψ − sqrt(0.25 − 9 sin²ψ).
+    psi = GRID[front + 5]
+    assert scan.ranges[front + 5] == pytest.approx(
+        3 * math.cos(psi) - math.sqrt(0.25 - 9 * math.sin(psi) ** 2))
+    assert scan.ranges[front + 90] == 4.0  # the left: nothing, capped at a
+    assert not scan.hit_box.any()
+
+
+def test_rotated_robot_and_box_at_an_angle():
+    # A square of side 1 turned 45° with its centre 3 m ahead: the nearest
+    # corner is at 3 − √2/2.
+    scene = PlanarScene(boxes=[[0.0, 3.0, math.pi / 4, 0.5, 0.5]])
+    scan = range_scan(scene, (0.0, 0.0, math.pi / 2), GRID, 4.0)  # robot faces +y
+    front = int(np.argmin(np.abs(GRID)))
+    assert scan.ranges[front] == pytest.approx(3 - math.sqrt(2) / 2)
+    assert scan.hit_box[front]
+
+
+def test_wall_range_depends_on_the_angle():
+    # A wall along x = 2 (thin box): range 2/cos ψ.
+    scene = PlanarScene(boxes=[[2.05, 0.0, 0.0, 0.05, 10.0]])
+    scan = range_scan(scene, (0.0, 0.0, 0.0), GRID, 4.0)
+    mask = np.abs(GRID) < math.acos(2 / 4.0) - 0.01
+    np.testing.assert_allclose(scan.ranges[mask], 2 / np.cos(GRID[mask]), atol=1e-9)
+
+
+def test_origin_inside_gives_zero_range():
+    assert ray_circle_distances((0, 0), GRID, np.array([[0.1, 0.0, 0.5]])).max() == 0
+    assert ray_box_distances((0, 0), GRID, np.array([[0.1, 0.0, 0.3, 0.5, 0.5]])).max() == 0
+
+
+def test_random_scene_against_sampling_oracle():
+    """Compares exact ranges with marching along each beam (1 mm steps)."""
+    rng = np.random.default_rng(7)
+    circles = np.column_stack([rng.uniform(-4, 4, (6, 2)), rng.uniform(0.1, 0.5, 6)])
+    boxes = np.column_stack([rng.uniform(-4, 4, (4, 2)), rng.uniform(-3, 3, 4),
+                             rng.uniform(0.1, 0.6, (4, 2))])
+    far = np.hypot(circles[:, 0], circles[:, 1]) > circles[:, 2] + 0.1
+    scene = PlanarScene(circles[far], boxes)
+    grid = direction_grid(72)
+    scan = range_scan(scene, (0.0, 0.0, 0.3), grid, 5.0)
+    t = np.arange(0, 5.0, 1e-3)
+    for psi, expected in zip(grid + 0.3, scan.ranges):
+        points = t[:, None] * [math.cos(psi), math.sin(psi)]
+        inside = np.zeros(len(t), bool)
+        for cx, cy, r in scene.circles:
+            inside |= np.hypot(points[:, 0] - cx, points[:, 1] - cy) <= r
+        for bx, by, yaw, hx, hy in scene.boxes:
+            local = world_to_robot(points, (bx, by, yaw))
+            inside |= (np.abs(local[:, 0]) <= hx) & (np.abs(local[:, 1]) <= hy)
+        marched = t[np.argmax(inside)] if inside.any() else 5.0
+        assert expected == pytest.approx(marched, abs=2e-3)
+
+
+def test_detection_reports_circles_and_box_points_in_the_robot_frame():
+    scene = PlanarScene(circles=[[1.0, 1.0, 0.3], [9.0, 0.0, 0.3]],
+                        boxes=[[0.0, -2.0, 0.0, 3.0, 0.1]])
+    X_WR = (0.0, 0.0, math.pi / 2)
+    scan = range_scan(scene, X_WR, GRID, 4.0)
+    detected = detect_obstacles(scene, X_WR, 4.0, scan, GRID)
+    assert detected.num_circles == 1
+    np.testing.assert_allclose(detected.p_RQ[0], [1.0, -1.0])  # ahead and to the right
+    points = detected.p_RQ[1:]
+    assert len(points) > 10 and np.all(detected.radii[1:] == 0)
+    np.testing.assert_allclose(points[:, 0], -1.9, atol=1e-9)  # the wall is behind

@@ -1,0 +1,142 @@
+"""Rotational PMFs, window integral and ω law (eqs. 16–20)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fpm_drake.capsule import Capsule, capsule_contour
+from fpm_drake.directions import direction_grid
+from fpm_drake.parameters import RotationalParams
+from fpm_drake.planar_scene import PlanarScene, range_scan
+from fpm_drake.rotational import (
+    choose_orientation_index,
+    omega_command,
+    rotational_decision,
+    rotational_obstacle_pmf,
+    sanitize_ranges,
+    window_integral,
+)
+
+GRID = direction_grid(360)
+PAPER = Capsule(0.3, 0.3, 0.3)
+
+
+def decide_rotation(ranges, goal=(10.0, 0.0), heading=0.0, previous=None, capsule=PAPER,
+                    params=None):
+    return rotational_decision(GRID, capsule, ranges, np.asarray(goal), heading,
+                               params or RotationalParams(), 4.0, 4.0, 0.2, 0.05, previous)
+
+
+@settings(max_examples=200, deadline=None)
+@given(ranges=st.lists(st.one_of(st.floats(-1.0, 10.0), st.just(math.nan),
+                                 st.just(math.inf), st.just(-math.inf)),
+                       min_size=360, max_size=360),
+       radius=st.floats(0.05, 1.0), left=st.floats(0, 1), right=st.floats(0, 1),
+       goal=st.tuples(st.floats(-5, 5), st.floats(-5, 5)))
+def test_grades_stay_in_unit_interval(ranges, radius, left, right, goal):
+    decision = decide_rotation(np.asarray(ranges), goal=goal,
+                               capsule=Capsule(radius, left, right))
+    for mu in (decision.mu_goal, decision.mu_obstacle, decision.mu_mix):
+        assert np.all(np.isfinite(mu)) and np.all((mu >= 0) & (mu <= 1))
+    assert np.isfinite(decision.phi_ori) and np.isfinite(decision.omega)
+
+
+def test_unknown_ranges_are_never_free_space():
+    cleaned = sanitize_ranges([math.nan, -math.inf, -1.0, math.inf, 2.0, 9.0], 4.0)
+    np.testing.assert_array_equal(cleaned, [0.0, 0.0, 0.0, 4.0, 2.0, 4.0])
+
+
+def test_obstacle_pmf_is_normalised_clearance_eqs_16_17():
+    ranges = np.full(360, 4.0)
+    ranges[270] = 1.0  # ψ = +π/2 (left)
+    mu = rotational_obstacle_pmf(GRID, PAPER, ranges, 4.0, 4.0, front_back_symmetric=False)
+    assert mu[270] == pytest.approx((1.0 - 0.6) / 4.0)
+    assert mu[180] == pytest.approx((4.0 - 0.3) / 4.0)
+    np.testing.assert_allclose(mu, np.clip((ranges - capsule_contour(PAPER, GRID)) / 4, 0, 1))
+    symmetric = rotational_obstacle_pmf(GRID, PAPER, ranges, 4.0, 4.0)
+    assert symmetric[90] == symmetric[270] == pytest.approx(0.1)  # ψ = −π/2 too
+
+
+def test_window_integral_matches_brute_force():
+    rng = np.random.default_rng(3)
+    values = rng.random(360)
+    zeta = math.radians(10)
+    h = window_integral(values, zeta)
+    step = 2 * math.pi / 360
+    for k in (0, 5, 180, 359):
+        idx = [(k + j) % 360 for j in range(-10, 11)]
+        assert h[k] == pytest.approx(values[idx].sum() * step)
+
+
+def test_free_space_turns_toward_the_desired_heading():
+    ranges = np.full(360, 4.0)
+    decision = decide_rotation(ranges, goal=(3.0, 3.0))  # bearing +45°
+    assert decision.phi_ori == pytest.approx(math.pi / 4, abs=0.02)
+    assert decision.omega > 0
+    near = decide_rotation(ranges, goal=(0.2, 0.0), heading=-1.0)  # near: goal heading
+    assert near.phi_ori == pytest.approx(-1.0, abs=0.02)
+    assert near.omega < 0
+
+
+def test_turns_the_narrow_side_toward_close_obstacles_in_a_gap():
+    # Between the paper's inner columns (r = 0.3 m, 1.2 m left and right):
+    # the front or back should point at them, i.e. the target is ±90°.
+    scene = PlanarScene(circles=[[0.0, 1.2, 0.3], [0.0, -1.2, 0.3]])
+    ranges = range_scan(scene, (0.0, 0.0, 0.0), GRID, 4.0).ranges
+    decision = decide_rotation(ranges)
+    assert abs(abs(decision.phi_ori) - math.pi / 2) < 0.05
+
+
+def test_hysteresis_keeps_the_previous_choice_between_equal_candidates():
+    h = np.ones(360)
+    h[90] = 0.1  # −90°
+    h[270] = 0.1 + 1e-6  # +90°, a hair worse
+    assert choose_orientation_index(GRID, h, None, 0.05) == 90
+    assert choose_orientation_index(GRID, h, GRID[268], 0.05) == 270
+    # No hysteresis: the global minimum.
+    assert choose_orientation_index(GRID, h, GRID[268], 0.0) == 90
+    # A clearly better candidate wins despite the previous choice.
+    h[90] = 0.01
+    assert choose_orientation_index(GRID, h, GRID[268], 0.05) == 90
+
+
+def test_exact_ties_prefer_the_smallest_rotation():
+    h = np.ones(360)
+    h[[100, 200, 300]] = 0.2
+    assert choose_orientation_index(GRID, h, None, 0.05) == 200
+
+
+@pytest.mark.parametrize("phi", [-2.0, -0.3, -0.01, 0.0, 0.004, 0.2, 1.5])
+def test_omega_law_bounds_sign_and_no_overshoot(phi):
+    params = RotationalParams(omega_max=1.0, omega_min=0.05, omega_gain=2.0)
+    omega = omega_command(phi, params, 0.05)
+    if phi == 0.0:
+        assert omega == 0.0
+        return
+    assert math.copysign(1.0, omega) == math.copysign(1.0, phi)
+    assert abs(omega) <= params.omega_max
+    assert abs(omega) * 0.05 <= abs(phi) + 1e-15  # never past the target in one period
+    if abs(phi) > params.omega_min * 0.05:
+        assert abs(omega) >= params.omega_min
+
+
+def test_omega_tapers_to_zero_without_chatter():
+    params = RotationalParams()
+    heading_error = 1.2
+    signs = []
+    for _ in range(400):
+        omega = omega_command(heading_error, params, 0.05)
+        heading_error -= omega * 0.05
+        signs.append(np.sign(omega))
+    assert abs(heading_error) < 1e-3
+    changes = np.count_nonzero(np.diff([s for s in signs if s != 0]))
+    assert changes == 0
+
+
+def test_disabled_rotation_gives_zero_omega():
+    decision = decide_rotation(np.full(360, 4.0), goal=(0.0, 3.0),
+                               params=RotationalParams(enabled=False))
+    assert decision.omega == 0.0

@@ -1,0 +1,173 @@
+"""Translational PMFs (eqs. 4–15)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fpm_drake.capsule import Capsule
+from fpm_drake.directions import direction_grid, wrap_angle
+from fpm_drake.parameters import TranslationalParams
+from fpm_drake.translational import (
+    defuzzify,
+    goal_pmf,
+    obstacle_depth,
+    obstacle_pmf,
+    translational_decision,
+)
+
+GRID = direction_grid(360)
+PAPER = Capsule(0.3, 0.3, 0.3)
+
+capsules = st.builds(Capsule, radius=st.floats(0.05, 1.0), left=st.floats(0.0, 1.0),
+                     right=st.floats(0.0, 1.0))
+coordinate = st.floats(-6.0, 6.0)
+
+
+@settings(max_examples=300, deadline=None)
+@given(capsule=capsules,
+       obstacles=st.lists(st.tuples(coordinate, coordinate, st.floats(0.0, 1.0)), max_size=15),
+       goal=st.tuples(coordinate, coordinate),
+       safety=st.floats(0.0, 1.0),
+       num=st.integers(36, 400))
+def test_grades_stay_in_unit_interval(capsule, obstacles, goal, safety, num):
+    grid = direction_grid(num)
+    array = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    mu_o = obstacle_pmf(grid, capsule, array[:, :2], array[:, 2], safety, 4.0)
+    mu_g = goal_pmf(grid, goal, 1.0, 0.2)
+    for mu in (mu_o, mu_g, mu_o * mu_g):
+        assert mu.shape == (num,)
+        assert np.all(np.isfinite(mu))
+        assert np.all((mu >= 0.0) & (mu <= 1.0))
+
+
+def test_degenerate_inputs_never_give_nan():
+    # Obstacle at the robot centre, on an end-circle centre, touching the
+    # capsule, exactly at the range a; goal at the robot's position.
+    obstacles = np.array([[0.0, 0.0], [0.0, 0.3], [0.6, 0.0], [4.0, 0.0], [0.0, -0.9]])
+    radii = np.array([0.3, 0.0, 0.3, 0.3, 0.0])
+    params = TranslationalParams()
+    decision = translational_decision(GRID, PAPER, obstacles, radii, (0.0, 0.0), params)
+    for mu in (decision.mu_goal, decision.mu_obstacle, decision.mu_mix):
+        assert np.all(np.isfinite(mu)) and np.all((mu >= 0) & (mu <= 1))
+    assert decision.v_out == pytest.approx(params.v_min)  # at the goal: stop
+    # An obstacle inside the capsule blocks every direction with full depth.
+    inside = obstacle_pmf(GRID, PAPER, [[0.1, 0.0]], [0.3], 0.3, 4.0)
+    np.testing.assert_allclose(inside, 0.0)
+
+
+def test_no_pmf_at_or_beyond_the_range():
+    at_range = obstacle_pmf(GRID, PAPER, [[4.0, 0.0]], [0.3], 0.3, 4.0)
+    np.testing.assert_array_equal(at_range, 1.0)
+    just_inside = obstacle_pmf(GRID, PAPER, [[3.99, 0.0]], [0.3], 0.3, 4.0)
+    assert just_inside.min() < 1.0
+
+
+def test_depth_follows_eq8():
+    # depth = (a − ‖r‖)/(a − D), D = Ca + r_o + d_s = 0.9 m (eq. 9, paper §4).
+    distance = np.array([0.5, 0.9, 2.0, 3.5, 4.0, 5.0])
+    p = np.stack([distance, np.zeros_like(distance)], axis=1)
+    depth = obstacle_depth(p, np.full(6, 0.3), PAPER, 0.3, 4.0)
+    expected = np.clip((4.0 - distance) / (4.0 - 0.9), 0, 1)
+    expected[distance >= 4.0] = 0.0
+    np.testing.assert_allclose(depth, expected)
+    notch = obstacle_pmf(GRID, PAPER, [[2.0, 0.0]], [0.3], 0.3, 4.0)
+    assert notch[np.argmin(np.abs(GRID))] == pytest.approx(1.0 - (4.0 - 2.0) / 3.1)
+
+
+def _blocked_by_geometry(capsule, q, radius, safety, psi):
+    """Moving the capsule's end circle P along ψ brings it within D of Q:
+    the ray from P in direction ψ passes within D of Q ahead of P."""
+    D = capsule.radius + radius + safety
+    blocked = np.zeros_like(psi, dtype=bool)
+    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    for centre in (capsule.p_RL, capsule.p_RR):
+        d = np.asarray(q) - centre
+        along = u @ d
+        perpendicular = np.abs(u[:, 0] * d[1] - u[:, 1] * d[0])
+        blocked |= (along > 0) & (perpendicular < D)
+    return blocked
+
+
+@settings(max_examples=200, deadline=None)
+@given(capsule=capsules, bearing=st.floats(-math.pi, math.pi), distance=st.floats(1.0, 3.9),
+       radius=st.floats(0.0, 0.4), safety=st.floats(0.0, 0.4))
+def test_notch_width_is_the_set_of_colliding_directions(capsule, bearing, distance, radius,
+                                                        safety):
+    """Eqs. (4)–(7): for an obstacle farther than D from both end circles, the
+    notch is exactly the directions in which an end circle would pass within
+    D of it (up to the hull of the two intervals and one grid step)."""
+    q = distance * np.array([math.cos(bearing), math.sin(bearing)])
+    D = capsule.radius + radius + safety
+    if min(np.linalg.norm(q - capsule.p_RL), np.linalg.norm(q - capsule.p_RR)) <= D + 1e-3:
+        return
+    mu = obstacle_pmf(GRID, capsule, [q], [radius], safety, 4.0)
+    notch = mu < 1.0
+    truth = _blocked_by_geometry(capsule, q, radius, safety, GRID)
+    # Every colliding direction is inside the notch (safe) …
+    assert np.all(notch[truth])
+    # … and the notch adds nothing beyond the hull of the colliding set:
+    # it is one contiguous arc whose two ends are colliding directions.
+    step = 2 * math.pi / len(GRID)
+    if truth.any():
+        extra = notch & ~truth
+        hull_gap = wrap_angle(GRID[extra] - bearing)
+        blocked_offsets = wrap_angle(GRID[truth] - bearing)
+        assert np.all(hull_gap >= blocked_offsets.min() - step)
+        assert np.all(hull_gap <= blocked_offsets.max() + step)
+
+
+def test_goal_triangle_eqs_12_13():
+    mu = goal_pmf(GRID, (0.5 * math.cos(0.7), 0.5 * math.sin(0.7)), 1.0, 0.2)
+    g_a = 0.5  # ‖r_rg‖/ε (eq. 12)
+    peak = int(np.argmax(mu))
+    assert GRID[peak] == pytest.approx(0.7, abs=2 * math.pi / 360)
+    assert mu.max() == pytest.approx(g_a, abs=0.01)
+    assert mu.min() == pytest.approx(0.2 * g_a, abs=0.01)  # g_b = η g_a (eq. 13)
+    far = goal_pmf(GRID, (10.0, 0.0), 1.0, 0.2)
+    assert far.max() == pytest.approx(1.0)
+    assert far[0] == pytest.approx(0.2)  # the direction −π, opposite the goal
+
+
+def test_speed_eq_15():
+    params = TranslationalParams(v_max=0.5, v_min=0.1)
+    decision = translational_decision(GRID, PAPER, np.zeros((0, 2)), np.zeros(0), (10.0, 0.0),
+                                      params)
+    assert decision.phi_out == pytest.approx(0.0)
+    assert decision.v_out == pytest.approx(1.0 * (0.5 - 0.1) + 0.1)
+
+
+def test_ties_go_to_the_direction_nearest_the_goal_then_the_front():
+    mu = np.zeros(360)
+    mu[[10, 100, 260]] = 0.5
+    assert defuzzify(GRID, mu, preferred_direction=GRID[95]) == 100
+    # Equal distance to the preferred direction: the one nearer the front.
+    mu = np.zeros(360)
+    mu[[170, 190]] = 0.5  # ψ = −10°, +10°; preferred 0: tie, then |ψ| tie, then index
+    assert defuzzify(GRID, mu, preferred_direction=0.0) == 170
+
+
+@settings(max_examples=200, deadline=None)
+@given(num=st.integers(36, 400),
+       arcs=st.lists(st.tuples(st.integers(0, 10**6), st.integers(-3, 500), st.floats(0, 1)),
+                     min_size=1, max_size=60))
+def test_max_over_arcs_dense_and_table_agree_with_brute_force(num, arcs):
+    import fpm_drake.translational as translational
+
+    starts = np.array([a[0] % num for a in arcs])
+    lengths = np.minimum(np.array([a[1] for a in arcs]), num)
+    values = np.array([a[2] for a in arcs])
+    expected = np.zeros(num)
+    for start, length, value in zip(starts, lengths, values):
+        for j in range(max(length, 0)):
+            expected[(start + j) % num] = max(expected[(start + j) % num], value)
+    saved = translational.DENSE_ARC_LIMIT
+    try:
+        for limit in (0, 10**9):  # the sparse table, then the dense mask
+            translational.DENSE_ARC_LIMIT = limit
+            np.testing.assert_array_equal(
+                translational.max_over_arcs(num, starts, lengths, values), expected)
+    finally:
+        translational.DENSE_ARC_LIMIT = saved
