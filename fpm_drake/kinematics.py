@@ -72,3 +72,36 @@ def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
     scale = saturation_scale(speeds, max_wheel_speed)
     scale_b = np.asarray(scale)[..., None]
     return twist_R / scale_b, speeds / scale_b, scale
+
+
+def motor_response(wheel_speeds, command, dt: float, time_constant: float,
+                   max_wheel_speed: float) -> np.ndarray:
+    """One step of the wheel-motor model: a first-order lag toward the command
+    (clamped to the speed limit), discretised exactly over ``dt``.
+
+    ``v ← v + (1 − e^{−dt/τ})·(clip(u, ±v_max) − v)``; τ = 0 follows at once.
+    """
+    target = np.clip(np.asarray(command, dtype=float), -max_wheel_speed, max_wheel_speed)
+    if time_constant <= 0.0:
+        return target
+    return wheel_speeds + (1.0 - np.exp(-dt / time_constant)) * (target - wheel_speeds)
+
+
+def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:
+    """The pose after moving with a constant body twist for ``dt`` (exact SE(2)).
+
+    Args:
+        X_WR: (x, y, θ) [m, m, rad].
+        twist_R: (v_x, v_y, ω) in the robot frame [m/s, m/s, rad/s].
+    """
+    x, y, theta = X_WR
+    v_x, v_y, omega = twist_R
+    dtheta = omega * dt
+    if abs(dtheta) < 1e-9:
+        a, b = dt, 0.5 * omega * dt * dt  # series of sin(ωt)/ω and (1 − cos ωt)/ω
+    else:
+        a, b = np.sin(dtheta) / omega, (1.0 - np.cos(dtheta)) / omega
+    # Displacement in the start frame, then rotated into the world.
+    d_x, d_y = a * v_x - b * v_y, b * v_x + a * v_y
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([x + c * d_x - s * d_y, y + s * d_x + c * d_y, theta + dtheta])

@@ -135,12 +135,12 @@ def _shape_vertices(shape) -> np.ndarray:
                          "(use Box, Cylinder or Sphere)")
 
 
-def robot_footprint(plant, robot: RobotModel, scene_graph) -> np.ndarray:
-    """Footprint vertices (M, 2) of the robot's collision geometry in frame R.
+def robot_collision_vertices(plant, robot: RobotModel, scene_graph) -> np.ndarray:
+    """Hull vertices (M, 3) of the robot's collision geometry in frame R.
 
-    Every collision shape's hull vertices, placed at the default configuration
-    and projected on the floor. The capsule is convex, so it contains the
-    body iff it contains these points.
+    Every collision shape's hull vertices, placed at the default
+    configuration (the chassis frame is the robot frame R; its origin is on
+    the floor under the centre).
     """
     inspector = scene_graph.model_inspector()
     context = plant.CreateDefaultContext()
@@ -151,10 +151,18 @@ def robot_footprint(plant, robot: RobotModel, scene_graph) -> np.ndarray:
         for geometry_id in plant.GetCollisionGeometriesForBody(body):
             X_BG = inspector.GetPoseInFrame(geometry_id)
             vertices_G = _shape_vertices(inspector.GetShape(geometry_id))
-            points.append((X_RB @ X_BG).multiply(vertices_G.T).T[:, :2])
+            points.append((X_RB @ X_BG).multiply(vertices_G.T).T)
     if not points:
         raise ParameterError("the robot model has no collision geometry to fit a capsule to")
     return np.vstack(points)
+
+
+def robot_footprint(plant, robot: RobotModel, scene_graph) -> np.ndarray:
+    """Footprint vertices (M, 2): the collision hull projected on the floor.
+
+    The capsule is convex, so it contains the body iff it contains these.
+    """
+    return robot_collision_vertices(plant, robot, scene_graph)[:, :2]
 
 
 def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float

@@ -282,6 +282,70 @@ class ControllerSpec:
 
 
 @dataclass
+class SensorSpec:
+    """Sensor imperfections (all off by default).
+
+    Attributes:
+        range_noise_std: σ of Gaussian noise added to every beam [m]. ≥ 0.
+        dropout_probability: chance that a beam has no valid return (reads
+            NaN). In [0, 1].
+        seed: seeds the noise; the same seed gives the same scans.
+        clearance_max_distance: the clearance monitor reports at most this
+            [m] (farther pairs are pruned). > 0.
+    """
+
+    range_noise_std: float = 0.0
+    dropout_probability: float = 0.0
+    seed: int = 0
+    clearance_max_distance: float = 1.0
+
+    def validate(self, prefix: str = "sensors") -> None:
+        require_range(f"{prefix}.range_noise_std", self.range_noise_std, low=0.0)
+        require_range(f"{prefix}.dropout_probability", self.dropout_probability, low=0.0,
+                      high=1.0)
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ScenarioError(f"{prefix}.seed must be an integer >= 0 (got {self.seed!r})")
+        require_range(f"{prefix}.clearance_max_distance", self.clearance_max_distance, low=0.0,
+                      low_inclusive=False)
+
+
+SIMULATION_MODES = ("plant", "kinematic")
+
+
+@dataclass
+class SimulationSpec:
+    """How a scenario is simulated.
+
+    Attributes:
+        mode: "plant" (MultibodyPlant dynamics, contact) or "kinematic" (the
+            base integrates the wheels' twist; the same systems otherwise).
+        time_step: the plant's (or kinematic base's) discrete step [s]. > 0.
+        duration: the time limit [s]. > 0.
+        stuck_time: stop and flag "stuck" when the robot has not come closer
+            to the goal by ``stuck_progress`` within this time [s]; 0 disables.
+        stuck_progress: the progress that counts [m]. > 0.
+        log_period: period of the trajectory log [s]. > 0.
+    """
+
+    mode: str = "plant"
+    time_step: float = 0.01
+    duration: float = 60.0
+    stuck_time: float = 15.0
+    stuck_progress: float = 0.1
+    log_period: float = 0.05
+
+    def validate(self, prefix: str = "simulation") -> None:
+        require_choice(f"{prefix}.mode", self.mode, SIMULATION_MODES)
+        require_range(f"{prefix}.time_step", self.time_step, low=0.0, low_inclusive=False,
+                      high=1.0)
+        require_range(f"{prefix}.duration", self.duration, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.stuck_time", self.stuck_time, low=0.0)
+        require_range(f"{prefix}.stuck_progress", self.stuck_progress, low=0.0,
+                      low_inclusive=False)
+        require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
+
+
+@dataclass
 class Scenario:
     """A whole scenario.
 
@@ -290,7 +354,7 @@ class Scenario:
         description: free text.
         method: "capsule" (Method II, the paper's proposal) or "circle"
             (Method I: a 0.6 m circle, no rotation control).
-        robot, goal, world, controller: see their classes.
+        robot, goal, world, controller, sensors, simulation: see their classes.
     """
 
     name: str = "unnamed"
@@ -300,6 +364,8 @@ class Scenario:
     goal: GoalSpec = field(default_factory=GoalSpec)
     world: WorldSpec = field(default_factory=WorldSpec)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
+    sensors: SensorSpec = field(default_factory=SensorSpec)
+    simulation: SimulationSpec = field(default_factory=SimulationSpec)
 
     def validate(self) -> "Scenario":
         if not isinstance(self.name, str) or not self.name.strip():
@@ -308,6 +374,8 @@ class Scenario:
         self.robot.validate("robot")
         self.goal.validate("goal")
         self.world.validate("world")
+        self.sensors.validate("sensors")
+        self.simulation.validate("simulation")
         self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
         return self
 

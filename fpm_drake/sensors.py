@@ -1,0 +1,265 @@
+"""Sensing systems. Every one reads SceneGraph's ``query_object`` input port —
+never the plant's state of other bodies — and evaluates it afresh in each
+callback.
+
+- :class:`RangeSensor`: a planar scan of N beams from the robot centre.
+- :class:`ObstacleDetector`: circles (cylinders, spheres) within the range and
+  scan points (anything else) in the robot frame.
+- :class:`ClearanceMonitor`: the minimum signed distance between the robot's
+  collision geometry and everything else — the ground truth for "no collision".
+
+Drake has no ray-cast query, so the scan is computed exactly in numpy
+(:mod:`fpm_drake.planar_scene`) from the poses the query object reports and
+the shapes the inspector knows; anchored geometry is converted once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import Box, Cylinder, HalfSpace, QueryObject, Role, Sphere
+from pydrake.systems.framework import LeafSystem
+
+from fpm_drake.directions import direction_grid
+from fpm_drake.planar_scene import (
+    DetectedObstacles,
+    PlanarScene,
+    RangeScan,
+    detect_obstacles,
+    range_scan,
+)
+from fpm_drake.validation import ParameterError, require_range
+
+UPRIGHT_TOLERANCE = 1e-6
+"""|1 − z_G·z_W| below which a cylinder counts as upright (a circle in the plane)."""
+
+
+def planar_pose(X_WF) -> np.ndarray:
+    """(x, y, yaw) of a RigidTransform (the yaw of its x axis in the floor plane)."""
+    R = X_WF.rotation().matrix()
+    p = X_WF.translation()
+    return np.array([p[0], p[1], math.atan2(R[1, 0], R[0, 0])])
+
+
+def _planar_primitive(shape, X_WG):
+    """('circle', [x, y, r], z_range) or ('box', [x, y, yaw, hx, hy], z_range).
+
+    Upright cylinders and spheres become circles; upright boxes rectangles;
+    tilted shapes the rectangle bounding their floor projection (conservative).
+    Returns None for a HalfSpace (a floor is not an obstacle in the plane).
+    """
+    R = X_WG.rotation().matrix()
+    p = X_WG.translation()
+    if isinstance(shape, HalfSpace):
+        return None
+    if isinstance(shape, Sphere):
+        r = shape.radius()
+        return "circle", [p[0], p[1], r], (p[2] - r, p[2] + r)
+    if isinstance(shape, Cylinder):
+        r, half_length = shape.radius(), 0.5 * shape.length()
+        if abs(1.0 - abs(R[2, 2])) < UPRIGHT_TOLERANCE:
+            return "circle", [p[0], p[1], r], (p[2] - half_length, p[2] + half_length)
+        half = np.array([r, r, half_length])
+    elif isinstance(shape, Box):
+        half = 0.5 * np.asarray(shape.size())
+        if abs(1.0 - abs(R[2, 2])) < UPRIGHT_TOLERANCE:
+            yaw = math.atan2(R[1, 0], R[0, 0])
+            return "box", [p[0], p[1], yaw, half[0], half[1]], (p[2] - half[2], p[2] + half[2])
+    else:
+        raise ParameterError(
+            f"sensing supports Box, Cylinder and Sphere obstacles; got {type(shape).__name__} "
+            "(give it a proximity role only if it can be sensed, or approximate it)")
+    # Tilted box or cylinder: the world-axis-aligned bounds of its hull.
+    extent = np.abs(R) @ half
+    return "box", [p[0], p[1], 0.0, extent[0], extent[1]], (p[2] - extent[2], p[2] + extent[2])
+
+
+class SceneReader:
+    """Builds the :class:`PlanarScene` a robot senses from a query object.
+
+    Constructed once the world is complete (plant finalized, every obstacle
+    registered). Anchored geometry is converted here, once; geometry on moving
+    frames (moving obstacles, other robots) is re-posed on every :meth:`read`.
+    Only geometry with a proximity role that reaches into the robot's height
+    band is sensed; the robot's own geometry is excluded.
+    """
+
+    def __init__(self, inspector, own_geometry_ids, height_band):
+        own = set(own_geometry_ids)
+        self._band = height_band
+        world = inspector.world_frame_id()
+        anchored = []
+        self._dynamic = []
+        for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
+            if geometry_id in own:
+                continue
+            shape = inspector.GetShape(geometry_id)
+            if inspector.GetFrameId(geometry_id) == world:
+                primitive = _planar_primitive(shape, inspector.GetPoseInFrame(geometry_id))
+                if primitive is not None and self._in_band(primitive[2]):
+                    anchored.append(primitive)
+            elif not isinstance(shape, HalfSpace):
+                _planar_primitive(shape, inspector.GetPoseInFrame(geometry_id))  # validates
+                self._dynamic.append((geometry_id, shape))
+        self._anchored = PlanarScene(
+            circles=[p[1] for p in anchored if p[0] == "circle"],
+            boxes=[p[1] for p in anchored if p[0] == "box"])
+
+    def _in_band(self, z_range) -> bool:
+        return z_range[1] >= self._band[0] and z_range[0] <= self._band[1]
+
+    @property
+    def num_dynamic(self) -> int:
+        return len(self._dynamic)
+
+    def read(self, query_object) -> PlanarScene:
+        if not self._dynamic:
+            return self._anchored
+        circles, boxes = [], []
+        for geometry_id, shape in self._dynamic:
+            kind, row, z_range = _planar_primitive(shape, query_object.GetPoseInWorld(geometry_id))
+            if self._in_band(z_range):
+                (circles if kind == "circle" else boxes).append(row)
+        return PlanarScene.concatenate([self._anchored, PlanarScene(circles, boxes)])
+
+
+def _query_object_port(system):
+    return system.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
+
+
+class RangeSensor(LeafSystem):
+    """A planar scan of N beams from the robot centre, capped at ``max_range``.
+
+    Beam k points along the robot-frame grid direction ψ_k of
+    :func:`fpm_drake.directions.direction_grid`, so the scan is the range
+    profile d(ψ) of eqs. (16)–(17). Optional seeded Gaussian noise (σ
+    ``noise_std``) and drop-outs (probability ``dropout_probability``; a
+    dropped beam reads NaN: no valid return) are drawn from a generator seeded
+    by (seed, time in µs), so a scan depends only on the seed and the time.
+
+    Input: ``query_object``. Outputs: ``ranges`` (N) and ``range_scan`` (a
+    :class:`fpm_drake.planar_scene.RangeScan`, which also flags the beams that
+    hit a non-circle).
+    """
+
+    def __init__(self, reader: SceneReader, robot_frame_id, num_beams: int, max_range: float,
+                 noise_std: float = 0.0, dropout_probability: float = 0.0, seed: int = 0):
+        super().__init__()
+        require_range("sensors.range_noise_std", noise_std, low=0.0)
+        require_range("sensors.dropout_probability", dropout_probability, low=0.0, high=1.0)
+        self._reader = reader
+        self._frame_id = robot_frame_id
+        self._directions = direction_grid(num_beams)
+        self._max_range = max_range
+        self._noise_std = noise_std
+        self._dropout = dropout_probability
+        self._seed = int(seed)
+        self.query_object_input = _query_object_port(self)
+        self.scan_output = self.DeclareAbstractOutputPort(
+            "range_scan",
+            lambda: AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))),
+            self._calc_scan)
+        self.ranges_output = self.DeclareVectorOutputPort("ranges", num_beams, self._calc_ranges)
+
+    @property
+    def directions(self) -> np.ndarray:
+        return self._directions
+
+    @property
+    def reader(self) -> SceneReader:
+        return self._reader
+
+    def robot_pose(self, query_object) -> np.ndarray:
+        return planar_pose(query_object.GetPoseInWorld(self._frame_id))
+
+    def _calc_scan(self, context, output):
+        query_object = self.query_object_input.Eval(context)
+        scan = range_scan(self._reader.read(query_object), self.robot_pose(query_object),
+                          self._directions, self._max_range)
+        if self._noise_std > 0.0 or self._dropout > 0.0:
+            rng = np.random.default_rng([self._seed, int(round(context.get_time() * 1e6))])
+            ranges = scan.ranges
+            if self._noise_std > 0.0:
+                ranges = np.clip(ranges + rng.normal(0.0, self._noise_std, ranges.shape), 0.0,
+                                 self._max_range)
+            if self._dropout > 0.0:
+                ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
+            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges))
+        output.set_value(scan)
+
+    def _calc_ranges(self, context, output):
+        output.SetFromVector(self.scan_output.Eval(context).ranges)
+
+
+class ObstacleDetector(LeafSystem):
+    """Obstacles within the sensing range, in the robot frame.
+
+    Cylinders and spheres become circles (centre, radius) when their centre is
+    within ``sensing_range`` (eq. 8); every other shape (walls, boxes, another
+    robot) reaches the translational PMF as the range scan's hit points, radius
+    0 (DESIGN.md §6).
+
+    Inputs: ``query_object``, ``range_scan``. Output: ``obstacles`` (a
+    :class:`fpm_drake.planar_scene.DetectedObstacles`).
+    """
+
+    def __init__(self, reader: SceneReader, robot_frame_id, num_beams: int,
+                 sensing_range: float):
+        super().__init__()
+        self._reader = reader
+        self._frame_id = robot_frame_id
+        self._directions = direction_grid(num_beams)
+        self._sensing_range = sensing_range
+        self.query_object_input = _query_object_port(self)
+        self.scan_input = self.DeclareAbstractInputPort(
+            "range_scan",
+            AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))))
+        self.obstacles_output = self.DeclareAbstractOutputPort(
+            "obstacles",
+            lambda: AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)),
+            self._calc_obstacles)
+
+    def _calc_obstacles(self, context, output):
+        query_object = self.query_object_input.Eval(context)
+        scan = self.scan_input.Eval(context)
+        X_WR = planar_pose(query_object.GetPoseInWorld(self._frame_id))
+        output.set_value(detect_obstacles(self._reader.read(query_object), X_WR,
+                                          self._sensing_range, scan, self._directions))
+
+
+class ClearanceMonitor(LeafSystem):
+    """Minimum signed distance [m] between the robot's collision geometry and
+    every other proximity geometry (Drake's signed-distance queries).
+
+    ≤ 0 means contact. Distances beyond ``max_distance`` are reported as
+    ``max_distance`` (the query prunes farther pairs, which keeps it cheap).
+    Pairs excluded from contact by a collision filter (the robot and the
+    moving obstacles, which the plant cannot touch) are queried one by one,
+    so they still count.
+
+    Input: ``query_object``. Output: ``clearance`` (1).
+    """
+
+    def __init__(self, robot_geometry_ids, filtered_geometry_ids=(), max_distance: float = 1.0):
+        super().__init__()
+        self._robot = set(robot_geometry_ids)
+        self._pairs = [(a, b) for a in robot_geometry_ids for b in filtered_geometry_ids]
+        self._max_distance = max_distance
+        self.query_object_input = _query_object_port(self)
+        self.clearance_output = self.DeclareVectorOutputPort("clearance", 1,
+                                                             self._calc_clearance)
+
+    def clearance(self, query_object) -> float:
+        best = self._max_distance
+        for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(self._max_distance):
+            if (pair.id_A in self._robot) != (pair.id_B in self._robot):
+                best = min(best, pair.distance)
+        for id_A, id_B in self._pairs:
+            best = min(best, query_object.ComputeSignedDistancePairClosestPoints(id_A, id_B)
+                       .distance)
+        return best
+
+    def _calc_clearance(self, context, output):
+        output.SetAtIndex(0, self.clearance(self.query_object_input.Eval(context)))

@@ -1,0 +1,540 @@
+"""The Drake world: the omni-wheel robot in a MultibodyPlant, obstacles, sensors.
+
+:func:`make_world` turns a scenario into a Diagram named ``world`` holding the
+plant, the scene graph, the moving obstacles, the omni base drive and the
+sensors, with these ports exported (for the robot named ``robot``):
+
+=============================  =====================================================
+``robot_wheel_speed_command``  input, 4 wheel surface speeds [m/s] (eq. 23 order)
+``robot_state``                output [x, y, θ, v_x, v_y, ω], world frame
+``robot_wheel_speeds``         output, the motors' actual wheel speeds [m/s]
+``robot_ranges``               output, the range scan d(ψ) [m] on the direction grid
+``robot_range_scan``           output, the scan as a RangeScan (abstract)
+``robot_obstacles``            output, detected obstacles (abstract DetectedObstacles)
+``robot_clearance``            output, min signed distance body ↔ world [m]
+``query_object``               output, SceneGraph's query object
+``moving_obstacle_positions``  output, [x, y] of each moving cylinder (if any)
+=============================  =====================================================
+
+Modes: ``plant`` — the chassis rides a PlanarJoint (x, y, yaw) driven by a
+velocity-tracking force on the plant's applied-generalized-force input, with
+contact against the obstacles; ``kinematic`` — no dynamics: the base pose is
+integrated from the wheels' twist and posed in SceneGraph through
+``MultibodyPositionToGeometryPose``; the sensors and ports are the same.
+Roller contact is not simulated in either mode.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddContactMaterial,
+    Box,
+    CollisionFilterDeclaration,
+    Cylinder,
+    FramePoseVector,
+    GeometryFrame,
+    GeometryInstance,
+    GeometrySet,
+    MakePhongIllustrationProperties,
+    PerceptionProperties,
+    ProximityProperties,
+    Rgba,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Adder, MatrixGain
+
+from fpm_drake.capsule import Capsule, fit_capsule
+from fpm_drake.kinematics import (
+    forward_kinematics,
+    integrate_body_twist,
+    motor_response,
+)
+from fpm_drake.parameters import OmniWheelParams
+from fpm_drake.robot_model import (
+    RobotModel,
+    add_wide_robot,
+    check_capsule_contains_body,
+    robot_collision_vertices,
+    robot_footprint,
+    wheel_layout,
+)
+from fpm_drake.sensors import ClearanceMonitor, ObstacleDetector, RangeSensor, SceneReader
+
+POINT_STIFFNESS = 2e5
+"""Point-contact stiffness of the obstacles [N/m], used where hydroelastic
+contact falls back to point contact; the robot model's SDFormat files state
+the same values for its collision geometry."""
+HYDROELASTIC_MODULUS = 5e6
+"""Compliant-hydroelastic modulus of the obstacles and the robot [Pa]. Box–box
+point contact reduces a flat face pushed on a wall to one corner that jumps
+between corners and chatters (measured: 2.4 cm penetration and a ±0.02 m/s
+oscillation under a 300 N push); hydroelastic contact gives a pressure patch
+(0.03 mm, at rest)."""
+MESH_RESOLUTION_HINT = 0.1
+HUNT_CROSSLEY_DISSIPATION = 2.0
+FRICTION = CoulombFriction(0.5, 0.5)
+OBSTACLE_COLOUR = Rgba(0.55, 0.55, 0.6, 1.0)
+MOVING_COLOUR = Rgba(0.9, 0.55, 0.15, 1.0)
+
+
+def contact_properties() -> ProximityProperties:
+    properties = ProximityProperties()
+    AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=POINT_STIFFNESS,
+                       friction=FRICTION, properties=properties)
+    AddCompliantHydroelasticProperties(MESH_RESOLUTION_HINT, HYDROELASTIC_MODULUS, properties)
+    return properties
+
+
+@dataclass
+class RobotSetup:
+    """What the world needs to know about one robot.
+
+    Attributes:
+        name: model instance name, also the port prefix.
+        start: (x, y, θ) start pose.
+        arm: "none", "left" or "right".
+        capsule: the controller's capsule, or None to fit it to the model.
+        drive: a :class:`fpm_drake.scenario.DriveSpec`.
+    """
+
+    name: str
+    start: np.ndarray
+    arm: str
+    capsule: Capsule | None
+    drive: object
+
+
+@dataclass
+class World:
+    """A built world.
+
+    Attributes:
+        diagram: the Diagram named ``world`` (ports: see the module docstring).
+        plant: its MultibodyPlant (in kinematic mode a plant that only holds
+            the model and poses its geometry; it is not stepped).
+        scene_graph: its SceneGraph.
+        robots: one :class:`WorldRobot` per robot.
+        moving_obstacles: the :class:`MovingObstacles` system.
+        mode: "plant" or "kinematic".
+    """
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    robots: list
+    moving_obstacles: object
+    mode: str
+
+
+@dataclass
+class WorldRobot:
+    """Handles to a robot in a built world (for the closed-loop builder)."""
+
+    setup: RobotSetup
+    model: RobotModel
+    capsule: Capsule
+    wheels: OmniWheelParams
+    geometry_ids: list
+
+
+class MovingObstacles(LeafSystem):
+    """Moving cylinders as SceneGraph geometry whose poses this system sets.
+
+    Each :class:`fpm_drake.scenario.MovingCylinderSpec` gets a frame and a
+    cylinder with proximity, illustration and perception roles. The plant
+    never touches these (it only handles its own geometry; the world filters
+    robot ↔ moving-obstacle contact), but sensors and the clearance monitor
+    see them.
+
+    Outputs: ``geometry_pose`` (to SceneGraph) and ``positions`` ([x, y] each).
+    """
+
+    def __init__(self, scene_graph: SceneGraph, specs, height_offset: float = 0.0):
+        super().__init__()
+        self._specs = list(specs)
+        self.source_id = scene_graph.RegisterSource("moving_obstacles")
+        self.frame_ids, self.geometry_ids = [], []
+        properties = contact_properties()
+        for i, spec in enumerate(self._specs):
+            name = spec.name or f"moving_{i}"
+            frame_id = scene_graph.RegisterFrame(self.source_id, GeometryFrame(name))
+            instance = GeometryInstance(RigidTransform([0.0, 0.0, 0.5 * spec.height]),
+                                        Cylinder(spec.radius, spec.height), name)
+            instance.set_proximity_properties(properties)
+            instance.set_illustration_properties(MakePhongIllustrationProperties(
+                MOVING_COLOUR.rgba))
+            instance.set_perception_properties(PerceptionProperties())
+            self.geometry_ids.append(scene_graph.RegisterGeometry(self.source_id, frame_id,
+                                                                  instance))
+            self.frame_ids.append(frame_id)
+        self.DeclareAbstractOutputPort("geometry_pose",
+                                       lambda: _make_pose_vector(), self._calc_poses)
+        self.DeclareVectorOutputPort("positions", 2 * len(self._specs), self._calc_positions)
+
+    def positions(self, t: float) -> np.ndarray:
+        return np.array([spec.position(t) for spec in self._specs]).reshape(-1, 2)
+
+    def _calc_poses(self, context, output):
+        poses = output.get_mutable_value()
+        for frame_id, (x, y) in zip(self.frame_ids, self.positions(context.get_time())):
+            poses.set_value(frame_id, RigidTransform([x, y, 0.0]))
+
+    def _calc_positions(self, context, output):
+        output.SetFromVector(self.positions(context.get_time()).reshape(-1))
+
+
+def _make_pose_vector():
+    from pydrake.common.value import AbstractValue
+
+    return AbstractValue.Make(FramePoseVector())
+
+
+def _robot_mass_and_inertia(plant, model: RobotModel) -> tuple[float, float]:
+    """Total mass [kg] and yaw inertia about the chassis origin [kg m²]."""
+    context = plant.CreateDefaultContext()
+    bodies = [body.index() for body in model.bodies()]
+    spatial = plant.CalcSpatialInertia(context, model.chassis.body_frame(), bodies)
+    return spatial.get_mass(), spatial.CalcRotationalInertia().get_moments()[2]
+
+
+class OmniBaseDrive(LeafSystem):
+    """Wheel-speed commands → motors → base twist → velocity-tracking force.
+
+    The motors are a first-order lag with a speed limit
+    (:func:`fpm_drake.kinematics.motor_response`), updated every plant step.
+    Their speeds give the body twist by forward kinematics (eq. 23's
+    least-squares inverse), rotated into the world; the force on the
+    PlanarJoint's generalized coordinates is ``M·((v_des − v)/τ + ω × v_des)``
+    (the second term feeds forward the turning of the desired world velocity;
+    xy force limited to ``max_force``), the yaw torque ``I/τ·(ω_des − ω)``
+    (limited to ``max_torque``); the wheel joints spin at the motor speeds.
+    With no friction on the joints the tracking error vanishes in steady state.
+
+    Inputs: ``wheel_speed_command`` (4), ``plant_state``.
+    Outputs: ``generalized_force`` (the plant's nv), ``wheel_speeds`` (4).
+    """
+
+    def __init__(self, plant, model: RobotModel, wheels: OmniWheelParams, drive, time_step):
+        super().__init__()
+        self._wheels = wheels
+        self._drive = drive
+        self._dt = time_step
+        self._nv = plant.num_velocities()
+        nx = plant.num_positions() + plant.num_velocities()
+        nq = plant.num_positions()
+        base = model.base_joint
+        self._q_theta = base.position_start() + 2
+        self._v_base = nq + base.velocity_start()
+        self._base_v_index = base.velocity_start()
+        self._wheel_v = np.array([j.velocity_start() for j in model.wheel_joints])
+        self._mass, self._inertia = _robot_mass_and_inertia(plant, model)
+        wheel_body = model.wheel_joints[0].child_body()
+        self._wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
+        self.command_input = self.DeclareVectorInputPort("wheel_speed_command", 4)
+        self.state_input = self.DeclareVectorInputPort("plant_state", nx)
+        self._motors = self.DeclareDiscreteState(4)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_motors)
+        self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
+                                                         self._calc_force)
+        self.wheel_speeds_output = self.DeclareStateOutputPort("wheel_speeds", self._motors)
+
+    def _update_motors(self, context, discrete_state):
+        motors = context.get_discrete_state(self._motors).get_value()
+        command = self.command_input.Eval(context)
+        discrete_state.get_mutable_vector(self._motors).SetFromVector(motor_response(
+            motors, command, self._dt, self._drive.motor_time_constant,
+            self._wheels.max_wheel_speed))
+
+    def _calc_force(self, context, output):
+        x = self.state_input.Eval(context)
+        motors = context.get_discrete_state(self._motors).get_value()
+        v_x, v_y, omega = forward_kinematics(motors, self._wheels.gradient_angle,
+                                             self._wheels.half_diagonal)
+        theta = x[self._q_theta]
+        c, s = math.cos(theta), math.sin(theta)
+        desired = np.array([c * v_x - s * v_y, s * v_x + c * v_y, omega])
+        v = x[self._v_base:self._v_base + 3]
+        tau = self._drive.tracking_time_constant
+        # Feedback on the velocity error plus the feedforward of the desired
+        # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
+        # twist with ω ≠ 0 is tracked without lag in steady state.
+        feedforward = omega * np.array([-desired[1], desired[0]])
+        force = self._mass * ((desired[:2] - v[:2]) / tau + feedforward)
+        norm = float(np.hypot(force[0], force[1]))
+        if norm > self._drive.max_force:
+            force *= self._drive.max_force / norm
+        torque = float(np.clip(self._inertia / tau * (desired[2] - v[2]),
+                               -self._drive.max_torque, self._drive.max_torque))
+        generalized = np.zeros(self._nv)
+        generalized[self._base_v_index:self._base_v_index + 3] = (force[0], force[1], torque)
+        wheel_rates = x[self._v_base - self._base_v_index + self._wheel_v]
+        generalized[self._wheel_v] = self._wheel_inertia / tau * (
+            motors / self._wheels.wheel_radius - wheel_rates)
+        output.SetFromVector(generalized)
+
+
+class KinematicOmniBase(LeafSystem):
+    """The same base without dynamics: motors, forward kinematics, and the
+    pose integrated exactly over each step (constant body twist).
+
+    Input: ``wheel_speed_command`` (4). Outputs: ``robot_state`` [x, y, θ,
+    v_x, v_y, ω] (world frame), ``wheel_speeds`` (4), ``positions`` (x, y, θ
+    and the four wheel angles, for ``MultibodyPositionToGeometryPose``).
+    """
+
+    def __init__(self, wheels: OmniWheelParams, drive, time_step: float, start):
+        super().__init__()
+        self._wheels = wheels
+        self._drive = drive
+        self._dt = time_step
+        initial = np.zeros(11)
+        initial[:3] = start
+        self._state = self.DeclareDiscreteState(initial)  # pose, motors, wheel angles
+        self.command_input = self.DeclareVectorInputPort("wheel_speed_command", 4)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.robot_state_output = self.DeclareVectorOutputPort(
+            "robot_state", 6, self._calc_robot_state, {self.xd_ticket()})
+        self.wheel_speeds_output = self.DeclareVectorOutputPort(
+            "wheel_speeds", 4, self._calc_wheel_speeds, {self.xd_ticket()})
+        self.positions_output = self.DeclareVectorOutputPort(
+            "positions", 7, self._calc_positions, {self.xd_ticket()})
+
+    def _twist_R(self, motors):
+        return forward_kinematics(motors, self._wheels.gradient_angle, self._wheels.half_diagonal)
+
+    def _update(self, context, discrete_state):
+        state = context.get_discrete_state(self._state).get_value()
+        motors = motor_response(state[3:7], self.command_input.Eval(context), self._dt,
+                                self._drive.motor_time_constant, self._wheels.max_wheel_speed)
+        new = np.empty(11)
+        new[:3] = integrate_body_twist(state[:3], self._twist_R(motors), self._dt)
+        new[3:7] = motors
+        new[7:] = state[7:] + motors / self._wheels.wheel_radius * self._dt
+        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+
+    def _calc_robot_state(self, context, output):
+        state = context.get_discrete_state(self._state).get_value()
+        v_x, v_y, omega = self._twist_R(state[3:7])
+        c, s = math.cos(state[2]), math.sin(state[2])
+        output.SetFromVector([state[0], state[1], state[2], c * v_x - s * v_y,
+                              s * v_x + c * v_y, omega])
+
+    def _calc_wheel_speeds(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._state).get_value()[3:7])
+
+    def _calc_positions(self, context, output):
+        state = context.get_discrete_state(self._state).get_value()
+        output.SetFromVector(np.concatenate([state[:3], state[7:]]))
+
+
+class PositionsAssembler(LeafSystem):
+    """Concatenates each robot's positions into the plant's full q vector."""
+
+    def __init__(self, num_positions: int, index_sets):
+        super().__init__()
+        self._index_sets = [np.asarray(indices) for indices in index_sets]
+        self._inputs = [self.DeclareVectorInputPort(f"positions_{i}", len(indices))
+                        for i, indices in enumerate(self._index_sets)]
+        self.DeclareVectorOutputPort("positions", num_positions, self._calc)
+
+    def _calc(self, context, output):
+        q = np.zeros(output.size())
+        for port, indices in zip(self._inputs, self._index_sets):
+            q[indices] = port.Eval(context)
+        output.SetFromVector(q)
+
+
+def _register_static_obstacles(plant, world_spec) -> None:
+    properties = contact_properties()
+    world = plant.world_body()
+    for i, c in enumerate(world_spec.cylinders):
+        X_WG = RigidTransform([c.x, c.y, 0.5 * c.height])
+        name = c.name or f"cylinder_{i}"
+        plant.RegisterCollisionGeometry(world, X_WG, Cylinder(c.radius, c.height), name,
+                                        properties)
+        plant.RegisterVisualGeometry(world, X_WG, Cylinder(c.radius, c.height), name,
+                                     OBSTACLE_COLOUR.rgba)
+    for i, b in enumerate(world_spec.all_boxes()):
+        X_WG = RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [b.x, b.y, 0.5 * b.height])
+        name = b.name or f"box_{i}"
+        shape = Box(b.length, b.width, b.height)
+        plant.RegisterCollisionGeometry(world, X_WG, shape, name, properties)
+        plant.RegisterVisualGeometry(world, X_WG, shape, name, OBSTACLE_COLOUR.rgba)
+
+
+def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | None = None,
+               time_step: float | None = None):
+    """Builds the world of ``scenario`` as a Diagram named ``world``.
+
+    Args:
+        scenario: a :class:`fpm_drake.scenario.Scenario`.
+        robots: the robots; default: the scenario's robot, named ``robot``.
+        mode: "plant" or "kinematic" (default: the scenario's).
+        time_step: the discrete step [s] (default: the scenario's).
+
+    Returns:
+        A :class:`World`: the Diagram and handles to what is inside, with a
+        :class:`WorldRobot` per robot (capsule, wheel layout and geometry, for
+        the controllers).
+    """
+    mode = mode or scenario.simulation.mode
+    time_step = time_step or scenario.simulation.time_step
+    if robots is None:
+        spec = scenario.robot
+        robots = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive)]
+    builder = DiagramBuilder()
+    if mode == "plant":
+        plant, scene_graph = AddMultibodyPlant(
+            MultibodyPlantConfig(time_step=time_step, contact_model="hydroelastic_with_fallback",
+                                 discrete_contact_approximation="lagged"), builder)
+    elif mode == "kinematic":
+        scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+        plant = MultibodyPlant(0.0)
+        plant.set_name("plant")
+        plant.RegisterAsSourceForSceneGraph(scene_graph)
+    else:
+        raise ValueError(f"mode must be 'plant' or 'kinematic' (got {mode!r})")
+
+    models = [add_wide_robot(plant, arm=r.arm, name=r.name, scene_graph=scene_graph)
+              for r in robots]
+    for setup, model in zip(robots, models):
+        model.base_joint.set_default_translation(setup.start[:2])
+        model.base_joint.set_default_rotation(float(setup.start[2]))
+    _register_static_obstacles(plant, scenario.world)
+    plant.Finalize()
+
+    moving = builder.AddNamedSystem("moving_obstacles",
+                                    MovingObstacles(scene_graph, scenario.world.moving_cylinders))
+    builder.Connect(moving.get_output_port(0), scene_graph.get_source_pose_port(moving.source_id))
+
+    inspector = scene_graph.model_inspector()
+    world_robots = []
+    for setup, model in zip(robots, models):
+        footprint = robot_footprint(plant, model, scene_graph)
+        capsule = setup.capsule
+        if capsule is None:
+            capsule = fit_capsule(footprint)
+        else:
+            check_capsule_contains_body(capsule, footprint, where=f"{setup.name}.capsule")
+        wheels = wheel_layout(plant, model, scene_graph, setup.drive.max_wheel_speed)
+        world_robots.append(WorldRobot(setup, model, capsule, wheels,
+                                       model.collision_geometries()))
+    if moving.geometry_ids:
+        # The plant rejects contact with geometry it does not own: exclude the
+        # moving obstacles from contact with everything (sensing and the
+        # clearance monitor still see them).
+        moving_set = GeometrySet(moving.geometry_ids)
+        plant_geometry = [g for g in inspector.GetAllGeometryIds()
+                          if g not in set(moving.geometry_ids)]
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeWithin(moving_set)
+            .ExcludeBetween(GeometrySet(plant_geometry), moving_set))
+
+    forces = []
+    if mode == "kinematic":
+        from pydrake.systems.rendering import MultibodyPositionToGeometryPose
+
+        assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
+            plant.num_positions(), [_position_indices(plant, r.model) for r in world_robots]))
+        to_pose = builder.AddNamedSystem("positions_to_poses",
+                                         MultibodyPositionToGeometryPose(plant))
+        builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
+        builder.Connect(to_pose.get_output_port(),
+                        scene_graph.get_source_pose_port(plant.get_source_id()))
+
+    num_beams = scenario.controller.num_directions
+    sensing_range = scenario.controller.translational.sensing_range
+    sensors = scenario.sensors
+    for i, robot in enumerate(world_robots):
+        name = robot.setup.name
+        model = robot.model
+        if mode == "plant":
+            drive = builder.AddNamedSystem(f"{name}_drive", OmniBaseDrive(
+                plant, model, robot.wheels, robot.setup.drive, time_step))
+            builder.Connect(plant.get_state_output_port(), drive.state_input)
+            forces.append(drive.force_output)
+            selector = builder.AddNamedSystem(f"{name}_state_estimator", MatrixGain(
+                _base_state_selector(plant, model)))
+            builder.Connect(plant.get_state_output_port(), selector.get_input_port())
+            state_port, wheel_port, command_port = (selector.get_output_port(),
+                                                    drive.wheel_speeds_output,
+                                                    drive.command_input)
+        else:
+            base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
+                robot.wheels, robot.setup.drive, time_step, robot.setup.start))
+            builder.Connect(base.positions_output, assembler.get_input_port(i))
+            state_port, wheel_port, command_port = (base.robot_state_output,
+                                                    base.wheel_speeds_output,
+                                                    base.command_input)
+        frame_id = plant.GetBodyFrameIdOrThrow(model.chassis.index())
+        heights = robot_collision_vertices(plant, model, scene_graph)[:, 2]
+        reader = SceneReader(inspector, robot.geometry_ids, (heights.min(), heights.max()))
+        ranges = builder.AddNamedSystem(f"{name}_range_sensor", RangeSensor(
+            reader, frame_id, num_beams, sensing_range, sensors.range_noise_std,
+            sensors.dropout_probability, sensors.seed + i))
+        detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
+            reader, frame_id, num_beams, sensing_range))
+        clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
+            robot.geometry_ids, moving.geometry_ids, sensors.clearance_max_distance))
+        for system in (ranges, detector, clearance):
+            builder.Connect(scene_graph.get_query_output_port(), system.query_object_input)
+        builder.Connect(ranges.scan_output, detector.scan_input)
+
+        builder.ExportInput(command_port, f"{name}_wheel_speed_command")
+        builder.ExportOutput(state_port, f"{name}_state")
+        builder.ExportOutput(wheel_port, f"{name}_wheel_speeds")
+        builder.ExportOutput(ranges.ranges_output, f"{name}_ranges")
+        builder.ExportOutput(ranges.scan_output, f"{name}_range_scan")
+        builder.ExportOutput(detector.obstacles_output, f"{name}_obstacles")
+        builder.ExportOutput(clearance.clearance_output, f"{name}_clearance")
+
+    if mode == "plant":
+        force_input = plant.get_applied_generalized_force_input_port()
+        if len(forces) == 1:
+            builder.Connect(forces[0], force_input)
+        else:
+            adder = builder.AddNamedSystem("force_adder",
+                                           Adder(len(forces), plant.num_velocities()))
+            for i, port in enumerate(forces):
+                builder.Connect(port, adder.get_input_port(i))
+            builder.Connect(adder.get_output_port(), force_input)
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    if moving.geometry_ids:
+        builder.ExportOutput(moving.get_output_port(1), "moving_obstacle_positions")
+    diagram = builder.Build()
+    diagram.set_name("world")
+    return World(diagram, plant, scene_graph, world_robots, moving, mode)
+
+
+def _position_indices(plant, model: RobotModel) -> np.ndarray:
+    """The robot's positions in the plant's q: x, y, θ, then the wheel angles."""
+    start = model.base_joint.position_start()
+    return np.array([start, start + 1, start + 2]
+                    + [j.position_start() for j in model.wheel_joints])
+
+
+def _base_state_selector(plant, model: RobotModel) -> np.ndarray:
+    """A 6 × nx matrix picking [x, y, θ, ẋ, ẏ, θ̇] from the plant state.
+
+    PlanarJoint velocities are expressed in the world (its parent frame).
+    """
+    nq = plant.num_positions()
+    q0 = model.base_joint.position_start()
+    v0 = nq + model.base_joint.velocity_start()
+    selector = np.zeros((6, nq + plant.num_velocities()))
+    for row, column in enumerate([q0, q0 + 1, q0 + 2, v0, v0 + 1, v0 + 2]):
+        selector[row, column] = 1.0
+    return selector
