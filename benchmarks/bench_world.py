@@ -37,8 +37,9 @@ def clutter_yaml(seed=0) -> str:
     while len(boxes) < 6:
         x, y = rng.uniform(-6, 6, 2)
         if np.hypot(x, y) > 2.0:
-            boxes.append(f"{{x: {x:.3f}, y: {y:.3f}, yaw: {rng.uniform(-3, 3):.3f}, "
-                         f"length: {rng.uniform(0.3, 1.5):.3f}, width: {rng.uniform(0.2, 0.6):.3f}}}")
+            yaw, length, width = rng.uniform(-3, 3), rng.uniform(0.3, 1.5), rng.uniform(0.2, 0.6)
+            boxes.append(f"{{x: {x:.3f}, y: {y:.3f}, yaw: {yaw:.3f}, "
+                         f"length: {length:.3f}, width: {width:.3f}}}")
     return f"{{cylinders: [{', '.join(cylinders)}], boxes: [{', '.join(boxes)}]}}"
 
 
@@ -118,7 +119,8 @@ def main():
     s = result["sensing"]
     print(f"scan: {s['beams']} beams, {s['cylinders']} cylinders + {s['boxes']} boxes")
     print("| what | median [µs] |\n|---|---:|")
-    print(f"| RangeSensor output (query object → scene → ray casting) | {s['range_sensor_us']:.0f} |")
+    print("| RangeSensor output (query object → scene → ray casting) | "
+          f"{s['range_sensor_us']:.0f} |")
     print(f"| ray casting alone (numpy) | {s['ray_casting_numpy_us']:.0f} |")
     print(f"| RangeSensor + ObstacleDetector | {s['range_sensor_and_detector_us']:.0f} |")
     print("\nopen loop, 20 s simulated, best of 3")
