@@ -14,6 +14,7 @@ import sys
 from fpm_drake.validation import ParameterError
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
+DEFAULT_SIMULATE_SCENARIO = "paper_gap_method_2"
 
 
 def _print_decision(scenario, summary: dict) -> None:
@@ -42,6 +43,40 @@ def cmd_decide(args) -> int:
     return 0
 
 
+def _print_summary(summary: dict, out_dir) -> None:
+    outcome = summary["outcome"].replace("_", " ")
+    print(f"scenario {summary['scenario']} ({summary['method']}, {summary['mode']} mode): "
+          f"{outcome} after {summary['sim_time_s']:.2f} s simulated "
+          f"({summary['wall_time_s']:.2f} s wall, {summary['real_time_factor']:.0f}x real time)")
+    if summary["reached_goal"]:
+        print(f"  time to goal {summary['time_to_goal_s']:.2f} s")
+    x, y, theta = summary["final_pose"]
+    print(f"  path length {summary['path_length_m']:.2f} m, minimum clearance "
+          f"{summary['min_clearance_m']:.3f} m, final pose ({x:.3f} m, {y:.3f} m, "
+          f"{theta:+.3f} rad)")
+    if out_dir is not None:
+        print(f"  written to {out_dir}/")
+
+
+def cmd_simulate(args) -> int:
+    from pathlib import Path
+
+    from fpm_drake.scenario import load_named_scenario
+    from fpm_drake.simulation import simulate
+
+    scenario = load_named_scenario(args.scenario)
+    if args.duration is not None and not args.duration > 0:
+        raise ParameterError(f"--duration must be > 0 (got {args.duration})")
+    out_dir = Path(args.out) if args.out else Path("out") / scenario.name
+    result = simulate(scenario, out_dir=out_dir, method=args.method, mode=args.mode,
+                      duration=args.duration)
+    if args.json:
+        print(json.dumps(result.summary, indent=2))
+    else:
+        _print_summary(result.summary, out_dir)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fpm-drake",
@@ -55,6 +90,22 @@ def build_parser() -> argparse.ArgumentParser:
                         help="scenario file or built-in name (default: %(default)s)")
     decide.add_argument("--json", action="store_true", help="print one JSON object")
     decide.set_defaults(func=cmd_decide)
+
+    simulate = commands.add_parser(
+        "simulate", help="run the closed loop and export the trajectory",
+        description="Runs the closed loop (FPM controllers, omni base, sensors) until the goal, "
+                    "a contact, no progress, or the time limit; writes trajectory.csv, "
+                    "trajectory.npz and summary.json.")
+    simulate.add_argument("scenario", nargs="?", default=DEFAULT_SIMULATE_SCENARIO,
+                          help="scenario file or built-in name (default: %(default)s)")
+    simulate.add_argument("--out", help="output folder (default: out/<scenario name>)")
+    simulate.add_argument("--method", choices=("capsule", "circle"),
+                          help="override the scenario's method")
+    simulate.add_argument("--mode", choices=("plant", "kinematic"),
+                          help="override the simulation mode")
+    simulate.add_argument("--duration", type=float, help="time limit [s]")
+    simulate.add_argument("--json", action="store_true", help="print summary.json")
+    simulate.set_defaults(func=cmd_simulate)
     return parser
 
 

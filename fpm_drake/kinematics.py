@@ -7,6 +7,9 @@ A body twist ``V_R = (v_x, v_y, ω)`` is expressed in the robot frame R
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 
 
@@ -28,15 +31,26 @@ def wheel_positions(gradient_angle: float, half_diagonal: float) -> np.ndarray:
     return half_diagonal * np.stack([np.cos(beta), np.sin(beta)], axis=1)
 
 
+@functools.lru_cache(maxsize=64)
 def wheel_jacobian(gradient_angle: float, half_diagonal: float) -> np.ndarray:
-    """The 4×3 matrix of eq. (23), mapping (v_x, v_y, ω) to wheel speeds."""
-    c, s, R = np.cos(gradient_angle), np.sin(gradient_angle), half_diagonal
-    return np.array([[c, s, R], [-c, s, R], [-c, -s, R], [c, -s, R]])
+    """The 4×3 matrix of eq. (23), mapping (v_x, v_y, ω) to wheel speeds (read-only)."""
+    c, s, R = math.cos(gradient_angle), math.sin(gradient_angle), half_diagonal
+    jacobian = np.array([[c, s, R], [-c, s, R], [-c, -s, R], [c, -s, R]])
+    jacobian.setflags(write=False)
+    return jacobian
+
+
+@functools.lru_cache(maxsize=64)
+def _wheel_jacobian_pinv(gradient_angle: float, half_diagonal: float) -> np.ndarray:
+    pinv = np.linalg.pinv(wheel_jacobian(gradient_angle, half_diagonal))
+    pinv.setflags(write=False)
+    return pinv
 
 
 def inverse_kinematics(twist_R, gradient_angle: float, half_diagonal: float) -> np.ndarray:
     """Eq. (23): wheel speeds (…, 4) [m/s] for body twists (…, 3)."""
-    return np.asarray(twist_R, dtype=float) @ wheel_jacobian(gradient_angle, half_diagonal).T
+    J = wheel_jacobian(float(gradient_angle), float(half_diagonal))
+    return np.asarray(twist_R, dtype=float) @ J.T
 
 
 def forward_kinematics(wheel_speeds, gradient_angle: float, half_diagonal: float) -> np.ndarray:
@@ -46,7 +60,7 @@ def forward_kinematics(wheel_speeds, gradient_angle: float, half_diagonal: float
     twist that best explains the measured speeds (exact when they are
     consistent, e.g. produced by :func:`inverse_kinematics`).
     """
-    J_pinv = np.linalg.pinv(wheel_jacobian(gradient_angle, half_diagonal))
+    J_pinv = _wheel_jacobian_pinv(float(gradient_angle), float(half_diagonal))
     return np.asarray(wheel_speeds, dtype=float) @ J_pinv.T
 
 
@@ -81,10 +95,10 @@ def motor_response(wheel_speeds, command, dt: float, time_constant: float,
 
     ``v ← v + (1 − e^{−dt/τ})·(clip(u, ±v_max) − v)``; τ = 0 follows at once.
     """
-    target = np.clip(np.asarray(command, dtype=float), -max_wheel_speed, max_wheel_speed)
+    target = np.minimum(np.maximum(command, -max_wheel_speed), max_wheel_speed)
     if time_constant <= 0.0:
         return target
-    return wheel_speeds + (1.0 - np.exp(-dt / time_constant)) * (target - wheel_speeds)
+    return wheel_speeds + (1.0 - math.exp(-dt / time_constant)) * (target - wheel_speeds)
 
 
 def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:

@@ -9,9 +9,13 @@ scenario file. Both then call :func:`range_scan` and :func:`detect_obstacles`.
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from fpm_drake.directions import MIN_DIRECTIONS, direction_grid
 
 
 def _empty(columns: int) -> np.ndarray:
@@ -49,15 +53,22 @@ def ray_circle_distances(origin, directions_W, circles) -> np.ndarray:
 
     0 where the origin is inside (or on) the circle.
     """
-    centre = circles[:, None, :2] - np.asarray(origin, dtype=float)[None, None, :]
-    u = np.stack([np.cos(directions_W), np.sin(directions_W)], axis=-1)[None, :, :]
-    b = np.sum(centre * u, axis=-1)  # projection of the centre on the ray
-    c = np.sum(centre**2, axis=-1) - circles[:, None, 2] ** 2  # > 0: origin outside
-    disc = b**2 - c
-    with np.errstate(invalid="ignore"):
-        t = b - np.sqrt(disc)
-    hit = (disc >= 0.0) & (t >= 0.0)
-    return np.where(c <= 0.0, 0.0, np.where(hit, t, np.inf))
+    directions_W = np.asarray(directions_W, dtype=float)
+    return _ray_circles(np.asarray(origin, dtype=float), np.cos(directions_W),
+                        np.sin(directions_W), np.asarray(circles, dtype=float).reshape(-1, 3))
+
+
+def _ray_circles(origin, u_x, u_y, circles) -> np.ndarray:
+    c_x = circles[:, 0] - origin[0]
+    c_y = circles[:, 1] - origin[1]
+    b = c_x[:, None] * u_x + c_y[:, None] * u_y  # the centre projected on each ray
+    c = c_x * c_x + c_y * c_y - circles[:, 2] ** 2  # > 0: the origin is outside
+    disc = b * b - c[:, None]
+    t = b - np.sqrt(np.maximum(disc, 0.0))
+    distance = np.where((disc >= 0.0) & (t >= 0.0), t, np.inf)
+    if np.any(c <= 0.0):
+        distance[c <= 0.0] = 0.0
+    return distance
 
 
 def ray_box_distances(origin, directions_W, boxes) -> np.ndarray:
@@ -65,17 +76,23 @@ def ray_box_distances(origin, directions_W, boxes) -> np.ndarray:
 
     inf for a miss, 0 where the origin is inside the rectangle.
     """
-    origin = np.asarray(origin, dtype=float)
+    directions_W = np.asarray(directions_W, dtype=float)
+    return _ray_boxes(np.asarray(origin, dtype=float), np.cos(directions_W),
+                      np.sin(directions_W), np.asarray(boxes, dtype=float).reshape(-1, 5))
+
+
+def _ray_boxes(origin, u_x, u_y, boxes) -> np.ndarray:
     c, s = np.cos(boxes[:, 2]), np.sin(boxes[:, 2])
-    offset = origin[None, :] - boxes[:, :2]
-    # Origin and ray directions in each box frame B.
-    o_x = (c * offset[:, 0] + s * offset[:, 1])[:, None]
-    o_y = (-s * offset[:, 0] + c * offset[:, 1])[:, None]
-    relative = np.asarray(directions_W)[None, :] - boxes[:, 2, None]
-    u_x, u_y = np.cos(relative), np.sin(relative)
+    d_x = origin[0] - boxes[:, 0]
+    d_y = origin[1] - boxes[:, 1]
+    # The origin and the ray directions in each box frame B.
+    o_x = (c * d_x + s * d_y)[:, None]
+    o_y = (c * d_y - s * d_x)[:, None]
+    b_x = c[:, None] * u_x + s[:, None] * u_y
+    b_y = c[:, None] * u_y - s[:, None] * u_x
     h_x, h_y = boxes[:, 3, None], boxes[:, 4, None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv_x, inv_y = 1.0 / u_x, 1.0 / u_y
+        inv_x, inv_y = 1.0 / b_x, 1.0 / b_y
         tx1, tx2 = (-h_x - o_x) * inv_x, (h_x - o_x) * inv_x
         ty1, ty2 = (-h_y - o_y) * inv_y, (h_y - o_y) * inv_y
     # A ray parallel to a slab: inside it for all t (±inf) or never (nan→miss).
@@ -84,6 +101,15 @@ def ray_box_distances(origin, directions_W, boxes) -> np.ndarray:
     inside = (np.abs(o_x) <= h_x) & (np.abs(o_y) <= h_y)
     hit = (t_near <= t_far) & (t_far >= 0.0)
     return np.where(inside, 0.0, np.where(hit, np.maximum(t_near, 0.0), np.inf))
+
+
+@functools.lru_cache(maxsize=32)
+def _grid_cos_sin(num_directions: int) -> tuple[np.ndarray, np.ndarray]:
+    grid = direction_grid(num_directions)
+    cos, sin = np.cos(grid), np.sin(grid)
+    cos.setflags(write=False)
+    sin.setflags(write=False)
+    return cos, sin
 
 
 @dataclass
@@ -95,10 +121,12 @@ class RangeScan:
             the maximum range [m].
         hit_box: (N,) True where that first surface belongs to a rectangle
             (reported to the translational PMF as a scan point).
+        X_WR: the pose (x, y, θ) the scan was taken from.
     """
 
     ranges: np.ndarray
     hit_box: np.ndarray
+    X_WR: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:
@@ -111,16 +139,37 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
         max_range: the range cap a [m].
     """
     x, y, theta = (float(v) for v in X_WR)
-    directions_W = np.asarray(directions_R, dtype=float) + theta
-    n_beams = directions_W.shape[0]
-    to_circles = (ray_circle_distances((x, y), directions_W, scene.circles).min(axis=0)
-                  if len(scene.circles) else np.full(n_beams, np.inf))
-    to_boxes = (ray_box_distances((x, y), directions_W, scene.boxes).min(axis=0)
-                if len(scene.boxes) else np.full(n_beams, np.inf))
-    nearest = np.minimum(to_circles, to_boxes)
-    ranges = np.minimum(nearest, max_range)
+    directions_R = np.asarray(directions_R, dtype=float)
+    n_beams = directions_R.shape[0]
+    c, s = math.cos(theta), math.sin(theta)
+    if _is_grid(directions_R):
+        cos_R, sin_R = _grid_cos_sin(n_beams)
+    else:
+        cos_R, sin_R = np.cos(directions_R), np.sin(directions_R)
+    u_x, u_y = c * cos_R - s * sin_R, s * cos_R + c * sin_R  # beams in the world
+    origin = np.array([x, y])
+    # Only shapes that can be hit within the range are cast against.
+    circles = scene.circles
+    if len(circles):
+        circles = circles[np.hypot(circles[:, 0] - x, circles[:, 1] - y)
+                          < max_range + circles[:, 2]]
+    boxes = scene.boxes
+    if len(boxes):
+        boxes = boxes[np.hypot(boxes[:, 0] - x, boxes[:, 1] - y)
+                      < max_range + np.hypot(boxes[:, 3], boxes[:, 4])]
+    to_circles = (_ray_circles(origin, u_x, u_y, circles).min(axis=0) if len(circles)
+                  else np.full(n_beams, np.inf))
+    to_boxes = (_ray_boxes(origin, u_x, u_y, boxes).min(axis=0) if len(boxes)
+                else np.full(n_beams, np.inf))
+    ranges = np.minimum(np.minimum(to_circles, to_boxes), max_range)
     hit_box = (to_boxes <= to_circles) & (to_boxes < max_range)
-    return RangeScan(ranges, hit_box)
+    return RangeScan(ranges, hit_box, np.array([x, y, theta]))
+
+
+def _is_grid(directions) -> bool:
+    """True for the (cached) array of ``direction_grid(N)``: its cos/sin are cached too."""
+    n = directions.shape[0]
+    return n >= MIN_DIRECTIONS and directions is direction_grid(n)
 
 
 @dataclass

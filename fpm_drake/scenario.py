@@ -319,7 +319,10 @@ class SimulationSpec:
     Attributes:
         mode: "plant" (MultibodyPlant dynamics, contact) or "kinematic" (the
             base integrates the wheels' twist; the same systems otherwise).
-        time_step: the plant's (or kinematic base's) discrete step [s]. > 0.
+        time_step: the plant's discrete step [s]. In (0, 1].
+        kinematic_time_step: the kinematic base's step [s]; without dynamics
+            nothing is gained below the control period, so that is the
+            default. In (0, 1].
         duration: the time limit [s]. > 0.
         stuck_time: stop and flag "stuck" when the robot has not come closer
             to the goal by ``stuck_progress`` within this time [s]; 0 disables.
@@ -329,6 +332,7 @@ class SimulationSpec:
 
     mode: str = "plant"
     time_step: float = 0.01
+    kinematic_time_step: float = 0.05
     duration: float = 60.0
     stuck_time: float = 15.0
     stuck_progress: float = 0.1
@@ -338,11 +342,17 @@ class SimulationSpec:
         require_choice(f"{prefix}.mode", self.mode, SIMULATION_MODES)
         require_range(f"{prefix}.time_step", self.time_step, low=0.0, low_inclusive=False,
                       high=1.0)
+        require_range(f"{prefix}.kinematic_time_step", self.kinematic_time_step, low=0.0,
+                      low_inclusive=False, high=1.0)
         require_range(f"{prefix}.duration", self.duration, low=0.0, low_inclusive=False)
         require_range(f"{prefix}.stuck_time", self.stuck_time, low=0.0)
         require_range(f"{prefix}.stuck_progress", self.stuck_progress, low=0.0,
                       low_inclusive=False)
         require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
+
+    def step_for(self, mode: str) -> float:
+        """The discrete step of ``mode``."""
+        return self.time_step if mode == "plant" else self.kinematic_time_step
 
 
 @dataclass

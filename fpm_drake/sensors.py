@@ -186,7 +186,7 @@ class RangeSensor(LeafSystem):
                                  self._max_range)
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
-            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges))
+            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR)
         output.set_value(scan)
 
     def _calc_ranges(self, context, output):
@@ -222,11 +222,10 @@ class ObstacleDetector(LeafSystem):
             self._calc_obstacles)
 
     def _calc_obstacles(self, context, output):
-        query_object = self.query_object_input.Eval(context)
-        scan = self.scan_input.Eval(context)
-        X_WR = planar_pose(query_object.GetPoseInWorld(self._frame_id))
-        output.set_value(detect_obstacles(self._reader.read(query_object), X_WR,
-                                          self._sensing_range, scan, self._directions))
+        scan = self.scan_input.Eval(context)  # also gives the pose it was taken from
+        scene = self._reader.read(self.query_object_input.Eval(context))
+        output.set_value(detect_obstacles(scene, scan.X_WR, self._sensing_range, scan,
+                                          self._directions))
 
 
 class ClearanceMonitor(LeafSystem):

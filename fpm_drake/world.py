@@ -54,14 +54,10 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import Adder, MatrixGain
+from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
 
 from fpm_drake.capsule import Capsule, fit_capsule
-from fpm_drake.kinematics import (
-    forward_kinematics,
-    integrate_body_twist,
-    motor_response,
-)
+from fpm_drake.kinematics import forward_kinematics, integrate_body_twist
 from fpm_drake.parameters import OmniWheelParams
 from fpm_drake.robot_model import (
     RobotModel,
@@ -210,12 +206,35 @@ def _robot_mass_and_inertia(plant, model: RobotModel) -> tuple[float, float]:
     return spatial.get_mass(), spatial.CalcRotationalInertia().get_moments()[2]
 
 
-class OmniBaseDrive(LeafSystem):
-    """Wheel-speed commands → motors → base twist → velocity-tracking force.
+def _forward_matrix(wheels: OmniWheelParams) -> np.ndarray:
+    """The 3×4 least-squares inverse of eq. (23) (forward kinematics)."""
+    return forward_kinematics(np.eye(4), wheels.gradient_angle, wheels.half_diagonal).T
 
-    The motors are a first-order lag with a speed limit
-    (:func:`fpm_drake.kinematics.motor_response`), updated every plant step.
-    Their speeds give the body twist by forward kinematics (eq. 23's
+
+def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_step: float):
+    """The wheel-motor model as Drake primitives: the command clamped to the
+    speed limit (``Saturation``), then an exactly discretised first-order lag
+    (a discrete ``LinearSystem``, x ← a·x + (1 − a)·u with a = e^{−Δt/τ}).
+
+    The same model as :func:`fpm_drake.kinematics.motor_response`, in C++
+    so that it costs nothing per step. Returns (input port, output port): the
+    wheel-speed command in, the motors' actual speeds out [m/s].
+    """
+    limit = np.full(4, wheels.max_wheel_speed)
+    clamp = builder.AddNamedSystem(f"{name}_motor_limits", Saturation(-limit, limit))
+    tau = drive.motor_time_constant
+    a = math.exp(-time_step / tau) if tau > 0.0 else 0.0
+    lag = builder.AddNamedSystem(f"{name}_motors", LinearSystem(
+        A=a * np.eye(4), B=(1.0 - a) * np.eye(4), C=np.eye(4), D=np.zeros((4, 4)),
+        time_period=time_step))
+    builder.Connect(clamp.get_output_port(), lag.get_input_port())
+    return clamp.get_input_port(), lag.get_output_port()
+
+
+class OmniBaseDrive(LeafSystem):
+    """Motor speeds → base twist → velocity-tracking force on the plant.
+
+    The motors' speeds give the body twist by forward kinematics (eq. 23's
     least-squares inverse), rotated into the world; the force on the
     PlanarJoint's generalized coordinates is ``M·((v_des − v)/τ + ω × v_des)``
     (the second term feeds forward the turning of the desired world velocity;
@@ -223,15 +242,14 @@ class OmniBaseDrive(LeafSystem):
     (limited to ``max_torque``); the wheel joints spin at the motor speeds.
     With no friction on the joints the tracking error vanishes in steady state.
 
-    Inputs: ``wheel_speed_command`` (4), ``plant_state``.
-    Outputs: ``generalized_force`` (the plant's nv), ``wheel_speeds`` (4).
+    Inputs: ``wheel_speeds`` (4, the motors' speeds), ``plant_state``.
+    Output: ``generalized_force`` (the plant's nv).
     """
 
-    def __init__(self, plant, model: RobotModel, wheels: OmniWheelParams, drive, time_step):
+    def __init__(self, plant, model: RobotModel, wheels: OmniWheelParams, drive):
         super().__init__()
         self._wheels = wheels
         self._drive = drive
-        self._dt = time_step
         self._nv = plant.num_velocities()
         nx = plant.num_positions() + plant.num_velocities()
         nq = plant.num_positions()
@@ -242,102 +260,80 @@ class OmniBaseDrive(LeafSystem):
         self._wheel_v = np.array([j.velocity_start() for j in model.wheel_joints])
         self._mass, self._inertia = _robot_mass_and_inertia(plant, model)
         wheel_body = model.wheel_joints[0].child_body()
-        self._wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
-        self.command_input = self.DeclareVectorInputPort("wheel_speed_command", 4)
+        wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
+        self._wheel_gain = wheel_inertia / drive.tracking_time_constant
+        self._wheel_v_in_state = nq + self._wheel_v
+        self._forward = _forward_matrix(wheels)
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
         self.state_input = self.DeclareVectorInputPort("plant_state", nx)
-        self._motors = self.DeclareDiscreteState(4)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_motors)
         self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
                                                          self._calc_force)
-        self.wheel_speeds_output = self.DeclareStateOutputPort("wheel_speeds", self._motors)
-
-    def _update_motors(self, context, discrete_state):
-        motors = context.get_discrete_state(self._motors).get_value()
-        command = self.command_input.Eval(context)
-        discrete_state.get_mutable_vector(self._motors).SetFromVector(motor_response(
-            motors, command, self._dt, self._drive.motor_time_constant,
-            self._wheels.max_wheel_speed))
 
     def _calc_force(self, context, output):
         x = self.state_input.Eval(context)
-        motors = context.get_discrete_state(self._motors).get_value()
-        v_x, v_y, omega = forward_kinematics(motors, self._wheels.gradient_angle,
-                                             self._wheels.half_diagonal)
+        motors = self.wheel_speeds_input.Eval(context)
+        v_x, v_y, omega = self._forward @ motors  # eq. (23)'s least-squares inverse
         theta = x[self._q_theta]
         c, s = math.cos(theta), math.sin(theta)
-        desired = np.array([c * v_x - s * v_y, s * v_x + c * v_y, omega])
+        desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
         v = x[self._v_base:self._v_base + 3]
         tau = self._drive.tracking_time_constant
         # Feedback on the velocity error plus the feedforward of the desired
         # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
         # twist with ω ≠ 0 is tracked without lag in steady state.
-        feedforward = omega * np.array([-desired[1], desired[0]])
-        force = self._mass * ((desired[:2] - v[:2]) / tau + feedforward)
-        norm = float(np.hypot(force[0], force[1]))
+        f_x = self._mass * ((desired_x - v[0]) / tau - omega * desired_y)
+        f_y = self._mass * ((desired_y - v[1]) / tau + omega * desired_x)
+        norm = math.hypot(f_x, f_y)
         if norm > self._drive.max_force:
-            force *= self._drive.max_force / norm
-        torque = float(np.clip(self._inertia / tau * (desired[2] - v[2]),
-                               -self._drive.max_torque, self._drive.max_torque))
+            f_x, f_y = f_x * self._drive.max_force / norm, f_y * self._drive.max_force / norm
+        torque = min(max(self._inertia / tau * (omega - v[2]), -self._drive.max_torque),
+                     self._drive.max_torque)
         generalized = np.zeros(self._nv)
-        generalized[self._base_v_index:self._base_v_index + 3] = (force[0], force[1], torque)
-        wheel_rates = x[self._v_base - self._base_v_index + self._wheel_v]
-        generalized[self._wheel_v] = self._wheel_inertia / tau * (
-            motors / self._wheels.wheel_radius - wheel_rates)
+        generalized[self._base_v_index:self._base_v_index + 3] = (f_x, f_y, torque)
+        wheel_rates = x[self._wheel_v_in_state]
+        generalized[self._wheel_v] = self._wheel_gain * (motors / self._wheels.wheel_radius
+                                                         - wheel_rates)
         output.SetFromVector(generalized)
 
 
 class KinematicOmniBase(LeafSystem):
-    """The same base without dynamics: motors, forward kinematics, and the
-    pose integrated exactly over each step (constant body twist).
+    """The base without dynamics: the motors' speeds → body twist (forward
+    kinematics) → the pose, integrated exactly over each step (constant body
+    twist, :func:`fpm_drake.kinematics.integrate_body_twist`).
 
-    Input: ``wheel_speed_command`` (4). Outputs: ``robot_state`` [x, y, θ,
-    v_x, v_y, ω] (world frame), ``wheel_speeds`` (4), ``positions`` (x, y, θ
-    and the four wheel angles, for ``MultibodyPositionToGeometryPose``).
+    Input: ``wheel_speeds`` (4, the motors' speeds). Outputs: ``robot_state``
+    [x, y, θ, v_x, v_y, ω] (world frame) and ``positions`` (x, y, θ and the
+    four wheel angles, for ``MultibodyPositionToGeometryPose``).
     """
 
-    def __init__(self, wheels: OmniWheelParams, drive, time_step: float, start):
+    def __init__(self, wheels: OmniWheelParams, time_step: float, start):
         super().__init__()
         self._wheels = wheels
-        self._drive = drive
         self._dt = time_step
-        initial = np.zeros(11)
+        self._forward = _forward_matrix(wheels)
+        initial = np.zeros(7)
         initial[:3] = start
-        self._state = self.DeclareDiscreteState(initial)  # pose, motors, wheel angles
-        self.command_input = self.DeclareVectorInputPort("wheel_speed_command", 4)
+        self._state = self.DeclareDiscreteState(initial)  # pose, wheel angles
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.robot_state_output = self.DeclareVectorOutputPort(
-            "robot_state", 6, self._calc_robot_state, {self.xd_ticket()})
-        self.wheel_speeds_output = self.DeclareVectorOutputPort(
-            "wheel_speeds", 4, self._calc_wheel_speeds, {self.xd_ticket()})
-        self.positions_output = self.DeclareVectorOutputPort(
-            "positions", 7, self._calc_positions, {self.xd_ticket()})
-
-    def _twist_R(self, motors):
-        return forward_kinematics(motors, self._wheels.gradient_angle, self._wheels.half_diagonal)
+            "robot_state", 6, self._calc_robot_state)
+        self.positions_output = self.DeclareStateOutputPort("positions", self._state)
 
     def _update(self, context, discrete_state):
         state = context.get_discrete_state(self._state).get_value()
-        motors = motor_response(state[3:7], self.command_input.Eval(context), self._dt,
-                                self._drive.motor_time_constant, self._wheels.max_wheel_speed)
-        new = np.empty(11)
-        new[:3] = integrate_body_twist(state[:3], self._twist_R(motors), self._dt)
-        new[3:7] = motors
-        new[7:] = state[7:] + motors / self._wheels.wheel_radius * self._dt
+        motors = self.wheel_speeds_input.Eval(context)
+        new = np.empty(7)
+        new[:3] = integrate_body_twist(state[:3], self._forward @ motors, self._dt)
+        new[3:] = state[3:] + motors * (self._dt / self._wheels.wheel_radius)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_robot_state(self, context, output):
         state = context.get_discrete_state(self._state).get_value()
-        v_x, v_y, omega = self._twist_R(state[3:7])
+        v_x, v_y, omega = self._forward @ self.wheel_speeds_input.Eval(context)
         c, s = math.cos(state[2]), math.sin(state[2])
         output.SetFromVector([state[0], state[1], state[2], c * v_x - s * v_y,
                               s * v_x + c * v_y, omega])
-
-    def _calc_wheel_speeds(self, context, output):
-        output.SetFromVector(context.get_discrete_state(self._state).get_value()[3:7])
-
-    def _calc_positions(self, context, output):
-        state = context.get_discrete_state(self._state).get_value()
-        output.SetFromVector(np.concatenate([state[:3], state[7:]]))
 
 
 class PositionsAssembler(LeafSystem):
@@ -383,7 +379,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
         scenario: a :class:`fpm_drake.scenario.Scenario`.
         robots: the robots; default: the scenario's robot, named ``robot``.
         mode: "plant" or "kinematic" (default: the scenario's).
-        time_step: the discrete step [s] (default: the scenario's).
+        time_step: the discrete step [s] (default: the scenario's for the mode).
 
     Returns:
         A :class:`World`: the Diagram and handles to what is inside, with a
@@ -391,7 +387,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
         the controllers).
     """
     mode = mode or scenario.simulation.mode
-    time_step = time_step or scenario.simulation.time_step
+    time_step = time_step or scenario.simulation.step_for(mode)
     if robots is None:
         spec = scenario.robot
         robots = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive)]
@@ -447,11 +443,15 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
     if mode == "kinematic":
         from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-        assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
-            plant.num_positions(), [_position_indices(plant, r.model) for r in world_robots]))
         to_pose = builder.AddNamedSystem("positions_to_poses",
                                          MultibodyPositionToGeometryPose(plant))
-        builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
+        index_sets = [_position_indices(plant, r.model) for r in world_robots]
+        if len(index_sets) == 1 and np.array_equal(index_sets[0], np.arange(plant.num_positions())):
+            assembler = None  # one robot whose positions are the plant's q, in order
+        else:
+            assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
+                plant.num_positions(), index_sets))
+            builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
         builder.Connect(to_pose.get_output_port(),
                         scene_graph.get_source_pose_port(plant.get_source_id()))
 
@@ -461,24 +461,25 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
     for i, robot in enumerate(world_robots):
         name = robot.setup.name
         model = robot.model
+        command_port, wheel_port = add_wheel_motors(builder, name, robot.wheels,
+                                                    robot.setup.drive, time_step)
         if mode == "plant":
             drive = builder.AddNamedSystem(f"{name}_drive", OmniBaseDrive(
-                plant, model, robot.wheels, robot.setup.drive, time_step))
+                plant, model, robot.wheels, robot.setup.drive))
             builder.Connect(plant.get_state_output_port(), drive.state_input)
+            builder.Connect(wheel_port, drive.wheel_speeds_input)
             forces.append(drive.force_output)
             selector = builder.AddNamedSystem(f"{name}_state_estimator", MatrixGain(
                 _base_state_selector(plant, model)))
             builder.Connect(plant.get_state_output_port(), selector.get_input_port())
-            state_port, wheel_port, command_port = (selector.get_output_port(),
-                                                    drive.wheel_speeds_output,
-                                                    drive.command_input)
+            state_port = selector.get_output_port()
         else:
             base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
-                robot.wheels, robot.setup.drive, time_step, robot.setup.start))
-            builder.Connect(base.positions_output, assembler.get_input_port(i))
-            state_port, wheel_port, command_port = (base.robot_state_output,
-                                                    base.wheel_speeds_output,
-                                                    base.command_input)
+                robot.wheels, time_step, robot.setup.start))
+            builder.Connect(wheel_port, base.wheel_speeds_input)
+            builder.Connect(base.positions_output, to_pose.get_input_port() if assembler is None
+                            else assembler.get_input_port(i))
+            state_port = base.robot_state_output
         frame_id = plant.GetBodyFrameIdOrThrow(model.chassis.index())
         heights = robot_collision_vertices(plant, model, scene_graph)[:, 2]
         reader = SceneReader(inspector, robot.geometry_ids, (heights.min(), heights.max()))

@@ -39,3 +39,28 @@ def test_user_errors_exit_2_without_traceback(tmp_path):
     assert "Traceback" not in result.stderr
     missing = run_cli("decide", "no_such_scenario")
     assert missing.returncode == 2 and "Traceback" not in missing.stderr
+
+
+def test_simulate_default_writes_the_run_and_prints_a_summary(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "fpm_drake.cli", "simulate", "--json"],
+                            capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary["scenario"] == "paper_gap_method_2" and summary["method"] == "capsule"
+    assert summary["reached_goal"] is True
+    run = tmp_path / "out" / "paper_gap_method_2"
+    for name in ("trajectory.csv", "trajectory.npz", "summary.json"):
+        assert (run / name).is_file()
+    assert json.loads((run / "summary.json").read_text())["reached_goal"] is True
+
+
+def test_simulate_overrides_and_errors(tmp_path):
+    result = run_cli("simulate", "--method", "circle", "--mode", "kinematic", "--duration",
+                     "5", "--out", str(tmp_path / "run"))
+    assert result.returncode == 0, result.stderr
+    assert "circle" in result.stdout and "kinematic" in result.stdout
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["method"] == "circle" and summary["sim_time_s"] <= 5.0 + 1e-9
+    bad = run_cli("simulate", "--duration", "-3", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and "--duration must be > 0" in bad.stderr
+    assert "Traceback" not in bad.stderr

@@ -1,0 +1,63 @@
+"""Trajectory export: ``trajectory.csv``, ``trajectory.npz`` and ``summary.json``.
+
+``trajectory.csv`` has a header row and one row per log sample, world frame:
+``t, x, y, theta, vx, vy, omega`` (pose and twist), the four actual wheel
+speeds, the clearance, the FPM commands (``cmd_vx, cmd_vy`` robot frame,
+``phi_out``, ``v_out``, ``cmd_omega``, ``phi_ori``, ``target_heading``,
+``desired_heading``), the IK's saturation scale and, if any, the moving
+obstacles' positions. Numbers are written with 17 significant digits, so the
+CSV reads back bit for bit. ``trajectory.npz`` holds the same columns and,
+when logged, every PMF per control step (``pmf_t`` and ``(steps, N)`` arrays).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from fpm_drake.simulation import RunResult
+
+CSV_NAME = "trajectory.csv"
+NPZ_NAME = "trajectory.npz"
+SUMMARY_NAME = "summary.json"
+
+
+def write_run(result: RunResult, out_dir) -> Path:
+    """Writes the three files into ``out_dir`` (created if needed)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    columns = list(result.trajectory)
+    rows = np.column_stack([result.trajectory[c] for c in columns])
+    with open(out / CSV_NAME, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        writer.writerows([[f"{value:.17g}" for value in row] for row in rows])
+    np.savez_compressed(out / NPZ_NAME, **result.trajectory, **result.pmfs)
+    (out / SUMMARY_NAME).write_text(json.dumps(result.summary, indent=2) + "\n")
+    return out
+
+
+def load_run(run_dir) -> RunResult:
+    """Reads a run back: the CSV's columns, the NPZ's PMFs, the summary."""
+    run = Path(run_dir)
+    with open(run / CSV_NAME, newline="") as handle:
+        reader = csv.reader(handle)
+        columns = next(reader)
+        data = np.array([[float(v) for v in row] for row in reader]).reshape(-1, len(columns))
+    trajectory = {name: data[:, i] for i, name in enumerate(columns)}
+    pmfs = {}
+    npz_path = run / NPZ_NAME
+    if npz_path.exists():
+        with np.load(npz_path) as npz:
+            pmfs = {k: npz[k] for k in npz.files if k not in trajectory}
+    summary = json.loads((run / SUMMARY_NAME).read_text())
+    return RunResult(summary, trajectory, pmfs)
+
+
+def load_npz_trajectory(run_dir) -> dict:
+    """The trajectory columns as stored in ``trajectory.npz``."""
+    with np.load(Path(run_dir) / NPZ_NAME) as npz:
+        return {k: npz[k] for k in npz.files}

@@ -1,0 +1,335 @@
+"""The closed loop: world + sensors + FPM controllers + wheel kinematics + base.
+
+:func:`make_closed_loop` builds the Diagram (systems named, ports exported);
+:func:`simulate` runs it with Drake's Simulator until the goal is reached, the
+robot touches something, it makes no progress ("stuck") or the time limit,
+and returns (and optionally writes) the trajectory and a summary.
+
+    from fpm_drake.scenario import load_named_scenario
+    from fpm_drake.simulation import make_closed_loop, simulate
+
+    loop = make_closed_loop(load_named_scenario("paper_gap_method_2"))
+    simulator = Simulator(loop.diagram)  # … or:
+    result = simulate(load_named_scenario("paper_gap_method_2"), out_dir="out/gap")
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from fpm_drake.controllers import (
+    FpmRotationalController,
+    FpmTranslationalController,
+    OmniWheelInverseKinematics,
+)
+from fpm_drake.directions import wrap_angle
+from fpm_drake.world import make_world
+
+OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
+HEADING_PROGRESS_WEIGHT = 0.5
+"""[m/rad]: the stuck detector's progress measure is the distance to the goal
+plus this times the heading error, so turning on the spot at the goal counts."""
+
+
+@dataclass
+class ClosedLoop:
+    """A built closed loop and handles to its parts.
+
+    Attributes:
+        diagram: the Diagram named ``closed_loop``. Exported outputs:
+            ``robot_state``, ``robot_clearance``, ``wheel_speeds`` (the IK's
+            commands), ``query_object``.
+        world: the :class:`fpm_drake.world.World` inside it.
+        translational, rotational, inverse_kinematics: the controller systems.
+        loggers: name → VectorLogSink (see :data:`LOG_CHANNELS`).
+        scenario: the scenario (with the method and mode it was built for).
+        params: the FPM parameters the controllers use.
+    """
+
+    diagram: object
+    world: object
+    translational: FpmTranslationalController
+    rotational: FpmRotationalController
+    inverse_kinematics: OmniWheelInverseKinematics
+    loggers: dict
+    scenario: object
+    params: object
+
+    def subsystem_context(self, system, root_context):
+        return system.GetMyContextFromRoot(root_context)
+
+
+LOG_CHANNELS = {
+    "robot_state": ("x", "y", "theta", "vx", "vy", "omega"),
+    "wheel_speeds": ("wheel_1", "wheel_2", "wheel_3", "wheel_4"),
+    "clearance": ("clearance",),
+    "translational_command": ("cmd_vx", "cmd_vy", "phi_out", "v_out"),
+    "rotational_command": ("cmd_omega", "phi_ori", "target_heading", "desired_heading"),
+    "saturation_scale": ("saturation_scale",),
+}
+"""What the trajectory log holds, in the order of the CSV columns after ``t``.
+Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
+PMF_CHANNELS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
+                "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
+                "rotational_h")
+
+
+def scenario_for(scenario, method: str | None = None, mode: str | None = None,
+                 duration: float | None = None):
+    """A copy of ``scenario`` with the method, simulation mode or duration replaced."""
+    simulation = scenario.simulation
+    if mode is not None or duration is not None:
+        simulation = dataclasses.replace(simulation, mode=mode or simulation.mode,
+                                         duration=duration or simulation.duration)
+    changed = dataclasses.replace(scenario, method=method or scenario.method,
+                                  simulation=simulation)
+    return changed.validate()
+
+
+def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
+                     log_pmfs: bool = True) -> ClosedLoop:
+    """Builds the closed loop for ``scenario`` as a Diagram named ``closed_loop``.
+
+    Args:
+        scenario: a :class:`fpm_drake.scenario.Scenario`.
+        method: "capsule" or "circle" (default: the scenario's).
+        mode: "plant" or "kinematic" (default: the scenario's).
+        log_pmfs: also log every PMF at the control rate (for the decision
+            figures); off for batch runs.
+    """
+    scenario = scenario_for(scenario, method=method, mode=mode)
+    world = make_world(scenario)
+    robot = world.robots[0]
+    params = scenario.fpm_params(robot.capsule)
+
+    builder = DiagramBuilder()
+    world_system = builder.AddNamedSystem("world", world.diagram)
+    goal = builder.AddNamedSystem("goal", ConstantVectorSource(scenario.goal.as_array()))
+    translational = builder.AddNamedSystem("fpm_translational_controller",
+                                           FpmTranslationalController(params))
+    rotational = builder.AddNamedSystem("fpm_rotational_controller",
+                                        FpmRotationalController(params))
+    kinematics = builder.AddNamedSystem("omni_wheel_inverse_kinematics",
+                                        OmniWheelInverseKinematics(robot.wheels))
+    state = world_system.GetOutputPort("robot_state")
+    builder.Connect(world_system.GetOutputPort("robot_obstacles"), translational.obstacles_input)
+    builder.Connect(world_system.GetOutputPort("robot_ranges"), rotational.ranges_input)
+    for controller in (translational, rotational):
+        builder.Connect(state, controller.robot_state_input)
+        builder.Connect(goal.get_output_port(), controller.goal_input)
+    builder.Connect(translational.command_output, kinematics.translational_input)
+    builder.Connect(rotational.command_output, kinematics.rotational_input)
+    builder.Connect(kinematics.wheel_speeds_output,
+                    world_system.GetInputPort("robot_wheel_speed_command"))
+
+    period = scenario.simulation.log_period
+    sources = {
+        "robot_state": state,
+        "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
+        "clearance": world_system.GetOutputPort("robot_clearance"),
+        "translational_command": translational.command_output,
+        "rotational_command": rotational.command_output,
+        "saturation_scale": kinematics.scale_output,
+    }
+    loggers = {name: LogVectorOutput(port, builder, publish_period=period)
+               for name, port in sources.items()}
+    if world.diagram.HasOutputPort("moving_obstacle_positions"):
+        loggers["moving_obstacles"] = LogVectorOutput(
+            world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
+    if log_pmfs:
+        pmf_ports = (translational.mu_goal_output, translational.mu_obstacle_output,
+                     translational.mu_mix_output, rotational.mu_goal_output,
+                     rotational.mu_obstacle_output, rotational.mu_mix_output,
+                     rotational.h_output)
+        for name, port in zip(PMF_CHANNELS, pmf_ports):
+            loggers[name] = LogVectorOutput(port, builder, params.control_period)
+    for system_name, logger in loggers.items():
+        logger.set_name(f"log_{system_name}")
+
+    builder.ExportOutput(state, "robot_state")
+    builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
+    builder.ExportOutput(kinematics.wheel_speeds_output, "wheel_speeds")
+    builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
+    diagram = builder.Build()
+    diagram.set_name("closed_loop")
+    return ClosedLoop(diagram, world, translational, rotational, kinematics, loggers, scenario,
+                      params)
+
+
+class RunMonitor:
+    """The Simulator monitor: stops a run on goal, contact or lack of progress.
+
+    Called after every simulator step. It records the minimum clearance seen
+    at any step (the true body against the world, from Drake's signed
+    distances), when the goal was reached, and why the run ended.
+    """
+
+    def __init__(self, loop: ClosedLoop):
+        self._loop = loop
+        self._state_port = loop.diagram.GetOutputPort("robot_state")
+        self._clearance_port = loop.diagram.GetOutputPort("robot_clearance")
+        goal = loop.scenario.goal
+        self._goal = goal.as_array()
+        self._position_tolerance = goal.position_tolerance
+        self._heading_tolerance = goal.heading_tolerance
+        simulation = loop.scenario.simulation
+        self._stuck_time = simulation.stuck_time
+        self._stuck_progress = simulation.stuck_progress
+        self.outcome = "timeout"
+        self.time_to_goal = None
+        self.min_clearance = math.inf
+        self._best_progress = math.inf
+        self._best_time = 0.0
+        # Contact is checked after every step; goal and progress at the
+        # control rate (they change no faster).
+        self._check_period = loop.params.control_period
+        self._next_check = 0.0
+
+    def progress_measure(self, state) -> float:
+        distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
+        return distance + HEADING_PROGRESS_WEIGHT * abs(wrap_angle(self._goal[2] - state[2]))
+
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        clearance = float(self._clearance_port.Eval(root_context)[0])
+        if clearance < self.min_clearance:
+            self.min_clearance = clearance
+        system = self._loop.diagram
+        if clearance <= 0.0:
+            self.outcome = "collided"
+            return EventStatus.ReachedTermination(system, f"contact at t = {t:.2f} s")
+        if t < self._next_check:
+            return EventStatus.Succeeded()
+        self._next_check = t + self._check_period - 1e-9
+        state = self._state_port.Eval(root_context)
+        distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
+        heading_error = abs(wrap_angle(self._goal[2] - state[2]))
+        if distance <= self._position_tolerance and heading_error <= self._heading_tolerance:
+            self.outcome = "reached_goal"
+            self.time_to_goal = t
+            return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
+        progress = self.progress_measure(state)
+        if progress < self._best_progress - self._stuck_progress:
+            self._best_progress, self._best_time = progress, t
+        elif self._stuck_time > 0.0 and t - self._best_time > self._stuck_time:
+            self.outcome = "stuck"
+            return EventStatus.ReachedTermination(system, f"no progress for {self._stuck_time} s")
+        return EventStatus.Succeeded()
+
+
+@dataclass
+class RunResult:
+    """A finished run.
+
+    Attributes:
+        summary: the content of ``summary.json``.
+        trajectory: column name → array, sampled at the log period.
+        pmfs: PMF channel → (steps, N) array, plus ``pmf_t`` (empty if not logged).
+    """
+
+    summary: dict
+    trajectory: dict
+    pmfs: dict = field(default_factory=dict)
+
+
+def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
+    logs = {name: logger.FindLog(root_context) for name, logger in loop.loggers.items()}
+    times = logs["robot_state"].sample_times()
+    trajectory = {"t": times}
+    for name, columns in LOG_CHANNELS.items():
+        data = logs[name].data()
+        for row, column in enumerate(columns):
+            trajectory[column] = data[row]
+    if "moving_obstacles" in logs:
+        data = logs["moving_obstacles"].data()
+        for i in range(data.shape[0] // 2):
+            trajectory[f"moving_{i}_x"], trajectory[f"moving_{i}_y"] = data[2 * i], data[2 * i + 1]
+    pmfs = {}
+    if PMF_CHANNELS[0] in logs:
+        pmfs["pmf_t"] = logs[PMF_CHANNELS[0]].sample_times()
+        for name in PMF_CHANNELS:
+            pmfs[name] = logs[name].data().T
+    return trajectory, pmfs
+
+
+def path_length(x, y) -> float:
+    return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
+    """Simulates a built closed loop until the monitor stops it or time runs out.
+
+    Args:
+        loop: from :func:`make_closed_loop`.
+        progress_callback: called as ``f(t, duration)`` about every simulated
+            second (e.g. to drive a progress bar).
+    """
+    scenario = loop.scenario
+    duration = scenario.simulation.duration
+    simulator = Simulator(loop.diagram)
+    monitor = RunMonitor(loop)
+    simulator.set_monitor(monitor)
+    start = time.perf_counter()
+    simulator.Initialize()
+    t = 0.0
+    while t < duration and monitor.outcome not in ("reached_goal", "collided", "stuck"):
+        t = min(duration, t + 1.0)
+        status = simulator.AdvanceTo(t)
+        if progress_callback is not None:
+            progress_callback(simulator.get_context().get_time(), duration)
+        if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+            break
+    wall_time = time.perf_counter() - start
+    root_context = simulator.get_context()
+    # One last log sample at the final time, so the trajectory ends where the run did.
+    loop.diagram.ForcedPublish(root_context)
+    trajectory, pmfs = _collect(loop, root_context)
+    sim_time = root_context.get_time()
+    final = loop.diagram.GetOutputPort("robot_state").Eval(root_context)
+    summary = {
+        "scenario": scenario.name,
+        "method": scenario.method,
+        "mode": scenario.simulation.mode,
+        "outcome": monitor.outcome,
+        "reached_goal": monitor.outcome == "reached_goal",
+        "collided": monitor.outcome == "collided",
+        "stuck": monitor.outcome == "stuck",
+        "timeout": monitor.outcome == "timeout",
+        "time_to_goal_s": monitor.time_to_goal,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_time,
+        "real_time_factor": sim_time / wall_time if wall_time > 0 else None,
+        "path_length_m": path_length(trajectory["x"], trajectory["y"]),
+        "min_clearance_m": monitor.min_clearance,
+        "final_pose": [float(final[0]), float(final[1]), float(final[2])],
+        "goal": scenario.goal.as_array().tolist(),
+        "time_step_s": scenario.simulation.step_for(scenario.simulation.mode),
+        "control_period_s": scenario.controller.control_period,
+        "capsule": dataclasses.asdict(loop.params.capsule),
+    }
+    return RunResult(summary, trajectory, pmfs)
+
+
+def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None = None,
+             duration: float | None = None, log_pmfs: bool = True,
+             progress_callback=None) -> RunResult:
+    """Builds and runs a scenario; writes the run to ``out_dir`` if given.
+
+    See :func:`fpm_drake.export.write_run` for the files.
+    """
+    loop = make_closed_loop(scenario_for(scenario, method=method, mode=mode, duration=duration),
+                            log_pmfs=log_pmfs)
+    result = run_closed_loop(loop, progress_callback=progress_callback)
+    if out_dir is not None:
+        from fpm_drake.export import write_run
+
+        write_run(result, out_dir)
+    return result

@@ -1,0 +1,119 @@
+"""The closed loop: paper §4.2 reproduced, agreement with `decide`, export."""
+
+import filecmp
+import json
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from fpm_drake.decision import decide_in_scene
+from fpm_drake.export import load_npz_trajectory, load_run, write_run
+from fpm_drake.robot_model import robot_capsule
+from fpm_drake.scenario import load_named_scenario
+from fpm_drake.simulation import make_closed_loop, simulate
+
+INNER_Y = 1.2  # the inner columns at (2.5, ±1.2)
+COLUMN_X = 2.5
+
+
+@pytest.fixture(scope="module")
+def method_one():
+    return simulate(load_named_scenario("paper_gap_method_1"), log_pmfs=False)
+
+
+@pytest.fixture(scope="module")
+def method_two():
+    return simulate(load_named_scenario("paper_gap_method_2"))
+
+
+def crossings_of_the_column_line(trajectory):
+    """y where the path crosses x = 2.5 (linear interpolation)."""
+    x, y = trajectory["x"], trajectory["y"]
+    k = np.flatnonzero((x[:-1] < COLUMN_X) & (x[1:] >= COLUMN_X))
+    return y[k] + (COLUMN_X - x[k]) / (x[k + 1] - x[k]) * (y[k + 1] - y[k])
+
+
+def test_method_one_never_passes_and_never_collides(method_one):
+    summary, trajectory = method_one.summary, method_one.trajectory
+    crossings = crossings_of_the_column_line(trajectory)
+    assert np.all(np.abs(crossings) > INNER_Y)  # never between the inner columns
+    assert not summary["collided"] and summary["min_clearance_m"] > 0.0
+    assert not summary["reached_goal"] and summary["time_to_goal_s"] is None
+    assert summary["stuck"] or summary["sim_time_s"] >= 60.0 - 1e-9
+    assert np.all(trajectory["cmd_omega"] == 0.0)  # no rotation control
+
+
+def test_method_two_passes_the_gap_turning_and_reaches_the_goal(method_two):
+    summary, trajectory = method_two.summary, method_two.trajectory
+    crossings = crossings_of_the_column_line(trajectory)
+    assert len(crossings) >= 1 and np.all(np.abs(crossings) < INNER_Y)
+    assert summary["reached_goal"] and not summary["collided"]
+    x, y, theta = summary["final_pose"]
+    assert math.hypot(x - 8.0, y) <= 0.05
+    assert abs(theta) <= 0.05
+    assert summary["min_clearance_m"] > 0.0
+    between = np.abs(trajectory["x"] - COLUMN_X) < 0.3
+    assert np.max(np.abs(trajectory["theta"][between])) > 1.0  # it turned to pass
+    assert summary["time_to_goal_s"] < 60.0
+
+
+@pytest.mark.parametrize("name", ["paper_situation_1", "paper_situation_2"])
+def test_first_control_step_agrees_with_decide(name):
+    scenario = load_named_scenario(name)
+    loop = make_closed_loop(scenario, mode="kinematic")
+    simulator = Simulator(loop.diagram)
+    simulator.Initialize()  # the controllers' initialization event decides at t = 0
+    context = simulator.get_context()
+    translational = loop.translational.command_output.Eval(
+        loop.translational.GetMyContextFromRoot(context))
+    rotational = loop.rotational.command_output.Eval(
+        loop.rotational.GetMyContextFromRoot(context))
+    params = scenario.fpm_params(robot_capsule(scenario.robot))
+    expected = decide_in_scene(params, scenario.world.planar_scene(0.0),
+                               scenario.robot.start.as_array(), scenario.goal.as_array()).summary()
+    assert translational[2] == pytest.approx(expected["phi_out"], abs=1e-9)
+    assert translational[3] == pytest.approx(expected["v_out"], abs=1e-9)
+    assert rotational[1] == pytest.approx(expected["phi_ori"], abs=1e-9)
+    assert rotational[0] == pytest.approx(expected["omega"], abs=1e-9)
+
+
+def test_same_scenario_twice_gives_an_identical_csv(tmp_path):
+    scenario = load_named_scenario("paper_gap_method_2")
+    for run in ("a", "b"):
+        simulate(scenario, out_dir=tmp_path / run, mode="kinematic", duration=8.0,
+                 log_pmfs=False)
+    assert filecmp.cmp(tmp_path / "a" / "trajectory.csv", tmp_path / "b" / "trajectory.csv",
+                       shallow=False)
+
+
+def test_export_round_trip(method_two, tmp_path):
+    write_run(method_two, tmp_path)
+    loaded = load_run(tmp_path)
+    assert list(loaded.trajectory) == list(method_two.trajectory)
+    for column, values in method_two.trajectory.items():
+        np.testing.assert_array_equal(loaded.trajectory[column], values)  # 17 digits: exact
+    npz = load_npz_trajectory(tmp_path)
+    for column, values in method_two.trajectory.items():
+        np.testing.assert_array_equal(npz[column], values)
+    for name, values in method_two.pmfs.items():
+        np.testing.assert_array_equal(loaded.pmfs[name], values)
+    assert loaded.summary == json.loads(json.dumps(method_two.summary))
+    header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert header[:7] == ["t", "x", "y", "theta", "vx", "vy", "omega"]
+    for column in ("wheel_1", "wheel_4", "clearance", "phi_out", "target_heading"):
+        assert column in header
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("scenario", "method", "reached_goal", "collided", "stuck", "time_to_goal_s",
+                "sim_time_s", "wall_time_s", "path_length_m", "min_clearance_m", "final_pose"):
+        assert key in summary
+
+
+def test_pmfs_are_logged_for_every_control_step(method_two):
+    pmfs = method_two.pmfs
+    steps = len(pmfs["pmf_t"])
+    assert steps >= method_two.summary["sim_time_s"] / 0.05 - 1
+    for name in ("translational_mu_mix", "rotational_mu_mix", "rotational_h"):
+        assert pmfs[name].shape == (steps, 360)
+        assert np.all((pmfs[name][:, :] >= 0) | (name == "rotational_h"))
