@@ -58,22 +58,92 @@ def _print_summary(summary: dict, out_dir) -> None:
         print(f"  written to {out_dir}/")
 
 
+def _progress_bar(duration: float):
+    """A tqdm bar over simulated time; it appears only for runs longer than 2 s."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=round(duration, 2), unit="s", unit_scale=False, delay=2.0, leave=False,
+               desc="simulating", bar_format="{desc}: {percentage:3.0f}%|{bar}| "
+                                             "{n:.0f}/{total:.0f} s simulated [{elapsed}]")
+
+    def update(t, total):
+        bar.update(round(t, 2) - bar.n)
+
+    return bar, update
+
+
 def cmd_simulate(args) -> int:
     from pathlib import Path
 
     from fpm_drake.scenario import load_named_scenario
-    from fpm_drake.simulation import simulate
+    from fpm_drake.simulation import scenario_for, simulate
 
     scenario = load_named_scenario(args.scenario)
     if args.duration is not None and not args.duration > 0:
         raise ParameterError(f"--duration must be > 0 (got {args.duration})")
     out_dir = Path(args.out) if args.out else Path("out") / scenario.name
-    result = simulate(scenario, out_dir=out_dir, method=args.method, mode=args.mode,
-                      duration=args.duration)
+    html_path = None if args.no_html else Path(args.html) if args.html else out_dir / "replay.html"
+    meshcat = None
+    if args.meshcat:
+        from fpm_drake.visualization import make_meshcat
+
+        meshcat = make_meshcat()
+        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    duration = scenario_for(scenario, duration=args.duration).simulation.duration
+    bar, update = _progress_bar(duration)
+    try:
+        result = simulate(scenario, out_dir=out_dir, method=args.method, mode=args.mode,
+                          duration=args.duration, progress_callback=update, meshcat=meshcat,
+                          html_path=html_path)
+    finally:
+        bar.close()
+    if args.plot:
+        from fpm_drake.plotting import write_figures
+
+        write_figures(result, out_dir)
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
         _print_summary(result.summary, out_dir)
+        if html_path is not None:
+            print(f"  replay: {html_path}")
+    if meshcat is not None and sys.stdin.isatty():
+        input("The run is shown (and replayable) in Meshcat; press Enter to exit. ")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from pathlib import Path
+
+    from fpm_drake.export import load_run
+    from fpm_drake.plotting import COMPARISON_PNG, _pyplot, comparison_figure, write_figures
+
+    run_dir = Path(args.run)
+    if not (run_dir / "trajectory.csv").is_file():
+        raise FileNotFoundError(f"{run_dir} holds no exported run (no trajectory.csv)")
+    result = load_run(run_dir)
+    if result.scenario is None:
+        raise FileNotFoundError(f"{run_dir} has no scenario.yaml: it cannot be redrawn")
+    if args.every is not None and not args.every > 0:
+        raise ParameterError(f"--every must be > 0 (got {args.every})")
+    written = write_figures(result, run_dir, every=args.every or 1.0, t=args.time)
+    if args.compare:
+        other = load_run(args.compare)
+        figure = comparison_figure(other, result, every=args.every or 1.0)
+        figure.savefig(run_dir / COMPARISON_PNG, dpi=110)
+        _pyplot().close(figure)
+        written.append(run_dir / COMPARISON_PNG)
+    for path in written:
+        print(path)
+    return 0
+
+
+def cmd_diagram(args) -> int:
+    from fpm_drake.diagram_picture import write_diagram_picture
+    from fpm_drake.scenario import load_named_scenario
+
+    for path in write_diagram_picture(load_named_scenario(args.scenario), args.out):
+        print(path)
     return 0
 
 
@@ -105,7 +175,33 @@ def build_parser() -> argparse.ArgumentParser:
                           help="override the simulation mode")
     simulate.add_argument("--duration", type=float, help="time limit [s]")
     simulate.add_argument("--json", action="store_true", help="print summary.json")
+    simulate.add_argument("--plot", action="store_true",
+                          help="also write trajectory.png, decision.png, time_series.png")
+    simulate.add_argument("--meshcat", action="store_true",
+                          help="show the run live in Meshcat (localhost only)")
+    simulate.add_argument("--html", help="write the offline Meshcat replay here "
+                                         "(default: <out>/replay.html)")
+    simulate.add_argument("--no-html", action="store_true", help="do not write a replay page")
     simulate.set_defaults(func=cmd_simulate)
+
+    plot = commands.add_parser(
+        "plot", help="redraw the figures of an exported run (no re-simulation)",
+        description="Writes trajectory.png, decision.png and time_series.png into the run "
+                    "folder, from trajectory.csv/.npz, summary.json and scenario.yaml.")
+    plot.add_argument("run", help="a folder written by fpm-drake simulate")
+    plot.add_argument("--compare", help="another run folder: also write comparison.png "
+                                        "(that run left, this one right)")
+    plot.add_argument("--time", type=float, help="time of the decision figure [s] "
+                                                 "(default: the moment of least clearance)")
+    plot.add_argument("--every", type=float, help="footprint spacing [s] (default 1)")
+    plot.set_defaults(func=cmd_plot)
+
+    diagram = commands.add_parser(
+        "diagram", help="the closed-loop block diagram as Graphviz (and SVG if dot exists)")
+    diagram.add_argument("scenario", nargs="?", default=DEFAULT_SIMULATE_SCENARIO)
+    diagram.add_argument("--out", default="diagrams/closed_loop",
+                         help="path without suffix (default: %(default)s)")
+    diagram.set_defaults(func=cmd_diagram)
     return parser
 
 

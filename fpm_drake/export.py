@@ -1,4 +1,5 @@
-"""Trajectory export: ``trajectory.csv``, ``trajectory.npz`` and ``summary.json``.
+"""Trajectory export: ``trajectory.csv``, ``trajectory.npz``, ``summary.json`` and
+``scenario.yaml`` (the scenario as run).
 
 ``trajectory.csv`` has a header row and one row per log sample, world frame:
 ``t, x, y, theta, vx, vy, omega`` (pose and twist), the four actual wheel
@@ -23,6 +24,8 @@ from fpm_drake.simulation import RunResult
 CSV_NAME = "trajectory.csv"
 NPZ_NAME = "trajectory.npz"
 SUMMARY_NAME = "summary.json"
+SCENARIO_NAME = "scenario.yaml"
+"""The scenario as run, so that plots can be redrawn without re-simulating."""
 
 
 def write_run(result: RunResult, out_dir) -> Path:
@@ -37,6 +40,10 @@ def write_run(result: RunResult, out_dir) -> Path:
         writer.writerows([[f"{value:.17g}" for value in row] for row in rows])
     np.savez_compressed(out / NPZ_NAME, **result.trajectory, **result.pmfs)
     (out / SUMMARY_NAME).write_text(json.dumps(result.summary, indent=2) + "\n")
+    if result.scenario is not None:
+        from pydrake.common.yaml import yaml_dump_typed
+
+        (out / SCENARIO_NAME).write_text(yaml_dump_typed(result.scenario))
     return out
 
 
@@ -54,7 +61,12 @@ def load_run(run_dir) -> RunResult:
         with np.load(npz_path) as npz:
             pmfs = {k: npz[k] for k in npz.files if k not in trajectory}
     summary = json.loads((run / SUMMARY_NAME).read_text())
-    return RunResult(summary, trajectory, pmfs)
+    scenario = None
+    if (run / SCENARIO_NAME).exists():
+        from fpm_drake.scenario import load_scenario
+
+        scenario = load_scenario(run / SCENARIO_NAME)
+    return RunResult(summary, trajectory, pmfs, scenario)
 
 
 def load_npz_trajectory(run_dir) -> dict:

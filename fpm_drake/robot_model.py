@@ -157,6 +157,40 @@ def robot_collision_vertices(plant, robot: RobotModel, scene_graph) -> np.ndarra
     return np.vstack(points)
 
 
+def convex_hull_2d(points) -> np.ndarray:
+    """Counter-clockwise convex hull (k, 2) of planar points (monotone chain)."""
+    points = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
+    if len(points) <= 2:
+        return points
+
+    def half(sequence):
+        chain = []
+        for p in sequence:
+            while len(chain) >= 2:
+                a, b = chain[-1] - chain[-2], p - chain[-2]
+                if a[0] * b[1] - a[1] * b[0] > 0:  # a left turn: keep it
+                    break
+                chain.pop()
+            chain.append(p)
+        return chain[:-1]
+
+    return np.array(half(points) + half(points[::-1]))
+
+
+def robot_outlines(plant, robot: RobotModel, scene_graph) -> list[np.ndarray]:
+    """The floor outline of each collision geometry, (k, 2) polygons in frame R."""
+    inspector = scene_graph.model_inspector()
+    context = plant.CreateDefaultContext()
+    outlines = []
+    for body in robot.bodies():
+        X_RB = plant.CalcRelativeTransform(context, robot.chassis.body_frame(), body.body_frame())
+        for geometry_id in plant.GetCollisionGeometriesForBody(body):
+            X_RG = X_RB @ inspector.GetPoseInFrame(geometry_id)
+            vertices = X_RG.multiply(_shape_vertices(inspector.GetShape(geometry_id)).T).T
+            outlines.append(convex_hull_2d(vertices[:, :2]))
+    return outlines
+
+
 def robot_footprint(plant, robot: RobotModel, scene_graph) -> np.ndarray:
     """Footprint vertices (M, 2): the collision hull projected on the floor.
 
@@ -196,7 +230,7 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
 
 @functools.lru_cache(maxsize=8)
 def _model_geometry(arm: str) -> tuple:
-    """(footprint vertices, δ, R, wheel radius) of the model with ``arm``."""
+    """(footprint vertices, δ, R, wheel radius, outlines) of the model with ``arm``."""
     from pydrake.geometry import SceneGraph
     from pydrake.multibody.plant import MultibodyPlant
 
@@ -208,7 +242,8 @@ def _model_geometry(arm: str) -> tuple:
     layout = wheel_layout(plant, robot, scene_graph, max_wheel_speed=1.0)
     footprint = robot_footprint(plant, robot, scene_graph)
     footprint.setflags(write=False)
-    return footprint, layout.gradient_angle, layout.half_diagonal, layout.wheel_radius
+    outlines = tuple(robot_outlines(plant, robot, scene_graph))
+    return footprint, layout.gradient_angle, layout.half_diagonal, layout.wheel_radius, outlines
 
 
 def model_footprint(arm: str = "none") -> np.ndarray:
@@ -216,9 +251,14 @@ def model_footprint(arm: str = "none") -> np.ndarray:
     return _model_geometry(arm)[0]
 
 
+def model_outlines(arm: str = "none") -> list[np.ndarray]:
+    """The floor outlines of the shipped model's collision geometry (frame R)."""
+    return list(_model_geometry(arm)[4])
+
+
 def model_wheel_layout(arm: str = "none", max_wheel_speed: float = 1.0) -> OmniWheelParams:
     """The shipped model's wheel layout with the given wheel-speed limit."""
-    _, gradient, radius, wheel_radius = _model_geometry(arm)
+    _, gradient, radius, wheel_radius, _ = _model_geometry(arm)
     return OmniWheelParams(gradient_angle=gradient, half_diagonal=radius,
                            wheel_radius=wheel_radius, max_wheel_speed=max_wheel_speed)
 

@@ -52,6 +52,7 @@ class ClosedLoop:
         loggers: name → VectorLogSink (see :data:`LOG_CHANNELS`).
         scenario: the scenario (with the method and mode it was built for).
         params: the FPM parameters the controllers use.
+        visualizer: the MeshcatVisualizer, if built with a Meshcat.
     """
 
     diagram: object
@@ -62,6 +63,7 @@ class ClosedLoop:
     loggers: dict
     scenario: object
     params: object
+    visualizer: object = None
 
     def subsystem_context(self, system, root_context):
         return system.GetMyContextFromRoot(root_context)
@@ -95,7 +97,7 @@ def scenario_for(scenario, method: str | None = None, mode: str | None = None,
 
 
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
-                     log_pmfs: bool = True) -> ClosedLoop:
+                     log_pmfs: bool = True, meshcat=None, record: bool = False) -> ClosedLoop:
     """Builds the closed loop for ``scenario`` as a Diagram named ``closed_loop``.
 
     Args:
@@ -104,6 +106,8 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         mode: "plant" or "kinematic" (default: the scenario's).
         log_pmfs: also log every PMF at the control rate (for the decision
             figures); off for batch runs.
+        meshcat: a Meshcat to draw the run in (see :mod:`fpm_drake.visualization`).
+        record: record the drawing into Meshcat's animation (for an offline replay).
     """
     scenario = scenario_for(scenario, method=method, mode=mode)
     world = make_world(scenario)
@@ -154,6 +158,15 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     for system_name, logger in loggers.items():
         logger.set_name(f"log_{system_name}")
 
+    visualizer = None
+    if meshcat is not None:
+        from fpm_drake.visualization import add_meshcat_visualization, look_at_scene
+
+        look_at_scene(meshcat, scenario)
+        visualizer = add_meshcat_visualization(
+            builder, world_system.GetOutputPort("query_object"), state,
+            translational.command_output, rotational.command_output, params.capsule, meshcat,
+            recording=record)
     builder.ExportOutput(state, "robot_state")
     builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
     builder.ExportOutput(kinematics.wheel_speeds_output, "wheel_speeds")
@@ -161,7 +174,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, translational, rotational, kinematics, loggers, scenario,
-                      params)
+                      params, visualizer)
 
 
 class RunMonitor:
@@ -233,11 +246,13 @@ class RunResult:
         summary: the content of ``summary.json``.
         trajectory: column name → array, sampled at the log period.
         pmfs: PMF channel → (steps, N) array, plus ``pmf_t`` (empty if not logged).
+        scenario: the scenario as run (method and mode applied).
     """
 
     summary: dict
     trajectory: dict
     pmfs: dict = field(default_factory=dict)
+    scenario: object = None
 
 
 def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
@@ -264,19 +279,23 @@ def path_length(x, y) -> float:
     return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
 
 
-def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
+def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = False
+                    ) -> RunResult:
     """Simulates a built closed loop until the monitor stops it or time runs out.
 
     Args:
         loop: from :func:`make_closed_loop`.
         progress_callback: called as ``f(t, duration)`` about every simulated
             second (e.g. to drive a progress bar).
+        record: record the Meshcat drawing (the loop must have a visualizer).
     """
     scenario = loop.scenario
     duration = scenario.simulation.duration
     simulator = Simulator(loop.diagram)
     monitor = RunMonitor(loop)
     simulator.set_monitor(monitor)
+    if loop.visualizer is not None and record:
+        loop.visualizer.StartRecording()
     start = time.perf_counter()
     simulator.Initialize()
     t = 0.0
@@ -289,6 +308,9 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
             break
     wall_time = time.perf_counter() - start
     root_context = simulator.get_context()
+    if loop.visualizer is not None and record:
+        loop.visualizer.StopRecording()
+        loop.visualizer.PublishRecording()
     # One last log sample at the final time, so the trajectory ends where the run did.
     loop.diagram.ForcedPublish(root_context)
     trajectory, pmfs = _collect(loop, root_context)
@@ -315,21 +337,40 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
         "control_period_s": scenario.controller.control_period,
         "capsule": dataclasses.asdict(loop.params.capsule),
     }
-    return RunResult(summary, trajectory, pmfs)
+    return RunResult(summary, trajectory, pmfs, scenario)
 
 
 def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None = None,
              duration: float | None = None, log_pmfs: bool = True,
-             progress_callback=None) -> RunResult:
+             progress_callback=None, meshcat=None, html_path=None) -> RunResult:
     """Builds and runs a scenario; writes the run to ``out_dir`` if given.
 
-    See :func:`fpm_drake.export.write_run` for the files.
+    Args:
+        scenario: a :class:`fpm_drake.scenario.Scenario`.
+        out_dir: folder for trajectory.csv, trajectory.npz, summary.json and
+            scenario.yaml (see :func:`fpm_drake.export.write_run`).
+        method, mode, duration: override the scenario's.
+        log_pmfs: log every PMF (for the decision figure).
+        progress_callback: ``f(t, duration)``, about once per simulated second.
+        meshcat: show the run live in this Meshcat.
+        html_path: record the run and write Meshcat's self-contained replay page
+            there (a localhost-only Meshcat is started if none is given).
     """
+    if html_path is not None and meshcat is None:
+        from fpm_drake.visualization import make_meshcat
+
+        meshcat = make_meshcat()
+    record = html_path is not None
     loop = make_closed_loop(scenario_for(scenario, method=method, mode=mode, duration=duration),
-                            log_pmfs=log_pmfs)
-    result = run_closed_loop(loop, progress_callback=progress_callback)
+                            log_pmfs=log_pmfs, meshcat=meshcat, record=record)
+    result = run_closed_loop(loop, progress_callback=progress_callback, record=record)
     if out_dir is not None:
         from fpm_drake.export import write_run
 
         write_run(result, out_dir)
+    if html_path is not None:
+        from pathlib import Path
+
+        Path(html_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(html_path).write_text(meshcat.StaticHtml())
     return result

@@ -353,9 +353,16 @@ class PositionsAssembler(LeafSystem):
         output.SetFromVector(q)
 
 
+FLOOR_COLOUR = Rgba(0.97, 0.97, 0.95, 1.0)
+
+
 def _register_static_obstacles(plant, world_spec) -> None:
     properties = contact_properties()
     world = plant.world_body()
+    # The floor: illustration only (no proximity role: distance queries do
+    # not support half spaces, and the base rides a PlanarJoint anyway).
+    plant.RegisterVisualGeometry(world, RigidTransform([0.0, 0.0, -0.005]), Box(30.0, 30.0, 0.01),
+                                 "floor", FLOOR_COLOUR.rgba)
     for i, c in enumerate(world_spec.cylinders):
         X_WG = RigidTransform([c.x, c.y, 0.5 * c.height])
         name = c.name or f"cylinder_{i}"

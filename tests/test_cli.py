@@ -64,3 +64,28 @@ def test_simulate_overrides_and_errors(tmp_path):
     bad = run_cli("simulate", "--duration", "-3", "--out", str(tmp_path / "bad"))
     assert bad.returncode == 2 and "--duration must be > 0" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_plot_redraws_an_exported_run(tmp_path):
+    run = tmp_path / "run"
+    made = run_cli("simulate", "--mode", "kinematic", "--duration", "6", "--out", str(run),
+                   "--no-html", "--plot")
+    assert made.returncode == 0, made.stderr
+    assert not (run / "replay.html").exists()
+    for name in ("trajectory.png", "decision.png", "time_series.png", "scenario.yaml"):
+        assert (run / name).is_file()
+    (run / "trajectory.png").unlink()
+    redrawn = run_cli("plot", str(run), "--compare", str(run), "--time", "3")
+    assert redrawn.returncode == 0, redrawn.stderr
+    assert (run / "trajectory.png").is_file() and (run / "comparison.png").is_file()
+    missing = run_cli("plot", str(tmp_path / "nothing"))
+    assert missing.returncode == 2 and "no exported run" in missing.stderr
+
+
+def test_diagram_command_writes_graphviz(tmp_path):
+    result = run_cli("diagram", "--out", str(tmp_path / "loop"))
+    assert result.returncode == 0, result.stderr
+    text = (tmp_path / "loop.dot").read_text()
+    for name in ("fpm_translational_controller", "fpm_rotational_controller",
+                 "omni_wheel_inverse_kinematics", "robot_range_sensor"):
+        assert name in text

@@ -1,0 +1,231 @@
+"""Figures of a run, like the paper's: the trajectory (Figs. 13–14), the PMFs of
+one control step (Figs. 7, 9, 12), and time series.
+
+Every function takes a :class:`fpm_drake.simulation.RunResult` — from
+:func:`fpm_drake.simulation.simulate` or read back by
+:func:`fpm_drake.export.load_run` — and returns a matplotlib Figure; nothing
+is re-simulated. :func:`write_figures` writes the PNGs of a run folder.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from fpm_drake.capsule import Capsule, capsule_contour
+from fpm_drake.directions import direction_grid
+from fpm_drake.robot_model import model_outlines
+
+TRAJECTORY_PNG = "trajectory.png"
+DECISION_PNG = "decision.png"
+TIME_SERIES_PNG = "time_series.png"
+COMPARISON_PNG = "comparison.png"
+OBSTACLE_COLOUR = "0.45"
+SAFETY_COLOUR = "0.6"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use(matplotlib.get_backend())  # respects MPLBACKEND (Agg in tests)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _pose_at(trajectory, t: float) -> np.ndarray:
+    k = int(np.argmin(np.abs(trajectory["t"] - t)))
+    return np.array([trajectory["x"][k], trajectory["y"][k], trajectory["theta"][k]])
+
+
+def _to_world(points_R, pose) -> np.ndarray:
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.column_stack([pose[0] + c * points_R[:, 0] - s * points_R[:, 1],
+                            pose[1] + s * points_R[:, 0] + c * points_R[:, 1]])
+
+
+def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
+    """(num_points, 2) points of the capsule boundary in the robot frame (eq. 1)."""
+    psi = direction_grid(max(num_points, 36))
+    length = capsule_contour(capsule, psi)
+    return np.column_stack([length * np.cos(psi), length * np.sin(psi)])
+
+
+def draw_world(ax, scenario, t: float = 0.0) -> None:
+    """Obstacles with their safety circles (radius r_o + d_s, dashed; paper Figs. 5
+    and 15), boxes and walls, moving obstacles at time ``t``, start and goal."""
+    from matplotlib.patches import Circle, Polygon
+
+    safety = scenario.controller.translational.safety_distance
+    for c in scenario.world.cylinders:
+        ax.add_patch(Circle((c.x, c.y), c.radius, color=OBSTACLE_COLOUR, zorder=2))
+        ax.add_patch(Circle((c.x, c.y), c.radius + safety, fill=False, ls="--",
+                            color=SAFETY_COLOUR, zorder=2))
+    for box in scenario.world.all_boxes():
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [box.length / 2,
+                                                                     box.width / 2]
+        ax.add_patch(Polygon(_to_world(corners, (box.x, box.y, box.yaw)), closed=True,
+                             color=OBSTACLE_COLOUR, zorder=2))
+    for m in scenario.world.moving_cylinders:
+        x, y = m.position(t)
+        ax.add_patch(Circle((x, y), m.radius, color="tab:orange", alpha=0.7, zorder=2))
+    start, goal = scenario.robot.start, scenario.goal
+    ax.plot(start.x, start.y, "o", color="tab:green", ms=8, zorder=5, label="start")
+    ax.plot(goal.x, goal.y, "*", color="tab:red", ms=14, zorder=5, label="goal")
+
+
+def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis"):
+    """The path coloured by time, with the real footprint and the capsule drawn
+    every ``every`` seconds (paper Figs. 13–14). Returns the path's LineCollection."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Polygon
+
+    scenario, trajectory = result.scenario, result.trajectory
+    draw_world(ax, scenario)
+    points = np.column_stack([trajectory["x"], trajectory["y"]])
+    segments = np.stack([points[:-1], points[1:]], axis=1)
+    path = LineCollection(segments, cmap=colour_map, linewidths=2, zorder=4)
+    path.set_array(trajectory["t"][:-1])
+    ax.add_collection(path)
+    capsule = Capsule(**result.summary["capsule"])
+    outline = capsule_outline(capsule)
+    footprints = model_outlines(scenario.robot.arm)
+    norm = path.norm
+    norm.autoscale(trajectory["t"])
+    colours = path.get_cmap()
+    t_end = trajectory["t"][-1]
+    for t in np.arange(0.0, t_end + 1e-9, every):
+        pose = _pose_at(trajectory, t)
+        colour = colours(norm(t))
+        for footprint in footprints:
+            ax.add_patch(Polygon(_to_world(footprint, pose), closed=True, fill=False,
+                                 ec=colour, lw=1.0, zorder=3))
+        ax.plot(*_to_world(np.vstack([outline, outline[:1]]), pose).T, ":", color=colour,
+                lw=0.8, zorder=3)
+        front = _to_world(np.array([[0.0, 0.0], [0.25, 0.0]]), pose)
+        ax.plot(*front.T, "-", color=colour, lw=1.0, zorder=3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    outcome = result.summary["outcome"].replace("_", " ")
+    ax.set_title(f"{result.summary['scenario']} — method {result.summary['method']}: {outcome}")
+    ax.autoscale_view()
+    return path
+
+
+def trajectory_figure(result, every: float = 1.0):
+    """One run: path, footprint and capsule every ``every`` s, time colour bar."""
+    plt = _pyplot()
+    figure, ax = plt.subplots(figsize=(9, 6), layout="constrained")
+    path = draw_trajectory(ax, result, every)
+    figure.colorbar(path, ax=ax, label="time [s]")
+    ax.legend(loc="upper left", fontsize=8)
+    return figure
+
+
+def comparison_figure(result_a, result_b, every: float = 1.0):
+    """Two runs side by side (e.g. Method I vs Method II), shared axes and colour bar."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(1, 2, figsize=(15, 6), sharex=True, sharey=True,
+                                layout="constrained")
+    paths = [draw_trajectory(ax, result, every) for ax, result in zip(axes, (result_a,
+                                                                           result_b))]
+    t_max = max(r.trajectory["t"][-1] for r in (result_a, result_b))
+    for path in paths:
+        path.set_clim(0.0, t_max)
+    figure.colorbar(paths[-1], ax=list(axes), label="time [s]")
+    axes[0].legend(loc="upper left", fontsize=8)
+    return figure
+
+
+def decision_step(result, t: float | None = None) -> int:
+    """Index of the control step nearest ``t``; default: the step of the smallest
+    clearance (the most telling moment of a run)."""
+    pmf_t = result.pmfs["pmf_t"]
+    if t is None:
+        k = int(np.argmin(result.trajectory["clearance"]))
+        t = result.trajectory["t"][k]
+    return int(np.argmin(np.abs(pmf_t - t)))
+
+
+def decision_figure(result, t: float | None = None):
+    """μ_g, μ_o, μ_mix over direction for one control step (paper Figs. 7, 9, 12),
+    translation on top, rotation below, the chosen direction marked. The x axis
+    is CCW from the front; the top axis gives the paper's clockwise angle."""
+    if not result.pmfs:
+        raise ValueError("this run has no PMF log (it was run with log_pmfs=False)")
+    plt = _pyplot()
+    step = decision_step(result, t)
+    t_step = float(result.pmfs["pmf_t"][step])
+    n = result.pmfs["translational_mu_mix"].shape[1]
+    psi = direction_grid(n)
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(9, 7), sharex=True,
+                                         layout="constrained")
+    k = int(np.argmin(np.abs(result.trajectory["t"] - t_step)))
+    phi_out = result.trajectory["phi_out"][k]
+    phi_ori = result.trajectory["phi_ori"][k]
+    for ax, prefix, chosen, label in ((top, "translational", phi_out, "φ_out"),
+                                      (bottom, "rotational", phi_ori, "φ_ori")):
+        ax.plot(psi, result.pmfs[f"{prefix}_mu_goal"][step], label="μ_g (goal)")
+        ax.plot(psi, result.pmfs[f"{prefix}_mu_obstacle"][step], label="μ_o (obstacles)")
+        ax.plot(psi, result.pmfs[f"{prefix}_mu_mix"][step], lw=2, label="μ_mix = μ_g·μ_o")
+        ax.axvline(chosen, color="tab:red", ls="--",
+                   label=f"{label} = {chosen:+.2f} rad (paper: {-chosen:+.2f} cw)")
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("grade")
+        ax.set_title(f"{prefix} PMFs at t = {t_step:.2f} s")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+    bottom.set_xlim(-math.pi, math.pi)
+    bottom.set_xlabel("direction ψ [rad], counter-clockwise from the front")
+    paper = top.secondary_xaxis("top", functions=(lambda x: -x, lambda x: -x))
+    paper.set_xlabel("paper convention: clockwise from the front [rad]")
+    return figure
+
+
+def time_series_figure(result):
+    """Speed, ω, heading, clearance and wheel speeds over time."""
+    plt = _pyplot()
+    tr = result.trajectory
+    figure, axes = plt.subplots(5, 1, figsize=(9, 10), sharex=True, layout="constrained")
+    axes[0].plot(tr["t"], np.hypot(tr["vx"], tr["vy"]), label="actual")
+    axes[0].plot(tr["t"], tr["v_out"], "--", label="v_out (command)")
+    axes[0].set_ylabel("speed [m/s]")
+    axes[1].plot(tr["t"], tr["omega"], label="actual")
+    axes[1].plot(tr["t"], tr["cmd_omega"], "--", label="command")
+    axes[1].set_ylabel("ω [rad/s]")
+    axes[2].plot(tr["t"], tr["theta"], label="θ")
+    axes[2].plot(tr["t"], tr["target_heading"], "--", label="target θ + φ_ori")
+    axes[2].set_ylabel("heading [rad]")
+    axes[3].plot(tr["t"], tr["clearance"], label="body ↔ world")
+    axes[3].axhline(0.0, color="tab:red", lw=0.8)
+    axes[3].set_ylabel("clearance [m]")
+    for i in range(1, 5):
+        axes[4].plot(tr["t"], tr[f"wheel_{i}"], label=f"wheel {i}")
+    axes[4].set_ylabel("wheel speed [m/s]")
+    axes[4].set_xlabel("t [s]")
+    for ax in axes:
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"{result.summary['scenario']} — method {result.summary['method']}")
+    return figure
+
+
+def write_figures(result, out_dir, every: float = 1.0, t: float | None = None) -> list[Path]:
+    """Writes trajectory.png, time_series.png and (if PMFs were logged)
+    decision.png into ``out_dir``; returns their paths."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = [(TRAJECTORY_PNG, trajectory_figure(result, every)),
+               (TIME_SERIES_PNG, time_series_figure(result))]
+    if result.pmfs:
+        figures.append((DECISION_PNG, decision_figure(result, t)))
+    written = []
+    for name, figure in figures:
+        figure.savefig(out / name, dpi=110)
+        plt.close(figure)
+        written.append(out / name)
+    return written
