@@ -13,6 +13,7 @@ are ``[x, y, θ]``.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -25,8 +26,10 @@ from fpm_drake.planar_scene import DetectedObstacles
 from fpm_drake.rotational import rotational_decision
 from fpm_drake.translational import translational_decision
 
-TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out")
-"""Entries of the translational controller's ``command`` output (robot frame)."""
+TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
+"""Entries of the translational controller's ``command`` output: v_x, v_y
+[m/s] and φ_out in the robot frame, v_out [m/s], and the direction of motion
+θ + φ_out in the world frame (NaN before the first decision)."""
 ROTATIONAL_COMMAND = ("omega", "phi_ori", "target_heading", "desired_heading")
 """Entries of the rotational controller's ``command`` output: ω [rad/s], φ_ori
 (robot frame), the target orientation θ + φ_ori in the world frame, and the
@@ -48,7 +51,7 @@ class FpmTranslationalController(LeafSystem):
 
     Inputs: ``obstacles`` (DetectedObstacles, robot frame), ``robot_state``
     (6), ``goal`` (3). Outputs (held between updates): ``command`` —
-    [v_x, v_y, φ_out, v_out] in the robot frame (:data:`TRANSLATIONAL_COMMAND`);
+    [v_x, v_y, φ_out, v_out, direction] (:data:`TRANSLATIONAL_COMMAND`);
     ``mu_goal``, ``mu_obstacle``, ``mu_mix`` — μ_g^t, μ_o^t, μ_mix^t on the
     direction grid (paper Figs. 7 and 12 for any step).
     """
@@ -56,13 +59,14 @@ class FpmTranslationalController(LeafSystem):
     def __init__(self, params: FpmParams):
         super().__init__()
         self._params = params
+        self.step_durations = []  # wall time of each decision (sensing included) [s]
         n = params.num_directions
         self._directions = direction_grid(n)
         self.obstacles_input = self.DeclareAbstractInputPort(
             "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
         self.goal_input = self.DeclareVectorInputPort("goal", 3)
-        self._command = self.DeclareDiscreteState(4)
+        self._command = self.DeclareDiscreteState([0.0, 0.0, 0.0, 0.0, math.nan])
         # Neutral PMFs (grade 1: nothing blocked) until the first decision.
         self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in range(3)]
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
@@ -81,14 +85,21 @@ class FpmTranslationalController(LeafSystem):
         obstacles = self.obstacles_input.Eval(context)
         robot_state = self.robot_state_input.Eval(context)
         p_RG, _ = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
+        previous_W = context.get_discrete_state(self._command).get_value()[4]
+        previous_R = (None if math.isnan(previous_W)
+                      else wrap_angle(float(previous_W) - float(robot_state[2])))
         return translational_decision(self._directions, self._params.capsule, obstacles.p_RQ,
-                                      obstacles.radii, p_RG, self._params.translational)
+                                      obstacles.radii, p_RG, self._params.translational,
+                                      previous_R)
 
     def _update(self, context, discrete_state):
+        start = time.perf_counter()
         decision = self.decide(context)
+        self.step_durations.append(time.perf_counter() - start)
         v_x, v_y = decision.velocity_R
+        theta = float(self.robot_state_input.Eval(context)[2])
         discrete_state.get_mutable_vector(self._command).SetFromVector(
-            [v_x, v_y, decision.phi_out, decision.v_out])
+            [v_x, v_y, decision.phi_out, decision.v_out, wrap_angle(theta + decision.phi_out)])
         for index, values in zip(self._pmfs, (decision.mu_goal, decision.mu_obstacle,
                                               decision.mu_mix)):
             discrete_state.get_mutable_vector(index).SetFromVector(values)
@@ -111,6 +122,7 @@ class FpmRotationalController(LeafSystem):
     def __init__(self, params: FpmParams):
         super().__init__()
         self._params = params
+        self.step_durations = []  # wall time of each decision [s]
         n = params.num_directions
         self._directions = direction_grid(n)
         self.ranges_input = self.DeclareVectorInputPort("ranges", n)
@@ -144,7 +156,9 @@ class FpmRotationalController(LeafSystem):
             p.control_period, previous_R)
 
     def _update(self, context, discrete_state):
+        start = time.perf_counter()
         decision = self.decide(context)
+        self.step_durations.append(time.perf_counter() - start)
         theta = float(self.robot_state_input.Eval(context)[2])
         discrete_state.get_mutable_vector(self._command).SetFromVector(
             [decision.omega, decision.phi_ori, wrap_angle(theta + decision.phi_ori),
@@ -173,8 +187,10 @@ class OmniWheelInverseKinematics(LeafSystem):
         super().__init__()
         self._wheels = wheels
         self._last_key, self._last = None, None
-        self.translational_input = self.DeclareVectorInputPort("translational_command", 4)
-        self.rotational_input = self.DeclareVectorInputPort("rotational_command", 4)
+        self.translational_input = self.DeclareVectorInputPort("translational_command",
+                                                               len(TRANSLATIONAL_COMMAND))
+        self.rotational_input = self.DeclareVectorInputPort("rotational_command",
+                                                            len(ROTATIONAL_COMMAND))
         self.wheel_speeds_output = self.DeclareVectorOutputPort("wheel_speeds", 4,
                                                                 self._calc_wheel_speeds)
         self.twist_output = self.DeclareVectorOutputPort("twist", 3, self._calc_twist)

@@ -53,7 +53,8 @@ class FpmDecision:
 
 
 def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_heading_R: float,
-           previous_target_R: float | None = None, directions=None) -> FpmDecision:
+           previous_target_R: float | None = None, directions=None,
+           previous_direction_R: float | None = None) -> FpmDecision:
     """One FPM decision from robot-frame observations.
 
     Args:
@@ -64,11 +65,13 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         goal_heading_R: goal heading minus robot heading [rad].
         previous_target_R: previous target orientation, current robot frame.
         directions: the grid (computed from ``params`` if None).
+        previous_direction_R: previous φ_out, current robot frame.
     """
     if directions is None:
         directions = direction_grid(params.num_directions)
     translational = translational_decision(directions, params.capsule, obstacles.p_RQ,
-                                           obstacles.radii, p_RG, params.translational)
+                                           obstacles.radii, p_RG, params.translational,
+                                           previous_direction_R)
     rotational = rotational_decision(
         directions, params.capsule, ranges, p_RG, goal_heading_R, params.rotational,
         sensing_range=params.translational.sensing_range, alpha=params.alpha,

@@ -79,3 +79,21 @@ def ccw_to_paper_contour_angle(angle):
     so φ = π − ψ, taken in [0, 2π).
     """
     return np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+
+
+@functools.lru_cache(maxsize=64)
+def _offsets(num_directions: int, half_width: float) -> np.ndarray:
+    half = max(1, int(round(half_width * num_directions / (2.0 * math.pi))))
+    offsets = np.arange(-half, half + 1)
+    offsets.setflags(write=False)
+    return offsets
+
+
+def neighbourhood_indices(angle: float, num_directions: int, half_width: float) -> np.ndarray:
+    """Grid indices within ±``half_width`` [rad] of ``angle`` (at least ±1 step).
+
+    The hysteresis of both FPM halves looks for its candidate here: around the
+    previous step's choice.
+    """
+    centre = round((angle + math.pi) * num_directions / (2.0 * math.pi))
+    return (centre + _offsets(num_directions, float(half_width))) % num_directions

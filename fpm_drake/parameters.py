@@ -34,6 +34,9 @@ class TranslationalParams:
             In [0, 1).
         v_max: v_max [m/s], eq. (15). > 0.
         v_min: v_min [m/s], eq. (15). In [0, v_max].
+        hysteresis: keep moving near the previous direction while its grade
+            is at least (1 − hysteresis) of the best (the tie-break between
+            near-equal choices, see ``translational.defuzzify``). In [0, 1].
     """
 
     sensing_range: float = 4.0
@@ -42,6 +45,7 @@ class TranslationalParams:
     eta: float = 0.2
     v_max: float = 0.5
     v_min: float = 0.0
+    hysteresis: float = 0.0
 
     def __post_init__(self):
         self.validate()
@@ -53,6 +57,7 @@ class TranslationalParams:
         require_range(f"{prefix}.eta", self.eta, low=0.0, high=1.0, high_inclusive=False)
         require_range(f"{prefix}.v_max", self.v_max, low=0.0, low_inclusive=False)
         require_range(f"{prefix}.v_min", self.v_min, low=0.0, high=self.v_max)
+        require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
 
 
 @dataclass
@@ -86,8 +91,8 @@ class RotationalParams:
     omega_max: float = 1.0
     omega_min: float = 0.05
     omega_gain: float = 2.0
-    heading_deadband: float = 0.0
-    hysteresis: float = 0.05
+    heading_deadband: float = 0.005
+    hysteresis: float = 0.2
     goal_heading_radius: float = 1.0
     front_back_symmetric: bool = True
 

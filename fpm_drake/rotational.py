@@ -7,14 +7,13 @@ over the direction grid.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.directions import wrap_angle
+from fpm_drake.directions import neighbourhood_indices, wrap_angle
 from fpm_drake.translational import triangle_pmf
 
 RANGE_UNKNOWN = 0.0
@@ -110,14 +109,6 @@ HYSTERESIS_WINDOW = math.radians(15.0)
 hysteresis candidate (see :func:`choose_orientation_index`)."""
 
 
-@functools.lru_cache(maxsize=32)
-def _window_offsets(num_directions: int) -> np.ndarray:
-    half = max(1, int(round(HYSTERESIS_WINDOW * num_directions / (2.0 * math.pi))))
-    offsets = np.arange(-half, half + 1)
-    offsets.setflags(write=False)
-    return offsets
-
-
 def choose_orientation_index(directions, h, previous_target_R: float | None,
                              hysteresis: float) -> int:
     """φ_ori = argmin h (eq. 19) with hysteresis between near-equal candidates.
@@ -139,9 +130,7 @@ def choose_orientation_index(directions, h, previous_target_R: float | None,
         best = int(tied[np.argmin(np.abs(np.asarray(directions)[tied]))])
     if previous_target_R is None or not math.isfinite(previous_target_R) or hysteresis <= 0.0:
         return best
-    n = h.shape[0]
-    k_previous = round((previous_target_R + math.pi) * n / (2.0 * math.pi)) % n
-    neighbourhood = (k_previous + _window_offsets(n)) % n
+    neighbourhood = neighbourhood_indices(previous_target_R, h.shape[0], HYSTERESIS_WINDOW)
     nearest = int(neighbourhood[np.argmin(h[neighbourhood])])
     if h[nearest] <= h_min + hysteresis * (float(h.max()) - h_min):
         return nearest

@@ -10,6 +10,7 @@ is documented in ``diagrams/README.md``.
 import dataclasses
 import importlib.resources
 import math
+import re
 import types
 import typing
 from dataclasses import dataclass, field
@@ -282,6 +283,41 @@ class ControllerSpec:
 
 
 @dataclass
+class OtherRobotSpec:
+    """Another wide robot in the world, running its own FPM controllers with the
+    scenario's controller settings. The robots see each other only through
+    their sensors (a chassis is a box to the detector and the range scan).
+
+    Attributes:
+        name: model instance name and port prefix (snake_case, unique, not
+            "robot"); default ``robot_<i+1>``.
+        start, goal: its start pose and goal.
+        method: "capsule" or "circle".
+        arm, capsule, drive: as for the main robot.
+    """
+
+    name: str = ""
+    start: Pose2d = field(default_factory=Pose2d)
+    goal: GoalSpec = field(default_factory=GoalSpec)
+    method: str = "capsule"
+    arm: str = "none"
+    capsule: Capsule | None = None
+    drive: DriveSpec = field(default_factory=DriveSpec)
+
+    def validate(self, prefix: str) -> None:
+        self.start.validate(f"{prefix}.start")
+        self.goal.validate(f"{prefix}.goal")
+        require_choice(f"{prefix}.method", self.method, METHODS)
+        require_choice(f"{prefix}.arm", self.arm, ARM_SIDES)
+        if self.capsule is not None:
+            self.capsule.validate(f"{prefix}.capsule")
+        self.drive.validate(f"{prefix}.drive")
+        if self.name and not re.fullmatch(r"[a-z][a-z0-9_]*", self.name):
+            raise ScenarioError(f"{prefix}.name must be snake_case (a-z, 0-9, _), starting "
+                                f"with a letter (got {self.name!r})")
+
+
+@dataclass
 class SensorSpec:
     """Sensor imperfections (all off by default).
 
@@ -376,6 +412,7 @@ class Scenario:
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     sensors: SensorSpec = field(default_factory=SensorSpec)
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    other_robots: list[OtherRobotSpec] = field(default_factory=list)
 
     def validate(self) -> "Scenario":
         if not isinstance(self.name, str) or not self.name.strip():
@@ -386,14 +423,27 @@ class Scenario:
         self.world.validate("world")
         self.sensors.validate("sensors")
         self.simulation.validate("simulation")
+        for i, other in enumerate(self.other_robots):
+            other.validate(f"other_robots[{i}]")
+        names = self.robot_names()
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
+                                f"{', '.join(duplicated)}")
         self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
         return self
 
-    def fpm_params(self, capsule: Capsule) -> FpmParams:
+    def robot_names(self) -> list[str]:
+        """The main robot's name ("robot") and the others' (defaults filled in)."""
+        return ["robot"] + [other.name or f"robot_{i + 1}"
+                            for i, other in enumerate(self.other_robots)]
+
+    def fpm_params(self, capsule: Capsule, method: str | None = None) -> FpmParams:
         """The controller parameters for this scenario's method.
 
         ``capsule`` is the robot's capsule (the scenario's, or one fitted to
-        the model); Method I replaces it by its circle.
+        the model); Method I replaces it by its circle. ``method`` defaults to
+        the scenario's (other robots pass their own).
         """
         c = self.controller
         try:
@@ -402,7 +452,7 @@ class Scenario:
                              control_period=c.control_period)
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
-        return method_params(self.method, base)
+        return method_params(method or self.method, base)
 
 
 def _check_keys(data, schema, path: str) -> None:

@@ -73,7 +73,7 @@ LOG_CHANNELS = {
     "robot_state": ("x", "y", "theta", "vx", "vy", "omega"),
     "wheel_speeds": ("wheel_1", "wheel_2", "wheel_3", "wheel_4"),
     "clearance": ("clearance",),
-    "translational_command": ("cmd_vx", "cmd_vy", "phi_out", "v_out"),
+    "translational_command": ("cmd_vx", "cmd_vy", "phi_out", "v_out", "direction"),
     "rotational_command": ("cmd_omega", "phi_ori", "target_heading", "desired_heading"),
     "saturation_scale": ("saturation_scale",),
 }
@@ -111,28 +111,19 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     """
     scenario = scenario_for(scenario, method=method, mode=mode)
     world = make_world(scenario)
-    robot = world.robots[0]
-    params = scenario.fpm_params(robot.capsule)
-
     builder = DiagramBuilder()
     world_system = builder.AddNamedSystem("world", world.diagram)
-    goal = builder.AddNamedSystem("goal", ConstantVectorSource(scenario.goal.as_array()))
-    translational = builder.AddNamedSystem("fpm_translational_controller",
-                                           FpmTranslationalController(params))
-    rotational = builder.AddNamedSystem("fpm_rotational_controller",
-                                        FpmRotationalController(params))
-    kinematics = builder.AddNamedSystem("omni_wheel_inverse_kinematics",
-                                        OmniWheelInverseKinematics(robot.wheels))
+    params = scenario.fpm_params(world.robots[0].capsule)
+    translational, rotational, kinematics = _add_fpm_controllers(
+        builder, world_system, "robot", "", params, world.robots[0].wheels, scenario.goal)
+    others = []
+    for robot, spec in zip(world.robots[1:], scenario.other_robots):
+        name = robot.setup.name
+        _add_fpm_controllers(builder, world_system, name, f"{name}_",
+                             scenario.fpm_params(robot.capsule, spec.method), robot.wheels,
+                             spec.goal)
+        others.append(name)
     state = world_system.GetOutputPort("robot_state")
-    builder.Connect(world_system.GetOutputPort("robot_obstacles"), translational.obstacles_input)
-    builder.Connect(world_system.GetOutputPort("robot_ranges"), rotational.ranges_input)
-    for controller in (translational, rotational):
-        builder.Connect(state, controller.robot_state_input)
-        builder.Connect(goal.get_output_port(), controller.goal_input)
-    builder.Connect(translational.command_output, kinematics.translational_input)
-    builder.Connect(rotational.command_output, kinematics.rotational_input)
-    builder.Connect(kinematics.wheel_speeds_output,
-                    world_system.GetInputPort("robot_wheel_speed_command"))
 
     period = scenario.simulation.log_period
     sources = {
@@ -145,6 +136,9 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     }
     loggers = {name: LogVectorOutput(port, builder, publish_period=period)
                for name, port in sources.items()}
+    for name in others:
+        loggers[f"{name}_state"] = LogVectorOutput(world_system.GetOutputPort(f"{name}_state"),
+                                                   builder, period)
     if world.diagram.HasOutputPort("moving_obstacle_positions"):
         loggers["moving_obstacles"] = LogVectorOutput(
             world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
@@ -175,6 +169,31 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, translational, rotational, kinematics, loggers, scenario,
                       params, visualizer)
+
+
+def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, params, wheels,
+                         goal_spec):
+    """The FPM controllers, the IK and the goal source of one robot, connected
+    to the world's ports ``<robot_name>_…``; systems named ``<prefix>fpm_…``."""
+    goal = builder.AddNamedSystem(f"{prefix}goal", ConstantVectorSource(goal_spec.as_array()))
+    translational = builder.AddNamedSystem(f"{prefix}fpm_translational_controller",
+                                           FpmTranslationalController(params))
+    rotational = builder.AddNamedSystem(f"{prefix}fpm_rotational_controller",
+                                        FpmRotationalController(params))
+    kinematics = builder.AddNamedSystem(f"{prefix}omni_wheel_inverse_kinematics",
+                                        OmniWheelInverseKinematics(wheels))
+    state = world_system.GetOutputPort(f"{robot_name}_state")
+    builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
+                    translational.obstacles_input)
+    builder.Connect(world_system.GetOutputPort(f"{robot_name}_ranges"), rotational.ranges_input)
+    for controller in (translational, rotational):
+        builder.Connect(state, controller.robot_state_input)
+        builder.Connect(goal.get_output_port(), controller.goal_input)
+    builder.Connect(translational.command_output, kinematics.translational_input)
+    builder.Connect(rotational.command_output, kinematics.rotational_input)
+    builder.Connect(kinematics.wheel_speeds_output,
+                    world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
+    return translational, rotational, kinematics
 
 
 class RunMonitor:
@@ -263,6 +282,12 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
         data = logs[name].data()
         for row, column in enumerate(columns):
             trajectory[column] = data[row]
+    for name in logs:
+        if name.endswith("_state") and name != "robot_state":
+            data = logs[name].data()
+            robot = name.removesuffix("_state")
+            for row, column in enumerate(("x", "y", "theta")):
+                trajectory[f"{robot}_{column}"] = data[row]
     if "moving_obstacles" in logs:
         data = logs["moving_obstacles"].data()
         for i in range(data.shape[0] // 2):
@@ -337,7 +362,20 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "control_period_s": scenario.controller.control_period,
         "capsule": dataclasses.asdict(loop.params.capsule),
     }
+    summary.update(_metrics(loop, summary, trajectory))
     return RunResult(summary, trajectory, pmfs, scenario)
+
+
+def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict) -> dict:
+    from fpm_drake.metrics import run_metrics
+    from fpm_drake.robot_model import model_footprint
+
+    translational = loop.translational.step_durations
+    rotational = loop.rotational.step_durations
+    steps = min(len(translational), len(rotational))
+    per_step = np.add(translational[:steps], rotational[:steps])
+    half_depth = float(np.max(np.abs(model_footprint(loop.scenario.robot.arm)[:, 0])))
+    return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth)
 
 
 def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None = None,

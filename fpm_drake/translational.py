@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.capsule import Capsule
-from fpm_drake.directions import wrap_angle
+from fpm_drake.directions import neighbourhood_indices, wrap_angle
 
 TIE_TOLERANCE = 1e-12
 """Grades within this of the maximum count as tied (see :func:`defuzzify`)."""
@@ -208,22 +208,42 @@ def goal_pmf(directions, p_RG, epsilon: float, eta: float) -> np.ndarray:
     return triangle_pmf(directions, math.atan2(g_y, g_x), g_a, g_b)
 
 
-def defuzzify(directions, mu_mix, preferred_direction: float) -> int:
-    """Index of φ_out = argmax μ_mix (eq. 15) with a deterministic tie-break.
+HYSTERESIS_WINDOW = math.radians(15.0)
+"""Half-width of the neighbourhood of the previous direction searched for the
+hysteresis candidate (see :func:`defuzzify`)."""
+
+
+def defuzzify(directions, mu_mix, preferred_direction: float,
+              previous_direction: float | None = None, hysteresis: float = 0.0) -> int:
+    """Index of φ_out = argmax μ_mix (eq. 15) with a deterministic tie-break and
+    hysteresis.
 
     Directions whose grade is within TIE_TOLERANCE of the maximum are tied;
     among them the one closest to ``preferred_direction`` (the goal bearing)
     wins, then the one closest to the front, then the lowest index.
+
+    With a ``previous_direction`` (the last step's φ_out, in the current robot
+    frame), the best direction within ±HYSTERESIS_WINDOW of it is kept while its
+    grade is at least ``(1 − hysteresis)`` times the maximum: in a symmetric
+    situation (a wide robot facing another, the goal straight behind an
+    obstacle) the robot commits to one side instead of alternating between
+    two equal choices every step.
     """
     mu_mix = np.asarray(mu_mix)
     best = int(np.argmax(mu_mix))
     tied = np.flatnonzero(mu_mix >= mu_mix[best] - TIE_TOLERANCE)
-    if tied.size == 1:
+    if tied.size > 1:
+        candidates = np.asarray(directions)[tied]
+        order = np.lexsort((tied, np.abs(candidates),
+                            np.abs(wrap_angle(candidates - preferred_direction))))
+        best = int(tied[order[0]])
+    if previous_direction is None or not math.isfinite(previous_direction) or hysteresis <= 0:
         return best
-    directions = np.asarray(directions)[tied]
-    order = np.lexsort((tied, np.abs(directions),
-                        np.abs(wrap_angle(directions - preferred_direction))))
-    return int(tied[order[0]])
+    neighbourhood = neighbourhood_indices(previous_direction, mu_mix.shape[0], HYSTERESIS_WINDOW)
+    kept = int(neighbourhood[np.argmax(mu_mix[neighbourhood])])
+    if mu_mix[kept] >= (1.0 - hysteresis) * mu_mix[best]:
+        return kept
+    return best
 
 
 @dataclass
@@ -251,7 +271,8 @@ class TranslationalDecision:
 
 
 def translational_decision(directions, capsule: Capsule, p_RQ, obstacle_radii, p_RG,
-                           params) -> TranslationalDecision:
+                           params, previous_direction_R: float | None = None
+                           ) -> TranslationalDecision:
     """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
 
     Args:
@@ -260,12 +281,15 @@ def translational_decision(directions, capsule: Capsule, p_RQ, obstacle_radii, p
         p_RQ, obstacle_radii: detected obstacles (robot frame, [m]).
         p_RG: goal position in the robot frame [m].
         params: a :class:`fpm_drake.parameters.TranslationalParams`.
+        previous_direction_R: the previous step's φ_out in the current robot
+            frame, for the hysteresis (None on the first step).
     """
     mu_obstacle = obstacle_pmf(directions, capsule, p_RQ, obstacle_radii,
                                params.safety_distance, params.sensing_range)
     mu_goal = goal_pmf(directions, p_RG, params.epsilon, params.eta)
     mu_mix = mu_goal * mu_obstacle  # eq. (14)
-    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]))
+    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous_direction_R,
+                      params.hysteresis)
     v_out = float(mu_mix[index]) * (params.v_max - params.v_min) + params.v_min  # eq. (15)
     return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
                                  mu_mix)

@@ -24,6 +24,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from fpm_drake.controllers import ROTATIONAL_COMMAND, TRANSLATIONAL_COMMAND
 from fpm_drake.plotting import capsule_outline
 
 OVERLAY_PATH = "/fpm"
@@ -47,8 +48,8 @@ class FpmOverlay(LeafSystem):
     one marks the target orientation θ + φ_ori. While ``recording``, every
     pose is also written into Meshcat's animation, so it replays offline.
 
-    Inputs: ``robot_state`` (6), ``translational_command`` (4),
-    ``rotational_command`` (4).
+    Inputs: ``robot_state`` (6), ``translational_command``,
+    ``rotational_command`` (the controllers' command outputs).
     """
 
     def __init__(self, meshcat: Meshcat, capsule, publish_period: float,
@@ -57,8 +58,10 @@ class FpmOverlay(LeafSystem):
         self._meshcat = meshcat
         self._recording = recording
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
-        self.translational_input = self.DeclareVectorInputPort("translational_command", 4)
-        self.rotational_input = self.DeclareVectorInputPort("rotational_command", 4)
+        self.translational_input = self.DeclareVectorInputPort("translational_command",
+                                                               len(TRANSLATIONAL_COMMAND))
+        self.rotational_input = self.DeclareVectorInputPort("rotational_command",
+                                                            len(ROTATIONAL_COMMAND))
         outline = capsule_outline(capsule)
         points = np.vstack([outline, outline[:1]])
         meshcat.SetLine(f"{OVERLAY_PATH}/capsule/outline",
@@ -88,7 +91,7 @@ class FpmOverlay(LeafSystem):
     def _publish(self, context):
         t = context.get_time()
         x, y, theta = self.robot_state_input.Eval(context)[:3]
-        v_x, v_y, phi_out, v_out = self.translational_input.Eval(context)
+        v_x, v_y, phi_out, v_out, _ = self.translational_input.Eval(context)
         target = self.rotational_input.Eval(context)[2]
         self._set(f"{OVERLAY_PATH}/capsule", RigidTransform(RotationMatrix.MakeZRotation(theta),
                                                             [x, y, 0.0]), t)

@@ -378,13 +378,23 @@ def _register_static_obstacles(plant, world_spec) -> None:
         plant.RegisterVisualGeometry(world, X_WG, shape, name, OBSTACLE_COLOUR.rgba)
 
 
+def robot_setups(scenario) -> list[RobotSetup]:
+    """The scenario's robots: the main one ("robot") and the others."""
+    spec = scenario.robot
+    setups = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive)]
+    for name, other in zip(scenario.robot_names()[1:], scenario.other_robots):
+        setups.append(RobotSetup(name, other.start.as_array(), other.arm, other.capsule,
+                                 other.drive))
+    return setups
+
+
 def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | None = None,
                time_step: float | None = None):
     """Builds the world of ``scenario`` as a Diagram named ``world``.
 
     Args:
         scenario: a :class:`fpm_drake.scenario.Scenario`.
-        robots: the robots; default: the scenario's robot, named ``robot``.
+        robots: the robots; default: the scenario's (:func:`robot_setups`).
         mode: "plant" or "kinematic" (default: the scenario's).
         time_step: the discrete step [s] (default: the scenario's for the mode).
 
@@ -396,8 +406,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
     mode = mode or scenario.simulation.mode
     time_step = time_step or scenario.simulation.step_for(mode)
     if robots is None:
-        spec = scenario.robot
-        robots = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive)]
+        robots = robot_setups(scenario)
     builder = DiagramBuilder()
     if mode == "plant":
         plant, scene_graph = AddMultibodyPlant(

@@ -111,7 +111,8 @@ def test_exact_ties_prefer_the_smallest_rotation():
 
 @pytest.mark.parametrize("phi", [-2.0, -0.3, -0.01, 0.0, 0.004, 0.2, 1.5])
 def test_omega_law_bounds_sign_and_no_overshoot(phi):
-    params = RotationalParams(omega_max=1.0, omega_min=0.05, omega_gain=2.0)
+    params = RotationalParams(omega_max=1.0, omega_min=0.05, omega_gain=2.0,
+                              heading_deadband=0.0)
     omega = omega_command(phi, params, 0.05)
     if phi == 0.0:
         assert omega == 0.0
@@ -123,8 +124,15 @@ def test_omega_law_bounds_sign_and_no_overshoot(phi):
         assert abs(omega) >= params.omega_min
 
 
+def test_dead_band():
+    params = RotationalParams(heading_deadband=0.005)
+    assert omega_command(0.004, params, 0.05) == 0.0
+    assert omega_command(-0.005, params, 0.05) == 0.0
+    assert omega_command(0.006, params, 0.05) > 0.0
+
+
 def test_omega_tapers_to_zero_without_chatter():
-    params = RotationalParams()
+    params = RotationalParams(heading_deadband=0.0)
     heading_error = 1.2
     signs = []
     for _ in range(400):

@@ -171,3 +171,14 @@ def test_max_over_arcs_dense_and_table_agree_with_brute_force(num, arcs):
                 translational.max_over_arcs(num, starts, lengths, values), expected)
     finally:
         translational.DENSE_ARC_LIMIT = saved
+
+
+def test_hysteresis_commits_to_the_previous_side():
+    mu = np.zeros(360)
+    mu[90] = 0.50  # ψ = −90°
+    mu[270] = 0.49  # ψ = +90°, a little worse
+    assert defuzzify(GRID, mu, 0.0) == 90
+    assert defuzzify(GRID, mu, 0.0, previous_direction=GRID[268], hysteresis=0.05) == 270
+    assert defuzzify(GRID, mu, 0.0, previous_direction=GRID[268], hysteresis=0.0) == 90
+    mu[270] = 0.40  # now clearly worse: switch
+    assert defuzzify(GRID, mu, 0.0, previous_direction=GRID[268], hysteresis=0.05) == 90

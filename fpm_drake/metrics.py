@@ -1,0 +1,151 @@
+"""Per-run metrics (added to summary.json) and the statistics of many runs.
+
+Per run: outcome flags, time to goal, path length, minimum clearance, the share
+of time closer than the safety distance d_s, smoothness (mean |jerk|, mean
+|angular acceleration|), the controllers' compute time per step and a
+BARN-style score ``success · OT / clip(AT, 2·OT, 8·OT)`` with the optimal time
+``OT = shortest-path length / v_max`` and the actual time AT.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+from fpm_drake.planar_scene import PlanarScene, world_to_robot
+
+GRID_RESOLUTION = 0.1
+"""[m] cell size of the shortest-path grid."""
+GRID_MARGIN = 2.0
+"""[m] the grid extends this far beyond start, goal and obstacles."""
+
+
+def occupancy_grid(scene: PlanarScene, inflation: float, lower, upper,
+                   resolution: float = GRID_RESOLUTION):
+    """Cells (centres) within ``inflation`` of an obstacle are occupied.
+
+    Returns (occupied (ny, nx) bool, x centres, y centres).
+    """
+    xs = np.arange(lower[0], upper[0] + resolution, resolution)
+    ys = np.arange(lower[1], upper[1] + resolution, resolution)
+    gx, gy = np.meshgrid(xs, ys)
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    occupied = np.zeros(len(points), dtype=bool)
+    for cx, cy, r in scene.circles:
+        occupied |= np.hypot(points[:, 0] - cx, points[:, 1] - cy) <= r + inflation
+    for bx, by, yaw, hx, hy in scene.boxes:
+        local = world_to_robot(points, (bx, by, yaw))
+        outside = np.maximum(np.abs(local) - [hx, hy], 0.0)
+        occupied |= np.hypot(outside[:, 0], outside[:, 1]) <= inflation
+    return occupied.reshape(gy.shape), xs, ys
+
+
+def shortest_path_length(scene: PlanarScene, start, goal, inflation: float,
+                         resolution: float = GRID_RESOLUTION) -> tuple[float, bool]:
+    """Length of the shortest 8-connected grid path from start to goal around
+    the obstacles inflated by ``inflation`` (Dijkstra).
+
+    Returns (length [m], found). If start or goal is blocked or no path exists,
+    the straight-line distance is returned with ``found = False``.
+    """
+    start, goal = np.asarray(start[:2], float), np.asarray(goal[:2], float)
+    straight = float(np.hypot(*(goal - start)))
+    corners = [start, goal]
+    if len(scene.circles):
+        corners += [scene.circles[:, :2].min(axis=0), scene.circles[:, :2].max(axis=0)]
+    if len(scene.boxes):
+        corners += [scene.boxes[:, :2].min(axis=0), scene.boxes[:, :2].max(axis=0)]
+    lower = np.min(corners, axis=0) - GRID_MARGIN
+    upper = np.max(corners, axis=0) + GRID_MARGIN
+    occupied, xs, ys = occupancy_grid(scene, inflation, lower, upper, resolution)
+    ny, nx = occupied.shape
+
+    def cell(point):
+        return (int(round((point[1] - ys[0]) / resolution)),
+                int(round((point[0] - xs[0]) / resolution)))
+
+    source, target = cell(start), cell(goal)
+    if occupied[source] or occupied[target]:
+        return straight, False
+    steps = [(dy, dx, resolution * math.hypot(dy, dx))
+             for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
+    distance = np.full(occupied.shape, np.inf)
+    distance[source] = 0.0
+    queue = [(0.0, source)]
+    while queue:
+        d, (i, j) = heapq.heappop(queue)
+        if (i, j) == target:
+            # The grid snaps start and goal to cell centres: add the offsets.
+            snap = (np.hypot(*(start - [xs[source[1]], ys[source[0]]]))
+                    + np.hypot(*(goal - [xs[target[1]], ys[target[0]]])))
+            return float(max(d + snap, straight)), True
+        if d > distance[i, j]:
+            continue
+        for dy, dx, cost in steps:
+            a, b = i + dy, j + dx
+            if 0 <= a < ny and 0 <= b < nx and not occupied[a, b] and d + cost < distance[a, b]:
+                distance[a, b] = d + cost
+                heapq.heappush(queue, (d + cost, (a, b)))
+    return straight, False
+
+
+def barn_score(success: bool, optimal_time: float, actual_time: float | None) -> float:
+    """``success · OT / clip(AT, 2·OT, 8·OT)`` (BARN-style; 0 without success)."""
+    if not success or actual_time is None or optimal_time <= 0.0:
+        return 0.0
+    return optimal_time / min(max(actual_time, 2.0 * optimal_time), 8.0 * optimal_time)
+
+
+def smoothness(trajectory) -> tuple[float, float]:
+    """(mean |jerk| [m/s³], mean |angular acceleration| [rad/s²]) by finite
+    differences of the logged world-frame velocities."""
+    t = np.asarray(trajectory["t"])
+    if len(t) < 4:
+        return 0.0, 0.0
+    dt = np.diff(t)
+    dt[dt <= 0] = np.nan
+    acceleration = np.stack([np.diff(trajectory["vx"]), np.diff(trajectory["vy"])]) / dt
+    t_mid = 0.5 * (t[1:] + t[:-1])
+    jerk = np.diff(acceleration, axis=1) / np.diff(t_mid)
+    angular = np.diff(trajectory["omega"]) / dt
+    return (float(np.nanmean(np.hypot(jerk[0], jerk[1]))), float(np.nanmean(np.abs(angular))))
+
+
+def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float
+                ) -> dict:
+    """The metrics of one run (to merge into its summary)."""
+    clearance = np.asarray(trajectory["clearance"])
+    safety = scenario.controller.translational.safety_distance
+    jerk, angular = smoothness(trajectory)
+    durations = np.asarray(step_durations, dtype=float) * 1e3
+    shortest, found = shortest_path_length(scenario.world.planar_scene(0.0),
+                                           scenario.robot.start.as_array(),
+                                           scenario.goal.as_array(), body_half_depth)
+    optimal_time = shortest / scenario.controller.translational.v_max
+    return {
+        "success": summary["reached_goal"],
+        "time_below_safety_distance_share": float(np.mean(clearance < safety))
+        if len(clearance) else 0.0,
+        "mean_abs_jerk": jerk,
+        "mean_abs_angular_acceleration": angular,
+        "controller_step_ms_median": float(np.median(durations)) if len(durations) else None,
+        "controller_step_ms_max": float(np.max(durations)) if len(durations) else None,
+        "shortest_path_m": shortest,
+        "shortest_path_found": found,
+        "optimal_time_s": optimal_time,
+        "barn_score": barn_score(summary["reached_goal"], optimal_time,
+                                 summary["time_to_goal_s"]),
+    }
+
+
+def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a rate."""
+    if trials == 0:
+        return (math.nan, math.nan)
+    p = successes / trials
+    denominator = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
+    return (max(0.0, centre - half), min(1.0, centre + half))

@@ -1,0 +1,85 @@
+"""Scenario generators: deterministic per seed, start and goal kept free."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fpm_drake.generators import FAMILIES, KEEP_FREE_RADIUS, generate
+from fpm_drake.scenario import ScenarioError
+
+PARAMS = {
+    "gap": {"width": 1.2, "kind": "walls", "approach_angle": 0.4},
+    "four_column_gap": {"spacing": 1.5},
+    "corridor": {"width": 3.0},
+    "random_clutter": {"density": 0.15},
+    "moving_crossing": {"count": 4, "speed": 0.4},
+}
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_deterministic_per_seed(family):
+    a = generate(family, seed=3, **PARAMS[family])
+    b = generate(family, seed=3, **PARAMS[family])
+    assert a == b
+    assert generate(family, seed=4, **PARAMS[family]) != a
+
+
+def _clearance(scene, point):
+    d = [math.hypot(cx - point[0], cy - point[1]) - r for cx, cy, r in scene.circles]
+    for bx, by, yaw, hx, hy in scene.boxes:
+        c, s = math.cos(yaw), math.sin(yaw)
+        lx = c * (point[0] - bx) + s * (point[1] - by)
+        ly = -s * (point[0] - bx) + c * (point[1] - by)
+        d.append(math.hypot(max(abs(lx) - hx, 0), max(abs(ly) - hy, 0)))
+    return min(d) if d else math.inf
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+@pytest.mark.parametrize("seed", range(5))
+def test_start_and_goal_are_free(family, seed):
+    scenario = generate(family, seed=seed, **PARAMS[family])
+    start, goal = scenario.robot.start.as_array(), scenario.goal.as_array()
+    scene = scenario.world.planar_scene(0.0)
+    # The robot's half-width is 0.5 m: nothing may overlap it at the start or goal.
+    assert _clearance(scene, start) > 0.5
+    assert _clearance(scene, goal) > 0.5
+
+
+def test_random_clutter_density_and_keep_free_radius():
+    scenario = generate("random_clutter", density=0.2, seed=1)
+    count = len(scenario.world.cylinders) + len(scenario.world.boxes)
+    assert count == round(0.2 * 10 * 6)
+    for c in scenario.world.cylinders:
+        assert math.hypot(c.x, c.y) > KEEP_FREE_RADIUS
+        assert math.hypot(c.x - 10.0, c.y) > KEEP_FREE_RADIUS
+
+
+def test_gap_width_is_the_clear_width():
+    columns = generate("gap", width=1.1, kind="columns")
+    (a, b) = columns.world.cylinders
+    assert math.hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius == pytest.approx(1.1)
+    walls = generate("gap", width=0.9, kind="walls").world.walls
+    assert walls[0].start[1] - walls[1].start[1] == pytest.approx(0.9)
+
+
+def test_moving_obstacles_never_exceed_v_max():
+    scenario = generate("moving_crossing", count=5, speed=0.5, seed=2)
+    for mover in scenario.world.moving_cylinders:
+        assert np.hypot(*mover.velocity) <= scenario.controller.translational.v_max + 1e-12
+    with pytest.raises(ValueError, match="speed must be > 0 and <= 0.5"):
+        generate("moving_crossing", speed=0.8)
+
+
+def test_corridor_has_an_oncoming_fpm_robot():
+    scenario = generate("corridor", width=3.0)
+    (other,) = scenario.other_robots
+    assert other.start.theta == pytest.approx(math.pi)
+    assert scenario.robot_names() == ["robot", "oncoming"]
+
+
+def test_unknown_parameters_are_named():
+    with pytest.raises(ScenarioError, match="unknown parameter.*widht"):
+        generate("gap", widht=1.0)
+    with pytest.raises(ValueError, match="family must be one of"):
+        generate("maze")
