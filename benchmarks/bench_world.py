@@ -102,7 +102,7 @@ world:
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
     return {"mode": mode, "sim_time_s": duration, "wall_time_s": wall,
-            "real_time_factor": duration / wall, "time_step_s": scenario.simulation.time_step}
+            "real_time_factor": duration / wall, "time_step_s": scenario.simulation.step_for(mode)}
 
 
 def main():

@@ -138,6 +138,42 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_batch(args) -> int:
+    from pathlib import Path
+
+    from fpm_drake.batch import (
+        aggregates_markdown,
+        gap_sweep,
+        gap_sweep_figure,
+        gap_sweep_markdown,
+        load_suite,
+        run_suite,
+        suite_with,
+    )
+
+    suite = load_suite(args.suite)
+    if args.mode:
+        suite = suite_with(suite, mode=args.mode)
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
+    out_dir = Path(args.out) if args.out else Path("out") / "batch" / suite.name
+    result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler)
+    print(f"suite {suite.name}: {len(result.rows)} runs ({result.executed} run now, "
+          f"{result.skipped} already done) in {out_dir}/")
+    print(aggregates_markdown(result.aggregates))
+    sweep = gap_sweep(result.rows)
+    if sweep:
+        from fpm_drake.plotting import _pyplot
+
+        (out_dir / "gap_sweep.md").write_text(gap_sweep_markdown(sweep) + "\n")
+        figure = gap_sweep_figure(sweep)
+        figure.savefig(out_dir / "gap_sweep.png", dpi=110)
+        _pyplot().close(figure)
+        print()
+        print(gap_sweep_markdown(sweep))
+    return 0
+
+
 def cmd_diagram(args) -> int:
     from fpm_drake.diagram_picture import write_diagram_picture
     from fpm_drake.scenario import load_named_scenario
@@ -195,6 +231,19 @@ def build_parser() -> argparse.ArgumentParser:
                                                  "(default: the moment of least clearance)")
     plot.add_argument("--every", type=float, help="footprint spacing [s] (default 1)")
     plot.set_defaults(func=cmd_plot)
+
+    batch = commands.add_parser(
+        "batch", help="run a suite of scenarios on a process pool or a Dask cluster",
+        description="Runs every scenario of a suite (resumable), writes results.csv (a row "
+                    "per run), aggregates.csv, each run's folder, and the gap-width sweep.")
+    batch.add_argument("suite", help="suite file or built-in name (smoke, paper, gap_sweep, "
+                                     "random)")
+    batch.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    batch.add_argument("--scheduler", help="Dask scheduler address, or 'local' for a "
+                                           "LocalCluster on loopback (default: a process pool)")
+    batch.add_argument("--out", help="output folder (default: out/batch/<suite name>)")
+    batch.add_argument("--mode", choices=("plant", "kinematic"), help="override the suite's")
+    batch.set_defaults(func=cmd_batch)
 
     diagram = commands.add_parser(
         "diagram", help="the closed-loop block diagram as Graphviz (and SVG if dot exists)")

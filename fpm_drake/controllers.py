@@ -153,7 +153,7 @@ class FpmRotationalController(LeafSystem):
         return rotational_decision(
             self._directions, p.capsule, self.ranges_input.Eval(context), p_RG, goal_heading_R,
             p.rotational, p.translational.sensing_range, p.alpha, p.translational.eta,
-            p.control_period, previous_R)
+            p.control_period, previous_R, p.translational.epsilon)
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()

@@ -76,7 +76,8 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         directions, params.capsule, ranges, p_RG, goal_heading_R, params.rotational,
         sensing_range=params.translational.sensing_range, alpha=params.alpha,
         eta=params.translational.eta, control_period=params.control_period,
-        previous_target_R=previous_target_R)
+        previous_target_R=previous_target_R,
+        epsilon=params.translational.epsilon)
     return FpmDecision(translational, rotational)
 
 

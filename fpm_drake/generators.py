@@ -69,12 +69,14 @@ def _transform(points, angle, offset=(0.0, 0.0)) -> np.ndarray:
 
 def gap(width: float, kind: str = "columns", approach_angle: float = 0.0, seed: int = 0,
         method: str = "capsule", mode: str = "kinematic", distance: float = 3.5,
-        column_radius: float = 0.3, wall_length: float = 4.0, duration: float = 60.0
-        ) -> Scenario:
+        column_radius: float = 0.3, wall_length: float = 4.0, side_walls: bool = False,
+        duration: float = 60.0) -> Scenario:
     """A gap of clear width ``width`` [m] (surface to surface) between two
-    columns or two walls, centred at the origin; the robot crosses it along a
-    straight line at ``approach_angle`` [rad] to the gap's normal, from
-    ``distance`` before it to ``distance`` after. The seed jitters the start
+    columns or two walls, centred at the origin on the line x = 0; the robot
+    crosses it along a straight line at ``approach_angle`` [rad] to the gap's
+    normal, from ``distance`` before it to ``distance`` after. With
+    ``side_walls``, walls continue outward from the columns (a doorway with
+    round jambs), so the gap cannot be bypassed. The seed jitters the start
     (±0.2 m sideways, ±0.2 rad heading)."""
     require_range("width", width, low=0.0, low_inclusive=False)
     require_choice("kind", kind, ("columns", "walls"))
@@ -92,11 +94,17 @@ def gap(width: float, kind: str = "columns", approach_angle: float = 0.0, seed: 
         r = column_radius
         world.cylinders = [CylinderSpec(name=f"column_{i}", x=0.0, y=side * (half + r), radius=r)
                            for i, side in enumerate((1.0, -1.0))]
+        if side_walls:
+            world.walls = [WallSpec(name=f"side_wall_{i}", start=[0.0, side * (half + 2 * r)],
+                                    end=[0.0, side * (half + 2 * r + wall_length)],
+                                    thickness=0.1)
+                           for i, side in enumerate((1.0, -1.0))]
     else:
         world.walls = [WallSpec(name=f"wall_{i}", start=[0.0, side * half],
                                 end=[0.0, side * (half + wall_length)], thickness=0.1)
                        for i, side in enumerate((1.0, -1.0))]
-    name = f"gap_{kind}_w{width:.2f}_a{approach_angle:+.2f}_s{seed}"
+    name = f"gap_{kind}{'_walled' if side_walls and kind == 'columns' else ''}" \
+           f"_w{width:.2f}_a{approach_angle:+.2f}_s{seed}"
     return _scenario(name, f"{kind} gap of {width:.2f} m, approach {approach_angle:+.2f} rad",
                      (*start, approach_angle + heading_jitter), (*goal, approach_angle), world,
                      method, mode, duration)
@@ -206,6 +214,28 @@ def moving_crossing(count: int = 3, speed: float = 0.3, seed: int = 0, length: f
                      f"{count} cylinders crossing at {speed:.2f} m/s", (0.0, 0.0, 0.0),
                      (length, 0.0, 0.0), WorldSpec(moving_cylinders=movers), method, mode,
                      duration)
+
+
+def gap_opening(family: str, parameters: dict):
+    """(x of the gap line, half opening) for the gap families, else None.
+
+    Both gap generators put the obstacles on a line x = const of the world
+    and the opening around y = 0.
+    """
+    if family == "gap":
+        return 0.0, 0.5 * float(parameters["width"])
+    if family == "four_column_gap":
+        return 2.5, 0.5 * float(parameters["spacing"])
+    return None
+
+
+def passed_through(x, y, line_x: float, half_opening: float) -> bool:
+    """Did the path (x, y) cross the line x = line_x within |y| < half_opening?"""
+    x, y = np.asarray(x), np.asarray(y)
+    k = np.flatnonzero((x[:-1] - line_x) * (x[1:] - line_x) <= 0.0)
+    k = k[x[k + 1] != x[k]]
+    y_cross = y[k] + (line_x - x[k]) / (x[k + 1] - x[k]) * (y[k + 1] - y[k])
+    return bool(np.any(np.abs(y_cross) < half_opening))
 
 
 FAMILIES = {

@@ -74,15 +74,21 @@ def desired_heading(p_RG, goal_heading_R: float, goal_heading_radius: float) -> 
     return float(wrap_angle(bearing + weight * wrap_angle(goal_heading_R - bearing)))
 
 
-def rotational_goal_pmf(directions, heading: float, eta: float) -> np.ndarray:
+def rotational_goal_pmf(directions, heading: float, eta: float, closeness: float = 1.0
+                        ) -> np.ndarray:
     """μ_g^r: the goal triangle of eqs. (12)–(13) turned upside down.
 
-    Because φ_ori is an argmin (eq. 19), the PMF is lowest, g_b = η, at the
-    desired heading and highest, g_a = 1, opposite it. Reading: g_a stays 1 at
-    every goal distance, so the robot still turns to the goal heading when it
-    has arrived (with g_a → 0 the rotational PMF would vanish there).
+    Because φ_ori is an argmin (eq. 19), the PMF is lowest at the desired
+    heading and highest, 1, opposite it. Reading: the height stays 1 at every
+    goal distance (with g_a → 0 the rotational PMF would vanish at the goal),
+    and the trough is ``g_b = η·closeness`` with ``closeness = min(1, ‖r_rg‖/ε)``
+    — the translational g_a of eq. (12). Far from the goal that is eq. (13);
+    at the goal the trough reaches 0, so μ_mix^r vanishes at the goal heading
+    and obstacles still in range cannot hold the robot off it (measured: a
+    column pair 3.5 m behind the goal kept the heading 0.09 rad off with the
+    trough fixed at η).
     """
-    return triangle_pmf(directions, heading + np.pi, 1.0, eta)
+    return triangle_pmf(directions, heading + np.pi, 1.0, eta * closeness)
 
 
 _ZERO = np.zeros(1)
@@ -189,7 +195,8 @@ class RotationalDecision:
 def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading_R: float,
                         params, sensing_range: float, alpha: float, eta: float,
                         control_period: float,
-                        previous_target_R: float | None = None) -> RotationalDecision:
+                        previous_target_R: float | None = None,
+                        epsilon: float = 1.0) -> RotationalDecision:
     """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
 
     Args:
@@ -200,6 +207,7 @@ def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading
         goal_heading_R: the goal's heading relative to the robot's [rad].
         params: a :class:`fpm_drake.parameters.RotationalParams`.
         sensing_range, alpha, eta: a, α and η.
+        epsilon: ε of eq. (12), for the trough of μ_g^r near the goal.
         control_period: T [s] for the no-overshoot limit of the ω law.
         previous_target_R: the previous step's target orientation in the
             current robot frame, for the hysteresis (None on the first step).
@@ -207,7 +215,8 @@ def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading
     heading = desired_heading(p_RG, goal_heading_R, params.goal_heading_radius)
     mu_obstacle = rotational_obstacle_pmf(directions, capsule, ranges, sensing_range, alpha,
                                           params.front_back_symmetric)
-    mu_goal = rotational_goal_pmf(directions, heading, eta)
+    closeness = min(1.0, math.hypot(p_RG[0], p_RG[1]) / epsilon)
+    mu_goal = rotational_goal_pmf(directions, heading, eta, closeness)
     mu_mix = mu_goal * mu_obstacle  # eq. (18)
     h = window_integral(mu_mix, params.window_half_width)  # eq. (19)
     index = choose_orientation_index(directions, h, previous_target_R, params.hysteresis)

@@ -199,7 +199,9 @@ def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, pa
 class RunMonitor:
     """The Simulator monitor: stops a run on goal, contact or lack of progress.
 
-    Called after every simulator step. It records the minimum clearance seen
+    The goal counts as reached within the goal's position and heading
+    tolerances; for a method without rotation control (Method I) on position
+    alone. Called after every simulator step. It records the minimum clearance seen
     at any step (the true body against the world, from Drake's signed
     distances), when the goal was reached, and why the run ended.
     """
@@ -212,6 +214,9 @@ class RunMonitor:
         self._goal = goal.as_array()
         self._position_tolerance = goal.position_tolerance
         self._heading_tolerance = goal.heading_tolerance
+        # Without rotation control (Method I) the heading cannot be steered:
+        # the goal is then reached on position alone.
+        self._controls_heading = loop.params.rotational.enabled
         simulation = loop.scenario.simulation
         self._stuck_time = simulation.stuck_time
         self._stuck_progress = simulation.stuck_progress
@@ -227,6 +232,8 @@ class RunMonitor:
 
     def progress_measure(self, state) -> float:
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
+        if not self._controls_heading:
+            return distance
         return distance + HEADING_PROGRESS_WEIGHT * abs(wrap_angle(self._goal[2] - state[2]))
 
     def __call__(self, root_context):
@@ -243,7 +250,8 @@ class RunMonitor:
         self._next_check = t + self._check_period - 1e-9
         state = self._state_port.Eval(root_context)
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
-        heading_error = abs(wrap_angle(self._goal[2] - state[2]))
+        heading_error = (abs(wrap_angle(self._goal[2] - state[2])) if self._controls_heading
+                         else 0.0)
         if distance <= self._position_tolerance and heading_error <= self._heading_tolerance:
             self.outcome = "reached_goal"
             self.time_to_goal = t

@@ -1,0 +1,228 @@
+"""Regenerates BENCHMARKS.md: every table states the machine, the command and the date.
+
+    python benchmarks/report.py [--quick] [--out BENCHMARKS.md]
+
+Sections: the decision cost against obstacles × directions; sensing and plant
+stepping; the closed loop's real-time factor (plant and kinematic modes);
+batch throughput against worker count (process pool and Dask); the gap-width
+sweep; the random suite; and the safety campaign. ``--quick`` runs fewer
+repeats and seeds (for a check that the script works, not for the record).
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import bench_closed_loop  # noqa: E402
+import bench_decision  # noqa: E402
+import bench_world  # noqa: E402
+
+from fpm_drake.batch import (  # noqa: E402
+    Suite,
+    SuiteEntry,
+    aggregates_markdown,
+    gap_sweep,
+    gap_sweep_figure,
+    gap_sweep_markdown,
+    load_suite,
+    run_suite,
+)
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numpy
+    import pydrake
+
+    drake_version = getattr(pydrake, "__version__", None)
+    if drake_version is None:
+        from importlib.metadata import version
+
+        drake_version = version("drake")
+    return (f"{os.cpu_count()} × {cpu}, {platform.system()} {platform.machine()}, "
+            f"Python {platform.python_version()}, numpy {numpy.__version__}, "
+            f"drake {drake_version}")
+
+
+def header(title: str, command: str) -> str:
+    return (f"## {title}\n\nMachine: {machine()}. Date: {datetime.date.today().isoformat()}. "
+            f"Command: `{command}`.\n")
+
+
+def section_decision(quick: bool) -> str:
+    repeats = 300 if quick else 3000
+    rows = []
+    for n_dir in (90, 180, 360, 720):
+        for n_obs in (1, 10, 100):
+            rows.append((n_dir, n_obs,
+                         bench_decision.median_decision_time(n_dir, n_obs, repeats) * 1e6))
+    table = ["| N directions | obstacles | median [µs] |", "|---:|---:|---:|"]
+    table += [f"| {d} | {o} | {t:.1f} |" for d, o, t in rows]
+    at = {(d, o): t for d, o, t in rows}
+    return (header("One FPM decision (translation + rotation)",
+                   f"python benchmarks/bench_decision.py --repeats {repeats}")
+            + "\nRandom circles around the robot, a random range profile, the goal ahead; "
+              "`fpm_drake.decision.decide`, median over the repeats.\n\n" + "\n".join(table)
+            + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles — {at[(360, 10)]:.0f} µs "
+              f"({'met' if at[(360, 10)] <= 100 else 'NOT met'}); ≤ 300 µs with 100 — "
+              f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}). "
+              "The obstacle-dependent part is at most linear in obstacles × directions: "
+              "notches are combined by a dense mask up to 20 obstacles and a backwards sparse "
+              "table (O(N log N + n)) above; most of the time is the fixed numpy call "
+              "overhead.\n")
+
+
+def section_world() -> str:
+    s = bench_world.sensing()
+    open_loop = [max((bench_world.open_loop_real_time_factor(m) for _ in range(3)),
+                     key=lambda r: r["real_time_factor"]) for m in ("plant", "kinematic")]
+    lines = ["| what | median [µs] |", "|---|---:|",
+             f"| RangeSensor output (query object → scene → ray casting) | "
+             f"{s['range_sensor_us']:.0f} |",
+             f"| ray casting alone (numpy) | {s['ray_casting_numpy_us']:.0f} |",
+             f"| RangeSensor + ObstacleDetector | {s['range_sensor_and_detector_us']:.0f} |",
+             "", "| mode (open loop, 20 s) | time step [s] | wall [s] | real-time factor |",
+             "|---|---:|---:|---:|"]
+    for r in open_loop:
+        lines.append(f"| {r['mode']} | {r['time_step_s']} | {r['wall_time_s']:.3f} | "
+                     f"{r['real_time_factor']:.0f}× |")
+    plant = open_loop[0]["real_time_factor"]
+    return (header("Drake world: sensing and plant stepping", "python benchmarks/bench_world.py")
+            + f"\n{s['beams']} beams against {s['cylinders']} cylinders and {s['boxes']} boxes; "
+              "a 20 s open-loop run (constant wheel commands), best of 3.\n\n"
+            + "\n".join(lines)
+            + f"\n\nTargets: scan ≤ 0.5 ms — {s['range_sensor_us'] / 1e3:.2f} ms "
+              f"({'met' if s['range_sensor_us'] <= 500 else 'NOT met'}); plant stepping ≥ 60× — "
+              f"{plant:.0f}× ({'met' if plant >= 60 else 'NOT met'}).\n")
+
+
+def section_closed_loop(quick: bool) -> str:
+    repeats = 1 if quick else 3
+    rows = [bench_closed_loop.measure(mode, repeats) for mode in ("plant", "kinematic")]
+    lines = ["| mode | time step [s] | control period [s] | simulated [s] | wall [s] | "
+             "real-time factor | outcome |", "|---|---:|---:|---:|---:|---:|---|"]
+    for r in rows:
+        lines.append(f"| {r['mode']} | {r['time_step_s']} | {r['control_period_s']} | "
+                     f"{r['sim_time_s']:.2f} | {r['wall_time_s']:.3f} | "
+                     f"{r['real_time_factor']:.0f}× | {r['outcome']} |")
+    plant, kinematic = rows[0]["real_time_factor"], rows[1]["real_time_factor"]
+    return (header("Closed loop: the paper's §4.2 gap, Method II",
+                   f"python benchmarks/bench_closed_loop.py --repeats {repeats}")
+            + "\nBest of the repeats after a warm-up; every run builds its diagram; 20 Hz "
+              "Python FPM controllers, sensors at the control rate, the clearance checked "
+              "after every step, PMF logging off.\n\n" + "\n".join(lines)
+            + f"\n\nTargets: plant ≥ 60× — {plant:.0f}× ({'met' if plant >= 60 else 'NOT met'})"
+              f"; kinematic ≥ 300× — {kinematic:.0f}× "
+              f"({'met' if kinematic >= 300 else 'NOT met'}: a kinematic run is 400 control "
+              "steps of Python work — two decisions, the scan and detection, the base, the "
+              "monitor and the loggers — about 0.35 ms each; 300× would need 0.17 ms).\n")
+
+
+def throughput_suite(runs: int) -> Suite:
+    return Suite(name="throughput", mode="kinematic", methods=["capsule"], entries=[
+        SuiteEntry(family="four_column_gap", params={"spacing": 1.8}, seeds=list(range(runs)))])
+
+
+def section_throughput(quick: bool) -> str:
+    runs = 8 if quick else 40
+    lines = ["| executor | workers | runs | wall [s] | runs / min | runs / min / core |",
+             "|---|---:|---:|---:|---:|---:|"]
+    measured = []
+    for label, workers, scheduler in (("serial (this process)", 1, None),
+                                      ("process pool", 1, None), ("process pool", 2, None),
+                                      ("Dask LocalCluster", 2, "local")):
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            run_suite(throughput_suite(runs), out, workers=workers, scheduler=scheduler,
+                      progress=False, serial=label.startswith("serial"))
+            wall = time.perf_counter() - start
+        per_minute = runs / wall * 60
+        measured.append((label, workers, per_minute))
+        lines.append(f"| {label} | {workers} | {runs} | {wall:.1f} | {per_minute:.0f} | "
+                     f"{per_minute / workers:.0f} |")
+    pool_one = next(m for m in measured if m[0] == "process pool" and m[1] == 1)[2]
+    pool_two = next(m for m in measured if m[0] == "process pool" and m[1] == 2)[2]
+    return (header("Batch throughput", "python benchmarks/report.py (section 'throughput')")
+            + f"\n{runs} kinematic runs of the §4.2 gap (four-column layout, 1.8 m, Method II, "
+              "seeded start jitter); the wall time includes starting the workers.\n\n"
+            + "\n".join(lines)
+            + f"\n\nTarget ≥ 20 runs per minute per core — {pool_one:.0f} with one worker "
+              f"({'met' if pool_one >= 20 else 'NOT met'}). Two workers on this 2-core machine: "
+              f"{pool_two / pool_one:.2f}× one worker (near-linear means ≈ 2×; the rest is "
+              "worker start-up and the shared machine).\n")
+
+
+def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
+    suite = load_suite(name)
+    if quick:
+        suite.entries = [type(e)(family=e.family, params=e.params,
+                                 grid={k: v[:2] for k, v in e.grid.items()},
+                                 options=e.options, seeds=e.seeds[:1]) for e in suite.entries]
+    out = ROOT / "out" / "benchmarks" / name
+    result = run_suite(suite, out, progress=False)
+    text = (header(title, f"fpm-drake batch {name} --out out/benchmarks/{name}")
+            + f"\n{suite.description}; {len(result.rows)} runs, {suite.mode} mode. Rates with "
+              "95 % Wilson intervals; medians of time and path over successful runs.\n\n"
+            + aggregates_markdown(result.aggregates) + "\n")
+    sweep = gap_sweep(result.rows)
+    if sweep and name == "gap_sweep":
+        from fpm_drake.plotting import _pyplot
+
+        figure = gap_sweep_figure(sweep)
+        figure.savefig(ROOT / "benchmarks" / "gap_sweep.png", dpi=110)
+        _pyplot().close(figure)
+        text += ("\nThe narrowest gap passed *through* (the path crosses the gap line inside "
+                 "the opening, no collision); plot: `benchmarks/gap_sweep.png`.\n\n"
+                 + gap_sweep_markdown(sweep) + "\n")
+    return text + extra
+
+
+def section_safety(quick: bool) -> str:
+    script = ROOT / "benchmarks" / "safety_campaign.py"
+    if not script.exists():
+        return ""
+    runs = 60 if quick else 1000
+    completed = subprocess.run([sys.executable, str(script), "--runs", str(runs), "--markdown"],
+                               capture_output=True, text=True, check=True)
+    return completed.stdout
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
+    args = parser.parse_args()
+    sections = [
+        "# Benchmarks\n\nRegenerated by `python benchmarks/report.py`. This machine is shared: "
+        "repeated runs vary by about ±10 %.\n",
+        section_decision(args.quick),
+        section_world(),
+        section_closed_loop(args.quick),
+        section_throughput(args.quick),
+        _suite_section("gap_sweep", args.quick, "Gap-width sweep"),
+        _suite_section("random", args.quick, "Random suite"),
+        section_safety(args.quick),
+    ]
+    Path(args.out).write_text("\n".join(s for s in sections if s))
+    print(json.dumps({"written": args.out}))
+
+
+if __name__ == "__main__":
+    main()

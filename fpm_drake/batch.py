@@ -1,0 +1,440 @@
+"""Batch evaluation: a suite of generated scenarios, run on a process pool or a
+Dask cluster, with a results table, aggregates and the gap-width sweep.
+
+A suite (YAML, loaded with ``yaml_load_typed`` into :class:`Suite`) lists
+generator families with fixed and swept parameters, seeds and methods. Each
+run is identified by ``<scenario name>__<method>`` and written to
+``<out>/runs/<run id>/`` (trajectory.csv, summary.json, scenario.yaml). A
+rerun skips every run whose summary.json exists (resumable). Drake diagrams
+do not pickle: workers receive scenarios and build their own diagrams.
+"""
+
+
+import csv
+import dataclasses
+import inspect
+import itertools
+import json
+import math
+import multiprocessing
+import statistics
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
+from fpm_drake.metrics import wilson_interval
+from fpm_drake.parameters import METHODS
+from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, _check_keys
+from fpm_drake.validation import require_choice, require_range
+
+TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
+                 "controller_step_ms_max")
+"""Summary fields that measure this machine, not the run: they differ between
+otherwise identical runs."""
+RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome", "success",
+                  "passed_gap",
+                  "collided", "stuck", "timeout", "time_to_goal_s", "sim_time_s",
+                  "path_length_m", "min_clearance_m", "time_below_safety_distance_share",
+                  "mean_abs_jerk", "mean_abs_angular_acceleration", "controller_step_ms_median",
+                  "controller_step_ms_max", "shortest_path_m", "barn_score", "wall_time_s")
+
+
+@dataclass
+class SuiteEntry:
+    """One generator family with its parameters.
+
+    Attributes:
+        family: a key of :data:`fpm_drake.generators.FAMILIES`.
+        params: fixed numeric parameters.
+        grid: numeric parameters swept (every combination is run).
+        options: fixed text parameters (e.g. ``kind: walls``).
+        seeds: the seeds to run.
+    """
+
+    family: str = "gap"
+    params: dict[str, float] = field(default_factory=dict)
+    grid: dict[str, list[float]] = field(default_factory=dict)
+    options: dict[str, str] = field(default_factory=dict)
+    seeds: list[int] = field(default_factory=lambda: [0])
+
+
+@dataclass
+class Suite:
+    """A set of runs: the entries × their grids × seeds × methods.
+
+    Attributes:
+        name: identifier (output folder).
+        description: free text.
+        mode: "kinematic" (fast, the default for sweeps) or "plant".
+        methods: which of "capsule" (Method II) and "circle" (Method I) to run.
+        entries: the families.
+    """
+
+    name: str = "suite"
+    description: str = ""
+    mode: str = "kinematic"
+    methods: list[str] = field(default_factory=lambda: ["capsule", "circle"])
+    entries: list[SuiteEntry] = field(default_factory=list)
+
+
+@dataclass
+class RunTask:
+    """One run to do (picklable: sent to pool and Dask workers)."""
+
+    run_id: str
+    family: str
+    method: str
+    seed: int
+    parameters: dict
+    scenario: object
+    run_dir: str
+
+
+def load_suite(name_or_path: str) -> Suite:
+    """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
+    import importlib.resources
+
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    path = Path(name_or_path)
+    if not path.exists():
+        resource = importlib.resources.files("fpm_drake.suites") / f"{path.stem}.yaml"
+        if not resource.is_file():
+            names = sorted(p.name.removesuffix(".yaml")
+                           for p in importlib.resources.files("fpm_drake.suites").iterdir()
+                           if p.name.endswith(".yaml"))
+            raise ScenarioError(f"suite '{name_or_path}' is neither a file nor a built-in "
+                                f"suite; built-in: {', '.join(names)}")
+        path = Path(str(resource))
+    text = path.read_text()
+    _check_keys(yaml.safe_load(text) or {}, Suite, "")
+    try:
+        suite = yaml_load_typed(schema=Suite, data=text)
+    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
+        raise ScenarioError(f"{path}: {error}") from None
+    require_choice("mode", suite.mode, SIMULATION_MODES)
+    for method in suite.methods:
+        require_choice("methods[]", method, METHODS)
+    for i, entry in enumerate(suite.entries):
+        require_choice(f"entries[{i}].family", entry.family, tuple(FAMILIES))
+    return suite
+
+
+def _typed(family: str, parameters: dict) -> dict:
+    """YAML numbers as the generator expects them (ints where its default is an int)."""
+    defaults = inspect.signature(FAMILIES[family]).parameters
+    typed = {}
+    for key, value in parameters.items():
+        default = defaults[key].default if key in defaults else None
+        if isinstance(default, bool):
+            if str(value).lower() not in ("true", "false"):
+                raise ScenarioError(f"{family}.{key} must be true or false (got {value!r})")
+            typed[key] = str(value).lower() == "true"
+        elif isinstance(default, int) and float(value).is_integer():
+            typed[key] = int(value)
+        else:
+            typed[key] = value
+    return typed
+
+
+def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
+    """Every run of the suite, in a fixed order."""
+    tasks = []
+    for entry in suite.entries:
+        keys = list(entry.grid)
+        for values in itertools.product(*(entry.grid[k] for k in keys)):
+            for seed in entry.seeds:
+                parameters = _typed(entry.family, {**entry.params, **dict(zip(keys, values))})
+                parameters.update(entry.options)
+                base = generate(entry.family, seed=int(seed), mode=suite.mode, **parameters)
+                for method in suite.methods:
+                    run_id = f"{base.name}__{method}"
+                    tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
+                                         with_method(base, method),
+                                         str(Path(out_dir) / "runs" / run_id)))
+    ids = [t.run_id for t in tasks]
+    if len(set(ids)) != len(ids):
+        duplicated = sorted({i for i in ids if ids.count(i) > 1})
+        raise ScenarioError(f"suite {suite.name}: runs repeat: {', '.join(duplicated[:5])}")
+    return tasks
+
+
+def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
+    row = {"run_id": task.run_id, "family": task.family, "method": task.method,
+           "seed": task.seed, "parameters": json.dumps(task.parameters, sort_keys=True)}
+    opening = gap_opening(task.family, task.parameters)
+    row["passed_gap"] = (None if opening is None
+                         else passed_through(trajectory["x"], trajectory["y"], *opening))
+    for column in RESULT_COLUMNS:
+        if column not in row:
+            row[column] = summary.get(column)
+    return row
+
+
+def run_task(task: RunTask) -> dict:
+    """Runs one task (in whatever process) and writes its folder; returns its row."""
+    from fpm_drake.export import write_run
+    from fpm_drake.simulation import simulate
+
+    result = simulate(task.scenario, log_pmfs=False)
+    write_run(result, task.run_dir)
+    return _row(task, result.summary, result.trajectory)
+
+
+def _finished_row(task: RunTask) -> dict | None:
+    from fpm_drake.export import SUMMARY_NAME, load_run
+
+    if (Path(task.run_dir) / SUMMARY_NAME).is_file():
+        run = load_run(task.run_dir)
+        return _row(task, run.summary, run.trajectory)
+    return None
+
+
+def _execute_pool(tasks, workers: int, on_done):
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(run_task, task): task for task in tasks}
+        for future in as_completed(futures):
+            on_done(future.result())
+
+
+def _execute_dask(tasks, workers: int, scheduler: str, on_done):
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        futures = client.map(run_task, tasks, pure=False)
+        for future in as_completed(futures):
+            on_done(future.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+@dataclass
+class BatchResult:
+    """Rows (one per run, in suite order), aggregates, and where they were written."""
+
+    rows: list
+    aggregates: list
+    out_dir: Path
+    skipped: int = 0
+    executed: int = 0
+
+
+def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str | None = None,
+              progress: bool = True, serial: bool = False) -> BatchResult:
+    """Runs (or resumes) a suite and writes results.csv and aggregates.csv.
+
+    Args:
+        suite: the suite.
+        out_dir: its output folder.
+        workers: processes (default: one per core).
+        scheduler: None for a local process pool; "local" for a Dask
+            LocalCluster on loopback; or the address of a Dask scheduler.
+        progress: show a progress bar.
+        serial: run in this process, one after the other (for comparisons).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    workers = workers or multiprocessing.cpu_count()
+    require_range("workers", workers, low=1)
+    tasks = expand_suite(suite, out)
+    rows = {}
+    for task in tasks:
+        finished = _finished_row(task)
+        if finished is not None:
+            rows[task.run_id] = finished
+    todo = [t for t in tasks if t.run_id not in rows]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), unit="run",
+                   desc=f"suite {suite.name}")
+
+    def on_done(row):
+        rows[row["run_id"]] = row
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if todo:
+            if serial:
+                for task in todo:
+                    on_done(run_task(task))
+            elif scheduler is not None:
+                _execute_dask(todo, workers, scheduler, on_done)
+            else:
+                _execute_pool(todo, workers, on_done)
+    finally:
+        if bar is not None:
+            bar.close()
+    ordered = [rows[t.run_id] for t in tasks]
+    write_rows(out / "results.csv", ordered, RESULT_COLUMNS)
+    aggregates = aggregate(ordered)
+    write_rows(out / "aggregates.csv", aggregates, list(aggregates[0]) if aggregates else [])
+    return BatchResult(ordered, aggregates, out, skipped=len(tasks) - len(todo),
+                       executed=len(todo))
+
+
+def write_rows(path: Path, rows, columns) -> None:
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def read_rows(path) -> list[dict]:
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def _median(values):
+    values = [float(v) for v in values if v is not None and v != "" and math.isfinite(float(v))]
+    return statistics.median(values) if values else None
+
+
+def _flag(value) -> bool:
+    return value is True or value == "True"
+
+
+def aggregate(rows) -> list[dict]:
+    """Per family and method: rates with 95 % Wilson intervals, and medians."""
+    groups = {}
+    for row in rows:
+        groups.setdefault((row["family"], row["method"]), []).append(row)
+    aggregates = []
+    for (family, method), members in sorted(groups.items()):
+        n = len(members)
+        entry = {"family": family, "method": method, "runs": n}
+        for flag in ("success", "collided", "stuck", "timeout"):
+            k = sum(_flag(r[flag]) for r in members)
+            low, high = wilson_interval(k, n)
+            entry[f"{flag}_rate"] = k / n
+            entry[f"{flag}_ci_low"], entry[f"{flag}_ci_high"] = low, high
+        successes = [r for r in members if _flag(r["success"])]
+        entry["median_time_to_goal_s"] = _median(r["time_to_goal_s"] for r in successes)
+        entry["median_path_length_m"] = _median(r["path_length_m"] for r in successes)
+        entry["median_min_clearance_m"] = _median(r["min_clearance_m"] for r in members)
+        entry["median_barn_score"] = _median(r["barn_score"] for r in members)
+        entry["median_controller_step_ms"] = _median(r["controller_step_ms_median"]
+                                                     for r in members)
+        aggregates.append(entry)
+    return aggregates
+
+
+def aggregates_markdown(aggregates) -> str:
+    lines = ["| family | method | runs | success (95 % CI) | collision (95 % CI) | stuck | "
+             "timeout | median time to goal [s] | median path [m] | median min clearance [m] "
+             "| median BARN score |",
+             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|"]
+
+    def number(value, digits=2):
+        return "–" if value is None else f"{float(value):.{digits}f}"
+
+    for a in aggregates:
+        lines.append(
+            f"| {a['family']} | {a['method']} | {a['runs']} | "
+            f"{a['success_rate']:.0%} ({a['success_ci_low']:.0%}–{a['success_ci_high']:.0%}) | "
+            f"{a['collided_rate']:.0%} ({a['collided_ci_low']:.0%}–{a['collided_ci_high']:.0%}) "
+            f"| {a['stuck_rate']:.0%} | {a['timeout_rate']:.0%} | "
+            f"{number(a['median_time_to_goal_s'], 1)} | {number(a['median_path_length_m'])} | "
+            f"{number(a['median_min_clearance_m'])} | {number(a['median_barn_score'])} |")
+    return "\n".join(lines)
+
+
+SWEEP_PARAMETER = {"gap": "width", "four_column_gap": "spacing"}
+BODY_DEPTH = 0.4
+"""[m] the robot's narrowest dimension: no gap narrower than this can be passed."""
+
+
+def gap_sweep(rows) -> list[dict]:
+    """The narrowest gap each method passes through, per gap family (and kind).
+
+    A width counts as passed when the robot's path crossed the gap line
+    inside the opening (``passed_gap``; going round the obstacles does not
+    count) without a collision. ``narrowest_passed`` is the smallest such
+    width; ``passes_all_from`` the smallest from which every wider one in the
+    sweep was passed too.
+    """
+    table = {}
+    for row in rows:
+        family = row["family"]
+        if family not in SWEEP_PARAMETER:
+            continue
+        parameters = json.loads(row["parameters"])
+        kind = parameters.get("kind", "columns")
+        if parameters.get("side_walls"):
+            kind += " + side walls"
+        key = (family, kind, row["method"])
+        table.setdefault(key, []).append((float(parameters[SWEEP_PARAMETER[family]]),
+                                          _flag(row["passed_gap"]) and not _flag(
+                                              row["collided"])))
+    results = []
+    for (family, kind, method), points in sorted(table.items()):
+        widths = sorted({w for w, _ in points})
+        passed = {w: all(ok for v, ok in points if v == w) for w in widths}
+        narrowest = min((w for w in widths if passed[w]), default=None)
+        from_all = None
+        for w in reversed(widths):
+            if not passed[w]:
+                break
+            from_all = w
+        results.append({"family": family, "kind": kind, "method": method,
+                        "widths_tried": len(widths), "narrowest_passed_m": narrowest,
+                        "passes_all_from_m": from_all, "body_limit_m": BODY_DEPTH,
+                        "points": [(w, passed[w]) for w in widths]})
+    return results
+
+
+def gap_sweep_markdown(sweep) -> str:
+    lines = ["| gap | method | widths tried | narrowest passed [m] | passes every width from [m] "
+             "| body limit [m] |", "|---|---|---:|---:|---:|---:|"]
+    for s in sweep:
+        narrowest = "none" if s["narrowest_passed_m"] is None else f"{s['narrowest_passed_m']:.2f}"
+        from_all = "none" if s["passes_all_from_m"] is None else f"{s['passes_all_from_m']:.2f}"
+        lines.append(f"| {s['family']} ({s['kind']}) | {s['method']} | {s['widths_tried']} | "
+                     f"{narrowest} | {from_all} | {s['body_limit_m']:.2f} |")
+    return "\n".join(lines)
+
+
+def gap_sweep_figure(sweep):
+    """Success against gap width per method, with the body's geometric limit."""
+    from fpm_drake.plotting import _pyplot
+
+    plt = _pyplot()
+    figure, ax = plt.subplots(figsize=(8, 4), layout="constrained")
+    for i, s in enumerate(sweep):
+        widths = [w for w, _ in s["points"]]
+        passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
+        ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
+                label=f"{s['family']} ({s['kind']}), {s['method']}")
+    ax.axvline(BODY_DEPTH, color="k", ls=":", label=f"body depth {BODY_DEPTH:.1f} m")
+    ax.set_xlabel("gap width (clear, surface to surface) [m]")
+    ax.set_ylabel("passed through (1) / not (0)")
+    ax.set_yticks([0, 1])
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return figure
+
+
+def comparable(summary_row: dict) -> dict:
+    """A row without the fields that measure the machine (for equality tests)."""
+    return {k: v for k, v in summary_row.items() if k not in TIMING_FIELDS}
+
+
+def suite_with(suite: Suite, **changes) -> Suite:
+    return dataclasses.replace(suite, **changes)

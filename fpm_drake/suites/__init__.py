@@ -1,0 +1,1 @@
+"""Built-in batch suites (YAML); see fpm_drake.batch."""

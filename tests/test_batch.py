@@ -1,0 +1,89 @@
+"""Batch runner: a tiny suite end to end, resume, and pool / Dask = serial."""
+
+import json
+
+import pytest
+
+from fpm_drake.batch import (
+    RESULT_COLUMNS,
+    Suite,
+    SuiteEntry,
+    comparable,
+    gap_sweep,
+    load_suite,
+    read_rows,
+    run_suite,
+)
+from fpm_drake.scenario import ScenarioError
+
+TINY = Suite(name="tiny", mode="kinematic", methods=["capsule", "circle"], entries=[
+    SuiteEntry(family="gap", grid={"width": [1.1, 1.9]}, params={"duration": 30.0}, seeds=[0]),
+    SuiteEntry(family="moving_crossing", params={"count": 2, "duration": 30.0}, seeds=[1]),
+])
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    return run_suite(TINY, out, progress=False, serial=True)
+
+
+def test_tiny_suite_end_to_end(serial_run):
+    rows = serial_run.rows
+    assert len(rows) == 6 and serial_run.executed == 6
+    assert [r["method"] for r in rows] == ["capsule", "circle"] * 3
+    table = read_rows(serial_run.out_dir / "results.csv")
+    assert [r["run_id"] for r in table] == [r["run_id"] for r in rows]
+    assert list(table[0]) == list(RESULT_COLUMNS)
+    for row in rows:
+        run = serial_run.out_dir / "runs" / row["run_id"]
+        summary = json.loads((run / "summary.json").read_text())
+        assert summary["outcome"] == row["outcome"]
+        assert (run / "trajectory.csv").is_file() and (run / "scenario.yaml").is_file()
+    aggregates = read_rows(serial_run.out_dir / "aggregates.csv")
+    assert {(a["family"], a["method"]) for a in aggregates} == {
+        ("gap", "capsule"), ("gap", "circle"), ("moving_crossing", "capsule"),
+        ("moving_crossing", "circle")}
+    for a in serial_run.aggregates:
+        assert 0.0 <= a["success_ci_low"] <= a["success_rate"] <= a["success_ci_high"] <= 1.0
+    sweep = gap_sweep(rows)
+    assert {s["method"] for s in sweep} == {"capsule", "circle"}
+
+
+def test_resume_skips_finished_runs(serial_run, tmp_path):
+    import shutil
+
+    out = tmp_path / "resume"
+    shutil.copytree(serial_run.out_dir, out)
+    first = sorted((out / "runs").iterdir())[0]
+    shutil.rmtree(first)  # one run lost: only it is run again
+    again = run_suite(TINY, out, progress=False, serial=True)
+    assert again.executed == 1 and again.skipped == 5
+    assert [comparable(r) for r in again.rows] == [comparable(r) for r in serial_run.rows]
+
+
+def test_process_pool_gives_the_serial_results(serial_run, tmp_path):
+    pooled = run_suite(TINY, tmp_path / "pool", workers=2, progress=False)
+    assert pooled.executed == 6
+    assert [comparable(r) for r in pooled.rows] == [comparable(r) for r in serial_run.rows]
+
+
+def test_dask_local_cluster_gives_the_serial_results(serial_run, tmp_path):
+    pytest.importorskip("dask.distributed", reason="dask[distributed] not installed")
+    clustered = run_suite(TINY, tmp_path / "dask", workers=2, scheduler="local", progress=False)
+    assert clustered.executed == 6
+    assert [comparable(r) for r in clustered.rows] == [comparable(r) for r in serial_run.rows]
+
+
+def test_suite_files_are_checked(tmp_path):
+    for name in ("smoke", "paper", "gap_sweep", "random"):
+        assert load_suite(name).entries
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nentries: [{family: gap, sedes: [1]}]\n")
+    with pytest.raises(ScenarioError, match=r"unknown key 'entries\[0\].sedes'"):
+        load_suite(bad)
+    bad.write_text("name: bad\nentries: [{family: maze}]\n")
+    with pytest.raises(ValueError, match="entries\\[0\\].family must be one of"):
+        load_suite(bad)
+    with pytest.raises(ScenarioError, match="built-in: .*smoke"):
+        load_suite("no_such_suite")
