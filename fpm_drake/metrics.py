@@ -19,7 +19,9 @@ from fpm_drake.planar_scene import PlanarScene, world_to_robot
 GRID_RESOLUTION = 0.1
 """[m] cell size of the shortest-path grid."""
 GRID_MARGIN = 2.0
-"""[m] the grid extends this far beyond start, goal and obstacles."""
+"""[m] the least margin of the grid around start and goal (half their
+distance if that is more)."""
+MAX_GRID_CELLS = 40_000
 
 
 def occupancy_grid(scene: PlanarScene, inflation: float, lower, upper,
@@ -45,20 +47,22 @@ def occupancy_grid(scene: PlanarScene, inflation: float, lower, upper,
 def shortest_path_length(scene: PlanarScene, start, goal, inflation: float,
                          resolution: float = GRID_RESOLUTION) -> tuple[float, bool]:
     """Length of the shortest 8-connected grid path from start to goal around
-    the obstacles inflated by ``inflation`` (Dijkstra).
+    the obstacles inflated by ``inflation`` (Dijkstra), within a region around
+    start and goal.
 
     Returns (length [m], found). If start or goal is blocked or no path exists,
     the straight-line distance is returned with ``found = False``.
     """
     start, goal = np.asarray(start[:2], float), np.asarray(goal[:2], float)
     straight = float(np.hypot(*(goal - start)))
-    corners = [start, goal]
-    if len(scene.circles):
-        corners += [scene.circles[:, :2].min(axis=0), scene.circles[:, :2].max(axis=0)]
-    if len(scene.boxes):
-        corners += [scene.boxes[:, :2].min(axis=0), scene.boxes[:, :2].max(axis=0)]
-    lower = np.min(corners, axis=0) - GRID_MARGIN
-    upper = np.max(corners, axis=0) + GRID_MARGIN
+    # The search region: start and goal with a margin that leaves room for
+    # detours (obstacles far outside it cannot shorten or lengthen the path
+    # much), and at most MAX_GRID_CELLS cells (coarser cells if needed).
+    margin = max(GRID_MARGIN, 0.5 * straight)
+    lower = np.minimum(start, goal) - margin
+    upper = np.maximum(start, goal) + margin
+    area = float(np.prod(upper - lower))
+    resolution = max(resolution, math.sqrt(area / MAX_GRID_CELLS))
     occupied, xs, ys = occupancy_grid(scene, inflation, lower, upper, resolution)
     ny, nx = occupied.shape
 

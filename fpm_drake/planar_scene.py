@@ -214,3 +214,55 @@ def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: Range
         radii=np.concatenate([scene.circles[in_range, 2], np.zeros(len(beams))]),
         num_circles=int(np.count_nonzero(in_range)),
     )
+
+
+def _point_polygon_distance(points, polygon) -> np.ndarray:
+    """Distance from points (m, 2) to a convex CCW polygon (k, 2); 0 inside."""
+    a = polygon
+    b = np.roll(polygon, -1, axis=0)
+    edge = b - a
+    rel = points[:, None, :] - a[None, :, :]
+    t = np.clip(np.sum(rel * edge, axis=-1) / np.sum(edge * edge, axis=-1), 0.0, 1.0)
+    nearest = a[None] + t[..., None] * edge[None]
+    distance = np.min(np.hypot(*(points[:, None, :] - nearest).transpose(2, 0, 1)), axis=1)
+    cross = edge[None, :, 0] * rel[..., 1] - edge[None, :, 1] * rel[..., 0]
+    inside = np.all(cross >= 0.0, axis=1)
+    return np.where(inside, 0.0, distance)
+
+
+def _rectangle(box) -> np.ndarray:
+    x, y, yaw, hx, hy = box
+    corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+    c, s = np.cos(yaw), np.sin(yaw)
+    return corners @ np.array([[c, s], [-s, c]]) + [x, y]
+
+
+def _convex_overlap(p, q) -> bool:
+    """Separating-axis test for two convex polygons."""
+    for polygon in (p, q):
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        for nx, ny in np.column_stack([-edges[:, 1], edges[:, 0]]):
+            a, b = p @ (nx, ny), q @ (nx, ny)
+            if a.max() < b.min() or b.max() < a.min():
+                return False
+    return True
+
+
+def overlapping_obstacles(scene: PlanarScene, polygons) -> list[tuple[str, int]]:
+    """The obstacles that overlap any of the convex polygons (world frame):
+    a list of ("circle" | "box", index)."""
+    hits = []
+    if len(scene.circles):
+        inside = np.zeros(len(scene.circles), dtype=bool)
+        for polygon in polygons:
+            inside |= _point_polygon_distance(scene.circles[:, :2], polygon) < scene.circles[:, 2]
+        hits += [("circle", int(i)) for i in np.flatnonzero(inside)]
+    if len(scene.boxes):
+        # Only boxes whose bounding circle reaches a polygon need the exact test.
+        reach = np.hypot(scene.boxes[:, 3], scene.boxes[:, 4])
+        near = np.zeros(len(scene.boxes), dtype=bool)
+        for polygon in polygons:
+            near |= _point_polygon_distance(scene.boxes[:, :2], polygon) < reach
+        hits += [("box", int(i)) for i in np.flatnonzero(near)
+                 if any(_convex_overlap(_rectangle(scene.boxes[i]), p) for p in polygons)]
+    return hits

@@ -61,6 +61,8 @@ class Pose2d:
 class CylinderSpec:
     """A static upright cylinder (a column): centre x, y [m], radius, height [m]."""
 
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y', 'radius')
+
     name: str = ""
     x: float = 0.0
     y: float = 0.0
@@ -78,6 +80,8 @@ class CylinderSpec:
 class BoxSpec:
     """A static upright box: centre x, y [m], yaw [rad], length (along its own
     x), width (along its own y) and height [m]."""
+
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y', 'length', 'width')
 
     name: str = ""
     x: float = 0.0
@@ -98,6 +102,8 @@ class BoxSpec:
 class WallSpec:
     """A straight wall from ``start`` to ``end`` ([x, y], m) of a thickness and
     height [m]. It is a box in the world and in sensing."""
+
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('start', 'end')
 
     name: str = ""
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
@@ -129,6 +135,8 @@ class MovingCylinderSpec:
     at ``speed`` [m/s], then back to start and round again if ``loop``
     (otherwise it stops at the last waypoint).
     """
+
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('start',)
 
     name: str = ""
     radius: float = 0.3
@@ -254,6 +262,8 @@ class RobotSpec:
 class GoalSpec:
     """The goal pose and when it counts as reached (position [m], heading [rad])."""
 
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y')
+
     x: float = 0.0
     y: float = 0.0
     theta: float = 0.0
@@ -295,6 +305,8 @@ class OtherRobotSpec:
         method: "capsule" or "circle".
         arm, capsule, drive: as for the main robot.
     """
+
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('start', 'goal')
 
     name: str = ""
     start: Pose2d = field(default_factory=Pose2d)
@@ -403,6 +415,8 @@ class Scenario:
         robot, goal, world, controller, sensors, simulation: see their classes.
     """
 
+    REQUIRED_KEYS: typing.ClassVar[tuple] = ('name',)
+
     name: str = "unnamed"
     description: str = ""
     method: str = "capsule"
@@ -430,8 +444,43 @@ class Scenario:
         if duplicated:
             raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
                                 f"{', '.join(duplicated)}")
+        self._check_free("robot.start", self.robot.start.as_array(), self.robot.arm)
+        self._check_free("goal", self.goal.as_array(), self.robot.arm)
+        for i, other in enumerate(self.other_robots):
+            self._check_free(f"other_robots[{i}].start", other.start.as_array(), other.arm)
         self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
         return self
+
+    def _obstacle_name(self, kind: str, index: int) -> str:
+        """The scenario path of the index-th circle or box of planar_scene()."""
+        world = self.world
+        if kind == "circle":
+            if index < len(world.cylinders):
+                spec, path = world.cylinders[index], f"world.cylinders[{index}]"
+            else:
+                j = index - len(world.cylinders)
+                spec, path = world.moving_cylinders[j], f"world.moving_cylinders[{j}]"
+        elif index < len(world.boxes):
+            spec, path = world.boxes[index], f"world.boxes[{index}]"
+        else:
+            j = index - len(world.boxes)
+            spec, path = world.walls[j], f"world.walls[{j}]"
+        return f"{path}{f' ({spec.name})' if spec.name else ''}"
+
+    def _check_free(self, where: str, pose, arm: str) -> None:
+        """The robot's footprint at ``pose`` must not overlap an obstacle (at t = 0)."""
+        from fpm_drake.planar_scene import overlapping_obstacles
+        from fpm_drake.robot_model import model_outlines
+
+        x, y, theta = pose
+        c, s = math.cos(theta), math.sin(theta)
+        polygons = [outline @ np.array([[c, s], [-s, c]]) + [x, y]
+                    for outline in model_outlines(arm)]
+        hits = overlapping_obstacles(self.world.planar_scene(0.0), polygons)
+        if hits:
+            raise ScenarioError(
+                f"{where} ({x:g}, {y:g}, {theta:g}) puts the robot's body inside "
+                f"{', '.join(self._obstacle_name(*h) for h in hits)}; move it to free space")
 
     def robot_names(self) -> list[str]:
         """The main robot's name ("robot") and the others' (defaults filled in)."""
@@ -456,7 +505,9 @@ class Scenario:
 
 
 def _check_keys(data, schema, path: str) -> None:
-    """Rejects YAML keys the schema does not have, naming the full path."""
+    """Rejects YAML keys the schema does not have, and mappings that lack a key
+    the schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), naming
+    the full path."""
     origin = typing.get_origin(schema)
     args = typing.get_args(schema)
     if origin is typing.Union or origin is types.UnionType:  # X | None
@@ -481,6 +532,11 @@ def _check_keys(data, schema, path: str) -> None:
                 raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
                                     f"{', '.join(names)}")
             _check_keys(value, hints[key], where)
+        for key in getattr(schema, "REQUIRED_KEYS", ()):
+            if key not in data:
+                where = f"{path}.{key}" if path else key
+                raise ScenarioError(f"missing key '{where}' (required; "
+                                    f"{schema.__name__} needs {', '.join(schema.REQUIRED_KEYS)})")
 
 
 def load_scenario(path=None, *, data: str | None = None) -> Scenario:

@@ -86,11 +86,16 @@ OBSTACLE_COLOUR = Rgba(0.55, 0.55, 0.6, 1.0)
 MOVING_COLOUR = Rgba(0.9, 0.55, 0.15, 1.0)
 
 
-def contact_properties() -> ProximityProperties:
+def contact_properties(hydroelastic: bool = True) -> ProximityProperties:
+    """Contact material of the obstacles. Without ``hydroelastic`` (kinematic
+    mode: nothing is in contact dynamics) no pressure-field mesh is built,
+    which costs ~2 ms per obstacle."""
     properties = ProximityProperties()
     AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=POINT_STIFFNESS,
                        friction=FRICTION, properties=properties)
-    AddCompliantHydroelasticProperties(MESH_RESOLUTION_HINT, HYDROELASTIC_MODULUS, properties)
+    if hydroelastic:
+        AddCompliantHydroelasticProperties(MESH_RESOLUTION_HINT, HYDROELASTIC_MODULUS,
+                                           properties)
     return properties
 
 
@@ -163,7 +168,7 @@ class MovingObstacles(LeafSystem):
         self._specs = list(specs)
         self.source_id = scene_graph.RegisterSource("moving_obstacles")
         self.frame_ids, self.geometry_ids = [], []
-        properties = contact_properties()
+        properties = contact_properties(hydroelastic=False)  # never in the plant's contact
         for i, spec in enumerate(self._specs):
             name = spec.name or f"moving_{i}"
             frame_id = scene_graph.RegisterFrame(self.source_id, GeometryFrame(name))
@@ -356,8 +361,8 @@ class PositionsAssembler(LeafSystem):
 FLOOR_COLOUR = Rgba(0.97, 0.97, 0.95, 1.0)
 
 
-def _register_static_obstacles(plant, world_spec) -> None:
-    properties = contact_properties()
+def _register_static_obstacles(plant, world_spec, hydroelastic: bool) -> None:
+    properties = contact_properties(hydroelastic)
     world = plant.world_body()
     # The floor: illustration only (no proximity role: distance queries do
     # not support half spaces, and the base rides a PlanarJoint anyway).
@@ -425,7 +430,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
     for setup, model in zip(robots, models):
         model.base_joint.set_default_translation(setup.start[:2])
         model.base_joint.set_default_rotation(float(setup.start[2]))
-    _register_static_obstacles(plant, scenario.world)
+    _register_static_obstacles(plant, scenario.world, hydroelastic=mode == "plant")
     plant.Finalize()
 
     moving = builder.AddNamedSystem("moving_obstacles",

@@ -131,8 +131,11 @@ def test_clearance_against_analytic_box_to_cylinder_distance():
                                extra="sensors: {clearance_max_distance: 5.0}")
     assert evaluate(world, context, "robot_clearance")[0] == pytest.approx(
         math.hypot(0.8, 1.0) - 0.3, abs=1e-6)
-    # Overlap: negative.
-    world, context = world_for("{cylinders: [{x: 0.4, y: 0.0, radius: 0.3}]}")
+    # Overlap: negative. (A scenario may not start in an obstacle, so the
+    # kinematic base is moved there in the context.)
+    world, context = world_for("{cylinders: [{x: 1.0, y: 0.2, radius: 0.3}]}")
+    base = world.diagram.GetSubsystemByName("robot_base")
+    base.GetMyMutableContextFromRoot(context).SetDiscreteState([0.6, 0.0, 0.0, 0, 0, 0, 0])
     assert evaluate(world, context, "robot_clearance")[0] == pytest.approx(-0.1, abs=1e-6)
 
 
