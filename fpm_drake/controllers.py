@@ -20,20 +20,83 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.directions import direction_grid, wrap_angle
-from fpm_drake.kinematics import saturate_twist
+from fpm_drake.kinematics import motor_response, saturate_twist
 from fpm_drake.parameters import FpmParams, OmniWheelParams
-from fpm_drake.planar_scene import DetectedObstacles
+from fpm_drake.planar_scene import DetectedObstacles, RangeScan
 from fpm_drake.rotational import rotational_decision
+from fpm_drake.safety import (
+    OK,
+    ROTATION_HELD,
+    rotation_allowed,
+    sensor_fault,
+    translation_scale,
+)
 from fpm_drake.translational import translational_decision
 
 TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
 """Entries of the translational controller's ``command`` output: v_x, v_y
 [m/s] and φ_out in the robot frame, v_out [m/s], and the direction of motion
 θ + φ_out in the world frame (NaN before the first decision)."""
+SAFETY_STATUS = ("status", "scale")
+"""Entries of the controllers' ``safety`` output: the governor's status code
+(:data:`fpm_drake.safety.STATUS_NAMES`) and the factor applied to the command."""
 ROTATIONAL_COMMAND = ("omega", "phi_ori", "target_heading", "desired_heading")
 """Entries of the rotational controller's ``command`` output: ω [rad/s], φ_ori
 (robot frame), the target orientation θ + φ_ori in the world frame, and the
 desired heading of μ_g^r in the world frame [rad]."""
+
+
+def goal_reached(robot_state, goal, position_tolerance: float, heading_tolerance: float,
+                 controls_heading: bool = True) -> bool:
+    """Within the position tolerance of the goal and, if the heading is
+    controlled (not Method I), within the heading tolerance too."""
+    distance = math.hypot(goal[0] - robot_state[0], goal[1] - robot_state[1])
+    heading_error = abs(wrap_angle(float(goal[2]) - float(robot_state[2])))
+    return distance <= position_tolerance and (not controls_heading
+                                               or heading_error <= heading_tolerance)
+
+
+class GoalSequencer(LeafSystem):
+    """A patrol: the goal, then each waypoint in turn, round and round.
+
+    At the control rate, when the robot has reached the current waypoint
+    (:func:`goal_reached`) the next one becomes the goal.
+
+    Input: ``robot_state`` (6). Outputs: ``goal`` (3) and ``waypoints_reached``
+    (1, the count so far).
+    """
+
+    def __init__(self, waypoints, position_tolerance: float, heading_tolerance: float,
+                 controls_heading: bool, control_period: float):
+        super().__init__()
+        self._waypoints = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+        self._tolerances = (position_tolerance, heading_tolerance, controls_heading)
+        self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
+        self._state = self.DeclareDiscreteState(2)  # [index, count]
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
+        self.goal_output = self.DeclareVectorOutputPort("goal", 3, self._calc_goal,
+                                                        {self.xd_ticket()})
+        self.count_output = self.DeclareVectorOutputPort(
+            "waypoints_reached", 1, lambda c, o: o.SetAtIndex(
+                0, c.get_discrete_state(self._state).get_value()[1]), {self.xd_ticket()})
+
+    def _update(self, context, discrete_state):
+        index, count = context.get_discrete_state(self._state).get_value()
+        goal = self._waypoints[int(index)]
+        if goal_reached(self.robot_state_input.Eval(context), goal, *self._tolerances):
+            discrete_state.get_mutable_vector(self._state).SetFromVector(
+                [(index + 1) % len(self._waypoints), count + 1])
+        return EventStatus.Succeeded()
+
+    def _calc_goal(self, context, output):
+        index = int(context.get_discrete_state(self._state).get_value()[0])
+        output.SetFromVector(self._waypoints[index])
+
+
+def _declare_scan_input(system, num_beams: int):
+    return system.DeclareAbstractInputPort(
+        "range_scan", AbstractValue.Make(RangeScan(np.zeros(num_beams),
+                                                   np.zeros(num_beams, dtype=bool))))
 
 
 def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
@@ -49,11 +112,16 @@ def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
 class FpmTranslationalController(LeafSystem):
     """Translational FPM (eqs. 4–15) at the control rate.
 
-    Inputs: ``obstacles`` (DetectedObstacles, robot frame), ``robot_state``
-    (6), ``goal`` (3). Outputs (held between updates): ``command`` —
-    [v_x, v_y, φ_out, v_out, direction] (:data:`TRANSLATIONAL_COMMAND`);
-    ``mu_goal``, ``mu_obstacle``, ``mu_mix`` — μ_g^t, μ_o^t, μ_mix^t on the
-    direction grid (paper Figs. 7 and 12 for any step).
+    The commanded velocity is eq. (15)'s, scaled by the safety governor
+    (:func:`fpm_drake.safety.translation_scale`; a stale or blind scan stops
+    the robot); ``v_out`` stays eq. (15)'s value.
+
+    Inputs: ``obstacles`` (DetectedObstacles, robot frame), ``range_scan``,
+    ``robot_state`` (6), ``goal`` (3). Outputs (held between updates):
+    ``command`` — [v_x, v_y, φ_out, v_out, direction]
+    (:data:`TRANSLATIONAL_COMMAND`); ``mu_goal``, ``mu_obstacle``, ``mu_mix`` —
+    μ_g^t, μ_o^t, μ_mix^t on the direction grid (paper Figs. 7 and 12 for any
+    step); ``safety`` — [status, scale] (:data:`SAFETY_STATUS`).
     """
 
     def __init__(self, params: FpmParams):
@@ -64,9 +132,11 @@ class FpmTranslationalController(LeafSystem):
         self._directions = direction_grid(n)
         self.obstacles_input = self.DeclareAbstractInputPort(
             "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        self.scan_input = _declare_scan_input(self, n)
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
         self.goal_input = self.DeclareVectorInputPort("goal", 3)
         self._command = self.DeclareDiscreteState([0.0, 0.0, 0.0, 0.0, math.nan])
+        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
         # Neutral PMFs (grade 1: nothing blocked) until the first decision.
         self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in range(3)]
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
@@ -75,6 +145,7 @@ class FpmTranslationalController(LeafSystem):
         self.mu_goal_output = self.DeclareStateOutputPort("mu_goal", self._pmfs[0])
         self.mu_obstacle_output = self.DeclareStateOutputPort("mu_obstacle", self._pmfs[1])
         self.mu_mix_output = self.DeclareStateOutputPort("mu_mix", self._pmfs[2])
+        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
 
     @property
     def params(self) -> FpmParams:
@@ -97,9 +168,21 @@ class FpmTranslationalController(LeafSystem):
         decision = self.decide(context)
         self.step_durations.append(time.perf_counter() - start)
         v_x, v_y = decision.velocity_R
+        scale, status = 1.0, OK
+        safety = self._params.safety
+        if safety.enabled:
+            scan = self.scan_input.Eval(context)
+            status = sensor_fault(scan.stamp, scan.valid_fraction, context.get_time(), safety)
+            if status == OK:
+                scale, status = translation_scale(self._params.capsule, scan.ranges,
+                                                  decision.phi_out, safety)
+            else:
+                scale = 0.0
         theta = float(self.robot_state_input.Eval(context)[2])
         discrete_state.get_mutable_vector(self._command).SetFromVector(
-            [v_x, v_y, decision.phi_out, decision.v_out, wrap_angle(theta + decision.phi_out)])
+            [scale * v_x, scale * v_y, decision.phi_out, decision.v_out,
+             wrap_angle(theta + decision.phi_out)])
+        discrete_state.get_mutable_vector(self._safety).SetFromVector([float(status), scale])
         for index, values in zip(self._pmfs, (decision.mu_goal, decision.mu_obstacle,
                                               decision.mu_mix)):
             discrete_state.get_mutable_vector(index).SetFromVector(values)
@@ -109,10 +192,13 @@ class FpmTranslationalController(LeafSystem):
 class FpmRotationalController(LeafSystem):
     """Rotational FPM (eqs. 16–20) at the control rate.
 
-    Inputs: ``ranges`` (N, the range profile d(ψ)), ``robot_state`` (6),
-    ``goal`` (3). Outputs (held): ``command`` — [ω, φ_ori, target heading,
-    desired heading] (:data:`ROTATIONAL_COMMAND`); ``mu_goal``,
-    ``mu_obstacle``, ``mu_mix`` and ``h`` on the grid (paper Fig. 9).
+    Inputs: ``range_scan`` (its ranges are the profile d(ψ)), ``robot_state``
+    (6), ``goal`` (3). Outputs (held): ``command`` — [ω, φ_ori, target
+    heading, desired heading] (:data:`ROTATIONAL_COMMAND`); ``mu_goal``,
+    ``mu_obstacle``, ``mu_mix`` and ``h`` on the grid (paper Fig. 9);
+    ``safety`` — [status, scale]: ω is held at 0 on a stale or blind scan or
+    when turning would sweep the capsule into something
+    (:func:`fpm_drake.safety.rotation_allowed`).
 
     The previous target heading (world frame) is kept in the state for the
     hysteresis of :func:`fpm_drake.rotational.choose_orientation_index`. With
@@ -125,11 +211,12 @@ class FpmRotationalController(LeafSystem):
         self.step_durations = []  # wall time of each decision [s]
         n = params.num_directions
         self._directions = direction_grid(n)
-        self.ranges_input = self.DeclareVectorInputPort("ranges", n)
+        self.scan_input = _declare_scan_input(self, n)
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
         self.goal_input = self.DeclareVectorInputPort("goal", 3)
         # [ω, φ_ori, target heading, desired heading]; NaN target: no previous one.
         self._command = self.DeclareDiscreteState([0.0, 0.0, math.nan, 0.0])
+        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
         self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in range(4)]
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
@@ -138,6 +225,7 @@ class FpmRotationalController(LeafSystem):
         self.mu_obstacle_output = self.DeclareStateOutputPort("mu_obstacle", self._pmfs[1])
         self.mu_mix_output = self.DeclareStateOutputPort("mu_mix", self._pmfs[2])
         self.h_output = self.DeclareStateOutputPort("h", self._pmfs[3])
+        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
 
     @property
     def params(self) -> FpmParams:
@@ -151,7 +239,8 @@ class FpmRotationalController(LeafSystem):
         previous_R = (None if math.isnan(previous_W)
                       else wrap_angle(float(previous_W) - float(robot_state[2])))
         return rotational_decision(
-            self._directions, p.capsule, self.ranges_input.Eval(context), p_RG, goal_heading_R,
+            self._directions, p.capsule, self.scan_input.Eval(context).ranges, p_RG,
+            goal_heading_R,
             p.rotational, p.translational.sensing_range, p.alpha, p.translational.eta,
             p.control_period, previous_R, p.translational.epsilon)
 
@@ -159,60 +248,125 @@ class FpmRotationalController(LeafSystem):
         start = time.perf_counter()
         decision = self.decide(context)
         self.step_durations.append(time.perf_counter() - start)
+        omega, status = decision.omega, OK
+        safety = self._params.safety
+        if safety.enabled and omega != 0.0:
+            scan = self.scan_input.Eval(context)
+            status = sensor_fault(scan.stamp, scan.valid_fraction, context.get_time(), safety)
+            if status == OK and not rotation_allowed(self._params.capsule, scan.ranges,
+                                                     omega * self._params.control_period,
+                                                     safety):
+                status = ROTATION_HELD
+            if status != OK:
+                omega = 0.0
         theta = float(self.robot_state_input.Eval(context)[2])
         discrete_state.get_mutable_vector(self._command).SetFromVector(
-            [decision.omega, decision.phi_ori, wrap_angle(theta + decision.phi_ori),
+            [omega, decision.phi_ori, wrap_angle(theta + decision.phi_ori),
              wrap_angle(theta + decision.heading)])
+        discrete_state.get_mutable_vector(self._safety).SetFromVector(
+            [float(status), 1.0 if omega == decision.omega else 0.0])
         for index, values in zip(self._pmfs, (decision.mu_goal, decision.mu_obstacle,
                                               decision.mu_mix, decision.h)):
             discrete_state.get_mutable_vector(index).SetFromVector(values)
         return EventStatus.Succeeded()
 
 
+ACTUATOR_STATUS = ("failed_wheel", "response")
+"""Entries of the IK's ``actuator_status`` output: the wheel found seized (1–4,
+0 for none) and the response: 0 none, 2 stopped."""
+SEIZED_SPEED = 0.01
+"""[m/s] a wheel measured slower than this ..."""
+SEIZED_TURNING = 0.05
+"""[m/s] ... while the motor model says it should turn faster than this, at two
+control steps in a row, is seized."""
+
+
 class OmniWheelInverseKinematics(LeafSystem):
-    """Eq. (23) with saturation: the held FPM command → wheel speeds.
+    """Eq. (23) with saturation and wheel-fault handling: the held FPM command →
+    wheel speeds.
 
-    A pure function of its inputs (no state): its output changes exactly when
-    the controllers' held commands change, i.e. at the control rate. When a
-    wheel would exceed its limit, the whole twist is scaled down (its
-    direction is kept, DESIGN.md §5).
+    The wheel speeds are a function of the held commands (they change at the
+    control rate). When a wheel would exceed its limit, the whole twist is
+    scaled down (its direction is kept, DESIGN.md §5).
 
-    Inputs: ``translational_command`` (the translational controller's
-    ``command``: v_x, v_y first), ``rotational_command`` (ω first).
-    Outputs: ``wheel_speeds`` (4) [m/s], ``twist`` (3: the saturated
-    (v_x, v_y, ω), robot frame), ``saturation_scale`` (1, ≥ 1).
+    Wheel failures. A wheel whose motor stops driving but which still rolls
+    freely changes nothing: its speed is what the other three impose, and
+    those three realise any twist of eq. (23) on their own (their rows are
+    independent), so the base keeps holonomic control. A *seized* wheel does:
+    at every control step the measured speeds are compared with the motor
+    model's prediction (:func:`fpm_drake.kinematics.motor_response`); a wheel
+    that stands still twice in a row while it should turn is seized, and the
+    robot is stopped (its base can no longer follow the command).
+
+    Inputs: ``translational_command`` (v_x, v_y first), ``rotational_command``
+    (ω first), ``measured_wheel_speeds`` (4). Outputs: ``wheel_speeds`` (4)
+    [m/s], ``twist`` (3: the saturated (v_x, v_y, ω), robot frame),
+    ``saturation_scale`` (1, ≥ 1), ``actuator_status`` (:data:`ACTUATOR_STATUS`).
     """
 
-    def __init__(self, wheels: OmniWheelParams):
+    def __init__(self, wheels: OmniWheelParams, motor_time_constant: float = 0.0,
+                 control_period: float = 0.05):
         super().__init__()
         self._wheels = wheels
+        self._tau = motor_time_constant
+        self._period = control_period
         self._last_key, self._last = None, None
         self.translational_input = self.DeclareVectorInputPort("translational_command",
                                                                len(TRANSLATIONAL_COMMAND))
         self.rotational_input = self.DeclareVectorInputPort("rotational_command",
                                                             len(ROTATIONAL_COMMAND))
+        self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds", 4)
+        # [failed wheel (1-4, 0 none), response, suspect counts (4), last command (4),
+        #  last measurement (4)]
+        self._monitor = self.DeclareDiscreteState(np.zeros(14))
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._check_wheels)
         self.wheel_speeds_output = self.DeclareVectorOutputPort("wheel_speeds", 4,
                                                                 self._calc_wheel_speeds)
         self.twist_output = self.DeclareVectorOutputPort("twist", 3, self._calc_twist)
         self.scale_output = self.DeclareVectorOutputPort("saturation_scale", 1,
                                                          self._calc_scale)
+        self.status_output = self.DeclareVectorOutputPort(
+            "actuator_status", 2, self._calc_status, {self.xd_ticket()})
+
+    def _fault(self, context) -> tuple[int, int]:
+        state = context.get_discrete_state(self._monitor).get_value()
+        return int(state[0]), int(state[1])
 
     def saturated(self, context):
         """(twist, wheel speeds, scale) for the current inputs.
 
         The held commands change only at the control rate, but Drake
         recomputes this output after every plant step; the last result is
-        reused while the inputs are unchanged.
+        reused while the inputs (and the fault state) are unchanged.
         """
         translational = self.translational_input.Eval(context)
+        failed, response = self._fault(context)
         key = (float(translational[0]), float(translational[1]),
-               float(self.rotational_input.Eval(context)[0]))
+               float(self.rotational_input.Eval(context)[0]), failed, response)
         if key != self._last_key:
             w = self._wheels
-            self._last = saturate_twist(np.array(key), w.gradient_angle, w.half_diagonal,
-                                        w.max_wheel_speed)
+            twist = np.zeros(3) if response == 2 else np.array(key[:3])
+            active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
+            self._last = saturate_twist(twist, w.gradient_angle, w.half_diagonal,
+                                        w.max_wheel_speed, active)
             self._last_key = key
         return self._last
+
+    def _check_wheels(self, context, discrete_state):
+        state = np.array(context.get_discrete_state(self._monitor).get_value())
+        measured = np.asarray(self.measured_input.Eval(context))
+        if context.get_time() > 0.0 and state[0] == 0:
+            predicted = motor_response(state[10:14], state[6:10], self._period, self._tau,
+                                       self._wheels.max_wheel_speed)
+            seized = (np.abs(measured) < SEIZED_SPEED) & (np.abs(predicted) > SEIZED_TURNING)
+            state[2:6] = np.where(seized, state[2:6] + 1, 0)
+            if np.any(state[2:6] >= 2):
+                state[0] = int(np.argmax(state[2:6])) + 1
+                state[1] = 2
+        state[6:10] = self.saturated(context)[1]  # the command for the next period
+        state[10:14] = measured
+        discrete_state.get_mutable_vector(self._monitor).SetFromVector(state)
+        return EventStatus.Succeeded()
 
     def _calc_wheel_speeds(self, context, output):
         output.SetFromVector(self.saturated(context)[1])
@@ -222,3 +376,6 @@ class OmniWheelInverseKinematics(LeafSystem):
 
     def _calc_scale(self, context, output):
         output.SetAtIndex(0, float(self.saturated(context)[2]))
+
+    def _calc_status(self, context, output):
+        output.SetFromVector(self._fault(context))

@@ -71,11 +71,13 @@ def saturation_scale(wheel_speeds, max_wheel_speed: float):
 
 
 def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
-                   max_wheel_speed: float):
+                   max_wheel_speed: float, active=None):
     """Scales the whole twist so that no wheel exceeds ``max_wheel_speed``.
 
     Clipping wheels one by one would change the direction of motion; scaling
-    the twist keeps it (DESIGN.md §5).
+    the twist keeps it (DESIGN.md §5). ``active`` (wheel indices) limits the
+    check to the wheels that still drive (a failed, free-rolling wheel just
+    follows).
 
     Returns:
         (twist_R, wheel_speeds, scale): the scaled twist (…, 3), its wheel
@@ -83,7 +85,7 @@ def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
     """
     twist_R = np.asarray(twist_R, dtype=float)
     speeds = inverse_kinematics(twist_R, gradient_angle, half_diagonal)
-    scale = saturation_scale(speeds, max_wheel_speed)
+    scale = saturation_scale(speeds if active is None else speeds[..., active], max_wheel_speed)
     scale_b = np.asarray(scale)[..., None]
     return twist_R / scale_b, speeds / scale_b, scale
 
@@ -119,3 +121,14 @@ def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:
     d_x, d_y = a * v_x - b * v_y, b * v_x + a * v_y
     c, s = np.cos(theta), np.sin(theta)
     return np.array([x + c * d_x - s * d_y, y + s * d_x + c * d_y, theta + dtheta])
+
+
+def passive_wheel_speed(wheel_speeds, failed: int, gradient_angle: float,
+                        half_diagonal: float) -> float:
+    """The speed of an unpowered (free-rolling) wheel ``failed`` (0-based): the
+    twist that the other three wheels impose (eq. 23's three rows, solved
+    exactly), projected on the failed wheel's drive direction."""
+    J = wheel_jacobian(float(gradient_angle), float(half_diagonal))
+    active = [i for i in range(4) if i != failed]
+    twist = np.linalg.solve(J[active], np.asarray(wheel_speeds, dtype=float)[active])
+    return float(J[failed] @ twist)

@@ -130,6 +130,7 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
     optimal_time = shortest / scenario.controller.translational.v_max
     return {
         "success": summary["reached_goal"],
+        **fault_metrics(trajectory),
         "time_below_safety_distance_share": float(np.mean(clearance < safety))
         if len(clearance) else 0.0,
         "mean_abs_jerk": jerk,
@@ -141,6 +142,24 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
         "optimal_time_s": optimal_time,
         "barn_score": barn_score(summary["reached_goal"], optimal_time,
                                  summary["time_to_goal_s"]),
+    }
+
+
+def fault_metrics(trajectory) -> dict:
+    """What the safety layer did: how long the governor held the robot still
+    for a sensor fault, and whether (and when) a seized wheel stopped it."""
+    from fpm_drake.safety import STOPPED_BLACKOUT, STOPPED_STALE
+
+    t = np.asarray(trajectory["t"])
+    dt = np.diff(t, append=t[-1]) if len(t) else t
+    status = np.asarray(trajectory.get("safety_translation", np.zeros(len(t))))
+    sensor_stop = np.isin(status, (STOPPED_STALE, STOPPED_BLACKOUT))
+    failed = np.asarray(trajectory.get("failed_wheel", np.zeros(len(t))))
+    seized = np.flatnonzero(failed > 0)
+    return {
+        "sensor_fault_stop_s": float(np.sum(dt[sensor_stop])),
+        "seized_wheel": int(failed[seized[0]]) if len(seized) else None,
+        "seized_wheel_detected_s": float(t[seized[0]]) if len(seized) else None,
     }
 
 

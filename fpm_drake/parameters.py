@@ -149,6 +149,51 @@ class OmniWheelParams:
                       low_inclusive=False)
 
 
+@dataclass
+class SafetyParams:
+    """The safety governor between the FPM and the wheels (ours, not the paper's;
+    see :mod:`fpm_drake.safety`).
+
+    Attributes:
+        enabled: False passes the FPM's twist through unchanged.
+        stop_clearance: [m] translation toward anything closer than this to
+            the capsule stops, and so does any rotation that would sweep the
+            capsule closer. ≥ 0.
+        slow_clearance: [m] translation toward obstacles is scaled down
+            linearly from here to ``stop_clearance``. > stop_clearance.
+        sector_half_width: [rad] the beams around the direction of motion
+            that count as "toward". In (0, π/2].
+        stale_timeout: [s] a scan older than this stops the robot. > 0.
+        min_valid_fraction: fewer valid beams than this fraction stops the
+            robot (a blacked-out sensor). In [0, 1].
+        hold_time: [s] a beam without a valid return keeps its last valid
+            range for this long, then counts as an obstacle at the robot. ≥ 0.
+    """
+
+    enabled: bool = True
+    stop_clearance: float = 0.05
+    slow_clearance: float = 0.25
+    sector_half_width: float = 1.0471975511965976
+    stale_timeout: float = 0.25
+    min_valid_fraction: float = 0.5
+    hold_time: float = 0.5
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "safety") -> None:
+        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
+        require_range(f"{prefix}.stop_clearance", self.stop_clearance, low=0.0)
+        require_range(f"{prefix}.slow_clearance", self.slow_clearance, low=self.stop_clearance,
+                      low_inclusive=False)
+        require_range(f"{prefix}.sector_half_width", self.sector_half_width, low=0.0,
+                      high=math.pi / 2, low_inclusive=False)
+        require_range(f"{prefix}.stale_timeout", self.stale_timeout, low=0.0,
+                      low_inclusive=False)
+        require_range(f"{prefix}.min_valid_fraction", self.min_valid_fraction, low=0.0, high=1.0)
+        require_range(f"{prefix}.hold_time", self.hold_time, low=0.0)
+
+
 METHODS = ("capsule", "circle")
 """Method II (the paper's capsule with rotation control) and Method I (circle)."""
 
@@ -167,6 +212,7 @@ class FpmParams:
         rotational: eqs. 16–20.
         control_period: [s] period of the controllers' discrete update (the
             paper implies a camera rate; 20 Hz by default). > 0.
+        safety: the safety governor.
     """
 
     capsule: Capsule = field(default_factory=Capsule)
@@ -174,6 +220,7 @@ class FpmParams:
     translational: TranslationalParams = field(default_factory=TranslationalParams)
     rotational: RotationalParams = field(default_factory=RotationalParams)
     control_period: float = 0.05
+    safety: SafetyParams = field(default_factory=SafetyParams)
 
     def __post_init__(self):
         self.validate()
@@ -188,6 +235,7 @@ class FpmParams:
         self.translational.validate("translational")
         self.rotational.validate("rotational")
         require_range("control_period", self.control_period, low=0.0, low_inclusive=False)
+        self.safety.validate("safety")
 
     @property
     def alpha(self) -> float:

@@ -122,11 +122,18 @@ class RangeScan:
         hit_box: (N,) True where that first surface belongs to a rectangle
             (reported to the translational PMF as a scan point).
         X_WR: the pose (x, y, θ) the scan was taken from.
+        stamp: the time it was taken [s].
     """
 
     ranges: np.ndarray
     hit_box: np.ndarray
     X_WR: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stamp: float = 0.0
+
+    @property
+    def valid_fraction(self) -> float:
+        """The share of beams with a valid return (not NaN, ±inf or negative)."""
+        return float(np.mean(np.isfinite(self.ranges) & (self.ranges >= 0.0)))
 
 
 def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:
@@ -180,11 +187,13 @@ class DetectedObstacles:
         p_RQ: (n, 2) centres [m]: circles first, then scan points.
         radii: (n,) radii r_o [m]; 0 for scan points.
         num_circles: how many of the rows are circles.
+        stamp: when the observation was made [s].
     """
 
     p_RQ: np.ndarray
     radii: np.ndarray
     num_circles: int
+    stamp: float = 0.0
 
 
 def world_to_robot(points_W, X_WR) -> np.ndarray:
@@ -213,6 +222,7 @@ def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: Range
         p_RQ=np.concatenate([centres_R[in_range], points_R]),
         radii=np.concatenate([scene.circles[in_range, 2], np.zeros(len(beams))]),
         num_circles=int(np.count_nonzero(in_range)),
+        stamp=scan.stamp,
     )
 
 

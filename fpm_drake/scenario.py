@@ -24,6 +24,7 @@ from fpm_drake.parameters import (
     METHODS,
     FpmParams,
     RotationalParams,
+    SafetyParams,
     TranslationalParams,
     method_params,
 )
@@ -214,6 +215,11 @@ class DriveSpec:
             base follow the wheels' twist (plant mode) [s]. > 0.
         max_force: limit of that force [N]. > 0.
         max_torque: limit of the yaw torque [N·m]. > 0.
+        failed_wheel: inject a wheel failure: 1–4 (eq. 23's order: front-
+            right, front-left, back-left, back-right), 0 for none.
+        failure_time: [s] when it fails. ≥ 0.
+        failure_mode: "free" (the motor stops driving, the wheel rolls
+            freely) or "locked" (the wheel seizes).
     """
 
     max_wheel_speed: float = 1.0
@@ -221,6 +227,9 @@ class DriveSpec:
     tracking_time_constant: float = 0.05
     max_force: float = 400.0
     max_torque: float = 100.0
+    failed_wheel: int = 0
+    failure_time: float = 0.0
+    failure_mode: str = "free"
 
     def validate(self, prefix: str = "robot.drive") -> None:
         require_range(f"{prefix}.max_wheel_speed", self.max_wheel_speed, low=0.0,
@@ -230,6 +239,11 @@ class DriveSpec:
                       low=0.0, low_inclusive=False)
         require_range(f"{prefix}.max_force", self.max_force, low=0.0, low_inclusive=False)
         require_range(f"{prefix}.max_torque", self.max_torque, low=0.0, low_inclusive=False)
+        if self.failed_wheel not in (0, 1, 2, 3, 4) or isinstance(self.failed_wheel, bool):
+            raise ScenarioError(f"{prefix}.failed_wheel must be 0 (none) or 1-4 "
+                                f"(got {self.failed_wheel!r})")
+        require_range(f"{prefix}.failure_time", self.failure_time, low=0.0)
+        require_choice(f"{prefix}.failure_mode", self.failure_mode, ("free", "locked"))
 
 
 @dataclass
@@ -290,6 +304,7 @@ class ControllerSpec:
     control_period: float = 0.05
     translational: TranslationalParams = field(default_factory=TranslationalParams)
     rotational: RotationalParams = field(default_factory=RotationalParams)
+    safety: SafetyParams = field(default_factory=SafetyParams)
 
 
 @dataclass
@@ -340,12 +355,18 @@ class SensorSpec:
         seed: seeds the noise; the same seed gives the same scans.
         clearance_max_distance: the clearance monitor reports at most this
             [m] (farther pairs are pruned). > 0.
+        freeze_at: [s] from this time on the sensors repeat their last frame
+            (a frozen driver); < 0: never.
+        blackout_at: [s] from this time on every beam reads NaN and nothing
+            is detected (blind sensors); < 0: never.
     """
 
     range_noise_std: float = 0.0
     dropout_probability: float = 0.0
     seed: int = 0
     clearance_max_distance: float = 1.0
+    freeze_at: float = -1.0
+    blackout_at: float = -1.0
 
     def validate(self, prefix: str = "sensors") -> None:
         require_range(f"{prefix}.range_noise_std", self.range_noise_std, low=0.0)
@@ -355,6 +376,8 @@ class SensorSpec:
             raise ScenarioError(f"{prefix}.seed must be an integer >= 0 (got {self.seed!r})")
         require_range(f"{prefix}.clearance_max_distance", self.clearance_max_distance, low=0.0,
                       low_inclusive=False)
+        require_range(f"{prefix}.freeze_at", self.freeze_at)
+        require_range(f"{prefix}.blackout_at", self.blackout_at)
 
 
 SIMULATION_MODES = ("plant", "kinematic")
@@ -413,6 +436,10 @@ class Scenario:
         method: "capsule" (Method II, the paper's proposal) or "circle"
             (Method I: a 0.6 m circle, no rotation control).
         robot, goal, world, controller, sensors, simulation: see their classes.
+        other_robots: more wide robots, each running its own FPM.
+        patrol: waypoints [x, y, theta] visited after the goal, round and
+            round (the goal's tolerances apply): reaching one does not end the
+            run, only the time limit, a contact or getting stuck do.
     """
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('name',)
@@ -427,6 +454,7 @@ class Scenario:
     sensors: SensorSpec = field(default_factory=SensorSpec)
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
     other_robots: list[OtherRobotSpec] = field(default_factory=list)
+    patrol: list[list[float]] = field(default_factory=list)
 
     def validate(self) -> "Scenario":
         if not isinstance(self.name, str) or not self.name.strip():
@@ -439,6 +467,10 @@ class Scenario:
         self.simulation.validate("simulation")
         for i, other in enumerate(self.other_robots):
             other.validate(f"other_robots[{i}]")
+        for i, waypoint in enumerate(self.patrol):
+            if not isinstance(waypoint, (list, tuple)) or len(waypoint) != 3:
+                raise ScenarioError(f"patrol[{i}] must be [x, y, theta] (got {waypoint!r})")
+            require_finite(f"patrol[{i}]", waypoint)
         names = self.robot_names()
         duplicated = sorted({n for n in names if names.count(n) > 1})
         if duplicated:
@@ -498,7 +530,7 @@ class Scenario:
         try:
             base = FpmParams(capsule=capsule, num_directions=c.num_directions,
                              translational=c.translational, rotational=c.rotational,
-                             control_period=c.control_period)
+                             control_period=c.control_period, safety=c.safety)
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
         return method_params(method or self.method, base)

@@ -138,6 +138,9 @@ class RangeSensor(LeafSystem):
     ``noise_std``) and drop-outs (probability ``dropout_probability``; a
     dropped beam reads NaN: no valid return) are drawn from a generator seeded
     by (seed, time in µs), so a scan depends only on the seed and the time.
+    Each scan carries its time (``stamp``). Injected faults: from
+    ``freeze_at`` on, the last frame is repeated (with its old stamp); from
+    ``blackout_at`` on, every beam reads NaN.
 
     Input: ``query_object``. Outputs: ``ranges`` (N) and ``range_scan`` (a
     :class:`fpm_drake.planar_scene.RangeScan`, which also flags the beams that
@@ -145,8 +148,12 @@ class RangeSensor(LeafSystem):
     """
 
     def __init__(self, reader: SceneReader, robot_frame_id, num_beams: int, max_range: float,
-                 noise_std: float = 0.0, dropout_probability: float = 0.0, seed: int = 0):
+                 noise_std: float = 0.0, dropout_probability: float = 0.0, seed: int = 0,
+                 freeze_at: float = -1.0, blackout_at: float = -1.0):
         super().__init__()
+        self._freeze_at = freeze_at
+        self._blackout_at = blackout_at
+        self._last_scan = None  # the frame a frozen sensor keeps repeating
         require_range("sensors.range_noise_std", noise_std, low=0.0)
         require_range("sensors.dropout_probability", dropout_probability, low=0.0, high=1.0)
         self._reader = reader
@@ -175,9 +182,17 @@ class RangeSensor(LeafSystem):
         return planar_pose(query_object.GetPoseInWorld(self._frame_id))
 
     def _calc_scan(self, context, output):
+        t = context.get_time()
+        if 0.0 <= self._freeze_at <= t and self._last_scan is not None:
+            output.set_value(self._last_scan)  # frozen: the old frame, with its old stamp
+            return
         query_object = self.query_object_input.Eval(context)
         scan = range_scan(self._reader.read(query_object), self.robot_pose(query_object),
                           self._directions, self._max_range)
+        scan.stamp = t
+        if 0.0 <= self._blackout_at <= t:
+            scan = RangeScan(np.full(len(self._directions), np.nan),
+                             np.zeros(len(self._directions), dtype=bool), scan.X_WR, t)
         if self._noise_std > 0.0 or self._dropout > 0.0:
             rng = np.random.default_rng([self._seed, int(round(context.get_time() * 1e6))])
             ranges = scan.ranges
@@ -186,7 +201,8 @@ class RangeSensor(LeafSystem):
                                  self._max_range)
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
-            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR)
+            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR, t)
+        self._last_scan = scan
         output.set_value(scan)
 
     def _calc_ranges(self, context, output):
@@ -201,6 +217,10 @@ class ObstacleDetector(LeafSystem):
     robot) reaches the translational PMF as the range scan's hit points, radius
     0 (DESIGN.md §6).
 
+    The detection carries the scan's stamp; while the scan is frozen (same
+    stamp) the detection is repeated, and a blind scan (no valid beam) detects
+    nothing.
+
     Inputs: ``query_object``, ``range_scan``. Output: ``obstacles`` (a
     :class:`fpm_drake.planar_scene.DetectedObstacles`).
     """
@@ -212,6 +232,7 @@ class ObstacleDetector(LeafSystem):
         self._frame_id = robot_frame_id
         self._directions = direction_grid(num_beams)
         self._sensing_range = sensing_range
+        self._last = None
         self.query_object_input = _query_object_port(self)
         self.scan_input = self.DeclareAbstractInputPort(
             "range_scan",
@@ -222,10 +243,18 @@ class ObstacleDetector(LeafSystem):
             self._calc_obstacles)
 
     def _calc_obstacles(self, context, output):
-        scan = self.scan_input.Eval(context)  # also gives the pose it was taken from
-        scene = self._reader.read(self.query_object_input.Eval(context))
-        output.set_value(detect_obstacles(scene, scan.X_WR, self._sensing_range, scan,
-                                          self._directions))
+        scan = self.scan_input.Eval(context)  # also gives the pose and time it was taken
+        if self._last is not None and self._last.stamp == scan.stamp:
+            output.set_value(self._last)  # the sensors are frozen: so is the detection
+            return
+        if scan.valid_fraction == 0.0:  # blind: nothing is detected
+            detected = DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0, scan.stamp)
+        else:
+            scene = self._reader.read(self.query_object_input.Eval(context))
+            detected = detect_obstacles(scene, scan.X_WR, self._sensing_range, scan,
+                                        self._directions)
+        self._last = detected
+        output.set_value(detected)
 
 
 class ClearanceMonitor(LeafSystem):
@@ -238,7 +267,9 @@ class ClearanceMonitor(LeafSystem):
     moving obstacles, which the plant cannot touch) are queried one by one,
     so they still count.
 
-    Input: ``query_object``. Output: ``clearance`` (1).
+    Input: ``query_object``. Outputs: ``clearance`` (1); ``closest`` (3:
+    the clearance and the unit vector, world frame, from the robot toward the
+    nearest geometry — the contact normal when in contact).
     """
 
     def __init__(self, robot_geometry_ids, filtered_geometry_ids=(), max_distance: float = 1.0):
@@ -249,16 +280,34 @@ class ClearanceMonitor(LeafSystem):
         self.query_object_input = _query_object_port(self)
         self.clearance_output = self.DeclareVectorOutputPort("clearance", 1,
                                                              self._calc_clearance)
+        self.closest_output = self.DeclareVectorOutputPort("closest", 3, self._calc_closest)
 
-    def clearance(self, query_object) -> float:
-        best = self._max_distance
+    def _pairs_with_robot(self, query_object):
         for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(self._max_distance):
             if (pair.id_A in self._robot) != (pair.id_B in self._robot):
-                best = min(best, pair.distance)
+                yield pair
         for id_A, id_B in self._pairs:
-            best = min(best, query_object.ComputeSignedDistancePairClosestPoints(id_A, id_B)
-                       .distance)
-        return best
+            yield query_object.ComputeSignedDistancePairClosestPoints(id_A, id_B)
+
+    def clearance(self, query_object) -> float:
+        return min((pair.distance for pair in self._pairs_with_robot(query_object)),
+                   default=self._max_distance)
+
+    def closest(self, query_object) -> np.ndarray:
+        """[clearance, u_x, u_y]: u points from the robot toward the nearest geometry."""
+        best, direction = self._max_distance, np.zeros(2)
+        for pair in self._pairs_with_robot(query_object):
+            if pair.distance < best:
+                # nhat_BA_W points from B toward A.
+                n = np.asarray(pair.nhat_BA_W)[:2]
+                best, direction = pair.distance, (-n if pair.id_A in self._robot else n)
+        norm = float(np.hypot(*direction))
+        return np.array([min(best, self._max_distance), *(direction / norm if norm > 0 else
+                                                            direction)])
 
     def _calc_clearance(self, context, output):
-        output.SetAtIndex(0, self.clearance(self.query_object_input.Eval(context)))
+        output.SetAtIndex(0, min(self.clearance(self.query_object_input.Eval(context)),
+                                 self._max_distance))
+
+    def _calc_closest(self, context, output):
+        output.SetFromVector(self.closest(self.query_object_input.Eval(context)))

@@ -28,12 +28,16 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from fpm_drake.controllers import (
     FpmRotationalController,
     FpmTranslationalController,
+    GoalSequencer,
     OmniWheelInverseKinematics,
+    goal_reached,
 )
 from fpm_drake.directions import wrap_angle
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
+CONTACT_SPEED_THRESHOLD = 0.02
+"""[m/s, rad/s] below this the robot counts as at rest / not driving into a contact."""
 HEADING_PROGRESS_WEIGHT = 0.5
 """[m/rad]: the stuck detector's progress measure is the distance to the goal
 plus this times the heading error, so turning on the spot at the goal counts."""
@@ -76,6 +80,9 @@ LOG_CHANNELS = {
     "translational_command": ("cmd_vx", "cmd_vy", "phi_out", "v_out", "direction"),
     "rotational_command": ("cmd_omega", "phi_ori", "target_heading", "desired_heading"),
     "saturation_scale": ("saturation_scale",),
+    "translational_safety": ("safety_translation", "safety_speed_scale"),
+    "rotational_safety": ("safety_rotation", "safety_rotation_scale"),
+    "actuator_status": ("failed_wheel", "actuator_response"),
 }
 """What the trajectory log holds, in the order of the CSV columns after ``t``.
 Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
@@ -115,13 +122,14 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     world_system = builder.AddNamedSystem("world", world.diagram)
     params = scenario.fpm_params(world.robots[0].capsule)
     translational, rotational, kinematics = _add_fpm_controllers(
-        builder, world_system, "robot", "", params, world.robots[0].wheels, scenario.goal)
+        builder, world_system, "robot", "", params, world.robots[0].wheels, scenario.goal,
+        scenario.robot.drive, scenario.patrol)
     others = []
     for robot, spec in zip(world.robots[1:], scenario.other_robots):
         name = robot.setup.name
         _add_fpm_controllers(builder, world_system, name, f"{name}_",
                              scenario.fpm_params(robot.capsule, spec.method), robot.wheels,
-                             spec.goal)
+                             spec.goal, spec.drive)
         others.append(name)
     state = world_system.GetOutputPort("robot_state")
 
@@ -133,6 +141,9 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         "translational_command": translational.command_output,
         "rotational_command": rotational.command_output,
         "saturation_scale": kinematics.scale_output,
+        "translational_safety": translational.safety_output,
+        "rotational_safety": rotational.safety_output,
+        "actuator_status": kinematics.status_output,
     }
     loggers = {name: LogVectorOutput(port, builder, publish_period=period)
                for name, port in sources.items()}
@@ -162,7 +173,12 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
             translational.command_output, rotational.command_output, params.capsule, meshcat,
             recording=record)
     builder.ExportOutput(state, "robot_state")
+    goal_system = builder.GetSubsystemByName("goal")
+    builder.ExportOutput(goal_system.get_output_port(0), "goal")
+    if scenario.patrol:
+        builder.ExportOutput(goal_system.count_output, "waypoints_reached")
     builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
+    builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
     builder.ExportOutput(kinematics.wheel_speeds_output, "wheel_speeds")
     builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
     diagram = builder.Build()
@@ -172,23 +188,37 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
 
 
 def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, params, wheels,
-                         goal_spec):
+                         goal_spec, drive, patrol=()):
     """The FPM controllers, the IK and the goal source of one robot, connected
-    to the world's ports ``<robot_name>_…``; systems named ``<prefix>fpm_…``."""
-    goal = builder.AddNamedSystem(f"{prefix}goal", ConstantVectorSource(goal_spec.as_array()))
+    to the world's ports ``<robot_name>_…``; systems named ``<prefix>fpm_…``.
+    The goal source is a constant, or a :class:`GoalSequencer` for a patrol."""
+    state = world_system.GetOutputPort(f"{robot_name}_state")
+    if patrol:
+        goal = builder.AddNamedSystem(f"{prefix}goal", GoalSequencer(
+            [goal_spec.as_array(), *patrol], goal_spec.position_tolerance,
+            goal_spec.heading_tolerance, params.rotational.enabled, params.control_period))
+        builder.Connect(state, goal.robot_state_input)
+    else:
+        goal = builder.AddNamedSystem(f"{prefix}goal",
+                                      ConstantVectorSource(goal_spec.as_array()))
     translational = builder.AddNamedSystem(f"{prefix}fpm_translational_controller",
                                            FpmTranslationalController(params))
     rotational = builder.AddNamedSystem(f"{prefix}fpm_rotational_controller",
                                         FpmRotationalController(params))
     kinematics = builder.AddNamedSystem(f"{prefix}omni_wheel_inverse_kinematics",
-                                        OmniWheelInverseKinematics(wheels))
-    state = world_system.GetOutputPort(f"{robot_name}_state")
+                                        OmniWheelInverseKinematics(
+                                            wheels, drive.motor_time_constant,
+                                            params.control_period))
+    builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
+                    kinematics.measured_input)
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
                     translational.obstacles_input)
-    builder.Connect(world_system.GetOutputPort(f"{robot_name}_ranges"), rotational.ranges_input)
+    scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
+    builder.Connect(scan, rotational.scan_input)
+    builder.Connect(scan, translational.scan_input)
     for controller in (translational, rotational):
         builder.Connect(state, controller.robot_state_input)
-        builder.Connect(goal.get_output_port(), controller.goal_input)
+        builder.Connect(goal.get_output_port(0), controller.goal_input)
     builder.Connect(translational.command_output, kinematics.translational_input)
     builder.Connect(rotational.command_output, kinematics.rotational_input)
     builder.Connect(kinematics.wheel_speeds_output,
@@ -210,6 +240,8 @@ class RunMonitor:
         self._loop = loop
         self._state_port = loop.diagram.GetOutputPort("robot_state")
         self._clearance_port = loop.diagram.GetOutputPort("robot_clearance")
+        self._goal_port = loop.diagram.GetOutputPort("goal")
+        self._patrol = bool(loop.scenario.patrol)
         goal = loop.scenario.goal
         self._goal = goal.as_array()
         self._position_tolerance = goal.position_tolerance
@@ -221,6 +253,7 @@ class RunMonitor:
         self._stuck_time = simulation.stuck_time
         self._stuck_progress = simulation.stuck_progress
         self.outcome = "timeout"
+        self.contact = None
         self.time_to_goal = None
         self.min_clearance = math.inf
         self._best_progress = math.inf
@@ -229,6 +262,27 @@ class RunMonitor:
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
         self._next_check = 0.0
+
+    def classify_contact(self, root_context) -> dict:
+        """Who caused a contact: the robot's velocity toward the obstacle, along
+        the contact normal, decides. Above CONTACT_SPEED_THRESHOLD the robot
+        drove into it ("robot"); otherwise it was struck, at rest or while
+        moving away ("struck_at_rest", "struck_moving_away")."""
+        state = self._state_port.Eval(root_context)
+        closest = self._loop.diagram.GetOutputPort("robot_closest").Eval(root_context)
+        toward = float(state[3] * closest[1] + state[4] * closest[2])
+        speed = float(math.hypot(state[3], state[4]))
+        moving = speed > CONTACT_SPEED_THRESHOLD or abs(state[5]) > CONTACT_SPEED_THRESHOLD
+        if toward > CONTACT_SPEED_THRESHOLD:
+            cause = "robot"
+        elif moving:
+            cause = "struck_moving_away"
+        else:
+            cause = "struck_at_rest"
+        return {"cause": cause, "time_s": root_context.get_time(),
+                "speed_toward_obstacle_m_s": toward, "speed_m_s": speed,
+                "omega_rad_s": float(state[5]), "normal": [float(closest[1]),
+                                                         float(closest[2])]}
 
     def progress_measure(self, state) -> float:
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
@@ -244,15 +298,19 @@ class RunMonitor:
         system = self._loop.diagram
         if clearance <= 0.0:
             self.outcome = "collided"
+            self.contact = self.classify_contact(root_context)
             return EventStatus.ReachedTermination(system, f"contact at t = {t:.2f} s")
         if t < self._next_check:
             return EventStatus.Succeeded()
         self._next_check = t + self._check_period - 1e-9
         state = self._state_port.Eval(root_context)
-        distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
-        heading_error = (abs(wrap_angle(self._goal[2] - state[2])) if self._controls_heading
-                         else 0.0)
-        if distance <= self._position_tolerance and heading_error <= self._heading_tolerance:
+        if self._patrol:
+            goal = self._goal_port.Eval(root_context)
+            if not np.array_equal(goal, self._goal):  # the next waypoint: progress anew
+                self._goal = np.array(goal)
+                self._best_progress, self._best_time = math.inf, t
+        elif goal_reached(state, self._goal, self._position_tolerance, self._heading_tolerance,
+                          self._controls_heading):
             self.outcome = "reached_goal"
             self.time_to_goal = t
             return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
@@ -369,6 +427,10 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "time_step_s": scenario.simulation.step_for(scenario.simulation.mode),
         "control_period_s": scenario.controller.control_period,
         "capsule": dataclasses.asdict(loop.params.capsule),
+        "contact": monitor.contact,
+        "waypoints_reached": (int(loop.diagram.GetOutputPort("waypoints_reached").Eval(
+            root_context)[0]) if loop.scenario.patrol else None),
+        "contact_cause": None if monitor.contact is None else monitor.contact["cause"],
     }
     summary.update(_metrics(loop, summary, trajectory))
     return RunResult(summary, trajectory, pmfs, scenario)

@@ -57,7 +57,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
 
 from fpm_drake.capsule import Capsule, fit_capsule
-from fpm_drake.kinematics import forward_kinematics, integrate_body_twist
+from fpm_drake.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
 from fpm_drake.parameters import OmniWheelParams
 from fpm_drake.robot_model import (
     RobotModel,
@@ -233,7 +233,37 @@ def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_st
         A=a * np.eye(4), B=(1.0 - a) * np.eye(4), C=np.eye(4), D=np.zeros((4, 4)),
         time_period=time_step))
     builder.Connect(clamp.get_output_port(), lag.get_input_port())
-    return clamp.get_input_port(), lag.get_output_port()
+    if drive.failed_wheel == 0:
+        return clamp.get_input_port(), lag.get_output_port()
+    fault = builder.AddNamedSystem(f"{name}_wheel_fault", WheelFault(
+        wheels, drive.failed_wheel - 1, drive.failure_time, drive.failure_mode))
+    builder.Connect(lag.get_output_port(), fault.get_input_port())
+    return clamp.get_input_port(), fault.get_output_port()
+
+
+class WheelFault(LeafSystem):
+    """An injected wheel failure between the motors and the base.
+
+    From ``failure_time`` on, wheel ``failed`` (0-based) either rolls freely
+    ("free": its speed is what the other three impose,
+    :func:`fpm_drake.kinematics.passive_wheel_speed`) or is seized ("locked":
+    speed 0, and the base follows the least-squares twist of the four). The
+    output is what the wheels actually do — the base follows it and the
+    encoders report it.
+    """
+
+    def __init__(self, wheels: OmniWheelParams, failed: int, failure_time: float, mode: str):
+        super().__init__()
+        self._wheels, self._failed, self._time, self._mode = wheels, failed, failure_time, mode
+        self.DeclareVectorInputPort("motor_speeds", 4)
+        self.DeclareVectorOutputPort("wheel_speeds", 4, self._calc)
+
+    def _calc(self, context, output):
+        speeds = np.array(self.get_input_port().Eval(context))
+        if context.get_time() >= self._time:
+            speeds[self._failed] = (0.0 if self._mode == "locked" else passive_wheel_speed(
+                speeds, self._failed, self._wheels.gradient_angle, self._wheels.half_diagonal))
+        output.SetFromVector(speeds)
 
 
 class OmniBaseDrive(LeafSystem):
@@ -506,7 +536,8 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
         reader = SceneReader(inspector, robot.geometry_ids, (heights.min(), heights.max()))
         ranges = builder.AddNamedSystem(f"{name}_range_sensor", RangeSensor(
             reader, frame_id, num_beams, sensing_range, sensors.range_noise_std,
-            sensors.dropout_probability, sensors.seed + i))
+            sensors.dropout_probability, sensors.seed + i, sensors.freeze_at,
+            sensors.blackout_at))
         detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
             reader, frame_id, num_beams, sensing_range))
         clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
@@ -522,6 +553,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
         builder.ExportOutput(ranges.scan_output, f"{name}_range_scan")
         builder.ExportOutput(detector.obstacles_output, f"{name}_obstacles")
         builder.ExportOutput(clearance.clearance_output, f"{name}_clearance")
+        builder.ExportOutput(clearance.closest_output, f"{name}_closest")
 
     if mode == "plant":
         force_input = plant.get_applied_generalized_force_input_port()

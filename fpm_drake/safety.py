@@ -1,0 +1,98 @@
+"""The safety governor: what the FPM's command may do given what the sensors
+see now (ours, not the paper's). Plain numpy, called by the controllers.
+
+Safe behaviour, by case (documented in README "Reliability"):
+
+- **stale scan** (older than ``stale_timeout``, e.g. a frozen driver): stop —
+  no translation, no rotation — until fresh data arrives;
+- **blackout** (fewer valid beams than ``min_valid_fraction``): stop;
+- **invalid beams** (NaN, −inf, negative: no valid return) are never free
+  space: in the rotational PMF they count as an obstacle at the robot
+  (:data:`fpm_drake.rotational.RANGE_UNKNOWN`); here, if most beams around the
+  direction of motion are invalid, the robot does not translate;
+- **close obstacles**: translation toward anything nearer the capsule than
+  ``slow_clearance`` is scaled down, to zero at ``stop_clearance``; a
+  rotation that would sweep the capsule nearer than ``stop_clearance`` to
+  something is held.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fpm_drake.capsule import Capsule, capsule_contour_on_grid
+
+OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD = range(6)
+STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
+                STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
+                ROTATION_HELD: "rotation held"}
+
+
+def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -> int:
+    """STOPPED_STALE, STOPPED_BLACKOUT or OK for a scan seen at ``now``."""
+    if now - scan_stamp > params.stale_timeout + 1e-9:
+        return STOPPED_STALE
+    if valid_fraction < params.min_valid_fraction:
+        return STOPPED_BLACKOUT
+    return OK
+
+
+def capsule_clearance(capsule: Capsule, ranges) -> np.ndarray:
+    """Per beam, the distance from the capsule boundary to the first return
+    (d(ψ) − l(ψ)) [m]; NaN where the beam has no valid return."""
+    ranges = np.asarray(ranges, dtype=float)
+    valid = np.isfinite(ranges) & (ranges >= 0.0)
+    clearance = np.where(valid, ranges, np.nan) - capsule_contour_on_grid(capsule, len(ranges))
+    return clearance
+
+
+def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tuple[float, int]:
+    """(factor in [0, 1], status) for moving along ``direction`` (robot frame).
+
+    The clearance is the smallest capsule clearance over the valid beams
+    within ``sector_half_width`` of the direction of motion.
+    """
+    n = len(ranges)
+    clearance = capsule_clearance(capsule, ranges)
+    grid = (2.0 * np.arange(n) - n) * (math.pi / n)
+    offset = np.abs(np.remainder(grid - direction + math.pi, 2.0 * math.pi) - math.pi)
+    sector = offset <= params.sector_half_width
+    seen = clearance[sector]
+    valid = np.isfinite(seen)
+    if valid.sum() < 0.5 * sector.sum():
+        return 0.0, STOPPED_BLACKOUT  # cannot see where it is going
+    nearest = float(np.min(seen[valid]))
+    if nearest <= params.stop_clearance:
+        return 0.0, STOPPED_OBSTACLE
+    if nearest >= params.slow_clearance:
+        return 1.0, OK
+    return ((nearest - params.stop_clearance) / (params.slow_clearance - params.stop_clearance),
+            SLOWED)
+
+
+def rotation_allowed(capsule: Capsule, ranges, rotation: float, params) -> bool:
+    """False if turning the capsule by ``rotation`` (rad, over the next control
+    period) would bring it nearer than ``stop_clearance`` to a return while
+    reducing its clearance."""
+    clearance = capsule_clearance(capsule, ranges)
+    valid = np.isfinite(clearance)
+    if not valid.any():
+        return False
+    now = float(np.min(clearance[valid]))
+    if now >= params.slow_clearance or rotation == 0.0:
+        return True
+    n = len(ranges)
+    contour = capsule_contour_on_grid(capsule, n)
+    # Sample the sweep: the capsule turned by fractions of the rotation.
+    steps = max(1, int(math.ceil(abs(rotation) / (2.0 * math.pi / n))))
+    ranges = np.asarray(ranges, dtype=float)
+    grid = (2.0 * np.arange(n) - n) * (math.pi / n)
+    for k in range(1, steps + 1):
+        shift = rotation * k / steps
+        turned = np.interp(grid - shift, grid, contour, period=2.0 * math.pi)
+        after = float(np.min(ranges[valid] - turned[valid]))
+        if after < params.stop_clearance and after < now:
+            return False
+    return True
