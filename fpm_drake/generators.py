@@ -238,12 +238,54 @@ def passed_through(x, y, line_x: float, half_opening: float) -> bool:
     return bool(np.any(np.abs(y_cross) < half_opening))
 
 
+def mixed_world(seed: int = 0, density: float = 0.06, movers: int = 3, walls: int = 2,
+                noise_std: float = 0.02, dropout_probability: float = 0.02,
+                length: float = 10.0, width: float = 8.0, method: str = "capsule",
+                mode: str = "kinematic", duration: float = 60.0) -> Scenario:
+    """The safety campaign's world: random clutter (columns and boxes), a few
+    random walls, moving cylinders crossing at random speeds up to v_max, and
+    noisy scans with drop-outs; the start and the goal kept free. Everything,
+    including the sensor noise, follows from the seed."""
+    rng = _rng(seed)
+    base = random_clutter(density, seed=seed, length=length, width=width, method=method,
+                          mode=mode, duration=duration)
+    start, goal = (0.0, 0.0, 0.0), (length, 0.0, 0.0)
+    world = dataclasses.replace(base.world, walls=[], moving_cylinders=[])
+    for i in range(int(walls)):
+        for _ in range(50):
+            x, y = rng.uniform(1.5, length - 1.5), rng.uniform(-width / 2, width / 2)
+            yaw, half = rng.uniform(-math.pi, math.pi), 0.5 * rng.uniform(0.8, 2.5)
+            ends = [[x - half * math.cos(yaw), y - half * math.sin(yaw)],
+                    [x + half * math.cos(yaw), y + half * math.sin(yaw)]]
+            if all(_free_of(e, start, goal, KEEP_FREE_RADIUS + 0.2) for e in ends) and \
+                    _free_of((x, y), start, goal, KEEP_FREE_RADIUS + 0.2):
+                world.walls.append(WallSpec(name=f"wall_{i}", start=ends[0], end=ends[1]))
+                break
+    v_max = base.controller.translational.v_max
+    for i in range(int(movers)):
+        x = rng.uniform(2.5, length - 2.5)
+        side = rng.choice([-1.0, 1.0])
+        speed = rng.uniform(0.1, v_max)
+        arrival = x / v_max + rng.uniform(-4.0, 4.0)
+        world.moving_cylinders.append(MovingCylinderSpec(
+            name=f"mover_{i}", radius=rng.uniform(0.2, 0.35),
+            start=[x, float(side * max(speed * max(arrival, 0.0), 2.0))],
+            velocity=[0.0, -side * speed]))
+    sensors = dataclasses.replace(base.sensors, range_noise_std=noise_std,
+                                  dropout_probability=dropout_probability, seed=int(seed))
+    scenario = dataclasses.replace(base, name=f"mixed_world_s{seed}",
+                                   description="safety campaign world", world=world,
+                                   sensors=sensors)
+    return scenario.validate()
+
+
 FAMILIES = {
     "gap": gap,
     "four_column_gap": four_column_gap,
     "corridor": corridor,
     "random_clutter": random_clutter,
     "moving_crossing": moving_crossing,
+    "mixed_world": mixed_world,
 }
 
 

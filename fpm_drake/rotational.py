@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.directions import neighbourhood_indices, wrap_angle
+from fpm_drake.directions import wrap_angle
 from fpm_drake.translational import triangle_pmf
 
 RANGE_UNKNOWN = 0.0
@@ -110,22 +110,18 @@ def window_integral(values: np.ndarray, half_width: float) -> np.ndarray:
     return (cumulative[2 * w + 1:] - cumulative[:-2 * w - 1]) * step
 
 
-HYSTERESIS_WINDOW = math.radians(15.0)
-"""Half-width of the neighbourhood of the previous target searched for the
-hysteresis candidate (see :func:`choose_orientation_index`)."""
-
-
 def choose_orientation_index(directions, h, previous_target_R: float | None,
                              hysteresis: float) -> int:
     """φ_ori = argmin h (eq. 19) with hysteresis between near-equal candidates.
 
     Without a previous target, the global minimum wins; exact ties go to the
     smallest rotation |φ|, then to the lowest index. With a previous target
-    (expressed in the current robot frame), the best direction within
-    ±HYSTERESIS_WINDOW of it is kept while ``h`` there is within
+    (expressed in the current robot frame), the local minimum of h whose basin
+    holds it (found by descending from it) is kept while ``h`` there is within
     ``hysteresis·(max h − min h)`` of the global minimum: two equally near
-    obstacles left and right of a gap then do not make the target flip every
-    step, and the kept target follows its own minimum as the robot turns.
+    obstacles left and right of a gap, or two shallow minima a few degrees
+    apart, then do not make the target flip every step, and the kept target
+    follows its own minimum as the robot moves and turns.
     """
     h = np.asarray(h)
     best = int(h.argmin())
@@ -136,11 +132,24 @@ def choose_orientation_index(directions, h, previous_target_R: float | None,
         best = int(tied[np.argmin(np.abs(np.asarray(directions)[tied]))])
     if previous_target_R is None or not math.isfinite(previous_target_R) or hysteresis <= 0.0:
         return best
-    neighbourhood = neighbourhood_indices(previous_target_R, h.shape[0], HYSTERESIS_WINDOW)
-    nearest = int(neighbourhood[np.argmin(h[neighbourhood])])
-    if h[nearest] <= h_min + hysteresis * (float(h.max()) - h_min):
-        return nearest
+    n = h.shape[0]
+    kept = descend(h, round((previous_target_R + math.pi) * n / (2.0 * math.pi)) % n)
+    if h[kept] <= h_min + hysteresis * (float(h.max()) - h_min):
+        return kept
     return best
+
+
+def descend(values: np.ndarray, index: int) -> int:
+    """The local minimum reached from ``index`` by stepping to the lower
+    neighbour (circular) until neither neighbour is lower."""
+    n = values.shape[0]
+    for _ in range(n):
+        left, right = (index - 1) % n, (index + 1) % n
+        lower = left if values[left] < values[right] else right
+        if values[lower] >= values[index]:
+            return index
+        index = lower
+    return index
 
 
 def refine_minimum(directions, h, index: int) -> float:

@@ -537,9 +537,10 @@ class Scenario:
 
 
 def _check_keys(data, schema, path: str) -> None:
-    """Rejects YAML keys the schema does not have, and mappings that lack a key
-    the schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), naming
-    the full path."""
+    """Rejects YAML keys the schema does not have, mappings that lack a key the
+    schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), and values
+    of the wrong kind (a word for a number, a mapping for a list), naming the
+    full path."""
     origin = typing.get_origin(schema)
     args = typing.get_args(schema)
     if origin is typing.Union or origin is types.UnionType:  # X | None
@@ -547,9 +548,31 @@ def _check_keys(data, schema, path: str) -> None:
         if data is not None and len(inner) == 1:
             _check_keys(data, inner[0], path)
         return
-    if origin is list and isinstance(data, list):
+    if origin is list:
+        if not isinstance(data, list):
+            raise ScenarioError(f"{path} must be a list (got {data!r})")
         for i, item in enumerate(data):
             _check_keys(item, args[0], f"{path}[{i}]")
+        return
+    if origin is dict:
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{path} must be a mapping (got {data!r})")
+        for key, item in data.items():
+            _check_keys(item, args[1], f"{path}.{key}")
+        return
+    if schema is bool:
+        if not isinstance(data, bool):
+            raise ScenarioError(f"{path} must be true or false (got {data!r})")
+        return
+    if schema in (int, float):
+        kinds = (int,) if schema is int else (int, float)
+        if isinstance(data, bool) or not isinstance(data, kinds):
+            raise ScenarioError(f"{path} must be {'an integer' if schema is int else 'a number'}"
+                                f" (got {data!r})")
+        return
+    if schema is str:
+        if not isinstance(data, str):
+            raise ScenarioError(f"{path} must be a string (got {data!r})")
         return
     if dataclasses.is_dataclass(schema):
         if not isinstance(data, dict):

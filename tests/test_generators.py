@@ -14,6 +14,7 @@ PARAMS = {
     "corridor": {"width": 3.0},
     "random_clutter": {"density": 0.15},
     "moving_crossing": {"count": 4, "speed": 0.4},
+    "mixed_world": {"density": 0.08},
 }
 
 

@@ -90,17 +90,32 @@ def test_turns_the_narrow_side_toward_close_obstacles_in_a_gap():
     assert abs(abs(decision.phi_ori) - math.pi / 2) < 0.05
 
 
+def two_basins(depth_a, depth_b, at_a=-math.pi / 2, at_b=math.pi / 2, width=0.3):
+    """A smooth h with minima at ``at_a`` and ``at_b``."""
+    def bump(centre):
+        return np.exp(-(np.remainder(GRID - centre + math.pi, 2 * math.pi) - math.pi) ** 2
+                      / width**2)
+    return 1.0 - depth_a * bump(at_a) - depth_b * bump(at_b)
+
+
 def test_hysteresis_keeps_the_previous_choice_between_equal_candidates():
-    h = np.ones(360)
-    h[90] = 0.1  # −90°
-    h[270] = 0.1 + 1e-6  # +90°, a hair worse
+    h = two_basins(0.9, 0.9 - 1e-6)  # −90° a hair better than +90°
     assert choose_orientation_index(GRID, h, None, 0.05) == 90
-    assert choose_orientation_index(GRID, h, GRID[268], 0.05) == 270
+    assert choose_orientation_index(GRID, h, GRID[262], 0.05) == 270  # in +90°'s basin
     # No hysteresis: the global minimum.
-    assert choose_orientation_index(GRID, h, GRID[268], 0.0) == 90
+    assert choose_orientation_index(GRID, h, GRID[262], 0.0) == 90
     # A clearly better candidate wins despite the previous choice.
-    h[90] = 0.01
-    assert choose_orientation_index(GRID, h, GRID[268], 0.05) == 90
+    h = two_basins(0.9, 0.5)
+    assert choose_orientation_index(GRID, h, GRID[262], 0.05) == 90
+
+
+def test_hysteresis_separates_close_shallow_minima():
+    # Two minima 11° apart (as seen 2 m before the paper's goal): the kept one
+    # is the one whose basin holds the previous target, not the best nearby.
+    h = two_basins(0.5, 0.5 - 1e-4, at_a=0.0, at_b=math.radians(11), width=0.08)
+    k_a, k_b = 180, 191
+    assert choose_orientation_index(GRID, h, None, 0.2) == k_a
+    assert choose_orientation_index(GRID, h, GRID[k_b + 1], 0.2) == k_b
 
 
 def test_exact_ties_prefer_the_smallest_rotation():

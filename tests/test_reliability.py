@@ -1,0 +1,275 @@
+"""Reliability: the bad-input catalogue, sensor and actuator faults, chatter,
+stuck handling, determinism, and the safety campaign at CI size."""
+
+import dataclasses
+import filecmp
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fpm_drake.capsule import Capsule
+from fpm_drake.decision import decide_in_scene
+from fpm_drake.parameters import FpmParams, SafetyParams
+from fpm_drake.safety import (
+    OK,
+    SLOWED,
+    STOPPED_BLACKOUT,
+    STOPPED_OBSTACLE,
+    STOPPED_STALE,
+    rotation_allowed,
+    sensor_fault,
+    translation_scale,
+)
+from fpm_drake.scenario import load_named_scenario, load_scenario
+from fpm_drake.simulation import simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+import safety_campaign  # noqa: E402
+
+BASE = "name: t\ngoal: {x: 4.0, y: 0.0}\n"
+
+# (what, YAML, the message the user gets)
+CATALOGUE = [
+    ("unknown key", BASE + "colour: red\n", r"unknown key 'colour'"),
+    ("unknown nested key", BASE + "robot: {strat: {x: 1}}\n", r"unknown key 'robot.strat'"),
+    ("wrong type", BASE + "world: {cylinders: [{x: one, y: 0, radius: 0.2}]}\n",
+     r"world.cylinders\[0\].x must be a number \(got 'one'\)"),
+    ("wrong container", BASE + "world: {cylinders: {x: 1}}\n",
+     r"world.cylinders must be a list"),
+    ("word for a flag", BASE + "controller: {rotational: {enabled: maybe}}\n",
+     r"controller.rotational.enabled must be true or false"),
+    ("missing field", BASE + "world: {cylinders: [{x: 2.0, radius: 0.2}]}\n",
+     r"missing key 'world.cylinders\[0\].y'"),
+    ("missing goal coordinate", "name: t\ngoal: {x: 4.0}\n", r"missing key 'goal.y'"),
+    ("missing name", "goal: {x: 4.0, y: 0.0}\n", r"missing key 'name'"),
+    ("negative size", BASE + "world: {cylinders: [{x: 2, y: 0, radius: -0.2}]}\n",
+     r"world.cylinders\[0\].radius must be > 0"),
+    ("zero size", BASE + "world: {boxes: [{x: 2, y: 0, length: 0, width: 1}]}\n",
+     r"world.boxes\[0\].length must be > 0"),
+    ("zero-length wall", BASE + "world: {walls: [{start: [1, 1], end: [1, 1]}]}\n",
+     r"world.walls\[0\]: start and end must differ"),
+    ("NaN", BASE + "world: {cylinders: [{x: .nan, y: 0, radius: 0.2}]}\n",
+     r"world.cylinders\[0\].x must be a finite number"),
+    ("inf", "name: t\ngoal: {x: .inf, y: 0.0}\n", r"goal.x must be a finite number"),
+    ("NaN parameter", BASE + "controller: {translational: {v_max: .nan}}\n",
+     r"controller.translational.v_max"),
+    ("start inside an obstacle", BASE + "world: {cylinders: [{name: col, x: 0.1, y: 0.3, "
+     "radius: 0.3}]}\n", r"robot.start .* inside world.cylinders\[0\] \(col\)"),
+    ("goal inside an obstacle", BASE + "world: {boxes: [{x: 4.0, y: 0.5, length: 1, "
+     "width: 1}]}\n", r"goal .* inside world.boxes\[0\]"),
+    ("start inside a moving obstacle", BASE + "world: {moving_cylinders: [{start: [0.0, 0.6], "
+     "radius: 0.3}]}\n", r"inside world.moving_cylinders\[0\]"),
+    ("bad enum", BASE + "simulation: {mode: fast}\n", r"simulation.mode must be one of"),
+    ("bad wheel", BASE + "robot: {drive: {failed_wheel: 7}}\n",
+     r"robot.drive.failed_wheel must be 0 \(none\) or 1-4"),
+    ("impossible capsule", BASE + "robot: {capsule: {radius: 0.0, left: 0.3, right: 0.3}}\n",
+     r"robot.capsule.radius must be > 0"),
+    ("duration", BASE + "simulation: {duration: 0}\n", r"simulation.duration must be > 0"),
+    ("not YAML", "name: [unclosed", r"not valid YAML"),
+]
+
+
+@pytest.mark.parametrize("what, text, message", CATALOGUE, ids=[c[0] for c in CATALOGUE])
+def test_bad_input_catalogue(what, text, message):
+    with pytest.raises(ValueError, match=message):
+        load_scenario(data=text)
+
+
+@pytest.mark.parametrize("what, text, message", CATALOGUE[::5], ids=[c[0] for c in CATALOGUE[::5]])
+def test_cli_reports_bad_input_with_status_2(tmp_path, what, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    result = subprocess.run([sys.executable, "-m", "fpm_drake.cli", "simulate", str(path),
+                             "--out", str(tmp_path / "run")], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr and result.stderr.startswith("fpm-drake: error:")
+
+
+def test_a_capsule_that_does_not_contain_the_body_is_refused():
+    with pytest.raises(ValueError, match="does not contain the robot's collision geometry"):
+        simulate(load_scenario(data=BASE + "robot: {capsule: {radius: 0.2, left: 0.1, "
+                                           "right: 0.1}}\n"), duration=1.0)
+
+
+def test_an_empty_world_just_works():
+    result = simulate(load_scenario(data=BASE + "simulation: {mode: kinematic}\n"),
+                      log_pmfs=False)
+    assert result.summary["reached_goal"]
+
+
+def test_thousands_of_obstacles_load_decide_and_run():
+    rng = np.random.default_rng(0)
+    centres = rng.uniform(-40, 40, (1500, 2))
+    centres = centres[np.hypot(*centres.T) > 3.0]
+    centres = centres[np.hypot(centres[:, 0] - 4.0, centres[:, 1]) > 3.0]
+    cylinders = ", ".join(f"{{x: {x:.2f}, y: {y:.2f}, radius: 0.2}}" for x, y in centres)
+    scenario = load_scenario(data=BASE + f"world: {{cylinders: [{cylinders}]}}\n"
+                                         "simulation: {mode: kinematic, duration: 3}\n")
+    assert len(scenario.world.cylinders) > 1000
+    decision = decide_in_scene(FpmParams(), scenario.world.planar_scene(0.0),
+                               scenario.robot.start.as_array(), scenario.goal.as_array())
+    assert math.isfinite(decision.translational.phi_out)
+    assert simulate(scenario, log_pmfs=False).summary["sim_time_s"] == pytest.approx(3.0)
+
+
+# --- sensor faults --------------------------------------------------------------
+
+SAFETY = SafetyParams()
+GRID_N = 360
+
+
+def test_governor_unit_behaviour():
+    capsule = Capsule(0.3, 0.3, 0.3)
+    free = np.full(GRID_N, 4.0)
+    assert sensor_fault(0.0, 1.0, 0.1, SAFETY) == OK
+    assert sensor_fault(0.0, 1.0, 1.0, SAFETY) == STOPPED_STALE
+    assert sensor_fault(1.0, 0.2, 1.0, SAFETY) == STOPPED_BLACKOUT
+    assert translation_scale(capsule, free, 0.0, SAFETY) == (1.0, OK)
+    near = free.copy()
+    near[170:191] = 0.3 + 0.15  # something 0.15 m in front of the capsule
+    scale, status = translation_scale(capsule, near, 0.0, SAFETY)
+    assert status == SLOWED and 0.0 < scale < 1.0
+    assert translation_scale(capsule, near, math.pi, SAFETY) == (1.0, OK)  # moving away
+    touching = free.copy()
+    touching[175:186] = 0.3 + 0.01
+    assert translation_scale(capsule, touching, 0.0, SAFETY) == (0.0, STOPPED_OBSTACLE)
+    blind = np.full(GRID_N, np.nan)
+    assert translation_scale(capsule, blind, 0.0, SAFETY)[1] == STOPPED_BLACKOUT
+    # Something 6 cm off the capsule at ψ = 70°: turning clockwise swings the
+    # left end circle into it (l(87°) = 0.599 m > 0.624 − 0.05 m); the other way
+    # turns the end away.
+    side = free.copy()
+    side[249:252] = 0.564 + 0.06
+    assert not rotation_allowed(capsule, side, -0.3, SAFETY)
+    assert rotation_allowed(capsule, side, 0.3, SAFETY)
+    assert rotation_allowed(capsule, free, 0.3, SAFETY)
+
+
+def with_sensors(scenario, **changes):
+    return dataclasses.replace(scenario, sensors=dataclasses.replace(scenario.sensors,
+                                                                     **changes)).validate()
+
+
+@pytest.mark.parametrize("fault", ["freeze_at", "blackout_at"])
+def test_frozen_or_blind_sensors_stop_the_robot(fault):
+    scenario = with_sensors(load_named_scenario("paper_gap_method_2"), **{fault: 4.0})
+    result = simulate(scenario, mode="kinematic", duration=12.0, log_pmfs=False)
+    tr = result.trajectory
+    speed = np.hypot(tr["vx"], tr["vy"])
+    after = tr["t"] >= 4.0 + SAFETY.stale_timeout + 0.3  # detection + motor lag
+    assert np.all(speed[after] < 0.01) and np.all(np.abs(tr["omega"][after]) < 0.01)
+    assert not result.summary["collided"]
+    assert result.summary["sensor_fault_stop_s"] > 5.0
+
+
+def test_noise_and_dropouts_are_survived():
+    scenario = with_sensors(load_named_scenario("paper_gap_method_2"), range_noise_std=0.03,
+                            dropout_probability=0.2, seed=5)
+    result = simulate(scenario, mode="kinematic", log_pmfs=False)
+    assert result.summary["reached_goal"] and not result.summary["collided"]
+
+
+# --- actuator faults ------------------------------------------------------------
+
+def with_drive(scenario, **changes):
+    robot = dataclasses.replace(scenario.robot,
+                                drive=dataclasses.replace(scenario.robot.drive, **changes))
+    return dataclasses.replace(scenario, robot=robot).validate()
+
+
+@pytest.mark.parametrize("mode", ["plant", "kinematic"])
+def test_a_free_rolling_wheel_keeps_holonomic_control(mode):
+    scenario = with_drive(load_named_scenario("paper_gap_method_2"), failed_wheel=2,
+                          failure_time=3.0, failure_mode="free")
+    result = simulate(scenario, mode=mode, log_pmfs=False)
+    assert result.summary["reached_goal"] and result.summary["seized_wheel"] is None
+
+
+@pytest.mark.parametrize("mode", ["plant", "kinematic"])
+def test_a_seized_wheel_stops_the_robot(mode):
+    scenario = with_drive(load_named_scenario("paper_gap_method_2"), failed_wheel=3,
+                          failure_time=3.0, failure_mode="locked")
+    result = simulate(scenario, mode=mode, duration=10.0, log_pmfs=False)
+    assert result.summary["seized_wheel"] == 3
+    assert 3.0 < result.summary["seized_wheel_detected_s"] <= 3.0 + 0.2
+    tr = result.trajectory
+    after = tr["t"] > result.summary["seized_wheel_detected_s"] + 0.5
+    assert np.all(np.abs(tr["wheel_1"][after]) < 0.01)
+    assert not result.summary["collided"] and not result.summary["reached_goal"]
+
+
+def test_slow_motors_still_reach_the_goal():
+    scenario = with_drive(load_named_scenario("paper_gap_method_2"), motor_time_constant=0.2)
+    result = simulate(scenario, mode="kinematic", log_pmfs=False)
+    assert result.summary["reached_goal"] and not result.summary["collided"]
+
+
+# --- chatter, stuck, determinism ------------------------------------------------
+
+def omega_sign_changes_per_second(trajectory, floor: float) -> float:
+    omega = trajectory["cmd_omega"]
+    signs = np.sign(omega[np.abs(omega) >= floor])
+    return np.count_nonzero(np.diff(signs)) / trajectory["t"][-1]
+
+
+def test_omega_does_not_chatter_on_the_paper_run():
+    result = simulate(load_named_scenario("paper_gap_method_2"), log_pmfs=False)
+    rate = omega_sign_changes_per_second(result.trajectory, floor=1e-9)
+    assert rate <= 0.25  # measured 0.10 per second (two changes in 20 s)
+
+
+def test_stuck_is_detected_within_the_configured_time():
+    scenario = load_named_scenario("paper_gap_method_1")
+    scenario = dataclasses.replace(scenario, simulation=dataclasses.replace(
+        scenario.simulation, stuck_time=5.0, mode="kinematic")).validate()
+    result = simulate(scenario, log_pmfs=False)
+    assert result.summary["stuck"]
+    assert result.summary["sim_time_s"] < 60.0
+
+
+def test_no_run_can_last_longer_than_its_duration():
+    scenario = load_named_scenario("paper_gap_method_1")
+    scenario = dataclasses.replace(scenario, simulation=dataclasses.replace(
+        scenario.simulation, stuck_time=0.0, duration=7.0, mode="kinematic")).validate()
+    result = simulate(scenario, log_pmfs=False)
+    assert result.summary["timeout"] and result.summary["sim_time_s"] == pytest.approx(7.0)
+
+
+def test_same_seed_gives_a_bitwise_identical_trajectory(tmp_path):
+    scenario = with_sensors(load_named_scenario("paper_gap_method_2"), range_noise_std=0.02,
+                            dropout_probability=0.05, seed=9)
+    for run in ("a", "b"):
+        simulate(scenario, out_dir=tmp_path / run, mode="kinematic", log_pmfs=False)
+    assert filecmp.cmp(tmp_path / "a" / "trajectory.csv", tmp_path / "b" / "trajectory.csv",
+                       shallow=False)
+    other = with_sensors(scenario, seed=10)
+    simulate(other, out_dir=tmp_path / "c", mode="kinematic", log_pmfs=False)
+    assert not filecmp.cmp(tmp_path / "a" / "trajectory.csv", tmp_path / "c" / "trajectory.csv",
+                           shallow=False)
+
+
+# --- the safety campaign ----------------------------------------------------------
+
+REGRESSION_SEEDS = [2, 3, 8, 15]
+"""Seeds that collided by the robot's own motion before the safety governor
+existed (a frozen or blind sensor kept the last command going); see
+benchmarks/safety_campaign.py."""
+
+
+@pytest.mark.parametrize("seed", REGRESSION_SEEDS)
+def test_regression_seeds(seed):
+    row = safety_campaign.run_seed(seed)
+    assert row["contact_cause"] != "robot"
+
+
+def test_safety_campaign_at_ci_size():
+    rows = safety_campaign.run_campaign(range(100, 300), workers=2)
+    result = safety_campaign.tally(rows)
+    assert result["runs"] == 200
+    assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
+    assert result["faults_survived"] == result["faulted_runs"]
