@@ -5,7 +5,7 @@
 Sections: the decision cost against obstacles × directions; sensing and plant
 stepping; the closed loop's real-time factor (plant and kinematic modes);
 batch throughput against worker count (process pool and Dask); the gap-width
-sweep; the random suite; and the safety campaign. ``--quick`` runs fewer
+sweep; the random suite; the safety campaign; and the long run. ``--quick`` runs fewer
 repeats and seeds (for a check that the script works, not for the record).
 """
 
@@ -204,6 +204,14 @@ def section_safety(quick: bool) -> str:
     return completed.stdout
 
 
+def section_long_run(quick: bool) -> str:
+    script = ROOT / "benchmarks" / "long_run.py"
+    hours = "0.05" if quick else "1"
+    completed = subprocess.run([sys.executable, str(script), "--hours", hours, "--markdown"],
+                               capture_output=True, text=True, check=True)
+    return completed.stdout
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
@@ -219,6 +227,7 @@ def main():
         _suite_section("gap_sweep", args.quick, "Gap-width sweep"),
         _suite_section("random", args.quick, "Random suite"),
         section_safety(args.quick),
+        section_long_run(args.quick),
     ]
     Path(args.out).write_text("\n".join(s for s in sections if s))
     print(json.dumps({"written": args.out}))

@@ -399,6 +399,8 @@ class SimulationSpec:
             to the goal by ``stuck_progress`` within this time [s]; 0 disables.
         stuck_progress: the progress that counts [m]. > 0.
         log_period: period of the trajectory log [s]. > 0.
+        stop_on_contact: end the run at the first contact ("collided"); if
+            false, contacts are counted (and classified) and the run goes on.
     """
 
     mode: str = "plant"
@@ -408,6 +410,7 @@ class SimulationSpec:
     stuck_time: float = 15.0
     stuck_progress: float = 0.1
     log_period: float = 0.05
+    stop_on_contact: bool = True
 
     def validate(self, prefix: str = "simulation") -> None:
         require_choice(f"{prefix}.mode", self.mode, SIMULATION_MODES)
@@ -420,6 +423,7 @@ class SimulationSpec:
         require_range(f"{prefix}.stuck_progress", self.stuck_progress, low=0.0,
                       low_inclusive=False)
         require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
+        require_choice(f"{prefix}.stop_on_contact", self.stop_on_contact, (True, False))
 
     def step_for(self, mode: str) -> float:
         """The discrete step of ``mode``."""

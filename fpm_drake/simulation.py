@@ -253,7 +253,10 @@ class RunMonitor:
         self._stuck_time = simulation.stuck_time
         self._stuck_progress = simulation.stuck_progress
         self.outcome = "timeout"
-        self.contact = None
+        self.contact = None  # the first contact
+        self.contacts = []  # every contact (a new one after the clearance was positive)
+        self._in_contact = False
+        self._stop_on_contact = simulation.stop_on_contact
         self.time_to_goal = None
         self.min_clearance = math.inf
         self._best_progress = math.inf
@@ -297,9 +300,16 @@ class RunMonitor:
             self.min_clearance = clearance
         system = self._loop.diagram
         if clearance <= 0.0:
-            self.outcome = "collided"
-            self.contact = self.classify_contact(root_context)
-            return EventStatus.ReachedTermination(system, f"contact at t = {t:.2f} s")
+            if not self._in_contact:
+                contact = self.classify_contact(root_context)
+                self.contacts.append(contact)
+                self.contact = self.contact or contact
+            self._in_contact = True
+            if self._stop_on_contact:
+                self.outcome = "collided"
+                return EventStatus.ReachedTermination(system, f"contact at t = {t:.2f} s")
+        else:
+            self._in_contact = False
         if t < self._next_check:
             return EventStatus.Succeeded()
         self._next_check = t + self._check_period - 1e-9
@@ -413,7 +423,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "mode": scenario.simulation.mode,
         "outcome": monitor.outcome,
         "reached_goal": monitor.outcome == "reached_goal",
-        "collided": monitor.outcome == "collided",
+        "collided": bool(monitor.contacts),
         "stuck": monitor.outcome == "stuck",
         "timeout": monitor.outcome == "timeout",
         "time_to_goal_s": monitor.time_to_goal,
@@ -431,6 +441,8 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "waypoints_reached": (int(loop.diagram.GetOutputPort("waypoints_reached").Eval(
             root_context)[0]) if loop.scenario.patrol else None),
         "contact_cause": None if monitor.contact is None else monitor.contact["cause"],
+        "contacts": len(monitor.contacts),
+        "contacts_caused_by_robot": sum(c["cause"] == "robot" for c in monitor.contacts),
     }
     summary.update(_metrics(loop, summary, trajectory))
     return RunResult(summary, trajectory, pmfs, scenario)
