@@ -20,7 +20,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.directions import direction_grid, wrap_angle
-from fpm_drake.kinematics import motor_response, saturate_twist
+from fpm_drake.kinematics import saturate_twist
 from fpm_drake.parameters import FpmParams, OmniWheelParams
 from fpm_drake.planar_scene import DetectedObstacles, RangeScan
 from fpm_drake.rotational import rotational_decision
@@ -276,6 +276,8 @@ ACTUATOR_STATUS = ("failed_wheel", "response")
 0 for none) and the response: 0 none, 2 stopped."""
 SEIZED_SPEED = 0.01
 """[m/s] a wheel measured slower than this ..."""
+IK_DELAY = 1e-3
+"""[s] the IK samples the controllers' commands this long after each control step."""
 SEIZED_TURNING = 0.05
 """[m/s] ... while the motor model says it should turn faster than this, at two
 control steps in a row, is seized."""
@@ -296,86 +298,79 @@ class OmniWheelInverseKinematics(LeafSystem):
     at every control step the measured speeds are compared with the motor
     model's prediction (:func:`fpm_drake.kinematics.motor_response`); a wheel
     that stands still twice in a row while it should turn is seized, and the
-    robot is stopped (its base can no longer follow the command).
+    robot is stopped (its base can no longer follow the command). The
+    prediction is :func:`fpm_drake.kinematics.motor_response` composed over one
+    control period.
+
+    The wheel speeds are computed a moment (``delay``, 1 ms by default) after
+    each control step, from the controllers' fresh commands, and held: a
+    sampled output, like the controllers' (the base sees the new command at
+    its next step).
 
     Inputs: ``translational_command`` (v_x, v_y first), ``rotational_command``
-    (ω first), ``measured_wheel_speeds`` (4). Outputs: ``wheel_speeds`` (4)
-    [m/s], ``twist`` (3: the saturated (v_x, v_y, ω), robot frame),
+    (ω first), ``measured_wheel_speeds`` (4). Outputs (held): ``wheel_speeds``
+    (4) [m/s], ``twist`` (3: the saturated (v_x, v_y, ω), robot frame),
     ``saturation_scale`` (1, ≥ 1), ``actuator_status`` (:data:`ACTUATOR_STATUS`).
     """
 
     def __init__(self, wheels: OmniWheelParams, motor_time_constant: float = 0.0,
-                 control_period: float = 0.05):
+                 control_period: float = 0.05, delay: float = IK_DELAY):
         super().__init__()
         self._wheels = wheels
-        self._tau = motor_time_constant
         self._period = control_period
-        self._last_key, self._last = None, None
+        # The share of a step change a motor has not yet made after one period
+        # (fpm_drake.kinematics.motor_response's lag, composed over the period).
+        self._decay = math.exp(-control_period / motor_time_constant) \
+            if motor_time_constant > 0.0 else 0.0
         self.translational_input = self.DeclareVectorInputPort("translational_command",
                                                                len(TRANSLATIONAL_COMMAND))
         self.rotational_input = self.DeclareVectorInputPort("rotational_command",
                                                             len(ROTATIONAL_COMMAND))
         self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds", 4)
-        # [failed wheel (1-4, 0 none), response, suspect counts (4), last command (4),
-        #  last measurement (4)]
-        self._monitor = self.DeclareDiscreteState(np.zeros(14))
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._check_wheels)
-        self.wheel_speeds_output = self.DeclareVectorOutputPort("wheel_speeds", 4,
-                                                                self._calc_wheel_speeds)
-        self.twist_output = self.DeclareVectorOutputPort("twist", 3, self._calc_twist)
-        self.scale_output = self.DeclareVectorOutputPort("saturation_scale", 1,
-                                                         self._calc_scale)
-        self.status_output = self.DeclareVectorOutputPort(
-            "actuator_status", 2, self._calc_status, {self.xd_ticket()})
+        self._wheel_speeds = self.DeclareDiscreteState(4)
+        self._twist = self.DeclareDiscreteState(3)
+        self._scale = self.DeclareDiscreteState([1.0])
+        self._status = self.DeclareDiscreteState(2)  # [seized wheel (1-4, 0 none), response]
+        self._monitor = self.DeclareDiscreteState(12)  # suspect counts, command, measurement
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, delay, self._update)
+        self.wheel_speeds_output = self.DeclareStateOutputPort("wheel_speeds",
+                                                               self._wheel_speeds)
+        self.twist_output = self.DeclareStateOutputPort("twist", self._twist)
+        self.scale_output = self.DeclareStateOutputPort("saturation_scale", self._scale)
+        self.status_output = self.DeclareStateOutputPort("actuator_status", self._status)
 
-    def _fault(self, context) -> tuple[int, int]:
-        state = context.get_discrete_state(self._monitor).get_value()
-        return int(state[0]), int(state[1])
-
-    def saturated(self, context):
-        """(twist, wheel speeds, scale) for the current inputs.
-
-        The held commands change only at the control rate, but Drake
-        recomputes this output after every plant step; the last result is
-        reused while the inputs (and the fault state) are unchanged.
-        """
+    def saturated(self, context, failed: int = 0, response: int = 0):
+        """(twist, wheel speeds, scale) for the current inputs."""
         translational = self.translational_input.Eval(context)
-        failed, response = self._fault(context)
-        key = (float(translational[0]), float(translational[1]),
-               float(self.rotational_input.Eval(context)[0]), failed, response)
-        if key != self._last_key:
-            w = self._wheels
-            twist = np.zeros(3) if response == 2 else np.array(key[:3])
-            active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
-            self._last = saturate_twist(twist, w.gradient_angle, w.half_diagonal,
-                                        w.max_wheel_speed, active)
-            self._last_key = key
-        return self._last
+        omega = self.rotational_input.Eval(context)[0]
+        twist = np.zeros(3) if response == 2 else np.array(
+            [translational[0], translational[1], omega])
+        active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
+        w = self._wheels
+        return saturate_twist(twist, w.gradient_angle, w.half_diagonal, w.max_wheel_speed,
+                              active)
 
-    def _check_wheels(self, context, discrete_state):
-        state = np.array(context.get_discrete_state(self._monitor).get_value())
-        measured = np.asarray(self.measured_input.Eval(context))
-        if context.get_time() > 0.0 and state[0] == 0:
-            predicted = motor_response(state[10:14], state[6:10], self._period, self._tau,
-                                       self._wheels.max_wheel_speed)
-            seized = (np.abs(measured) < SEIZED_SPEED) & (np.abs(predicted) > SEIZED_TURNING)
-            state[2:6] = np.where(seized, state[2:6] + 1, 0)
-            if np.any(state[2:6] >= 2):
-                state[0] = int(np.argmax(state[2:6])) + 1
-                state[1] = 2
-        state[6:10] = self.saturated(context)[1]  # the command for the next period
-        state[10:14] = measured
-        discrete_state.get_mutable_vector(self._monitor).SetFromVector(state)
+    def _update(self, context, discrete_state):
+        failed, response = (int(v) for v in context.get_discrete_state(self._status).get_value())
+        monitor = np.array(context.get_discrete_state(self._monitor).get_value())
+        measured = self.measured_input.Eval(context)
+        if failed == 0 and context.get_time() > self._period:
+            # The motor model's prediction (motor_response over one control
+            # period), for four scalars: cheaper in plain Python.
+            limit = self._wheels.max_wheel_speed
+            for i in range(4):
+                command = min(max(monitor[4 + i], -limit), limit)
+                predicted = command + (monitor[8 + i] - command) * self._decay
+                seized = abs(measured[i]) < SEIZED_SPEED and abs(predicted) > SEIZED_TURNING
+                monitor[i] = monitor[i] + 1 if seized else 0.0
+            if monitor[:4].max() >= 2:
+                failed, response = int(np.argmax(monitor[:4])) + 1, 2
+        twist, speeds, scale = self.saturated(context, failed, response)
+        monitor[4:8] = speeds
+        monitor[8:12] = measured
+        discrete_state.get_mutable_vector(self._wheel_speeds).SetFromVector(speeds)
+        discrete_state.get_mutable_vector(self._twist).SetFromVector(twist)
+        discrete_state.get_mutable_vector(self._scale).SetAtIndex(0, float(scale))
+        discrete_state.get_mutable_vector(self._status).SetFromVector([failed, response])
+        discrete_state.get_mutable_vector(self._monitor).SetFromVector(monitor)
         return EventStatus.Succeeded()
-
-    def _calc_wheel_speeds(self, context, output):
-        output.SetFromVector(self.saturated(context)[1])
-
-    def _calc_twist(self, context, output):
-        output.SetFromVector(self.saturated(context)[0])
-
-    def _calc_scale(self, context, output):
-        output.SetAtIndex(0, float(self.saturated(context)[2]))
-
-    def _calc_status(self, context, output):
-        output.SetFromVector(self._fault(context))

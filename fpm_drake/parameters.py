@@ -166,8 +166,6 @@ class SafetyParams:
         stale_timeout: [s] a scan older than this stops the robot. > 0.
         min_valid_fraction: fewer valid beams than this fraction stops the
             robot (a blacked-out sensor). In [0, 1].
-        hold_time: [s] a beam without a valid return keeps its last valid
-            range for this long, then counts as an obstacle at the robot. ≥ 0.
     """
 
     enabled: bool = True
@@ -176,7 +174,6 @@ class SafetyParams:
     sector_half_width: float = 1.0471975511965976
     stale_timeout: float = 0.25
     min_valid_fraction: float = 0.5
-    hold_time: float = 0.5
 
     def __post_init__(self):
         self.validate()
@@ -191,7 +188,6 @@ class SafetyParams:
         require_range(f"{prefix}.stale_timeout", self.stale_timeout, low=0.0,
                       low_inclusive=False)
         require_range(f"{prefix}.min_valid_fraction", self.min_valid_fraction, low=0.0, high=1.0)
-        require_range(f"{prefix}.hold_time", self.hold_time, low=0.0)
 
 
 METHODS = ("capsule", "circle")

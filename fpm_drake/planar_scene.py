@@ -130,10 +130,12 @@ class RangeScan:
     X_WR: np.ndarray = field(default_factory=lambda: np.zeros(3))
     stamp: float = 0.0
 
-    @property
+    @functools.cached_property
     def valid_fraction(self) -> float:
-        """The share of beams with a valid return (not NaN, ±inf or negative)."""
-        return float(np.mean(np.isfinite(self.ranges) & (self.ranges >= 0.0)))
+        """The share of beams with a valid return (not NaN, ±inf or negative);
+        computed once per scan (the ranges are not changed after the scan)."""
+        return float(np.count_nonzero(np.isfinite(self.ranges) & (self.ranges >= 0.0))
+                     / len(self.ranges))
 
 
 def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:

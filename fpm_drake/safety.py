@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour_on_grid
+from fpm_drake.directions import direction_grid, neighbourhood_indices
 
 OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD = range(6)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
@@ -54,14 +55,12 @@ def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tup
     The clearance is the smallest capsule clearance over the valid beams
     within ``sector_half_width`` of the direction of motion.
     """
+    ranges = np.asarray(ranges, dtype=float)
     n = len(ranges)
-    clearance = capsule_clearance(capsule, ranges)
-    grid = (2.0 * np.arange(n) - n) * (math.pi / n)
-    offset = np.abs(np.remainder(grid - direction + math.pi, 2.0 * math.pi) - math.pi)
-    sector = offset <= params.sector_half_width
-    seen = clearance[sector]
-    valid = np.isfinite(seen)
-    if valid.sum() < 0.5 * sector.sum():
+    sector = neighbourhood_indices(direction, n, params.sector_half_width)
+    seen = ranges[sector] - capsule_contour_on_grid(capsule, n)[sector]
+    valid = np.isfinite(seen) & (ranges[sector] >= 0.0)
+    if 2 * np.count_nonzero(valid) < len(sector):
         return 0.0, STOPPED_BLACKOUT  # cannot see where it is going
     nearest = float(np.min(seen[valid]))
     if nearest <= params.stop_clearance:
@@ -76,19 +75,21 @@ def rotation_allowed(capsule: Capsule, ranges, rotation: float, params) -> bool:
     """False if turning the capsule by ``rotation`` (rad, over the next control
     period) would bring it nearer than ``stop_clearance`` to a return while
     reducing its clearance."""
-    clearance = capsule_clearance(capsule, ranges)
-    valid = np.isfinite(clearance)
-    if not valid.any():
-        return False
-    now = float(np.min(clearance[valid]))
-    if now >= params.slow_clearance or rotation == 0.0:
+    if rotation == 0.0:
         return True
+    ranges = np.asarray(ranges, dtype=float)
+    contour = capsule_contour_on_grid(capsule, len(ranges))
+    with np.errstate(invalid="ignore"):
+        now = float(np.nanmin(ranges - contour)) if np.isfinite(ranges).any() else math.nan
+    if math.isnan(now):
+        return False  # nothing valid to judge by
+    if now >= params.slow_clearance:
+        return True
+    valid = np.isfinite(ranges)
     n = len(ranges)
-    contour = capsule_contour_on_grid(capsule, n)
     # Sample the sweep: the capsule turned by fractions of the rotation.
     steps = max(1, int(math.ceil(abs(rotation) / (2.0 * math.pi / n))))
-    ranges = np.asarray(ranges, dtype=float)
-    grid = (2.0 * np.arange(n) - n) * (math.pi / n)
+    grid = direction_grid(n)
     for k in range(1, steps + 1):
         shift = rotation * k / steps
         turned = np.interp(grid - shift, grid, contour, period=2.0 * math.pi)

@@ -36,6 +36,11 @@ from fpm_drake.directions import wrap_angle
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
+EXACT_CLEARANCE = 0.2
+"""[m] the monitor evaluates the clearance after every step whenever it could be
+below this; farther away, only as often as the fastest possible approach
+(:func:`closing_speed_bound`) requires. The first contact is never missed and
+the minimum clearance is exact whenever it is below this."""
 CONTACT_SPEED_THRESHOLD = 0.02
 """[m/s, rad/s] below this the robot counts as at rest / not driving into a contact."""
 HEADING_PROGRESS_WEIGHT = 0.5
@@ -226,6 +231,24 @@ def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, pa
     return translational, rotational, kinematics
 
 
+def closing_speed_bound(loop: ClosedLoop) -> float:
+    """[m/s] an upper bound on how fast any point of the robot's body and any
+    obstacle can approach each other: the wheels' speed limit over the
+    smaller of sin δ and cos δ (the fastest body speed eq. 23 allows), plus ω_max
+    times the body's reach, plus the fastest moving obstacle."""
+    wheels = loop.world.robots[0].wheels
+    body = wheels.max_wheel_speed / min(math.sin(wheels.gradient_angle),
+                                        math.cos(wheels.gradient_angle))
+    from fpm_drake.robot_model import model_footprint
+
+    reach = float(np.max(np.hypot(*model_footprint(loop.scenario.robot.arm).T)))
+    spin = wheels.max_wheel_speed / wheels.half_diagonal * reach
+    movers = [max(math.hypot(*m.velocity), m.speed if m.waypoints else 0.0)
+              for m in loop.scenario.world.moving_cylinders]
+    others = [body] * len(loop.scenario.other_robots)
+    return body + spin + max(movers + others + [0.0])
+
+
 class RunMonitor:
     """The Simulator monitor: stops a run on goal, contact or lack of progress.
 
@@ -265,6 +288,8 @@ class RunMonitor:
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
         self._next_check = 0.0
+        self._next_clearance_check = 0.0
+        self._closing_speed = closing_speed_bound(loop)
 
     def classify_contact(self, root_context) -> dict:
         """Who caused a contact: the robot's velocity toward the obstacle, along
@@ -295,10 +320,15 @@ class RunMonitor:
 
     def __call__(self, root_context):
         t = root_context.get_time()
-        clearance = float(self._clearance_port.Eval(root_context)[0])
-        if clearance < self.min_clearance:
-            self.min_clearance = clearance
         system = self._loop.diagram
+        clearance = math.inf
+        if t >= self._next_clearance_check:
+            clearance = float(self._clearance_port.Eval(root_context)[0])
+            if clearance < self.min_clearance:
+                self.min_clearance = clearance
+            # Nothing can come closer than EXACT_CLEARANCE before the next check.
+            self._next_clearance_check = t + max(0.0, clearance - EXACT_CLEARANCE) / \
+                self._closing_speed - 1e-12
         if clearance <= 0.0:
             if not self._in_contact:
                 contact = self.classify_contact(root_context)
