@@ -1,6 +1,8 @@
 """Batch runner: a tiny suite end to end, resume, and pool / Dask = serial."""
 
+import filecmp
 import json
+from pathlib import Path
 
 import pytest
 
@@ -66,6 +68,10 @@ def test_process_pool_gives_the_serial_results(serial_run, tmp_path):
     pooled = run_suite(TINY, tmp_path / "pool", workers=2, progress=False)
     assert pooled.executed == 6
     assert [comparable(r) for r in pooled.rows] == [comparable(r) for r in serial_run.rows]
+    # Bit for bit: every trajectory the pool wrote equals the serial one.
+    for row in serial_run.rows:
+        name = Path("runs") / row["run_id"] / "trajectory.csv"
+        assert filecmp.cmp(serial_run.out_dir / name, pooled.out_dir / name, shallow=False)
 
 
 def test_dask_local_cluster_gives_the_serial_results(serial_run, tmp_path):
