@@ -109,7 +109,50 @@ def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
     return np.array([c * d_x + s * d_y, c * d_y - s * d_x]), wrap_angle(float(goal[2]) - theta)
 
 
-class FpmTranslationalController(LeafSystem):
+class _FpmController(LeafSystem):
+    """What both FPM controllers share: the inputs ``range_scan``,
+    ``robot_state`` and ``goal``; a held ``command``, a held ``safety``
+    status and held PMFs on the direction grid (grade 1 — nothing blocked —
+    until the first decision), all as state output ports; a periodic update
+    at the control rate and an initialization event that decides at t = 0."""
+
+    def __init__(self, params: FpmParams, initial_command, pmf_names):
+        super().__init__()
+        self._params = params
+        self.step_durations = []  # wall time of each decision [s]
+        n = params.num_directions
+        self._directions = direction_grid(n)
+        self.scan_input = _declare_scan_input(self, n)
+        self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
+        self.goal_input = self.DeclareVectorInputPort("goal", 3)
+        self._command = self.DeclareDiscreteState(initial_command)
+        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
+        self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in pmf_names]
+        self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.command_output = self.DeclareStateOutputPort("command", self._command)
+        for name, index in zip(pmf_names, self._pmfs):
+            setattr(self, f"{name}_output", self.DeclareStateOutputPort(name, index))
+        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
+
+    @property
+    def params(self) -> FpmParams:
+        return self._params
+
+    def _timed_decision(self, context):
+        start = time.perf_counter()
+        decision = self.decide(context)
+        self.step_durations.append(time.perf_counter() - start)
+        return decision
+
+    def _write(self, discrete_state, command, safety, pmfs) -> None:
+        discrete_state.get_mutable_vector(self._command).SetFromVector(command)
+        discrete_state.get_mutable_vector(self._safety).SetFromVector(safety)
+        for index, values in zip(self._pmfs, pmfs):
+            discrete_state.get_mutable_vector(index).SetFromVector(values)
+
+
+class FpmTranslationalController(_FpmController):
     """Translational FPM (eqs. 4–15) at the control rate.
 
     The commanded velocity is eq. (15)'s, scaled by the safety governor
@@ -125,31 +168,10 @@ class FpmTranslationalController(LeafSystem):
     """
 
     def __init__(self, params: FpmParams):
-        super().__init__()
-        self._params = params
-        self.step_durations = []  # wall time of each decision (sensing included) [s]
-        n = params.num_directions
-        self._directions = direction_grid(n)
+        super().__init__(params, [0.0, 0.0, 0.0, 0.0, math.nan],
+                         ("mu_goal", "mu_obstacle", "mu_mix"))
         self.obstacles_input = self.DeclareAbstractInputPort(
             "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
-        self.scan_input = _declare_scan_input(self, n)
-        self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
-        self.goal_input = self.DeclareVectorInputPort("goal", 3)
-        self._command = self.DeclareDiscreteState([0.0, 0.0, 0.0, 0.0, math.nan])
-        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
-        # Neutral PMFs (grade 1: nothing blocked) until the first decision.
-        self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in range(3)]
-        self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.command_output = self.DeclareStateOutputPort("command", self._command)
-        self.mu_goal_output = self.DeclareStateOutputPort("mu_goal", self._pmfs[0])
-        self.mu_obstacle_output = self.DeclareStateOutputPort("mu_obstacle", self._pmfs[1])
-        self.mu_mix_output = self.DeclareStateOutputPort("mu_mix", self._pmfs[2])
-        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
-
-    @property
-    def params(self) -> FpmParams:
-        return self._params
 
     def decide(self, context):
         """The decision for the current inputs (used by the update)."""
@@ -164,9 +186,7 @@ class FpmTranslationalController(LeafSystem):
                                       previous_R)
 
     def _update(self, context, discrete_state):
-        start = time.perf_counter()
-        decision = self.decide(context)
-        self.step_durations.append(time.perf_counter() - start)
+        decision = self._timed_decision(context)
         v_x, v_y = decision.velocity_R
         scale, status = 1.0, OK
         safety = self._params.safety
@@ -179,17 +199,14 @@ class FpmTranslationalController(LeafSystem):
             else:
                 scale = 0.0
         theta = float(self.robot_state_input.Eval(context)[2])
-        discrete_state.get_mutable_vector(self._command).SetFromVector(
-            [scale * v_x, scale * v_y, decision.phi_out, decision.v_out,
-             wrap_angle(theta + decision.phi_out)])
-        discrete_state.get_mutable_vector(self._safety).SetFromVector([float(status), scale])
-        for index, values in zip(self._pmfs, (decision.mu_goal, decision.mu_obstacle,
-                                              decision.mu_mix)):
-            discrete_state.get_mutable_vector(index).SetFromVector(values)
+        self._write(discrete_state,
+                    [scale * v_x, scale * v_y, decision.phi_out, decision.v_out,
+                     wrap_angle(theta + decision.phi_out)], [float(status), scale],
+                    (decision.mu_goal, decision.mu_obstacle, decision.mu_mix))
         return EventStatus.Succeeded()
 
 
-class FpmRotationalController(LeafSystem):
+class FpmRotationalController(_FpmController):
     """Rotational FPM (eqs. 16–20) at the control rate.
 
     Inputs: ``range_scan`` (its ranges are the profile d(ψ)), ``robot_state``
@@ -206,30 +223,9 @@ class FpmRotationalController(LeafSystem):
     """
 
     def __init__(self, params: FpmParams):
-        super().__init__()
-        self._params = params
-        self.step_durations = []  # wall time of each decision [s]
-        n = params.num_directions
-        self._directions = direction_grid(n)
-        self.scan_input = _declare_scan_input(self, n)
-        self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
-        self.goal_input = self.DeclareVectorInputPort("goal", 3)
         # [ω, φ_ori, target heading, desired heading]; NaN target: no previous one.
-        self._command = self.DeclareDiscreteState([0.0, 0.0, math.nan, 0.0])
-        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
-        self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in range(4)]
-        self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.command_output = self.DeclareStateOutputPort("command", self._command)
-        self.mu_goal_output = self.DeclareStateOutputPort("mu_goal", self._pmfs[0])
-        self.mu_obstacle_output = self.DeclareStateOutputPort("mu_obstacle", self._pmfs[1])
-        self.mu_mix_output = self.DeclareStateOutputPort("mu_mix", self._pmfs[2])
-        self.h_output = self.DeclareStateOutputPort("h", self._pmfs[3])
-        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
-
-    @property
-    def params(self) -> FpmParams:
-        return self._params
+        super().__init__(params, [0.0, 0.0, math.nan, 0.0],
+                         ("mu_goal", "mu_obstacle", "mu_mix", "h"))
 
     def decide(self, context):
         p = self._params
@@ -245,9 +241,7 @@ class FpmRotationalController(LeafSystem):
             p.control_period, previous_R, p.translational.epsilon)
 
     def _update(self, context, discrete_state):
-        start = time.perf_counter()
-        decision = self.decide(context)
-        self.step_durations.append(time.perf_counter() - start)
+        decision = self._timed_decision(context)
         omega, status = decision.omega, OK
         safety = self._params.safety
         if safety.enabled and omega != 0.0:
@@ -260,24 +254,21 @@ class FpmRotationalController(LeafSystem):
             if status != OK:
                 omega = 0.0
         theta = float(self.robot_state_input.Eval(context)[2])
-        discrete_state.get_mutable_vector(self._command).SetFromVector(
-            [omega, decision.phi_ori, wrap_angle(theta + decision.phi_ori),
-             wrap_angle(theta + decision.heading)])
-        discrete_state.get_mutable_vector(self._safety).SetFromVector(
-            [float(status), 1.0 if omega == decision.omega else 0.0])
-        for index, values in zip(self._pmfs, (decision.mu_goal, decision.mu_obstacle,
-                                              decision.mu_mix, decision.h)):
-            discrete_state.get_mutable_vector(index).SetFromVector(values)
+        self._write(discrete_state,
+                    [omega, decision.phi_ori, wrap_angle(theta + decision.phi_ori),
+                     wrap_angle(theta + decision.heading)],
+                    [float(status), 1.0 if omega == decision.omega else 0.0],
+                    (decision.mu_goal, decision.mu_obstacle, decision.mu_mix, decision.h))
         return EventStatus.Succeeded()
 
 
 ACTUATOR_STATUS = ("failed_wheel", "response")
 """Entries of the IK's ``actuator_status`` output: the wheel found seized (1–4,
 0 for none) and the response: 0 none, 2 stopped."""
-SEIZED_SPEED = 0.01
-"""[m/s] a wheel measured slower than this ..."""
 IK_DELAY = 1e-3
 """[s] the IK samples the controllers' commands this long after each control step."""
+SEIZED_SPEED = 0.01
+"""[m/s] a wheel measured slower than this ..."""
 SEIZED_TURNING = 0.05
 """[m/s] ... while the motor model says it should turn faster than this, at two
 control steps in a row, is seized."""
