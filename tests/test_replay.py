@@ -68,6 +68,9 @@ def test_replay_renders_and_plays_offline(replay, browser):
     while time.time() < deadline and not browser.execute_script(
             "return typeof viewer !== 'undefined' && viewer.animator.duration > 0"):
         time.sleep(0.2)
+    # Start the replay from the beginning, so a slow page load cannot have let
+    # it run to its end already.
+    browser.execute_script("viewer.animator.reset(); viewer.animator.play();")
     time.sleep(1.0)
     first, t_first = screenshot(browser), browser.execute_script("return viewer.animator.time")
     time.sleep(2.0)
