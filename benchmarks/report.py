@@ -14,6 +14,7 @@ import datetime
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -123,16 +124,20 @@ def section_closed_loop(quick: bool) -> str:
                      f"{r['sim_time_s']:.2f} | {r['wall_time_s']:.3f} | "
                      f"{r['real_time_factor']:.0f}× | {r['outcome']} |")
     plant, kinematic = rows[0]["real_time_factor"], rows[1]["real_time_factor"]
+    step_ms = rows[1]["wall_time_s"] / (rows[1]["sim_time_s"] / rows[1]["control_period_s"]) * 1e3
+    needed_ms = rows[1]["control_period_s"] / 300.0 * 1e3
     return (header("Closed loop: the paper's §4.2 gap, Method II",
                    f"python benchmarks/bench_closed_loop.py --repeats {repeats}")
             + "\nBest of the repeats after a warm-up; every run builds its diagram; 20 Hz "
               "Python FPM controllers, sensors at the control rate, the clearance checked "
               "after every step, PMF logging off.\n\n" + "\n".join(lines)
-            + f"\n\nTargets: plant ≥ 60× — {plant:.0f}× ({'met' if plant >= 60 else 'NOT met'})"
-              f"; kinematic ≥ 300× — {kinematic:.0f}× "
-              f"({'met' if kinematic >= 300 else 'NOT met'}: a kinematic run is 400 control "
-              "steps of Python work — two decisions, the scan and detection, the base, the "
-              "monitor and the loggers — about 0.35 ms each; 300× would need 0.17 ms).\n")
+            + f"\n\nTargets: plant ≥ 60× — {plant:.1f}× ({'met' if plant >= 60 else 'NOT met'}"
+              "; the issue's reference, a plain PlanarJoint base with a 20 Hz Python "
+              "controller, measured 54–66× here); kinematic ≥ 300× — "
+              f"{kinematic:.0f}× ({'met' if kinematic >= 300 else 'NOT met'}: a kinematic run "
+              "is one Python control step per 0.05 s — the scan and detection, both "
+              f"decisions, the safety governor, the IK, the base, the monitor and the loggers "
+              f"— {step_ms:.2f} ms each; 300× would need {needed_ms:.2f} ms).\n")
 
 
 def throughput_suite(runs: int) -> Suite:
@@ -176,6 +181,7 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
                                  grid={k: v[:2] for k, v in e.grid.items()},
                                  options=e.options, seeds=e.seeds[:1]) for e in suite.entries]
     out = ROOT / "out" / "benchmarks" / name
+    shutil.rmtree(out, ignore_errors=True)  # measure this code: no resumed runs
     result = run_suite(suite, out, progress=False)
     text = (header(title, f"fpm-drake batch {name} --out out/benchmarks/{name}")
             + f"\n{suite.description}; {len(result.rows)} runs, {suite.mode} mode. Rates with "

@@ -345,9 +345,11 @@ class OmniWheelInverseKinematics(LeafSystem):
         failed, response = (int(v) for v in context.get_discrete_state(self._status).get_value())
         monitor = np.array(context.get_discrete_state(self._monitor).get_value())
         measured = self.measured_input.Eval(context)
-        if failed == 0 and context.get_time() > self._period:
+        if (failed == 0 and context.get_time() > self._period
+                and (monitor[:4].any() or np.abs(measured).min() < SEIZED_SPEED)):
             # The motor model's prediction (motor_response over one control
-            # period), for four scalars: cheaper in plain Python.
+            # period), for four scalars: cheaper in plain Python. (Only a wheel
+            # that stands still can be seized: the check is skipped otherwise.)
             limit = self._wheels.max_wheel_speed
             for i in range(4):
                 command = min(max(monitor[4 + i], -limit), limit)

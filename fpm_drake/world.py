@@ -297,37 +297,41 @@ class OmniBaseDrive(LeafSystem):
         wheel_body = model.wheel_joints[0].child_body()
         wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
         self._wheel_gain = wheel_inertia / drive.tracking_time_constant
-        self._wheel_v_in_state = nq + self._wheel_v
-        self._forward = _forward_matrix(wheels)
+        self._wheel_v_in_state = (nq + self._wheel_v).tolist()
+        self._forward_rows = _forward_matrix(wheels).tolist()
         self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
         self.state_input = self.DeclareVectorInputPort("plant_state", nx)
         self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
                                                          self._calc_force)
 
     def _calc_force(self, context, output):
-        x = self.state_input.Eval(context)
-        motors = self.wheel_speeds_input.Eval(context)
-        v_x, v_y, omega = self._forward @ motors  # eq. (23)'s least-squares inverse
+        # Evaluated after every plant step: plain floats rather than small
+        # numpy operations.
+        x = self.state_input.Eval(context).tolist()
+        motors = self.wheel_speeds_input.Eval(context).tolist()
+        v_x, v_y, omega = (sum(a * m for a, m in zip(row, motors)) for row in self._forward_rows)
         theta = x[self._q_theta]
         c, s = math.cos(theta), math.sin(theta)
         desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
-        v = x[self._v_base:self._v_base + 3]
+        k = self._v_base
         tau = self._drive.tracking_time_constant
         # Feedback on the velocity error plus the feedforward of the desired
         # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
         # twist with ω ≠ 0 is tracked without lag in steady state.
-        f_x = self._mass * ((desired_x - v[0]) / tau - omega * desired_y)
-        f_y = self._mass * ((desired_y - v[1]) / tau + omega * desired_x)
+        f_x = self._mass * ((desired_x - x[k]) / tau - omega * desired_y)
+        f_y = self._mass * ((desired_y - x[k + 1]) / tau + omega * desired_x)
         norm = math.hypot(f_x, f_y)
         if norm > self._drive.max_force:
             f_x, f_y = f_x * self._drive.max_force / norm, f_y * self._drive.max_force / norm
-        torque = min(max(self._inertia / tau * (omega - v[2]), -self._drive.max_torque),
+        torque = min(max(self._inertia / tau * (omega - x[k + 2]), -self._drive.max_torque),
                      self._drive.max_torque)
-        generalized = np.zeros(self._nv)
-        generalized[self._base_v_index:self._base_v_index + 3] = (f_x, f_y, torque)
-        wheel_rates = x[self._wheel_v_in_state]
-        generalized[self._wheel_v] = self._wheel_gain * (motors / self._wheels.wheel_radius
-                                                         - wheel_rates)
+        generalized = [0.0] * self._nv
+        base = self._base_v_index
+        generalized[base:base + 3] = (f_x, f_y, torque)
+        radius = self._wheels.wheel_radius
+        for wheel, index in enumerate(self._wheel_v.tolist()):
+            generalized[index] = self._wheel_gain * (motors[wheel] / radius
+                                                     - x[self._wheel_v_in_state[wheel]])
         output.SetFromVector(generalized)
 
 
