@@ -305,8 +305,9 @@ class OmniWheelInverseKinematics(LeafSystem):
     """
 
     def __init__(self, wheels: OmniWheelParams, motor_time_constant: float = 0.0,
-                 control_period: float = 0.05, delay: float = IK_DELAY):
+                 control_period: float = 0.05, delay: float | None = None):
         super().__init__()
+        delay = IK_DELAY if delay is None else delay
         self._wheels = wheels
         self._period = control_period
         # The share of a step change a motor has not yet made after one period
