@@ -53,14 +53,6 @@ class Capsule:
         return np.array([0.0, -self.right])
 
     @property
-    def half_width_left(self) -> float:
-        return self.left + self.radius
-
-    @property
-    def half_width_right(self) -> float:
-        return self.right + self.radius
-
-    @property
     def area(self) -> float:
         return 2.0 * self.radius * (self.left + self.right) + math.pi * self.radius**2
 

@@ -20,7 +20,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.directions import direction_grid, wrap_angle
-from fpm_drake.kinematics import saturate_twist
+from fpm_drake.kinematics import motor_response, saturate_twist
 from fpm_drake.parameters import FpmParams, OmniWheelParams
 from fpm_drake.planar_scene import DetectedObstacles, RangeScan
 from fpm_drake.rotational import rotational_decision
@@ -289,9 +289,7 @@ class OmniWheelInverseKinematics(LeafSystem):
     at every control step the measured speeds are compared with the motor
     model's prediction (:func:`fpm_drake.kinematics.motor_response`); a wheel
     that stands still twice in a row while it should turn is seized, and the
-    robot is stopped (its base can no longer follow the command). The
-    prediction is :func:`fpm_drake.kinematics.motor_response` composed over one
-    control period.
+    robot is stopped (its base can no longer follow the command).
 
     The wheel speeds are computed a moment (``delay``, 1 ms by default) after
     each control step, from the controllers' fresh commands, and held: a
@@ -310,10 +308,7 @@ class OmniWheelInverseKinematics(LeafSystem):
         delay = IK_DELAY if delay is None else delay
         self._wheels = wheels
         self._period = control_period
-        # The share of a step change a motor has not yet made after one period
-        # (fpm_drake.kinematics.motor_response's lag, composed over the period).
-        self._decay = math.exp(-control_period / motor_time_constant) \
-            if motor_time_constant > 0.0 else 0.0
+        self._tau = motor_time_constant
         self.translational_input = self.DeclareVectorInputPort("translational_command",
                                                                len(TRANSLATIONAL_COMMAND))
         self.rotational_input = self.DeclareVectorInputPort("rotational_command",
@@ -348,15 +343,12 @@ class OmniWheelInverseKinematics(LeafSystem):
         measured = self.measured_input.Eval(context)
         if (failed == 0 and context.get_time() > self._period
                 and (monitor[:4].any() or np.abs(measured).min() < SEIZED_SPEED)):
-            # The motor model's prediction (motor_response over one control
-            # period), for four scalars: cheaper in plain Python. (Only a wheel
-            # that stands still can be seized: the check is skipped otherwise.)
-            limit = self._wheels.max_wheel_speed
-            for i in range(4):
-                command = min(max(monitor[4 + i], -limit), limit)
-                predicted = command + (monitor[8 + i] - command) * self._decay
-                seized = abs(measured[i]) < SEIZED_SPEED and abs(predicted) > SEIZED_TURNING
-                monitor[i] = monitor[i] + 1 if seized else 0.0
+            # The motor model over one control period (the command is constant
+            # over it, so one exact step of the lag is the whole period).
+            predicted = motor_response(monitor[8:12], monitor[4:8], self._period, self._tau,
+                                       self._wheels.max_wheel_speed)
+            seized = (np.abs(measured) < SEIZED_SPEED) & (np.abs(predicted) > SEIZED_TURNING)
+            monitor[:4] = np.where(seized, monitor[:4] + 1, 0.0)
             if monitor[:4].max() >= 2:
                 failed, response = int(np.argmax(monitor[:4])) + 1, 2
         twist, speeds, scale = self.saturated(context, failed, response)

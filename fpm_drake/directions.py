@@ -51,23 +51,12 @@ def validate_num_directions(num_directions) -> None:
         )
 
 
-def grid_index(angle, num_directions: int):
-    """Index of the grid direction nearest to ``angle`` (rad, CCW)."""
-    step = 2.0 * np.pi / num_directions
-    return np.mod(np.rint((np.asarray(angle) + np.pi) / step), num_directions).astype(int)
-
-
 def ccw_to_paper_cw(angle):
     """A robot-frame CCW direction expressed as the paper reports it.
 
     The paper measures directions clockwise from the front (§3.1, Figs. 3, 7,
-    12): paper_cw = −ccw (then wrapped).
+    12): paper_cw = −ccw (then wrapped); the conversion is its own inverse.
     """
-    return wrap_angle(-np.asarray(angle, dtype=float))
-
-
-def paper_cw_to_ccw(angle):
-    """Inverse of :func:`ccw_to_paper_cw`."""
     return wrap_angle(-np.asarray(angle, dtype=float))
 
 

@@ -256,13 +256,6 @@ def model_outlines(arm: str = "none") -> list[np.ndarray]:
     return list(_model_geometry(arm)[4])
 
 
-def model_wheel_layout(arm: str = "none", max_wheel_speed: float = 1.0) -> OmniWheelParams:
-    """The shipped model's wheel layout with the given wheel-speed limit."""
-    _, gradient, radius, wheel_radius, _ = _model_geometry(arm)
-    return OmniWheelParams(gradient_angle=gradient, half_diagonal=radius,
-                           wheel_radius=wheel_radius, max_wheel_speed=max_wheel_speed)
-
-
 def check_capsule_contains_body(capsule: Capsule, footprint, where: str = "robot.capsule"
                                 ) -> None:
     """Raises CapsuleDoesNotContainBody unless the capsule contains the footprint."""

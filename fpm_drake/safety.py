@@ -40,15 +40,6 @@ def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -
     return OK
 
 
-def capsule_clearance(capsule: Capsule, ranges) -> np.ndarray:
-    """Per beam, the distance from the capsule boundary to the first return
-    (d(ψ) − l(ψ)) [m]; NaN where the beam has no valid return."""
-    ranges = np.asarray(ranges, dtype=float)
-    valid = np.isfinite(ranges) & (ranges >= 0.0)
-    clearance = np.where(valid, ranges, np.nan) - capsule_contour_on_grid(capsule, len(ranges))
-    return clearance
-
-
 def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tuple[float, int]:
     """(factor in [0, 1], status) for moving along ``direction`` (robot frame).
 

@@ -74,9 +74,6 @@ class ClosedLoop:
     params: object
     visualizer: object = None
 
-    def subsystem_context(self, system, root_context):
-        return system.GetMyContextFromRoot(root_context)
-
 
 LOG_CHANNELS = {
     "robot_state": ("x", "y", "theta", "vx", "vy", "omega"),

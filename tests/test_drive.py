@@ -77,3 +77,20 @@ def test_body_pushed_into_a_wall_stops_without_tunnelling():
     assert -1e-3 < penetration < 0.01  # it is touching, and 400 N sinks in only millimetres
     assert abs(v_x) < 0.01  # stopped, still pushing
     assert world_system.GetOutputPort("robot_clearance").Eval(context)[0] > -0.01
+
+
+@pytest.mark.parametrize("mode", ["plant", "kinematic"])
+def test_the_motors_follow_the_motor_model(mode):
+    """The C++ motor primitives behave as kinematics.motor_response, whose steps
+    compose exactly (so the IK can predict a whole control period at once)."""
+    from fpm_drake.kinematics import motor_response
+
+    command = np.array([0.5, -0.3, 0.2, 2.0])  # the last beyond the 1 m/s limit
+    _, world_system, context = drive(command, duration=0.1, mode=mode)
+    measured = world_system.GetOutputPort("robot_wheel_speeds").Eval(context)
+    one_go = motor_response(np.zeros(4), command, 0.1, 0.05, 1.0)
+    stepwise = motor_response(motor_response(np.zeros(4), command, 0.05, 0.05, 1.0), command,
+                              0.05, 0.05, 1.0)
+    np.testing.assert_allclose(stepwise, one_go, atol=1e-12)
+    np.testing.assert_allclose(measured, one_go, atol=1e-9)
+    assert measured[3] < 1.0  # clamped to the speed limit
