@@ -86,3 +86,12 @@ def test_method_one_is_a_parameter_set():
     assert decision.rotational.omega == 0.0
     # The 0.6 m circle cannot head straight between columns 2.4 m apart.
     assert abs(decision.translational.phi_out) > 0.05
+
+
+def test_the_math_imports_without_drake():
+    import subprocess
+    import sys
+
+    code = ("import sys, fpm_drake.decision, fpm_drake.kinematics, fpm_drake.capsule; "
+            "sys.exit(1 if 'pydrake' in sys.modules else 0)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
