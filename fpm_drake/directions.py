@@ -20,10 +20,13 @@ MIN_DIRECTIONS = 36
 
 def wrap_angle(angle):
     """Wraps ``angle`` (scalar or array, rad) to the interval (-π, π]."""
+    # remainder(π − x, 2π) lies in [0, 2π] in floating point (2π when π − x is a
+    # tiny negative number), so π minus it lies in [−π, π]: −π is mapped to π.
     if isinstance(angle, (float, int)):
-        return math.pi - (math.pi - angle) % (2.0 * math.pi)
-    # remainder(π − x, 2π) lies in [0, 2π), so π minus it lies in (−π, π].
-    return np.pi - np.remainder(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+        wrapped = math.pi - (math.pi - angle) % (2.0 * math.pi)
+        return math.pi if wrapped <= -math.pi else wrapped
+    wrapped = np.pi - np.remainder(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+    return np.where(wrapped <= -np.pi, np.pi, wrapped)
 
 
 @functools.lru_cache(maxsize=32)
@@ -45,7 +48,8 @@ def direction_grid(num_directions: int) -> np.ndarray:
 
 
 def validate_num_directions(num_directions) -> None:
-    if int(num_directions) != num_directions or num_directions < MIN_DIRECTIONS:
+    if (isinstance(num_directions, bool) or not isinstance(num_directions, (int, np.integer))
+            or num_directions < MIN_DIRECTIONS):
         raise ValueError(
             f"num_directions must be an integer >= {MIN_DIRECTIONS}; got {num_directions!r}"
         )
@@ -84,5 +88,10 @@ def neighbourhood_indices(angle: float, num_directions: int, half_width: float) 
     The hysteresis of both FPM halves looks for its candidate here: around the
     previous step's choice.
     """
-    centre = round((angle + math.pi) * num_directions / (2.0 * math.pi))
-    return (centre + _offsets(num_directions, float(half_width))) % num_directions
+    return (grid_index(angle, num_directions) + _offsets(num_directions, float(half_width))) \
+        % num_directions
+
+
+def grid_index(angle: float, num_directions: int) -> int:
+    """The index of the grid direction nearest to ``angle`` (rad, CCW)."""
+    return round((angle + math.pi) * num_directions / (2.0 * math.pi)) % num_directions

@@ -48,6 +48,13 @@ class PlanarScene:
         )
 
 
+def valid_beams(ranges) -> np.ndarray:
+    """True where a beam has a valid reading: not NaN and not negative (so −inf
+    is invalid, while +inf — nothing within range — is valid)."""
+    ranges = np.asarray(ranges, dtype=float)
+    return ~np.isnan(ranges) & (ranges >= 0.0)
+
+
 def ray_circle_distances(origin, directions_W, circles) -> np.ndarray:
     """Distance along each ray to each circle, (n, N) [m]; inf for a miss.
 
@@ -132,10 +139,9 @@ class RangeScan:
 
     @functools.cached_property
     def valid_fraction(self) -> float:
-        """The share of beams with a valid return (not NaN, ±inf or negative);
-        computed once per scan (the ranges are not changed after the scan)."""
-        return float(np.count_nonzero(np.isfinite(self.ranges) & (self.ranges >= 0.0))
-                     / len(self.ranges))
+        """The share of valid beams (:func:`valid_beams`); computed once per scan
+        (the ranges are not changed after the scan)."""
+        return float(np.count_nonzero(valid_beams(self.ranges)) / len(self.ranges))
 
 
 def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:

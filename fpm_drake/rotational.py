@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.directions import wrap_angle
+from fpm_drake.directions import grid_index, wrap_angle
 from fpm_drake.translational import triangle_pmf
 
 RANGE_UNKNOWN = 0.0
@@ -133,7 +133,7 @@ def choose_orientation_index(directions, h, previous_target_R: float | None,
     if previous_target_R is None or not math.isfinite(previous_target_R) or hysteresis <= 0.0:
         return best
     n = h.shape[0]
-    kept = descend(h, round((previous_target_R + math.pi) * n / (2.0 * math.pi)) % n)
+    kept = descend(h, grid_index(previous_target_R, n))
     if h[kept] <= h_min + hysteresis * (float(h.max()) - h_min):
         return kept
     return best

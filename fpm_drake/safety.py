@@ -6,10 +6,11 @@ Safe behaviour, by case (documented in README "Reliability"):
 - **stale scan** (older than ``stale_timeout``, e.g. a frozen driver): stop —
   no translation, no rotation — until fresh data arrives;
 - **blackout** (fewer valid beams than ``min_valid_fraction``): stop;
-- **invalid beams** (NaN, −inf, negative: no valid return) are never free
-  space: in the rotational PMF they count as an obstacle at the robot
-  (:data:`fpm_drake.rotational.RANGE_UNKNOWN`); here, if most beams around the
-  direction of motion are invalid, the robot does not translate;
+- **invalid beams** (NaN, −inf, negative: no valid return; +inf means
+  "nothing within range" and is valid) are never free space: in the
+  rotational PMF they count as an obstacle at the robot
+  (:data:`fpm_drake.rotational.RANGE_UNKNOWN`); here, if most beams around
+  the direction of motion are invalid, the robot does not translate;
 - **close obstacles**: translation toward anything nearer the capsule than
   ``slow_clearance`` is scaled down, to zero at ``stop_clearance``; a
   rotation that would sweep the capsule nearer than ``stop_clearance`` to
@@ -24,6 +25,7 @@ import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour_on_grid
 from fpm_drake.directions import direction_grid, neighbourhood_indices
+from fpm_drake.planar_scene import valid_beams
 
 OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD = range(6)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
@@ -50,7 +52,7 @@ def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tup
     n = len(ranges)
     sector = neighbourhood_indices(direction, n, params.sector_half_width)
     seen = ranges[sector] - capsule_contour_on_grid(capsule, n)[sector]
-    valid = np.isfinite(seen) & (ranges[sector] >= 0.0)
+    valid = valid_beams(ranges[sector])
     if 2 * np.count_nonzero(valid) < len(sector):
         return 0.0, STOPPED_BLACKOUT  # cannot see where it is going
     nearest = float(np.min(seen[valid]))
@@ -69,15 +71,14 @@ def rotation_allowed(capsule: Capsule, ranges, rotation: float, params) -> bool:
     if rotation == 0.0:
         return True
     ranges = np.asarray(ranges, dtype=float)
-    contour = capsule_contour_on_grid(capsule, len(ranges))
-    with np.errstate(invalid="ignore"):
-        now = float(np.nanmin(ranges - contour)) if np.isfinite(ranges).any() else math.nan
-    if math.isnan(now):
+    n = len(ranges)
+    valid = valid_beams(ranges)
+    if not valid.any():
         return False  # nothing valid to judge by
+    contour = capsule_contour_on_grid(capsule, n)
+    now = float(np.min(ranges[valid] - contour[valid]))
     if now >= params.slow_clearance:
         return True
-    valid = np.isfinite(ranges)
-    n = len(ranges)
     # Sample the sweep: the capsule turned by fractions of the rotation.
     steps = max(1, int(math.ceil(abs(rotation) / (2.0 * math.pi / n))))
     grid = direction_grid(n)

@@ -1,6 +1,7 @@
 """Sensing systems. Every one reads SceneGraph's ``query_object`` input port —
 never the plant's state of other bodies — and evaluates it afresh in each
-callback.
+callback (the only memory, per context, is the frame an injected "frozen
+sensor" fault keeps repeating).
 
 - :class:`RangeSensor`: a planar scan of N beams from the robot centre.
 - :class:`ObstacleDetector`: circles (cylinders, spheres) within the range and
@@ -110,10 +111,6 @@ class SceneReader:
     def _in_band(self, z_range) -> bool:
         return z_range[1] >= self._band[0] and z_range[0] <= self._band[1]
 
-    @property
-    def num_dynamic(self) -> int:
-        return len(self._dynamic)
-
     def read(self, query_object) -> PlanarScene:
         if not self._dynamic:
             return self._anchored
@@ -153,7 +150,8 @@ class RangeSensor(LeafSystem):
         super().__init__()
         self._freeze_at = freeze_at
         self._blackout_at = blackout_at
-        self._last_scan = None  # the frame a frozen sensor keeps repeating
+        # Per context: the frame a frozen sensor keeps repeating (fault injection).
+        self._last_scan = {}
         require_range("sensors.range_noise_std", noise_std, low=0.0)
         require_range("sensors.dropout_probability", dropout_probability, low=0.0, high=1.0)
         self._reader = reader
@@ -171,10 +169,6 @@ class RangeSensor(LeafSystem):
         self.ranges_output = self.DeclareVectorOutputPort("ranges", num_beams, self._calc_ranges)
 
     @property
-    def directions(self) -> np.ndarray:
-        return self._directions
-
-    @property
     def reader(self) -> SceneReader:
         return self._reader
 
@@ -183,8 +177,9 @@ class RangeSensor(LeafSystem):
 
     def _calc_scan(self, context, output):
         t = context.get_time()
-        if 0.0 <= self._freeze_at <= t and self._last_scan is not None:
-            output.set_value(self._last_scan)  # frozen: the old frame, with its old stamp
+        frozen = self._last_scan.get(id(context))
+        if 0.0 <= self._freeze_at <= t and frozen is not None:
+            output.set_value(frozen)  # frozen: the old frame, with its old stamp
             return
         query_object = self.query_object_input.Eval(context)
         scan = range_scan(self._reader.read(query_object), self.robot_pose(query_object),
@@ -202,7 +197,8 @@ class RangeSensor(LeafSystem):
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
             scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR, t)
-        self._last_scan = scan
+        if self._freeze_at >= 0.0:
+            self._last_scan[id(context)] = scan
         output.set_value(scan)
 
     def _calc_ranges(self, context, output):
@@ -217,8 +213,8 @@ class ObstacleDetector(LeafSystem):
     robot) reaches the translational PMF as the range scan's hit points, radius
     0 (DESIGN.md §6).
 
-    The detection carries the scan's stamp; while the scan is frozen (same
-    stamp) the detection is repeated, and a blind scan (no valid beam) detects
+    The detection carries the scan's stamp; while the scan is frozen (the same
+    frame) the detection is repeated, and a blind scan (no valid beam) detects
     nothing.
 
     Inputs: ``query_object``, ``range_scan``. Output: ``obstacles`` (a
@@ -232,7 +228,7 @@ class ObstacleDetector(LeafSystem):
         self._frame_id = robot_frame_id
         self._directions = direction_grid(num_beams)
         self._sensing_range = sensing_range
-        self._last = None
+        self._last = {}  # per context: (the scan object, its detection)
         self.query_object_input = _query_object_port(self)
         self.scan_input = self.DeclareAbstractInputPort(
             "range_scan",
@@ -244,8 +240,9 @@ class ObstacleDetector(LeafSystem):
 
     def _calc_obstacles(self, context, output):
         scan = self.scan_input.Eval(context)  # also gives the pose and time it was taken
-        if self._last is not None and self._last.stamp == scan.stamp:
-            output.set_value(self._last)  # the sensors are frozen: so is the detection
+        last = self._last.get(id(context))
+        if last is not None and last[0] is scan:
+            output.set_value(last[1])  # the same (frozen) frame: the same detection
             return
         if scan.valid_fraction == 0.0:  # blind: nothing is detected
             detected = DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0, scan.stamp)
@@ -253,7 +250,7 @@ class ObstacleDetector(LeafSystem):
             scene = self._reader.read(self.query_object_input.Eval(context))
             detected = detect_obstacles(scene, scan.X_WR, self._sensing_range, scan,
                                         self._directions)
-        self._last = detected
+        self._last[id(context)] = (scan, detected)
         output.set_value(detected)
 
 
