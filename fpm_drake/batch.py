@@ -4,8 +4,9 @@ Dask cluster, with a results table, aggregates and the gap-width sweep.
 A suite (YAML, loaded with ``yaml_load_typed`` into :class:`Suite`) lists
 generator families with fixed and swept parameters, seeds and methods. Each
 run is identified by ``<scenario name>__<method>`` and written to
-``<out>/runs/<run id>/`` (trajectory.csv, summary.json, scenario.yaml). A
-rerun skips every run whose summary.json exists (resumable). Drake diagrams
+``<out>/runs/<run id>/`` (trajectory.csv, trajectory.npz, scenario.yaml and
+summary.json, written last). A rerun skips every run whose summary.json exists
+(resumable); a run that raised is recorded as an "error" row and retried. Drake diagrams
 do not pickle: workers receive scenarios and build their own diagrams.
 """
 
@@ -26,9 +27,11 @@ import numpy as np
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
 from fpm_drake.metrics import wilson_interval
 from fpm_drake.parameters import METHODS
-from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, _check_keys
-from fpm_drake.validation import require_choice, require_range
+from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, _check_keys, resolve_builtin
+from fpm_drake.validation import require_choice
 
+RESERVED_PARAMETERS = {"seed", "method", "mode"}
+"""Generator arguments a suite sets itself (seeds, methods, mode)."""
 TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
                  "controller_step_ms_max")
 """Summary fields that measure this machine, not the run: they differ between
@@ -38,7 +41,8 @@ RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome",
                   "collided", "stuck", "timeout", "time_to_goal_s", "sim_time_s",
                   "path_length_m", "min_clearance_m", "time_below_safety_distance_share",
                   "mean_abs_jerk", "mean_abs_angular_acceleration", "controller_step_ms_median",
-                  "controller_step_ms_max", "shortest_path_m", "barn_score", "wall_time_s")
+                  "controller_step_ms_max", "shortest_path_m", "barn_score", "wall_time_s",
+                  "error")
 
 
 @dataclass
@@ -94,21 +98,10 @@ class RunTask:
 
 def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
-    import importlib.resources
-
     import yaml
     from pydrake.common.yaml import yaml_load_typed
 
-    path = Path(name_or_path)
-    if not path.exists():
-        resource = importlib.resources.files("fpm_drake.suites") / f"{path.stem}.yaml"
-        if not resource.is_file():
-            names = sorted(p.name.removesuffix(".yaml")
-                           for p in importlib.resources.files("fpm_drake.suites").iterdir()
-                           if p.name.endswith(".yaml"))
-            raise ScenarioError(f"suite '{name_or_path}' is neither a file nor a built-in "
-                                f"suite; built-in: {', '.join(names)}")
-        path = Path(str(resource))
+    path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
     text = path.read_text()
     _check_keys(yaml.safe_load(text) or {}, Suite, "")
     try:
@@ -120,6 +113,10 @@ def load_suite(name_or_path: str) -> Suite:
         require_choice("methods[]", method, METHODS)
     for i, entry in enumerate(suite.entries):
         require_choice(f"entries[{i}].family", entry.family, tuple(FAMILIES))
+        for group in ("params", "grid", "options"):
+            for key in sorted(RESERVED_PARAMETERS & set(getattr(entry, group))):
+                raise ScenarioError(f"entries[{i}].{group}.{key}: the suite sets this "
+                                    f"(use the entry's seeds, the suite's methods or mode)")
     return suite
 
 
@@ -141,14 +138,16 @@ def _typed(family: str, parameters: dict) -> dict:
 
 
 def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
-    """Every run of the suite, in a fixed order."""
+    """Every run of the suite, in a fixed order. Run folders are absolute paths:
+    Dask workers on other machines need a file system shared with this one."""
+    out_dir = Path(out_dir).resolve()
     tasks = []
     for entry in suite.entries:
         keys = list(entry.grid)
         for values in itertools.product(*(entry.grid[k] for k in keys)):
             for seed in entry.seeds:
-                parameters = _typed(entry.family, {**entry.params, **dict(zip(keys, values))})
-                parameters.update(entry.options)
+                parameters = _typed(entry.family, {**entry.params, **dict(zip(keys, values)),
+                                                   **entry.options})
                 base = generate(entry.family, seed=int(seed), mode=suite.mode, **parameters)
                 for method in suite.methods:
                     run_id = f"{base.name}__{method}"
@@ -166,7 +165,7 @@ def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
     row = {"run_id": task.run_id, "family": task.family, "method": task.method,
            "seed": task.seed, "parameters": json.dumps(task.parameters, sort_keys=True)}
     opening = gap_opening(task.family, task.parameters)
-    row["passed_gap"] = (None if opening is None
+    row["passed_gap"] = (None if opening is None or len(trajectory["x"]) < 2
                          else passed_through(trajectory["x"], trajectory["y"], *opening))
     for column in RESULT_COLUMNS:
         if column not in row:
@@ -175,12 +174,19 @@ def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
 
 
 def run_task(task: RunTask) -> dict:
-    """Runs one task (in whatever process) and writes its folder; returns its row."""
+    """Runs one task (in whatever process) and writes its folder; returns its
+    row. A run that raises becomes a row with outcome "error" and the message
+    (and no summary.json, so a rerun tries it again)."""
     from fpm_drake.export import write_run
     from fpm_drake.simulation import simulate
 
-    result = simulate(task.scenario, log_pmfs=False)
-    write_run(result, task.run_dir)
+    try:
+        result = simulate(task.scenario, log_pmfs=False)
+        write_run(result, task.run_dir)
+    except Exception as error:  # noqa: BLE001 — one failed run must not lose the suite
+        row = _row(task, {"outcome": "error"}, {"x": [], "y": []})
+        row["error"] = f"{type(error).__name__}: {error}"
+        return row  # no summary.json: a rerun tries it again
     return _row(task, result.summary, result.trajectory)
 
 
@@ -249,8 +255,10 @@ def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str 
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    workers = workers or multiprocessing.cpu_count()
-    require_range("workers", workers, low=1)
+    if workers is None:
+        workers = multiprocessing.cpu_count()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ScenarioError(f"workers must be an integer >= 1 (got {workers!r})")
     tasks = expand_suite(suite, out)
     rows = {}
     for task in tasks:
@@ -319,7 +327,8 @@ def aggregate(rows) -> list[dict]:
     aggregates = []
     for (family, method), members in sorted(groups.items()):
         n = len(members)
-        entry = {"family": family, "method": method, "runs": n}
+        entry = {"family": family, "method": method, "runs": n,
+                 "errors": sum(r["outcome"] == "error" for r in members)}
         for flag in ("success", "collided", "stuck", "timeout"):
             k = sum(_flag(r[flag]) for r in members)
             low, high = wilson_interval(k, n)
@@ -357,8 +366,12 @@ def aggregates_markdown(aggregates) -> str:
 
 
 SWEEP_PARAMETER = {"gap": "width", "four_column_gap": "spacing"}
-BODY_DEPTH = 0.4
-"""[m] the robot's narrowest dimension: no gap narrower than this can be passed."""
+def body_depth() -> float:
+    """[m] the robot's narrowest dimension (the shipped model, no arm): no gap
+    narrower than this can be passed."""
+    from fpm_drake.robot_model import body_half_depth
+
+    return 2.0 * body_half_depth("none")
 
 
 def gap_sweep(rows) -> list[dict]:
@@ -395,7 +408,7 @@ def gap_sweep(rows) -> list[dict]:
             from_all = w
         results.append({"family": family, "kind": kind, "method": method,
                         "widths_tried": len(widths), "narrowest_passed_m": narrowest,
-                        "passes_all_from_m": from_all, "body_limit_m": BODY_DEPTH,
+                        "passes_all_from_m": from_all, "body_limit_m": body_depth(),
                         "points": [(w, passed[w]) for w in widths]})
     return results
 
@@ -422,7 +435,8 @@ def gap_sweep_figure(sweep):
         passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
         ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
                 label=f"{s['family']} ({s['kind']}), {s['method']}")
-    ax.axvline(BODY_DEPTH, color="k", ls=":", label=f"body depth {BODY_DEPTH:.1f} m")
+    depth = body_depth()
+    ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.1f} m")
     ax.set_xlabel("gap width (clear, surface to surface) [m]")
     ax.set_ylabel("passed through (1) / not (0)")
     ax.set_yticks([0, 1])

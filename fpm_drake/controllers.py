@@ -27,6 +27,7 @@ from fpm_drake.rotational import rotational_decision
 from fpm_drake.safety import (
     OK,
     ROTATION_HELD,
+    STOPPED_INVALID_INPUT,
     rotation_allowed,
     sensor_fault,
     translation_scale,
@@ -126,7 +127,7 @@ class _FpmController(LeafSystem):
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
         self.goal_input = self.DeclareVectorInputPort("goal", 3)
         self._command = self.DeclareDiscreteState(initial_command)
-        self._safety = self.DeclareDiscreteState([float(OK), 1.0])
+        self._safety = self.DeclareDiscreteState([float(OK), 1.0])  # SAFETY_STATUS
         self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in pmf_names]
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
@@ -138,6 +139,26 @@ class _FpmController(LeafSystem):
     @property
     def params(self) -> FpmParams:
         return self._params
+
+    def _previous_in_robot_frame(self, context, index: int, robot_state) -> float | None:
+        """The previous step's world-frame angle ``command[index]`` in the current
+        robot frame, or None before the first decision (for the hysteresis)."""
+        previous_W = context.get_discrete_state(self._command).get_value()[index]
+        return None if math.isnan(previous_W) else wrap_angle(
+            float(previous_W) - float(robot_state[2]))
+
+    def _inputs_invalid(self, context, discrete_state) -> bool:
+        """With a NaN or infinite pose or goal nothing can be decided: hold the
+        robot (zero command, status STOPPED_INVALID_INPUT) and return True."""
+        if np.all(np.isfinite(self.robot_state_input.Eval(context))) and np.all(
+                np.isfinite(self.goal_input.Eval(context))):
+            return False
+        command = np.array(context.get_discrete_state(self._command).get_value())
+        command[:self._speed_entries] = 0.0
+        discrete_state.get_mutable_vector(self._command).SetFromVector(command)
+        discrete_state.get_mutable_vector(self._safety).SetFromVector(
+            [float(STOPPED_INVALID_INPUT), 0.0])
+        return True
 
     def _timed_decision(self, context):
         start = time.perf_counter()
@@ -178,14 +199,16 @@ class FpmTranslationalController(_FpmController):
         obstacles = self.obstacles_input.Eval(context)
         robot_state = self.robot_state_input.Eval(context)
         p_RG, _ = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
-        previous_W = context.get_discrete_state(self._command).get_value()[4]
-        previous_R = (None if math.isnan(previous_W)
-                      else wrap_angle(float(previous_W) - float(robot_state[2])))
+        previous_R = self._previous_in_robot_frame(context, 4, robot_state)
         return translational_decision(self._directions, self._params.capsule, obstacles.p_RQ,
                                       obstacles.radii, p_RG, self._params.translational,
                                       previous_R)
 
+    _speed_entries = 2  # v_x, v_y
+
     def _update(self, context, discrete_state):
+        if self._inputs_invalid(context, discrete_state):
+            return EventStatus.Succeeded()
         decision = self._timed_decision(context)
         v_x, v_y = decision.velocity_R
         scale, status = 1.0, OK
@@ -231,16 +254,18 @@ class FpmRotationalController(_FpmController):
         p = self._params
         robot_state = self.robot_state_input.Eval(context)
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
-        previous_W = context.get_discrete_state(self._command).get_value()[2]
-        previous_R = (None if math.isnan(previous_W)
-                      else wrap_angle(float(previous_W) - float(robot_state[2])))
+        previous_R = self._previous_in_robot_frame(context, 2, robot_state)
         return rotational_decision(
             self._directions, p.capsule, self.scan_input.Eval(context).ranges, p_RG,
             goal_heading_R,
             p.rotational, p.translational.sensing_range, p.alpha, p.translational.eta,
             p.control_period, previous_R, p.translational.epsilon)
 
+    _speed_entries = 1  # ω
+
     def _update(self, context, discrete_state):
+        if self._inputs_invalid(context, discrete_state):
+            return EventStatus.Succeeded()
         decision = self._timed_decision(context)
         omega, status = decision.omega, OK
         safety = self._params.safety

@@ -21,6 +21,7 @@ from fpm_drake.planar_scene import (
 )
 from fpm_drake.rotational import RotationalDecision, rotational_decision
 from fpm_drake.translational import TranslationalDecision, translational_decision
+from fpm_drake.validation import require_finite
 
 
 @dataclass
@@ -67,6 +68,8 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         directions: the grid (computed from ``params`` if None).
         previous_direction_R: previous φ_out, current robot frame.
     """
+    require_finite("p_RG", p_RG)
+    require_finite("goal_heading_R", goal_heading_R)
     if directions is None:
         directions = direction_grid(params.num_directions)
     translational = translational_decision(directions, params.capsule, obstacles.p_RQ,

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,9 @@ SCENARIO_NAME = "scenario.yaml"
 
 
 def write_run(result: RunResult, out_dir) -> Path:
-    """Writes the three files into ``out_dir`` (created if needed)."""
+    """Writes trajectory.csv, trajectory.npz, scenario.yaml and, last and
+    atomically, summary.json into ``out_dir`` (created if needed): a run folder
+    with a summary.json is complete (batch resume relies on it)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns = list(result.trajectory)
@@ -39,11 +42,13 @@ def write_run(result: RunResult, out_dir) -> Path:
         writer.writerow(columns)
         writer.writerows([[f"{value:.17g}" for value in row] for row in rows])
     np.savez_compressed(out / NPZ_NAME, **result.trajectory, **result.pmfs)
-    (out / SUMMARY_NAME).write_text(json.dumps(result.summary, indent=2) + "\n")
     if result.scenario is not None:
         from pydrake.common.yaml import yaml_dump_typed
 
         (out / SCENARIO_NAME).write_text(yaml_dump_typed(result.scenario))
+    partial = out / (SUMMARY_NAME + ".partial")
+    partial.write_text(json.dumps(result.summary, indent=2) + "\n")
+    os.replace(partial, out / SUMMARY_NAME)
     return out
 
 

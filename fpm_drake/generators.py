@@ -60,13 +60,6 @@ def _scenario(name, description, start, goal, world, method, mode, duration,
     return scenario.validate()
 
 
-def _transform(points, angle, offset=(0.0, 0.0)) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
-    return np.column_stack([offset[0] + c * points[:, 0] - s * points[:, 1],
-                            offset[1] + s * points[:, 0] + c * points[:, 1]])
-
-
 def gap(width: float, kind: str = "columns", approach_angle: float = 0.0, seed: int = 0,
         method: str = "capsule", mode: str = "kinematic", distance: float = 3.5,
         column_radius: float = 0.3, wall_length: float = 4.0, side_walls: bool = False,

@@ -212,6 +212,16 @@ def world_to_robot(points_W, X_WR) -> np.ndarray:
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
 
 
+def robot_to_world(points_R, X_WR) -> np.ndarray:
+    """Expresses robot-frame points (…, 2) in the world: p_WQ = p_WR + R_WR p_RQ
+    (the inverse of :func:`world_to_robot`)."""
+    x, y, theta = (float(v) for v in X_WR)
+    c, s = math.cos(theta), math.sin(theta)
+    p = np.asarray(points_R, dtype=float)
+    return np.stack([x + c * p[..., 0] - s * p[..., 1], y + s * p[..., 0] + c * p[..., 1]],
+                    axis=-1)
+
+
 def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: RangeScan,
                      directions_R) -> DetectedObstacles:
     """Circles whose centre lies within ``sensing_range`` (eq. 8) as circles;
@@ -250,9 +260,7 @@ def _point_polygon_distance(points, polygon) -> np.ndarray:
 
 def _rectangle(box) -> np.ndarray:
     x, y, yaw, hx, hy = box
-    corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    c, s = np.cos(yaw), np.sin(yaw)
-    return corners @ np.array([[c, s], [-s, c]]) + [x, y]
+    return robot_to_world(np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]), (x, y, yaw))
 
 
 def _convex_overlap(p, q) -> bool:

@@ -16,6 +16,7 @@ import numpy as np
 
 from fpm_drake.capsule import Capsule, capsule_contour
 from fpm_drake.directions import direction_grid
+from fpm_drake.planar_scene import robot_to_world
 from fpm_drake.robot_model import model_outlines
 
 TRAJECTORY_PNG = "trajectory.png"
@@ -40,12 +41,6 @@ def _pose_at(trajectory, t: float) -> np.ndarray:
     return np.array([trajectory["x"][k], trajectory["y"][k], trajectory["theta"][k]])
 
 
-def _to_world(points_R, pose) -> np.ndarray:
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    return np.column_stack([pose[0] + c * points_R[:, 0] - s * points_R[:, 1],
-                            pose[1] + s * points_R[:, 0] + c * points_R[:, 1]])
-
-
 def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
     """(num_points, 2) points of the capsule boundary in the robot frame (eq. 1)."""
     psi = direction_grid(max(num_points, 36))
@@ -66,7 +61,7 @@ def draw_world(ax, scenario, t: float = 0.0) -> None:
     for box in scenario.world.all_boxes():
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [box.length / 2,
                                                                      box.width / 2]
-        ax.add_patch(Polygon(_to_world(corners, (box.x, box.y, box.yaw)), closed=True,
+        ax.add_patch(Polygon(robot_to_world(corners, (box.x, box.y, box.yaw)), closed=True,
                              color=OBSTACLE_COLOUR, zorder=2))
     for m in scenario.world.moving_cylinders:
         x, y = m.position(t)
@@ -100,11 +95,11 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
         pose = _pose_at(trajectory, t)
         colour = colours(norm(t))
         for footprint in footprints:
-            ax.add_patch(Polygon(_to_world(footprint, pose), closed=True, fill=False,
+            ax.add_patch(Polygon(robot_to_world(footprint, pose), closed=True, fill=False,
                                  ec=colour, lw=1.0, zorder=3))
-        ax.plot(*_to_world(np.vstack([outline, outline[:1]]), pose).T, ":", color=colour,
+        ax.plot(*robot_to_world(np.vstack([outline, outline[:1]]), pose).T, ":", color=colour,
                 lw=0.8, zorder=3)
-        front = _to_world(np.array([[0.0, 0.0], [0.25, 0.0]]), pose)
+        front = robot_to_world(np.array([[0.0, 0.0], [0.25, 0.0]]), pose)
         ax.plot(*front.T, "-", color=colour, lw=1.0, zorder=3)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")

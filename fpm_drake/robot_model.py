@@ -52,7 +52,7 @@ class RobotModel:
         arm_instance: the arm's model instance, or None.
         chassis: the chassis body (its frame is the robot frame R).
         wheel_joints: the four wheel RevoluteJoints in eq. (23)'s order.
-        base_joint: the PlanarJoint world → chassis, or None before it is added.
+        base_joint: the PlanarJoint world → chassis.
         arm: "none", "left" or "right".
     """
 
@@ -75,16 +75,14 @@ class RobotModel:
         return [g for body in self.bodies() for g in plant.GetCollisionGeometriesForBody(body)]
 
 
-def add_wide_robot(plant, arm: str = "none", name: str = "robot", planar_base: bool = True,
-                   scene_graph=None) -> RobotModel:
+def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=None
+                   ) -> RobotModel:
     """Adds the wide robot (and optionally its arm) to an unfinalized plant.
 
     Args:
         plant: a MultibodyPlant, not yet finalized.
         arm: "none", "left" or "right".
         name: the model instance name (must be unique in the plant).
-        planar_base: attach the chassis to the world with a PlanarJoint
-            (x, y, yaw) named ``<name>_base``.
     """
     from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.multibody.tree import PlanarJoint
@@ -106,10 +104,9 @@ def add_wide_robot(plant, arm: str = "none", name: str = "robot", planar_base: b
                               [0.0, side * SHOULDER_Y, SHOULDER_Z])
         plant.WeldFrames(chassis.body_frame(),
                          plant.GetFrameByName("arm_root", arm_instance), X_CA)
-    base_joint = None
-    if planar_base:
-        base_joint = plant.AddJoint(PlanarJoint(f"{name}_base", plant.world_frame(),
-                                                chassis.body_frame(), damping=[0.0, 0.0, 0.0]))
+    # The chassis rides a PlanarJoint (x, y, yaw) named "<name>_base".
+    base_joint = plant.AddJoint(PlanarJoint(f"{name}_base", plant.world_frame(),
+                                            chassis.body_frame(), damping=[0.0, 0.0, 0.0]))
     return RobotModel(instance, arm_instance, chassis, wheel_joints, base_joint, arm)
 
 
@@ -230,7 +227,7 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
 
 @functools.lru_cache(maxsize=8)
 def _model_geometry(arm: str) -> tuple:
-    """(footprint vertices, δ, R, wheel radius, outlines) of the model with ``arm``."""
+    """(footprint vertices, outlines) of the shipped model with ``arm``."""
     from pydrake.geometry import SceneGraph
     from pydrake.multibody.plant import MultibodyPlant
 
@@ -239,11 +236,9 @@ def _model_geometry(arm: str) -> tuple:
     plant.RegisterAsSourceForSceneGraph(scene_graph)
     robot = add_wide_robot(plant, arm=arm)
     plant.Finalize()
-    layout = wheel_layout(plant, robot, scene_graph, max_wheel_speed=1.0)
     footprint = robot_footprint(plant, robot, scene_graph)
     footprint.setflags(write=False)
-    outlines = tuple(robot_outlines(plant, robot, scene_graph))
-    return footprint, layout.gradient_angle, layout.half_diagonal, layout.wheel_radius, outlines
+    return footprint, tuple(robot_outlines(plant, robot, scene_graph))
 
 
 def model_footprint(arm: str = "none") -> np.ndarray:
@@ -251,9 +246,15 @@ def model_footprint(arm: str = "none") -> np.ndarray:
     return _model_geometry(arm)[0]
 
 
+def body_half_depth(arm: str = "none") -> float:
+    """Half the shipped model's narrowest extent [m]: the largest |x| of its
+    footprint (the robot is narrowest front to back)."""
+    return float(np.max(np.abs(model_footprint(arm)[:, 0])))
+
+
 def model_outlines(arm: str = "none") -> list[np.ndarray]:
     """The floor outlines of the shipped model's collision geometry (frame R)."""
-    return list(_model_geometry(arm)[4])
+    return list(_model_geometry(arm)[1])
 
 
 def check_capsule_contains_body(capsule: Capsule, footprint, where: str = "robot.capsule"
@@ -273,15 +274,16 @@ def check_capsule_contains_body(capsule: Capsule, footprint, where: str = "robot
         f"(omit the capsule to use it).")
 
 
-def robot_capsule(robot_spec) -> Capsule:
-    """The controller's capsule for a :class:`fpm_drake.scenario.RobotSpec`.
-
-    The scenario's capsule if it gives one (checked to contain the model's
-    collision geometry, an error otherwise); else the smallest-area capsule
-    fitted to that geometry by :func:`fpm_drake.capsule.fit_capsule`.
-    """
-    footprint = model_footprint(robot_spec.arm)
-    if robot_spec.capsule is None:
+def capsule_for(footprint, capsule: Capsule | None, where: str = "robot.capsule") -> Capsule:
+    """The given capsule, checked to contain the footprint (an error
+    otherwise), or — if None — the smallest-area capsule fitted to it."""
+    if capsule is None:
         return fit_capsule(footprint)
-    check_capsule_contains_body(robot_spec.capsule, footprint)
-    return robot_spec.capsule
+    check_capsule_contains_body(capsule, footprint, where)
+    return capsule
+
+
+def robot_capsule(robot_spec) -> Capsule:
+    """The controller's capsule for a :class:`fpm_drake.scenario.RobotSpec`
+    (:func:`capsule_for` the shipped model's collision geometry)."""
+    return capsule_for(model_footprint(robot_spec.arm), robot_spec.capsule)

@@ -11,6 +11,7 @@ Safe behaviour, by case (documented in README "Reliability"):
   rotational PMF they count as an obstacle at the robot
   (:data:`fpm_drake.rotational.RANGE_UNKNOWN`); here, if most beams around
   the direction of motion are invalid, the robot does not translate;
+- **a non-finite pose or goal**: stop;
 - **close obstacles**: translation toward anything nearer the capsule than
   ``slow_clearance`` is scaled down, to zero at ``stop_clearance``; a
   rotation that would sweep the capsule nearer than ``stop_clearance`` to
@@ -27,10 +28,14 @@ from fpm_drake.capsule import Capsule, capsule_contour_on_grid
 from fpm_drake.directions import direction_grid, neighbourhood_indices
 from fpm_drake.planar_scene import valid_beams
 
-OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD = range(6)
+(OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
+ STOPPED_INVALID_INPUT) = range(7)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
                 STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
-                ROTATION_HELD: "rotation held"}
+                ROTATION_HELD: "rotation held",
+                STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal"}
+"""The status codes in the controllers' ``safety`` outputs (and the CSV's
+``safety_translation`` / ``safety_rotation`` columns)."""
 
 
 def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -> int:

@@ -505,13 +505,11 @@ class Scenario:
 
     def _check_free(self, where: str, pose, arm: str) -> None:
         """The robot's footprint at ``pose`` must not overlap an obstacle (at t = 0)."""
-        from fpm_drake.planar_scene import overlapping_obstacles
+        from fpm_drake.planar_scene import overlapping_obstacles, robot_to_world
         from fpm_drake.robot_model import model_outlines
 
         x, y, theta = pose
-        c, s = math.cos(theta), math.sin(theta)
-        polygons = [outline @ np.array([[c, s], [-s, c]]) + [x, y]
-                    for outline in model_outlines(arm)]
+        polygons = [robot_to_world(outline, pose) for outline in model_outlines(arm)]
         hits = overlapping_obstacles(self.world.planar_scene(0.0), polygons)
         if hits:
             raise ScenarioError(
@@ -625,31 +623,41 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
         raise ScenarioError(f"{source}: {error}") from None
     try:
         return scenario.validate()
-    except ScenarioError as error:
+    except ParameterError as error:  # ScenarioError included
         raise ScenarioError(f"{source}: {error}") from None
-    except ParameterError as error:
-        raise ScenarioError(f"{source}: {error}") from None
+
+
+def builtin_names(package: str) -> list[str]:
+    """The YAML files shipped in ``package`` (e.g. ``fpm_drake.diagrams``), by name."""
+    folder = importlib.resources.files(package)
+    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir()
+                  if p.name.endswith(".yaml"))
+
+
+def resolve_builtin(name_or_path: str, package: str, kind: str) -> Path:
+    """An existing file, or — for a bare name (no folder, no ``.yaml``) — the
+    built-in file of that name in ``package``. A path that does not exist is an
+    error, never silently replaced by a built-in of the same name."""
+    candidate = Path(name_or_path)
+    if candidate.exists():
+        return candidate
+    if candidate.parent == Path(".") and candidate.suffix == "":
+        resource = importlib.resources.files(package) / f"{candidate.name}.yaml"
+        if resource.is_file():
+            return Path(str(resource))
+    raise ScenarioError(f"{kind} '{name_or_path}' is neither a file nor a built-in {kind}; "
+                        f"built-in: {', '.join(builtin_names(package))}")
 
 
 def builtin_scenarios() -> list[str]:
     """Names of the scenario files shipped in ``diagrams/``."""
-    folder = importlib.resources.files("fpm_drake.diagrams")
-    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir()
-                  if p.name.endswith(".yaml"))
+    return builtin_names("fpm_drake.diagrams")
 
 
 def scenario_path(name_or_path: str) -> Path:
     """A scenario file: an existing path, or the name of a built-in scenario
     (the files of ``diagrams/``, installed with the package)."""
-    candidate = Path(name_or_path)
-    if candidate.exists():
-        return candidate
-    stem = candidate.name.removesuffix(".yaml")
-    resource = importlib.resources.files("fpm_drake.diagrams") / f"{stem}.yaml"
-    if resource.is_file():
-        return Path(str(resource))
-    raise ScenarioError(f"scenario '{name_or_path}' is neither a file nor a built-in "
-                        f"scenario; built-in: {', '.join(builtin_scenarios())}")
+    return resolve_builtin(name_or_path, "fpm_drake.diagrams", "scenario")
 
 
 def load_named_scenario(name_or_path: str) -> Scenario:

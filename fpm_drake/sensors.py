@@ -1,7 +1,7 @@
 """Sensing systems. Every one reads SceneGraph's ``query_object`` input port —
 never the plant's state of other bodies — and evaluates it afresh in each
-callback (the only memory, per context, is the frame an injected "frozen
-sensor" fault keeps repeating).
+callback (the only memory is the frame an injected "frozen sensor" fault
+keeps repeating, held in the context's state).
 
 - :class:`RangeSensor`: a planar scan of N beams from the robot centre.
 - :class:`ObstacleDetector`: circles (cylinders, spheres) within the range and
@@ -122,6 +122,31 @@ class SceneReader:
         return PlanarScene.concatenate([self._anchored, PlanarScene(circles, boxes)])
 
 
+FROZEN_PERIOD = 1e9
+"""[s] the period of the freeze event: it fires once, at ``freeze_at``."""
+
+
+def declare_freeze(system, freeze_at: float, unset_value, compute):
+    """For an injected "frozen sensor" fault: an abstract state that an event at
+    ``freeze_at`` fills with ``compute(context)``; from then on the output is
+    that value (:func:`frozen_value`). Returns the state index."""
+    index = system.DeclareAbstractState(AbstractValue.Make(unset_value))
+
+    def freeze(context, state):
+        state.get_mutable_abstract_state(index).set_value(compute(context))
+
+    system.DeclarePeriodicUnrestrictedUpdateEvent(FROZEN_PERIOD, freeze_at, freeze)
+    return index
+
+
+def frozen_value(system, context):
+    """The value captured by the freeze event, or None before it."""
+    if system._frozen is None:
+        return None
+    value = context.get_abstract_state(system._frozen).get_value()
+    return value if value.stamp > -math.inf else None
+
+
 def _query_object_port(system):
     return system.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
 
@@ -136,8 +161,9 @@ class RangeSensor(LeafSystem):
     dropped beam reads NaN: no valid return) are drawn from a generator seeded
     by (seed, time in µs), so a scan depends only on the seed and the time.
     Each scan carries its time (``stamp``). Injected faults: from
-    ``freeze_at`` on, the last frame is repeated (with its old stamp); from
-    ``blackout_at`` on, every beam reads NaN.
+    ``freeze_at`` on, the frame taken then is repeated (with its old stamp,
+    kept in the context's state); from ``blackout_at`` on, every beam reads
+    NaN.
 
     Input: ``query_object``. Outputs: ``ranges`` (N) and ``range_scan`` (a
     :class:`fpm_drake.planar_scene.RangeScan`, which also flags the beams that
@@ -150,8 +176,6 @@ class RangeSensor(LeafSystem):
         super().__init__()
         self._freeze_at = freeze_at
         self._blackout_at = blackout_at
-        # Per context: the frame a frozen sensor keeps repeating (fault injection).
-        self._last_scan = {}
         require_range("sensors.range_noise_std", noise_std, low=0.0)
         require_range("sensors.dropout_probability", dropout_probability, low=0.0, high=1.0)
         self._reader = reader
@@ -167,6 +191,11 @@ class RangeSensor(LeafSystem):
             lambda: AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))),
             self._calc_scan)
         self.ranges_output = self.DeclareVectorOutputPort("ranges", num_beams, self._calc_ranges)
+        self._frozen = None
+        if freeze_at >= 0.0:
+            # The frame taken at freeze_at, kept in the context's state.
+            self._frozen = declare_freeze(self, freeze_at, RangeScan(
+                np.zeros(num_beams), np.zeros(num_beams, bool), stamp=-math.inf), self._scan)
 
     @property
     def reader(self) -> SceneReader:
@@ -176,11 +205,11 @@ class RangeSensor(LeafSystem):
         return planar_pose(query_object.GetPoseInWorld(self._frame_id))
 
     def _calc_scan(self, context, output):
+        frozen = frozen_value(self, context)
+        output.set_value(frozen if frozen is not None else self._scan(context))
+
+    def _scan(self, context) -> RangeScan:
         t = context.get_time()
-        frozen = self._last_scan.get(id(context))
-        if 0.0 <= self._freeze_at <= t and frozen is not None:
-            output.set_value(frozen)  # frozen: the old frame, with its old stamp
-            return
         query_object = self.query_object_input.Eval(context)
         scan = range_scan(self._reader.read(query_object), self.robot_pose(query_object),
                           self._directions, self._max_range)
@@ -197,9 +226,7 @@ class RangeSensor(LeafSystem):
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
             scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR, t)
-        if self._freeze_at >= 0.0:
-            self._last_scan[id(context)] = scan
-        output.set_value(scan)
+        return scan
 
     def _calc_ranges(self, context, output):
         output.SetFromVector(self.scan_output.Eval(context).ranges)
@@ -213,22 +240,21 @@ class ObstacleDetector(LeafSystem):
     robot) reaches the translational PMF as the range scan's hit points, radius
     0 (DESIGN.md §6).
 
-    The detection carries the scan's stamp; while the scan is frozen (the same
-    frame) the detection is repeated, and a blind scan (no valid beam) detects
-    nothing.
+    The detection carries the scan's stamp; a blind scan (no valid beam)
+    detects nothing; with an injected freeze (``freeze_at``) the detection made
+    then is repeated, like the scan.
 
     Inputs: ``query_object``, ``range_scan``. Output: ``obstacles`` (a
     :class:`fpm_drake.planar_scene.DetectedObstacles`).
     """
 
     def __init__(self, reader: SceneReader, robot_frame_id, num_beams: int,
-                 sensing_range: float):
+                 sensing_range: float, freeze_at: float = -1.0):
         super().__init__()
         self._reader = reader
         self._frame_id = robot_frame_id
         self._directions = direction_grid(num_beams)
         self._sensing_range = sensing_range
-        self._last = {}  # per context: (the scan object, its detection)
         self.query_object_input = _query_object_port(self)
         self.scan_input = self.DeclareAbstractInputPort(
             "range_scan",
@@ -237,21 +263,21 @@ class ObstacleDetector(LeafSystem):
             "obstacles",
             lambda: AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)),
             self._calc_obstacles)
+        self._frozen = None
+        if freeze_at >= 0.0:
+            self._frozen = declare_freeze(self, freeze_at, DetectedObstacles(
+                np.zeros((0, 2)), np.zeros(0), 0, stamp=-math.inf), self._detect)
 
     def _calc_obstacles(self, context, output):
+        frozen = frozen_value(self, context)
+        output.set_value(frozen if frozen is not None else self._detect(context))
+
+    def _detect(self, context) -> DetectedObstacles:
         scan = self.scan_input.Eval(context)  # also gives the pose and time it was taken
-        last = self._last.get(id(context))
-        if last is not None and last[0] is scan:
-            output.set_value(last[1])  # the same (frozen) frame: the same detection
-            return
         if scan.valid_fraction == 0.0:  # blind: nothing is detected
-            detected = DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0, scan.stamp)
-        else:
-            scene = self._reader.read(self.query_object_input.Eval(context))
-            detected = detect_obstacles(scene, scan.X_WR, self._sensing_range, scan,
-                                        self._directions)
-        self._last[id(context)] = (scan, detected)
-        output.set_value(detected)
+            return DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0, scan.stamp)
+        scene = self._reader.read(self.query_object_input.Eval(context))
+        return detect_obstacles(scene, scan.X_WR, self._sensing_range, scan, self._directions)
 
 
 class ClearanceMonitor(LeafSystem):

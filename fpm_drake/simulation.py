@@ -36,6 +36,8 @@ from fpm_drake.directions import wrap_angle
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
+"""The values of summary.json's ``outcome`` (a run that has not ended otherwise
+is a "timeout")."""
 EXACT_CLEARANCE = 0.2
 """[m] the monitor evaluates the clearance after every step whenever it could be
 below this; farther away, only as often as the fastest possible approach
@@ -54,8 +56,10 @@ class ClosedLoop:
 
     Attributes:
         diagram: the Diagram named ``closed_loop``. Exported outputs:
-            ``robot_state``, ``robot_clearance``, ``wheel_speeds`` (the IK's
-            commands), ``query_object``.
+            ``robot_state``, ``goal`` (the current goal), ``robot_clearance``,
+            ``robot_closest`` (clearance and direction to the nearest
+            geometry), ``wheel_speeds`` (the IK's commands), ``query_object``,
+            and ``waypoints_reached`` on a patrol.
         world: the :class:`fpm_drake.world.World` inside it.
         translational, rotational, inverse_kinematics: the controller systems.
         loggers: name → VectorLogSink (see :data:`LOG_CHANNELS`).
@@ -231,19 +235,23 @@ def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, pa
 def closing_speed_bound(loop: ClosedLoop) -> float:
     """[m/s] an upper bound on how fast any point of the robot's body and any
     obstacle can approach each other: the wheels' speed limit over the
-    smaller of sin δ and cos δ (the fastest body speed eq. 23 allows), plus ω_max
-    times the body's reach, plus the fastest moving obstacle."""
-    wheels = loop.world.robots[0].wheels
-    body = wheels.max_wheel_speed / min(math.sin(wheels.gradient_angle),
-                                        math.cos(wheels.gradient_angle))
+    smaller of sin δ and cos δ (the fastest body speed eq. 23 allows), plus the
+    fastest spin times the body's reach, plus the fastest other robot (the
+    same bound with its own wheels) or moving obstacle."""
     from fpm_drake.robot_model import model_footprint
 
-    reach = float(np.max(np.hypot(*model_footprint(loop.scenario.robot.arm).T)))
-    spin = wheels.max_wheel_speed / wheels.half_diagonal * reach
+    def fastest_point(robot) -> float:
+        wheels = robot.wheels
+        body = wheels.max_wheel_speed / min(math.sin(wheels.gradient_angle),
+                                            math.cos(wheels.gradient_angle))
+        reach = float(np.max(np.hypot(*model_footprint(robot.setup.arm).T)))
+        return body + wheels.max_wheel_speed / wheels.half_diagonal * reach
+
+    robots = loop.world.robots
     movers = [max(math.hypot(*m.velocity), m.speed if m.waypoints else 0.0)
               for m in loop.scenario.world.moving_cylinders]
-    others = [body] * len(loop.scenario.other_robots)
-    return body + spin + max(movers + others + [0.0])
+    others = [fastest_point(robot) for robot in robots[1:]]
+    return fastest_point(robots[0]) + max(movers + others + [0.0])
 
 
 class RunMonitor:
@@ -419,6 +427,8 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
     """
     scenario = loop.scenario
     duration = scenario.simulation.duration
+    for controller in (loop.translational, loop.rotational):
+        controller.step_durations.clear()  # this run's timing only
     simulator = Simulator(loop.diagram)
     monitor = RunMonitor(loop)
     simulator.set_monitor(monitor)
@@ -427,7 +437,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
     start = time.perf_counter()
     simulator.Initialize()
     t = 0.0
-    while t < duration and monitor.outcome not in ("reached_goal", "collided", "stuck"):
+    while t < duration and monitor.outcome == "timeout":
         t = min(duration, t + 1.0)
         status = simulator.AdvanceTo(t)
         if progress_callback is not None:
@@ -477,13 +487,13 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
 
 def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict) -> dict:
     from fpm_drake.metrics import run_metrics
-    from fpm_drake.robot_model import model_footprint
+    from fpm_drake.robot_model import body_half_depth
 
     translational = loop.translational.step_durations
     rotational = loop.rotational.step_durations
     steps = min(len(translational), len(rotational))
     per_step = np.add(translational[:steps], rotational[:steps])
-    half_depth = float(np.max(np.abs(model_footprint(loop.scenario.robot.arm)[:, 0])))
+    half_depth = body_half_depth(loop.scenario.robot.arm)
     return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth)
 
 

@@ -201,7 +201,8 @@ def triangle_pmf(directions, peak_direction: float, peak: float, trough: float) 
 def goal_pmf(directions, p_RG, epsilon: float, eta: float) -> np.ndarray:
     """μ_g^t, eqs. (12)–(13): triangle toward the goal at ``p_RG`` (robot frame).
 
-    At the goal itself g_a = 0, so the PMF is identically 0 (the robot stops).
+    At the goal itself g_a = 0, so the PMF is identically 0 and eq. (15)
+    gives v_out = v_min (the robot stops with the default v_min = 0).
     """
     g_x, g_y = float(p_RG[0]), float(p_RG[1])
     g_a, g_b = goal_heights(math.hypot(g_x, g_y), epsilon, eta)

@@ -12,6 +12,7 @@ sensors, with these ports exported (for the robot named ``robot``):
 ``robot_range_scan``           output, the scan as a RangeScan (abstract)
 ``robot_obstacles``            output, detected obstacles (abstract DetectedObstacles)
 ``robot_clearance``            output, min signed distance body ↔ world [m]
+``robot_closest``              output, [clearance, u_x, u_y]: u toward the nearest geometry
 ``query_object``               output, SceneGraph's query object
 ``moving_obstacle_positions``  output, [x, y] of each moving cylinder (if any)
 =============================  =====================================================
@@ -56,13 +57,13 @@ from pydrake.multibody.plant import (
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
 
-from fpm_drake.capsule import Capsule, fit_capsule
+from fpm_drake.capsule import Capsule
 from fpm_drake.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
 from fpm_drake.parameters import OmniWheelParams
 from fpm_drake.robot_model import (
     RobotModel,
     add_wide_robot,
-    check_capsule_contains_body,
+    capsule_for,
     robot_collision_vertices,
     robot_footprint,
     wheel_layout,
@@ -474,12 +475,8 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
     inspector = scene_graph.model_inspector()
     world_robots = []
     for setup, model in zip(robots, models):
-        footprint = robot_footprint(plant, model, scene_graph)
-        capsule = setup.capsule
-        if capsule is None:
-            capsule = fit_capsule(footprint)
-        else:
-            check_capsule_contains_body(capsule, footprint, where=f"{setup.name}.capsule")
+        capsule = capsule_for(robot_footprint(plant, model, scene_graph), setup.capsule,
+                              where=f"{setup.name}.capsule")
         wheels = wheel_layout(plant, model, scene_graph, setup.drive.max_wheel_speed)
         world_robots.append(WorldRobot(setup, model, capsule, wheels,
                                        model.collision_geometries()))
@@ -543,7 +540,7 @@ def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | Non
             sensors.dropout_probability, sensors.seed + i, sensors.freeze_at,
             sensors.blackout_at))
         detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
-            reader, frame_id, num_beams, sensing_range))
+            reader, frame_id, num_beams, sensing_range, sensors.freeze_at))
         clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
             robot.geometry_ids, moving.geometry_ids, sensors.clearance_max_distance))
         for system in (ranges, detector, clearance):

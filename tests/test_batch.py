@@ -93,3 +93,38 @@ def test_suite_files_are_checked(tmp_path):
         load_suite(bad)
     with pytest.raises(ScenarioError, match="built-in: .*smoke"):
         load_suite("no_such_suite")
+
+
+def test_suite_mistakes_are_named(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nentries: [{family: gap, params: {width: 1.0, seed: 3}}]\n")
+    with pytest.raises(ScenarioError, match=r"entries\[0\].params.seed: the suite sets this"):
+        load_suite(bad)
+    with pytest.raises(ScenarioError, match="neither a file nor a built-in suite"):
+        load_suite(tmp_path / "typo" / "smoke.yaml")  # not silently the built-in smoke
+    with pytest.raises(ScenarioError, match="workers must be an integer >= 1"):
+        run_suite(TINY, tmp_path / "w", workers=0, progress=False)
+
+
+def test_text_options_are_typed(tmp_path):
+    from fpm_drake.batch import expand_suite
+
+    for flag, walls in (("false", 0), ("true", 2)):
+        suite = Suite(name="opt", entries=[SuiteEntry(
+            family="gap", params={"width": 1.2}, options={"side_walls": flag})])
+        task = expand_suite(suite, tmp_path)[0]
+        assert task.parameters["side_walls"] is (flag == "true")
+        assert len(task.scenario.world.walls) == walls
+
+
+def test_a_failing_run_becomes_an_error_row(tmp_path, monkeypatch):
+    import fpm_drake.simulation as simulation
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("solver exploded")
+
+    monkeypatch.setattr(simulation, "simulate", boom)
+    result = run_suite(TINY, tmp_path, progress=False, serial=True)
+    assert len(result.rows) == 6 and all(r["outcome"] == "error" for r in result.rows)
+    assert "solver exploded" in result.rows[0]["error"]
+    assert not any((tmp_path / "runs").glob("*/summary.json"))  # a rerun will retry them

@@ -273,3 +273,32 @@ def test_safety_campaign_at_ci_size():
     assert result["runs"] == 200
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
+
+
+@pytest.mark.parametrize("bad", ["pose", "goal"])
+def test_controllers_hold_the_robot_on_a_non_finite_pose_or_goal(bad):
+    from pydrake.common.value import AbstractValue
+    from pydrake.systems.analysis import Simulator
+
+    from fpm_drake.controllers import FpmRotationalController, FpmTranslationalController
+    from fpm_drake.planar_scene import DetectedObstacles, RangeScan
+    from fpm_drake.safety import STOPPED_INVALID_INPUT
+
+    params = FpmParams()
+    state = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    goal = np.array([4.0, 0.0, 0.0])
+    (state if bad == "pose" else goal)[0] = math.nan
+    for controller in (FpmTranslationalController(params), FpmRotationalController(params)):
+        context = controller.CreateDefaultContext()
+        controller.scan_input.FixValue(context, AbstractValue.Make(
+            RangeScan(np.full(360, 4.0), np.zeros(360, dtype=bool))))
+        if isinstance(controller, FpmTranslationalController):
+            controller.obstacles_input.FixValue(context, AbstractValue.Make(
+                DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        controller.robot_state_input.FixValue(context, state)
+        controller.goal_input.FixValue(context, goal)
+        Simulator(controller, context).Initialize()  # the initialization event decides
+        command = controller.command_output.Eval(context)
+        speeds = command[:2] if isinstance(controller, FpmTranslationalController) else command[:1]
+        np.testing.assert_array_equal(speeds, 0.0)
+        assert controller.safety_output.Eval(context)[0] == STOPPED_INVALID_INPUT

@@ -182,3 +182,16 @@ def test_hysteresis_commits_to_the_previous_side():
     assert defuzzify(GRID, mu, 0.0, previous_direction=GRID[268], hysteresis=0.0) == 90
     mu[270] = 0.40  # now clearly worse: switch
     assert defuzzify(GRID, mu, 0.0, previous_direction=GRID[268], hysteresis=0.05) == 90
+
+
+def test_blocked_arcs_of_an_obstacle_straight_ahead():
+    from fpm_drake.translational import obstacle_blocked_arcs
+
+    # A column 3 m ahead: D = 0.3 + 0.3 + 0.3; from P_L = (0, 0.3) the bearing is
+    # −atan(0.3/3) and the half width asin(0.9/‖P_L Q‖); the arc is their hull.
+    bearing, low, high = obstacle_blocked_arcs(PAPER, [[3.0, 0.0]], [0.3], 0.3)
+    distance = math.hypot(3.0, 0.3)
+    half = math.asin(0.9 / distance)
+    assert bearing[0] == pytest.approx(0.0)
+    assert high[0] == pytest.approx(math.atan2(0.3, 3.0) + half)
+    assert low[0] == pytest.approx(-high[0])
