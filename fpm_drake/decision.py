@@ -6,6 +6,7 @@ for one control step; the Drake controllers call the two halves separately.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ from fpm_drake.planar_scene import (
 )
 from fpm_drake.rotational import RotationalDecision, rotational_decision
 from fpm_drake.translational import TranslationalDecision, translational_decision
-from fpm_drake.validation import require_finite
+from fpm_drake.validation import ParameterError
 
 
 @dataclass
@@ -68,8 +69,9 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         directions: the grid (computed from ``params`` if None).
         previous_direction_R: previous φ_out, current robot frame.
     """
-    require_finite("p_RG", p_RG)
-    require_finite("goal_heading_R", goal_heading_R)
+    if not (math.isfinite(p_RG[0]) and math.isfinite(p_RG[1]) and math.isfinite(goal_heading_R)):
+        raise ParameterError(f"p_RG and goal_heading_R must be finite (got {p_RG!r}, "
+                             f"{goal_heading_R!r})")
     if directions is None:
         directions = direction_grid(params.num_directions)
     translational = translational_decision(directions, params.capsule, obstacles.p_RQ,

@@ -302,3 +302,14 @@ def test_controllers_hold_the_robot_on_a_non_finite_pose_or_goal(bad):
         speeds = command[:2] if isinstance(controller, FpmTranslationalController) else command[:1]
         np.testing.assert_array_equal(speeds, 0.0)
         assert controller.safety_output.Eval(context)[0] == STOPPED_INVALID_INPUT
+
+
+def test_decide_rejects_a_non_finite_goal():
+    from fpm_drake.decision import decide
+    from fpm_drake.planar_scene import DetectedObstacles
+
+    obstacles = DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)
+    with pytest.raises(ValueError, match="p_RG and goal_heading_R must be finite"):
+        decide(FpmParams(), obstacles, np.full(360, 4.0), np.array([math.nan, 0.0]), 0.0)
+    with pytest.raises(ValueError, match="must be finite"):
+        decide(FpmParams(), obstacles, np.full(360, 4.0), np.array([1.0, 0.0]), math.inf)
