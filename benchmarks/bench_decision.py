@@ -3,7 +3,7 @@
     python benchmarks/bench_decision.py [--repeats 2000] [--json]
 
 For N directions and n obstacles (random circles around the robot, a random
-range profile), it reports the median wall time of `fpm_drake.decision.decide`
+range profile), it reports the median wall time of `fpm_drake.fpm.decision.decide`
 over many runs, and a least-squares fit t ≈ c0 + c1·N + c2·n·N that shows the
 cost is linear in obstacles × directions.
 """
@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from fpm_drake.decision import decide
-from fpm_drake.directions import direction_grid
-from fpm_drake.parameters import FpmParams
-from fpm_drake.planar_scene import DetectedObstacles
+from fpm_drake.fpm.decision import decide
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.parameters import FpmParams
+from fpm_drake.fpm.planar_scene import DetectedObstacles
 
 
 def median_decision_time(num_directions: int, num_obstacles: int, repeats: int,

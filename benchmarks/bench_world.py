@@ -20,9 +20,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from fpm_drake.directions import direction_grid
-from fpm_drake.kinematics import inverse_kinematics
-from fpm_drake.planar_scene import range_scan
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.kinematics import inverse_kinematics
+from fpm_drake.fpm.planar_scene import range_scan
 from fpm_drake.scenario import load_scenario
 from fpm_drake.world import make_world
 

@@ -33,7 +33,6 @@ from fpm_drake.batch import (  # noqa: E402
     SuiteEntry,
     aggregates_markdown,
     gap_sweep,
-    gap_sweep_figure,
     gap_sweep_markdown,
     load_suite,
     run_suite,
@@ -80,7 +79,7 @@ def section_decision(quick: bool) -> str:
     return (header("One FPM decision (translation + rotation)",
                    f"python benchmarks/bench_decision.py --repeats {repeats}")
             + "\nRandom circles around the robot, a random range profile, the goal ahead; "
-              "`fpm_drake.decision.decide`, median over the repeats.\n\n" + "\n".join(table)
+              "`fpm_drake.fpm.decision.decide`, median over the repeats.\n\n" + "\n".join(table)
             + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles — {at[(360, 10)]:.0f} µs "
               f"({'met' if at[(360, 10)] <= 100 else 'NOT met'}); ≤ 300 µs with 100 — "
               f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}). "
@@ -189,11 +188,11 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
             + aggregates_markdown(result.aggregates) + "\n")
     sweep = gap_sweep(result.rows)
     if sweep and name == "gap_sweep":
-        from fpm_drake.plotting import _pyplot
+        from fpm_drake.plotting import gap_sweep_figure, pyplot
 
         figure = gap_sweep_figure(sweep)
         figure.savefig(ROOT / "benchmarks" / "gap_sweep.png", dpi=110)
-        _pyplot().close(figure)
+        pyplot().close(figure)
         text += ("\nThe narrowest gap passed *through* (the path crosses the gap line inside "
                  "the opening, no collision); plot: `benchmarks/gap_sweep.png`.\n\n"
                  + gap_sweep_markdown(sweep) + "\n")

@@ -22,13 +22,11 @@ import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
+from fpm_drake.fpm.parameters import METHODS
+from fpm_drake.fpm.validation import require_choice
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
 from fpm_drake.metrics import wilson_interval
-from fpm_drake.parameters import METHODS
-from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, _check_keys, resolve_builtin
-from fpm_drake.validation import require_choice
+from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, check_keys, resolve_builtin
 
 RESERVED_PARAMETERS = {"seed", "method", "mode"}
 """Generator arguments a suite sets itself (seeds, methods, mode)."""
@@ -103,7 +101,7 @@ def load_suite(name_or_path: str) -> Suite:
 
     path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
     text = path.read_text()
-    _check_keys(yaml.safe_load(text) or {}, Suite, "")
+    check_keys(yaml.safe_load(text) or {}, Suite, "")
     try:
         suite = yaml_load_typed(schema=Suite, data=text)
     except (RuntimeError, ValueError, TypeError, AssertionError) as error:
@@ -422,27 +420,6 @@ def gap_sweep_markdown(sweep) -> str:
         lines.append(f"| {s['family']} ({s['kind']}) | {s['method']} | {s['widths_tried']} | "
                      f"{narrowest} | {from_all} | {s['body_limit_m']:.2f} |")
     return "\n".join(lines)
-
-
-def gap_sweep_figure(sweep):
-    """Success against gap width per method, with the body's geometric limit."""
-    from fpm_drake.plotting import _pyplot
-
-    plt = _pyplot()
-    figure, ax = plt.subplots(figsize=(8, 4), layout="constrained")
-    for i, s in enumerate(sweep):
-        widths = [w for w, _ in s["points"]]
-        passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
-        ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
-                label=f"{s['family']} ({s['kind']}), {s['method']}")
-    depth = body_depth()
-    ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.1f} m")
-    ax.set_xlabel("gap width (clear, surface to surface) [m]")
-    ax.set_ylabel("passed through (1) / not (0)")
-    ax.set_yticks([0, 1])
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    return figure
 
 
 def comparable(summary_row: dict) -> dict:

@@ -11,7 +11,7 @@ import json
 import math
 import sys
 
-from fpm_drake.validation import ParameterError
+from fpm_drake.fpm.validation import ParameterError
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
 DEFAULT_SIMULATE_SCENARIO = "paper_gap_method_2"
@@ -27,7 +27,7 @@ def _print_decision(scenario, summary: dict) -> None:
 
 
 def cmd_decide(args) -> int:
-    from fpm_drake.decision import decide_in_scene
+    from fpm_drake.fpm.decision import decide_in_scene
     from fpm_drake.robot_model import robot_capsule
     from fpm_drake.scenario import load_named_scenario
 
@@ -116,7 +116,7 @@ def cmd_plot(args) -> int:
     from pathlib import Path
 
     from fpm_drake.export import load_run
-    from fpm_drake.plotting import COMPARISON_PNG, _pyplot, comparison_figure, write_figures
+    from fpm_drake.plotting import COMPARISON_PNG, comparison_figure, pyplot, write_figures
 
     run_dir = Path(args.run)
     if not (run_dir / "trajectory.csv").is_file():
@@ -131,7 +131,7 @@ def cmd_plot(args) -> int:
         other = load_run(args.compare)
         figure = comparison_figure(other, result, every=args.every or 1.0)
         figure.savefig(run_dir / COMPARISON_PNG, dpi=110)
-        _pyplot().close(figure)
+        pyplot().close(figure)
         written.append(run_dir / COMPARISON_PNG)
     for path in written:
         print(path)
@@ -144,7 +144,6 @@ def cmd_batch(args) -> int:
     from fpm_drake.batch import (
         aggregates_markdown,
         gap_sweep,
-        gap_sweep_figure,
         gap_sweep_markdown,
         load_suite,
         run_suite,
@@ -163,12 +162,12 @@ def cmd_batch(args) -> int:
     print(aggregates_markdown(result.aggregates))
     sweep = gap_sweep(result.rows)
     if sweep:
-        from fpm_drake.plotting import _pyplot
+        from fpm_drake.plotting import gap_sweep_figure, pyplot
 
         (out_dir / "gap_sweep.md").write_text(gap_sweep_markdown(sweep) + "\n")
         figure = gap_sweep_figure(sweep)
         figure.savefig(out_dir / "gap_sweep.png", dpi=110)
-        _pyplot().close(figure)
+        pyplot().close(figure)
         print()
         print(gap_sweep_markdown(sweep))
     return 0

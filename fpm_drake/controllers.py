@@ -3,8 +3,8 @@
 Both controllers are periodic discrete-update systems (sample and hold at the
 control period, no direct feedthrough) whose outputs are state output ports.
 An initialization event makes the first decision at t = 0, so the held
-command is valid from the start. The math is in :mod:`fpm_drake.translational`,
-:mod:`fpm_drake.rotational` and :mod:`fpm_drake.kinematics`.
+command is valid from the start. The math is in :mod:`fpm_drake.fpm.translational`,
+:mod:`fpm_drake.fpm.rotational` and :mod:`fpm_drake.fpm.kinematics`.
 
 Robot state vectors are ``[x, y, θ, v_x, v_y, ω]`` in the world frame; goals
 are ``[x, y, θ]``.
@@ -19,12 +19,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from fpm_drake.directions import direction_grid, wrap_angle
-from fpm_drake.kinematics import motor_response, saturate_twist
-from fpm_drake.parameters import FpmParams, OmniWheelParams
-from fpm_drake.planar_scene import DetectedObstacles, RangeScan
-from fpm_drake.rotational import rotational_decision
-from fpm_drake.safety import (
+from fpm_drake.fpm.directions import direction_grid, wrap_angle
+from fpm_drake.fpm.kinematics import motor_response, saturate_twist
+from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
+from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
+from fpm_drake.fpm.rotational import rotational_decision
+from fpm_drake.fpm.safety import (
     OK,
     ROTATION_HELD,
     STOPPED_INVALID_INPUT,
@@ -32,7 +32,7 @@ from fpm_drake.safety import (
     sensor_fault,
     translation_scale,
 )
-from fpm_drake.translational import translational_decision
+from fpm_drake.fpm.translational import translational_decision
 
 TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
 """Entries of the translational controller's ``command`` output: v_x, v_y
@@ -40,7 +40,7 @@ TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
 θ + φ_out in the world frame (NaN before the first decision)."""
 SAFETY_STATUS = ("status", "scale")
 """Entries of the controllers' ``safety`` output: the governor's status code
-(:data:`fpm_drake.safety.STATUS_NAMES`) and the factor applied to the command."""
+(:data:`fpm_drake.fpm.safety.STATUS_NAMES`) and the factor applied to the command."""
 ROTATIONAL_COMMAND = ("omega", "phi_ori", "target_heading", "desired_heading")
 """Entries of the rotational controller's ``command`` output: ω [rad/s], φ_ori
 (robot frame), the target orientation θ + φ_ori in the world frame, and the
@@ -103,7 +103,7 @@ def _declare_scan_input(system, num_beams: int):
 def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
     """(p_RG, goal heading relative to the robot) from world-frame vectors:
     p_RG = R_WRᵀ(p_WG − p_WR) (the scalar form of
-    :func:`fpm_drake.planar_scene.world_to_robot`)."""
+    :func:`fpm_drake.fpm.planar_scene.world_to_robot`)."""
     theta = float(robot_state[2])
     c, s = math.cos(theta), math.sin(theta)
     d_x, d_y = float(goal[0]) - float(robot_state[0]), float(goal[1]) - float(robot_state[1])
@@ -177,7 +177,7 @@ class FpmTranslationalController(_FpmController):
     """Translational FPM (eqs. 4–15) at the control rate.
 
     The commanded velocity is eq. (15)'s, scaled by the safety governor
-    (:func:`fpm_drake.safety.translation_scale`; a stale or blind scan stops
+    (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan stops
     the robot); ``v_out`` stays eq. (15)'s value.
 
     Inputs: ``obstacles`` (DetectedObstacles, robot frame), ``range_scan``,
@@ -238,10 +238,10 @@ class FpmRotationalController(_FpmController):
     ``mu_obstacle``, ``mu_mix`` and ``h`` on the grid (paper Fig. 9);
     ``safety`` — [status, scale]: ω is held at 0 on a stale or blind scan or
     when turning would sweep the capsule into something
-    (:func:`fpm_drake.safety.rotation_allowed`).
+    (:func:`fpm_drake.fpm.safety.rotation_allowed`).
 
     The previous target heading (world frame) is kept in the state for the
-    hysteresis of :func:`fpm_drake.rotational.choose_orientation_index`. With
+    hysteresis of :func:`fpm_drake.fpm.rotational.choose_orientation_index`. With
     rotation disabled (Method I) ω stays 0.
     """
 
@@ -312,7 +312,7 @@ class OmniWheelInverseKinematics(LeafSystem):
     those three realise any twist of eq. (23) on their own (their rows are
     independent), so the base keeps holonomic control. A *seized* wheel does:
     at every control step the measured speeds are compared with the motor
-    model's prediction (:func:`fpm_drake.kinematics.motor_response`); a wheel
+    model's prediction (:func:`fpm_drake.fpm.kinematics.motor_response`); a wheel
     that stands still twice in a row while it should turn is seized, and the
     robot is stopped (its base can no longer follow the command).
 

@@ -16,11 +16,29 @@ from __future__ import annotations
 import csv
 import json
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from fpm_drake.simulation import RunResult
+
+@dataclass
+class RunResult:
+    """A finished run.
+
+    Attributes:
+        summary: the content of ``summary.json``.
+        trajectory: column name → array, sampled at the log period.
+        pmfs: PMF channel → (steps, N) array, plus ``pmf_t`` (empty if not logged).
+        scenario: the scenario as run (method and mode applied).
+    """
+
+    summary: dict
+    trajectory: dict
+    pmfs: dict = field(default_factory=dict)
+    scenario: object = None
+
+
 
 CSV_NAME = "trajectory.csv"
 NPZ_NAME = "trajectory.npz"

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from fpm_drake.fpm.validation import require_choice, require_range
 from fpm_drake.scenario import (
     BoxSpec,
     ControllerSpec,
@@ -35,7 +36,6 @@ from fpm_drake.scenario import (
     WallSpec,
     WorldSpec,
 )
-from fpm_drake.validation import require_choice, require_range
 
 KEEP_FREE_RADIUS = 1.2
 """[m] no generated obstacle comes closer than this to the start or the goal

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from fpm_drake.planar_scene import PlanarScene, world_to_robot
+from fpm_drake.fpm.planar_scene import PlanarScene, world_to_robot
 
 GRID_RESOLUTION = 0.1
 """[m] cell size of the shortest-path grid."""
@@ -148,7 +148,7 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
 def fault_metrics(trajectory) -> dict:
     """What the safety layer did: how long the governor held the robot still
     for a sensor fault, and whether (and when) a seized wheel stopped it."""
-    from fpm_drake.safety import STOPPED_BLACKOUT, STOPPED_STALE
+    from fpm_drake.fpm.safety import STOPPED_BLACKOUT, STOPPED_STALE
 
     t = np.asarray(trajectory["t"])
     dt = np.diff(t, append=t[-1]) if len(t) else t

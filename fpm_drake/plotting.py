@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fpm_drake.capsule import Capsule, capsule_contour
-from fpm_drake.directions import direction_grid
-from fpm_drake.planar_scene import robot_to_world
+from fpm_drake.fpm.capsule import Capsule, capsule_outline
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.planar_scene import robot_to_world
 from fpm_drake.robot_model import model_outlines
 
 TRAJECTORY_PNG = "trajectory.png"
@@ -27,7 +27,8 @@ OBSTACLE_COLOUR = "0.45"
 SAFETY_COLOUR = "0.6"
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot, imported on first use with the configured backend."""
     import matplotlib
 
     matplotlib.use(matplotlib.get_backend())  # respects MPLBACKEND (Agg in tests)
@@ -39,13 +40,6 @@ def _pyplot():
 def _pose_at(trajectory, t: float) -> np.ndarray:
     k = int(np.argmin(np.abs(trajectory["t"] - t)))
     return np.array([trajectory["x"][k], trajectory["y"][k], trajectory["theta"][k]])
-
-
-def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
-    """(num_points, 2) points of the capsule boundary in the robot frame (eq. 1)."""
-    psi = direction_grid(max(num_points, 36))
-    length = capsule_contour(capsule, psi)
-    return np.column_stack([length * np.cos(psi), length * np.sin(psi)])
 
 
 def draw_world(ax, scenario, t: float = 0.0) -> None:
@@ -112,7 +106,7 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
 
 def trajectory_figure(result, every: float = 1.0):
     """One run: path, footprint and capsule every ``every`` s, time colour bar."""
-    plt = _pyplot()
+    plt = pyplot()
     figure, ax = plt.subplots(figsize=(9, 6), layout="constrained")
     path = draw_trajectory(ax, result, every)
     figure.colorbar(path, ax=ax, label="time [s]")
@@ -122,7 +116,7 @@ def trajectory_figure(result, every: float = 1.0):
 
 def comparison_figure(result_a, result_b, every: float = 1.0):
     """Two runs side by side (e.g. Method I vs Method II), shared axes and colour bar."""
-    plt = _pyplot()
+    plt = pyplot()
     figure, axes = plt.subplots(1, 2, figsize=(15, 6), sharex=True, sharey=True,
                                 layout="constrained")
     paths = [draw_trajectory(ax, result, every) for ax, result in zip(axes, (result_a,
@@ -151,7 +145,7 @@ def decision_figure(result, t: float | None = None):
     is CCW from the front; the top axis gives the paper's clockwise angle."""
     if not result.pmfs:
         raise ValueError("this run has no PMF log (it was run with log_pmfs=False)")
-    plt = _pyplot()
+    plt = pyplot()
     step = decision_step(result, t)
     t_step = float(result.pmfs["pmf_t"][step])
     n = result.pmfs["translational_mu_mix"].shape[1]
@@ -182,7 +176,7 @@ def decision_figure(result, t: float | None = None):
 
 def time_series_figure(result):
     """Speed, ω, heading, clearance and wheel speeds over time."""
-    plt = _pyplot()
+    plt = pyplot()
     tr = result.trajectory
     figure, axes = plt.subplots(5, 1, figsize=(9, 10), sharex=True, layout="constrained")
     axes[0].plot(tr["t"], np.hypot(tr["vx"], tr["vy"]), label="actual")
@@ -211,7 +205,7 @@ def time_series_figure(result):
 def write_figures(result, out_dir, every: float = 1.0, t: float | None = None) -> list[Path]:
     """Writes trajectory.png, time_series.png and (if PMFs were logged)
     decision.png into ``out_dir``; returns their paths."""
-    plt = _pyplot()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures = [(TRAJECTORY_PNG, trajectory_figure(result, every)),
@@ -224,3 +218,24 @@ def write_figures(result, out_dir, every: float = 1.0, t: float | None = None) -
         plt.close(figure)
         written.append(out / name)
     return written
+
+
+def gap_sweep_figure(sweep):
+    """Success against gap width per method, with the body's geometric limit."""
+    from fpm_drake.batch import body_depth
+
+    plt = pyplot()
+    figure, ax = plt.subplots(figsize=(8, 4), layout="constrained")
+    for i, s in enumerate(sweep):
+        widths = [w for w, _ in s["points"]]
+        passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
+        ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
+                label=f"{s['family']} ({s['kind']}), {s['method']}")
+    depth = body_depth()
+    ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.1f} m")
+    ax.set_xlabel("gap width (clear, surface to surface) [m]")
+    ax.set_ylabel("passed through (1) / not (0)")
+    ax.set_yticks([0, 1])
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return figure

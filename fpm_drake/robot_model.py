@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fpm_drake.capsule import Capsule, capsule_contains, capsule_signed_distance, fit_capsule
-from fpm_drake.parameters import OmniWheelParams
-from fpm_drake.validation import ParameterError
+from fpm_drake.fpm.capsule import Capsule, capsule_contains, capsule_signed_distance, fit_capsule
+from fpm_drake.fpm.parameters import OmniWheelParams
+from fpm_drake.fpm.validation import ParameterError
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 ROBOT_URL = "package://fpm_drake/wide_robot.sdf"

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.parameters import (
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.parameters import (
     METHODS,
     FpmParams,
     RotationalParams,
@@ -28,8 +28,8 @@ from fpm_drake.parameters import (
     TranslationalParams,
     method_params,
 )
-from fpm_drake.planar_scene import PlanarScene
-from fpm_drake.validation import ParameterError, require_choice, require_finite, require_range
+from fpm_drake.fpm.planar_scene import PlanarScene
+from fpm_drake.fpm.validation import ParameterError, require_choice, require_finite, require_range
 
 
 class ScenarioError(ParameterError):
@@ -298,7 +298,7 @@ class GoalSpec:
 
 @dataclass
 class ControllerSpec:
-    """FPM settings (see :class:`fpm_drake.parameters.FpmParams`)."""
+    """FPM settings (see :class:`fpm_drake.fpm.parameters.FpmParams`)."""
 
     num_directions: int = 360
     control_period: float = 0.05
@@ -505,7 +505,7 @@ class Scenario:
 
     def _check_free(self, where: str, pose, arm: str) -> None:
         """The robot's footprint at ``pose`` must not overlap an obstacle (at t = 0)."""
-        from fpm_drake.planar_scene import overlapping_obstacles, robot_to_world
+        from fpm_drake.fpm.planar_scene import overlapping_obstacles, robot_to_world
         from fpm_drake.robot_model import model_outlines
 
         x, y, theta = pose
@@ -538,7 +538,7 @@ class Scenario:
         return method_params(method or self.method, base)
 
 
-def _check_keys(data, schema, path: str) -> None:
+def check_keys(data, schema, path: str) -> None:
     """Rejects YAML keys the schema does not have, mappings that lack a key the
     schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), and values
     of the wrong kind (a word for a number, a mapping for a list), naming the
@@ -548,19 +548,19 @@ def _check_keys(data, schema, path: str) -> None:
     if origin is typing.Union or origin is types.UnionType:  # X | None
         inner = [a for a in args if a is not type(None)]
         if data is not None and len(inner) == 1:
-            _check_keys(data, inner[0], path)
+            check_keys(data, inner[0], path)
         return
     if origin is list:
         if not isinstance(data, list):
             raise ScenarioError(f"{path} must be a list (got {data!r})")
         for i, item in enumerate(data):
-            _check_keys(item, args[0], f"{path}[{i}]")
+            check_keys(item, args[0], f"{path}[{i}]")
         return
     if origin is dict:
         if not isinstance(data, dict):
             raise ScenarioError(f"{path} must be a mapping (got {data!r})")
         for key, item in data.items():
-            _check_keys(item, args[1], f"{path}.{key}")
+            check_keys(item, args[1], f"{path}.{key}")
         return
     if schema is bool:
         if not isinstance(data, bool):
@@ -588,7 +588,7 @@ def _check_keys(data, schema, path: str) -> None:
             if key not in names:
                 raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
                                     f"{', '.join(names)}")
-            _check_keys(value, hints[key], where)
+            check_keys(value, hints[key], where)
         for key in getattr(schema, "REQUIRED_KEYS", ()):
             if key not in data:
                 where = f"{path}.{key}" if path else key
@@ -614,7 +614,7 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
         raise ScenarioError(f"{source}: not valid YAML: {error}") from None
     if raw is None:
         raw = {}
-    _check_keys(raw, Scenario, "")
+    check_keys(raw, Scenario, "")
     from pydrake.common.yaml import yaml_load_typed
 
     try:

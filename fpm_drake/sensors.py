@@ -10,7 +10,7 @@ keeps repeating, held in the context's state).
   collision geometry and everything else — the ground truth for "no collision".
 
 Drake has no ray-cast query, so the scan is computed exactly in numpy
-(:mod:`fpm_drake.planar_scene`) from the poses the query object reports and
+(:mod:`fpm_drake.fpm.planar_scene`) from the poses the query object reports and
 the shapes the inspector knows; anchored geometry is converted once.
 """
 
@@ -23,15 +23,15 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Cylinder, HalfSpace, QueryObject, Role, Sphere
 from pydrake.systems.framework import LeafSystem
 
-from fpm_drake.directions import direction_grid
-from fpm_drake.planar_scene import (
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.planar_scene import (
     DetectedObstacles,
     PlanarScene,
     RangeScan,
     detect_obstacles,
     range_scan,
 )
-from fpm_drake.validation import ParameterError, require_range
+from fpm_drake.fpm.validation import ParameterError, require_range
 
 UPRIGHT_TOLERANCE = 1e-6
 """|1 − z_G·z_W| below which a cylinder counts as upright (a circle in the plane)."""
@@ -155,7 +155,7 @@ class RangeSensor(LeafSystem):
     """A planar scan of N beams from the robot centre, capped at ``max_range``.
 
     Beam k points along the robot-frame grid direction ψ_k of
-    :func:`fpm_drake.directions.direction_grid`, so the scan is the range
+    :func:`fpm_drake.fpm.directions.direction_grid`, so the scan is the range
     profile d(ψ) of eqs. (16)–(17). Optional seeded Gaussian noise (σ
     ``noise_std``) and drop-outs (probability ``dropout_probability``; a
     dropped beam reads NaN: no valid return) are drawn from a generator seeded
@@ -166,7 +166,7 @@ class RangeSensor(LeafSystem):
     NaN.
 
     Input: ``query_object``. Outputs: ``ranges`` (N) and ``range_scan`` (a
-    :class:`fpm_drake.planar_scene.RangeScan`, which also flags the beams that
+    :class:`fpm_drake.fpm.planar_scene.RangeScan`, which also flags the beams that
     hit a non-circle).
     """
 
@@ -245,7 +245,7 @@ class ObstacleDetector(LeafSystem):
     then is repeated, like the scan.
 
     Inputs: ``query_object``, ``range_scan``. Output: ``obstacles`` (a
-    :class:`fpm_drake.planar_scene.DetectedObstacles`).
+    :class:`fpm_drake.fpm.planar_scene.DetectedObstacles`).
     """
 
     def __init__(self, reader: SceneReader, robot_frame_id, num_beams: int,

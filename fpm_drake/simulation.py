@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -32,7 +32,8 @@ from fpm_drake.controllers import (
     OmniWheelInverseKinematics,
     goal_reached,
 )
-from fpm_drake.directions import wrap_angle
+from fpm_drake.export import RunResult
+from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
@@ -366,23 +367,6 @@ class RunMonitor:
             self.outcome = "stuck"
             return EventStatus.ReachedTermination(system, f"no progress for {self._stuck_time} s")
         return EventStatus.Succeeded()
-
-
-@dataclass
-class RunResult:
-    """A finished run.
-
-    Attributes:
-        summary: the content of ``summary.json``.
-        trajectory: column name → array, sampled at the log period.
-        pmfs: PMF channel → (steps, N) array, plus ``pmf_t`` (empty if not logged).
-        scenario: the scenario as run (method and mode applied).
-    """
-
-    summary: dict
-    trajectory: dict
-    pmfs: dict = field(default_factory=dict)
-    scenario: object = None
 
 
 def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:

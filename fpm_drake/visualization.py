@@ -25,7 +25,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.controllers import ROTATIONAL_COMMAND, TRANSLATIONAL_COMMAND
-from fpm_drake.plotting import capsule_outline
+from fpm_drake.fpm.capsule import capsule_outline
 
 OVERLAY_PATH = "/fpm"
 CAPSULE_COLOUR = Rgba(0.1, 0.75, 0.3, 1.0)

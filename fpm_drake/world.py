@@ -57,9 +57,9 @@ from pydrake.multibody.plant import (
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
-from fpm_drake.parameters import OmniWheelParams
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
+from fpm_drake.fpm.parameters import OmniWheelParams
 from fpm_drake.robot_model import (
     RobotModel,
     add_wide_robot,
@@ -222,7 +222,7 @@ def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_st
     speed limit (``Saturation``), then an exactly discretised first-order lag
     (a discrete ``LinearSystem``, x ← a·x + (1 − a)·u with a = e^{−Δt/τ}).
 
-    The same model as :func:`fpm_drake.kinematics.motor_response`, in C++
+    The same model as :func:`fpm_drake.fpm.kinematics.motor_response`, in C++
     so that it costs nothing per step. Returns (input port, output port): the
     wheel-speed command in, the motors' actual speeds out [m/s].
     """
@@ -247,7 +247,7 @@ class WheelFault(LeafSystem):
 
     From ``failure_time`` on, wheel ``failed`` (0-based) either rolls freely
     ("free": its speed is what the other three impose,
-    :func:`fpm_drake.kinematics.passive_wheel_speed`) or is seized ("locked":
+    :func:`fpm_drake.fpm.kinematics.passive_wheel_speed`) or is seized ("locked":
     speed 0, and the base follows the least-squares twist of the four). The
     output is what the wheels actually do — the base follows it and the
     encoders report it.
@@ -339,7 +339,7 @@ class OmniBaseDrive(LeafSystem):
 class KinematicOmniBase(LeafSystem):
     """The base without dynamics: the motors' speeds → body twist (forward
     kinematics) → the pose, integrated exactly over each step (constant body
-    twist, :func:`fpm_drake.kinematics.integrate_body_twist`).
+    twist, :func:`fpm_drake.fpm.kinematics.integrate_body_twist`).
 
     Input: ``wheel_speeds`` (4, the motors' speeds). Outputs: ``robot_state``
     [x, y, θ, v_x, v_y, ω] (world frame) and ``positions`` (x, y, θ and the

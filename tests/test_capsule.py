@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpm_drake.capsule import (
+from fpm_drake.fpm.capsule import (
     Capsule,
     capsule_contains,
     capsule_contour,
@@ -15,7 +15,7 @@ from fpm_drake.capsule import (
     capsule_signed_distance,
     fit_capsule,
 )
-from fpm_drake.directions import ccw_to_paper_contour_angle, direction_grid
+from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
 
 
 def ray_exit_distance_oracle(capsule: Capsule, psi: np.ndarray) -> np.ndarray:

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from fpm_drake.decision import decide_in_scene
 from fpm_drake.export import load_npz_trajectory, load_run, write_run
+from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import load_named_scenario
 from fpm_drake.simulation import make_closed_loop, simulate

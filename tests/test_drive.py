@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from fpm_drake.kinematics import inverse_kinematics, saturate_twist
+from fpm_drake.fpm.kinematics import inverse_kinematics, saturate_twist
 from fpm_drake.scenario import load_scenario
 from fpm_drake.world import make_world
 
@@ -83,7 +83,7 @@ def test_body_pushed_into_a_wall_stops_without_tunnelling():
 def test_the_motors_follow_the_motor_model(mode):
     """The C++ motor primitives behave as kinematics.motor_response, whose steps
     compose exactly (so the IK can predict a whole control period at once)."""
-    from fpm_drake.kinematics import motor_response
+    from fpm_drake.fpm.kinematics import motor_response
 
     command = np.array([0.5, -0.3, 0.2, 2.0])  # the last beyond the 1 m/s limit
     _, world_system, context = drive(command, duration=0.1, mode=mode)

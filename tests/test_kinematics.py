@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpm_drake.kinematics import (
+from fpm_drake.fpm.kinematics import (
     forward_kinematics,
     inverse_kinematics,
     saturate_twist,

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from fpm_drake.decision import decide_in_scene
-from fpm_drake.directions import ccw_to_paper_cw
-from fpm_drake.parameters import FpmParams, method_params
-from fpm_drake.planar_scene import PlanarScene
+from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.directions import ccw_to_paper_cw
+from fpm_drake.fpm.parameters import FpmParams, method_params
+from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import load_named_scenario
 
@@ -92,6 +92,6 @@ def test_the_math_imports_without_drake():
     import subprocess
     import sys
 
-    code = ("import sys, fpm_drake.decision, fpm_drake.kinematics, fpm_drake.capsule; "
+    code = ("import sys, fpm_drake.fpm.decision, fpm_drake.fpm.kinematics, fpm_drake.fpm.capsule; "
             "sys.exit(1 if 'pydrake' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

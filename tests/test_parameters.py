@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fpm_drake.parameters import (
+from fpm_drake.fpm.parameters import (
     FpmParams,
     OmniWheelParams,
     RotationalParams,

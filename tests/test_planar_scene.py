@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from fpm_drake.directions import direction_grid
-from fpm_drake.planar_scene import (
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.planar_scene import (
     PlanarScene,
     detect_obstacles,
     range_scan,

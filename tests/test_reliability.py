@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.decision import decide_in_scene
-from fpm_drake.parameters import FpmParams, SafetyParams
-from fpm_drake.safety import (
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.parameters import FpmParams, SafetyParams
+from fpm_drake.fpm.safety import (
     OK,
     SLOWED,
     STOPPED_BLACKOUT,
@@ -281,8 +281,8 @@ def test_controllers_hold_the_robot_on_a_non_finite_pose_or_goal(bad):
     from pydrake.systems.analysis import Simulator
 
     from fpm_drake.controllers import FpmRotationalController, FpmTranslationalController
-    from fpm_drake.planar_scene import DetectedObstacles, RangeScan
-    from fpm_drake.safety import STOPPED_INVALID_INPUT
+    from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
+    from fpm_drake.fpm.safety import STOPPED_INVALID_INPUT
 
     params = FpmParams()
     state = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -305,8 +305,8 @@ def test_controllers_hold_the_robot_on_a_non_finite_pose_or_goal(bad):
 
 
 def test_decide_rejects_a_non_finite_goal():
-    from fpm_drake.decision import decide
-    from fpm_drake.planar_scene import DetectedObstacles
+    from fpm_drake.fpm.decision import decide
+    from fpm_drake.fpm.planar_scene import DetectedObstacles
 
     obstacles = DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)
     with pytest.raises(ValueError, match="p_RG and goal_heading_R must be finite"):

@@ -7,11 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpm_drake.capsule import Capsule, capsule_contour
-from fpm_drake.directions import direction_grid
-from fpm_drake.parameters import RotationalParams
-from fpm_drake.planar_scene import PlanarScene, range_scan
-from fpm_drake.rotational import (
+from fpm_drake.fpm.capsule import Capsule, capsule_contour
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.parameters import RotationalParams
+from fpm_drake.fpm.planar_scene import PlanarScene, range_scan
+from fpm_drake.fpm.rotational import (
     choose_orientation_index,
     omega_command,
     rotational_decision,

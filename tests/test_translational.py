@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.directions import direction_grid, wrap_angle
-from fpm_drake.parameters import TranslationalParams
-from fpm_drake.translational import (
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.directions import direction_grid, wrap_angle
+from fpm_drake.fpm.parameters import TranslationalParams
+from fpm_drake.fpm.translational import (
     defuzzify,
     goal_pmf,
     obstacle_depth,
@@ -154,7 +154,7 @@ def test_ties_go_to_the_direction_nearest_the_goal_then_the_front():
        arcs=st.lists(st.tuples(st.integers(0, 10**6), st.integers(-3, 500), st.floats(0, 1)),
                      min_size=1, max_size=60))
 def test_max_over_arcs_dense_and_table_agree_with_brute_force(num, arcs):
-    import fpm_drake.translational as translational
+    import fpm_drake.fpm.translational as translational
 
     starts = np.array([a[0] % num for a in arcs])
     lengths = np.minimum(np.array([a[1] for a in arcs]), num)
@@ -185,7 +185,7 @@ def test_hysteresis_commits_to_the_previous_side():
 
 
 def test_blocked_arcs_of_an_obstacle_straight_ahead():
-    from fpm_drake.translational import obstacle_blocked_arcs
+    from fpm_drake.fpm.translational import obstacle_blocked_arcs
 
     # A column 3 m ahead: D = 0.3 + 0.3 + 0.3; from P_L = (0, 0.3) the bearing is
     # −atan(0.3/3) and the half width asin(0.9/‖P_L Q‖); the arc is their hull.

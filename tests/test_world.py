@@ -8,8 +8,8 @@ import pytest
 from pydrake.geometry import Role
 from pydrake.systems.framework import DiagramBuilder
 
-from fpm_drake.capsule import Capsule, capsule_contains
-from fpm_drake.directions import direction_grid
+from fpm_drake.fpm.capsule import Capsule, capsule_contains
+from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.robot_model import CapsuleDoesNotContainBody, model_footprint, robot_capsule
 from fpm_drake.scenario import RobotSpec, load_scenario
 from fpm_drake.world import make_world

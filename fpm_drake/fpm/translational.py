@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.directions import neighbourhood_indices, wrap_angle
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.directions import neighbourhood_indices, wrap_angle
 
 TIE_TOLERANCE = 1e-12
 """Grades within this of the maximum count as tied (see :func:`defuzzify`)."""
@@ -162,7 +162,7 @@ def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_dist
     (eq. 8) inside its blocked arc (eqs. 4–7, closed) and 1 elsewhere.
 
     Args:
-        directions: the grid of :func:`fpm_drake.directions.direction_grid`.
+        directions: the grid of :func:`fpm_drake.fpm.directions.direction_grid`.
     """
     num_directions = len(directions)
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
@@ -281,7 +281,7 @@ def translational_decision(directions, capsule: Capsule, p_RQ, obstacle_radii, p
         capsule: the capsule case.
         p_RQ, obstacle_radii: detected obstacles (robot frame, [m]).
         p_RG: goal position in the robot frame [m].
-        params: a :class:`fpm_drake.parameters.TranslationalParams`.
+        params: a :class:`fpm_drake.fpm.parameters.TranslationalParams`.
         previous_direction_R: the previous step's φ_out in the current robot
             frame, for the hysteresis (None on the first step).
     """

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.directions import grid_index, wrap_angle
-from fpm_drake.translational import triangle_pmf
+from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid
+from fpm_drake.fpm.directions import grid_index, wrap_angle
+from fpm_drake.fpm.translational import triangle_pmf
 
 RANGE_UNKNOWN = 0.0
 """Range used for beams that returned NaN, −inf or a negative value: unknown
@@ -214,7 +214,7 @@ def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading
         ranges: d(ψ) on the grid [m] (see :func:`sanitize_ranges`).
         p_RG: goal position in the robot frame [m].
         goal_heading_R: the goal's heading relative to the robot's [rad].
-        params: a :class:`fpm_drake.parameters.RotationalParams`.
+        params: a :class:`fpm_drake.fpm.parameters.RotationalParams`.
         sensing_range, alpha, eta: a, α and η.
         epsilon: ε of eq. (12), for the trough of μ_g^r near the goal.
         control_period: T [s] for the no-overshoot limit of the ω law.

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fpm_drake.directions import MIN_DIRECTIONS, direction_grid
+from fpm_drake.fpm.directions import MIN_DIRECTIONS, direction_grid
 
 
 def _empty(columns: int) -> np.ndarray:

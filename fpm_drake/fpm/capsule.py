@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.directions import ccw_to_paper_contour_angle, direction_grid
-from fpm_drake.validation import require_finite, require_range
+from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
+from fpm_drake.fpm.validation import require_finite, require_range
 
 
 @dataclass
@@ -106,7 +106,7 @@ def capsule_contour(capsule: Capsule, psi):
     """``l`` along robot-frame directions ``psi`` (rad, CCW from the front) [m].
 
     This is eq. (1) with the single conversion φ = π − ψ (see
-    :func:`fpm_drake.directions.ccw_to_paper_contour_angle`).
+    :func:`fpm_drake.fpm.directions.ccw_to_paper_contour_angle`).
     """
     return capsule_contour_paper(capsule, ccw_to_paper_contour_angle(psi))
 
@@ -119,7 +119,7 @@ def _contour_on_grid(radius: float, left: float, right: float, num_directions: i
 
 
 def capsule_contour_on_grid(capsule: Capsule, num_directions: int) -> np.ndarray:
-    """``l`` on :func:`fpm_drake.directions.direction_grid` (cached, read-only)."""
+    """``l`` on :func:`fpm_drake.fpm.directions.direction_grid` (cached, read-only)."""
     return _contour_on_grid(capsule.radius, capsule.left, capsule.right, num_directions)
 
 
@@ -202,3 +202,10 @@ def fit_capsule(footprint_xy, radius: float | None = None, margin: float = 0.0) 
 def capsule_contains(capsule: Capsule, footprint_xy, tolerance: float = 1e-9) -> bool:
     """True if every footprint vertex lies inside the capsule (within tolerance)."""
     return bool(np.all(capsule_signed_distance(capsule, footprint_xy) <= tolerance))
+
+
+def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
+    """(num_points, 2) points of the capsule boundary in the robot frame (eq. 1)."""
+    psi = direction_grid(max(num_points, 36))
+    length = capsule_contour(capsule, psi)
+    return np.column_stack([length * np.cos(psi), length * np.sin(psi)])

@@ -6,7 +6,7 @@ documented defaults chosen for the paper's §4.2 gap; DESIGN.md marks them
 
 Every dataclass validates itself on construction and again through
 ``validate()`` (the YAML loader calls it after filling the fields), raising
-:class:`fpm_drake.validation.ParameterError` (a ``ValueError``) that names the
+:class:`fpm_drake.fpm.validation.ParameterError` (a ``ValueError``) that names the
 parameter and its allowed range.
 """
 
@@ -15,9 +15,9 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
-from fpm_drake.capsule import Capsule
-from fpm_drake.directions import MIN_DIRECTIONS
-from fpm_drake.validation import ParameterError, require_choice, require_range
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.directions import MIN_DIRECTIONS
+from fpm_drake.fpm.validation import ParameterError, require_choice, require_range
 
 
 @dataclass
@@ -152,7 +152,7 @@ class OmniWheelParams:
 @dataclass
 class SafetyParams:
     """The safety governor between the FPM and the wheels (ours, not the paper's;
-    see :mod:`fpm_drake.safety`).
+    see :mod:`fpm_drake.fpm.safety`).
 
     Attributes:
         enabled: False passes the FPM's twist through unchanged.

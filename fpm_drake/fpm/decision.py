@@ -1,6 +1,6 @@
 """One full FPM decision: translation (eqs. 4–15) and rotation (eqs. 16–20).
 
-This composes :mod:`fpm_drake.translational` and :mod:`fpm_drake.rotational`
+This composes :mod:`fpm_drake.fpm.translational` and :mod:`fpm_drake.fpm.rotational`
 for one control step; the Drake controllers call the two halves separately.
 """
 
@@ -11,18 +11,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.directions import ccw_to_paper_cw, direction_grid, wrap_angle
-from fpm_drake.parameters import FpmParams
-from fpm_drake.planar_scene import (
+from fpm_drake.fpm.directions import ccw_to_paper_cw, direction_grid, wrap_angle
+from fpm_drake.fpm.parameters import FpmParams
+from fpm_drake.fpm.planar_scene import (
     DetectedObstacles,
     PlanarScene,
     detect_obstacles,
     range_scan,
     world_to_robot,
 )
-from fpm_drake.rotational import RotationalDecision, rotational_decision
-from fpm_drake.translational import TranslationalDecision, translational_decision
-from fpm_drake.validation import ParameterError
+from fpm_drake.fpm.rotational import RotationalDecision, rotational_decision
+from fpm_drake.fpm.translational import TranslationalDecision, translational_decision
+from fpm_drake.fpm.validation import ParameterError
 
 
 @dataclass

@@ -9,7 +9,7 @@ Safe behaviour, by case (documented in README "Reliability"):
 - **invalid beams** (NaN, −inf, negative: no valid return; +inf means
   "nothing within range" and is valid) are never free space: in the
   rotational PMF they count as an obstacle at the robot
-  (:data:`fpm_drake.rotational.RANGE_UNKNOWN`); here, if most beams around
+  (:data:`fpm_drake.fpm.rotational.RANGE_UNKNOWN`); here, if most beams around
   the direction of motion are invalid, the robot does not translate;
 - **a non-finite pose or goal**: stop;
 - **close obstacles**: translation toward anything nearer the capsule than
@@ -24,9 +24,9 @@ import math
 
 import numpy as np
 
-from fpm_drake.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.directions import direction_grid, neighbourhood_indices
-from fpm_drake.planar_scene import valid_beams
+from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid
+from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices
+from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
  STOPPED_INVALID_INPUT) = range(7)
