@@ -17,7 +17,6 @@ import time
 import numpy as np
 
 from fpm_drake.fpm.decision import decide
-from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.planar_scene import DetectedObstacles
 
@@ -26,7 +25,6 @@ def median_decision_time(num_directions: int, num_obstacles: int, repeats: int,
                          seed: int = 0) -> float:
     rng = np.random.default_rng(seed)
     params = FpmParams(num_directions=num_directions)
-    grid = direction_grid(num_directions)
     distance = rng.uniform(1.0, 4.5, num_obstacles)
     bearing = rng.uniform(-np.pi, np.pi, num_obstacles)
     obstacles = DetectedObstacles(
@@ -37,7 +35,7 @@ def median_decision_time(num_directions: int, num_obstacles: int, repeats: int,
     samples = []
     for _ in range(repeats):
         start = time.perf_counter()
-        decide(params, obstacles, ranges, goal, 0.0, previous_target_R=0.1, directions=grid)
+        decide(params, obstacles, ranges, goal, 0.0, previous_target_R=0.1)
         samples.append(time.perf_counter() - start)
     return statistics.median(samples)
 

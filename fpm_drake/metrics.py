@@ -110,7 +110,7 @@ def smoothness(trajectory) -> tuple[float, float]:
         return 0.0, 0.0
     dt = np.diff(t)
     dt[dt <= 0] = np.nan
-    acceleration = np.stack([np.diff(trajectory["vx"]), np.diff(trajectory["vy"])]) / dt
+    acceleration = np.stack([np.diff(trajectory["v_x"]), np.diff(trajectory["v_y"])]) / dt
     t_mid = 0.5 * (t[1:] + t[:-1])
     jerk = np.diff(acceleration, axis=1) / np.diff(t_mid)
     angular = np.diff(trajectory["omega"]) / dt
@@ -152,9 +152,9 @@ def fault_metrics(trajectory) -> dict:
 
     t = np.asarray(trajectory["t"])
     dt = np.diff(t, append=t[-1]) if len(t) else t
-    status = np.asarray(trajectory.get("safety_translation", np.zeros(len(t))))
+    status = np.asarray(trajectory.get("translational_safety_status", np.zeros(len(t))))
     sensor_stop = np.isin(status, (STOPPED_STALE, STOPPED_BLACKOUT))
-    failed = np.asarray(trajectory.get("failed_wheel", np.zeros(len(t))))
+    failed = np.asarray(trajectory.get("actuator_failed_wheel", np.zeros(len(t))))
     seized = np.flatnonzero(failed > 0)
     return {
         "sensor_fault_stop_s": float(np.sum(dt[sensor_stop])),

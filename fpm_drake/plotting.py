@@ -153,8 +153,8 @@ def decision_figure(result, t: float | None = None):
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(9, 7), sharex=True,
                                          layout="constrained")
     k = int(np.argmin(np.abs(result.trajectory["t"] - t_step)))
-    phi_out = result.trajectory["phi_out"][k]
-    phi_ori = result.trajectory["phi_ori"][k]
+    phi_out = result.trajectory["cmd_phi_out"][k]
+    phi_ori = result.trajectory["cmd_phi_ori"][k]
     for ax, prefix, chosen, label in ((top, "translational", phi_out, "φ_out"),
                                       (bottom, "rotational", phi_ori, "φ_ori")):
         ax.plot(psi, result.pmfs[f"{prefix}_mu_goal"][step], label="μ_g (goal)")
@@ -179,14 +179,14 @@ def time_series_figure(result):
     plt = pyplot()
     tr = result.trajectory
     figure, axes = plt.subplots(5, 1, figsize=(9, 10), sharex=True, layout="constrained")
-    axes[0].plot(tr["t"], np.hypot(tr["vx"], tr["vy"]), label="actual")
-    axes[0].plot(tr["t"], tr["v_out"], "--", label="v_out (command)")
+    axes[0].plot(tr["t"], np.hypot(tr["v_x"], tr["v_y"]), label="actual")
+    axes[0].plot(tr["t"], tr["cmd_v_out"], "--", label="v_out (command)")
     axes[0].set_ylabel("speed [m/s]")
     axes[1].plot(tr["t"], tr["omega"], label="actual")
     axes[1].plot(tr["t"], tr["cmd_omega"], "--", label="command")
     axes[1].set_ylabel("ω [rad/s]")
     axes[2].plot(tr["t"], tr["theta"], label="θ")
-    axes[2].plot(tr["t"], tr["target_heading"], "--", label="target θ + φ_ori")
+    axes[2].plot(tr["t"], tr["cmd_target_heading"], "--", label="target θ + φ_ori")
     axes[2].set_ylabel("heading [rad]")
     axes[3].plot(tr["t"], tr["clearance"], label="body ↔ world")
     axes[3].axhline(0.0, color="tab:red", lw=0.8)

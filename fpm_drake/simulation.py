@@ -34,6 +34,16 @@ from fpm_drake.controllers import (
 )
 from fpm_drake.export import RunResult
 from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.signals import (
+    ACTUATOR_STATUS,
+    ROBOT_STATE,
+    ROTATIONAL_COMMAND,
+    SAFETY_STATUS,
+    TRANSLATIONAL_COMMAND,
+    WHEEL_SPEEDS,
+    Closest,
+    RobotState,
+)
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
@@ -81,21 +91,29 @@ class ClosedLoop:
 
 
 LOG_CHANNELS = {
-    "robot_state": ("x", "y", "theta", "vx", "vy", "omega"),
-    "wheel_speeds": ("wheel_1", "wheel_2", "wheel_3", "wheel_4"),
-    "clearance": ("clearance",),
-    "translational_command": ("cmd_vx", "cmd_vy", "phi_out", "v_out", "direction"),
-    "rotational_command": ("cmd_omega", "phi_ori", "target_heading", "desired_heading"),
-    "saturation_scale": ("saturation_scale",),
-    "translational_safety": ("safety_translation", "safety_speed_scale"),
-    "rotational_safety": ("safety_rotation", "safety_rotation_scale"),
-    "actuator_status": ("failed_wheel", "actuator_response"),
+    "robot_state": ("", ROBOT_STATE),
+    "wheel_speeds": ("", WHEEL_SPEEDS),
+    "clearance": ("", ("clearance",)),
+    "translational_command": ("cmd_", TRANSLATIONAL_COMMAND),
+    "rotational_command": ("cmd_", ROTATIONAL_COMMAND),
+    "saturation_scale": ("", ("saturation_scale",)),
+    "translational_safety": ("translational_safety_", SAFETY_STATUS),
+    "rotational_safety": ("rotational_safety_", SAFETY_STATUS),
+    "actuator_status": ("actuator_", ACTUATOR_STATUS),
 }
-"""What the trajectory log holds, in the order of the CSV columns after ``t``.
-Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
+"""What the trajectory log holds: channel → (column prefix, the vector's fields
+from :mod:`fpm_drake.signals`). The CSV's columns after ``t`` are the prefixed
+fields in this order (:func:`log_columns`). Wheel speeds are the motors' actual
+surface speeds [m/s], eq. (23) order."""
 PMF_CHANNELS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
                 "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
                 "rotational_h")
+
+
+def log_columns(channel: str) -> list[str]:
+    """The trajectory columns of a :data:`LOG_CHANNELS` channel."""
+    prefix, fields = LOG_CHANNELS[channel]
+    return [prefix + name for name in fields]
 
 
 def scenario_for(scenario, method: str | None = None, mode: str | None = None,
@@ -108,6 +126,18 @@ def scenario_for(scenario, method: str | None = None, mode: str | None = None,
     changed = dataclasses.replace(scenario, method=method or scenario.method,
                                   simulation=simulation)
     return changed.validate()
+
+
+@dataclass
+class RobotControllers:
+    """One robot's controller systems (see :func:`add_fpm_controllers`):
+    the goal source and its ``goal`` output, the FPM controllers, the IK."""
+
+    goal: object
+    goal_output: object
+    translational: FpmTranslationalController
+    rotational: FpmRotationalController
+    inverse_kinematics: OmniWheelInverseKinematics
 
 
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
@@ -124,52 +154,28 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         record: record the drawing into Meshcat's animation (for an offline replay).
     """
     scenario = scenario_for(scenario, method=method, mode=mode)
-    world = make_world(scenario)
     builder = DiagramBuilder()
+
+    # Add the world: plant, scene graph, obstacles, drives and sensors.
+    world = make_world(scenario)
     world_system = builder.AddNamedSystem("world", world.diagram)
+
+    # Add each robot's FPM controllers, wheel kinematics and goal.
     params = scenario.fpm_params(world.robots[0].capsule)
-    translational, rotational, kinematics = _add_fpm_controllers(
-        builder, world_system, "robot", "", params, world.robots[0].wheels, scenario.goal,
-        scenario.robot.drive, scenario.patrol)
-    others = []
-    for robot, spec in zip(world.robots[1:], scenario.other_robots):
-        name = robot.setup.name
-        _add_fpm_controllers(builder, world_system, name, f"{name}_",
-                             scenario.fpm_params(robot.capsule, spec.method), robot.wheels,
-                             spec.goal, spec.drive)
-        others.append(name)
+    robot = add_fpm_controllers(builder, world_system, "robot", "", params,
+                                world.robots[0].wheels, scenario.goal, scenario.robot.drive,
+                                scenario.patrol)
+    for other, spec in zip(world.robots[1:], scenario.other_robots):
+        name = other.setup.name
+        add_fpm_controllers(builder, world_system, name, f"{name}_",
+                            scenario.fpm_params(other.capsule, spec.method), other.wheels,
+                            spec.goal, spec.drive)
+
+    # Add the loggers.
     state = world_system.GetOutputPort("robot_state")
+    loggers = _add_loggers(builder, world, world_system, robot, scenario, params, log_pmfs)
 
-    period = scenario.simulation.log_period
-    sources = {
-        "robot_state": state,
-        "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
-        "clearance": world_system.GetOutputPort("robot_clearance"),
-        "translational_command": translational.command_output,
-        "rotational_command": rotational.command_output,
-        "saturation_scale": kinematics.scale_output,
-        "translational_safety": translational.safety_output,
-        "rotational_safety": rotational.safety_output,
-        "actuator_status": kinematics.status_output,
-    }
-    loggers = {name: LogVectorOutput(port, builder, publish_period=period)
-               for name, port in sources.items()}
-    for name in others:
-        loggers[f"{name}_state"] = LogVectorOutput(world_system.GetOutputPort(f"{name}_state"),
-                                                   builder, period)
-    if world.diagram.HasOutputPort("moving_obstacle_positions"):
-        loggers["moving_obstacles"] = LogVectorOutput(
-            world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
-    if log_pmfs:
-        pmf_ports = (translational.mu_goal_output, translational.mu_obstacle_output,
-                     translational.mu_mix_output, rotational.mu_goal_output,
-                     rotational.mu_obstacle_output, rotational.mu_mix_output,
-                     rotational.h_output)
-        for name, port in zip(PMF_CHANNELS, pmf_ports):
-            loggers[name] = LogVectorOutput(port, builder, params.control_period)
-    for system_name, logger in loggers.items():
-        logger.set_name(f"log_{system_name}")
-
+    # Add the visualization.
     visualizer = None
     if meshcat is not None:
         from fpm_drake.visualization import add_meshcat_visualization, look_at_scene
@@ -177,25 +183,62 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         look_at_scene(meshcat, scenario)
         visualizer = add_meshcat_visualization(
             builder, world_system.GetOutputPort("query_object"), state,
-            translational.command_output, rotational.command_output, params.capsule, meshcat,
-            recording=record)
+            robot.translational.command_output, robot.rotational.command_output,
+            params.capsule, meshcat, recording=record)
+
+    # Export the ports.
     builder.ExportOutput(state, "robot_state")
-    goal_system = builder.GetSubsystemByName("goal")
-    builder.ExportOutput(goal_system.get_output_port(0), "goal")
+    builder.ExportOutput(robot.goal_output, "goal")
     if scenario.patrol:
-        builder.ExportOutput(goal_system.count_output, "waypoints_reached")
+        builder.ExportOutput(robot.goal.count_output, "waypoints_reached")
     builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
     builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
-    builder.ExportOutput(kinematics.wheel_speeds_output, "wheel_speeds")
+    builder.ExportOutput(robot.inverse_kinematics.wheel_speeds_output, "wheel_speeds")
     builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
     diagram = builder.Build()
     diagram.set_name("closed_loop")
-    return ClosedLoop(diagram, world, translational, rotational, kinematics, loggers, scenario,
-                      params, visualizer)
+    return ClosedLoop(diagram, world, robot.translational, robot.rotational,
+                      robot.inverse_kinematics, loggers, scenario, params, visualizer)
 
 
-def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, params, wheels,
-                         goal_spec, drive, patrol=()):
+def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario, params,
+                 log_pmfs: bool) -> dict:
+    """Loggers of :data:`LOG_CHANNELS` (the main robot), the other robots'
+    states, the moving obstacles and, with ``log_pmfs``, every PMF."""
+    period = scenario.simulation.log_period
+    sources = {
+        "robot_state": world_system.GetOutputPort("robot_state"),
+        "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
+        "clearance": world_system.GetOutputPort("robot_clearance"),
+        "translational_command": robot.translational.command_output,
+        "rotational_command": robot.rotational.command_output,
+        "saturation_scale": robot.inverse_kinematics.scale_output,
+        "translational_safety": robot.translational.safety_output,
+        "rotational_safety": robot.rotational.safety_output,
+        "actuator_status": robot.inverse_kinematics.status_output,
+    }
+    loggers = {name: LogVectorOutput(port, builder, publish_period=period)
+               for name, port in sources.items()}
+    for other in world.robots[1:]:
+        name = other.setup.name
+        loggers[f"{name}_state"] = LogVectorOutput(world_system.GetOutputPort(f"{name}_state"),
+                                                   builder, period)
+    if world.diagram.HasOutputPort("moving_obstacle_positions"):
+        loggers["moving_obstacles"] = LogVectorOutput(
+            world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
+    if log_pmfs:
+        t, r = robot.translational, robot.rotational
+        pmf_ports = (t.mu_goal_output, t.mu_obstacle_output, t.mu_mix_output,
+                     r.mu_goal_output, r.mu_obstacle_output, r.mu_mix_output, r.h_output)
+        for name, port in zip(PMF_CHANNELS, pmf_ports):
+            loggers[name] = LogVectorOutput(port, builder, params.control_period)
+    for system_name, logger in loggers.items():
+        logger.set_name(f"log_{system_name}")
+    return loggers
+
+
+def add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, params, wheels,
+                        goal_spec, drive, patrol=()) -> RobotControllers:
     """The FPM controllers, the IK and the goal source of one robot, connected
     to the world's ports ``<robot_name>_…``; systems named ``<prefix>fpm_…``.
     The goal source is a constant, or a :class:`GoalSequencer` for a patrol."""
@@ -223,14 +266,15 @@ def _add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, pa
     scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
     builder.Connect(scan, rotational.scan_input)
     builder.Connect(scan, translational.scan_input)
+    goal_output = goal.goal_output if patrol else goal.get_output_port()
     for controller in (translational, rotational):
         builder.Connect(state, controller.robot_state_input)
-        builder.Connect(goal.get_output_port(0), controller.goal_input)
+        builder.Connect(goal_output, controller.goal_input)
     builder.Connect(translational.command_output, kinematics.translational_input)
     builder.Connect(rotational.command_output, kinematics.rotational_input)
     builder.Connect(kinematics.wheel_speeds_output,
                     world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
-    return translational, rotational, kinematics
+    return RobotControllers(goal, goal_output, translational, rotational, kinematics)
 
 
 def closing_speed_bound(loop: ClosedLoop) -> float:
@@ -302,11 +346,11 @@ class RunMonitor:
         the contact normal, decides. Above CONTACT_SPEED_THRESHOLD the robot
         drove into it ("robot"); otherwise it was struck, at rest or while
         moving away ("struck_at_rest", "struck_moving_away")."""
-        state = self._state_port.Eval(root_context)
-        closest = self._loop.diagram.GetOutputPort("robot_closest").Eval(root_context)
-        toward = float(state[3] * closest[1] + state[4] * closest[2])
-        speed = float(math.hypot(state[3], state[4]))
-        moving = speed > CONTACT_SPEED_THRESHOLD or abs(state[5]) > CONTACT_SPEED_THRESHOLD
+        state = RobotState(self._state_port.Eval(root_context))
+        closest = Closest(self._loop.diagram.GetOutputPort("robot_closest").Eval(root_context))
+        toward = float(state.v_x * closest.u_x + state.v_y * closest.u_y)
+        speed = float(math.hypot(state.v_x, state.v_y))
+        moving = speed > CONTACT_SPEED_THRESHOLD or abs(state.omega) > CONTACT_SPEED_THRESHOLD
         if toward > CONTACT_SPEED_THRESHOLD:
             cause = "robot"
         elif moving:
@@ -315,8 +359,8 @@ class RunMonitor:
             cause = "struck_at_rest"
         return {"cause": cause, "time_s": root_context.get_time(),
                 "speed_toward_obstacle_m_s": toward, "speed_m_s": speed,
-                "omega_rad_s": float(state[5]), "normal": [float(closest[1]),
-                                                         float(closest[2])]}
+                "omega_rad_s": float(state.omega),
+                "normal": [float(closest.u_x), float(closest.u_y)]}
 
     def progress_measure(self, state) -> float:
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
@@ -373,9 +417,9 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
     logs = {name: logger.FindLog(root_context) for name, logger in loop.loggers.items()}
     times = logs["robot_state"].sample_times()
     trajectory = {"t": times}
-    for name, columns in LOG_CHANNELS.items():
+    for name in LOG_CHANNELS:
         data = logs[name].data()
-        for row, column in enumerate(columns):
+        for row, column in enumerate(log_columns(name)):
             trajectory[column] = data[row]
     for name in logs:
         if name.endswith("_state") and name != "robot_state":
@@ -411,8 +455,6 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
     """
     scenario = loop.scenario
     duration = scenario.simulation.duration
-    for controller in (loop.translational, loop.rotational):
-        controller.step_durations.clear()  # this run's timing only
     simulator = Simulator(loop.diagram)
     monitor = RunMonitor(loop)
     simulator.set_monitor(monitor)
@@ -465,16 +507,17 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "contacts": len(monitor.contacts),
         "contacts_caused_by_robot": sum(c["cause"] == "robot" for c in monitor.contacts),
     }
-    summary.update(_metrics(loop, summary, trajectory))
+    summary.update(_metrics(loop, summary, trajectory, root_context))
     return RunResult(summary, trajectory, pmfs, scenario)
 
 
-def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict) -> dict:
+def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) -> dict:
     from fpm_drake.metrics import run_metrics
     from fpm_drake.robot_model import body_half_depth
 
-    translational = loop.translational.step_durations
-    rotational = loop.rotational.step_durations
+    translational, rotational = (
+        controller.step_durations(controller.GetMyContextFromRoot(root_context))
+        for controller in (loop.translational, loop.rotational))
     steps = min(len(translational), len(rotational))
     per_step = np.add(translational[:steps], rotational[:steps])
     half_depth = body_half_depth(loop.scenario.robot.arm)

@@ -24,8 +24,15 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from fpm_drake.controllers import ROTATIONAL_COMMAND, TRANSLATIONAL_COMMAND
 from fpm_drake.fpm.capsule import capsule_outline
+from fpm_drake.signals import (
+    ROBOT_STATE,
+    ROTATIONAL_COMMAND,
+    TRANSLATIONAL_COMMAND,
+    RobotState,
+    RotationalCommand,
+    TranslationalCommand,
+)
 
 OVERLAY_PATH = "/fpm"
 CAPSULE_COLOUR = Rgba(0.1, 0.75, 0.3, 1.0)
@@ -43,13 +50,21 @@ def make_meshcat(port: int | None = None) -> Meshcat:
 class FpmOverlay(LeafSystem):
     """Draws the FPM's view on top of the scene, at the visualizer's rate.
 
+    .. pydrake_system::
+
+        name: FpmOverlay
+        input_ports:
+        - robot_state
+        - translational_command
+        - rotational_command
+
     The capsule outline follows the robot; the red arrow points along φ_out
     (world direction θ + φ_out), its length proportional to v_out; the blue
     one marks the target orientation θ + φ_ori. While ``recording``, every
     pose is also written into Meshcat's animation, so it replays offline.
 
-    Inputs: ``robot_state`` (6), ``translational_command``,
-    ``rotational_command`` (the controllers' command outputs).
+    The inputs are the robot's state and the controllers' held commands
+    (:mod:`fpm_drake.signals`).
     """
 
     def __init__(self, meshcat: Meshcat, capsule, publish_period: float,
@@ -57,7 +72,7 @@ class FpmOverlay(LeafSystem):
         super().__init__()
         self._meshcat = meshcat
         self._recording = recording
-        self.robot_state_input = self.DeclareVectorInputPort("robot_state", 6)
+        self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.translational_input = self.DeclareVectorInputPort("translational_command",
                                                                len(TRANSLATIONAL_COMMAND))
         self.rotational_input = self.DeclareVectorInputPort("rotational_command",
@@ -90,14 +105,15 @@ class FpmOverlay(LeafSystem):
 
     def _publish(self, context):
         t = context.get_time()
-        x, y, theta = self.robot_state_input.Eval(context)[:3]
-        v_x, v_y, phi_out, v_out, _ = self.translational_input.Eval(context)
-        target = self.rotational_input.Eval(context)[2]
+        state = RobotState(self.robot_state_input.Eval(context))
+        x, y, theta = float(state.x), float(state.y), float(state.theta)
+        command = TranslationalCommand(self.translational_input.Eval(context))
+        target = RotationalCommand(self.rotational_input.Eval(context)).target_heading
         self._set(f"{OVERLAY_PATH}/capsule", RigidTransform(RotationMatrix.MakeZRotation(theta),
                                                             [x, y, 0.0]), t)
         self._set(f"{OVERLAY_PATH}/direction", RigidTransform(
-            RotationMatrix.MakeZRotation(theta + phi_out), [x, y, OVERLAY_HEIGHT]), t)
-        scale = max(ARROW_LENGTH_PER_SPEED * v_out, 1e-3)
+            RotationMatrix.MakeZRotation(theta + command.phi_out), [x, y, OVERLAY_HEIGHT]), t)
+        scale = max(ARROW_LENGTH_PER_SPEED * command.v_out, 1e-3)
         if self._recording:
             self._meshcat.SetProperty(f"{OVERLAY_PATH}/direction/arrow", "scale",
                                       [scale, 1.0, 1.0], t)

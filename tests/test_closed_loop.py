@@ -101,8 +101,9 @@ def test_export_round_trip(method_two, tmp_path):
         np.testing.assert_array_equal(loaded.pmfs[name], values)
     assert loaded.summary == json.loads(json.dumps(method_two.summary))
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
-    assert header[:7] == ["t", "x", "y", "theta", "vx", "vy", "omega"]
-    for column in ("wheel_1", "wheel_4", "clearance", "phi_out", "target_heading"):
+    assert header[:7] == ["t", "x", "y", "theta", "v_x", "v_y", "omega"]
+    for column in ("wheel_1", "wheel_4", "clearance", "cmd_phi_out",
+                   "cmd_target_heading"):
         assert column in header
     summary = json.loads((tmp_path / "summary.json").read_text())
     for key in ("scenario", "method", "reached_goal", "collided", "stuck", "time_to_goal_s",

@@ -59,9 +59,9 @@ def test_decision_figure_marks_the_chosen_directions(short_run):
         "μ_g (goal)", "μ_o (obstacles)", "μ_mix = μ_g·μ_o"]
     chosen = top.get_lines()[3]
     k = int(np.argmin(np.abs(short_run.trajectory["t"] - 4.0)))
-    assert chosen.get_xdata()[0] == pytest.approx(short_run.trajectory["phi_out"][k])
+    assert chosen.get_xdata()[0] == pytest.approx(short_run.trajectory["cmd_phi_out"][k])
     assert bottom.get_lines()[3].get_xdata()[0] == pytest.approx(
-        short_run.trajectory["phi_ori"][k])
+        short_run.trajectory["cmd_phi_ori"][k])
     mu_mix = top.get_lines()[2].get_ydata()
     step = int(np.argmin(np.abs(short_run.pmfs["pmf_t"] - 4.0)))
     np.testing.assert_array_equal(mu_mix, short_run.pmfs["translational_mu_mix"][step])

@@ -160,7 +160,7 @@ def test_frozen_or_blind_sensors_stop_the_robot(fault):
     scenario = with_sensors(load_named_scenario("paper_gap_method_2"), **{fault: 4.0})
     result = simulate(scenario, mode="kinematic", duration=12.0, log_pmfs=False)
     tr = result.trajectory
-    speed = np.hypot(tr["vx"], tr["vy"])
+    speed = np.hypot(tr["v_x"], tr["v_y"])
     after = tr["t"] >= 4.0 + SAFETY.stale_timeout + 0.3  # detection + motor lag
     assert np.all(speed[after] < 0.01) and np.all(np.abs(tr["omega"][after]) < 0.01)
     assert not result.summary["collided"]

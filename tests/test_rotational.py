@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contour
 from fpm_drake.fpm.directions import direction_grid
-from fpm_drake.fpm.parameters import RotationalParams
+from fpm_drake.fpm.parameters import FpmParams, RotationalParams
 from fpm_drake.fpm.planar_scene import PlanarScene, range_scan
 from fpm_drake.fpm.rotational import (
     choose_orientation_index,
@@ -26,8 +26,8 @@ PAPER = Capsule(0.3, 0.3, 0.3)
 
 def decide_rotation(ranges, goal=(10.0, 0.0), heading=0.0, previous=None, capsule=PAPER,
                     params=None):
-    return rotational_decision(GRID, capsule, ranges, np.asarray(goal), heading,
-                               params or RotationalParams(), 4.0, 4.0, 0.2, 0.05, previous)
+    fpm = FpmParams(capsule=capsule, rotational=params or RotationalParams())
+    return rotational_decision(fpm, ranges, np.asarray(goal), heading, previous)
 
 
 @settings(max_examples=200, deadline=None)

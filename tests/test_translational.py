@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
-from fpm_drake.fpm.parameters import TranslationalParams
+from fpm_drake.fpm.parameters import FpmParams, TranslationalParams
 from fpm_drake.fpm.translational import (
     defuzzify,
     goal_pmf,
@@ -49,7 +49,8 @@ def test_degenerate_inputs_never_give_nan():
     obstacles = np.array([[0.0, 0.0], [0.0, 0.3], [0.6, 0.0], [4.0, 0.0], [0.0, -0.9]])
     radii = np.array([0.3, 0.0, 0.3, 0.3, 0.0])
     params = TranslationalParams()
-    decision = translational_decision(GRID, PAPER, obstacles, radii, (0.0, 0.0), params)
+    fpm = FpmParams(capsule=PAPER, translational=params)
+    decision = translational_decision(fpm, obstacles, radii, (0.0, 0.0))
     for mu in (decision.mu_goal, decision.mu_obstacle, decision.mu_mix):
         assert np.all(np.isfinite(mu)) and np.all((mu >= 0) & (mu <= 1))
     assert decision.v_out == pytest.approx(params.v_min)  # at the goal: stop
@@ -133,8 +134,8 @@ def test_goal_triangle_eqs_12_13():
 
 def test_speed_eq_15():
     params = TranslationalParams(v_max=0.5, v_min=0.1)
-    decision = translational_decision(GRID, PAPER, np.zeros((0, 2)), np.zeros(0), (10.0, 0.0),
-                                      params)
+    fpm = FpmParams(capsule=PAPER, translational=params)
+    decision = translational_decision(fpm, np.zeros((0, 2)), np.zeros(0), (10.0, 0.0))
     assert decision.phi_out == pytest.approx(0.0)
     assert decision.v_out == pytest.approx(1.0 * (0.5 - 0.1) + 0.1)
 

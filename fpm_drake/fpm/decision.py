@@ -55,7 +55,7 @@ class FpmDecision:
 
 
 def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_heading_R: float,
-           previous_target_R: float | None = None, directions=None,
+           previous_target_R: float | None = None,
            previous_direction_R: float | None = None) -> FpmDecision:
     """One FPM decision from robot-frame observations.
 
@@ -66,23 +66,14 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         p_RG: goal position in the robot frame [m].
         goal_heading_R: goal heading minus robot heading [rad].
         previous_target_R: previous target orientation, current robot frame.
-        directions: the grid (computed from ``params`` if None).
         previous_direction_R: previous φ_out, current robot frame.
     """
     if not (math.isfinite(p_RG[0]) and math.isfinite(p_RG[1]) and math.isfinite(goal_heading_R)):
         raise ParameterError(f"p_RG and goal_heading_R must be finite (got {p_RG!r}, "
                              f"{goal_heading_R!r})")
-    if directions is None:
-        directions = direction_grid(params.num_directions)
-    translational = translational_decision(directions, params.capsule, obstacles.p_RQ,
-                                           obstacles.radii, p_RG, params.translational,
+    translational = translational_decision(params, obstacles.p_RQ, obstacles.radii, p_RG,
                                            previous_direction_R)
-    rotational = rotational_decision(
-        directions, params.capsule, ranges, p_RG, goal_heading_R, params.rotational,
-        sensing_range=params.translational.sensing_range, alpha=params.alpha,
-        eta=params.translational.eta, control_period=params.control_period,
-        previous_target_R=previous_target_R,
-        epsilon=params.translational.epsilon)
+    rotational = rotational_decision(params, ranges, p_RG, goal_heading_R, previous_target_R)
     return FpmDecision(translational, rotational)
 
 
@@ -96,4 +87,4 @@ def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmD
     obstacles = detect_obstacles(scene, X_WR, a, scan, directions)
     p_RG = world_to_robot(np.asarray(goal_W[:2], dtype=float), X_WR)
     goal_heading_R = float(wrap_angle(goal_W[2] - X_WR[2]))
-    return decide(params, obstacles, scan.ranges, p_RG, goal_heading_R, directions=directions)
+    return decide(params, obstacles, scan.ranges, p_RG, goal_heading_R)

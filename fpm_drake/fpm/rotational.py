@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid
-from fpm_drake.fpm.directions import grid_index, wrap_angle
+from fpm_drake.fpm.directions import direction_grid, grid_index, wrap_angle
+from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.translational import triangle_pmf
 
 RANGE_UNKNOWN = 0.0
@@ -201,34 +202,30 @@ class RotationalDecision:
     h: np.ndarray
 
 
-def rotational_decision(directions, capsule: Capsule, ranges, p_RG, goal_heading_R: float,
-                        params, sensing_range: float, alpha: float, eta: float,
-                        control_period: float,
-                        previous_target_R: float | None = None,
-                        epsilon: float = 1.0) -> RotationalDecision:
+def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
+                        previous_target_R: float | None = None) -> RotationalDecision:
     """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
 
     Args:
-        directions: the direction grid (rad).
-        capsule: the capsule case.
+        params: the FPM parameters (capsule, grid size N, ``rotational``, and
+            from ``translational`` the sensing range a, η and ε; α; the
+            control period T for the no-overshoot limit of the ω law).
         ranges: d(ψ) on the grid [m] (see :func:`sanitize_ranges`).
         p_RG: goal position in the robot frame [m].
         goal_heading_R: the goal's heading relative to the robot's [rad].
-        params: a :class:`fpm_drake.fpm.parameters.RotationalParams`.
-        sensing_range, alpha, eta: a, α and η.
-        epsilon: ε of eq. (12), for the trough of μ_g^r near the goal.
-        control_period: T [s] for the no-overshoot limit of the ω law.
         previous_target_R: the previous step's target orientation in the
             current robot frame, for the hysteresis (None on the first step).
     """
-    heading = desired_heading(p_RG, goal_heading_R, params.goal_heading_radius)
-    mu_obstacle = rotational_obstacle_pmf(directions, capsule, ranges, sensing_range, alpha,
-                                          params.front_back_symmetric)
-    closeness = min(1.0, math.hypot(p_RG[0], p_RG[1]) / epsilon)
-    mu_goal = rotational_goal_pmf(directions, heading, eta, closeness)
+    directions = direction_grid(params.num_directions)
+    r, t = params.rotational, params.translational
+    heading = desired_heading(p_RG, goal_heading_R, r.goal_heading_radius)
+    mu_obstacle = rotational_obstacle_pmf(directions, params.capsule, ranges, t.sensing_range,
+                                          params.alpha, r.front_back_symmetric)
+    closeness = min(1.0, math.hypot(p_RG[0], p_RG[1]) / t.epsilon)
+    mu_goal = rotational_goal_pmf(directions, heading, t.eta, closeness)
     mu_mix = mu_goal * mu_obstacle  # eq. (18)
-    h = window_integral(mu_mix, params.window_half_width)  # eq. (19)
-    index = choose_orientation_index(directions, h, previous_target_R, params.hysteresis)
+    h = window_integral(mu_mix, r.window_half_width)  # eq. (19)
+    index = choose_orientation_index(directions, h, previous_target_R, r.hysteresis)
     phi_ori = refine_minimum(directions, h, index)
-    omega = omega_command(phi_ori, params, control_period)
+    omega = omega_command(phi_ori, r, params.control_period)
     return RotationalDecision(phi_ori, omega, index, heading, mu_goal, mu_obstacle, mu_mix, h)

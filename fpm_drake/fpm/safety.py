@@ -35,7 +35,7 @@ STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle
                 ROTATION_HELD: "rotation held",
                 STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal"}
 """The status codes in the controllers' ``safety`` outputs (and the CSV's
-``safety_translation`` / ``safety_rotation`` columns)."""
+``translational_safety_status`` / ``rotational_safety_status`` columns)."""
 
 
 def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -> int:

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.directions import neighbourhood_indices, wrap_angle
+from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices, wrap_angle
+from fpm_drake.fpm.parameters import FpmParams
 
 TIE_TOLERANCE = 1e-12
 """Grades within this of the maximum count as tied (see :func:`defuzzify`)."""
@@ -271,26 +272,25 @@ class TranslationalDecision:
         return self.v_out * np.array([np.cos(self.phi_out), np.sin(self.phi_out)])
 
 
-def translational_decision(directions, capsule: Capsule, p_RQ, obstacle_radii, p_RG,
-                           params, previous_direction_R: float | None = None
-                           ) -> TranslationalDecision:
+def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
+                           previous_direction_R: float | None = None) -> TranslationalDecision:
     """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
 
     Args:
-        directions: the direction grid (rad).
-        capsule: the capsule case.
+        params: the FPM parameters (capsule, grid size N, ``translational``).
         p_RQ, obstacle_radii: detected obstacles (robot frame, [m]).
         p_RG: goal position in the robot frame [m].
-        params: a :class:`fpm_drake.fpm.parameters.TranslationalParams`.
         previous_direction_R: the previous step's φ_out in the current robot
             frame, for the hysteresis (None on the first step).
     """
-    mu_obstacle = obstacle_pmf(directions, capsule, p_RQ, obstacle_radii,
-                               params.safety_distance, params.sensing_range)
-    mu_goal = goal_pmf(directions, p_RG, params.epsilon, params.eta)
+    directions = direction_grid(params.num_directions)
+    t = params.translational
+    mu_obstacle = obstacle_pmf(directions, params.capsule, p_RQ, obstacle_radii,
+                               t.safety_distance, t.sensing_range)
+    mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
     mu_mix = mu_goal * mu_obstacle  # eq. (14)
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous_direction_R,
-                      params.hysteresis)
-    v_out = float(mu_mix[index]) * (params.v_max - params.v_min) + params.v_min  # eq. (15)
+                      t.hysteresis)
+    v_out = float(mu_mix[index]) * (t.v_max - t.v_min) + t.v_min  # eq. (15)
     return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
                                  mu_mix)

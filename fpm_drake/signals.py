@@ -1,0 +1,66 @@
+"""The named vectors that flow between the systems, one place for their slots.
+
+Each is a field tuple and a :func:`pydrake.common.containers.namedview` of it:
+systems read and write these vectors by name (``state.theta``,
+``command.phi_out``), and the trajectory log derives its column names from the
+same tuples (:data:`fpm_drake.simulation.LOG_CHANNELS`).
+"""
+
+import numpy as np
+from pydrake.common.containers import namedview
+
+
+def make_vector(view, **values):
+    """A float vector of the namedview ``view`` with the given fields set (the
+    others 0): ``make_vector(SafetyStatus, status=0.0, scale=1.0)``."""
+    vector = view(np.zeros(len(view.get_fields())))
+    for name, value in values.items():
+        setattr(vector, name, value)
+    return vector
+
+ROBOT_STATE = ("x", "y", "theta", "v_x", "v_y", "omega")
+"""A robot's planar state, world frame: position [m], heading θ [rad] and the
+world-frame twist [m/s, m/s, rad/s]."""
+RobotState = namedview("RobotState", ROBOT_STATE)
+
+GOAL = ("x", "y", "theta")
+"""A goal pose [m, m, rad], world frame."""
+Goal = namedview("Goal", GOAL)
+
+WHEEL_SPEEDS = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
+"""Wheel surface speeds [m/s] in eq. (23)'s order: front-right, front-left,
+back-left, back-right."""
+WheelSpeeds = namedview("WheelSpeeds", WHEEL_SPEEDS)
+
+TWIST = ("v_x", "v_y", "omega")
+"""A body twist in the robot frame R [m/s, m/s, rad/s]."""
+Twist = namedview("Twist", TWIST)
+
+TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
+"""The translational controller's held ``command``: (v_x, v_y) [m/s] and φ_out
+in the robot frame, v_out of eq. (15) [m/s], and the direction of motion
+θ + φ_out in the world frame (NaN before the first decision)."""
+TranslationalCommand = namedview("TranslationalCommand", TRANSLATIONAL_COMMAND)
+
+ROTATIONAL_COMMAND = ("omega", "phi_ori", "target_heading", "desired_heading")
+"""The rotational controller's held ``command``: ω [rad/s], φ_ori (robot
+frame), the target orientation θ + φ_ori and the desired heading of μ_g^r,
+both in the world frame [rad] (target NaN before the first decision)."""
+RotationalCommand = namedview("RotationalCommand", ROTATIONAL_COMMAND)
+
+SAFETY_STATUS = ("status", "scale")
+"""The controllers' held ``safety``: the governor's status code
+(:data:`fpm_drake.fpm.safety.STATUS_NAMES`) and the factor applied to the
+command."""
+SafetyStatus = namedview("SafetyStatus", SAFETY_STATUS)
+
+ACTUATOR_STATUS = ("failed_wheel", "response")
+"""The IK's held ``actuator_status``: the wheel found seized (1–4, 0 none) and
+the response (0 none, 2 stopped)."""
+ActuatorStatus = namedview("ActuatorStatus", ACTUATOR_STATUS)
+
+CLOSEST = ("clearance", "u_x", "u_y")
+"""The clearance monitor's ``closest``: the minimum signed distance body ↔
+world [m] and the unit vector (world frame) from the robot toward the nearest
+geometry."""
+Closest = namedview("Closest", CLOSEST)
