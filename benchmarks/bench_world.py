@@ -54,7 +54,7 @@ def median_us(function, repeats):
 
 def sensing(repeats=2000) -> dict:
     scenario = load_scenario(data=f"name: clutter\nworld: {clutter_yaml()}\n")
-    world = make_world(scenario, mode="kinematic")
+    world = make_world(scenario.replaced(mode="kinematic"))
     context = world.diagram.CreateDefaultContext()
     sensor = world.diagram.GetSubsystemByName("robot_range_sensor")
     detector = world.diagram.GetSubsystemByName("robot_obstacle_detector")
@@ -88,7 +88,7 @@ world:
   cylinders: [{x: 2.5, y: 1.2, radius: 0.3}, {x: 2.5, y: -1.2, radius: 0.3},
               {x: 2.5, y: 1.8, radius: 0.3}, {x: 2.5, y: -1.8, radius: 0.3}]
 """)
-    world = make_world(scenario, mode=mode)
+    world = make_world(scenario.replaced(mode=mode))
     builder = DiagramBuilder()
     system = builder.AddSystem(world.diagram)
     wheels = world.robots[0].wheels
@@ -102,7 +102,8 @@ world:
     simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
     return {"mode": mode, "sim_time_s": duration, "wall_time_s": wall,
-            "real_time_factor": duration / wall, "time_step_s": scenario.simulation.step_for(mode)}
+            "real_time_factor": duration / wall,
+            "time_step_s": scenario.replaced(mode=mode).time_step()}
 
 
 def main():

@@ -2,7 +2,7 @@
 # wide side across the gap between the two columns; the FPM chooses the
 # roundabout direction, reported as -1.35 rad clockwise from the front.
 # The goal is not in the paper's text; (4.0, 0.0) is consistent with the
-# reported directions (DESIGN.md §7).
+# reported directions (docs/design.md §7.2).
 name: paper_situation_1
 description: >-
   Paper §4.1 Situation I: robot at (1, 2) heading -pi/4, columns at (1.5, 0.5)

@@ -7,7 +7,7 @@ run is identified by ``<scenario name>__<method>`` and written to
 ``<out>/runs/<run id>/`` (trajectory.csv, trajectory.npz, scenario.yaml and
 summary.json, written last). A rerun skips every run whose summary.json exists
 (resumable); a run that raised is recorded as an "error" row and retried. Drake diagrams
-do not pickle: workers receive scenarios and build their own diagrams.
+do not pickle: workers receive each scenario as YAML text and build their own diagrams.
 """
 
 
@@ -22,11 +22,19 @@ import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_dump_typed
+
 from fpm_drake.fpm.parameters import METHODS
 from fpm_drake.fpm.validation import require_choice
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
 from fpm_drake.metrics import wilson_interval
-from fpm_drake.scenario import SIMULATION_MODES, ScenarioError, check_keys, resolve_builtin
+from fpm_drake.scenario import (
+    SIMULATION_MODES,
+    ScenarioError,
+    load_scenario,
+    load_typed,
+    resolve_builtin,
+)
 
 RESERVED_PARAMETERS = {"seed", "method", "mode"}
 """Generator arguments a suite sets itself (seeds, methods, mode)."""
@@ -83,29 +91,27 @@ class Suite:
 
 @dataclass
 class RunTask:
-    """One run to do (picklable: sent to pool and Dask workers)."""
+    """One run to do (picklable: sent to pool and Dask workers; the scenario
+    travels as the YAML text Drake writes, since Drake's structs in it, such as
+    MultibodyPlantConfig, do not pickle)."""
 
     run_id: str
     family: str
     method: str
     seed: int
     parameters: dict
-    scenario: object
+    scenario_yaml: str
     run_dir: str
+
+    def scenario(self):
+        """The run's scenario, loaded from its YAML text."""
+        return load_scenario(data=self.scenario_yaml)
 
 
 def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
-
     path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
-    text = path.read_text()
-    check_keys(yaml.safe_load(text) or {}, Suite, "")
-    try:
-        suite = yaml_load_typed(schema=Suite, data=text)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
-        raise ScenarioError(f"{path}: {error}") from None
+    suite = load_typed(Suite, path, kind="suite")
     require_choice("mode", suite.mode, SIMULATION_MODES)
     for method in suite.methods:
         require_choice("methods[]", method, METHODS)
@@ -150,7 +156,7 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
                 for method in suite.methods:
                     run_id = f"{base.name}__{method}"
                     tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
-                                         with_method(base, method),
+                                         yaml_dump_typed(with_method(base, method)),
                                          str(Path(out_dir) / "runs" / run_id)))
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):
@@ -179,7 +185,7 @@ def run_task(task: RunTask) -> dict:
     from fpm_drake.simulation import simulate
 
     try:
-        result = simulate(task.scenario, log_pmfs=False)
+        result = simulate(task.scenario(), log_pmfs=False)
         write_run(result, task.run_dir)
     except Exception as error:  # noqa: BLE001 — one failed run must not lose the suite
         row = _row(task, {"outcome": "error"}, {"x": [], "y": []})

@@ -77,8 +77,10 @@ def cmd_simulate(args) -> int:
 
     from fpm_drake.scenario import load_named_scenario
     from fpm_drake.simulation import scenario_for, simulate
+    from fpm_drake.world import check_free_space
 
     scenario = load_named_scenario(args.scenario)
+    check_free_space(scenario)
     if args.duration is not None and not args.duration > 0:
         raise ParameterError(f"--duration must be > 0 (got {args.duration})")
     out_dir = Path(args.out) if args.out else Path("out") / scenario.name

@@ -393,7 +393,7 @@ class OmniWheelInverseKinematics(LeafSystem):
 
     The wheel speeds are a function of the held commands (they change at the
     control rate). When a wheel would exceed its limit, the whole twist is
-    scaled down (its direction is kept, docs/design.md §5).
+    scaled down (its direction is kept, docs/design.md §5.3).
 
     Wheel failures. A wheel whose motor stops driving but which still rolls
     freely changes nothing: its speed is what the other three impose, and

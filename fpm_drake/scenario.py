@@ -2,8 +2,16 @@
 
 A scenario is a :class:`Scenario` dataclass. Files in ``diagrams/`` are loaded
 with Drake's ``yaml_load_typed``; unknown keys are an error (reported with
-their full path), and every value is range-checked after loading. The schema
-is documented in ``diagrams/README.md``.
+their full path), and every value is range-checked after loading.
+
+The schema has one source: the comment above each field of these dataclasses
+(and of the parameter dataclasses in :mod:`fpm_drake.fpm.parameters` and
+:class:`fpm_drake.fpm.capsule.Capsule`). ``docs/scenario_schema.md`` is
+generated from them (:mod:`fpm_drake.schema`; a test keeps it current).
+
+This module does not use ``from __future__ import annotations``: the YAML
+loader reads the field types at run time, and string annotations would hide
+them.
 """
 
 
@@ -18,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from pydrake.multibody.plant import MultibodyPlantConfig
 
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.parameters import (
@@ -28,7 +37,12 @@ from fpm_drake.fpm.parameters import (
     TranslationalParams,
     method_params,
 )
-from fpm_drake.fpm.planar_scene import PlanarScene
+from fpm_drake.fpm.planar_scene import (
+    PlanarScene,
+    convex_overlap,
+    overlapping_obstacles,
+    robot_to_world,
+)
 from fpm_drake.fpm.validation import ParameterError, require_choice, require_finite, require_range
 
 
@@ -44,10 +58,13 @@ def _require_point(name: str, value) -> None:
 
 @dataclass
 class Pose2d:
-    """A planar pose in the world frame: x, y [m], theta [rad, CCW from +x]."""
+    """A planar pose in the world frame."""
 
+    # [m] position along the world x axis.
     x: float = 0.0
+    # [m] position along the world y axis.
     y: float = 0.0
+    # [rad] heading, counter-clockwise from +x.
     theta: float = 0.0
 
     def validate(self, prefix: str) -> None:
@@ -60,14 +77,19 @@ class Pose2d:
 
 @dataclass
 class CylinderSpec:
-    """A static upright cylinder (a column): centre x, y [m], radius, height [m]."""
+    """A static upright cylinder (a column)."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y', 'radius')
 
+    # Optional name (shown in messages and in the scene).
     name: str = ""
+    # [m] centre x (required).
     x: float = 0.0
+    # [m] centre y (required).
     y: float = 0.0
+    # [m] radius (required), > 0.
     radius: float = 0.3
+    # [m] height, > 0.
     height: float = 1.0
 
     def validate(self, prefix: str) -> None:
@@ -79,17 +101,23 @@ class CylinderSpec:
 
 @dataclass
 class BoxSpec:
-    """A static upright box: centre x, y [m], yaw [rad], length (along its own
-    x), width (along its own y) and height [m]."""
+    """A static upright box."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y', 'length', 'width')
 
+    # Optional name (shown in messages and in the scene).
     name: str = ""
+    # [m] centre x (required).
     x: float = 0.0
+    # [m] centre y (required).
     y: float = 0.0
+    # [rad] rotation about the vertical, counter-clockwise.
     yaw: float = 0.0
+    # [m] size along the box's own x axis (required), > 0.
     length: float = 1.0
+    # [m] size along the box's own y axis (required), > 0.
     width: float = 1.0
+    # [m] height, > 0.
     height: float = 1.0
 
     def validate(self, prefix: str) -> None:
@@ -101,15 +129,19 @@ class BoxSpec:
 
 @dataclass
 class WallSpec:
-    """A straight wall from ``start`` to ``end`` ([x, y], m) of a thickness and
-    height [m]. It is a box in the world and in sensing."""
+    """A straight wall between two points; a box in the world and in sensing."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('start', 'end')
 
+    # Optional name (shown in messages and in the scene).
     name: str = ""
+    # [m] [x, y] of one end (required).
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    # [m] [x, y] of the other end (required), not equal to start.
     end: list[float] = field(default_factory=lambda: [1.0, 0.0])
+    # [m] thickness, > 0.
     thickness: float = 0.1
+    # [m] height, > 0.
     height: float = 1.0
 
     def validate(self, prefix: str) -> None:
@@ -129,23 +161,27 @@ class WallSpec:
 
 @dataclass
 class MovingCylinderSpec:
-    """A cylinder that moves in the plane.
-
-    It starts at ``start`` and either moves with the constant ``velocity``
-    ([vx, vy], m/s) or, if ``waypoints`` are given, follows start → waypoints
-    at ``speed`` [m/s], then back to start and round again if ``loop``
-    (otherwise it stops at the last waypoint).
-    """
+    """A cylinder that moves in the plane: from ``start`` with a constant
+    ``velocity`` or, if ``waypoints`` are given, along start → waypoints at
+    ``speed`` (then back to start and round again if ``loop``)."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('start',)
 
+    # Optional name (shown in messages and in the scene).
     name: str = ""
+    # [m] radius, > 0.
     radius: float = 0.3
+    # [m] height, > 0.
     height: float = 1.0
+    # [m] [x, y] at t = 0 (required).
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    # [m/s] [vx, vy], constant; used when there are no waypoints.
     velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    # [m] [[x, y], ...] visited in order after start; empty: constant velocity.
     waypoints: list[list[float]] = field(default_factory=list)
+    # [m/s] speed along the waypoints, > 0.
     speed: float = 0.3
+    # Back to start and round again (true) or stop at the last waypoint.
     loop: bool = True
 
     def validate(self, prefix: str) -> None:
@@ -173,29 +209,45 @@ class MovingCylinderSpec:
         s = np.mod(s, arc[-1]) if self.loop and arc[-1] > 0 else np.minimum(s, arc[-1])
         return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
 
+    def max_speed(self) -> float:
+        """[m/s] the fastest this cylinder moves."""
+        return self.speed if self.waypoints else math.hypot(*self.velocity)
+
 
 @dataclass
 class WorldSpec:
     """The obstacles. Everything is upright and stands on the floor."""
 
+    # Static columns.
     cylinders: list[CylinderSpec] = field(default_factory=list)
+    # Static upright boxes.
     boxes: list[BoxSpec] = field(default_factory=list)
+    # Straight walls.
     walls: list[WallSpec] = field(default_factory=list)
+    # Cylinders moving at a constant velocity or along waypoints.
     moving_cylinders: list[MovingCylinderSpec] = field(default_factory=list)
 
     def validate(self, prefix: str = "world") -> None:
         for group in ("cylinders", "boxes", "walls", "moving_cylinders"):
             for i, item in enumerate(getattr(self, group)):
                 item.validate(f"{prefix}.{group}[{i}]")
+        names = [item.name for group in ("cylinders", "boxes", "walls", "moving_cylinders")
+                 for item in getattr(self, group) if item.name]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ScenarioError(f"{prefix}: obstacle names must be unique; repeated: "
+                                f"{', '.join(repeated)}")
 
     def all_boxes(self) -> list[BoxSpec]:
         """Boxes and walls (walls converted to boxes)."""
         return list(self.boxes) + [wall.as_box() for wall in self.walls]
 
-    def planar_scene(self, t: float = 0.0) -> PlanarScene:
-        """The obstacles at time ``t`` cut by the sensing plane (world frame)."""
+    def planar_scene(self, t: float = 0.0, moving: bool = True) -> PlanarScene:
+        """The obstacles at time ``t`` cut by the sensing plane (world frame);
+        without the moving cylinders if ``moving`` is False."""
         circles = [[c.x, c.y, c.radius] for c in self.cylinders]
-        circles += [[*m.position(t), m.radius] for m in self.moving_cylinders]
+        if moving:
+            circles += [[*m.position(t), m.radius] for m in self.moving_cylinders]
         boxes = [[b.x, b.y, b.yaw, 0.5 * b.length, 0.5 * b.width] for b in self.all_boxes()]
         return PlanarScene(circles=circles, boxes=boxes)
 
@@ -205,30 +257,26 @@ ARM_SIDES = ("none", "left", "right")
 
 @dataclass
 class DriveSpec:
-    """The omni base's actuation (the wheel layout itself comes from the model).
+    """The omni base's actuation (the wheel layout itself comes from the model)."""
 
-    Attributes:
-        max_wheel_speed: wheel surface-speed limit [m/s]; the IK scales the
-            whole twist to respect it (eq. 23). > 0.
-        motor_time_constant: first-order lag of each wheel motor [s]. ≥ 0.
-        tracking_time_constant: time constant of the force that makes the
-            base follow the wheels' twist (plant mode) [s]. > 0.
-        max_force: limit of that force [N]. > 0.
-        max_torque: limit of the yaw torque [N·m]. > 0.
-        failed_wheel: inject a wheel failure: 1–4 (eq. 23's order: front-
-            right, front-left, back-left, back-right), 0 for none.
-        failure_time: [s] when it fails. ≥ 0.
-        failure_mode: "free" (the motor stops driving, the wheel rolls
-            freely) or "locked" (the wheel seizes).
-    """
-
+    # [m/s] wheel surface-speed limit; the IK scales the whole twist to respect
+    # it (eq. 23). > 0.
     max_wheel_speed: float = 1.0
+    # [s] first-order lag of each wheel motor. >= 0.
     motor_time_constant: float = 0.05
+    # [s] time constant of the force that makes the base follow the wheels'
+    # twist (plant mode). > 0.
     tracking_time_constant: float = 0.05
+    # [N] limit of that force. > 0.
     max_force: float = 400.0
+    # [N m] limit of the yaw torque. > 0.
     max_torque: float = 100.0
+    # Inject a wheel failure: 1-4 in eq. (23)'s order (front-right, front-left,
+    # back-left, back-right); 0 for none.
     failed_wheel: int = 0
+    # [s] when the wheel fails. >= 0.
     failure_time: float = 0.0
+    # free (the motor stops driving, the wheel rolls freely) | locked (it seizes).
     failure_mode: str = "free"
 
     def validate(self, prefix: str = "robot.drive") -> None:
@@ -248,20 +296,18 @@ class DriveSpec:
 
 @dataclass
 class RobotSpec:
-    """The wide robot.
+    """The wide robot."""
 
-    Attributes:
-        start: initial pose.
-        capsule: the controller's capsule case; null fits it to the robot
-            model's collision geometry (see :mod:`fpm_drake.robot_model`).
-        arm: "none", or "left"/"right" for an arm held out to that side
-            (paper Fig. 1), which makes the body — and its capsule — asymmetric.
-        drive: wheel-speed limit, motor lag and base tracking.
-    """
-
+    # Its initial pose.
     start: Pose2d = field(default_factory=Pose2d)
+    # The controller's capsule case (Ca, CL, CR); null fits it to the robot
+    # model's collision geometry (fpm_drake.robot_model). A given capsule must
+    # contain that geometry (checked).
     capsule: Capsule | None = None
+    # none | left | right: an arm held out to that side (paper Fig. 1), which
+    # makes the body, and its capsule, asymmetric.
     arm: str = "none"
+    # Wheel-speed limit, motor lag, base tracking and injected wheel faults.
     drive: DriveSpec = field(default_factory=DriveSpec)
 
     def validate(self, prefix: str = "robot") -> None:
@@ -274,14 +320,20 @@ class RobotSpec:
 
 @dataclass
 class GoalSpec:
-    """The goal pose and when it counts as reached (position [m], heading [rad])."""
+    """The goal pose and when it counts as reached."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y')
 
+    # [m] goal x (required).
     x: float = 0.0
+    # [m] goal y (required).
     y: float = 0.0
+    # [rad] the goal heading.
     theta: float = 0.0
+    # [m] reached within this distance. > 0.
     position_tolerance: float = 0.05
+    # [rad] and within this heading error (methods that control the heading).
+    # In (0, pi].
     heading_tolerance: float = 0.05
 
     def validate(self, prefix: str = "goal") -> None:
@@ -298,37 +350,44 @@ class GoalSpec:
 
 @dataclass
 class ControllerSpec:
-    """FPM settings (see :class:`fpm_drake.fpm.parameters.FpmParams`)."""
+    """FPM settings (see :class:`fpm_drake.fpm.parameters.FpmParams`); the
+    defaults are the paper's §4 values where it gives them."""
 
+    # N, the directions of the grid over [-pi, pi) (and the range sensor's
+    # beams). Integer >= 36.
     num_directions: int = 360
+    # [s] period of the controllers' discrete update (20 Hz). > 0.
     control_period: float = 0.05
+    # Translational FPM, eqs. (4)-(15).
     translational: TranslationalParams = field(default_factory=TranslationalParams)
+    # Rotational FPM, eqs. (16)-(20), and the omega law.
     rotational: RotationalParams = field(default_factory=RotationalParams)
+    # The safety governor between the FPM and the wheels (ours).
     safety: SafetyParams = field(default_factory=SafetyParams)
 
 
 @dataclass
 class OtherRobotSpec:
-    """Another wide robot in the world, running its own FPM controllers with the
-    scenario's controller settings. The robots see each other only through
-    their sensors (a chassis is a box to the detector and the range scan).
-
-    Attributes:
-        name: model instance name and port prefix (snake_case, unique, not
-            "robot"); default ``robot_<i+1>``.
-        start, goal: its start pose and goal.
-        method: "capsule" or "circle".
-        arm, capsule, drive: as for the main robot.
-    """
+    """Another wide robot, running its own FPM controllers with the scenario's
+    controller settings. The robots see each other only through their sensors
+    (a chassis is a box to the detector and the range scan)."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('start', 'goal')
 
+    # Model instance name and port prefix: snake_case, unique, not "robot";
+    # default robot_<i+1>.
     name: str = ""
+    # Its start pose (required).
     start: Pose2d = field(default_factory=Pose2d)
+    # Its goal (required).
     goal: GoalSpec = field(default_factory=GoalSpec)
+    # capsule | circle.
     method: str = "capsule"
+    # none | left | right, as for the main robot.
     arm: str = "none"
+    # As for the main robot: null fits it to the model.
     capsule: Capsule | None = None
+    # As for the main robot.
     drive: DriveSpec = field(default_factory=DriveSpec)
 
     def validate(self, prefix: str) -> None:
@@ -346,26 +405,21 @@ class OtherRobotSpec:
 
 @dataclass
 class SensorSpec:
-    """Sensor imperfections (all off by default).
+    """Sensor imperfections and injected sensor faults (all off by default)."""
 
-    Attributes:
-        range_noise_std: σ of Gaussian noise added to every beam [m]. ≥ 0.
-        dropout_probability: chance that a beam has no valid return (reads
-            NaN). In [0, 1].
-        seed: seeds the noise; the same seed gives the same scans.
-        clearance_max_distance: the clearance monitor reports at most this
-            [m] (farther pairs are pruned). > 0.
-        freeze_at: [s] from this time on the sensors repeat their last frame
-            (a frozen driver); < 0: never.
-        blackout_at: [s] from this time on every beam reads NaN and nothing
-            is detected (blind sensors); < 0: never.
-    """
-
+    # [m] sigma of Gaussian noise added to every beam. >= 0.
     range_noise_std: float = 0.0
+    # Chance that a beam has no valid return (reads NaN). In [0, 1].
     dropout_probability: float = 0.0
+    # Seeds the noise: the same seed gives the same scans. Integer >= 0.
     seed: int = 0
+    # [m] the clearance monitor reports at most this (farther pairs are pruned). > 0.
     clearance_max_distance: float = 1.0
+    # [s] from this time on the sensors repeat their last frame (a frozen
+    # driver); < 0: never.
     freeze_at: float = -1.0
+    # [s] from this time on every beam reads NaN and nothing is detected
+    # (blind sensors); < 0: never.
     blackout_at: float = -1.0
 
     def validate(self, prefix: str = "sensors") -> None:
@@ -385,37 +439,29 @@ SIMULATION_MODES = ("plant", "kinematic")
 
 @dataclass
 class SimulationSpec:
-    """How a scenario is simulated.
+    """How a scenario is simulated (the plant's own settings: ``plant_config``)."""
 
-    Attributes:
-        mode: "plant" (MultibodyPlant dynamics, contact) or "kinematic" (the
-            base integrates the wheels' twist; the same systems otherwise).
-        time_step: the plant's discrete step [s]. In (0, 1].
-        kinematic_time_step: the kinematic base's step [s]; without dynamics
-            nothing is gained below the control period, so that is the
-            default. In (0, 1].
-        duration: the time limit [s]. > 0.
-        stuck_time: stop and flag "stuck" when the robot has not come closer
-            to the goal by ``stuck_progress`` within this time [s]; 0 disables.
-        stuck_progress: the progress that counts [m]. > 0.
-        log_period: period of the trajectory log [s]. > 0.
-        stop_on_contact: end the run at the first contact ("collided"); if
-            false, contacts are counted (and classified) and the run goes on.
-    """
-
+    # plant (MultibodyPlant dynamics and contact) | kinematic (the base
+    # integrates the wheels' twist; the same systems otherwise).
     mode: str = "plant"
-    time_step: float = 0.01
+    # [s] the kinematic base's step; without dynamics nothing is gained below
+    # the control period, so that is the default. In (0, controller.control_period].
     kinematic_time_step: float = 0.05
+    # [s] the time limit. > 0.
     duration: float = 60.0
+    # [s] stop and flag "stuck" when the robot has not come closer to the goal
+    # by stuck_progress within this time; 0 disables. >= 0.
     stuck_time: float = 15.0
+    # [m] the progress that counts (distance + 0.5 m/rad x heading error). > 0.
     stuck_progress: float = 0.1
+    # [s] period of the trajectory log. > 0.
     log_period: float = 0.05
+    # End the run at the first contact ("collided"); false: count (and
+    # classify) contacts and go on.
     stop_on_contact: bool = True
 
     def validate(self, prefix: str = "simulation") -> None:
         require_choice(f"{prefix}.mode", self.mode, SIMULATION_MODES)
-        require_range(f"{prefix}.time_step", self.time_step, low=0.0, low_inclusive=False,
-                      high=1.0)
         require_range(f"{prefix}.kinematic_time_step", self.kinematic_time_step, low=0.0,
                       low_inclusive=False, high=1.0)
         require_range(f"{prefix}.duration", self.duration, low=0.0, low_inclusive=False)
@@ -425,42 +471,58 @@ class SimulationSpec:
         require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
         require_choice(f"{prefix}.stop_on_contact", self.stop_on_contact, (True, False))
 
-    def step_for(self, mode: str) -> float:
-        """The discrete step of ``mode``."""
-        return self.time_step if mode == "plant" else self.kinematic_time_step
+
+def default_plant_config() -> MultibodyPlantConfig:
+    """The plant settings used unless a scenario gives ``plant_config``: a
+    1e-2 s discrete step, hydroelastic contact with a point-contact fallback
+    (box–box point contact chatters, see :mod:`fpm_drake.world`) and the
+    lagged contact approximation."""
+    return MultibodyPlantConfig(time_step=0.01, contact_model="hydroelastic_with_fallback",
+                                discrete_contact_approximation="lagged")
+
+
+CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
+CONTACT_APPROXIMATIONS = ("tamsi", "sap", "similar", "lagged")
 
 
 @dataclass
 class Scenario:
-    """A whole scenario.
-
-    Attributes:
-        name: identifier, used for the output folder.
-        description: free text.
-        method: "capsule" (Method II, the paper's proposal) or "circle"
-            (Method I: a 0.6 m circle, no rotation control).
-        robot, goal, world, controller, sensors, simulation: see their classes.
-        other_robots: more wide robots, each running its own FPM.
-        patrol: waypoints [x, y, theta] visited after the goal, round and
-            round (the goal's tolerances apply): reaching one does not end the
-            run, only the time limit, a contact or getting stuck do.
-    """
+    """A whole scenario."""
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('name',)
 
+    # Identifier (required): snake_case-like, used as the output folder name.
     name: str = "unnamed"
+    # Free text.
     description: str = ""
+    # capsule (Method II, the paper's proposal) | circle (Method I: a 0.6 m
+    # circle, no rotation control).
     method: str = "capsule"
+    # The wide robot.
     robot: RobotSpec = field(default_factory=RobotSpec)
+    # The goal pose and its tolerances.
     goal: GoalSpec = field(default_factory=GoalSpec)
+    # The obstacles.
     world: WorldSpec = field(default_factory=WorldSpec)
+    # The FPM controllers.
     controller: ControllerSpec = field(default_factory=ControllerSpec)
+    # Sensor noise and injected sensor faults.
     sensors: SensorSpec = field(default_factory=SensorSpec)
+    # How the run is simulated and when it stops.
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    # Drake's MultibodyPlantConfig for plant mode (time_step in
+    # (0, controller.control_period], contact model, ...).
+    plant_config: MultibodyPlantConfig = field(default_factory=default_plant_config)
+    # More wide robots, each running its own FPM.
     other_robots: list[OtherRobotSpec] = field(default_factory=list)
+    # Waypoints [x, y, theta] visited after the goal, round and round (the
+    # goal's tolerances apply): reaching one does not end the run.
     patrol: list[list[float]] = field(default_factory=list)
 
     def validate(self) -> "Scenario":
+        """Checks every value (no Drake system is built); returns self. The
+        obstacle-free start and goal poses need the robot's body: see
+        :meth:`check_free_space`."""
         if not isinstance(self.name, str) or not self.name.strip():
             raise ScenarioError(f"name must be a non-empty string (got {self.name!r})")
         require_choice("method", self.method, METHODS)
@@ -480,14 +542,37 @@ class Scenario:
         if duplicated:
             raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
                                 f"{', '.join(duplicated)}")
-        self._check_free("robot.start", self.robot.start.as_array(), self.robot.arm)
-        self._check_free("goal", self.goal.as_array(), self.robot.arm)
-        for i, other in enumerate(self.other_robots):
-            self._check_free(f"other_robots[{i}].start", other.start.as_array(), other.arm)
         self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
+        period = self.controller.control_period
+        require_range("plant_config.time_step", self.plant_config.time_step, low=0.0,
+                      low_inclusive=False, high=period)
+        require_range("simulation.kinematic_time_step", self.simulation.kinematic_time_step,
+                      low=0.0, low_inclusive=False, high=period)
+        require_choice("plant_config.contact_model", self.plant_config.contact_model,
+                       CONTACT_MODELS)
+        require_choice("plant_config.discrete_contact_approximation",
+                       self.plant_config.discrete_contact_approximation,
+                       CONTACT_APPROXIMATIONS)
         return self
 
-    def _obstacle_name(self, kind: str, index: int) -> str:
+    def time_step(self) -> float:
+        """[s] the discrete step of the simulation mode: the plant's
+        (``plant_config.time_step``) or the kinematic base's."""
+        if self.simulation.mode == "plant":
+            return self.plant_config.time_step
+        return self.simulation.kinematic_time_step
+
+    def replaced(self, method: str | None = None, mode: str | None = None,
+                 duration: float | None = None) -> "Scenario":
+        """A validated copy with the method, simulation mode or duration replaced."""
+        simulation = self.simulation
+        if mode is not None or duration is not None:
+            simulation = dataclasses.replace(simulation, mode=mode or simulation.mode,
+                                             duration=duration or simulation.duration)
+        return dataclasses.replace(self, method=method or self.method,
+                                   simulation=simulation).validate()
+
+    def obstacle_name(self, kind: str, index: int) -> str:
         """The scenario path of the index-th circle or box of planar_scene()."""
         world = self.world
         if kind == "circle":
@@ -503,18 +588,46 @@ class Scenario:
             spec, path = world.walls[j], f"world.walls[{j}]"
         return f"{path}{f' ({spec.name})' if spec.name else ''}"
 
-    def _check_free(self, where: str, pose, arm: str) -> None:
-        """The robot's footprint at ``pose`` must not overlap an obstacle (at t = 0)."""
-        from fpm_drake.fpm.planar_scene import overlapping_obstacles, robot_to_world
-        from fpm_drake.robot_model import model_outlines
+    def robot_poses(self) -> list[tuple[str, np.ndarray, str]]:
+        """Every pose a robot must be able to stand at: (where, pose, arm) for
+        the start and goal of each robot and the patrol waypoints."""
+        poses = [("robot.start", self.robot.start.as_array(), self.robot.arm),
+                 ("goal", self.goal.as_array(), self.robot.arm)]
+        poses += [(f"patrol[{i}]", np.asarray(w, dtype=float), self.robot.arm)
+                  for i, w in enumerate(self.patrol)]
+        for i, other in enumerate(self.other_robots):
+            poses += [(f"other_robots[{i}].start", other.start.as_array(), other.arm),
+                      (f"other_robots[{i}].goal", other.goal.as_array(), other.arm)]
+        return poses
 
-        x, y, theta = pose
-        polygons = [robot_to_world(outline, pose) for outline in model_outlines(arm)]
-        hits = overlapping_obstacles(self.world.planar_scene(0.0), polygons)
-        if hits:
-            raise ScenarioError(
-                f"{where} ({x:g}, {y:g}, {theta:g}) puts the robot's body inside "
-                f"{', '.join(self._obstacle_name(*h) for h in hits)}; move it to free space")
+    def check_free_space(self, outlines) -> None:
+        """Raises ScenarioError if a robot's body overlaps an obstacle at any of
+        :meth:`robot_poses` (moving obstacles at t = 0, for the starts), or two
+        robots' bodies overlap at their starts.
+
+        Args:
+            outlines: ``outlines(arm)`` → the body's convex floor outlines in
+                the robot frame (:func:`fpm_drake.robot_model.model_outlines`).
+        """
+        scene_at_start = self.world.planar_scene(0.0)
+        static = self.world.planar_scene(0.0, moving=False)
+        placed = []
+        for where, pose, arm in self.robot_poses():
+            polygons = [robot_to_world(outline, pose) for outline in outlines(arm)]
+            starting = where.endswith("start")
+            hits = overlapping_obstacles(scene_at_start if starting else static, polygons)
+            if hits:
+                x, y, theta = pose
+                raise ScenarioError(
+                    f"{where} ({x:g}, {y:g}, {theta:g}) puts the robot's body inside "
+                    f"{', '.join(self.obstacle_name(*h) for h in hits)}; move it to free space")
+            if starting:
+                placed.append((where, polygons))
+        for i, (where_a, a) in enumerate(placed):
+            for where_b, b in placed[i + 1:]:
+                if any(convex_overlap(p, q) for p in a for q in b):
+                    raise ScenarioError(f"{where_a} and {where_b} put two robots' bodies "
+                                        f"on top of each other; move one")
 
     def robot_names(self) -> list[str]:
         """The main robot's name ("robot") and the others' (defaults filled in)."""
@@ -538,11 +651,74 @@ class Scenario:
         return method_params(method or self.method, base)
 
 
+class StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, stricter and closer to YAML 1.2 (what Drake's
+    loader reads): a key repeated in one mapping is an error (PyYAML would
+    silently keep the last value), and ``1e-3`` is a number (YAML 1.1 needs
+    ``1.0e-3``; Drake reads both)."""
+
+
+def _no_duplicate_keys(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            mark = key_node.start_mark
+            raise ScenarioError(f"key '{key}' appears twice in one mapping (line "
+                                f"{mark.line + 1}, column {mark.column + 1}); give it once")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _no_duplicate_keys)
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
+
+
+def read_yaml(path=None, *, data: str | None = None, kind: str = "scenario"):
+    """(text, parsed data) of a YAML file or string, with :class:`StrictLoader`.
+    Every way a file can be unreadable — missing, a folder, not text, not
+    YAML — is a ScenarioError (or FileNotFoundError) naming it."""
+    if (path is None) == (data is None):
+        raise TypeError("pass exactly one of path or data")
+    source = str(path) if path is not None else "<string>"
+    if path is not None:
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"{kind} file {source} does not exist")
+        if not path.is_file():
+            raise ScenarioError(f"{source}: is not a file (a {kind} is one YAML file)")
+        try:
+            data = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{source}: is not a text file (a {kind} is YAML text)") from None
+        except OSError as error:
+            raise ScenarioError(f"{source}: cannot be read ({error.strerror})") from None
+    try:
+        raw = yaml.load(data, Loader=StrictLoader)  # noqa: S506 — a SafeLoader subclass
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"{source}: not valid YAML: "
+                            f"{' '.join(str(error).split())}") from None
+    return data, raw
+
+
+def schema_fields(schema) -> dict:
+    """Field name → type of a dataclass or of a Drake serializable struct
+    (``__fields__``, e.g. MultibodyPlantConfig); empty for anything else."""
+    if dataclasses.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints[f.name] for f in dataclasses.fields(schema)}
+    return {f.name: f.type for f in getattr(schema, "__fields__", ())}
+
+
 def check_keys(data, schema, path: str) -> None:
     """Rejects YAML keys the schema does not have, mappings that lack a key the
     schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), and values
     of the wrong kind (a word for a number, a mapping for a list), naming the
-    full path."""
+    full path. The schema is the dataclasses themselves: nothing is listed twice."""
     origin = typing.get_origin(schema)
     args = typing.get_args(schema)
     if origin is typing.Union or origin is types.UnionType:  # X | None
@@ -576,19 +752,17 @@ def check_keys(data, schema, path: str) -> None:
         if not isinstance(data, str):
             raise ScenarioError(f"{path} must be a string (got {data!r})")
         return
-    if dataclasses.is_dataclass(schema):
+    fields = schema_fields(schema)
+    if fields:
         if not isinstance(data, dict):
             raise ScenarioError(f"{path or 'scenario'} must be a mapping of "
-                                f"{', '.join(f.name for f in dataclasses.fields(schema))} "
-                                f"(got {data!r})")
-        hints = typing.get_type_hints(schema)
-        names = [f.name for f in dataclasses.fields(schema)]
+                                f"{', '.join(fields)} (got {data!r})")
         for key, value in data.items():
             where = f"{path}.{key}" if path else str(key)
-            if key not in names:
+            if key not in fields:
                 raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
-                                    f"{', '.join(names)}")
-            check_keys(value, hints[key], where)
+                                    f"{', '.join(fields)}")
+            check_keys(value, fields[key], where)
         for key in getattr(schema, "REQUIRED_KEYS", ()):
             if key not in data:
                 where = f"{path}.{key}" if path else key
@@ -596,31 +770,36 @@ def check_keys(data, schema, path: str) -> None:
                                     f"{schema.__name__} needs {', '.join(schema.REQUIRED_KEYS)})")
 
 
-def load_scenario(path=None, *, data: str | None = None) -> Scenario:
-    """Loads and validates a scenario from a YAML file (or a YAML string).
-
-    Raises:
-        ScenarioError: unknown keys, wrong types or values out of range; the
-            message names the field.
-        FileNotFoundError: no such file.
-    """
-    if (path is None) == (data is None):
-        raise TypeError("pass exactly one of path or data")
-    source = str(path) if path is not None else "<string>"
-    text = Path(path).read_text() if path is not None else data
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise ScenarioError(f"{source}: not valid YAML: {error}") from None
-    if raw is None:
-        raw = {}
-    check_keys(raw, Scenario, "")
+def load_typed(schema, path=None, *, data: str | None = None, kind: str = "scenario"):
+    """A ``schema`` dataclass from a YAML file or string: read strictly
+    (:func:`read_yaml`), checked key by key (:func:`check_keys`), then loaded
+    by Drake's ``yaml_load_typed``. Errors are ScenarioErrors naming the file."""
     from pydrake.common.yaml import yaml_load_typed
 
+    text, raw = read_yaml(path, data=data, kind=kind)
+    source = str(path) if path is not None else "<string>"
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=text)
+        check_keys({} if raw is None else raw, schema, "")
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    try:
+        return yaml_load_typed(schema=schema, data=text or "{}")
     except (RuntimeError, ValueError, TypeError, AssertionError) as error:
         raise ScenarioError(f"{source}: {error}") from None
+
+
+def load_scenario(path=None, *, data: str | None = None) -> Scenario:
+    """Loads and validates a scenario from a YAML file (or a YAML string). No
+    Drake system is built (the obstacle-free poses are checked when the world
+    is: :func:`fpm_drake.world.check_free_space`).
+
+    Raises:
+        ScenarioError: unknown or repeated keys, wrong types or values out of
+            range, an unreadable file; the message names the file and field.
+        FileNotFoundError: no such file.
+    """
+    scenario = load_typed(Scenario, path, data=data)
+    source = str(path) if path is not None else "<string>"
     try:
         return scenario.validate()
     except ParameterError as error:  # ScenarioError included

@@ -238,7 +238,7 @@ class ObstacleDetector(LeafSystem):
     Cylinders and spheres become circles (centre, radius) when their centre is
     within ``sensing_range`` (eq. 8); every other shape (walls, boxes, another
     robot) reaches the translational PMF as the range scan's hit points, radius
-    0 (DESIGN.md §6).
+    0 (docs/design.md §6.2).
 
     The detection carries the scan's stamp; a blind scan (no valid beam)
     detects nothing; with an injected freeze (``freeze_at``) the detection made

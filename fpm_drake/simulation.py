@@ -118,14 +118,9 @@ def log_columns(channel: str) -> list[str]:
 
 def scenario_for(scenario, method: str | None = None, mode: str | None = None,
                  duration: float | None = None):
-    """A copy of ``scenario`` with the method, simulation mode or duration replaced."""
-    simulation = scenario.simulation
-    if mode is not None or duration is not None:
-        simulation = dataclasses.replace(simulation, mode=mode or simulation.mode,
-                                         duration=duration or simulation.duration)
-    changed = dataclasses.replace(scenario, method=method or scenario.method,
-                                  simulation=simulation)
-    return changed.validate()
+    """A copy of ``scenario`` with the method, simulation mode or duration
+    replaced (:meth:`fpm_drake.scenario.Scenario.replaced`)."""
+    return scenario.replaced(method=method, mode=mode, duration=duration)
 
 
 @dataclass
@@ -497,7 +492,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "min_clearance_m": monitor.min_clearance,
         "final_pose": [float(final[0]), float(final[1]), float(final[2])],
         "goal": scenario.goal.as_array().tolist(),
-        "time_step_s": scenario.simulation.step_for(scenario.simulation.mode),
+        "time_step_s": scenario.time_step(),
         "control_period_s": scenario.controller.control_period,
         "capsule": dataclasses.asdict(loop.params.capsule),
         "contact": monitor.contact,

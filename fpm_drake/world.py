@@ -52,7 +52,6 @@ from pydrake.multibody.plant import (
     AddMultibodyPlant,
     CoulombFriction,
     MultibodyPlant,
-    MultibodyPlantConfig,
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
@@ -64,6 +63,7 @@ from fpm_drake.robot_model import (
     RobotModel,
     add_wide_robot,
     capsule_for,
+    model_outlines,
     robot_collision_vertices,
     robot_footprint,
     wheel_layout,
@@ -182,9 +182,10 @@ class MovingObstacles(LeafSystem):
             self.geometry_ids.append(scene_graph.RegisterGeometry(self.source_id, frame_id,
                                                                   instance))
             self.frame_ids.append(frame_id)
-        self.DeclareAbstractOutputPort("geometry_pose",
-                                       lambda: _make_pose_vector(), self._calc_poses)
-        self.DeclareVectorOutputPort("positions", 2 * len(self._specs), self._calc_positions)
+        self.geometry_pose_output = self.DeclareAbstractOutputPort(
+            "geometry_pose", lambda: _make_pose_vector(), self._calc_poses)
+        self.positions_output = self.DeclareVectorOutputPort(
+            "positions", 2 * len(self._specs), self._calc_positions)
 
     def positions(self, t: float) -> np.ndarray:
         return np.array([spec.position(t) for spec in self._specs]).reshape(-1, 2)
@@ -428,150 +429,215 @@ def robot_setups(scenario) -> list[RobotSetup]:
     return setups
 
 
-def make_world(scenario, robots: list[RobotSetup] | None = None, mode: str | None = None,
-               time_step: float | None = None):
+def make_world(scenario) -> World:
     """Builds the world of ``scenario`` as a Diagram named ``world``.
 
+    The scenario's ``simulation.mode`` decides how the bases move: ``plant``
+    (a MultibodyPlant configured by ``plant_config``) or ``kinematic``.
+
     Args:
-        scenario: a :class:`fpm_drake.scenario.Scenario`.
-        robots: the robots; default: the scenario's (:func:`robot_setups`).
-        mode: "plant" or "kinematic" (default: the scenario's).
-        time_step: the discrete step [s] (default: the scenario's for the mode).
+        scenario: a :class:`fpm_drake.scenario.Scenario`; its start and goal
+            poses are checked to be free of obstacles first.
 
     Returns:
         A :class:`World`: the Diagram and handles to what is inside, with a
         :class:`WorldRobot` per robot (capsule, wheel layout and geometry, for
         the controllers).
     """
-    mode = mode or scenario.simulation.mode
-    time_step = time_step or scenario.simulation.step_for(mode)
-    if robots is None:
-        robots = robot_setups(scenario)
+    check_free_space(scenario)
+    mode = scenario.simulation.mode
+    time_step = scenario.time_step()
     builder = DiagramBuilder()
-    if mode == "plant":
-        plant, scene_graph = AddMultibodyPlant(
-            MultibodyPlantConfig(time_step=time_step, contact_model="hydroelastic_with_fallback",
-                                 discrete_contact_approximation="lagged"), builder)
-    elif mode == "kinematic":
-        scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
-        plant = MultibodyPlant(0.0)
-        plant.set_name("plant")
-        plant.RegisterAsSourceForSceneGraph(scene_graph)
-    else:
-        raise ValueError(f"mode must be 'plant' or 'kinematic' (got {mode!r})")
 
-    models = [add_wide_robot(plant, arm=r.arm, name=r.name, scene_graph=scene_graph)
-              for r in robots]
-    for setup, model in zip(robots, models):
-        model.base_joint.set_default_translation(setup.start[:2])
-        model.base_joint.set_default_rotation(float(setup.start[2]))
+    # Add the plant and the scene graph.
+    plant, scene_graph = _add_plant(builder, scenario)
+
+    # Add the robots and the static obstacles, then finalize the plant.
+    setups = robot_setups(scenario)
+    models = [_add_robot(plant, scene_graph, setup) for setup in setups]
     _register_static_obstacles(plant, scenario.world, hydroelastic=mode == "plant")
     plant.Finalize()
+    robots = [_world_robot(plant, scene_graph, setup, model)
+              for setup, model in zip(setups, models)]
 
-    moving = builder.AddNamedSystem("moving_obstacles",
-                                    MovingObstacles(scene_graph, scenario.world.moving_cylinders))
-    builder.Connect(moving.get_output_port(0), scene_graph.get_source_pose_port(moving.source_id))
+    # Add the moving obstacles.
+    moving = _add_moving_obstacles(builder, scene_graph, plant, scenario.world)
 
-    inspector = scene_graph.model_inspector()
-    world_robots = []
-    for setup, model in zip(robots, models):
-        capsule = capsule_for(robot_footprint(plant, model, scene_graph), setup.capsule,
-                              where=f"{setup.name}.capsule")
-        wheels = wheel_layout(plant, model, scene_graph, setup.drive.max_wheel_speed)
-        world_robots.append(WorldRobot(setup, model, capsule, wheels,
-                                       model.collision_geometries()))
+    # Add each robot's wheel motors and base.
+    state_ports, wheel_ports, command_ports = _add_bases(builder, plant, scene_graph, robots,
+                                                        mode, time_step)
+
+    # Add each robot's sensors.
+    for i, robot in enumerate(robots):
+        sensors = _add_sensors(builder, plant, scene_graph, robot, scenario, i,
+                               moving.geometry_ids)
+        name = robot.setup.name
+
+        # Export the robot's ports.
+        builder.ExportInput(command_ports[i], f"{name}_wheel_speed_command")
+        builder.ExportOutput(state_ports[i], f"{name}_state")
+        builder.ExportOutput(wheel_ports[i], f"{name}_wheel_speeds")
+        for port_name, port in sensors.items():
+            builder.ExportOutput(port, f"{name}_{port_name}")
+
+    # Export the world's ports.
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     if moving.geometry_ids:
-        # The plant rejects contact with geometry it does not own: exclude the
-        # moving obstacles from contact with everything (sensing and the
-        # clearance monitor still see them).
+        builder.ExportOutput(moving.positions_output, "moving_obstacle_positions")
+    diagram = builder.Build()
+    diagram.set_name("world")
+    return World(diagram, plant, scene_graph, robots, moving, mode)
+
+
+def check_free_space(scenario) -> None:
+    """Raises ScenarioError if a start or goal pose puts a robot's body (the
+    shipped model's collision geometry) inside an obstacle at t = 0."""
+    scenario.check_free_space(model_outlines)
+
+
+def _add_plant(builder, scenario):
+    """The MultibodyPlant and SceneGraph: in plant mode from ``plant_config``
+    (added to the builder, stepped); in kinematic mode a plant that only holds
+    the models and poses their geometry (not in the builder, never stepped)."""
+    if scenario.simulation.mode == "plant":
+        return AddMultibodyPlant(scenario.plant_config, builder)
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    plant = MultibodyPlant(0.0)
+    plant.set_name("plant")
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    return plant, scene_graph
+
+
+def _add_robot(plant, scene_graph, setup: RobotSetup) -> RobotModel:
+    """The wide robot model at its start pose (the PlanarJoint's default)."""
+    model = add_wide_robot(plant, arm=setup.arm, name=setup.name, scene_graph=scene_graph)
+    model.base_joint.set_default_translation(setup.start[:2])
+    model.base_joint.set_default_rotation(float(setup.start[2]))
+    return model
+
+
+def _world_robot(plant, scene_graph, setup: RobotSetup, model: RobotModel) -> WorldRobot:
+    """The robot's capsule (given and checked, or fitted), wheel layout and
+    collision geometry, read back from the finalized plant."""
+    capsule = capsule_for(robot_footprint(plant, model, scene_graph), setup.capsule,
+                          where=f"{setup.name}.capsule")
+    wheels = wheel_layout(plant, model, scene_graph, setup.drive.max_wheel_speed)
+    return WorldRobot(setup, model, capsule, wheels, model.collision_geometries())
+
+
+def _add_moving_obstacles(builder, scene_graph, plant, world_spec) -> MovingObstacles:
+    """The moving cylinders, filtered out of contact: the plant rejects contact
+    with geometry it does not own (sensing and the clearance monitor still see
+    them)."""
+    moving = builder.AddNamedSystem("moving_obstacles",
+                                    MovingObstacles(scene_graph, world_spec.moving_cylinders))
+    builder.Connect(moving.geometry_pose_output,
+                    scene_graph.get_source_pose_port(moving.source_id))
+    if moving.geometry_ids:
         moving_set = GeometrySet(moving.geometry_ids)
-        plant_geometry = [g for g in inspector.GetAllGeometryIds()
-                          if g not in set(moving.geometry_ids)]
+        moving_ids = set(moving.geometry_ids)
+        plant_geometry = [g for g in scene_graph.model_inspector().GetAllGeometryIds()
+                          if g not in moving_ids]
         scene_graph.collision_filter_manager().Apply(
             CollisionFilterDeclaration().ExcludeWithin(moving_set)
             .ExcludeBetween(GeometrySet(plant_geometry), moving_set))
+    return moving
 
-    forces = []
-    if mode == "kinematic":
-        from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-        to_pose = builder.AddNamedSystem("positions_to_poses",
-                                         MultibodyPositionToGeometryPose(plant))
-        index_sets = [_position_indices(plant, r.model) for r in world_robots]
-        if len(index_sets) == 1 and np.array_equal(index_sets[0], np.arange(plant.num_positions())):
-            assembler = None  # one robot whose positions are the plant's q, in order
-        else:
-            assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
-                plant.num_positions(), index_sets))
-            builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
-        builder.Connect(to_pose.get_output_port(),
-                        scene_graph.get_source_pose_port(plant.get_source_id()))
-
-    num_beams = scenario.controller.num_directions
-    sensing_range = scenario.controller.translational.sensing_range
-    sensors = scenario.sensors
-    for i, robot in enumerate(world_robots):
+def _add_bases(builder, plant, scene_graph, robots, mode: str, time_step: float):
+    """Each robot's wheel motors and base: in plant mode an
+    :class:`OmniBaseDrive` force on the plant and the base state picked from
+    the plant's; in kinematic mode a :class:`KinematicOmniBase` whose pose goes
+    to SceneGraph through ``MultibodyPositionToGeometryPose``. Returns the
+    state, wheel-speed and wheel-command ports, one per robot."""
+    state_ports, wheel_ports, command_ports, forces, positions = [], [], [], [], []
+    for robot in robots:
         name = robot.setup.name
-        model = robot.model
         command_port, wheel_port = add_wheel_motors(builder, name, robot.wheels,
                                                     robot.setup.drive, time_step)
         if mode == "plant":
             drive = builder.AddNamedSystem(f"{name}_drive", OmniBaseDrive(
-                plant, model, robot.wheels, robot.setup.drive))
+                plant, robot.model, robot.wheels, robot.setup.drive))
             builder.Connect(plant.get_state_output_port(), drive.state_input)
             builder.Connect(wheel_port, drive.wheel_speeds_input)
             forces.append(drive.force_output)
             selector = builder.AddNamedSystem(f"{name}_state_estimator", MatrixGain(
-                _base_state_selector(plant, model)))
+                _base_state_selector(plant, robot.model)))
             builder.Connect(plant.get_state_output_port(), selector.get_input_port())
-            state_port = selector.get_output_port()
+            state_ports.append(selector.get_output_port())
         else:
             base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
                 robot.wheels, time_step, robot.setup.start))
             builder.Connect(wheel_port, base.wheel_speeds_input)
-            builder.Connect(base.positions_output, to_pose.get_input_port() if assembler is None
-                            else assembler.get_input_port(i))
-            state_port = base.robot_state_output
-        frame_id = plant.GetBodyFrameIdOrThrow(model.chassis.index())
-        heights = robot_collision_vertices(plant, model, scene_graph)[:, 2]
-        reader = SceneReader(inspector, robot.geometry_ids, (heights.min(), heights.max()))
-        ranges = builder.AddNamedSystem(f"{name}_range_sensor", RangeSensor(
-            reader, frame_id, num_beams, sensing_range, sensors.range_noise_std,
-            sensors.dropout_probability, sensors.seed + i, sensors.freeze_at,
-            sensors.blackout_at))
-        detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
-            reader, frame_id, num_beams, sensing_range, sensors.freeze_at))
-        clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
-            robot.geometry_ids, moving.geometry_ids, sensors.clearance_max_distance))
-        for system in (ranges, detector, clearance):
-            builder.Connect(scene_graph.get_query_output_port(), system.query_object_input)
-        builder.Connect(ranges.scan_output, detector.scan_input)
-
-        builder.ExportInput(command_port, f"{name}_wheel_speed_command")
-        builder.ExportOutput(state_port, f"{name}_state")
-        builder.ExportOutput(wheel_port, f"{name}_wheel_speeds")
-        builder.ExportOutput(ranges.ranges_output, f"{name}_ranges")
-        builder.ExportOutput(ranges.scan_output, f"{name}_range_scan")
-        builder.ExportOutput(detector.obstacles_output, f"{name}_obstacles")
-        builder.ExportOutput(clearance.clearance_output, f"{name}_clearance")
-        builder.ExportOutput(clearance.closest_output, f"{name}_closest")
-
+            positions.append(base.positions_output)
+            state_ports.append(base.robot_state_output)
+        wheel_ports.append(wheel_port)
+        command_ports.append(command_port)
     if mode == "plant":
-        force_input = plant.get_applied_generalized_force_input_port()
-        if len(forces) == 1:
-            builder.Connect(forces[0], force_input)
-        else:
-            adder = builder.AddNamedSystem("force_adder",
-                                           Adder(len(forces), plant.num_velocities()))
-            for i, port in enumerate(forces):
-                builder.Connect(port, adder.get_input_port(i))
-            builder.Connect(adder.get_output_port(), force_input)
-    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
-    if moving.geometry_ids:
-        builder.ExportOutput(moving.get_output_port(1), "moving_obstacle_positions")
-    diagram = builder.Build()
-    diagram.set_name("world")
-    return World(diagram, plant, scene_graph, world_robots, moving, mode)
+        _connect_forces(builder, plant, forces)
+    else:
+        _connect_kinematic_poses(builder, plant, scene_graph, robots, positions)
+    return state_ports, wheel_ports, command_ports
+
+
+def _connect_forces(builder, plant, forces) -> None:
+    """The drives' generalized forces (summed for several robots) into the plant."""
+    force_input = plant.get_applied_generalized_force_input_port()
+    if len(forces) == 1:
+        builder.Connect(forces[0], force_input)
+        return
+    adder = builder.AddNamedSystem("force_adder", Adder(len(forces), plant.num_velocities()))
+    for i, port in enumerate(forces):
+        builder.Connect(port, adder.get_input_port(i))
+    builder.Connect(adder.get_output_port(), force_input)
+
+
+def _connect_kinematic_poses(builder, plant, scene_graph, robots, positions) -> None:
+    """The kinematic bases' positions (assembled into the plant's q for several
+    robots) posed in SceneGraph."""
+    from pydrake.systems.rendering import MultibodyPositionToGeometryPose
+
+    to_pose = builder.AddNamedSystem("positions_to_poses",
+                                     MultibodyPositionToGeometryPose(plant))
+    builder.Connect(to_pose.get_output_port(),
+                    scene_graph.get_source_pose_port(plant.get_source_id()))
+    index_sets = [_position_indices(plant, robot.model) for robot in robots]
+    if len(index_sets) == 1 and np.array_equal(index_sets[0], np.arange(plant.num_positions())):
+        builder.Connect(positions[0], to_pose.get_input_port())
+        return
+    assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
+        plant.num_positions(), index_sets))
+    builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
+    for i, port in enumerate(positions):
+        builder.Connect(port, assembler.get_input_port(i))
+
+
+def _add_sensors(builder, plant, scene_graph, robot: WorldRobot, scenario, index: int,
+                 moving_geometry_ids) -> dict:
+    """The robot's range sensor, obstacle detector and clearance monitor, all
+    reading SceneGraph's query object. Returns their outputs by port name."""
+    name = robot.setup.name
+    sensors = scenario.sensors
+    num_beams = scenario.controller.num_directions
+    sensing_range = scenario.controller.translational.sensing_range
+    frame_id = plant.GetBodyFrameIdOrThrow(robot.model.chassis.index())
+    heights = robot_collision_vertices(plant, robot.model, scene_graph)[:, 2]
+    reader = SceneReader(scene_graph.model_inspector(), robot.geometry_ids,
+                         (heights.min(), heights.max()))
+    ranges = builder.AddNamedSystem(f"{name}_range_sensor", RangeSensor(
+        reader, frame_id, num_beams, sensing_range, sensors.range_noise_std,
+        sensors.dropout_probability, sensors.seed + index, sensors.freeze_at,
+        sensors.blackout_at))
+    detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
+        reader, frame_id, num_beams, sensing_range, sensors.freeze_at))
+    clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
+        robot.geometry_ids, moving_geometry_ids, sensors.clearance_max_distance))
+    for system in (ranges, detector, clearance):
+        builder.Connect(scene_graph.get_query_output_port(), system.query_object_input)
+    builder.Connect(ranges.scan_output, detector.scan_input)
+    return {"ranges": ranges.ranges_output, "range_scan": ranges.scan_output,
+            "obstacles": detector.obstacles_output, "clearance": clearance.clearance_output,
+            "closest": clearance.closest_output}
 
 
 def _position_indices(plant, model: RobotModel) -> np.ndarray:

@@ -114,7 +114,7 @@ def test_text_options_are_typed(tmp_path):
             family="gap", params={"width": 1.2}, options={"side_walls": flag})])
         task = expand_suite(suite, tmp_path)[0]
         assert task.parameters["side_walls"] is (flag == "true")
-        assert len(task.scenario.world.walls) == walls
+        assert len(task.scenario().world.walls) == walls
 
 
 def test_a_failing_run_becomes_an_error_row(tmp_path, monkeypatch):

@@ -16,7 +16,7 @@ from fpm_drake.world import make_world
 def drive(wheel_command, world_yaml="{}", duration=2.0, mode="plant", theta=0.3):
     scenario = load_scenario(data=f"name: t\nrobot: {{start: {{theta: {theta}}}}}\n"
                                   f"world: {world_yaml}\n")
-    world = make_world(scenario, mode=mode)
+    world = make_world(scenario.replaced(mode=mode))
     builder = DiagramBuilder()
     world_system = builder.AddSystem(world.diagram)
     source = builder.AddSystem(ConstantVectorSource(np.asarray(wheel_command, dtype=float)))
@@ -38,7 +38,8 @@ def body_twist(state):
 @pytest.mark.parametrize("twist", [(0.4, 0.0, 0.0), (0.0, 0.4, 0.0), (0.0, 0.0, 0.8),
                                    (0.3, -0.2, 0.5)])
 def test_commanded_twists_are_tracked(twist, mode):
-    scenario_wheels = make_world(load_scenario(data="name: t"), mode=mode).robots[0].wheels
+    scenario_wheels = make_world(load_scenario(data="name: t").replaced(mode=mode)).robots[
+        0].wheels
     command = inverse_kinematics(np.array(twist), scenario_wheels.gradient_angle,
                                  scenario_wheels.half_diagonal)
     _, world_system, context = drive(command, mode=mode)

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_dump_typed
 
 from fpm_drake.generators import FAMILIES, KEEP_FREE_RADIUS, generate
 from fpm_drake.scenario import ScenarioError
@@ -20,10 +21,11 @@ PARAMS = {
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 def test_deterministic_per_seed(family):
-    a = generate(family, seed=3, **PARAMS[family])
-    b = generate(family, seed=3, **PARAMS[family])
+    # Compared as the YAML Drake writes (its MultibodyPlantConfig has no ==).
+    a = yaml_dump_typed(generate(family, seed=3, **PARAMS[family]))
+    b = yaml_dump_typed(generate(family, seed=3, **PARAMS[family]))
     assert a == b
-    assert generate(family, seed=4, **PARAMS[family]) != a
+    assert yaml_dump_typed(generate(family, seed=4, **PARAMS[family])) != a
 
 
 def _clearance(scene, point):

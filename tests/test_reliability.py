@@ -26,6 +26,7 @@ from fpm_drake.fpm.safety import (
 )
 from fpm_drake.scenario import load_named_scenario, load_scenario
 from fpm_drake.simulation import simulate
+from fpm_drake.world import check_free_space
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 import safety_campaign  # noqa: E402
@@ -76,7 +77,7 @@ CATALOGUE = [
 @pytest.mark.parametrize("what, text, message", CATALOGUE, ids=[c[0] for c in CATALOGUE])
 def test_bad_input_catalogue(what, text, message):
     with pytest.raises(ValueError, match=message):
-        load_scenario(data=text)
+        check_free_space(load_scenario(data=text))  # what make_world checks first
 
 
 @pytest.mark.parametrize("what, text, message", CATALOGUE[::5], ids=[c[0] for c in CATALOGUE[::5]])

@@ -66,7 +66,9 @@ def test_defaults_fill_missing_keys():
     (MINIMAL + "controller: {num_directions: 12}\n", r"controller.num_directions"),
     (MINIMAL + "method: square\n", r"method must be one of"),
     (MINIMAL.replace("radius: 0.2", "radius: big"), r"could not convert|radius"),
-    (MINIMAL + "robot: {arm: up}\n", r"robot.arm must be one of 'none', 'left', 'right'"),
+    (MINIMAL.replace("robot: {", "robot: {arm: up, "),
+     r"robot.arm must be one of 'none', 'left', 'right'"),
+    (MINIMAL + "robot: {arm: left}\n", r"key 'robot' appears twice"),
     ("name: [unclosed", r"not valid YAML"),
     ("- 1\n- 2\n", r"scenario must be a mapping"),
 ])

@@ -25,7 +25,7 @@ robot: {{start: {{x: {start[0]}, y: {start[1]}, theta: {start[2]}}}}}
 world: {yaml_world}
 {extra}
 """)
-    world = make_world(scenario, mode=mode)
+    world = make_world(scenario.replaced(mode=mode))
     context = world.diagram.CreateDefaultContext()
     return world, context
 
@@ -194,7 +194,7 @@ world:
   cylinders: [{x: 1.0, y: 2.0, radius: 0.3}]
   moving_cylinders: [{radius: 0.3, start: [1.0, 3.0], velocity: [-0.25, -0.75]}]
 """)
-    world = make_world(scenario, mode="plant")
+    world = make_world(scenario.replaced(mode="plant"))
     builder = DiagramBuilder()
     system = builder.AddSystem(world.diagram)
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))

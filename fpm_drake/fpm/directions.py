@@ -1,4 +1,4 @@
-"""Angle conventions and the direction grid (DESIGN.md §1).
+"""Angle conventions and the direction grid (docs/design.md §1).
 
 All angles in the API are counter-clockwise (CCW) positive radians, wrapped to
 (-π, π]. The robot frame R has x pointing to the front and y to the left.

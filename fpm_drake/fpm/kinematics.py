@@ -75,7 +75,7 @@ def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
     """Scales the whole twist so that no wheel exceeds ``max_wheel_speed``.
 
     Clipping wheels one by one would change the direction of motion; scaling
-    the twist keeps it (DESIGN.md §5). ``active`` (wheel indices) limits the
+    the twist keeps it (docs/design.md §5.3). ``active`` (wheel indices) limits the
     check to the wheels that still drive (a failed, free-rolling wheel just
     follows).
 

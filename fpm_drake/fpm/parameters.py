@@ -1,8 +1,7 @@
 """FPM parameters as dataclasses; defaults are the paper's §4 values.
 
 Values the paper does not give (ω limits, ζ, N, the control period, …) have
-documented defaults chosen for the paper's §4.2 gap; DESIGN.md marks them
-"free".
+documented defaults chosen for the paper's §4.2 gap; docs/design.md §7.1 lists them.
 
 Every dataclass validates itself on construction and again through
 ``validate()`` (the YAML loader calls it after filling the fields), raising
@@ -82,7 +81,7 @@ class RotationalParams:
             heading is the goal's own heading; beyond twice it, the goal
             bearing; linear blend between. > 0.
         front_back_symmetric: turn the front *or the back* toward the closest
-            obstacle (DESIGN.md §4), i.e. use min(μ_o^r(ψ), μ_o^r(ψ+π)).
+            obstacle (docs/design.md §4.2), i.e. use min(μ_o^r(ψ), μ_o^r(ψ+π)).
     """
 
     enabled: bool = True
@@ -243,7 +242,7 @@ def method_params(method: str, base: FpmParams | None = None) -> FpmParams:
     """Parameters of the paper's Method I ("circle") or II ("capsule").
 
     Method I is Method II's machinery with a circle of radius 0.6 m and no
-    rotation control (paper §4.2; DESIGN.md §3): a parameter set, not a second
+    rotation control (paper §4.2; docs/design.md §3.7): a parameter set, not a second
     code path. ``base`` supplies everything else (defaults: the paper's §4).
     """
     require_choice("method", method, METHODS)

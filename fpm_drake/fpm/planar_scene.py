@@ -225,7 +225,7 @@ def robot_to_world(points_R, X_WR) -> np.ndarray:
 def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: RangeScan,
                      directions_R) -> DetectedObstacles:
     """Circles whose centre lies within ``sensing_range`` (eq. 8) as circles;
-    the scan's hits on rectangles as points of radius 0 (DESIGN.md §6).
+    the scan's hits on rectangles as points of radius 0 (docs/design.md §6.2).
 
     Circle detection is not occluded (the paper's omnidirectional camera sees
     every column); scan points are, since they come from the range scan.
@@ -263,7 +263,7 @@ def _rectangle(box) -> np.ndarray:
     return robot_to_world(np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]), (x, y, yaw))
 
 
-def _convex_overlap(p, q) -> bool:
+def convex_overlap(p, q) -> bool:
     """Separating-axis test for two convex polygons."""
     for polygon in (p, q):
         edges = np.roll(polygon, -1, axis=0) - polygon
@@ -290,5 +290,5 @@ def overlapping_obstacles(scene: PlanarScene, polygons) -> list[tuple[str, int]]
         for polygon in polygons:
             near |= _point_polygon_distance(scene.boxes[:, :2], polygon) < reach
         hits += [("box", int(i)) for i in np.flatnonzero(near)
-                 if any(_convex_overlap(_rectangle(scene.boxes[i]), p) for p in polygons)]
+                 if any(convex_overlap(_rectangle(scene.boxes[i]), p) for p in polygons)]
     return hits

@@ -53,7 +53,7 @@ def rotational_obstacle_pmf(directions, capsule: Capsule, ranges, sensing_range:
     the capsule contour, both along the same robot-frame direction; their
     difference is the normalised clearance between capsule and obstacles.
     With ``front_back_symmetric`` the robot may turn its front *or* back to the
-    closest obstacle: ``min(μ_o^r(ψ), μ_o^r(ψ+π))`` (DESIGN.md §4).
+    closest obstacle: ``min(μ_o^r(ψ), μ_o^r(ψ+π))`` (docs/design.md §4.2).
     """
     d = sanitize_ranges(ranges, sensing_range)
     clearance = d - capsule_contour_on_grid(capsule, len(directions))
@@ -67,7 +67,7 @@ def desired_heading(p_RG, goal_heading_R: float, goal_heading_radius: float) -> 
     """Where the front should point when nothing is in the way (robot frame).
 
     The goal bearing beyond 2·radius, the goal's own heading within radius,
-    blended linearly in between (DESIGN.md §4 reading).
+    blended linearly in between (docs/design.md §4.4).
     """
     distance = math.hypot(p_RG[0], p_RG[1])
     bearing = math.atan2(p_RG[1], p_RG[0])

@@ -77,7 +77,7 @@ def _blocked_arcs(capsule: Capsule, x, y, r_squared, D, safety_distance: float):
 
 def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
                    sensing_range: float) -> np.ndarray:
-    """Depth of each obstacle's notch, eq. (8) (reading, DESIGN.md §3).
+    """Depth of each obstacle's notch, eq. (8) (reading, docs/design.md §3.2).
 
     ``depth = clip((a − ‖r_ro‖)/(a − D), 0, 1)`` for ‖r_ro‖ < a, else 0. If
     D ≥ a, any obstacle in range has full depth.
