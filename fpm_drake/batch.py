@@ -8,6 +8,9 @@ run is identified by ``<scenario name>__<method>`` and written to
 summary.json, written last). A rerun skips every run whose summary.json exists
 (resumable); a run that raised is recorded as an "error" row and retried. Drake diagrams
 do not pickle: workers receive each scenario as YAML text and build their own diagrams.
+
+This module does not use ``from __future__ import annotations``: Drake's
+YAML loader reads the dataclasses' field types at run time.
 """
 
 
@@ -53,39 +56,34 @@ RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome",
 
 @dataclass
 class SuiteEntry:
-    """One generator family with its parameters.
+    """One generator family with its parameters."""
 
-    Attributes:
-        family: a key of :data:`fpm_drake.generators.FAMILIES`.
-        params: fixed numeric parameters.
-        grid: numeric parameters swept (every combination is run).
-        options: fixed text parameters (e.g. ``kind: walls``).
-        seeds: the seeds to run.
-    """
-
+    # A generator family: gap, four_column_gap, corridor, random_clutter,
+    # moving_crossing, mixed_world, ... (fpm_drake.generators.FAMILIES).
     family: str = "gap"
+    # Fixed numeric parameters of the generator.
     params: dict[str, float] = field(default_factory=dict)
+    # Numeric parameters swept: every combination of the lists is run.
     grid: dict[str, list[float]] = field(default_factory=dict)
+    # Fixed text parameters (e.g. kind: walls).
     options: dict[str, str] = field(default_factory=dict)
+    # The seeds to run (integers >= 0).
     seeds: list[int] = field(default_factory=lambda: [0])
 
 
 @dataclass
 class Suite:
-    """A set of runs: the entries × their grids × seeds × methods.
+    """A set of runs: the entries × their grids × seeds × methods."""
 
-    Attributes:
-        name: identifier (output folder).
-        description: free text.
-        mode: "kinematic" (fast, the default for sweeps) or "plant".
-        methods: which of "capsule" (Method II) and "circle" (Method I) to run.
-        entries: the families.
-    """
-
+    # Identifier: the default output folder out/batch/<name>.
     name: str = "suite"
+    # Free text.
     description: str = ""
+    # kinematic (fast, the default for sweeps) | plant.
     mode: str = "kinematic"
+    # Which of capsule (Method II) and circle (Method I) to run.
     methods: list[str] = field(default_factory=lambda: ["capsule", "circle"])
+    # The generator families.
     entries: list[SuiteEntry] = field(default_factory=list)
 
 

@@ -83,11 +83,11 @@ class CylinderSpec:
 
     # Optional name (shown in messages and in the scene).
     name: str = ""
-    # [m] centre x (required).
+    # [m] centre x.
     x: float = 0.0
-    # [m] centre y (required).
+    # [m] centre y.
     y: float = 0.0
-    # [m] radius (required), > 0.
+    # [m] radius, > 0.
     radius: float = 0.3
     # [m] height, > 0.
     height: float = 1.0
@@ -107,15 +107,15 @@ class BoxSpec:
 
     # Optional name (shown in messages and in the scene).
     name: str = ""
-    # [m] centre x (required).
+    # [m] centre x.
     x: float = 0.0
-    # [m] centre y (required).
+    # [m] centre y.
     y: float = 0.0
     # [rad] rotation about the vertical, counter-clockwise.
     yaw: float = 0.0
-    # [m] size along the box's own x axis (required), > 0.
+    # [m] size along the box's own x axis, > 0.
     length: float = 1.0
-    # [m] size along the box's own y axis (required), > 0.
+    # [m] size along the box's own y axis, > 0.
     width: float = 1.0
     # [m] height, > 0.
     height: float = 1.0
@@ -135,9 +135,9 @@ class WallSpec:
 
     # Optional name (shown in messages and in the scene).
     name: str = ""
-    # [m] [x, y] of one end (required).
+    # [m] [x, y] of one end.
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    # [m] [x, y] of the other end (required), not equal to start.
+    # [m] [x, y] of the other end, not equal to start.
     end: list[float] = field(default_factory=lambda: [1.0, 0.0])
     # [m] thickness, > 0.
     thickness: float = 0.1
@@ -173,7 +173,7 @@ class MovingCylinderSpec:
     radius: float = 0.3
     # [m] height, > 0.
     height: float = 1.0
-    # [m] [x, y] at t = 0 (required).
+    # [m] [x, y] at t = 0.
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # [m/s] [vx, vy], constant; used when there are no waypoints.
     velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
@@ -324,9 +324,9 @@ class GoalSpec:
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y')
 
-    # [m] goal x (required).
+    # [m] goal x.
     x: float = 0.0
-    # [m] goal y (required).
+    # [m] goal y.
     y: float = 0.0
     # [rad] the goal heading.
     theta: float = 0.0
@@ -377,9 +377,9 @@ class OtherRobotSpec:
     # Model instance name and port prefix: snake_case, unique, not "robot";
     # default robot_<i+1>.
     name: str = ""
-    # Its start pose (required).
+    # Its start pose.
     start: Pose2d = field(default_factory=Pose2d)
-    # Its goal (required).
+    # Its goal.
     goal: GoalSpec = field(default_factory=GoalSpec)
     # capsule | circle.
     method: str = "capsule"
@@ -491,7 +491,7 @@ class Scenario:
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('name',)
 
-    # Identifier (required): snake_case-like, used as the output folder name.
+    # Identifier: snake_case-like, used as the output folder name.
     name: str = "unnamed"
     # Free text.
     description: str = ""

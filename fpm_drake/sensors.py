@@ -154,6 +154,15 @@ def _query_object_port(system):
 class RangeSensor(LeafSystem):
     """A planar scan of N beams from the robot centre, capped at ``max_range``.
 
+    .. pydrake_system::
+
+        name: RangeSensor
+        input_ports:
+        - query_object
+        output_ports:
+        - range_scan
+        - ranges
+
     Beam k points along the robot-frame grid direction ψ_k of
     :func:`fpm_drake.fpm.directions.direction_grid`, so the scan is the range
     profile d(ψ) of eqs. (16)–(17). Optional seeded Gaussian noise (σ
@@ -235,6 +244,15 @@ class RangeSensor(LeafSystem):
 class ObstacleDetector(LeafSystem):
     """Obstacles within the sensing range, in the robot frame.
 
+    .. pydrake_system::
+
+        name: ObstacleDetector
+        input_ports:
+        - query_object
+        - range_scan
+        output_ports:
+        - obstacles
+
     Cylinders and spheres become circles (centre, radius) when their centre is
     within ``sensing_range`` (eq. 8); every other shape (walls, boxes, another
     robot) reaches the translational PMF as the range scan's hit points, radius
@@ -283,6 +301,15 @@ class ObstacleDetector(LeafSystem):
 class ClearanceMonitor(LeafSystem):
     """Minimum signed distance [m] between the robot's collision geometry and
     every other proximity geometry (Drake's signed-distance queries).
+
+    .. pydrake_system::
+
+        name: ClearanceMonitor
+        input_ports:
+        - query_object
+        output_ports:
+        - clearance
+        - closest
 
     ≤ 0 means contact. Distances beyond ``max_distance`` are reported as
     ``max_distance`` (the query prunes farther pairs, which keeps it cheap).

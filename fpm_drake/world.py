@@ -155,6 +155,13 @@ class WorldRobot:
 class MovingObstacles(LeafSystem):
     """Moving cylinders as SceneGraph geometry whose poses this system sets.
 
+    .. pydrake_system::
+
+        name: MovingObstacles
+        output_ports:
+        - geometry_pose
+        - positions
+
     Each :class:`fpm_drake.scenario.MovingCylinderSpec` gets a frame and a
     cylinder with proximity, illustration and perception roles. The plant
     never touches these (it only handles its own geometry; the world filters
@@ -246,6 +253,14 @@ def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_st
 class WheelFault(LeafSystem):
     """An injected wheel failure between the motors and the base.
 
+    .. pydrake_system::
+
+        name: WheelFault
+        input_ports:
+        - motor_speeds
+        output_ports:
+        - wheel_speeds
+
     From ``failure_time`` on, wheel ``failed`` (0-based) either rolls freely
     ("free": its speed is what the other three impose,
     :func:`fpm_drake.fpm.kinematics.passive_wheel_speed`) or is seized ("locked":
@@ -270,6 +285,15 @@ class WheelFault(LeafSystem):
 
 class OmniBaseDrive(LeafSystem):
     """Motor speeds → base twist → velocity-tracking force on the plant.
+
+    .. pydrake_system::
+
+        name: OmniBaseDrive
+        input_ports:
+        - wheel_speeds
+        - plant_state
+        output_ports:
+        - generalized_force
 
     The motors' speeds give the body twist by forward kinematics (eq. 23's
     least-squares inverse), rotated into the world; the force on the
@@ -342,6 +366,15 @@ class KinematicOmniBase(LeafSystem):
     kinematics) → the pose, integrated exactly over each step (constant body
     twist, :func:`fpm_drake.fpm.kinematics.integrate_body_twist`).
 
+    .. pydrake_system::
+
+        name: KinematicOmniBase
+        input_ports:
+        - wheel_speeds
+        output_ports:
+        - robot_state
+        - positions
+
     Input: ``wheel_speeds`` (4, the motors' speeds). Outputs: ``robot_state``
     [x, y, θ, v_x, v_y, ω] (world frame) and ``positions`` (x, y, θ and the
     four wheel angles, for ``MultibodyPositionToGeometryPose``).
@@ -378,7 +411,17 @@ class KinematicOmniBase(LeafSystem):
 
 
 class PositionsAssembler(LeafSystem):
-    """Concatenates each robot's positions into the plant's full q vector."""
+    """Concatenates each robot's positions into the plant's full q vector.
+
+    .. pydrake_system::
+
+        name: PositionsAssembler
+        input_ports:
+        - positions_0
+        - ...
+        output_ports:
+        - positions
+    """
 
     def __init__(self, num_positions: int, index_sets):
         super().__init__()

@@ -6,11 +6,11 @@ import filecmp
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from fpm_drake import campaign
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.parameters import FpmParams, SafetyParams
@@ -27,9 +27,6 @@ from fpm_drake.fpm.safety import (
 from fpm_drake.scenario import load_named_scenario, load_scenario
 from fpm_drake.simulation import simulate
 from fpm_drake.world import check_free_space
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
-import safety_campaign  # noqa: E402
 
 BASE = "name: t\ngoal: {x: 4.0, y: 0.0}\n"
 
@@ -259,18 +256,18 @@ def test_same_seed_gives_a_bitwise_identical_trajectory(tmp_path):
 REGRESSION_SEEDS = [2, 3, 8, 15]
 """Seeds that collided by the robot's own motion before the safety governor
 existed (a frozen or blind sensor kept the last command going); see
-benchmarks/safety_campaign.py."""
+fpm_drake.campaign."""
 
 
 @pytest.mark.parametrize("seed", REGRESSION_SEEDS)
 def test_regression_seeds(seed):
-    row = safety_campaign.run_seed(seed)
+    row = campaign.run_seed(seed)
     assert row["contact_cause"] != "robot"
 
 
 def test_safety_campaign_at_ci_size():
-    rows = safety_campaign.run_campaign(range(100, 300), workers=2)
-    result = safety_campaign.tally(rows)
+    rows = campaign.run_campaign(range(100, 300), workers=2)
+    result = campaign.tally(rows)
     assert result["runs"] == 200
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]

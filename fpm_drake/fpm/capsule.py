@@ -5,6 +5,9 @@ and ``p_RR = (0, −CR)`` (right) in the robot frame R, joined by their two
 tangent lines. Equivalently it is the set of points within ``Ca`` of the
 segment ``p_RR p_RL``. ``CL ≠ CR`` describes an asymmetric body (an arm held
 out to one side, paper Fig. 1).
+
+This module does not use ``from __future__ import annotations``: Drake's
+YAML loader reads the dataclasses' field types at run time.
 """
 
 
@@ -20,18 +23,14 @@ from fpm_drake.fpm.validation import require_finite, require_range
 
 @dataclass
 class Capsule:
-    """Capsule case parameters (paper §2, Fig. 2; defaults from §4).
+    """Capsule case parameters (paper §2, Fig. 2; defaults from §4)."""
 
-    Attributes:
-        radius: Ca [m], radius of both end circles, > 0. It is also the
-            capsule's half-depth: its extent to the front and to the back.
-        left: CL [m], distance from the robot centre P_O to the left circle's
-            centre P_L, ≥ 0.
-        right: CR [m], distance from P_O to the right circle's centre P_R, ≥ 0.
-    """
-
+    # Ca [m]: radius of both end circles, also the capsule's half-depth (its
+    # extent to the front and to the back). > 0.
     radius: float = 0.3
+    # CL [m]: distance from the robot centre P_O to the left circle's centre P_L. >= 0.
     left: float = 0.3
+    # CR [m]: distance from P_O to the right circle's centre P_R. >= 0.
     right: float = 0.3
 
     def __post_init__(self):

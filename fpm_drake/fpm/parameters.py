@@ -7,6 +7,9 @@ Every dataclass validates itself on construction and again through
 ``validate()`` (the YAML loader calls it after filling the fields), raising
 :class:`fpm_drake.fpm.validation.ParameterError` (a ``ValueError``) that names the
 parameter and its allowed range.
+
+This module does not use ``from __future__ import annotations``: Drake's
+YAML loader reads the dataclasses' field types at run time.
 """
 
 
@@ -21,29 +24,24 @@ from fpm_drake.fpm.validation import ParameterError, require_choice, require_ran
 
 @dataclass
 class TranslationalParams:
-    """Translational FPM (paper §3.2–3.3, eqs. 4–15).
+    """Translational FPM (paper §3.2–3.3, eqs. 4–15)."""
 
-    Attributes:
-        sensing_range: a [m], eq. (8): obstacles at or beyond it get no PMF;
-            also the range sensor's maximum range. > 0.
-        safety_distance: d_s [m], eq. (9): extra clearance kept to obstacles. ≥ 0.
-        epsilon: ε [m], eq. (12): below this goal distance the goal PMF's
-            height g_a = ‖r_rg‖/ε shrinks, so the robot slows to a stop. > 0.
-        eta: η, eq. (13): g_b = η·g_a, the goal PMF's grade opposite the goal.
-            In [0, 1).
-        v_max: v_max [m/s], eq. (15). > 0.
-        v_min: v_min [m/s], eq. (15). In [0, v_max].
-        hysteresis: keep moving near the previous direction while its grade
-            is at least (1 − hysteresis) of the best (the tie-break between
-            near-equal choices, see ``translational.defuzzify``). In [0, 1].
-    """
-
+    # a [m], eq. (8): obstacles at or beyond it get no PMF; also the range
+    # sensor's maximum range. > 0.
     sensing_range: float = 4.0
+    # d_s [m], eq. (9): extra clearance kept to obstacles. >= 0.
     safety_distance: float = 0.3
+    # ε [m], eq. (12): below this goal distance the goal PMF's height
+    # g_a = ‖r_rg‖/ε shrinks, so the robot slows to a stop. > 0.
     epsilon: float = 1.0
+    # η, eq. (13): g_b = η·g_a, the goal PMF's grade opposite the goal. In [0, 1).
     eta: float = 0.2
+    # v_max [m/s], eq. (15). > 0.
     v_max: float = 0.5
+    # v_min [m/s], eq. (15). In [0, v_max].
     v_min: float = 0.0
+    # Keep moving near the previous direction while its grade is at least
+    # (1 − hysteresis) of the best (translational.defuzzify). In [0, 1].
     hysteresis: float = 0.0
 
     def __post_init__(self):
@@ -61,38 +59,33 @@ class TranslationalParams:
 
 @dataclass
 class RotationalParams:
-    """Rotational FPM (paper §3.4–3.5, eqs. 16–20) and the ω law.
+    """Rotational FPM (paper §3.4–3.5, eqs. 16–20) and the ω law."""
 
-    Attributes:
-        enabled: False gives Method I (no rotation control, ω = 0).
-        alpha: α [m], eqs. (16)–(17): normalisation of the range profile;
-            0 means "use the sensing range a" (the default reading). ≥ 0.
-        window_half_width: ζ [rad], eq. (19): half-width of the window integral
-            that rejects single-beam noise. In [0, π/2].
-        omega_max: ω_max [rad/s]: upper limit of |ω| (§3.5). > 0.
-        omega_min: ω_min [rad/s]: lower limit of |ω| while turning. In [0, ω_max].
-        omega_gain: [1/s]: |ω| = clip(gain·|φ_ori|, ω_min, ω_max) (our reading
-            of the truncated eq. 20). > 0.
-        heading_deadband: [rad]: |φ_ori| at or below this gives ω = 0. ≥ 0.
-        hysteresis: keep turning toward the previous target orientation while
-            its window integral is within ``hysteresis·(max h − min h)`` of the
-            global minimum (the tie-break between equal candidates). In [0, 1].
-        goal_heading_radius: [m]: within this goal distance the desired
-            heading is the goal's own heading; beyond twice it, the goal
-            bearing; linear blend between. > 0.
-        front_back_symmetric: turn the front *or the back* toward the closest
-            obstacle (docs/design.md §4.2), i.e. use min(μ_o^r(ψ), μ_o^r(ψ+π)).
-    """
-
+    # false gives Method I (no rotation control, ω = 0).
     enabled: bool = True
+    # α [m], eqs. (16)-(17): normalisation of the range profile; 0 means the
+    # sensing range a. >= 0.
     alpha: float = 0.0
+    # ζ [rad], eq. (19): half-width of the window integral that rejects
+    # single-beam noise (10°). In [0, π/2].
     window_half_width: float = math.radians(10.0)
+    # ω_max [rad/s]: upper limit of |ω| (§3.5). > 0.
     omega_max: float = 1.0
+    # ω_min [rad/s]: lower limit of |ω| while turning. In [0, omega_max].
     omega_min: float = 0.05
+    # [1/s]: |ω| = clip(gain·|φ_ori|, ω_min, ω_max), our reading of the
+    # truncated eq. (20). > 0.
     omega_gain: float = 2.0
+    # [rad]: |φ_ori| at or below this gives ω = 0. In [0, π].
     heading_deadband: float = 0.005
+    # Keep turning toward the previous target while its window integral is
+    # within hysteresis·(max h − min h) of the global minimum. In [0, 1].
     hysteresis: float = 0.2
+    # [m]: within this goal distance the desired heading is the goal's own
+    # heading; beyond twice it, the goal bearing; a linear blend between. > 0.
     goal_heading_radius: float = 1.0
+    # Turn the front or the back toward the closest obstacle
+    # (docs/design.md §4.2): min(μ_o^r(ψ), μ_o^r(ψ+π)).
     front_back_symmetric: bool = True
 
     def __post_init__(self):
@@ -151,27 +144,23 @@ class OmniWheelParams:
 @dataclass
 class SafetyParams:
     """The safety governor between the FPM and the wheels (ours, not the paper's;
-    see :mod:`fpm_drake.fpm.safety`).
+    see :mod:`fpm_drake.fpm.safety`)."""
 
-    Attributes:
-        enabled: False passes the FPM's twist through unchanged.
-        stop_clearance: [m] translation toward anything closer than this to
-            the capsule stops, and so does any rotation that would sweep the
-            capsule closer. ≥ 0.
-        slow_clearance: [m] translation toward obstacles is scaled down
-            linearly from here to ``stop_clearance``. > stop_clearance.
-        sector_half_width: [rad] the beams around the direction of motion
-            that count as "toward". In (0, π/2].
-        stale_timeout: [s] a scan older than this stops the robot. > 0.
-        min_valid_fraction: fewer valid beams than this fraction stops the
-            robot (a blacked-out sensor). In [0, 1].
-    """
-
+    # false passes the FPM's twist through unchanged.
     enabled: bool = True
+    # [m] translation toward anything closer than this to the capsule stops,
+    # and so does any rotation that would sweep the capsule closer. >= 0.
     stop_clearance: float = 0.05
+    # [m] translation toward obstacles slows linearly from here to
+    # stop_clearance. > stop_clearance.
     slow_clearance: float = 0.25
+    # [rad] the beams within this of the direction of motion count as
+    # "toward" (60°). In (0, π/2].
     sector_half_width: float = 1.0471975511965976
+    # [s] a scan older than this stops the robot. > 0.
     stale_timeout: float = 0.25
+    # Fewer valid beams than this share stops the robot (a blacked-out
+    # sensor). In [0, 1].
     min_valid_fraction: float = 0.5
 
     def __post_init__(self):

@@ -1,0 +1,95 @@
+"""The safety campaign: many seeded random worlds (columns, boxes, walls,
+moving obstacles up to v_max, noisy scans with drop-outs), kinematic mode, and
+a fault-injection share (frozen or blacked-out sensors, a free-rolling or
+seized wheel). Counts collisions by cause.
+
+``benchmarks/safety_campaign.py`` runs it from the command line; the tests run
+it at CI size.
+"""
+
+import collections
+import dataclasses
+import datetime
+import multiprocessing
+import platform
+
+from fpm_drake.generators import mixed_world
+
+FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
+"""Each run draws one of these from its seed (so two thirds of the runs have a fault)."""
+
+
+def campaign_scenario(seed: int):
+    scenario = mixed_world(seed=seed)
+    fault = FAULTS[seed % len(FAULTS)]
+    at = 3.0 + (seed * 7919 % 100) / 10.0  # a failure time between 3 and 13 s
+    if fault in ("freeze", "blackout"):
+        sensors = dataclasses.replace(scenario.sensors, **{f"{fault}_at": at})
+        scenario = dataclasses.replace(scenario, sensors=sensors)
+    elif fault.startswith("wheel"):
+        drive = dataclasses.replace(scenario.robot.drive, failed_wheel=1 + seed % 4,
+                                    failure_time=at,
+                                    failure_mode="free" if fault == "wheel_free" else "locked")
+        scenario = dataclasses.replace(scenario,
+                                       robot=dataclasses.replace(scenario.robot, drive=drive))
+    return scenario.validate(), fault
+
+
+def run_seed(seed: int) -> dict:
+    from fpm_drake.simulation import simulate
+
+    scenario, fault = campaign_scenario(seed)
+    summary = simulate(scenario, log_pmfs=False).summary
+    return {"seed": seed, "fault": fault, "outcome": summary["outcome"],
+            "contact_cause": summary["contact_cause"],
+            "min_clearance_m": summary["min_clearance_m"],
+            "sensor_fault_stop_s": summary["sensor_fault_stop_s"],
+            "seized_wheel_detected_s": summary["seized_wheel_detected_s"]}
+
+
+def run_campaign(seeds, workers: int) -> list[dict]:
+    if workers <= 1:
+        return [run_seed(s) for s in seeds]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers,
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(run_seed, seeds, chunksize=4))
+
+
+def tally(rows) -> dict:
+    outcomes = collections.Counter(r["outcome"] for r in rows)
+    causes = collections.Counter(r["contact_cause"] for r in rows if r["contact_cause"])
+    faults = collections.Counter(r["fault"] for r in rows)
+    survived = sum(1 for r in rows if r["fault"] != "none" and r["contact_cause"] != "robot")
+    return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
+            "robot_caused_seeds": [r["seed"] for r in rows if r["contact_cause"] == "robot"],
+            "faults_injected": dict(faults), "faults_survived": survived,
+            "faulted_runs": sum(v for k, v in faults.items() if k != "none")}
+
+
+def markdown(result: dict, runs: int, wall: float) -> str:
+    t = result
+    lines = [
+        "## Safety campaign", "",
+        f"Machine: {multiprocessing.cpu_count()} cores, {platform.machine()}, Python "
+        f"{platform.python_version()}. Date: {datetime.date.today().isoformat()}. Command: "
+        f"`python benchmarks/safety_campaign.py --runs {runs}` ({wall:.0f} s wall).", "",
+        "Seeded mixed worlds (`fpm_drake.generators.mixed_world`: clutter, walls, movers up to "
+        "v_max, scan noise σ = 0.02 m with 2 % drop-outs), kinematic mode, Method II; two thirds "
+        "of the runs with an injected fault.", "",
+        "| runs | reached goal | stuck | timeout | collisions caused by the robot | "
+        "struck at rest | struck moving away | faults injected | faults survived |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        f"| {t['runs']} | {t['outcomes'].get('reached_goal', 0)} | "
+        f"{t['outcomes'].get('stuck', 0)} | {t['outcomes'].get('timeout', 0)} | "
+        f"{t['collisions_by_cause'].get('robot', 0)} | "
+        f"{t['collisions_by_cause'].get('struck_at_rest', 0)} | "
+        f"{t['collisions_by_cause'].get('struck_moving_away', 0)} | {t['faulted_runs']} | "
+        f"{t['faults_survived']} |", "",
+        "Faults by kind: " + ", ".join(f"{k}: {v}" for k, v in sorted(
+            t["faults_injected"].items())) + ". A fault is survived when the run ends without "
+        "a collision caused by the robot (a frozen or blind sensor, or a seized wheel, stops "
+        "the robot; a free-rolling wheel changes nothing).",
+        f"Robot-caused collision seeds: {t['robot_caused_seeds'] or 'none'}.", ""]
+    return "\n".join(lines)
