@@ -13,10 +13,12 @@ from pydrake.common.containers import namedview
 def make_vector(view, **values):
     """A float vector of the namedview ``view`` with the given fields set (the
     others 0): ``make_vector(SafetyStatus, status=0.0, scale=1.0)``."""
-    vector = view(np.zeros(len(view.get_fields())))
-    for name, value in values.items():
-        setattr(vector, name, value)
-    return vector
+    fields = view.get_fields()
+    unknown = set(values) - set(fields)
+    if unknown:
+        raise KeyError(f"{view.__name__} has no field(s) {sorted(unknown)}")
+    return view(np.array([values.get(name, 0.0) for name in fields], dtype=float))
+
 
 ROBOT_STATE = ("x", "y", "theta", "v_x", "v_y", "omega")
 """A robot's planar state, world frame: position [m], heading θ [rad] and the
