@@ -34,8 +34,10 @@ from fpm_drake.metrics import wilson_interval
 from fpm_drake.scenario import (
     SIMULATION_MODES,
     ScenarioError,
+    folder_inside,
     load_scenario,
     load_typed,
+    require_safe_name,
     resolve_builtin,
 )
 
@@ -75,7 +77,8 @@ class SuiteEntry:
 class Suite:
     """A set of runs: the entries × their grids × seeds × methods."""
 
-    # Identifier: the default output folder out/batch/<name>.
+    # Identifier and the default output folder out/batch/<name>: 1-100
+    # letters, digits and _ . + - (no separators, no '..').
     name: str = "suite"
     # Free text.
     description: str = ""
@@ -110,6 +113,7 @@ def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
     path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
     suite = load_typed(Suite, path, kind="suite")
+    require_safe_name("name", suite.name)
     require_choice("mode", suite.mode, SIMULATION_MODES)
     for method in suite.methods:
         require_choice("methods[]", method, METHODS)
@@ -155,7 +159,8 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
                     run_id = f"{base.name}__{method}"
                     tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
                                          yaml_dump_typed(with_method(base, method)),
-                                         str(Path(out_dir) / "runs" / run_id)))
+                                         str(folder_inside(out_dir / "runs", run_id,
+                                                           "run id"))))
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):
         duplicated = sorted({i for i in ids if ids.count(i) > 1})

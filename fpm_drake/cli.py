@@ -75,7 +75,7 @@ def _progress_bar(duration: float):
 def cmd_simulate(args) -> int:
     from pathlib import Path
 
-    from fpm_drake.scenario import load_named_scenario
+    from fpm_drake.scenario import folder_inside, load_named_scenario
     from fpm_drake.simulation import scenario_for, simulate
     from fpm_drake.world import check_free_space
 
@@ -83,7 +83,7 @@ def cmd_simulate(args) -> int:
     check_free_space(scenario)
     if args.duration is not None and not args.duration > 0:
         raise ParameterError(f"--duration must be > 0 (got {args.duration})")
-    out_dir = Path(args.out) if args.out else Path("out") / scenario.name
+    out_dir = Path(args.out) if args.out else folder_inside("out", scenario.name)
     html_path = None if args.no_html else Path(args.html) if args.html else out_dir / "replay.html"
     meshcat = None
     if args.meshcat:
@@ -151,13 +151,14 @@ def cmd_batch(args) -> int:
         run_suite,
         suite_with,
     )
+    from fpm_drake.scenario import folder_inside
 
     suite = load_suite(args.suite)
     if args.mode:
         suite = suite_with(suite, mode=args.mode)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    out_dir = Path(args.out) if args.out else Path("out") / "batch" / suite.name
+    out_dir = Path(args.out) if args.out else folder_inside(Path("out") / "batch", suite.name)
     result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler)
     print(f"suite {suite.name}: {len(result.rows)} runs ({result.executed} run now, "
           f"{result.skipped} already done) in {out_dir}/")

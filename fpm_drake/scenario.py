@@ -50,6 +50,30 @@ class ScenarioError(ParameterError):
     """A scenario file or value is invalid (a ``ValueError``)."""
 
 
+SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,99}")
+"""A name that becomes a folder: letters, digits and ``_ . + -``, starting with
+a letter or digit, at most 100 characters — no separator, no ``..``, never
+absolute, so the folder always lies inside the output root."""
+
+
+def require_safe_name(where: str, name) -> None:
+    """Raises ScenarioError unless ``name`` is a :data:`SAFE_NAME`."""
+    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or ".." in name:
+        raise ScenarioError(
+            f"{where} must be 1-100 characters of letters, digits and _ . + - starting with "
+            f"a letter or digit, without '..' (it names a folder; got {name!r})")
+
+
+def folder_inside(root, name: str, where: str = "name") -> Path:
+    """``root / name`` for a safe ``name``, checked to lie inside ``root``."""
+    require_safe_name(where, name)
+    root = Path(root)
+    folder = root / name
+    if folder.resolve().parent != root.resolve():
+        raise ScenarioError(f"{where} {name!r} would leave the output folder {root}")
+    return folder
+
+
 def _require_point(name: str, value) -> None:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {value!r})")
@@ -491,7 +515,8 @@ class Scenario:
 
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('name',)
 
-    # Identifier: snake_case-like, used as the output folder name.
+    # Identifier and the default output folder name: 1-100 letters, digits
+    # and _ . + - (no separators, no '..').
     name: str = "unnamed"
     # Free text.
     description: str = ""
@@ -523,8 +548,7 @@ class Scenario:
         """Checks every value (no Drake system is built); returns self. The
         obstacle-free start and goal poses need the robot's body: see
         :meth:`check_free_space`."""
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise ScenarioError(f"name must be a non-empty string (got {self.name!r})")
+        require_safe_name("name", self.name)
         require_choice("method", self.method, METHODS)
         self.robot.validate("robot")
         self.goal.validate("goal")
