@@ -17,3 +17,7 @@ world:
     - {name: column_outer_right, x: 2.5, y: -1.8, radius: 0.3}
 simulation:
   duration: 60.0
+# The paper's own method: no path guidance, no passage alignment (ours).
+controller:
+  guidance: {mode: none}
+  passage: {enabled: false}

@@ -14,3 +14,7 @@ world:
   cylinders:
     - {name: column_a, x: 1.5, y: 0.5, radius: 0.3}
     - {name: column_b, x: 3.0, y: 2.0, radius: 0.3}
+# The paper's own method: no path guidance, no passage alignment (ours).
+controller:
+  guidance: {mode: none}
+  passage: {enabled: false}

@@ -18,9 +18,11 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
+from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
+from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
@@ -41,6 +43,7 @@ from fpm_drake.signals import (
     TWIST,
     WHEEL_SPEEDS,
     ActuatorStatus,
+    AlignmentStatus,
     Goal,
     RobotState,
     RotationalCommand,
@@ -290,7 +293,7 @@ class FpmTranslationalController(_FpmController):
 
 
 class FpmRotationalController(_FpmController):
-    """Rotational FPM (eqs. 16–20) at the control rate.
+    """Rotational FPM (eqs. 16–20) with passage alignment (ours) at the control rate.
 
     .. pydrake_system::
 
@@ -299,6 +302,7 @@ class FpmRotationalController(_FpmController):
         - range_scan
         - robot_state
         - goal
+        - obstacles
         output_ports:
         - command
         - mu_goal
@@ -306,13 +310,19 @@ class FpmRotationalController(_FpmController):
         - mu_mix
         - h
         - safety
+        - alignment
 
-    ``range_scan``'s ranges are the profile d(ψ). Held outputs: ``command``
-    (:data:`fpm_drake.signals.ROTATIONAL_COMMAND`); ``mu_goal``,
+    ``range_scan``'s ranges are the profile d(ψ); ``obstacles`` (the same
+    detections as the translational controller's) feed passage alignment
+    (:func:`fpm_drake.fpm.decision.passage_alignment`), whose target heading,
+    while it is on, replaces the usual desired heading. Held outputs:
+    ``command`` (:data:`fpm_drake.signals.ROTATIONAL_COMMAND`); ``mu_goal``,
     ``mu_obstacle``, ``mu_mix`` and ``h`` on the grid (paper Fig. 9);
     ``safety`` (:data:`fpm_drake.signals.SAFETY_STATUS`): ω is held at 0 on a
     stale or blind scan or when turning would sweep the capsule into something
-    (:func:`fpm_drake.fpm.safety.rotation_allowed`).
+    (:func:`fpm_drake.fpm.safety.rotation_allowed`); ``alignment``
+    (:data:`fpm_drake.signals.ALIGNMENT_STATUS`), whose mode and committed side
+    are the alignment's state.
 
     The previous target heading (world frame) is kept in the state for the
     hysteresis of :func:`fpm_drake.fpm.rotational.choose_orientation_index`.
@@ -324,14 +334,30 @@ class FpmRotationalController(_FpmController):
         initial.target_heading = math.nan  # no previous target
         super().__init__(params, RotationalCommand, initial,
                          ("mu_goal", "mu_obstacle", "mu_mix", "h"))
+        self.obstacles_input = self.DeclareAbstractInputPort(
+            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        self._alignment = self.DeclareDiscreteState(make_vector(
+            AlignmentStatus, narrow_direction=math.nan, target_heading=math.nan)[:])
+        self.alignment_output = self.DeclareStateOutputPort("alignment", self._alignment)
 
     def decide(self, context):
+        """(rotational decision, alignment decision) for the current inputs."""
         robot_state = self.robot_state_input.Eval(context)
+        obstacles = self.obstacles_input.Eval(context)
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
+        held = AlignmentStatus(np.array(context.get_discrete_state(self._alignment).get_value()))
+        narrow_R = self._in_robot_frame(held.narrow_direction, robot_state)
+        previous = AlignmentState(bool(held.aligning), int(held.side),
+                                  math.nan if narrow_R is None else narrow_R)
+        alignment = passage_alignment(
+            self._params, obstacles, p_RG, goal_heading_R,
+            translational_decision(self._params, obstacles.p_RQ, obstacles.radii, p_RG),
+            previous)
         previous_R = self._in_robot_frame(self._held_command(context).target_heading,
                                           robot_state)
-        return rotational_decision(self._params, self.scan_input.Eval(context).ranges, p_RG,
-                                   goal_heading_R, previous_R)
+        rotational = rotational_decision(self._params, self.scan_input.Eval(context).ranges,
+                                         p_RG, goal_heading_R, previous_R, alignment.target_R)
+        return rotational, alignment
 
     @staticmethod
     def _stop(command) -> None:
@@ -340,7 +366,7 @@ class FpmRotationalController(_FpmController):
     def _update(self, context, discrete_state):
         if self._inputs_invalid(context, discrete_state):
             return EventStatus.Succeeded()
-        decision = self._timed_decision(context)
+        decision, alignment = self._timed_decision(context)
         omega, status = decision.omega, OK
         safety = self._params.safety
         if safety.enabled and omega != 0.0:
@@ -360,6 +386,13 @@ class FpmRotationalController(_FpmController):
                     make_vector(SafetyStatus, status=float(status),
                                 scale=1.0 if omega == decision.omega else 0.0),
                     (decision.mu_goal, decision.mu_obstacle, decision.mu_mix, decision.h))
+        state = alignment.state
+        discrete_state.get_mutable_vector(self._alignment).SetFromVector(make_vector(
+            AlignmentStatus, aligning=float(state.aligning), side=float(state.side),
+            narrow_direction=(wrap_angle(theta + alignment.narrow_direction)
+                              if math.isfinite(alignment.narrow_direction) else math.nan),
+            target_heading=(math.nan if alignment.target_R is None
+                            else wrap_angle(theta + alignment.target_R)))[:])
         return EventStatus.Succeeded()
 
 

@@ -32,6 +32,8 @@ from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.parameters import (
     METHODS,
     FpmParams,
+    GuidanceParams,
+    PassageParams,
     RotationalParams,
     SafetyParams,
     TranslationalParams,
@@ -378,7 +380,7 @@ class ControllerSpec:
     defaults are the paper's §4 values where it gives them."""
 
     # N, the directions of the grid over [-pi, pi) (and the range sensor's
-    # beams). Integer >= 36.
+    # beams). Integer in [36, 3600].
     num_directions: int = 360
     # [s] period of the controllers' discrete update (20 Hz). > 0.
     control_period: float = 0.05
@@ -388,6 +390,12 @@ class ControllerSpec:
     rotational: RotationalParams = field(default_factory=RotationalParams)
     # The safety governor between the FPM and the wheels (ours).
     safety: SafetyParams = field(default_factory=SafetyParams)
+    # Passage alignment (ours): turn the capsule before a passage it can take
+    # only turned.
+    passage: PassageParams = field(default_factory=PassageParams)
+    # Path guidance (ours): a shortest path on a map and a carrot on it as the
+    # FPM's goal.
+    guidance: GuidanceParams = field(default_factory=GuidanceParams)
 
 
 @dataclass
@@ -567,6 +575,10 @@ class Scenario:
             raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
                                 f"{', '.join(duplicated)}")
         self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
+        try:
+            self.controller.guidance.validate("guidance")
+        except ParameterError as error:
+            raise ScenarioError(f"controller.{error}") from None
         period = self.controller.control_period
         require_range("plant_config.time_step", self.plant_config.time_step, low=0.0,
                       low_inclusive=False, high=period)
@@ -669,7 +681,8 @@ class Scenario:
         try:
             base = FpmParams(capsule=capsule, num_directions=c.num_directions,
                              translational=c.translational, rotational=c.rotational,
-                             control_period=c.control_period, safety=c.safety)
+                             control_period=c.control_period, safety=c.safety,
+                             passage=c.passage)
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
         return method_params(method or self.method, base)

@@ -66,3 +66,15 @@ CLOSEST = ("clearance", "u_x", "u_y")
 world [m] and the unit vector (world frame) from the robot toward the nearest
 geometry."""
 Closest = namedview("Closest", CLOSEST)
+
+ALIGNMENT_STATUS = ("aligning", "side", "narrow_direction", "target_heading")
+"""The rotational controller's passage alignment (:mod:`fpm_drake.fpm.passage`):
+1 while aligning, the committed side (+1 counter-clockwise, −1, 0), the
+narrow outline's best direction and the aligned target heading, world frame
+[rad] (NaN when there is none)."""
+AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
+
+GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties")
+"""The path guidance's ``status``: 1 with a path, the path length still ahead
+[m] (−1 without a path), the number of plans made and of penalised places."""
+GuidanceStatus = namedview("GuidanceStatus", GUIDANCE_STATUS)

@@ -36,6 +36,9 @@ from fpm_drake.export import RunResult
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
+    ALIGNMENT_STATUS,
+    GOAL,
+    GUIDANCE_STATUS,
     ROBOT_STATE,
     ROTATIONAL_COMMAND,
     SAFETY_STATUS,
@@ -100,19 +103,26 @@ LOG_CHANNELS = {
     "translational_safety": ("translational_safety_", SAFETY_STATUS),
     "rotational_safety": ("rotational_safety_", SAFETY_STATUS),
     "actuator_status": ("actuator_", ACTUATOR_STATUS),
+    "alignment": ("alignment_", ALIGNMENT_STATUS),
+}
+GUIDANCE_CHANNELS = {
+    "carrot": ("carrot_", GOAL),
+    "guidance": ("guidance_", GUIDANCE_STATUS),
 }
 """What the trajectory log holds: channel → (column prefix, the vector's fields
 from :mod:`fpm_drake.signals`). The CSV's columns after ``t`` are the prefixed
-fields in this order (:func:`log_columns`). Wheel speeds are the motors' actual
-surface speeds [m/s], eq. (23) order."""
+fields in this order (:func:`log_columns`), then, with path guidance, those of
+GUIDANCE_CHANNELS (the carrot the FPM heads for and the planner's status).
+Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
 PMF_CHANNELS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
                 "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
                 "rotational_h")
 
 
 def log_columns(channel: str) -> list[str]:
-    """The trajectory columns of a :data:`LOG_CHANNELS` channel."""
-    prefix, fields = LOG_CHANNELS[channel]
+    """The trajectory columns of a :data:`LOG_CHANNELS` or
+    :data:`GUIDANCE_CHANNELS` channel."""
+    prefix, fields = {**LOG_CHANNELS, **GUIDANCE_CHANNELS}[channel]
     return [prefix + name for name in fields]
 
 
@@ -126,13 +136,17 @@ def scenario_for(scenario, method: str | None = None, mode: str | None = None,
 @dataclass
 class RobotControllers:
     """One robot's controller systems (see :func:`add_fpm_controllers`):
-    the goal source and its ``goal`` output, the FPM controllers, the IK."""
+    the goal source and its ``goal`` output (the real goal), the FPM
+    controllers, the IK, and — with path guidance — the mapper and the
+    planner whose carrot is the controllers' goal."""
 
     goal: object
     goal_output: object
     translational: FpmTranslationalController
     rotational: FpmRotationalController
     inverse_kinematics: OmniWheelInverseKinematics
+    mapper: object = None
+    guidance: object = None
 
 
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
@@ -157,13 +171,12 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
 
     # Add each robot's FPM controllers, wheel kinematics and goal.
     params = scenario.fpm_params(world.robots[0].capsule)
-    robot = add_fpm_controllers(builder, world_system, "robot", "", params,
-                                world.robots[0].wheels, scenario.goal, scenario.robot.drive,
-                                scenario.patrol)
+    robot = add_fpm_controllers(builder, world_system, world.robots[0], "", params,
+                                scenario, scenario.goal, scenario.robot.drive, scenario.patrol)
     for other, spec in zip(world.robots[1:], scenario.other_robots):
         name = other.setup.name
-        add_fpm_controllers(builder, world_system, name, f"{name}_",
-                            scenario.fpm_params(other.capsule, spec.method), other.wheels,
+        add_fpm_controllers(builder, world_system, other, f"{name}_",
+                            scenario.fpm_params(other.capsule, spec.method), scenario,
                             spec.goal, spec.drive)
 
     # Add the loggers.
@@ -211,7 +224,11 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
         "translational_safety": robot.translational.safety_output,
         "rotational_safety": robot.rotational.safety_output,
         "actuator_status": robot.inverse_kinematics.status_output,
+        "alignment": robot.rotational.alignment_output,
     }
+    if robot.guidance is not None:
+        sources["carrot"] = robot.guidance.carrot_output
+        sources["guidance"] = robot.guidance.status_output
     loggers = {name: LogVectorOutput(port, builder, publish_period=period)
                for name, port in sources.items()}
     for other in world.robots[1:]:
@@ -232,44 +249,92 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
     return loggers
 
 
-def add_fpm_controllers(builder, world_system, robot_name: str, prefix: str, params, wheels,
+def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scenario,
                         goal_spec, drive, patrol=()) -> RobotControllers:
-    """The FPM controllers, the IK and the goal source of one robot, connected
-    to the world's ports ``<robot_name>_…``; systems named ``<prefix>fpm_…``.
-    The goal source is a constant, or a :class:`GoalSequencer` for a patrol."""
+    """The FPM controllers, the IK, the goal source and, unless
+    ``controller.guidance.mode`` is none, the path guidance of one robot
+    (a :class:`fpm_drake.world.WorldRobot`), connected to the world's ports
+    ``<robot name>_…``; systems named ``<prefix>…``. The goal source is a
+    constant, or a :class:`GoalSequencer` for a patrol."""
+    robot_name = robot.setup.name
     state = world_system.GetOutputPort(f"{robot_name}_state")
+    scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
+    obstacles = world_system.GetOutputPort(f"{robot_name}_obstacles")
+
+    # Add the goal source.
     if patrol:
         goal = builder.AddNamedSystem(f"{prefix}goal", GoalSequencer(
             [goal_spec.as_array(), *patrol], goal_spec.position_tolerance,
             goal_spec.heading_tolerance, params.rotational.enabled, params.control_period))
         builder.Connect(state, goal.robot_state_input)
+        goal_output = goal.goal_output
     else:
         goal = builder.AddNamedSystem(f"{prefix}goal",
                                       ConstantVectorSource(goal_spec.as_array()))
+        goal_output = goal.get_output_port()
+
+    # Add the path guidance: its carrot is the FPM's goal.
+    mapper, guidance, fpm_goal = _add_guidance(builder, robot, prefix, params, scenario,
+                                               goal_spec, patrol, scan, state, goal_output)
+
+    # Add the FPM controllers and the wheel kinematics.
     translational = builder.AddNamedSystem(f"{prefix}fpm_translational_controller",
                                            FpmTranslationalController(params))
     rotational = builder.AddNamedSystem(f"{prefix}fpm_rotational_controller",
                                         FpmRotationalController(params))
     kinematics = builder.AddNamedSystem(f"{prefix}omni_wheel_inverse_kinematics",
                                         OmniWheelInverseKinematics(
-                                            wheels, drive.motor_time_constant,
+                                            robot.wheels, drive.motor_time_constant,
                                             params.control_period))
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
                     kinematics.measured_input)
-    builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
-                    translational.obstacles_input)
-    scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
-    builder.Connect(scan, rotational.scan_input)
-    builder.Connect(scan, translational.scan_input)
-    goal_output = goal.goal_output if patrol else goal.get_output_port()
     for controller in (translational, rotational):
+        builder.Connect(obstacles, controller.obstacles_input)
+        builder.Connect(scan, controller.scan_input)
         builder.Connect(state, controller.robot_state_input)
-        builder.Connect(goal_output, controller.goal_input)
+        builder.Connect(fpm_goal, controller.goal_input)
     builder.Connect(translational.command_output, kinematics.translational_input)
     builder.Connect(rotational.command_output, kinematics.rotational_input)
     builder.Connect(kinematics.wheel_speeds_output,
                     world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
-    return RobotControllers(goal, goal_output, translational, rotational, kinematics)
+    return RobotControllers(goal, goal_output, translational, rotational, kinematics, mapper,
+                            guidance)
+
+
+def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patrol, scan,
+                  state, goal_output):
+    """(mapper, guidance, the FPM's goal port): the :class:`OccupancyMapper` and
+    :class:`PathGuidance` of one robot, or (None, None, the goal) without
+    guidance (``controller.guidance.mode: none``, or a method without rotation
+    control, whose circle cannot use what the planner's narrow inflation opens)."""
+    guidance_params = scenario.controller.guidance
+    if guidance_params.mode == "none":
+        return None, None, goal_output
+    from fpm_drake.guidance import (
+        OccupancyMapper,
+        PathGuidance,
+        cost_model_for,
+        guidance_grid,
+        known_map,
+    )
+
+    waypoints = [robot.setup.start[:2], goal_spec.as_array()[:2]] + [w[:2] for w in patrol]
+    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
+    known = guidance_params.mode == "known"
+    prior = known_map(scenario.world.planar_scene(0.0, moving=False), grid) if known else None
+    translational = params.translational
+    mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(
+        grid, prior, sensed=not known, period=guidance_params.map_period,
+        num_beams=params.num_directions, max_range=translational.sensing_range))
+    planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(
+        guidance_params, cost_model_for(params.capsule, translational.safety_distance,
+                                        guidance_params),
+        params.control_period, goal_spec.as_array()))
+    builder.Connect(scan, mapper.scan_input)
+    builder.Connect(mapper.occupancy_output, planner.occupancy_input)
+    builder.Connect(state, planner.robot_state_input)
+    builder.Connect(goal_output, planner.goal_input)
+    return mapper, planner, planner.carrot_output
 
 
 def closing_speed_bound(loop: ClosedLoop) -> float:
@@ -412,7 +477,7 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
     logs = {name: logger.FindLog(root_context) for name, logger in loop.loggers.items()}
     times = logs["robot_state"].sample_times()
     trajectory = {"t": times}
-    for name in LOG_CHANNELS:
+    for name in [*LOG_CHANNELS, *(c for c in GUIDANCE_CHANNELS if c in logs)]:
         data = logs[name].data()
         for row, column in enumerate(log_columns(name)):
             trajectory[column] = data[row]

@@ -13,6 +13,7 @@ import numpy as np
 
 from fpm_drake.fpm.directions import ccw_to_paper_cw, direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
+from fpm_drake.fpm.passage import AlignmentDecision, AlignmentState, align
 from fpm_drake.fpm.planar_scene import (
     DetectedObstacles,
     PlanarScene,
@@ -20,7 +21,7 @@ from fpm_drake.fpm.planar_scene import (
     range_scan,
     world_to_robot,
 )
-from fpm_drake.fpm.rotational import RotationalDecision, rotational_decision
+from fpm_drake.fpm.rotational import RotationalDecision, desired_heading, rotational_decision
 from fpm_drake.fpm.translational import TranslationalDecision, translational_decision
 from fpm_drake.fpm.validation import ParameterError
 
@@ -31,6 +32,7 @@ class FpmDecision:
 
     translational: TranslationalDecision
     rotational: RotationalDecision
+    alignment: AlignmentDecision
 
     @property
     def twist_R(self) -> np.ndarray:
@@ -56,25 +58,45 @@ class FpmDecision:
 
 def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_heading_R: float,
            previous_target_R: float | None = None,
-           previous_direction_R: float | None = None) -> FpmDecision:
-    """One FPM decision from robot-frame observations.
+           previous_direction_R: float | None = None,
+           alignment_state: AlignmentState | None = None) -> FpmDecision:
+    """One FPM decision from robot-frame observations: translation (eqs.
+    4–15), passage alignment (ours, :mod:`fpm_drake.fpm.passage`), rotation
+    (eqs. 16–20).
 
     Args:
-        params: the parameters (capsule, grid size, translational, rotational).
+        params: the parameters (capsule, grid size, translational, rotational,
+            passage).
         obstacles: detected obstacle circles and scan points (robot frame).
         ranges: the range profile d(ψ) on the direction grid [m].
         p_RG: goal position in the robot frame [m].
         goal_heading_R: goal heading minus robot heading [rad].
         previous_target_R: previous target orientation, current robot frame.
         previous_direction_R: previous φ_out, current robot frame.
+        alignment_state: passage alignment's state from the previous step
+            (None: a fresh one).
     """
     if not (math.isfinite(p_RG[0]) and math.isfinite(p_RG[1]) and math.isfinite(goal_heading_R)):
         raise ParameterError(f"p_RG and goal_heading_R must be finite (got {p_RG!r}, "
                              f"{goal_heading_R!r})")
     translational = translational_decision(params, obstacles.p_RQ, obstacles.radii, p_RG,
                                            previous_direction_R)
-    rotational = rotational_decision(params, ranges, p_RG, goal_heading_R, previous_target_R)
-    return FpmDecision(translational, rotational)
+    alignment = passage_alignment(params, obstacles, p_RG, goal_heading_R, translational,
+                                  alignment_state or AlignmentState())
+    rotational = rotational_decision(params, ranges, p_RG, goal_heading_R, previous_target_R,
+                                     alignment.target_R)
+    return FpmDecision(translational, rotational, alignment)
+
+
+def passage_alignment(params: FpmParams, obstacles: DetectedObstacles, p_RG,
+                      goal_heading_R: float, translational: TranslationalDecision,
+                      state: AlignmentState) -> AlignmentDecision:
+    """Passage alignment for this step: :func:`fpm_drake.fpm.passage.align`
+    with the usual desired heading and the capsule's own best translational
+    grade."""
+    usual = desired_heading(p_RG, goal_heading_R, params.rotational.goal_heading_radius)
+    return align(params, obstacles.p_RQ, obstacles.radii, p_RG, usual,
+                 float(np.max(translational.mu_mix)), state)
 
 
 def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmDecision:

@@ -16,6 +16,8 @@ import math
 import numpy as np
 
 MIN_DIRECTIONS = 36
+MAX_DIRECTIONS = 3600
+"""N beyond this buys nothing (0.1° steps) and costs memory in every PMF log."""
 
 
 def wrap_angle(angle):
@@ -49,10 +51,9 @@ def direction_grid(num_directions: int) -> np.ndarray:
 
 def validate_num_directions(num_directions) -> None:
     if (isinstance(num_directions, bool) or not isinstance(num_directions, (int, np.integer))
-            or num_directions < MIN_DIRECTIONS):
-        raise ValueError(
-            f"num_directions must be an integer >= {MIN_DIRECTIONS}; got {num_directions!r}"
-        )
+            or not MIN_DIRECTIONS <= num_directions <= MAX_DIRECTIONS):
+        raise ValueError(f"num_directions must be an integer in [{MIN_DIRECTIONS}, "
+                         f"{MAX_DIRECTIONS}]; got {num_directions!r}")
 
 
 def ccw_to_paper_cw(angle):

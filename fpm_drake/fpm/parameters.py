@@ -18,8 +18,12 @@ import math
 from dataclasses import dataclass, field
 
 from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.directions import MIN_DIRECTIONS
-from fpm_drake.fpm.validation import ParameterError, require_choice, require_range
+from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS
+from fpm_drake.fpm.validation import (
+    require_choice,
+    require_integer,
+    require_range,
+)
 
 
 @dataclass
@@ -178,6 +182,90 @@ class SafetyParams:
         require_range(f"{prefix}.min_valid_fraction", self.min_valid_fraction, low=0.0, high=1.0)
 
 
+@dataclass
+class PassageParams:
+    """Passage alignment, our extension of the rotational FPM
+    (:mod:`fpm_drake.fpm.passage`): turn the capsule before a passage that it
+    can take only turned."""
+
+    # false: the paper's rotational FPM alone (the paper's scenarios).
+    enabled: bool = True
+    # The narrow outline's mixed grade must beat the current capsule's best by
+    # this before the robot starts turning for a passage. In (0, 1).
+    enter_gain: float = 0.1
+    # [m] clearance beyond d_s sought at the aligned heading. >= 0.
+    margin: float = 0.05
+    # [m] the mode ends when the capsule at the usual heading would clear the
+    # passage by d_s plus this (the passage is behind it). >= 0.
+    exit_margin: float = 0.05
+    # [m] while aligned, a heading may come this far inside d_s before the mode
+    # gives up. >= 0.
+    slack: float = 0.1
+    # Candidate headings searched over the circle (72: every 5°). Integer >= 36.
+    num_headings: int = 72
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "passage") -> None:
+        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
+        require_range(f"{prefix}.enter_gain", self.enter_gain, low=0.0, high=1.0,
+                      low_inclusive=False, high_inclusive=False)
+        require_range(f"{prefix}.margin", self.margin, low=0.0, high=1.0)
+        require_range(f"{prefix}.exit_margin", self.exit_margin, low=0.0, high=1.0)
+        require_range(f"{prefix}.slack", self.slack, low=0.0, high=1.0)
+        require_integer(f"{prefix}.num_headings", self.num_headings, low=MIN_DIRECTIONS,
+                        high=3600)
+
+
+GUIDANCE_MODES = ("none", "known", "sensed")
+
+
+@dataclass
+class GuidanceParams:
+    """Path guidance (ours, :mod:`fpm_drake.fpm.planner`): a shortest path on an
+    occupancy grid, and a carrot point on it as the goal of both FPM halves."""
+
+    # none (the FPM heads for the goal itself: the paper) | known (a map of the
+    # scenario's static obstacles) | sensed (a map built from the robot's own
+    # range scans, the realistic default for unknown worlds).
+    mode: str = "sensed"
+    # [m] the grid's cell size (coarser if the map would exceed max_cells). In (0, 1].
+    resolution: float = 0.1
+    # [m] the map covers start, goal and waypoints with this margin. > 0.
+    map_margin: float = 4.0
+    # The largest number of grid cells. Integer in [100, 4000000].
+    max_cells: int = 250_000
+    # [m] the carrot lies this far along the path ahead of the robot. > 0.
+    lookahead: float = 1.5
+    # [s] the path is replanned this often, and at once when it is blocked. > 0.
+    replan_period: float = 1.0
+    # A cell at the narrowest passable clearance costs 1 + this times its
+    # length: wide passages are preferred unless the detour is long. >= 0.
+    clearance_weight: float = 2.0
+    # [s] with no progress along the path for this long, the place where the
+    # robot is held is penalised and the path replanned. > 0.
+    stuck_time: float = 6.0
+    # [m] the progress along the path that counts. > 0.
+    stuck_progress: float = 0.25
+    # [s] how often the sensed map takes in a scan. > 0.
+    map_period: float = 0.2
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "guidance") -> None:
+        require_choice(f"{prefix}.mode", self.mode, GUIDANCE_MODES)
+        require_range(f"{prefix}.resolution", self.resolution, low=0.0, high=1.0,
+                      low_inclusive=False)
+        require_range(f"{prefix}.map_margin", self.map_margin, low=0.0, low_inclusive=False)
+        require_integer(f"{prefix}.max_cells", self.max_cells, low=100, high=4_000_000)
+        for key in ("lookahead", "replan_period", "stuck_time", "stuck_progress",
+                    "map_period"):
+            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.clearance_weight", self.clearance_weight, low=0.0)
+
+
 METHODS = ("capsule", "circle")
 """Method II (the paper's capsule with rotation control) and Method I (circle)."""
 
@@ -191,12 +279,13 @@ class FpmParams:
 
     Attributes:
         capsule: the capsule case (§2); Method I uses a circle (CL = CR = 0).
-        num_directions: N, directions of the grid over [-π, π). ≥ 36.
+        num_directions: N, directions of the grid over [-π, π). In [36, 3600].
         translational: eqs. 4–15.
         rotational: eqs. 16–20.
         control_period: [s] period of the controllers' discrete update (the
             paper implies a camera rate; 20 Hz by default). > 0.
         safety: the safety governor.
+        passage: passage alignment (ours).
     """
 
     capsule: Capsule = field(default_factory=Capsule)
@@ -205,21 +294,20 @@ class FpmParams:
     rotational: RotationalParams = field(default_factory=RotationalParams)
     control_period: float = 0.05
     safety: SafetyParams = field(default_factory=SafetyParams)
+    passage: PassageParams = field(default_factory=PassageParams)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self) -> None:
         self.capsule.validate("capsule")
-        if (not isinstance(self.num_directions, int) or isinstance(self.num_directions, bool)
-                or self.num_directions < MIN_DIRECTIONS):
-            raise ParameterError(
-                f"num_directions must be an integer >= {MIN_DIRECTIONS} "
-                f"(got {self.num_directions!r})")
+        require_integer("num_directions", self.num_directions, low=MIN_DIRECTIONS,
+                        high=MAX_DIRECTIONS)
         self.translational.validate("translational")
         self.rotational.validate("rotational")
         require_range("control_period", self.control_period, low=0.0, low_inclusive=False)
         self.safety.validate("safety")
+        self.passage.validate("passage")
 
     @property
     def alpha(self) -> float:
@@ -242,4 +330,5 @@ def method_params(method: str, base: FpmParams | None = None) -> FpmParams:
         base,
         capsule=Capsule.circle(METHOD_I_CIRCLE_RADIUS),
         rotational=dataclasses.replace(base.rotational, enabled=False),
+        passage=dataclasses.replace(base.passage, enabled=False),
     )

@@ -203,8 +203,15 @@ class RotationalDecision:
 
 
 def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
-                        previous_target_R: float | None = None) -> RotationalDecision:
+                        previous_target_R: float | None = None,
+                        aligned_heading_R: float | None = None) -> RotationalDecision:
     """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
+
+    With ``aligned_heading_R`` (passage alignment, :mod:`fpm_drake.fpm.passage`)
+    the desired heading of μ_g^r is that heading and μ_o^r is left out (grade
+    1): facing the nearest obstacle must not undo the turn into a passage
+    (the safety governor still holds a rotation that would sweep into
+    something).
 
     Args:
         params: the FPM parameters (capsule, grid size N, ``rotational``, and
@@ -215,12 +222,19 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
         goal_heading_R: the goal's heading relative to the robot's [rad].
         previous_target_R: the previous step's target orientation in the
             current robot frame, for the hysteresis (None on the first step).
+        aligned_heading_R: the heading passage alignment turns to (robot
+            frame), or None.
     """
     directions = direction_grid(params.num_directions)
     r, t = params.rotational, params.translational
-    heading = desired_heading(p_RG, goal_heading_R, r.goal_heading_radius)
-    mu_obstacle = rotational_obstacle_pmf(directions, params.capsule, ranges, t.sensing_range,
-                                          params.alpha, r.front_back_symmetric)
+    if aligned_heading_R is None:
+        heading = desired_heading(p_RG, goal_heading_R, r.goal_heading_radius)
+        mu_obstacle = rotational_obstacle_pmf(directions, params.capsule, ranges,
+                                              t.sensing_range, params.alpha,
+                                              r.front_back_symmetric)
+    else:
+        heading = float(aligned_heading_R)
+        mu_obstacle = np.ones(len(directions))
     closeness = min(1.0, math.hypot(p_RG[0], p_RG[1]) / t.epsilon)
     mu_goal = rotational_goal_pmf(directions, heading, t.eta, closeness)
     mu_mix = mu_goal * mu_obstacle  # eq. (18)

@@ -60,3 +60,12 @@ def require_choice(name: str, value, choices) -> None:
         raise ParameterError(
             f"{name} must be one of {', '.join(repr(c) for c in choices)} (got {value!r})"
         )
+
+
+def require_integer(name: str, value, low: int | None = None, high: int | None = None) -> None:
+    """Raises ParameterError unless ``value`` is an integer in [low, high]."""
+    allowed = _format_range(low, high, True, True)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")

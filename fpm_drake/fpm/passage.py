@@ -1,0 +1,194 @@
+"""Passage alignment (ours, an extension of the rotational FPM): turn the
+capsule *before* a passage that it can take only turned.
+
+Why. The translational PMF (eqs. 4–11) is built for the capsule at its
+*current* heading: before a doorway narrower than the capsule's width the
+opening lies inside a notch and is never a free direction, while the
+rotational PMF (eqs. 16–19) turns the front toward the nearest jamb — the two
+rules wait on each other and the robot slides along the wall (docs/design.md
+§8.7 has the measurements). Here the rotational half looks at the passage the
+way the translational half would see it with the robot's *narrowest* outline
+— the capsule turned so that its long axis lies along the direction of
+travel, which sweeps a strip of half-width Ca: the translational PMF of a
+circle of radius Ca. When the best direction for that outline is a passage
+the capsule at its current heading cannot take, the target heading becomes
+the orientation nearest the usual desired heading at which the real capsule
+*can* move along that direction, found by an exact swept-capsule test. Eqs.
+4–15 are untouched: once the robot has turned, the opening is free in its own
+translational PMF and it moves through.
+
+Hysteresis: the mode is entered only when the narrow outline's mixed grade
+beats the current capsule's best by ``enter_gain``, it keeps one committed
+side (the sense of the turn from the usual heading), and it is left only when
+the capsule at the usual heading could take the passage again with
+``exit_margin`` to spare (the passage is behind it) or when no heading on the
+committed side passes any more. Only obstacles ahead of the capsule's path
+count (its swept half-strip), so obstacles already passed do not hold it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.directions import direction_grid, wrap_angle
+from fpm_drake.fpm.parameters import FpmParams
+from fpm_drake.fpm.translational import defuzzify, goal_pmf, obstacle_pmf
+
+NARROW_HYSTERESIS = 0.2
+"""The narrow outline's best direction keeps to the previous one while its
+grade is within this share of the best (:func:`fpm_drake.fpm.translational.defuzzify`)."""
+
+
+def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float) -> np.ndarray:
+    """The clearance between obstacles and the capsule moving straight along
+    ``direction_R`` from where it stands, for each hypothetical heading (robot
+    frame, rad). (K,) [m]: the smallest, over the obstacles, of the distance
+    from an obstacle's surface to the region the capsule sweeps — the segment
+    P_R P_L swept forward along the direction (a half-strip), grown by Ca.
+    +inf without obstacles. Obstacles behind the segment count only through
+    their distance to the segment itself.
+    """
+    headings = np.asarray(headings_R, dtype=float).reshape(-1, 1)
+    p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    if len(p) == 0:
+        return np.full(headings.shape[0], np.inf)
+    r = np.asarray(radii, dtype=float).reshape(1, -1)
+    u_x, u_y = math.cos(direction_R), math.sin(direction_R)
+    # Travel coordinates: a along the direction, b to its left.
+    a_q = p[:, 0] * u_x + p[:, 1] * u_y
+    b_q = -p[:, 0] * u_y + p[:, 1] * u_x
+    # The capsule's lateral axis at each heading, in travel coordinates.
+    ey_a = np.sin(headings - direction_R) * -1.0  # e_y·u = −sin(ψ − θ) with ψ the direction
+    ey_b = np.cos(headings - direction_R)
+    ends = ((capsule.left * ey_a, capsule.left * ey_b),
+            (-capsule.right * ey_a, -capsule.right * ey_b))
+    (a_l, b_l), (a_r, b_r) = ends
+    # Distance to the segment.
+    d_a, d_b = a_l - a_r, b_l - b_r
+    length2 = d_a * d_a + d_b * d_b
+    t = np.clip(((a_q - a_r) * d_a + (b_q - b_r) * d_b) / np.maximum(length2, 1e-18), 0.0, 1.0)
+    to_segment = np.hypot(a_q - (a_r + t * d_a), b_q - (b_r + t * d_b))
+    # Distance to the two rays along +a from the ends.
+    to_rays = [np.where(a_q >= a_e, np.abs(b_q - b_e), np.hypot(a_q - a_e, b_q - b_e))
+               for a_e, b_e in ends]
+    distance = np.minimum(to_segment, np.minimum(*to_rays))
+    # Inside the half-strip: between the rays, ahead of the segment.
+    b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
+    span = np.where(np.abs(d_b) > 1e-12, d_b, 1e-12)
+    a_segment = a_r + (b_q - b_r) / span * d_a
+    inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment)
+    distance = np.where(inside, 0.0, distance)
+    return np.min(distance - capsule.radius - r, axis=1)
+
+
+@dataclass
+class AlignmentState:
+    """What passage alignment remembers between control steps.
+
+    Attributes:
+        aligning: the mode is on.
+        side: +1 (the target lies counter-clockwise of the usual heading) or
+            −1, committed on entry; 0 when not aligning.
+        narrow_direction_R: the narrow outline's previous best direction in
+            the current robot frame (NaN: none), for its hysteresis.
+    """
+
+    aligning: bool = False
+    side: int = 0
+    narrow_direction_R: float = math.nan
+
+
+@dataclass
+class AlignmentDecision:
+    """One step of passage alignment.
+
+    Attributes:
+        target_R: the heading to turn to (robot frame, rad), or None (the
+            usual rotational FPM decides).
+        state: the state for the next step.
+        narrow_direction: the narrow outline's best direction (robot frame).
+        narrow_grade: its mixed grade μ_g·μ_o of the narrow outline.
+        clearance_now: the swept clearance along it at the current heading [m].
+    """
+
+    target_R: float | None
+    state: AlignmentState
+    narrow_direction: float
+    narrow_grade: float
+    clearance_now: float
+
+
+def _candidate_headings(count: int) -> np.ndarray:
+    return direction_grid(max(count, 36))
+
+
+def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_best: float,
+          state: AlignmentState) -> AlignmentDecision:
+    """One step of passage alignment (module docstring).
+
+    Args:
+        params: the FPM parameters (``passage`` for this rule; capsule, d_s,
+            the sensing range, ε, η from the others).
+        p_RQ, radii: detected obstacles (robot frame, [m]), as for eqs. 4–11.
+        p_RG: the goal the FPM heads for, robot frame [m].
+        usual_heading_R: the desired heading of the rotational goal PMF
+            (robot frame).
+        current_best: max μ_mix^t of the capsule at its current heading.
+        state: the previous step's :class:`AlignmentState`.
+    """
+    passage = params.passage
+    t = params.translational
+    d_s = t.safety_distance
+    capsule = params.capsule
+    off = AlignmentDecision(None, AlignmentState(), math.nan, 0.0, math.inf)
+    if (not passage.enabled or not params.rotational.enabled
+            or capsule.left + capsule.right == 0.0):
+        return off  # off, no rotation control, or a circle (it has no narrow side)
+    directions = direction_grid(params.num_directions)
+    p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    in_range = np.hypot(p_RQ[:, 0], p_RQ[:, 1]) < t.sensing_range
+    p_RQ, radii = p_RQ[in_range], radii[in_range]
+    narrow = Capsule.circle(capsule.radius)
+    mu_mix = goal_pmf(directions, p_RG, t.epsilon, t.eta) * obstacle_pmf(
+        directions, narrow, p_RQ, radii, d_s, t.sensing_range)
+    previous = state.narrow_direction_R if state.aligning else None
+    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
+                      NARROW_HYSTERESIS)
+    direction, grade = float(directions[index]), float(mu_mix[index])
+    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction)[0])
+    kept = AlignmentState(False, 0, direction)
+    if not state.aligning:
+        if grade < current_best + passage.enter_gain or now >= d_s:
+            return AlignmentDecision(None, kept, direction, grade, now)
+        side, needed = 0, d_s
+    else:
+        usual = float(swept_clearance(capsule, p_RQ, radii, [usual_heading_R], direction)[0])
+        if usual >= d_s + passage.exit_margin:
+            return AlignmentDecision(None, kept, direction, grade, now)  # passage behind
+        side, needed = state.side, d_s - passage.slack
+    headings = _candidate_headings(passage.num_headings)
+    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction)
+    offset = wrap_angle(headings - usual_heading_R)
+    allowed = clearance >= needed
+    if side != 0:
+        allowed &= np.sign(offset) == side
+    if not allowed.any():
+        return AlignmentDecision(None, kept, direction, grade, now)
+    # Nearest the usual heading, preferring those that keep the margin beyond
+    # d_s, then those that keep d_s (the staying tolerance is for holding the
+    # mode, not for choosing the heading).
+    for tier in (d_s + passage.margin, d_s, needed):
+        pool = allowed & (clearance >= tier)
+        if pool.any():
+            break
+    k = int(np.flatnonzero(pool)[np.argmin(np.abs(offset[pool]))])
+    target = float(headings[k])
+    if side == 0:
+        side = 1 if offset[k] >= 0.0 else -1
+    return AlignmentDecision(target, AlignmentState(True, side, direction), direction, grade,
+                             now)

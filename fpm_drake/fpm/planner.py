@@ -1,0 +1,351 @@
+"""Path guidance math (ours, not the paper's): an occupancy grid of what the
+robot knows, its clearance, a shortest path that prefers wide passages, and a
+carrot point on it for the FPM.
+
+The FPM is a local method: between a wall and a doorway it sees only the
+obstacles in range, and with the goal behind a long wall it can slide along
+the wall for ever. The planner gives it the topology. Its grid is inflated by
+the robot's *narrowest* half-extent plus d_s (the capsule's ``Ca + d_s``):
+any gap that the turned capsule fits through is open, the rotation that makes
+it passable is the FPM's job (:mod:`fpm_drake.fpm.passage`). A clearance cost
+makes the path prefer passages wide enough to take without turning when the
+detour is short.
+
+Grid work is SciPy's: ``scipy.ndimage.distance_transform_edt`` for the
+clearance and ``scipy.sparse.csgraph.dijkstra`` (compiled) for the
+cost-to-go, on an 8-connected grid graph whose structure is built once per
+grid shape.
+
+Grid convention: cell (i, j) (row i along y, column j along x) has its centre
+at ``origin + (j, i)·resolution`` in the world frame W.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage, sparse
+from scipy.sparse.csgraph import dijkstra
+
+from fpm_drake.fpm.planar_scene import PlanarScene, world_to_robot
+
+SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """The geometry of a grid: cell (0, 0)'s centre ``origin`` = (x, y) [m],
+    the cell size ``resolution`` [m] and ``shape`` = (rows along y, columns
+    along x)."""
+
+    origin: tuple
+    resolution: float
+    shape: tuple
+
+    @property
+    def size(self) -> int:
+        return self.shape[0] * self.shape[1]
+
+    def centres(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x of each column, y of each row) [m]."""
+        return (self.origin[0] + self.resolution * np.arange(self.shape[1]),
+                self.origin[1] + self.resolution * np.arange(self.shape[0]))
+
+    def cell(self, point_W) -> tuple[int, int]:
+        """The (row, column) holding ``point_W``, clamped into the grid."""
+        j = int(round((float(point_W[0]) - self.origin[0]) / self.resolution))
+        i = int(round((float(point_W[1]) - self.origin[1]) / self.resolution))
+        return (min(max(i, 0), self.shape[0] - 1), min(max(j, 0), self.shape[1] - 1))
+
+    def cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, columns, inside) of points (…, 2); outside points are clamped."""
+        points = np.asarray(points_W, dtype=float)
+        j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
+        return (np.clip(i, 0, self.shape[0] - 1), np.clip(j, 0, self.shape[1] - 1), inside)
+
+    def point(self, row: int, column: int) -> np.ndarray:
+        """The world position of a cell's centre."""
+        return np.array([self.origin[0] + column * self.resolution,
+                         self.origin[1] + row * self.resolution])
+
+
+def grid_around(points_W, margin: float, resolution: float, max_cells: int) -> GridSpec:
+    """A grid covering ``points_W`` (e.g. start, goal, waypoints) with ``margin``
+    all round, at ``resolution`` or coarser so that it has at most
+    ``max_cells`` cells."""
+    points = np.asarray(points_W, dtype=float).reshape(-1, 2)
+    lower = points.min(axis=0) - margin
+    upper = points.max(axis=0) + margin
+    extent = upper - lower
+    resolution = max(float(resolution), math.sqrt(float(np.prod(extent)) / max_cells))
+    shape = tuple(int(math.ceil(e / resolution)) + 1 for e in extent[::-1])
+    return GridSpec((float(lower[0]), float(lower[1])), resolution, shape)
+
+
+def rasterize(scene: PlanarScene, grid: GridSpec) -> np.ndarray:
+    """Occupied cells (rows × columns, bool): a cell is occupied when an obstacle
+    (circle or rectangle of ``scene``) comes within half a cell diagonal of its
+    centre, i.e. when the obstacle touches the cell. Each obstacle only visits
+    the cells of its bounding box."""
+    occupied = np.zeros(grid.shape, dtype=bool)
+    xs, ys = grid.centres()
+    pad = 0.5 * SQRT2 * grid.resolution
+    for shape_kind, rows in (("circle", scene.circles), ("box", scene.boxes)):
+        for row in rows:
+            if shape_kind == "circle":
+                cx, cy, reach = row[0], row[1], row[2]
+            else:
+                cx, cy, reach = row[0], row[1], math.hypot(row[3], row[4])
+            j0, j1 = np.searchsorted(xs, [cx - reach - pad, cx + reach + pad])
+            i0, i1 = np.searchsorted(ys, [cy - reach - pad, cy + reach + pad])
+            if j0 >= j1 or i0 >= i1:
+                continue
+            gx, gy = np.meshgrid(xs[j0:j1], ys[i0:i1])
+            if shape_kind == "circle":
+                inside = np.hypot(gx - cx, gy - cy) <= row[2] + pad
+            else:
+                local = world_to_robot(np.stack([gx, gy], axis=-1), row[:3])
+                outside = np.maximum(np.abs(local) - row[3:5], 0.0)
+                inside = np.hypot(outside[..., 0], outside[..., 1]) <= pad
+            occupied[i0:i1, j0:j1] |= inside
+    return occupied
+
+
+def clearance_map(occupied: np.ndarray, resolution: float) -> np.ndarray:
+    """[m] for every cell, the distance from its centre to the nearest occupied
+    cell's centre (SciPy's exact Euclidean distance transform); 0 on occupied
+    cells, +inf everywhere if nothing is occupied."""
+    if not occupied.any():
+        return np.full(occupied.shape, np.inf)
+    return ndimage.distance_transform_edt(~occupied, sampling=resolution)
+
+
+@dataclass(frozen=True)
+class CostModel:
+    """How a cell's clearance becomes its traversal cost.
+
+    Attributes:
+        min_clearance: [m] cells with less clearance are impassable (the
+            robot's narrowest half-extent plus d_s, less a cell of slack for
+            the discretisation).
+        preferred_clearance: [m] from this clearance on a cell costs its
+            length only (wide enough to pass without turning).
+        clearance_weight: a cell at ``min_clearance`` costs
+            (1 + clearance_weight) times its length; linear in between.
+    """
+
+    min_clearance: float
+    preferred_clearance: float
+    clearance_weight: float = 2.0
+
+
+def traversal_cost(clearance: np.ndarray, model: CostModel) -> np.ndarray:
+    """Cost per unit length of each cell (+inf where impassable)."""
+    span = max(model.preferred_clearance - model.min_clearance, 1e-9)
+    narrowness = np.clip((model.preferred_clearance - clearance) / span, 0.0, 1.0)
+    cost = 1.0 + model.clearance_weight * narrowness
+    return np.where(clearance >= model.min_clearance, cost, np.inf)
+
+
+@functools.lru_cache(maxsize=8)
+def _grid_graph(shape: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The 8-connected grid graph in CSR form, both directions of every edge:
+    (indptr, target of each edge, source of each edge, edge length in cells),
+    built once per grid shape."""
+    ny, nx = shape
+    index = np.arange(ny * nx).reshape(ny, nx)
+    sources, targets, lengths = [], [], []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = index[0:ny - dy, max(0, -dx):nx - max(0, dx)].ravel()
+        b = index[dy:ny, max(0, dx):nx + min(0, dx)].ravel()
+        sources += [a, b]
+        targets += [b, a]
+        lengths += [np.full(2 * a.size, math.hypot(dy, dx))]
+    source, target, length = (np.concatenate(v) for v in (sources, targets, lengths))
+    order = np.argsort(source, kind="stable")
+    source, target, length = source[order], target[order], length[order]
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(source, minlength=ny * nx))])
+    result = (indptr, target.astype(np.int32), source, length)
+    for array in result:
+        array.setflags(write=False)
+    return result
+
+
+def cost_to_go(cost: np.ndarray, resolution: float, goal_cell) -> tuple[np.ndarray, np.ndarray]:
+    """Dijkstra from ``goal_cell`` over the 8-connected grid: (cost to reach the
+    goal from every cell [m-equivalent], predecessor index toward the goal;
+    −9999 where unreachable). An edge costs its length times the mean of its
+    two cells' costs (infinite into or out of an impassable cell)."""
+    indptr, target, source, length = _grid_graph(cost.shape)
+    flat = cost.ravel()
+    weight = (0.5 * resolution) * (flat[source] + flat[target]) * length
+    graph = sparse.csr_matrix((weight, target, indptr), shape=(cost.size, cost.size))
+    goal = int(np.ravel_multi_index(goal_cell, cost.shape))
+    distance, predecessors = dijkstra(graph, directed=True, indices=goal,
+                                      return_predecessors=True)
+    return distance.reshape(cost.shape), predecessors
+
+
+def nearest_passable_cell(cost: np.ndarray, cell, grid: GridSpec, radius: float):
+    """The passable cell nearest to ``cell`` within ``radius`` [m] (itself if
+    passable), or None."""
+    if np.isfinite(cost[cell]):
+        return tuple(cell)
+    reach = int(math.ceil(radius / grid.resolution))
+    i0, j0 = max(cell[0] - reach, 0), max(cell[1] - reach, 0)
+    window = np.isfinite(cost[i0:cell[0] + reach + 1, j0:cell[1] + reach + 1])
+    if not window.any():
+        return None
+    rows, columns = np.nonzero(window)
+    d2 = (rows + i0 - cell[0]) ** 2 + (columns + j0 - cell[1]) ** 2
+    k = int(np.argmin(d2))
+    if d2[k] * grid.resolution ** 2 > radius ** 2:
+        return None
+    return (int(rows[k] + i0), int(columns[k] + j0))
+
+
+@dataclass
+class PlannedPath:
+    """A path on the grid from the start to the goal.
+
+    Attributes:
+        points: (M, 2) world points: the start, the cell centres, the goal.
+        cost: its cost (length weighted by the clearance cost) [m].
+        length: its geometric length [m].
+    """
+
+    points: np.ndarray
+    cost: float
+    length: float
+
+
+def plan_path(cost: np.ndarray, grid: GridSpec, start_W, goal_W,
+              snap_radius: float = 1.0) -> PlannedPath | None:
+    """The cheapest 8-connected path from ``start_W`` to ``goal_W`` over the
+    cost grid, or None if there is none. A start or goal in an impassable cell
+    (the robot next to a wall) is snapped to the nearest passable cell within
+    ``snap_radius``."""
+    start = nearest_passable_cell(cost, grid.cell(start_W), grid, snap_radius)
+    goal = nearest_passable_cell(cost, grid.cell(goal_W), grid, snap_radius)
+    if start is None or goal is None:
+        return None
+    distance, predecessors = cost_to_go(cost, grid.resolution, goal)
+    if not np.isfinite(distance[start]):
+        return None
+    node = int(np.ravel_multi_index(start, cost.shape))
+    goal_node = int(np.ravel_multi_index(goal, cost.shape))
+    nodes = [node]
+    while node != goal_node:
+        node = int(predecessors[node])
+        nodes.append(node)
+    rows, columns = np.unravel_index(np.asarray(nodes), cost.shape)
+    centres = np.column_stack([grid.origin[0] + columns * grid.resolution,
+                               grid.origin[1] + rows * grid.resolution])
+    points = np.vstack([np.asarray(start_W[:2], float), centres, np.asarray(goal_W[:2], float)])
+    return PlannedPath(points, float(distance[start]), polyline_length(points))
+
+
+def polyline_length(points) -> float:
+    points = np.asarray(points, dtype=float)
+    return float(np.sum(np.hypot(*np.diff(points, axis=0).T))) if len(points) > 1 else 0.0
+
+
+def shortest_path_length(scene: PlanarScene, start_W, goal_W, inflation: float,
+                         resolution: float = 0.1, margin: float = 2.0,
+                         max_cells: int = 40_000) -> tuple[float, bool]:
+    """The length of the shortest grid path from start to goal around the
+    obstacles inflated by ``inflation`` [m], in a region around start and goal
+    (``margin``, or half their distance if more). (length, found); if none is
+    found, the straight-line distance and False. This is :func:`plan_path`
+    without a clearance preference."""
+    start = np.asarray(start_W[:2], dtype=float)
+    goal = np.asarray(goal_W[:2], dtype=float)
+    straight = float(np.hypot(*(goal - start)))
+    grid = grid_around([start, goal], max(margin, 0.5 * straight), resolution, max_cells)
+    clearance = clearance_map(rasterize(scene, grid), grid.resolution)
+    cost = np.where(clearance > inflation, 1.0, np.inf)
+    path = plan_path(cost, grid, start, goal, snap_radius=0.0)
+    if path is None:
+        return straight, False
+    return max(path.length, straight), True
+
+
+def carrot(points, position_W, lookahead: float) -> tuple[np.ndarray, float, float, int]:
+    """A point ``lookahead`` [m] further along the path than the path point
+    nearest to ``position_W``.
+
+    Returns (carrot (x, y), the path's direction there [rad], the remaining
+    length from the nearest point to the end [m], the index of the nearest
+    path vertex).
+    """
+    points = np.asarray(points, dtype=float)
+    position = np.asarray(position_W[:2], dtype=float)
+    if len(points) == 1:
+        return points[0].copy(), 0.0, 0.0, 0
+    a, b = points[:-1], points[1:]
+    segment = b - a
+    length = np.hypot(segment[:, 0], segment[:, 1])
+    safe = np.maximum(length, 1e-12)
+    t = np.clip(np.sum((position - a) * segment, axis=1) / safe**2, 0.0, 1.0)
+    foot = a + t[:, None] * segment
+    k = int(np.argmin(np.hypot(*(foot - position).T)))
+    along = np.concatenate([[0.0], np.cumsum(length)])
+    s_here = along[k] + t[k] * length[k]
+    remaining = float(along[-1] - s_here)
+    s_target = min(s_here + lookahead, along[-1])
+    m = int(np.clip(np.searchsorted(along, s_target, side="right") - 1, 0, len(segment) - 1))
+    u = (s_target - along[m]) / safe[m]
+    target = a[m] + min(max(u, 0.0), 1.0) * segment[m]
+    # The direction over the next stretch (a single cell step is too jagged).
+    ahead = points[min(len(points) - 1, m + 1 + int(round(lookahead / max(np.median(safe),
+                                                                             1e-6))))]
+    heading_vector = ahead - target if np.hypot(*(ahead - target)) > 1e-9 else segment[m]
+    return target, math.atan2(heading_vector[1], heading_vector[0]), remaining, k
+
+
+EVIDENCE_HIT = 3
+EVIDENCE_MISS = 1
+EVIDENCE_LIMIT = 12
+"""The sensed map's per-cell evidence: +HIT where a beam ended, −MISS on the
+cells a beam crossed, kept within ±LIMIT; a cell is occupied while its
+evidence is positive. A static obstacle, hit in every scan, stays occupied; a
+moving one is cleared after a few scans see through where it was."""
+
+
+def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directions_R,
+                    max_range: float) -> np.ndarray:
+    """The evidence grid after one range scan from pose ``X_WR``: the end cell
+    of every valid beam that hit something (range < max_range) gains
+    EVIDENCE_HIT; every cell a valid beam crossed before its end loses
+    EVIDENCE_MISS. Invalid beams (NaN, negative) change nothing."""
+    ranges = np.asarray(ranges, dtype=float)
+    valid = np.isfinite(ranges) & (ranges >= 0.0)
+    ranges = np.where(valid, np.minimum(ranges, max_range), 0.0)
+    x, y, theta = (float(v) for v in X_WR[:3])
+    angles = theta + np.asarray(directions_R, dtype=float)
+    u_x, u_y = np.cos(angles), np.sin(angles)
+    step = grid.resolution
+    samples = np.arange(0.5 * step, max_range, step)
+    # Free space: points along each beam short of its end (by a cell).
+    before = valid[:, None] & (samples[None, :] < ranges[:, None] - step)
+    fx = x + u_x[:, None] * samples[None, :]
+    fy = y + u_y[:, None] * samples[None, :]
+    rows, columns, inside = grid.cells(np.stack([fx[before], fy[before]], axis=-1))
+    new = evidence.astype(np.int16, copy=True)
+    free = np.zeros(grid.size, dtype=bool)
+    free[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
+    hit = valid & (ranges < max_range)
+    hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
+    rows, columns, inside = grid.cells(np.stack([hx, hy], axis=-1))
+    occupied = np.zeros(grid.size, dtype=bool)
+    occupied[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
+    flat = new.ravel()
+    flat[free & ~occupied] -= EVIDENCE_MISS
+    flat[occupied] += EVIDENCE_HIT
+    np.clip(flat, -EVIDENCE_LIMIT, EVIDENCE_LIMIT, out=flat)
+    return new

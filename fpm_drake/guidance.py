@@ -1,0 +1,287 @@
+"""Path guidance as Drake systems (ours): an occupancy map and a planner whose
+carrot point is the goal of both FPM controllers.
+
+- :class:`OccupancyMapper` holds what the robot knows as an occupancy grid: the
+  scenario's static obstacles (``guidance.mode: known``) or a map accumulated
+  from its own range scans (``sensed``: hits add evidence, beams that pass
+  through a cell remove it, so moving obstacles fade).
+- :class:`PathGuidance` plans a shortest path on that map (inflated by the
+  capsule's narrowest half-extent plus d_s, a clearance cost preferring wide
+  passages; :mod:`fpm_drake.fpm.planner`), replans at a low rate, at once when
+  the path ahead is blocked, and with a penalty where the robot made no
+  progress; it outputs a carrot point on the path — or the real goal, with
+  its heading, once that is within reach.
+
+The math is in :mod:`fpm_drake.fpm.planner`; these systems hold its state in
+the Context.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.planar_scene import RangeScan
+from fpm_drake.fpm.planner import (
+    CostModel,
+    GridSpec,
+    carrot,
+    clearance_map,
+    grid_around,
+    plan_path,
+    rasterize,
+    traversal_cost,
+    update_evidence,
+)
+from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
+
+PENALTY_RADIUS = 0.6
+"""[m] the radius of the cost penalty put where the robot was held."""
+PENALTY_COST = 8.0
+"""A penalised cell costs this much more per metre (finite: if there is no
+other way, the same path is taken again)."""
+BLOCKED_CHECK_DISTANCE = 3.0
+"""[m] the stretch of the path ahead that is checked against the map."""
+
+
+@dataclass
+class OccupancyGrid:
+    """What a :class:`OccupancyMapper` outputs: the grid geometry, its occupied
+    cells and a version that changes whenever they may have."""
+
+    grid: GridSpec
+    occupied: np.ndarray
+    version: int = 0
+
+
+@dataclass
+class MapMemory:
+    """The mapper's abstract state: the per-cell evidence and a version counter."""
+
+    evidence: np.ndarray
+    version: int = 0
+
+
+def guidance_grid(points_W, params) -> GridSpec:
+    """The map's grid for a robot: covering ``points_W`` (its start, goal and
+    waypoints) with the guidance's margin, resolution and cell limit."""
+    return grid_around(points_W, params.map_margin, params.resolution, params.max_cells)
+
+
+class OccupancyMapper(LeafSystem):
+    """An occupancy grid of what the robot knows.
+
+    .. pydrake_system::
+
+        name: OccupancyMapper
+        input_ports:
+        - range_scan
+        output_ports:
+        - occupancy
+
+    With ``sensed`` the map starts empty (unknown is free) and takes in a
+    range scan every ``period``
+    (:func:`fpm_drake.fpm.planner.update_evidence`); otherwise it is the fixed
+    ``prior`` (the scenario's static obstacles). ``occupancy`` is an
+    :class:`OccupancyGrid`: the prior or'ed with the cells whose evidence is
+    positive.
+    """
+
+    def __init__(self, grid: GridSpec, prior: np.ndarray | None, sensed: bool, period: float,
+                 num_beams: int, max_range: float):
+        super().__init__()
+        self._grid = grid
+        self._prior = np.zeros(grid.shape, dtype=bool) if prior is None else prior
+        self._directions = direction_grid(num_beams)
+        self._max_range = max_range
+        self.scan_input = self.DeclareAbstractInputPort(
+            "range_scan", AbstractValue.Make(RangeScan(np.zeros(num_beams),
+                                                       np.zeros(num_beams, dtype=bool))))
+        self._memory = self.DeclareAbstractState(AbstractValue.Make(
+            MapMemory(np.zeros(grid.shape, dtype=np.int16))))
+        if sensed:
+            self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+            self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.occupancy_output = self.DeclareAbstractOutputPort(
+            "occupancy", lambda: AbstractValue.Make(OccupancyGrid(grid, self._prior)),
+            self._calc_occupancy, prerequisites_of_calc={self.abstract_state_ticket(self._memory)})
+
+    @property
+    def grid(self) -> GridSpec:
+        return self._grid
+
+    def _update(self, context, state):
+        scan = self.scan_input.Eval(context)
+        memory = context.get_abstract_state(self._memory).get_value()
+        evidence = update_evidence(memory.evidence, self._grid, scan.X_WR, scan.ranges,
+                                   self._directions, self._max_range)
+        state.get_mutable_abstract_state(self._memory).set_value(
+            MapMemory(evidence, memory.version + 1))
+        return EventStatus.Succeeded()
+
+    def _calc_occupancy(self, context, output):
+        memory = context.get_abstract_state(self._memory).get_value()
+        output.set_value(OccupancyGrid(self._grid, self._prior | (memory.evidence > 0),
+                                       memory.version))
+
+
+@dataclass
+class GuidanceMemory:
+    """The planner's abstract state.
+
+    Attributes:
+        path: (M, 2) world points of the current path, or None.
+        next_plan: [s] when to replan next.
+        map_version: the map version the clearance was computed from.
+        clearance: the clearance map of that version (None before).
+        best_remaining: [m] the least remaining path length seen since the
+            last progress; its time ``best_time``.
+        penalties: (x, y) of the places where the robot was held.
+        replans: how many plans were made.
+    """
+
+    path: np.ndarray | None = None
+    next_plan: float = 0.0
+    map_version: int = -1
+    clearance: np.ndarray | None = None
+    best_remaining: float = math.inf
+    best_time: float = 0.0
+    penalties: list = field(default_factory=list)
+    replans: int = 0
+
+
+class PathGuidance(LeafSystem):
+    """A shortest path on the occupancy map and a carrot point on it.
+
+    .. pydrake_system::
+
+        name: PathGuidance
+        input_ports:
+        - occupancy
+        - robot_state
+        - goal
+        output_ports:
+        - carrot
+        - status
+
+    At the control rate it replans (every ``replan_period``; at once when a
+    cell of the next BLOCKED_CHECK_DISTANCE of the path has lost its
+    clearance on the map; and when the robot has not shortened its remaining
+    path by ``stuck_progress`` within ``stuck_time``, after penalising the
+    place where it is held) and moves the carrot: the point ``lookahead``
+    along the path ahead of the robot, heading along the path; the goal
+    itself (with its heading) when the rest of the path is shorter than the
+    lookahead, and whenever there is no path (the FPM then heads for the goal
+    alone). ``carrot`` is a :data:`fpm_drake.signals.GOAL` vector, held;
+    ``status`` a :data:`fpm_drake.signals.GUIDANCE_STATUS`.
+    """
+
+    def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W):
+        super().__init__()
+        self._params = guidance
+        self._cost_model = cost_model
+        self.occupancy_input = self.DeclareAbstractInputPort(
+            "occupancy", AbstractValue.Make(OccupancyGrid(GridSpec((0.0, 0.0), 1.0, (1, 1)),
+                                                          np.zeros((1, 1), bool))))
+        self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
+        self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
+        self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
+        self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
+        self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
+        self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
+        self.status_output = self.DeclareStateOutputPort("status", self._status)
+
+    def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
+        cost = traversal_cost(clearance, self._cost_model)
+        if penalties:
+            xs, ys = occupancy.grid.centres()
+            gx, gy = np.meshgrid(xs, ys)
+            for x, y in penalties:
+                near = np.hypot(gx - x, gy - y) < PENALTY_RADIUS
+                cost = np.where(near & np.isfinite(cost), cost + PENALTY_COST, cost)
+        return cost
+
+    def _update(self, context, state):
+        t = context.get_time()
+        p = self._params
+        robot = RobotState(self.robot_state_input.Eval(context))
+        goal = Goal(np.array(self.goal_input.Eval(context)))
+        position = np.array([float(robot.x), float(robot.y)])
+        occupancy = self.occupancy_input.Eval(context)
+        old = context.get_abstract_state(self._memory).get_value()
+        memory = GuidanceMemory(old.path, old.next_plan, old.map_version, old.clearance,
+                                old.best_remaining, old.best_time, list(old.penalties),
+                                old.replans)
+        if memory.map_version != occupancy.version or memory.clearance is None:
+            memory.clearance = clearance_map(occupancy.occupied, occupancy.grid.resolution)
+            memory.map_version = occupancy.version
+        replan = memory.path is None or t >= memory.next_plan
+        if memory.path is not None and not replan:
+            replan = self._blocked(memory, occupancy.grid, position)
+        remaining = math.inf
+        if memory.path is not None:
+            _, _, remaining, _ = carrot(memory.path, position, p.lookahead)
+            if remaining < memory.best_remaining - p.stuck_progress:
+                memory.best_remaining, memory.best_time = remaining, t
+            elif t - memory.best_time > p.stuck_time:
+                # Held in place: penalise where the path leads next and replan.
+                target, _, _, _ = carrot(memory.path, position, p.lookahead)
+                memory.penalties.append((float(target[0]), float(target[1])))
+                replan = True
+        if replan:
+            cost = self._cost(occupancy, memory.clearance, memory.penalties)
+            path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
+            memory.path = None if path is None else path.points
+            memory.next_plan = t + p.replan_period
+            memory.replans += 1
+            memory.best_remaining, memory.best_time = math.inf, t
+            remaining = math.inf
+            if memory.path is not None:
+                _, _, remaining, _ = carrot(memory.path, position, p.lookahead)
+                memory.best_remaining = remaining
+        target = np.array([goal.x, goal.y, goal.theta], dtype=float)
+        if memory.path is not None and remaining > p.lookahead:
+            point, heading, _, _ = carrot(memory.path, position, p.lookahead)
+            target = np.array([point[0], point[1], heading])
+        state.get_mutable_abstract_state(self._memory).set_value(memory)
+        state.get_mutable_discrete_state(self._carrot).SetFromVector(target)
+        state.get_mutable_discrete_state(self._status).SetFromVector(make_vector(
+            GuidanceStatus, has_path=float(memory.path is not None),
+            remaining=remaining if math.isfinite(remaining) else -1.0,
+            replans=float(memory.replans), penalties=float(len(memory.penalties)))[:])
+        return EventStatus.Succeeded()
+
+    def _blocked(self, memory: GuidanceMemory, grid: GridSpec, position) -> bool:
+        """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the
+        map's clearance is below the passable minimum."""
+        _, _, _, k = carrot(memory.path, position, 0.0)
+        ahead = memory.path[k:]
+        steps = np.hypot(*np.diff(ahead, axis=0).T) if len(ahead) > 1 else np.zeros(0)
+        within = np.concatenate([[0.0], np.cumsum(steps)]) <= BLOCKED_CHECK_DISTANCE
+        rows, columns, inside = grid.cells(ahead[within][1:])  # not where the robot stands
+        clearance = memory.clearance[rows[inside], columns[inside]]
+        return bool(np.any(clearance < self._cost_model.min_clearance))
+
+
+def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:
+    """The planner's cost model for a robot with ``capsule``: passable down to
+    the narrowest half-extent plus d_s (Ca + d_s, less half a cell diagonal for
+    the grid's discretisation), comfortable from the widest (max(CL, CR) + Ca
+    + d_s: wide enough not to turn)."""
+    slack = 0.5 * math.sqrt(2.0) * guidance.resolution
+    narrowest = capsule.radius + safety_distance
+    widest = max(capsule.left, capsule.right) + capsule.radius + safety_distance
+    return CostModel(min_clearance=max(narrowest - slack, 0.0), preferred_clearance=widest,
+                     clearance_weight=guidance.clearance_weight)
+
+
+def known_map(scene, grid: GridSpec) -> np.ndarray:
+    """The occupied cells of a scene's static obstacles (``guidance.mode: known``)."""
+    return rasterize(scene, grid)
