@@ -241,8 +241,9 @@ class GuidanceParams:
     # [s] the path is replanned this often, and at once when it is blocked. > 0.
     replan_period: float = 1.0
     # A cell at the narrowest passable clearance costs 1 + this times its
-    # length: wide passages are preferred unless the detour is long. >= 0.
-    clearance_weight: float = 2.0
+    # length (linear down to 1 where the capsule passes without turning):
+    # wide passages are preferred unless the detour is long. >= 0.
+    clearance_weight: float = 0.5
     # [s] with no progress along the path for this long, the place where the
     # robot is held is penalised and the path replanned. > 0.
     stuck_time: float = 6.0
