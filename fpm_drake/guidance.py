@@ -169,9 +169,9 @@ class PathGuidance(LeafSystem):
         - carrot
         - status
 
-    At the control rate it replans (every ``replan_period``; at once when a
-    cell of the next BLOCKED_CHECK_DISTANCE of the path has lost its
-    clearance on the map; and when the robot has not shortened its remaining
+    At the control rate it replans (every ``replan_period``; at once when,
+    after a map update, a cell of the next BLOCKED_CHECK_DISTANCE of the path
+    has lost its clearance; and when the robot has not shortened its remaining
     path by ``stuck_progress`` within ``stuck_time``, after penalising the
     place where it is held) and moves the carrot: the point ``lookahead``
     along the path ahead of the robot, heading along the path; the goal
@@ -219,11 +219,14 @@ class PathGuidance(LeafSystem):
         memory = GuidanceMemory(old.path, old.next_plan, old.map_version, old.clearance,
                                 old.best_remaining, old.best_time, list(old.penalties),
                                 old.replans)
-        if memory.map_version != occupancy.version or memory.clearance is None:
+        map_changed = memory.map_version != occupancy.version or memory.clearance is None
+        if map_changed:
             memory.clearance = clearance_map(occupancy.occupied, occupancy.grid.resolution)
             memory.map_version = occupancy.version
-        replan = memory.path is None or t >= memory.next_plan
-        if memory.path is not None and not replan:
+        # Plan on the first step and every replan_period (a failed plan is
+        # retried then, not at every step).
+        replan = memory.replans == 0 or t >= memory.next_plan
+        if memory.path is not None and not replan and map_changed:
             replan = self._blocked(memory, occupancy.grid, position)
         remaining = math.inf
         if memory.path is not None:

@@ -166,8 +166,9 @@ class RangeSensor(LeafSystem):
     Beam k points along the robot-frame grid direction ψ_k of
     :func:`fpm_drake.fpm.directions.direction_grid`, so the scan is the range
     profile d(ψ) of eqs. (16)–(17). Optional seeded Gaussian noise (σ
-    ``noise_std``) and drop-outs (probability ``dropout_probability``; a
-    dropped beam reads NaN: no valid return) are drawn from a generator seeded
+    ``noise_std``, on the beams that return something: one that returns
+    nothing reads the maximum range exactly) and drop-outs (probability
+    ``dropout_probability``; a dropped beam reads NaN: no valid return) are drawn from a generator seeded
     by (seed, time in µs), so a scan depends only on the seed and the time.
     Each scan carries its time (``stamp``). Injected faults: from
     ``freeze_at`` on, the frame taken then is repeated (with its old stamp,
@@ -230,8 +231,11 @@ class RangeSensor(LeafSystem):
             rng = np.random.default_rng([self._seed, int(round(context.get_time() * 1e6))])
             ranges = scan.ranges
             if self._noise_std > 0.0:
-                ranges = np.clip(ranges + rng.normal(0.0, self._noise_std, ranges.shape), 0.0,
-                                 self._max_range)
+                # Noise on the returns; a beam that returned nothing reads the
+                # maximum range exactly (no return, not a noisy echo).
+                noisy = np.clip(ranges + rng.normal(0.0, self._noise_std, ranges.shape), 0.0,
+                                self._max_range)
+                ranges = np.where(ranges < self._max_range, noisy, ranges)
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
             scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR, t)

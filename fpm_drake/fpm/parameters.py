@@ -91,6 +91,10 @@ class RotationalParams:
     # Turn the front or the back toward the closest obstacle
     # (docs/design.md §4.2): min(μ_o^r(ψ), μ_o^r(ψ+π)).
     front_back_symmetric: bool = True
+    # [m] within this goal distance the target orientation is the goal's
+    # heading itself (ours): the window integral of μ_g^r·μ_o^r would settle a
+    # few degrees off it when an obstacle's notch lies within ζ of it. >= 0.
+    goal_snap_radius: float = 0.1
 
     def __post_init__(self):
         self.validate()
@@ -110,6 +114,7 @@ class RotationalParams:
                       low_inclusive=False)
         require_choice(f"{prefix}.front_back_symmetric", self.front_back_symmetric,
                        (True, False))
+        require_range(f"{prefix}.goal_snap_radius", self.goal_snap_radius, low=0.0)
 
 
 @dataclass
@@ -232,8 +237,9 @@ class GuidanceParams:
     mode: str = "sensed"
     # [m] the grid's cell size (coarser if the map would exceed max_cells). In (0, 1].
     resolution: float = 0.1
-    # [m] the map covers start, goal and waypoints with this margin. > 0.
-    map_margin: float = 4.0
+    # [m] the map covers start, goal and waypoints with this margin (room for
+    # detours round what blocks the direct way). > 0.
+    map_margin: float = 6.0
     # The largest number of grid cells. Integer in [100, 4000000].
     max_cells: int = 250_000
     # [m] the carrot lies this far along the path ahead of the robot. > 0.

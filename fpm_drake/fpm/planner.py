@@ -320,8 +320,9 @@ moving one is cleared after a few scans see through where it was."""
 def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directions_R,
                     max_range: float) -> np.ndarray:
     """The evidence grid after one range scan from pose ``X_WR``: the end cell
-    of every valid beam that hit something (range < max_range) gains
-    EVIDENCE_HIT; every cell a valid beam crossed before its end loses
+    of every valid beam that hit something (a range short of max_range by
+    more than half a cell: a beam that returned nothing reads max_range)
+    gains EVIDENCE_HIT; every cell a valid beam crossed before its end loses
     EVIDENCE_MISS. Invalid beams (NaN, negative) change nothing."""
     ranges = np.asarray(ranges, dtype=float)
     valid = np.isfinite(ranges) & (ranges >= 0.0)
@@ -339,7 +340,7 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     new = evidence.astype(np.int16, copy=True)
     free = np.zeros(grid.size, dtype=bool)
     free[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
-    hit = valid & (ranges < max_range)
+    hit = valid & (ranges < max_range - 0.5 * step)
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
     rows, columns, inside = grid.cells(np.stack([hx, hy], axis=-1))
     occupied = np.zeros(grid.size, dtype=bool)

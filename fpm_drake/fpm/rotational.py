@@ -208,10 +208,11 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
     """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
 
     With ``aligned_heading_R`` (passage alignment, :mod:`fpm_drake.fpm.passage`)
-    the desired heading of μ_g^r is that heading and μ_o^r is left out (grade
-    1): facing the nearest obstacle must not undo the turn into a passage
-    (the safety governor still holds a rotation that would sweep into
-    something).
+    — and within ``goal_snap_radius`` of the goal, where it is the goal's
+    heading — the desired heading of μ_g^r is that heading and μ_o^r is left
+    out (grade 1): facing the nearest obstacle must not undo the turn into a
+    passage or hold the robot off the goal heading (the safety governor still
+    holds a rotation that would sweep into something).
 
     Args:
         params: the FPM parameters (capsule, grid size N, ``rotational``, and
@@ -227,6 +228,8 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
     """
     directions = direction_grid(params.num_directions)
     r, t = params.rotational, params.translational
+    if aligned_heading_R is None and math.hypot(p_RG[0], p_RG[1]) <= r.goal_snap_radius:
+        aligned_heading_R = goal_heading_R  # at the goal: its heading itself
     if aligned_heading_R is None:
         heading = desired_heading(p_RG, goal_heading_R, r.goal_heading_radius)
         mu_obstacle = rotational_obstacle_pmf(directions, params.capsule, ranges,
