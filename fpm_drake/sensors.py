@@ -168,8 +168,9 @@ class RangeSensor(LeafSystem):
     profile d(ψ) of eqs. (16)–(17). Optional seeded Gaussian noise (σ
     ``noise_std``, on the beams that return something: one that returns
     nothing reads the maximum range exactly) and drop-outs (probability
-    ``dropout_probability``; a dropped beam reads NaN: no valid return) are drawn from a generator seeded
-    by (seed, time in µs), so a scan depends only on the seed and the time.
+    ``dropout_probability``; a dropped beam reads NaN: no valid return) are
+    drawn from a generator seeded by (seed, time in µs), so a scan depends
+    only on the seed and the time.
     Each scan carries its time (``stamp``). Injected faults: from
     ``freeze_at`` on, the frame taken then is repeated (with its old stamp,
     kept in the context's state); from ``blackout_at`` on, every beam reads
