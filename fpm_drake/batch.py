@@ -172,8 +172,12 @@ def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
     row = {"run_id": task.run_id, "family": task.family, "method": task.method,
            "seed": task.seed, "parameters": json.dumps(task.parameters, sort_keys=True)}
     opening = gap_opening(task.family, task.parameters)
-    row["passed_gap"] = (None if opening is None or len(trajectory["x"]) < 2
-                         else passed_through(trajectory["x"], trajectory["y"], *opening))
+    if opening is None or len(trajectory["x"]) < 2:
+        row["passed_gap"] = None
+    else:
+        line_x, centre, half = opening
+        row["passed_gap"] = passed_through(trajectory["x"], trajectory["y"], line_x, half,
+                                           centre)
     for column in RESULT_COLUMNS:
         if column not in row:
             row[column] = summary.get(column)
@@ -372,7 +376,7 @@ def aggregates_markdown(aggregates) -> str:
     return "\n".join(lines)
 
 
-SWEEP_PARAMETER = {"gap": "width", "four_column_gap": "spacing"}
+SWEEP_PARAMETER = {"gap": "width", "doorway": "width", "four_column_gap": "spacing"}
 def body_depth() -> float:
     """[m] the robot's narrowest dimension (the shipped model, no arm): no gap
     narrower than this can be passed."""
@@ -396,9 +400,12 @@ def gap_sweep(rows) -> list[dict]:
         if family not in SWEEP_PARAMETER:
             continue
         parameters = json.loads(row["parameters"])
-        kind = parameters.get("kind", "columns")
+        kind = parameters.get("kind", "wall" if family == "doorway" else "columns")
         if parameters.get("side_walls"):
             kind += " + side walls"
+        angle = float(parameters.get("approach_angle", 0.0))
+        if angle:
+            kind += f", {math.degrees(angle):.0f}°"
         key = (family, kind, row["method"])
         table.setdefault(key, []).append((float(parameters[SWEEP_PARAMETER[family]]),
                                           _flag(row["passed_gap"]) and not _flag(

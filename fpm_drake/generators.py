@@ -10,7 +10,12 @@ Families (:data:`FAMILIES`):
 - ``corridor``: a corridor with a second wide robot coming the other way, both
   running FPM and seeing each other only through sensing (paper Fig. 1);
 - ``random_clutter``: columns and boxes at a given density;
-- ``moving_crossing``: moving cylinders crossing the path (speed ≤ v_max).
+- ``moving_crossing``: moving cylinders crossing the path (speed ≤ v_max);
+- ``doorway``: a long wall with one door at any offset, approached at any angle;
+- ``office_floor``: rooms joined by doors, the goal in another room;
+- ``dense_clutter``: columns packed as densely as the turned capsule allows
+  (every gap ≥ ``min_gap``), where the circle fails;
+- ``mixed_world``: the safety campaign's worlds.
 """
 
 from __future__ import annotations
@@ -209,26 +214,187 @@ def moving_crossing(count: int = 3, speed: float = 0.3, seed: int = 0, length: f
                      duration)
 
 
-def gap_opening(family: str, parameters: dict):
-    """(x of the gap line, half opening) for the gap families, else None.
+def doorway(width: float = 1.2, offset: float = 0.0, approach_angle: float = 0.0,
+            seed: int = 0, wall_length: float = 14.0, distance: float = 3.5,
+            method: str = "capsule", mode: str = "kinematic", duration: float = 60.0
+            ) -> Scenario:
+    """A long wall on the line x = 0 with one doorway of clear width ``width``
+    [m] centred at y = ``offset``; the robot crosses from ``distance`` before
+    the wall to ``distance`` after it along a line at ``approach_angle`` [rad]
+    to the wall's normal through the origin, so with an offset the door is not
+    on its straight way. The wall (``wall_length`` in all, 0.1 m thick) is long
+    enough that going round it is far longer than the door. The seed jitters
+    the start (±0.3 m sideways, ±0.3 rad heading)."""
+    require_range("width", width, low=0.0, low_inclusive=False)
+    require_range("approach_angle", approach_angle, low=-1.2, high=1.2)
+    require_range("distance", distance, low=KEEP_FREE_RADIUS + 1.0)
+    half_wall = 0.5 * wall_length
+    require_range("offset", offset, low=-half_wall + width, high=half_wall - width)
+    rng = _rng(seed)
+    lateral, heading_jitter = rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)
+    direction = np.array([math.cos(approach_angle), math.sin(approach_angle)])
+    normal = np.array([-direction[1], direction[0]])
+    start = -distance * direction + lateral * normal
+    goal = distance * direction
+    low, high = offset - 0.5 * width, offset + 0.5 * width
+    world = WorldSpec(walls=[
+        WallSpec(name="wall_low", start=[0.0, -half_wall], end=[0.0, low]),
+        WallSpec(name="wall_high", start=[0.0, high], end=[0.0, half_wall])])
+    return _scenario(f"doorway_w{width:.2f}_o{offset:+.2f}_a{approach_angle:+.2f}_s{seed}",
+                     f"a {width:.2f} m doorway at y = {offset:+.2f} in a {wall_length:.0f} m "
+                     f"wall, approach {approach_angle:+.2f} rad", (*start,
+                                                                    approach_angle +
+                                                                    heading_jitter),
+                     (*goal, approach_angle), world, method, mode, duration)
 
-    Both gap generators put the obstacles on a line x = const of the world
-    and the opening around y = 0.
-    """
+
+def office_floor(seed: int = 0, rooms_x: int = 3, rooms_y: int = 2, room_size: float = 4.0,
+                 door_min: float = 1.1, door_max: float = 1.6, method: str = "capsule",
+                 mode: str = "kinematic", duration: float = 120.0) -> Scenario:
+    """Rooms joined by doors: a ``rooms_x`` × ``rooms_y`` grid of square rooms
+    of side ``room_size`` [m] inside outer walls. The doors (clear width drawn
+    in [door_min, door_max], at a random place along their wall) join the
+    rooms along a random spanning tree plus, with probability 0.3, each other
+    wall, at least a metre from the room corners (room to line up with
+    them); the robot starts in a corner room and its goal is in the room
+    farthest from it by doors, both at random free poses."""
+    require_range("rooms_x", rooms_x, low=1, high=8)
+    require_range("rooms_y", rooms_y, low=1, high=8)
+    require_range("room_size", room_size, low=2.5, high=20.0)
+    require_range("door_min", door_min, low=0.2, high=door_max)
+    require_range("door_max", door_max, low=door_min, high=room_size - 1.0)
+    rng = _rng(seed)
+    nx, ny, size = int(rooms_x), int(rooms_y), float(room_size)
+    rooms = [(i, j) for i in range(nx) for j in range(ny)]
+    # A random spanning tree over the rooms (randomised depth-first search).
+    doors, seen, stack = set(), {(0, 0)}, [(0, 0)]
+    while stack:
+        i, j = stack[-1]
+        options = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                   if (i + di, j + dj) in rooms and (i + di, j + dj) not in seen]
+        if not options:
+            stack.pop()
+            continue
+        nxt = options[rng.integers(len(options))]
+        doors.add(frozenset(((i, j), nxt)))
+        seen.add(nxt)
+        stack.append(nxt)
+    for a_room in rooms:
+        for b_room in ((a_room[0] + 1, a_room[1]), (a_room[0], a_room[1] + 1)):
+            if b_room in rooms and rng.random() < 0.3:
+                doors.add(frozenset((a_room, b_room)))
+    walls = []
+    thickness = 0.1
+
+    def wall_with_door(start, end, door):
+        """The wall from start to end, with a door gap if ``door``."""
+        start, end = np.asarray(start, float), np.asarray(end, float)
+        if door is None:
+            walls.append(WallSpec(name=f"wall_{len(walls)}", start=start.tolist(),
+                                  end=end.tolist(), thickness=thickness))
+            return
+        along = end - start
+        length = float(np.hypot(*along))
+        width, centre = door
+        unit = along / length
+        for a, b in ((0.0, centre - 0.5 * width), (centre + 0.5 * width, length)):
+            if b - a > 1e-6:
+                walls.append(WallSpec(name=f"wall_{len(walls)}",
+                                      start=(start + a * unit).tolist(),
+                                      end=(start + b * unit).tolist(), thickness=thickness))
+
+    def door_for(a_room, b_room):
+        if frozenset((a_room, b_room)) not in doors:
+            return None
+        width = rng.uniform(door_min, door_max)
+        margin = min(0.5 * width + 1.0, 0.5 * size)  # room to line up with it
+        return width, rng.uniform(margin, size - margin)
+
+    width_x, width_y = nx * size, ny * size
+    for corners in (((0, 0), (width_x, 0)), ((width_x, 0), (width_x, width_y)),
+                    ((width_x, width_y), (0, width_y)), ((0, width_y), (0, 0))):
+        wall_with_door(*corners, None)
+    for i in range(1, nx):  # walls between columns of rooms, one per room row
+        for j in range(ny):
+            wall_with_door((i * size, j * size), (i * size, (j + 1) * size),
+                           door_for((i - 1, j), (i, j)))
+    for j in range(1, ny):
+        for i in range(nx):
+            wall_with_door((i * size, j * size), ((i + 1) * size, j * size),
+                           door_for((i, j - 1), (i, j)))
+    # The goal room: the farthest from the start room by doors.
+    distance, frontier = {(0, 0): 0}, [(0, 0)]
+    while frontier:
+        room = frontier.pop(0)
+        for other in rooms:
+            if other not in distance and frozenset((room, other)) in doors:
+                distance[other] = distance[room] + 1
+                frontier.append(other)
+    goal_room = max(rooms, key=lambda r: (distance.get(r, -1), r))
+    inset = 1.0
+
+    def pose_in(room):
+        i, j = room
+        return (i * size + rng.uniform(inset, size - inset),
+                j * size + rng.uniform(inset, size - inset), rng.uniform(-math.pi, math.pi))
+
+    start, goal = pose_in((0, 0)), pose_in(goal_room)
+    return _scenario(f"office_floor_{nx}x{ny}_s{seed}",
+                     f"{nx} × {ny} rooms of {size:g} m joined by {len(doors)} doors",
+                     start, goal, WorldSpec(walls=walls), method, mode, duration)
+
+
+def dense_clutter(density: float = 0.2, min_gap: float = 1.15, seed: int = 0,
+                  length: float = 10.0, width: float = 6.0, method: str = "capsule",
+                  mode: str = "kinematic", duration: float = 90.0) -> Scenario:
+    """Columns (r ∈ [0.1, 0.25] m) at up to ``density`` per m² over a ``length``
+    × ``width`` field between the start (0, 0) and the goal (length, 0), no two
+    closer than ``min_gap`` [m] surface to surface: every gap fits the turned
+    capsule (2·(Ca + d_s) = 1.02 m for the shipped robot) while the 0.6 m
+    circle needs 1.8 m — the density at which the circle fails. Placement is
+    by rejection, so crowded fields hold fewer columns than asked."""
+    require_range("density", density, low=0.0, high=1.0)
+    require_range("min_gap", min_gap, low=0.0)
+    rng = _rng(seed)
+    start, goal = (0.0, 0.0, 0.0), (length, 0.0, 0.0)
+    count = int(round(density * length * width))
+    columns = []
+    for _ in range(200 * (count + 1)):
+        if len(columns) >= count:
+            break
+        x, y, r = rng.uniform(0.0, length), rng.uniform(-width / 2, width / 2), \
+            rng.uniform(0.1, 0.25)
+        if not _free_of((x, y), start, goal, KEEP_FREE_RADIUS + r):
+            continue
+        if all(math.hypot(x - cx, y - cy) - r - cr >= min_gap for cx, cy, cr in columns):
+            columns.append((x, y, r))
+    world = WorldSpec(cylinders=[CylinderSpec(name=f"column_{i}", x=x, y=y, radius=r)
+                                 for i, (x, y, r) in enumerate(columns)])
+    return _scenario(f"dense_clutter_d{density:.2f}_g{min_gap:.2f}_s{seed}",
+                     f"{len(columns)} columns at least {min_gap:.2f} m apart", start, goal,
+                     world, method, mode, duration)
+
+
+def gap_opening(family: str, parameters: dict):
+    """(x of the gap line, centre y of the opening, half opening) for the
+    families that cross one gap in a line x = const, else None."""
     if family == "gap":
-        return 0.0, 0.5 * float(parameters["width"])
+        return 0.0, 0.0, 0.5 * float(parameters["width"])
+    if family == "doorway":
+        return (0.0, float(parameters.get("offset", 0.0)),
+                0.5 * float(parameters.get("width", 1.2)))
     if family == "four_column_gap":
-        return 2.5, 0.5 * float(parameters["spacing"])
+        return 2.5, 0.0, 0.5 * float(parameters["spacing"])
     return None
 
 
-def passed_through(x, y, line_x: float, half_opening: float) -> bool:
-    """Did the path (x, y) cross the line x = line_x within |y| < half_opening?"""
+def passed_through(x, y, line_x: float, half_opening: float, centre: float = 0.0) -> bool:
+    """Did the path (x, y) cross the line x = line_x within |y − centre| < half_opening?"""
     x, y = np.asarray(x), np.asarray(y)
     k = np.flatnonzero((x[:-1] - line_x) * (x[1:] - line_x) <= 0.0)
     k = k[x[k + 1] != x[k]]
     y_cross = y[k] + (line_x - x[k]) / (x[k + 1] - x[k]) * (y[k + 1] - y[k])
-    return bool(np.any(np.abs(y_cross) < half_opening))
+    return bool(np.any(np.abs(y_cross - centre) < half_opening))
 
 
 def mixed_world(seed: int = 0, density: float = 0.06, movers: int = 3, walls: int = 2,
@@ -279,6 +445,9 @@ FAMILIES = {
     "random_clutter": random_clutter,
     "moving_crossing": moving_crossing,
     "mixed_world": mixed_world,
+    "doorway": doorway,
+    "office_floor": office_floor,
+    "dense_clutter": dense_clutter,
 }
 
 

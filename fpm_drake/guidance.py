@@ -45,6 +45,8 @@ PENALTY_RADIUS = 0.6
 PENALTY_COST = 8.0
 """A penalised cell costs this much more per metre (finite: if there is no
 other way, the same path is taken again)."""
+SIGHT_MARGIN = 0.05
+"""[m] what the straight line to the carrot keeps beyond Ca + d_s."""
 BLOCKED_CHECK_DISTANCE = 3.0
 """[m] the stretch of the path ahead that is checked against the map."""
 
@@ -174,7 +176,11 @@ class PathGuidance(LeafSystem):
     has lost its clearance; and when the robot has not shortened its remaining
     path by ``stuck_progress`` within ``stuck_time``, after penalising the
     place where it is held) and moves the carrot: the point ``lookahead``
-    along the path ahead of the robot, heading along the path; the goal
+    along the path ahead of the robot, or the farthest point before it that
+    the robot sees in a straight line with the passable clearance (the carrot
+    does not cut a corner into a wall) — put at least the lookahead away
+    along the same bearing, since the FPM slows down near its goal (eq. 12) —
+    heading along the path; the goal
     itself (with its heading) when the rest of the path is shorter than the
     lookahead, and whenever there is no path (the FPM then heads for the goal
     alone). ``carrot`` is a :data:`fpm_drake.signals.GOAL` vector, held;
@@ -230,12 +236,12 @@ class PathGuidance(LeafSystem):
             replan = self._blocked(memory, occupancy.grid, position)
         remaining = math.inf
         if memory.path is not None:
-            _, _, remaining, _ = carrot(memory.path, position, p.lookahead)
+            remaining = self._carrot_on(memory, occupancy.grid, position).remaining
             if remaining < memory.best_remaining - p.stuck_progress:
                 memory.best_remaining, memory.best_time = remaining, t
             elif t - memory.best_time > p.stuck_time:
                 # Held in place: penalise where the path leads next and replan.
-                target, _, _, _ = carrot(memory.path, position, p.lookahead)
+                target = self._carrot_on(memory, occupancy.grid, position).point
                 memory.penalties.append((float(target[0]), float(target[1])))
                 replan = True
         if replan:
@@ -247,12 +253,18 @@ class PathGuidance(LeafSystem):
             memory.best_remaining, memory.best_time = math.inf, t
             remaining = math.inf
             if memory.path is not None:
-                _, _, remaining, _ = carrot(memory.path, position, p.lookahead)
+                remaining = self._carrot_on(memory, occupancy.grid, position).remaining
                 memory.best_remaining = remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
         if memory.path is not None and remaining > p.lookahead:
-            point, heading, _, _ = carrot(memory.path, position, p.lookahead)
-            target = np.array([point[0], point[1], heading])
+            point = self._carrot_on(memory, occupancy.grid, position)
+            # Along the same bearing at least the lookahead away: the FPM slows
+            # down within ε of its goal (eq. 12), which is right only for the
+            # real goal.
+            offset = point.point - position
+            reach = float(np.hypot(*offset))
+            stretched = position + offset * max(1.0, p.lookahead / max(reach, 1e-9))
+            target = np.array([stretched[0], stretched[1], point.heading])
         state.get_mutable_abstract_state(self._memory).set_value(memory)
         state.get_mutable_discrete_state(self._carrot).SetFromVector(target)
         state.get_mutable_discrete_state(self._status).SetFromVector(make_vector(
@@ -261,10 +273,14 @@ class PathGuidance(LeafSystem):
             replans=float(memory.replans), penalties=float(len(memory.penalties)))[:])
         return EventStatus.Succeeded()
 
+    def _carrot_on(self, memory: GuidanceMemory, grid: GridSpec, position):
+        return carrot(memory.path, position, self._params.lookahead, memory.clearance, grid,
+                      self._cost_model.sight_clearance)
+
     def _blocked(self, memory: GuidanceMemory, grid: GridSpec, position) -> bool:
         """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the
         map's clearance is below the passable minimum."""
-        _, _, _, k = carrot(memory.path, position, 0.0)
+        k = carrot(memory.path, position, 0.0).index
         ahead = memory.path[k:]
         steps = np.hypot(*np.diff(ahead, axis=0).T) if len(ahead) > 1 else np.zeros(0)
         within = np.concatenate([[0.0], np.cumsum(steps)]) <= BLOCKED_CHECK_DISTANCE
@@ -277,12 +293,14 @@ def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:
     """The planner's cost model for a robot with ``capsule``: passable down to
     the narrowest half-extent plus d_s (Ca + d_s, less half a cell diagonal for
     the grid's discretisation), comfortable from the widest (max(CL, CR) + Ca
-    + d_s: wide enough not to turn)."""
+    + d_s: wide enough not to turn); the line to the carrot keeps Ca + d_s
+    + SIGHT_MARGIN where the path does."""
     slack = 0.5 * math.sqrt(2.0) * guidance.resolution
     narrowest = capsule.radius + safety_distance
     widest = max(capsule.left, capsule.right) + capsule.radius + safety_distance
     return CostModel(min_clearance=max(narrowest - slack, 0.0), preferred_clearance=widest,
-                     clearance_weight=guidance.clearance_weight)
+                     clearance_weight=guidance.clearance_weight,
+                     sight_clearance=narrowest + SIGHT_MARGIN)
 
 
 def known_map(scene, grid: GridSpec) -> np.ndarray:

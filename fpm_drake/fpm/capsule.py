@@ -208,3 +208,57 @@ def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
     psi = direction_grid(max(num_points, 36))
     length = capsule_contour(capsule, psi)
     return np.column_stack([length * np.cos(psi), length * np.sin(psi)])
+
+
+def _segment_distance(a_q, b_q, a0, b0, a1, b1):
+    """Distance from points (a_q, b_q) to segments (a0, b0)–(a1, b1), broadcast."""
+    d_a, d_b = a1 - a0, b1 - b0
+    length2 = d_a * d_a + d_b * d_b
+    t = np.clip(((a_q - a0) * d_a + (b_q - b0) * d_b) / np.maximum(length2, 1e-18), 0.0, 1.0)
+    return np.hypot(a_q - (a0 + t * d_a), b_q - (b0 + t * d_b))
+
+
+def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float,
+                    travel: float = math.inf) -> np.ndarray:
+    """The clearance between obstacles and the capsule moving straight along
+    ``direction_R`` from where it stands, for each hypothetical heading
+    (robot frame, rad), over a distance ``travel`` [m] (for ever by default).
+
+    (K,) [m]: the smallest, over the obstacles (centres ``p_RQ``, radii), of
+    the distance from an obstacle's surface to the region the capsule sweeps:
+    the segment P_R P_L swept along the direction — a half-strip, or a
+    parallelogram for a finite travel — grown by Ca. +inf without obstacles.
+    Obstacles behind the segment count only through their distance to it.
+    """
+    headings = np.asarray(headings_R, dtype=float).reshape(-1, 1)
+    p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    if len(p) == 0:
+        return np.full(headings.shape[0], np.inf)
+    r = np.asarray(radii, dtype=float).reshape(1, -1)
+    u_x, u_y = math.cos(direction_R), math.sin(direction_R)
+    # Travel coordinates: a along the direction, b to its left.
+    a_q = p[:, 0] * u_x + p[:, 1] * u_y
+    b_q = -p[:, 0] * u_y + p[:, 1] * u_x
+    # The capsule's lateral axis (0, 1) at each heading θ, in travel
+    # coordinates: (sin(ψ − θ), cos(ψ − θ)) for the direction ψ.
+    ey_a, ey_b = np.sin(direction_R - headings), np.cos(direction_R - headings)
+    a_l, b_l = capsule.left * ey_a, capsule.left * ey_b
+    a_r, b_r = -capsule.right * ey_a, -capsule.right * ey_b
+    distance = _segment_distance(a_q, b_q, a_r, b_r, a_l, b_l)
+    for a_e, b_e in ((a_l, b_l), (a_r, b_r)):  # the sides swept by the two ends
+        if math.isinf(travel):
+            side = np.where(a_q >= a_e, np.abs(b_q - b_e), np.hypot(a_q - a_e, b_q - b_e))
+        else:
+            side = _segment_distance(a_q, b_q, a_e, b_e, a_e + travel, b_e)
+        distance = np.minimum(distance, side)
+    if not math.isinf(travel):
+        distance = np.minimum(distance, _segment_distance(a_q, b_q, a_r + travel, b_r,
+                                                          a_l + travel, b_l))
+    # Inside the swept region: between the sides, ahead of the segment (and
+    # behind its final position).
+    b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
+    span = np.where(np.abs(b_l - b_r) > 1e-12, b_l - b_r, 1e-12)
+    a_segment = a_r + (b_q - b_r) / span * (a_l - a_r)
+    inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment) & (a_q <= a_segment + travel)
+    distance = np.where(inside, 0.0, distance)
+    return np.min(distance - capsule.radius - r, axis=1)

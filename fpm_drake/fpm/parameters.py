@@ -45,8 +45,17 @@ class TranslationalParams:
     # v_min [m/s], eq. (15). In [0, v_max].
     v_min: float = 0.0
     # Keep moving near the previous direction while its grade is at least
-    # (1 − hysteresis) of the best (translational.defuzzify). In [0, 1].
-    hysteresis: float = 0.0
+    # (1 − hysteresis) of the best (translational.defuzzify): the robot commits
+    # to one side of an obstacle instead of alternating (0 in the paper's
+    # scenarios, whose Method I then stays in front of the columns). In [0, 1].
+    hysteresis: float = 0.1
+    # [m] final approach (ours): within this goal distance, when the capsule
+    # can move straight to the goal keeping d_s (or what it keeps already),
+    # it does, at eq. (15)'s speed for the goal's own grade — walls the move
+    # does not come near no longer hold it off (in a room every direction has
+    # a notch, and near the goal the shallow goal triangle loses to them);
+    # 0: off (the paper). >= 0.
+    approach_radius: float = 0.5
 
     def __post_init__(self):
         self.validate()
@@ -59,6 +68,7 @@ class TranslationalParams:
         require_range(f"{prefix}.v_max", self.v_max, low=0.0, low_inclusive=False)
         require_range(f"{prefix}.v_min", self.v_min, low=0.0, high=self.v_max)
         require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
+        require_range(f"{prefix}.approach_radius", self.approach_radius, low=0.0)
 
 
 @dataclass
@@ -94,7 +104,7 @@ class RotationalParams:
     # [m] within this goal distance the target orientation is the goal's
     # heading itself (ours): the window integral of μ_g^r·μ_o^r would settle a
     # few degrees off it when an obstacle's notch lies within ζ of it. >= 0.
-    goal_snap_radius: float = 0.1
+    goal_snap_radius: float = 0.3
 
     def __post_init__(self):
         self.validate()

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.capsule import Capsule, swept_clearance
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.translational import defuzzify, goal_pmf, obstacle_pmf
@@ -41,48 +41,6 @@ from fpm_drake.fpm.translational import defuzzify, goal_pmf, obstacle_pmf
 NARROW_HYSTERESIS = 0.2
 """The narrow outline's best direction keeps to the previous one while its
 grade is within this share of the best (:func:`fpm_drake.fpm.translational.defuzzify`)."""
-
-
-def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float) -> np.ndarray:
-    """The clearance between obstacles and the capsule moving straight along
-    ``direction_R`` from where it stands, for each hypothetical heading (robot
-    frame, rad). (K,) [m]: the smallest, over the obstacles, of the distance
-    from an obstacle's surface to the region the capsule sweeps — the segment
-    P_R P_L swept forward along the direction (a half-strip), grown by Ca.
-    +inf without obstacles. Obstacles behind the segment count only through
-    their distance to the segment itself.
-    """
-    headings = np.asarray(headings_R, dtype=float).reshape(-1, 1)
-    p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
-    if len(p) == 0:
-        return np.full(headings.shape[0], np.inf)
-    r = np.asarray(radii, dtype=float).reshape(1, -1)
-    u_x, u_y = math.cos(direction_R), math.sin(direction_R)
-    # Travel coordinates: a along the direction, b to its left.
-    a_q = p[:, 0] * u_x + p[:, 1] * u_y
-    b_q = -p[:, 0] * u_y + p[:, 1] * u_x
-    # The capsule's lateral axis at each heading, in travel coordinates.
-    ey_a = np.sin(headings - direction_R) * -1.0  # e_y·u = −sin(ψ − θ) with ψ the direction
-    ey_b = np.cos(headings - direction_R)
-    ends = ((capsule.left * ey_a, capsule.left * ey_b),
-            (-capsule.right * ey_a, -capsule.right * ey_b))
-    (a_l, b_l), (a_r, b_r) = ends
-    # Distance to the segment.
-    d_a, d_b = a_l - a_r, b_l - b_r
-    length2 = d_a * d_a + d_b * d_b
-    t = np.clip(((a_q - a_r) * d_a + (b_q - b_r) * d_b) / np.maximum(length2, 1e-18), 0.0, 1.0)
-    to_segment = np.hypot(a_q - (a_r + t * d_a), b_q - (b_r + t * d_b))
-    # Distance to the two rays along +a from the ends.
-    to_rays = [np.where(a_q >= a_e, np.abs(b_q - b_e), np.hypot(a_q - a_e, b_q - b_e))
-               for a_e, b_e in ends]
-    distance = np.minimum(to_segment, np.minimum(*to_rays))
-    # Inside the half-strip: between the rays, ahead of the segment.
-    b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
-    span = np.where(np.abs(d_b) > 1e-12, d_b, 1e-12)
-    a_segment = a_r + (b_q - b_r) / span * d_a
-    inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment)
-    distance = np.where(inside, 0.0, distance)
-    return np.min(distance - capsule.radius - r, axis=1)
 
 
 @dataclass

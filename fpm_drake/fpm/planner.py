@@ -131,24 +131,37 @@ class CostModel:
 
     Attributes:
         min_clearance: [m] cells with less clearance are impassable (the
-            robot's narrowest half-extent plus d_s, less a cell of slack for
-            the discretisation).
+            robot's narrowest half-extent plus d_s, less half a cell diagonal
+            of slack for the discretisation).
+        sight_clearance: [m] the clearance a straight line to the carrot keeps
+            (:func:`carrot`): the narrowest half-extent plus d_s in full, with a
+            little to spare, since the FPM keeps d_s exactly.
         preferred_clearance: [m] from this clearance on a cell costs its
             length only (wide enough to pass without turning).
         clearance_weight: a cell at ``min_clearance`` costs
             (1 + clearance_weight) times its length; linear in between.
+        edge_band: [m] within this of ``min_clearance`` a cell costs
+            ``edge_weight`` times more again, growing quadratically toward the
+            minimum: the path keeps to the middle of a narrow passage and
+            meets it square, which is how a wide body must enter it.
+        edge_weight: see ``edge_band``.
     """
 
     min_clearance: float
     preferred_clearance: float
-    clearance_weight: float = 2.0
+    clearance_weight: float = 0.5
+    sight_clearance: float = 0.0
+    edge_band: float = 0.15
+    edge_weight: float = 4.0
 
 
 def traversal_cost(clearance: np.ndarray, model: CostModel) -> np.ndarray:
     """Cost per unit length of each cell (+inf where impassable)."""
     span = max(model.preferred_clearance - model.min_clearance, 1e-9)
     narrowness = np.clip((model.preferred_clearance - clearance) / span, 0.0, 1.0)
-    cost = 1.0 + model.clearance_weight * narrowness
+    edge = np.clip((model.min_clearance + model.edge_band - clearance)
+                   / max(model.edge_band, 1e-9), 0.0, 1.0)
+    cost = 1.0 + model.clearance_weight * narrowness + model.edge_weight * edge * edge
     return np.where(clearance >= model.min_clearance, cost, np.inf)
 
 
@@ -275,18 +288,46 @@ def shortest_path_length(scene: PlanarScene, start_W, goal_W, inflation: float,
     return max(path.length, straight), True
 
 
-def carrot(points, position_W, lookahead: float) -> tuple[np.ndarray, float, float, int]:
-    """A point ``lookahead`` [m] further along the path than the path point
-    nearest to ``position_W``.
+@dataclass
+class Carrot:
+    """A point on the path for the FPM to head for.
 
-    Returns (carrot (x, y), the path's direction there [rad], the remaining
-    length from the nearest point to the end [m], the index of the nearest
-    path vertex).
+    Attributes:
+        point: (x, y) [m], world frame.
+        heading: the path's direction there [rad].
+        remaining: the path length from the robot's nearest path point to the
+            end [m].
+        index: the path segment of that nearest point.
     """
+
+    point: np.ndarray
+    heading: float
+    remaining: float
+    index: int
+
+
+MIN_CARROT_DISTANCE = 0.5
+"""[m] a carrot in strict sight nearer than this is not worth heading for:
+the robot is at the mouth of a narrow passage (see :func:`carrot`)."""
+LINE_OF_SIGHT_SKIP = 0.5
+"""[m] the first stretch of the robot → carrot segment is not checked: the
+robot itself may stand closer to something than the planner's minimum."""
+
+
+def carrot(points, position_W, lookahead: float, clearance: np.ndarray | None = None,
+           grid: GridSpec | None = None, min_clearance: float = 0.0) -> Carrot:
+    """The carrot: the point ``lookahead`` [m] further along the path than the
+    path point nearest to ``position_W`` — or, with a clearance map, the
+    farthest point up to there that the robot sees in a straight line keeping
+    ``min_clearance`` all along (the carrot does not cut a corner into a wall,
+    and stops before a narrow passage, so the robot reaches its mouth first);
+    if that is nearer than MIN_CARROT_DISTANCE, the farthest it sees keeping
+    as much clearance as the path itself keeps up there (straight into the
+    passage); the nearest point ahead if none is in sight."""
     points = np.asarray(points, dtype=float)
     position = np.asarray(position_W[:2], dtype=float)
     if len(points) == 1:
-        return points[0].copy(), 0.0, 0.0, 0
+        return Carrot(points[0].copy(), 0.0, 0.0, 0)
     a, b = points[:-1], points[1:]
     segment = b - a
     length = np.hypot(segment[:, 0], segment[:, 1])
@@ -297,15 +338,45 @@ def carrot(points, position_W, lookahead: float) -> tuple[np.ndarray, float, flo
     along = np.concatenate([[0.0], np.cumsum(length)])
     s_here = along[k] + t[k] * length[k]
     remaining = float(along[-1] - s_here)
-    s_target = min(s_here + lookahead, along[-1])
-    m = int(np.clip(np.searchsorted(along, s_target, side="right") - 1, 0, len(segment) - 1))
-    u = (s_target - along[m]) / safe[m]
-    target = a[m] + min(max(u, 0.0), 1.0) * segment[m]
+    step = grid.resolution if grid is not None else max(float(np.median(safe)), 1e-3)
+    arc = np.minimum(s_here + np.arange(1, max(1, int(math.ceil(lookahead / step))) + 1) * step,
+                     along[-1])
+    arc[-1] = min(s_here + lookahead, along[-1])
+
+    def at(s_values):
+        m = np.clip(np.searchsorted(along, s_values, side="right") - 1, 0, len(segment) - 1)
+        u = np.clip((s_values - along[m]) / safe[m], 0.0, 1.0)
+        return a[m] + u[:, None] * segment[m], m
+
+    candidates, segments = at(arc)
+    choice = len(arc) - 1
+    if clearance is not None and grid is not None:
+        offsets = candidates - position
+        distance = np.hypot(offsets[:, 0], offsets[:, 1])
+        count = int(math.ceil(lookahead / grid.resolution)) + 1
+        fractions = np.arange(1, count + 1) / count
+        rows, columns, inside = grid.cells(position + fractions[None, :, None]
+                                           * offsets[:, None, :])
+        seen = np.where(inside, clearance[rows, columns], np.inf)
+        checked = fractions[None, :] * distance[:, None] > LINE_OF_SIGHT_SKIP
+        # Sight with min_clearance all along: a carrot before a narrow passage,
+        # so that the robot reaches its mouth first ...
+        strict = np.all((seen >= min_clearance) | ~checked, axis=1)
+        if strict.any() and distance[np.flatnonzero(strict)[-1]] >= MIN_CARROT_DISTANCE:
+            choice = int(np.flatnonzero(strict)[-1])
+        else:
+            # ... and at the mouth, as much clearance as the path keeps up to
+            # the candidate: straight on into the passage.
+            rows, columns, inside = grid.cells(candidates)
+            along_path = np.minimum.accumulate(np.where(inside, clearance[rows, columns],
+                                                        np.inf))
+            relaxed = np.all((seen >= along_path[:, None] - 1e-9) | ~checked, axis=1)
+            choice = int(np.flatnonzero(relaxed)[-1]) if relaxed.any() else 0
+    target, m = candidates[choice], int(segments[choice])
     # The direction over the next stretch (a single cell step is too jagged).
-    ahead = points[min(len(points) - 1, m + 1 + int(round(lookahead / max(np.median(safe),
-                                                                             1e-6))))]
-    heading_vector = ahead - target if np.hypot(*(ahead - target)) > 1e-9 else segment[m]
-    return target, math.atan2(heading_vector[1], heading_vector[0]), remaining, k
+    ahead, _ = at(np.array([min(arc[choice] + lookahead, along[-1])]))
+    heading_vector = ahead[0] - target if np.hypot(*(ahead[0] - target)) > 1e-9 else segment[m]
+    return Carrot(target, math.atan2(heading_vector[1], heading_vector[0]), remaining, k)
 
 
 EVIDENCE_HIT = 3

@@ -12,8 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices, wrap_angle
+from fpm_drake.fpm.capsule import Capsule, swept_clearance
+from fpm_drake.fpm.directions import (
+    direction_grid,
+    grid_index,
+    neighbourhood_indices,
+    wrap_angle,
+)
 from fpm_drake.fpm.parameters import FpmParams
 
 TIE_TOLERANCE = 1e-12
@@ -289,8 +294,40 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                                t.safety_distance, t.sensing_range)
     mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
     mu_mix = mu_goal * mu_obstacle  # eq. (14)
-    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous_direction_R,
-                      t.hysteresis)
+    bearing = math.atan2(p_RG[1], p_RG[0])
+    approach = final_approach(params, p_RQ, obstacle_radii, p_RG)
+    if approach is not None:
+        index = grid_index(bearing, params.num_directions)
+        return TranslationalDecision(bearing, approach, index, mu_goal, mu_obstacle, mu_mix)
+    index = defuzzify(directions, mu_mix, bearing, previous_direction_R, t.hysteresis)
     v_out = float(mu_mix[index]) * (t.v_max - t.v_min) + t.v_min  # eq. (15)
     return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
                                  mu_mix)
+
+
+def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | None:
+    """The final approach (ours): v_out toward the goal, or None.
+
+    Within ``translational.approach_radius`` of the goal, if the capsule can
+    move straight to it keeping d_s — or at least the clearance it keeps
+    already — (:func:`fpm_drake.fpm.capsule.swept_clearance` over the goal's
+    distance), the robot heads straight for the goal at eq. (15)'s speed for
+    the goal's own grade g_a. The notches of eqs. (4)–(11) stay as they are
+    elsewhere; here they would hold the robot off a goal in a room, where
+    every direction has a wall within the sensing range and the goal triangle,
+    shallow so near the goal, loses to them.
+    """
+    t = params.translational
+    distance = math.hypot(p_RG[0], p_RG[1])
+    if distance > t.approach_radius or distance == 0.0:
+        return None
+    bearing = math.atan2(p_RG[1], p_RG[0])
+    p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    now = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing, travel=0.0)[0])
+    moving = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing,
+                                   travel=distance)[0])
+    if moving < min(t.safety_distance, now) - 1e-9:
+        return None
+    g_a, _ = goal_heights(distance, t.epsilon, t.eta)
+    return g_a * (t.v_max - t.v_min) + t.v_min
