@@ -18,6 +18,7 @@ the Context.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -222,27 +223,24 @@ class PathGuidance(LeafSystem):
         position = np.array([float(robot.x), float(robot.y)])
         occupancy = self.occupancy_input.Eval(context)
         old = context.get_abstract_state(self._memory).get_value()
-        memory = GuidanceMemory(old.path, old.next_plan, old.map_version, old.clearance,
-                                old.best_remaining, old.best_time, list(old.penalties),
-                                old.replans)
+        memory = dataclasses.replace(old, penalties=list(old.penalties))
         map_changed = memory.map_version != occupancy.version or memory.clearance is None
         if map_changed:
             memory.clearance = clearance_map(occupancy.occupied, occupancy.grid.resolution)
             memory.map_version = occupancy.version
         # Plan on the first step and every replan_period (a failed plan is
-        # retried then, not at every step).
+        # retried then, not at every step), and at once when blocked.
         replan = memory.replans == 0 or t >= memory.next_plan
         if memory.path is not None and not replan and map_changed:
             replan = self._blocked(memory, occupancy.grid, position)
-        remaining = math.inf
-        if memory.path is not None:
-            remaining = self._carrot_on(memory, occupancy.grid, position).remaining
-            if remaining < memory.best_remaining - p.stuck_progress:
-                memory.best_remaining, memory.best_time = remaining, t
+        point = None
+        if memory.path is not None and not replan:
+            point = self._carrot_on(memory, occupancy.grid, position)
+            if point.remaining < memory.best_remaining - p.stuck_progress:
+                memory.best_remaining, memory.best_time = point.remaining, t
             elif t - memory.best_time > p.stuck_time:
                 # Held in place: penalise where the path leads next and replan.
-                target = self._carrot_on(memory, occupancy.grid, position).point
-                memory.penalties.append((float(target[0]), float(target[1])))
+                memory.penalties.append((float(point.point[0]), float(point.point[1])))
                 replan = True
         if replan:
             cost = self._cost(occupancy, memory.clearance, memory.penalties)
@@ -251,13 +249,13 @@ class PathGuidance(LeafSystem):
             memory.next_plan = t + p.replan_period
             memory.replans += 1
             memory.best_remaining, memory.best_time = math.inf, t
-            remaining = math.inf
+            point = None
             if memory.path is not None:
-                remaining = self._carrot_on(memory, occupancy.grid, position).remaining
-                memory.best_remaining = remaining
+                point = self._carrot_on(memory, occupancy.grid, position)
+                memory.best_remaining = point.remaining
+        remaining = math.inf if point is None else point.remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
-        if memory.path is not None and remaining > p.lookahead:
-            point = self._carrot_on(memory, occupancy.grid, position)
+        if point is not None and remaining > p.lookahead:
             # Along the same bearing at least the lookahead away: the FPM slows
             # down within ε of its goal (eq. 12), which is right only for the
             # real goal.

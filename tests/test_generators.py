@@ -16,6 +16,9 @@ PARAMS = {
     "random_clutter": {"density": 0.15},
     "moving_crossing": {"count": 4, "speed": 0.4},
     "mixed_world": {"density": 0.08},
+    "doorway": {"width": 1.2, "offset": 1.5, "approach_angle": 0.5},
+    "office_floor": {"rooms_x": 3, "rooms_y": 2},
+    "dense_clutter": {"density": 0.2},
 }
 
 
@@ -86,3 +89,32 @@ def test_unknown_parameters_are_named():
         generate("gap", widht=1.0)
     with pytest.raises(ValueError, match="family must be one of"):
         generate("maze")
+
+
+def test_dense_clutter_keeps_every_gap_open_for_the_turned_capsule():
+    scenario = generate("dense_clutter", seed=2, density=0.3, min_gap=1.15)
+    columns = scenario.world.cylinders
+    assert len(columns) >= 10
+    for i, a in enumerate(columns):
+        for b in columns[i + 1:]:
+            assert math.hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius >= 1.15
+
+
+def test_office_floor_rooms_are_joined_and_the_goal_is_in_another_room():
+    scenario = generate("office_floor", seed=4, rooms_x=3, rooms_y=2, room_size=4.0)
+    start, goal = scenario.robot.start, scenario.goal
+    assert (int(start.x // 4), int(start.y // 4)) == (0, 0)
+    assert (int(goal.x // 4), int(goal.y // 4)) != (0, 0)
+    # Every door is at least door_min wide: the gaps along each inner wall line.
+    for line in (4.0, 8.0):
+        pieces = sorted((min(w.start[1], w.end[1]), max(w.start[1], w.end[1]))
+                        for w in scenario.world.walls
+                        if w.start[0] == w.end[0] == line)
+        gaps = [b[0] - a[1] for a, b in zip(pieces, pieces[1:]) if b[0] - a[1] > 1e-6]
+        assert all(g >= 1.1 - 1e-9 for g in gaps)
+
+
+def test_doorway_offset_puts_the_door_off_the_straight_way():
+    scenario = generate("doorway", width=1.2, offset=2.0, seed=1)
+    ends = sorted(y for w in scenario.world.walls for y in (w.start[1], w.end[1]))
+    assert ends[1] == pytest.approx(1.4) and ends[2] == pytest.approx(2.6)

@@ -219,7 +219,7 @@ def _segment_distance(a_q, b_q, a0, b0, a1, b1):
 
 
 def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float,
-                    travel: float = math.inf) -> np.ndarray:
+                    travel: float = math.inf, exact_below: float = math.inf) -> np.ndarray:
     """The clearance between obstacles and the capsule moving straight along
     ``direction_R`` from where it stands, for each hypothetical heading
     (robot frame, rad), over a distance ``travel`` [m] (for ever by default).
@@ -229,16 +229,26 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     the segment P_R P_L swept along the direction — a half-strip, or a
     parallelogram for a finite travel — grown by Ca. +inf without obstacles.
     Obstacles behind the segment count only through their distance to it.
+
+    Clearances above ``exact_below`` [m] may be reported as +inf: obstacles
+    that cannot come that close to the swept region at any heading are left
+    out first (a bounding-box test), which is what makes the many scan points
+    of walls cheap.
     """
     headings = np.asarray(headings_R, dtype=float).reshape(-1, 1)
     p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
-    if len(p) == 0:
-        return np.full(headings.shape[0], np.inf)
-    r = np.asarray(radii, dtype=float).reshape(1, -1)
+    r = np.asarray(radii, dtype=float).reshape(-1)
     u_x, u_y = math.cos(direction_R), math.sin(direction_R)
     # Travel coordinates: a along the direction, b to its left.
     a_q = p[:, 0] * u_x + p[:, 1] * u_y
     b_q = -p[:, 0] * u_y + p[:, 1] * u_x
+    if math.isfinite(exact_below):
+        reach = max(capsule.left, capsule.right) + capsule.radius + exact_below + r
+        near = (np.abs(b_q) < reach) & (a_q > -reach) & (a_q < travel + reach)
+        a_q, b_q, r = a_q[near], b_q[near], r[near]
+    if len(a_q) == 0:
+        return np.full(headings.shape[0], np.inf)
+    r = r.reshape(1, -1)
     # The capsule's lateral axis (0, 1) at each heading θ, in travel
     # coordinates: (sin(ψ − θ), cos(ψ − θ)) for the direction ψ.
     ey_a, ey_b = np.sin(direction_R - headings), np.cos(direction_R - headings)

@@ -17,10 +17,12 @@ the orientation nearest the usual desired heading at which the real capsule
 4–15 are untouched: once the robot has turned, the opening is free in its own
 translational PMF and it moves through.
 
-Hysteresis: the mode is entered only when the narrow outline's mixed grade
-beats the current capsule's best by ``enter_gain``, it keeps one committed
-side (the sense of the turn from the usual heading), and it is left only when
-the capsule at the usual heading could take the passage again with
+Hysteresis: the mode is entered when the capsule at the usual desired
+heading cannot take the passage and either its current heading can (it is
+kept, not turned back) or the narrow outline's mixed grade beats the current
+capsule's best by ``enter_gain`` (the turn is worth it); it keeps one
+committed side (the sense of the turn from the usual heading), and it is left
+only when the capsule at the usual heading could take the passage again with
 ``exit_margin`` to spare (the passage is behind it) or when no heading on the
 committed side passes any more. Only obstacles ahead of the capsule's path
 count (its swept half-strip), so obstacles already passed do not hold it.
@@ -118,19 +120,24 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
-    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction)[0])
+    exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
+    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction, exact_below=exact)[0])
     kept = AlignmentState(False, 0, direction)
+    usual = float(swept_clearance(capsule, p_RQ, radii, [usual_heading_R], direction,
+                                  exact_below=exact)[0])
+    if usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
+        # The usual heading takes the passage (or it is behind): nothing to do.
+        return AlignmentDecision(None, kept, direction, grade, now)
     if not state.aligning:
-        if grade < current_best + passage.enter_gain or now >= d_s:
+        # Turning for the passage must be worth it; a robot whose heading
+        # already fits keeps it (the usual heading would not).
+        if now < d_s and grade < current_best + passage.enter_gain:
             return AlignmentDecision(None, kept, direction, grade, now)
         side, needed = 0, d_s
     else:
-        usual = float(swept_clearance(capsule, p_RQ, radii, [usual_heading_R], direction)[0])
-        if usual >= d_s + passage.exit_margin:
-            return AlignmentDecision(None, kept, direction, grade, now)  # passage behind
         side, needed = state.side, d_s - passage.slack
     headings = _candidate_headings(passage.num_headings)
-    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction)
+    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction, exact_below=exact)
     offset = wrap_angle(headings - usual_heading_R)
     allowed = clearance >= needed
     if side != 0:

@@ -324,9 +324,11 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
     bearing = math.atan2(p_RG[1], p_RG[0])
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
-    now = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing, travel=0.0)[0])
+    exact = t.safety_distance + 0.01
+    now = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing, travel=0.0,
+                                exact_below=exact)[0])
     moving = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing,
-                                   travel=distance)[0])
+                                   travel=distance, exact_below=exact)[0])
     if moving < min(t.safety_distance, now) - 1e-9:
         return None
     g_a, _ = goal_heights(distance, t.epsilon, t.eta)

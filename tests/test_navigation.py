@@ -1,0 +1,242 @@
+"""Slipping through gaps the body fits: passage alignment, path guidance, the
+final approach (docs/design.md §8.7–8.9)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance, swept_clearance
+from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.parameters import FpmParams, PassageParams
+from fpm_drake.fpm.planar_scene import PlanarScene
+from fpm_drake.fpm.planner import (
+    EVIDENCE_HIT,
+    CostModel,
+    GridSpec,
+    carrot,
+    clearance_map,
+    grid_around,
+    plan_path,
+    rasterize,
+    shortest_path_length,
+    traversal_cost,
+    update_evidence,
+)
+from fpm_drake.generators import doorway, gap, passed_through
+from fpm_drake.scenario import load_scenario
+from fpm_drake.simulation import simulate
+
+FITTED = Capsule(0.2077, 0.444, 0.444)  # the shipped robot's capsule
+PARAMS = FpmParams(capsule=FITTED)
+D_S = PARAMS.translational.safety_distance
+
+
+def doorway_scene(width: float) -> PlanarScene:
+    """A long wall on x = 0 (0.1 m thick) with a door of clear width ``width``."""
+    half = 0.5 * width
+    return PlanarScene(boxes=[[0.0, half + 3.0, math.pi / 2, 3.0, 0.05],
+                              [0.0, -half - 3.0, math.pi / 2, 3.0, 0.05]])
+
+
+def limit_angle(width: float) -> float:
+    """The least heading (relative to the travel direction) at which the fitted
+    capsule clears both jambs by d_s: CL·|cos θ| + Ca + d_s ≤ w/2."""
+    return math.acos((0.5 * width - FITTED.radius - D_S) / FITTED.left)
+
+
+# --- the swept-capsule test ---------------------------------------------------
+
+@settings(max_examples=60, deadline=None)
+@given(heading=st.floats(-math.pi, math.pi), direction=st.floats(-math.pi, math.pi),
+       travel=st.floats(0.0, 3.0),
+       points=st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3)), min_size=1, max_size=6))
+def test_swept_clearance_matches_sampling_the_motion(heading, direction, travel, points):
+    # The capsule at `heading`, translated along `direction` by 0…travel: the
+    # least signed distance to the points over finely sampled positions.
+    p = np.array(points)
+    capsule = Capsule(0.2, 0.4, 0.3)
+    steps = np.linspace(0.0, travel, 301)
+    u = np.array([math.cos(direction), math.sin(direction)])
+    c, s = math.cos(heading), math.sin(heading)
+    worst = math.inf
+    for step in steps:
+        rel = p - step * u  # points relative to the moved centre (robot frame)
+        in_capsule = np.column_stack([c * rel[:, 0] + s * rel[:, 1],
+                                      -s * rel[:, 0] + c * rel[:, 1]])
+        worst = min(worst, float(np.min(capsule_signed_distance(capsule, in_capsule))))
+    exact = float(swept_clearance(capsule, p, np.zeros(len(p)), [heading], direction,
+                                  travel=travel)[0])
+    assert exact == pytest.approx(max(worst, -capsule.radius), abs=travel / 300 + 1e-9) or (
+        exact <= 0.0 and worst <= 0.0)
+
+
+def test_exact_below_only_drops_what_cannot_matter():
+    rng = np.random.default_rng(3)
+    p = rng.uniform(-4, 4, (300, 2))
+    headings = np.linspace(-math.pi, math.pi, 36, endpoint=False)
+    full = swept_clearance(FITTED, p, np.zeros(300), headings, 0.4)
+    fast = swept_clearance(FITTED, p, np.zeros(300), headings, 0.4, exact_below=0.35)
+    small = full < 0.35
+    np.testing.assert_allclose(fast[small], full[small])
+    assert np.all(fast[~small] >= 0.35)
+
+
+# --- passage alignment on static decisions ------------------------------------
+
+@pytest.mark.parametrize("x", [-3.0, -2.0, -1.5, -1.0])
+def test_alignment_turns_the_capsule_to_fit_a_doorway(x):
+    # Head on before a 1.2 m doorway: the paper's rotational FPM points the
+    # front at a jamb; alignment targets a heading at which the capsule fits.
+    scene = doorway_scene(1.2)
+    aligned = decide_in_scene(PARAMS, scene, (x, 0.0, 0.0), (3.5, 0.0, 0.0))
+    target = aligned.alignment.target_R
+    assert target is not None
+    assert abs(aligned.alignment.narrow_direction) < math.radians(5)  # through the door
+    assert limit_angle(1.2) - 1e-6 <= abs(target) <= math.pi - limit_angle(1.2) + 1e-6
+    assert aligned.rotational.phi_ori == pytest.approx(target, abs=math.radians(1))
+    paper = dataclasses.replace(PARAMS, passage=PassageParams(enabled=False))
+    unaligned = decide_in_scene(paper, scene, (x, 0.0, 0.0), (3.5, 0.0, 0.0))
+    assert unaligned.alignment.target_R is None
+    assert abs(unaligned.rotational.phi_ori) < limit_angle(1.2) - math.radians(10)
+
+
+def test_a_robot_already_turned_is_not_turned_back():
+    scene = doorway_scene(1.2)
+    for heading in (math.pi / 2, -math.pi / 2):
+        decision = decide_in_scene(PARAMS, scene, (-1.5, 0.0, heading), (3.5, 0.0, 0.0))
+        new_heading = heading + decision.rotational.phi_ori
+        relative = abs(math.remainder(new_heading, math.pi))  # to the travel direction 0
+        assert relative >= limit_angle(1.2) - 1e-6
+        assert decision.translational.v_out > 0.4  # and it moves through
+
+
+def test_no_alignment_where_nothing_needs_it():
+    wide = decide_in_scene(PARAMS, doorway_scene(2.4), (-2.0, 0.0, 0.0), (3.5, 0.0, 0.0))
+    assert wide.alignment.target_R is None  # the capsule fits without turning
+    impossible = decide_in_scene(PARAMS, doorway_scene(0.9), (-2.0, 0.0, 0.0),
+                                 (3.5, 0.0, 0.0))
+    assert impossible.alignment.target_R is None  # no heading fits with d_s
+    circle = dataclasses.replace(PARAMS, capsule=Capsule.circle(0.6))
+    assert decide_in_scene(circle, doorway_scene(1.2), (-2.0, 0.0, 0.0),
+                           (3.5, 0.0, 0.0)).alignment.target_R is None
+
+
+# --- the planner --------------------------------------------------------------
+
+MODEL = CostModel(min_clearance=FITTED.radius + D_S - 0.05,
+                  preferred_clearance=FITTED.left + FITTED.radius + D_S)
+
+
+def planned(scene, start, goal, model=MODEL, resolution=0.05):
+    grid = grid_around([start, goal], 2.0, resolution, 10**6)
+    clearance = clearance_map(rasterize(scene, grid), grid.resolution)
+    return plan_path(traversal_cost(clearance, model), grid, start, goal), grid, clearance
+
+
+def test_the_path_goes_through_a_door_the_turned_capsule_fits():
+    path, _, _ = planned(doorway_scene(1.1), (-3.0, 1.5), (3.0, -1.0))
+    assert path is not None
+    assert passed_through(path.points[:, 0], path.points[:, 1], 0.0, 0.55)
+
+
+def test_no_path_through_a_door_too_narrow_for_the_narrowest_outline():
+    path, _, _ = planned(doorway_scene(0.8), (-3.0, 0.0), (3.0, 0.0))
+    assert path is None
+
+
+def wall_with_doors(doors, extent=5.0) -> PlanarScene:
+    """A wall on x = 0 from y = −extent to extent with (low, high) openings."""
+    edges = [-extent] + [y for door in sorted(doors) for y in door] + [extent]
+    return PlanarScene(boxes=[[0.0, 0.5 * (a + b), math.pi / 2, 0.5 * (b - a), 0.05]
+                              for a, b in zip(edges[::2], edges[1::2]) if b > a])
+
+
+def test_the_path_prefers_a_wide_door_to_a_narrow_one_as_near():
+    # A 1.1 m and a 2.2 m door, their centres 1.05 m either side of the line.
+    scene = wall_with_doors([(-1.6, -0.5), (0.5, 2.7)])
+    start, goal = (-3.0, 0.55), (3.0, 0.55)
+    path, _, _ = planned(scene, start, goal)
+    assert passed_through(path.points[:, 0], path.points[:, 1], 0.0, 1.1, centre=1.6)
+    # ... but not at any price: with the wide one far off, the narrow one.
+    far = wall_with_doors([(-1.6, -0.5), (3.5, 5.0)], extent=8.0)
+    path, _, _ = planned(far, (-3.0, -1.05), (3.0, -1.05))
+    assert passed_through(path.points[:, 0], path.points[:, 1], 0.0, 0.55, centre=-1.05)
+
+
+def test_shortest_path_length_in_free_space_and_round_a_wall():
+    assert shortest_path_length(PlanarScene(), (0, 0), (5, 0), 0.2) == (5.0, True)
+    wall = PlanarScene(boxes=[[2.5, 0.0, math.pi / 2, 2.0, 0.05]])
+    length, found = shortest_path_length(wall, (0, 0), (5, 0), 0.2)
+    assert found and length > 2 * math.hypot(2.5, 2.0) - 0.1
+
+
+def test_the_carrot_stops_before_a_narrow_passage_and_never_cuts_a_corner():
+    path, grid, clearance = planned(doorway_scene(1.1), (-2.5, 1.2), (2.5, 0.0))
+    point = carrot(path.points, (-2.5, 1.2), 3.0, clearance, grid,
+                   FITTED.radius + D_S + 0.05)
+    assert point.point[0] < -0.05  # before the wall face, not through the jamb
+    rows, columns, _ = grid.cells(np.linspace((-2.5, 1.2), point.point, 50))
+    assert np.min(clearance[rows, columns][10:]) >= FITTED.radius + D_S
+
+
+def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
+    grid = GridSpec((-5.0, -5.0), 0.1, (101, 101))
+    directions = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    evidence = np.zeros(grid.shape, np.int16)
+    ranges = np.full(360, 4.0)
+    ranges[180] = 2.0  # something 2 m ahead (direction 0)
+    evidence = update_evidence(evidence, grid, (0, 0, 0), ranges, directions, 4.0)
+    assert evidence[grid.cell((2.0, 0.0))] == EVIDENCE_HIT
+    assert evidence[grid.cell((1.0, 0.0))] < 0 and evidence[grid.cell((3.0, 0.0))] == 0
+    for _ in range(5):  # it moved away: the beam now reaches the maximum range
+        evidence = update_evidence(evidence, grid, (0, 0, 0), np.full(360, 4.0), directions,
+                                   4.0)
+    assert evidence[grid.cell((2.0, 0.0))] <= 0
+
+
+# --- closed loop (kinematic) --------------------------------------------------
+
+@pytest.mark.parametrize("width, angle, kind", [(1.1, 0.0, "walls"), (1.2, 0.0, "columns"),
+                                                (1.2, math.pi / 6, "walls")])
+def test_the_capsule_slips_through_narrow_gaps(width, angle, kind):
+    scenario = gap(width, kind=kind, approach_angle=angle)
+    result = simulate(scenario, log_pmfs=False)
+    tr = result.trajectory
+    assert result.summary["outcome"] == "reached_goal"
+    assert passed_through(tr["x"], tr["y"], 0.0, 0.5 * width)
+    assert result.summary["min_clearance_m"] > 0.0
+    assert np.max(np.abs(np.sin(tr["theta"] - angle))) > math.sin(limit_angle(width) - 0.1)
+
+
+def test_the_circle_does_not_pass_what_only_the_turned_capsule_fits():
+    result = simulate(doorway(1.2, method="circle", duration=30.0), log_pmfs=False)
+    tr = result.trajectory
+    assert not passed_through(tr["x"], tr["y"], 0.0, 0.6)
+    assert not result.summary["collided"]
+
+
+SENSED_TRAP = """
+name: sensed_trap
+robot: {start: {x: 0.0, y: 0.0, theta: 0.0}}
+goal: {x: 7.0, y: 0.0, theta: 0.0}
+world:
+  walls:        # a U open away from the goal, the robot inside it
+    - {start: [2.5, -2.5], end: [2.5, 2.5]}
+    - {start: [-1.5, 2.5], end: [2.5, 2.5]}
+    - {start: [-1.5, -2.5], end: [2.5, -2.5]}
+simulation: {mode: kinematic, duration: 90.0}
+controller: {guidance: {mode: %s}}
+"""
+
+
+def test_sensed_guidance_finds_its_way_round_a_wall_it_did_not_know():
+    sensed = simulate(load_scenario(data=SENSED_TRAP % "sensed"), log_pmfs=False)
+    assert sensed.summary["outcome"] == "reached_goal"
+    assert sensed.trajectory["guidance_replans"][-1] > 1
+    assert np.min(sensed.trajectory["x"]) < -1.5  # out of the U's open end
+    alone = simulate(load_scenario(data=SENSED_TRAP % "none"), log_pmfs=False)
+    assert alone.summary["outcome"] == "stuck"  # the FPM alone stays in the U
