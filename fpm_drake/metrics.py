@@ -9,12 +9,12 @@ BARN-style score ``success · OT / clip(AT, 2·OT, 8·OT)`` with the optimal tim
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numpy as np
 
-from fpm_drake.fpm.planar_scene import PlanarScene, world_to_robot
+from fpm_drake.fpm import planner
+from fpm_drake.fpm.planar_scene import PlanarScene
 
 GRID_RESOLUTION = 0.1
 """[m] cell size of the shortest-path grid."""
@@ -24,75 +24,13 @@ distance if that is more)."""
 MAX_GRID_CELLS = 40_000
 
 
-def occupancy_grid(scene: PlanarScene, inflation: float, lower, upper,
-                   resolution: float = GRID_RESOLUTION):
-    """Cells (centres) within ``inflation`` of an obstacle are occupied.
-
-    Returns (occupied (ny, nx) bool, x centres, y centres).
-    """
-    xs = np.arange(lower[0], upper[0] + resolution, resolution)
-    ys = np.arange(lower[1], upper[1] + resolution, resolution)
-    gx, gy = np.meshgrid(xs, ys)
-    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
-    occupied = np.zeros(len(points), dtype=bool)
-    for cx, cy, r in scene.circles:
-        occupied |= np.hypot(points[:, 0] - cx, points[:, 1] - cy) <= r + inflation
-    for bx, by, yaw, hx, hy in scene.boxes:
-        local = world_to_robot(points, (bx, by, yaw))
-        outside = np.maximum(np.abs(local) - [hx, hy], 0.0)
-        occupied |= np.hypot(outside[:, 0], outside[:, 1]) <= inflation
-    return occupied.reshape(gy.shape), xs, ys
-
-
 def shortest_path_length(scene: PlanarScene, start, goal, inflation: float,
                          resolution: float = GRID_RESOLUTION) -> tuple[float, bool]:
-    """Length of the shortest 8-connected grid path from start to goal around
-    the obstacles inflated by ``inflation`` (Dijkstra), within a region around
-    start and goal.
-
-    Returns (length [m], found). If start or goal is blocked or no path exists,
-    the straight-line distance is returned with ``found = False``.
-    """
-    start, goal = np.asarray(start[:2], float), np.asarray(goal[:2], float)
-    straight = float(np.hypot(*(goal - start)))
-    # The search region: start and goal with a margin that leaves room for
-    # detours (obstacles far outside it cannot shorten or lengthen the path
-    # much), and at most MAX_GRID_CELLS cells (coarser cells if needed).
-    margin = max(GRID_MARGIN, 0.5 * straight)
-    lower = np.minimum(start, goal) - margin
-    upper = np.maximum(start, goal) + margin
-    area = float(np.prod(upper - lower))
-    resolution = max(resolution, math.sqrt(area / MAX_GRID_CELLS))
-    occupied, xs, ys = occupancy_grid(scene, inflation, lower, upper, resolution)
-    ny, nx = occupied.shape
-
-    def cell(point):
-        return (int(round((point[1] - ys[0]) / resolution)),
-                int(round((point[0] - xs[0]) / resolution)))
-
-    source, target = cell(start), cell(goal)
-    if occupied[source] or occupied[target]:
-        return straight, False
-    steps = [(dy, dx, resolution * math.hypot(dy, dx))
-             for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
-    distance = np.full(occupied.shape, np.inf)
-    distance[source] = 0.0
-    queue = [(0.0, source)]
-    while queue:
-        d, (i, j) = heapq.heappop(queue)
-        if (i, j) == target:
-            # The grid snaps start and goal to cell centres: add the offsets.
-            snap = (np.hypot(*(start - [xs[source[1]], ys[source[0]]]))
-                    + np.hypot(*(goal - [xs[target[1]], ys[target[0]]])))
-            return float(max(d + snap, straight)), True
-        if d > distance[i, j]:
-            continue
-        for dy, dx, cost in steps:
-            a, b = i + dy, j + dx
-            if 0 <= a < ny and 0 <= b < nx and not occupied[a, b] and d + cost < distance[a, b]:
-                distance[a, b] = d + cost
-                heapq.heappush(queue, (d + cost, (a, b)))
-    return straight, False
+    """The shortest grid path from start to goal around the obstacles inflated
+    by ``inflation`` (the planner's :func:`fpm_drake.fpm.planner.shortest_path_length`,
+    the same Dijkstra the path guidance runs). (length [m], found)."""
+    return planner.shortest_path_length(scene, start, goal, inflation, resolution,
+                                        GRID_MARGIN, MAX_GRID_CELLS)
 
 
 def barn_score(success: bool, optimal_time: float, actual_time: float | None) -> float:
