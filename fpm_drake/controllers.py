@@ -347,8 +347,11 @@ class FpmRotationalController(_FpmController):
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
         held = AlignmentStatus(np.array(context.get_discrete_state(self._alignment).get_value()))
         narrow_R = self._in_robot_frame(held.narrow_direction, robot_state)
+        state = RobotState(robot_state)
+        travelled = (math.hypot(state.x - held.entry_x, state.y - held.entry_y)
+                     if held.aligning else 0.0)
         previous = AlignmentState(bool(held.aligning), int(held.side),
-                                  math.nan if narrow_R is None else narrow_R)
+                                  math.nan if narrow_R is None else narrow_R, travelled)
         alignment = passage_alignment(
             self._params, obstacles, p_RG, goal_heading_R,
             translational_decision(self._params, obstacles.p_RQ, obstacles.radii, p_RG),
@@ -378,7 +381,8 @@ class FpmRotationalController(_FpmController):
                 status = ROTATION_HELD
             if status != OK:
                 omega = 0.0
-        theta = float(RobotState(self.robot_state_input.Eval(context)).theta)
+        robot = RobotState(self.robot_state_input.Eval(context))
+        theta = float(robot.theta)
         command = make_vector(RotationalCommand, omega=omega, phi_ori=decision.phi_ori,
                               target_heading=wrap_angle(theta + decision.phi_ori),
                               desired_heading=wrap_angle(theta + decision.heading))
@@ -387,12 +391,16 @@ class FpmRotationalController(_FpmController):
                                 scale=1.0 if omega == decision.omega else 0.0),
                     (decision.mu_goal, decision.mu_obstacle, decision.mu_mix, decision.h))
         state = alignment.state
+        held = AlignmentStatus(np.array(context.get_discrete_state(self._alignment).get_value()))
+        entry = ((held.entry_x, held.entry_y) if held.aligning and state.aligning
+                 else (float(robot.x), float(robot.y)))
         discrete_state.get_mutable_vector(self._alignment).SetFromVector(make_vector(
             AlignmentStatus, aligning=float(state.aligning), side=float(state.side),
             narrow_direction=(wrap_angle(theta + alignment.narrow_direction)
                               if math.isfinite(alignment.narrow_direction) else math.nan),
             target_heading=(math.nan if alignment.target_R is None
-                            else wrap_angle(theta + alignment.target_R)))[:])
+                            else wrap_angle(theta + alignment.target_R)),
+            entry_x=entry[0], entry_y=entry[1])[:])
         return EventStatus.Succeeded()
 
 

@@ -67,11 +67,13 @@ world [m] and the unit vector (world frame) from the robot toward the nearest
 geometry."""
 Closest = namedview("Closest", CLOSEST)
 
-ALIGNMENT_STATUS = ("aligning", "side", "narrow_direction", "target_heading")
+ALIGNMENT_STATUS = ("aligning", "side", "narrow_direction", "target_heading", "entry_x",
+                    "entry_y")
 """The rotational controller's passage alignment (:mod:`fpm_drake.fpm.passage`):
 1 while aligning, the committed side (+1 counter-clockwise, −1, 0), the
 narrow outline's best direction and the aligned target heading, world frame
-[rad] (NaN when there is none)."""
+[rad] (NaN when there is none), and where the robot was when the mode began
+[m]."""
 AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
 
 GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties")

@@ -216,8 +216,15 @@ class PassageParams:
     # [m] while aligned, a heading may come this far inside d_s before the mode
     # gives up. >= 0.
     slack: float = 0.1
-    # Candidate headings searched over the circle (72: every 5°). Integer >= 36.
+    # [m] the mode holds until the robot has moved this far since it began
+    # (a wavering narrow direction must not switch it on and off). >= 0.
+    min_travel: float = 0.5
+    # Candidate headings searched over the circle (72: every 5°; side-on to the
+    # direction exactly too). Integer >= 36.
     num_headings: int = 72
+    # [m] the passage at hand: what the capsule would meet moving this far
+    # along the direction (farther obstacles are left to later steps). > 0.
+    horizon: float = 2.5
 
     def __post_init__(self):
         self.validate()
@@ -229,6 +236,8 @@ class PassageParams:
         require_range(f"{prefix}.margin", self.margin, low=0.0, high=1.0)
         require_range(f"{prefix}.exit_margin", self.exit_margin, low=0.0, high=1.0)
         require_range(f"{prefix}.slack", self.slack, low=0.0, high=1.0)
+        require_range(f"{prefix}.min_travel", self.min_travel, low=0.0)
+        require_range(f"{prefix}.horizon", self.horizon, low=0.0, low_inclusive=False)
         require_integer(f"{prefix}.num_headings", self.num_headings, low=MIN_DIRECTIONS,
                         high=3600)
 

@@ -23,9 +23,13 @@ kept, not turned back) or the narrow outline's mixed grade beats the current
 capsule's best by ``enter_gain`` (the turn is worth it); it keeps one
 committed side (the sense of the turn from the usual heading), and it is left
 only when the capsule at the usual heading could take the passage again with
-``exit_margin`` to spare (the passage is behind it) or when no heading on the
-committed side passes any more. Only obstacles ahead of the capsule's path
-count (its swept half-strip), so obstacles already passed do not hold it.
+``exit_margin`` to spare (the passage is behind it) — not before the robot
+has moved ``min_travel`` since the mode began, so that a narrow direction that
+wavers between steps does not switch it on and off — or when no heading on
+the committed side passes any more. Only obstacles ahead of the capsule's path
+count (the region it sweeps over the next ``horizon`` metres), so obstacles
+already passed do not hold it, and the shallow notches of far ones (eq. 8)
+are left to later steps.
 """
 
 from __future__ import annotations
@@ -55,11 +59,13 @@ class AlignmentState:
             −1, committed on entry; 0 when not aligning.
         narrow_direction_R: the narrow outline's previous best direction in
             the current robot frame (NaN: none), for its hysteresis.
+        travelled: [m] how far the robot has moved since the mode began.
     """
 
     aligning: bool = False
     side: int = 0
     narrow_direction_R: float = math.nan
+    travelled: float = 0.0
 
 
 @dataclass
@@ -82,8 +88,11 @@ class AlignmentDecision:
     clearance_now: float
 
 
-def _candidate_headings(count: int) -> np.ndarray:
-    return direction_grid(max(count, 36))
+def _candidate_headings(count: int, direction: float) -> np.ndarray:
+    """``count`` headings round the circle, and exactly side-on to the direction
+    (the narrowest orientation, which a tight passage may need to the degree)."""
+    return np.concatenate([direction_grid(max(count, 36)),
+                           wrap_angle(direction + np.array([0.5, -0.5]) * math.pi)])
 
 
 def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_best: float,
@@ -121,11 +130,14 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
     exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
-    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction, exact_below=exact)[0])
+    reach = passage.horizon  # the passage at hand: what the robot meets within this
+    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction, travel=reach,
+                                exact_below=exact)[0])
     kept = AlignmentState(False, 0, direction)
     usual = float(swept_clearance(capsule, p_RQ, radii, [usual_heading_R], direction,
-                                  exact_below=exact)[0])
-    if usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
+                                  travel=reach, exact_below=exact)[0])
+    holding = state.aligning and state.travelled < passage.min_travel
+    if not holding and usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
         # The usual heading takes the passage (or it is behind): nothing to do.
         return AlignmentDecision(None, kept, direction, grade, now)
     if not state.aligning:
@@ -136,8 +148,9 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
         side, needed = 0, d_s
     else:
         side, needed = state.side, d_s - passage.slack
-    headings = _candidate_headings(passage.num_headings)
-    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction, exact_below=exact)
+    headings = _candidate_headings(passage.num_headings, direction)
+    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction, travel=reach,
+                                exact_below=exact)
     offset = wrap_angle(headings - usual_heading_R)
     allowed = clearance >= needed
     if side != 0:
@@ -155,5 +168,5 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     target = float(headings[k])
     if side == 0:
         side = 1 if offset[k] >= 0.0 else -1
-    return AlignmentDecision(target, AlignmentState(True, side, direction), direction, grade,
-                             now)
+    return AlignmentDecision(target, AlignmentState(True, side, direction, state.travelled),
+                             direction, grade, now)
