@@ -21,6 +21,8 @@ import itertools
 import json
 import math
 import multiprocessing
+import os
+import re
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,7 +30,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed
 
 from fpm_drake.fpm.parameters import METHODS
-from fpm_drake.fpm.validation import require_choice
+from fpm_drake.fpm.validation import ParameterError, require_choice
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
 from fpm_drake.metrics import wilson_interval
 from fpm_drake.scenario import (
@@ -113,17 +115,49 @@ def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
     path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
     suite = load_typed(Suite, path, kind="suite")
+    try:
+        check_suite(suite)
+    except ParameterError as error:
+        raise ScenarioError(f"{path}: {error}") from None
+    return suite
+
+
+def check_suite(suite: Suite) -> None:
+    """Raises ScenarioError unless the suite can be expanded: a safe name, a
+    mode, methods, entries of known families with seeds, no reserved
+    parameter, every required generator parameter given."""
     require_safe_name("name", suite.name)
     require_choice("mode", suite.mode, SIMULATION_MODES)
+    if not suite.methods:
+        raise ScenarioError("methods must list at least one of capsule, circle")
     for method in suite.methods:
         require_choice("methods[]", method, METHODS)
+    if not suite.entries:
+        raise ScenarioError("entries is empty: a suite needs at least one generator family")
     for i, entry in enumerate(suite.entries):
         require_choice(f"entries[{i}].family", entry.family, tuple(FAMILIES))
+        if not entry.seeds or any(isinstance(v, bool) or v < 0 for v in entry.seeds):
+            raise ScenarioError(f"entries[{i}].seeds must list integers >= 0 (got "
+                                f"{entry.seeds!r})")
+        given = set(entry.params) | set(entry.grid) | set(entry.options)
+        signature = inspect.signature(FAMILIES[entry.family]).parameters
+        missing = sorted(name for name, parameter in signature.items()
+                         if parameter.default is inspect.Parameter.empty
+                         and name not in given | RESERVED_PARAMETERS)
+        if missing:
+            raise ScenarioError(f"entries[{i}] ({entry.family}) needs {', '.join(missing)} in "
+                                f"params or grid")
+        unknown = sorted(given - set(signature))
+        if unknown:
+            raise ScenarioError(f"entries[{i}] ({entry.family}): unknown parameter(s) "
+                                f"{', '.join(unknown)}; allowed: {', '.join(signature)}")
+        for key, values in entry.grid.items():
+            if not values:
+                raise ScenarioError(f"entries[{i}].grid.{key} is empty")
         for group in ("params", "grid", "options"):
             for key in sorted(RESERVED_PARAMETERS & set(getattr(entry, group))):
                 raise ScenarioError(f"entries[{i}].{group}.{key}: the suite sets this "
                                     f"(use the entry's seeds, the suite's methods or mode)")
-    return suite
 
 
 def _typed(family: str, parameters: dict) -> dict:
@@ -146,15 +180,21 @@ def _typed(family: str, parameters: dict) -> dict:
 def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
     """Every run of the suite, in a fixed order. Run folders are absolute paths:
     Dask workers on other machines need a file system shared with this one."""
+    check_suite(suite)
     out_dir = Path(out_dir).resolve()
     tasks = []
-    for entry in suite.entries:
+    for i, entry in enumerate(suite.entries):
         keys = list(entry.grid)
         for values in itertools.product(*(entry.grid[k] for k in keys)):
             for seed in entry.seeds:
                 parameters = _typed(entry.family, {**entry.params, **dict(zip(keys, values)),
                                                    **entry.options})
-                base = generate(entry.family, seed=int(seed), mode=suite.mode, **parameters)
+                try:
+                    base = generate(entry.family, seed=int(seed), mode=suite.mode,
+                                    **parameters)
+                except (ParameterError, TypeError) as error:
+                    raise ScenarioError(f"entries[{i}] ({entry.family}, seed {seed}, "
+                                        f"{parameters}): {error}") from None
                 for method in suite.methods:
                     run_id = f"{base.name}__{method}"
                     tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
@@ -188,12 +228,13 @@ def run_task(task: RunTask) -> dict:
     """Runs one task (in whatever process) and writes its folder; returns its
     row. A run that raises becomes a row with outcome "error" and the message
     (and no summary.json, so a rerun tries it again)."""
-    from fpm_drake.export import write_run
+    from fpm_drake.export import staged_folder, write_run
     from fpm_drake.simulation import simulate
 
     try:
         result = simulate(task.scenario(), log_pmfs=False)
-        write_run(result, task.run_dir)
+        with staged_folder(task.run_dir) as staging:  # complete, or not there at all
+            write_run(result, staging)
     except Exception as error:  # noqa: BLE001 — one failed run must not lose the suite
         row = _row(task, {"outcome": "error"}, {"x": [], "y": []})
         row["error"] = f"{type(error).__name__}: {error}"
@@ -202,22 +243,53 @@ def run_task(task: RunTask) -> dict:
 
 
 def _finished_row(task: RunTask) -> dict | None:
-    from fpm_drake.export import SUMMARY_NAME, load_run
+    """The row of a run already done: its folder holds a readable run of the
+    same scenario (hash of the scenario, method and mode included). Anything
+    else — no folder, a corrupt or truncated file, another scenario or mode —
+    is run again."""
+    from fpm_drake.export import RunFolderError, load_run, read_summary, scenario_hash
 
-    if (Path(task.run_dir) / SUMMARY_NAME).is_file():
+    if not Path(task.run_dir).is_dir():
+        return None
+    try:
+        if read_summary(task.run_dir).get("scenario_sha256") != scenario_hash(task.scenario()):
+            return None
         run = load_run(task.run_dir)
-        return _row(task, run.summary, run.trajectory)
-    return None
+    except (RunFolderError, ScenarioError):
+        return None
+    return _row(task, run.summary, run.trajectory)
 
 
 def _execute_pool(tasks, workers: int, on_done):
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
         futures = {pool.submit(run_task, task): task for task in tasks}
         for future in as_completed(futures):
             on_done(future.result())
+    except BaseException:
+        # Ctrl-C (or any error): drop what has not started; the workers'
+        # half-done runs clean up their staged folders.
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+SCHEDULER_TIMEOUT = 5.0
+"""[s] how long to wait for a Dask scheduler to answer."""
+
+
+def scheduler_address(text: str) -> str:
+    """A Dask scheduler address ``tcp://host:port`` (``host:port`` accepted),
+    or ScenarioError."""
+    match = re.fullmatch(r"(?:(tcp|tls|inproc|ws|wss)://)?([A-Za-z0-9_.\-]+|\[[0-9a-fA-F:]+\])"
+                         r":(\d{1,5})", text)
+    if text == "local" or match is None or not 0 < int(match.group(3)) < 65536:
+        raise ScenarioError(f"--scheduler must be 'local' or a scheduler address "
+                            f"tcp://host:port (got {text!r})")
+    return text if match.group(1) else f"tcp://{text}"
 
 
 def _execute_dask(tasks, workers: int, scheduler: str, on_done):
@@ -229,7 +301,11 @@ def _execute_dask(tasks, workers: int, scheduler: str, on_done):
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     else:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler_address(scheduler), timeout=SCHEDULER_TIMEOUT)
+        except (OSError, TimeoutError) as error:
+            raise ScenarioError(f"--scheduler {scheduler}: no Dask scheduler answers there "
+                                f"within {SCHEDULER_TIMEOUT:g} s ({error})") from None
     try:
         futures = client.map(run_task, tasks, pure=False)
         for future in as_completed(futures):
@@ -264,12 +340,21 @@ def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str 
         progress: show a progress bar.
         serial: run in this process, one after the other (for comparisons).
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    from fpm_drake.export import check_writable, folder_lock
+
     if workers is None:
         workers = multiprocessing.cpu_count()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ScenarioError(f"workers must be an integer >= 1 (got {workers!r})")
+    if scheduler is not None and scheduler != "local":
+        scheduler_address(scheduler)
+    out = check_writable(out_dir)
+    with folder_lock(out):
+        return _run_suite(suite, out, workers, scheduler, progress, serial)
+
+
+def _run_suite(suite: Suite, out: Path, workers: int, scheduler, progress: bool,
+               serial: bool) -> BatchResult:
     tasks = expand_suite(suite, out)
     rows = {}
     for task in tasks:
@@ -310,10 +395,13 @@ def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str 
 
 
 def write_rows(path: Path, rows, columns) -> None:
-    with open(path, "w", newline="") as handle:
+    """A CSV table, written atomically (a temporary file renamed into place)."""
+    partial = path.with_name(path.name + ".partial")
+    with open(partial, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
+    os.replace(partial, path)
 
 
 def read_rows(path) -> list[dict]:

@@ -43,19 +43,22 @@ def cmd_decide(args) -> int:
     return 0
 
 
-def _print_summary(summary: dict, out_dir) -> None:
+def _print_summary(summary: dict, written) -> None:
     outcome = summary["outcome"].replace("_", " ")
     print(f"scenario {summary['scenario']} ({summary['method']}, {summary['mode']} mode): "
           f"{outcome} after {summary['sim_time_s']:.2f} s simulated "
           f"({summary['wall_time_s']:.2f} s wall, {summary['real_time_factor']:.0f}x real time)")
     if summary["reached_goal"]:
         print(f"  time to goal {summary['time_to_goal_s']:.2f} s")
+    elif summary.get("at_goal_position"):
+        print(f"  at the goal position ({summary['goal_distance_m']:.3f} m), heading "
+              f"{summary['goal_heading_error_rad']:+.3f} rad off the goal's")
     x, y, theta = summary["final_pose"]
     print(f"  path length {summary['path_length_m']:.2f} m, minimum clearance "
           f"{summary['min_clearance_m']:.3f} m, final pose ({x:.3f} m, {y:.3f} m, "
           f"{theta:+.3f} rad)")
-    if out_dir is not None:
-        print(f"  written to {out_dir}/")
+    for path in written:
+        print(f"  wrote {path}")
 
 
 def _progress_bar(duration: float):
@@ -72,62 +75,91 @@ def _progress_bar(duration: float):
     return bar, update
 
 
+def _finite(name: str, value, low: float = 0.0) -> None:
+    if value is not None and not (math.isfinite(value) and value > low):
+        raise ParameterError(f"{name} must be a finite number > {low:g} (got {value})")
+
+
 def cmd_simulate(args) -> int:
     from pathlib import Path
 
+    from fpm_drake.export import check_writable, folder_lock, staged_folder, write_run
     from fpm_drake.scenario import folder_inside, load_named_scenario
     from fpm_drake.simulation import scenario_for, simulate
     from fpm_drake.world import check_free_space
 
+    # Everything that can be checked is checked before simulating.
     scenario = load_named_scenario(args.scenario)
+    _finite("--duration", args.duration)
+    scenario = scenario_for(scenario, method=args.method, mode=args.mode,
+                            duration=args.duration)
     check_free_space(scenario)
-    if args.duration is not None and not args.duration > 0:
-        raise ParameterError(f"--duration must be > 0 (got {args.duration})")
     out_dir = Path(args.out) if args.out else folder_inside("out", scenario.name)
-    html_path = None if args.no_html else Path(args.html) if args.html else out_dir / "replay.html"
+    check_writable(out_dir.parent)
+    html_path = None
+    if args.html and not args.no_html:
+        html_path = Path(args.html)
+        if html_path.resolve() == out_dir.resolve() or \
+                html_path.resolve().parent == out_dir.resolve():
+            raise ParameterError(f"--html {html_path} lies in the run folder {out_dir}, whose "
+                                 f"files the run replaces; leave --html out (the replay goes "
+                                 f"to {out_dir / 'replay.html'}) or choose another folder")
+        if html_path.is_dir():
+            raise ParameterError(f"--html {html_path} is a folder; give a file name")
+        check_writable(html_path.parent)
     meshcat = None
     if args.meshcat:
         from fpm_drake.visualization import make_meshcat
 
         meshcat = make_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
-    duration = scenario_for(scenario, duration=args.duration).simulation.duration
-    bar, update = _progress_bar(duration)
-    try:
-        result = simulate(scenario, out_dir=out_dir, method=args.method, mode=args.mode,
-                          duration=args.duration, progress_callback=update, meshcat=meshcat,
-                          html_path=html_path)
-    finally:
-        bar.close()
-    if args.plot:
-        from fpm_drake.plotting import write_figures
+    with folder_lock(out_dir):
+        bar, update = _progress_bar(scenario.simulation.duration)
+        try:
+            result = simulate(scenario, progress_callback=update, meshcat=meshcat)
+        finally:
+            bar.close()
+        with staged_folder(out_dir) as staging:
+            write_run(result, staging)
+            if not args.no_html and html_path is None:
+                from fpm_drake.visualization import write_replay
 
-        write_figures(result, out_dir)
+                write_replay(result, staging / "replay.html")
+            if args.plot:
+                from fpm_drake.plotting import write_figures
+
+                write_figures(result, staging)
+            names = sorted(p.name for p in staging.iterdir())
+    written = [out_dir / name for name in names]
+    if html_path is not None:
+        from fpm_drake.visualization import write_replay
+
+        written.append(write_replay(result, html_path))
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
-        _print_summary(result.summary, out_dir)
-        if html_path is not None:
-            print(f"  replay: {html_path}")
+        _print_summary(result.summary, written)
     if meshcat is not None and sys.stdin.isatty():
-        input("The run is shown (and replayable) in Meshcat; press Enter to exit. ")
+        input("The run is shown in Meshcat; press Enter to exit. ")
     return 0
 
 
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from fpm_drake.export import load_run
+    from fpm_drake.export import check_writable, load_run
     from fpm_drake.plotting import COMPARISON_PNG, comparison_figure, pyplot, write_figures
 
     run_dir = Path(args.run)
-    if not (run_dir / "trajectory.csv").is_file():
+    _finite("--every", args.every)
+    if args.time is not None and not (math.isfinite(args.time) and args.time >= 0.0):
+        raise ParameterError(f"--time must be a finite number >= 0 (got {args.time})")
+    if not run_dir.is_dir() or not (run_dir / "trajectory.csv").is_file():
         raise FileNotFoundError(f"{run_dir} holds no exported run (no trajectory.csv)")
     result = load_run(run_dir)
     if result.scenario is None:
         raise FileNotFoundError(f"{run_dir} has no scenario.yaml: it cannot be redrawn")
-    if args.every is not None and not args.every > 0:
-        raise ParameterError(f"--every must be > 0 (got {args.every})")
+    check_writable(run_dir)
     written = write_figures(result, run_dir, every=args.every or 1.0, t=args.time)
     if args.compare:
         other = load_run(args.compare)
@@ -257,12 +289,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Runs a command. Every expected failure — bad input, an unreadable or
+    unwritable file, a folder in use, no Dask scheduler — is one line naming
+    the file or key, exit status 2; Ctrl-C is one line, exit status 130."""
+    from fpm_drake.export import RunFolderError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, FileNotFoundError) as error:
+    except (ParameterError, FileNotFoundError, RunFolderError) as error:
         print(f"fpm-drake: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("fpm-drake: interrupted; no unfinished run was kept", file=sys.stderr)
+        return 130
+    except OSError as error:  # a disk that filled up, a file that vanished, ...
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"fpm-drake: error: {where}{error.strerror or error}", file=sys.stderr)
         return 2
 
 

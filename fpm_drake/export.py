@@ -13,9 +13,14 @@ when logged, every PMF per control step (``pmf_t`` and ``(steps, N)`` arrays).
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import hashlib
 import json
 import os
+import shutil
+import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,10 +52,104 @@ SCENARIO_NAME = "scenario.yaml"
 """The scenario as run, so that plots can be redrawn without re-simulating."""
 
 
+class RunFolderError(OSError):
+    """A run folder cannot be written or read (one line naming it)."""
+
+
+def scenario_hash(scenario) -> str:
+    """SHA-256 of the scenario as Drake writes it: two runs with the same hash
+    ran the same scenario (method and mode included)."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return hashlib.sha256(yaml_dump_typed(scenario).encode()).hexdigest()
+
+
+def check_writable(folder) -> Path:
+    """Raises RunFolderError unless ``folder`` is (or can become) a writable
+    folder: not a file, under no file, on a writable disk. Creates it."""
+    folder = Path(folder)
+    for ancestor in [folder, *folder.parents]:
+        if ancestor.exists() and not ancestor.is_dir():
+            raise RunFolderError(f"{folder}: {ancestor} is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-", delete=True)
+        probe.close()
+    except OSError as error:
+        raise RunFolderError(f"{folder}: cannot be written ({error.strerror or error})") from None
+    return folder
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def folder_lock(folder):
+    """Holds ``<folder>.lock`` (beside the folder) for the block: a second run
+    into the same folder is refused while the first runs; a lock left by a
+    process that no longer exists is taken over."""
+    folder = Path(folder)
+    lock = folder.parent / f".{folder.name}.lock"
+    check_writable(folder.parent)
+    for _ in range(2):
+        try:
+            descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                holder = int(lock.read_text().strip() or 0)
+            except (OSError, ValueError):
+                holder = 0
+            if holder and holder != os.getpid() and _alive(holder):
+                raise RunFolderError(f"{folder} is in use by process {holder} (its lock: {lock})"
+                                     ) from None
+            lock.unlink(missing_ok=True)  # stale
+            continue
+        with os.fdopen(descriptor, "w") as handle:
+            handle.write(str(os.getpid()))
+        break
+    else:
+        raise RunFolderError(f"{folder}: its lock {lock} cannot be taken")
+    try:
+        yield folder
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def staged_folder(folder):
+    """A temporary folder beside ``folder`` to write a run into; on success it
+    replaces ``folder`` whole (old files do not survive a rerun), on an error
+    or Ctrl-C it is removed and ``folder`` is left as it was: no half-written
+    run ever sits where a finished one is expected."""
+    folder = Path(folder)
+    check_writable(folder.parent)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.partial-", dir=folder.parent))
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    old = None
+    if folder.exists():
+        old = folder.parent / f".{folder.name}.old-{os.getpid()}"
+        shutil.rmtree(old, ignore_errors=True)
+        os.replace(folder, old)
+    os.replace(staging, folder)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def write_run(result: RunResult, out_dir) -> Path:
-    """Writes trajectory.csv, trajectory.npz, scenario.yaml and, last and
-    atomically, summary.json into ``out_dir`` (created if needed): a run folder
-    with a summary.json is complete (batch resume relies on it)."""
+    """Writes trajectory.csv, trajectory.npz, scenario.yaml and, last,
+    summary.json into ``out_dir`` (created if needed). Callers that replace a
+    run write into a :func:`staged_folder`."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns = list(result.trajectory)
@@ -70,20 +169,47 @@ def write_run(result: RunResult, out_dir) -> Path:
     return out
 
 
+def read_summary(run_dir) -> dict:
+    """summary.json of a run folder; RunFolderError if missing or not JSON."""
+    path = Path(run_dir) / SUMMARY_NAME
+    try:
+        summary = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: no such file (not a finished run)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise RunFolderError(f"{path}: not a readable summary ({error})") from None
+    if not isinstance(summary, dict):
+        raise RunFolderError(f"{path}: not a summary (a JSON object is expected)")
+    return summary
+
+
 def load_run(run_dir) -> RunResult:
-    """Reads a run back: the CSV's columns, the NPZ's PMFs, the summary."""
+    """Reads a run back: the CSV's columns, the NPZ's PMFs, the summary. A
+    missing, truncated or corrupt file is a RunFolderError naming it."""
     run = Path(run_dir)
-    with open(run / CSV_NAME, newline="") as handle:
-        reader = csv.reader(handle)
-        columns = next(reader)
-        data = np.array([[float(v) for v in row] for row in reader]).reshape(-1, len(columns))
+    path = run / CSV_NAME
+    try:
+        with open(path, newline="") as handle:
+            reader = csv.reader(handle)
+            columns = next(reader)
+            values = [[float(v) for v in row] for row in reader]
+        if not values or any(len(row) != len(columns) for row in values):
+            raise ValueError("rows missing or of the wrong length")
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: no such file") from None
+    except (OSError, StopIteration, ValueError, UnicodeDecodeError) as error:
+        raise RunFolderError(f"{path}: truncated or corrupt ({error or 'empty'})") from None
+    data = np.array(values).reshape(-1, len(columns))
     trajectory = {name: data[:, i] for i, name in enumerate(columns)}
     pmfs = {}
     npz_path = run / NPZ_NAME
     if npz_path.exists():
-        with np.load(npz_path) as npz:
-            pmfs = {k: npz[k] for k in npz.files if k not in trajectory}
-    summary = json.loads((run / SUMMARY_NAME).read_text())
+        try:
+            with np.load(npz_path) as npz:
+                pmfs = {k: npz[k] for k in npz.files if k not in trajectory}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+            raise RunFolderError(f"{npz_path}: truncated or corrupt ({error})") from None
+    summary = read_summary(run)
     scenario = None
     if (run / SCENARIO_NAME).exists():
         from fpm_drake.scenario import load_scenario

@@ -45,7 +45,7 @@ from fpm_drake.fpm.planar_scene import (
     overlapping_obstacles,
     robot_to_world,
 )
-from fpm_drake.fpm.validation import ParameterError, require_choice, require_finite, require_range
+from fpm_drake.fpm.validation import ParameterError, require_choice, require_range
 
 
 class ScenarioError(ParameterError):
@@ -76,10 +76,30 @@ def folder_inside(root, name: str, where: str = "name") -> Path:
     return folder
 
 
+WORLD_LIMIT = 1e4
+"""[m] every coordinate lies within ±this (10 km): farther, the maps and the
+metrics' grids would not fit in memory."""
+SIZE_LIMIT = 1e3
+"""[m] the largest obstacle size."""
+DURATION_LIMIT = 86400.0
+"""[s] the longest run (a day of simulated time)."""
+SPEED_LIMIT = 100.0
+"""[m/s] the fastest a moving obstacle may be."""
+
+
+def require_coordinate(name: str, value) -> None:
+    require_range(name, value, low=-WORLD_LIMIT, high=WORLD_LIMIT)
+
+
+def require_size(name: str, value) -> None:
+    require_range(name, value, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+
+
 def _require_point(name: str, value) -> None:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {value!r})")
-    require_finite(name, value)
+    for axis, coordinate in zip("xy", value):
+        require_coordinate(f"{name}.{axis}", coordinate)
 
 
 @dataclass
@@ -94,8 +114,9 @@ class Pose2d:
     theta: float = 0.0
 
     def validate(self, prefix: str) -> None:
-        for key in ("x", "y", "theta"):
-            require_range(f"{prefix}.{key}", getattr(self, key))
+        require_coordinate(f"{prefix}.x", self.x)
+        require_coordinate(f"{prefix}.y", self.y)
+        require_range(f"{prefix}.theta", self.theta)
 
     def as_array(self) -> np.ndarray:
         return np.array([self.x, self.y, self.theta])
@@ -119,10 +140,10 @@ class CylinderSpec:
     height: float = 1.0
 
     def validate(self, prefix: str) -> None:
-        require_range(f"{prefix}.x", self.x)
-        require_range(f"{prefix}.y", self.y)
-        require_range(f"{prefix}.radius", self.radius, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+        require_coordinate(f"{prefix}.x", self.x)
+        require_coordinate(f"{prefix}.y", self.y)
+        require_size(f"{prefix}.radius", self.radius)
+        require_size(f"{prefix}.height", self.height)
 
 
 @dataclass
@@ -147,10 +168,11 @@ class BoxSpec:
     height: float = 1.0
 
     def validate(self, prefix: str) -> None:
-        for key in ("x", "y", "yaw"):
-            require_range(f"{prefix}.{key}", getattr(self, key))
+        require_coordinate(f"{prefix}.x", self.x)
+        require_coordinate(f"{prefix}.y", self.y)
+        require_range(f"{prefix}.yaw", self.yaw)
         for key in ("length", "width", "height"):
-            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
+            require_size(f"{prefix}.{key}", getattr(self, key))
 
 
 @dataclass
@@ -175,8 +197,8 @@ class WallSpec:
         _require_point(f"{prefix}.end", self.end)
         if math.dist(self.start, self.end) <= 0.0:
             raise ScenarioError(f"{prefix}: start and end must differ (a wall of length > 0)")
-        require_range(f"{prefix}.thickness", self.thickness, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+        require_size(f"{prefix}.thickness", self.thickness)
+        require_size(f"{prefix}.height", self.height)
 
     def as_box(self) -> BoxSpec:
         (x0, y0), (x1, y1) = self.start, self.end
@@ -211,13 +233,19 @@ class MovingCylinderSpec:
     loop: bool = True
 
     def validate(self, prefix: str) -> None:
-        require_range(f"{prefix}.radius", self.radius, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.height", self.height, low=0.0, low_inclusive=False)
+        require_size(f"{prefix}.radius", self.radius)
+        require_size(f"{prefix}.height", self.height)
         _require_point(f"{prefix}.start", self.start)
-        _require_point(f"{prefix}.velocity", self.velocity)
+        if not isinstance(self.velocity, (list, tuple)) or len(self.velocity) != 2:
+            raise ScenarioError(f"{prefix}.velocity must be a list [vx, vy] of two numbers "
+                                f"(got {self.velocity!r})")
+        for axis, value in zip("xy", self.velocity):
+            require_range(f"{prefix}.velocity.{axis}", value, low=-SPEED_LIMIT,
+                          high=SPEED_LIMIT)
         for i, point in enumerate(self.waypoints):
             _require_point(f"{prefix}.waypoints[{i}]", point)
-        require_range(f"{prefix}.speed", self.speed, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.speed", self.speed, low=0.0, low_inclusive=False,
+                      high=SPEED_LIMIT)
         require_choice(f"{prefix}.loop", self.loop, (True, False))
 
     def position(self, t) -> np.ndarray:
@@ -363,8 +391,9 @@ class GoalSpec:
     heading_tolerance: float = 0.05
 
     def validate(self, prefix: str = "goal") -> None:
-        for key in ("x", "y", "theta"):
-            require_range(f"{prefix}.{key}", getattr(self, key))
+        require_coordinate(f"{prefix}.x", self.x)
+        require_coordinate(f"{prefix}.y", self.y)
+        require_range(f"{prefix}.theta", self.theta)
         require_range(f"{prefix}.position_tolerance", self.position_tolerance, low=0.0,
                       low_inclusive=False)
         require_range(f"{prefix}.heading_tolerance", self.heading_tolerance, low=0.0,
@@ -568,7 +597,9 @@ class Scenario:
         for i, waypoint in enumerate(self.patrol):
             if not isinstance(waypoint, (list, tuple)) or len(waypoint) != 3:
                 raise ScenarioError(f"patrol[{i}] must be [x, y, theta] (got {waypoint!r})")
-            require_finite(f"patrol[{i}]", waypoint)
+            require_coordinate(f"patrol[{i}].x", waypoint[0])
+            require_coordinate(f"patrol[{i}].y", waypoint[1])
+            require_range(f"patrol[{i}].theta", waypoint[2])
         names = self.robot_names()
         duplicated = sorted({n for n in names if names.count(n) > 1})
         if duplicated:
@@ -589,6 +620,22 @@ class Scenario:
         require_choice("plant_config.discrete_contact_approximation",
                        self.plant_config.discrete_contact_approximation,
                        CONTACT_APPROXIMATIONS)
+        require_range("simulation.duration", self.simulation.duration, low=period,
+                      high=DURATION_LIMIT)
+        require_range("simulation.log_period", self.simulation.log_period, low=0.0,
+                      low_inclusive=False, high=self.simulation.duration)
+        sensing_range = self.controller.translational.sensing_range
+        for where, capsule in [("robot.capsule", self.robot.capsule)] + [
+                (f"other_robots[{i}].capsule", o.capsule)
+                for i, o in enumerate(self.other_robots)]:
+            if capsule is not None:
+                reach = capsule.radius + max(capsule.left, capsule.right)
+                if reach >= sensing_range:
+                    raise ScenarioError(
+                        f"{where} reaches {reach:g} m from the centre, beyond "
+                        f"controller.translational.sensing_range = {sensing_range:g} m: "
+                        f"the robot could not sense past its own body; make the capsule "
+                        f"smaller or the range larger")
         return self
 
     def time_step(self) -> float:

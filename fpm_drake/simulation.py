@@ -32,7 +32,7 @@ from fpm_drake.controllers import (
     OmniWheelInverseKinematics,
     goal_reached,
 )
-from fpm_drake.export import RunResult
+from fpm_drake.export import RunResult, scenario_hash
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -150,7 +150,7 @@ class RobotControllers:
 
 
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
-                     log_pmfs: bool = True, meshcat=None, record: bool = False) -> ClosedLoop:
+                     log_pmfs: bool = True, meshcat=None) -> ClosedLoop:
     """Builds the closed loop for ``scenario`` as a Diagram named ``closed_loop``.
 
     Args:
@@ -159,8 +159,9 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         mode: "plant" or "kinematic" (default: the scenario's).
         log_pmfs: also log every PMF at the control rate (for the decision
             figures); off for batch runs.
-        meshcat: a Meshcat to draw the run in (see :mod:`fpm_drake.visualization`).
-        record: record the drawing into Meshcat's animation (for an offline replay).
+        meshcat: a Meshcat to draw the run in live (see
+            :mod:`fpm_drake.visualization`; the offline replay is built from
+            the log after the run, :func:`fpm_drake.visualization.write_replay`).
     """
     scenario = scenario_for(scenario, method=method, mode=mode)
     builder = DiagramBuilder()
@@ -192,7 +193,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         visualizer = add_meshcat_visualization(
             builder, world_system.GetOutputPort("query_object"), state,
             robot.translational.command_output, robot.rotational.command_output,
-            params.capsule, meshcat, recording=record)
+            params.capsule, meshcat)
 
     # Export the ports.
     builder.ExportOutput(state, "robot_state")
@@ -499,27 +500,34 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
     return trajectory, pmfs
 
 
+def goal_errors(robot_state, goal_spec) -> dict:
+    """How far the final pose is from the goal: distance [m], heading error
+    [rad] and whether the robot stands at the goal *position* (within its
+    tolerance) — a run can end "stuck" there, held off the goal heading."""
+    state = RobotState(robot_state)
+    distance = math.hypot(goal_spec.x - state.x, goal_spec.y - state.y)
+    return {"goal_distance_m": float(distance),
+            "goal_heading_error_rad": float(wrap_angle(goal_spec.theta - float(state.theta))),
+            "at_goal_position": bool(distance <= goal_spec.position_tolerance)}
+
+
 def path_length(x, y) -> float:
     return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
 
 
-def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = False
-                    ) -> RunResult:
+def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
     """Simulates a built closed loop until the monitor stops it or time runs out.
 
     Args:
         loop: from :func:`make_closed_loop`.
         progress_callback: called as ``f(t, duration)`` about every simulated
             second (e.g. to drive a progress bar).
-        record: record the Meshcat drawing (the loop must have a visualizer).
     """
     scenario = loop.scenario
     duration = scenario.simulation.duration
     simulator = Simulator(loop.diagram)
     monitor = RunMonitor(loop)
     simulator.set_monitor(monitor)
-    if loop.visualizer is not None and record:
-        loop.visualizer.StartRecording()
     start = time.perf_counter()
     simulator.Initialize()
     t = 0.0
@@ -532,9 +540,6 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
             break
     wall_time = time.perf_counter() - start
     root_context = simulator.get_context()
-    if loop.visualizer is not None and record:
-        loop.visualizer.StopRecording()
-        loop.visualizer.PublishRecording()
     # One last log sample at the final time, so the trajectory ends where the run did.
     loop.diagram.ForcedPublish(root_context)
     trajectory, pmfs = _collect(loop, root_context)
@@ -542,6 +547,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
     final = loop.diagram.GetOutputPort("robot_state").Eval(root_context)
     summary = {
         "scenario": scenario.name,
+        "scenario_sha256": scenario_hash(scenario),
         "method": scenario.method,
         "mode": scenario.simulation.mode,
         "outcome": monitor.outcome,
@@ -557,6 +563,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None, record: bool = Fal
         "min_clearance_m": monitor.min_clearance,
         "final_pose": [float(final[0]), float(final[1]), float(final[2])],
         "goal": scenario.goal.as_array().tolist(),
+        **goal_errors(final, scenario.goal),
         "time_step_s": scenario.time_step(),
         "control_period_s": scenario.controller.control_period,
         "capsule": dataclasses.asdict(loop.params.capsule),
@@ -592,29 +599,24 @@ def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None
     Args:
         scenario: a :class:`fpm_drake.scenario.Scenario`.
         out_dir: folder for trajectory.csv, trajectory.npz, summary.json and
-            scenario.yaml (see :func:`fpm_drake.export.write_run`).
+            scenario.yaml (:func:`fpm_drake.export.write_run`; the command
+            line writes into a staged folder instead, see ``fpm_drake.cli``).
         method, mode, duration: override the scenario's.
         log_pmfs: log every PMF (for the decision figure).
         progress_callback: ``f(t, duration)``, about once per simulated second.
         meshcat: show the run live in this Meshcat.
-        html_path: record the run and write Meshcat's self-contained replay page
-            there (a localhost-only Meshcat is started if none is given).
+        html_path: write the offline replay page there, built from the log
+            after the run (:func:`fpm_drake.visualization.write_replay`).
     """
-    if html_path is not None and meshcat is None:
-        from fpm_drake.visualization import make_meshcat
-
-        meshcat = make_meshcat()
-    record = html_path is not None
     loop = make_closed_loop(scenario_for(scenario, method=method, mode=mode, duration=duration),
-                            log_pmfs=log_pmfs, meshcat=meshcat, record=record)
-    result = run_closed_loop(loop, progress_callback=progress_callback, record=record)
+                            log_pmfs=log_pmfs, meshcat=meshcat)
+    result = run_closed_loop(loop, progress_callback=progress_callback)
     if out_dir is not None:
         from fpm_drake.export import write_run
 
         write_run(result, out_dir)
     if html_path is not None:
-        from pathlib import Path
+        from fpm_drake.visualization import write_replay
 
-        Path(html_path).parent.mkdir(parents=True, exist_ok=True)
-        Path(html_path).write_text(meshcat.StaticHtml())
+        write_replay(result, html_path)
     return result

@@ -394,6 +394,11 @@ class KinematicOmniBase(LeafSystem):
             "robot_state", 6, self._calc_robot_state)
         self.positions_output = self.DeclareStateOutputPort("positions", self._state)
 
+    def set_pose(self, context, pose, wheel_angles) -> None:
+        """Sets the base's state in ``context``: pose (x, y, θ), four wheel angles."""
+        context.get_mutable_discrete_state(self._state).SetFromVector(
+            np.concatenate([np.asarray(pose, float), np.asarray(wheel_angles, float)]))
+
     def _update(self, context, discrete_state):
         state = context.get_discrete_state(self._state).get_value()
         motors = self.wheel_speeds_input.Eval(context)

@@ -62,7 +62,7 @@ def test_simulate_overrides_and_errors(tmp_path):
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["method"] == "circle" and summary["sim_time_s"] <= 5.0 + 1e-9
     bad = run_cli("simulate", "--duration", "-3", "--out", str(tmp_path / "bad"))
-    assert bad.returncode == 2 and "--duration must be > 0" in bad.stderr
+    assert bad.returncode == 2 and "--duration must be a finite number > 0" in bad.stderr
     assert "Traceback" not in bad.stderr
 
 
