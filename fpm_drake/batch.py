@@ -292,6 +292,17 @@ def scheduler_address(text: str) -> str:
     return text if match.group(1) else f"tcp://{text}"
 
 
+def _connect(scheduler: str):
+    """A Dask client of the scheduler at ``scheduler``, or ScenarioError."""
+    from dask.distributed import Client
+
+    try:
+        return Client(scheduler_address(scheduler), timeout=SCHEDULER_TIMEOUT)
+    except (OSError, TimeoutError) as error:
+        raise ScenarioError(f"--scheduler {scheduler}: no Dask scheduler answers there "
+                            f"within {SCHEDULER_TIMEOUT:g} s ({error})") from None
+
+
 def _execute_dask(tasks, workers: int, scheduler: str, on_done):
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -301,11 +312,7 @@ def _execute_dask(tasks, workers: int, scheduler: str, on_done):
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     else:
-        try:
-            client = Client(scheduler_address(scheduler), timeout=SCHEDULER_TIMEOUT)
-        except (OSError, TimeoutError) as error:
-            raise ScenarioError(f"--scheduler {scheduler}: no Dask scheduler answers there "
-                                f"within {SCHEDULER_TIMEOUT:g} s ({error})") from None
+        client = _connect(scheduler)
     try:
         futures = client.map(run_task, tasks, pure=False)
         for future in as_completed(futures):
@@ -347,7 +354,7 @@ def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ScenarioError(f"workers must be an integer >= 1 (got {workers!r})")
     if scheduler is not None and scheduler != "local":
-        scheduler_address(scheduler)
+        _connect(scheduler).close()  # fails early, before any run or progress bar
     out = check_writable(out_dir)
     with folder_lock(out):
         return _run_suite(suite, out, workers, scheduler, progress, serial)

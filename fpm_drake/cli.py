@@ -83,7 +83,13 @@ def _finite(name: str, value, low: float = 0.0) -> None:
 def cmd_simulate(args) -> int:
     from pathlib import Path
 
-    from fpm_drake.export import check_writable, folder_lock, staged_folder, write_run
+    from fpm_drake.export import (
+        check_run_folder,
+        check_writable,
+        folder_lock,
+        staged_folder,
+        write_run,
+    )
     from fpm_drake.scenario import folder_inside, load_named_scenario
     from fpm_drake.simulation import scenario_for, simulate
     from fpm_drake.world import check_free_space
@@ -94,8 +100,8 @@ def cmd_simulate(args) -> int:
     scenario = scenario_for(scenario, method=args.method, mode=args.mode,
                             duration=args.duration)
     check_free_space(scenario)
-    out_dir = Path(args.out) if args.out else folder_inside("out", scenario.name)
-    check_writable(out_dir.parent)
+    out_dir = check_run_folder(Path(args.out) if args.out else
+                               folder_inside("out", scenario.name))
     html_path = None
     if args.html and not args.no_html:
         html_path = Path(args.html)

@@ -80,6 +80,21 @@ def check_writable(folder) -> Path:
     return folder
 
 
+def check_run_folder(folder) -> Path:
+    """Raises RunFolderError unless a run can be written to ``folder``: a
+    folder or nothing there (never a file, never under one), on a writable
+    disk."""
+    folder = Path(folder)
+    for ancestor in [folder, *folder.parents]:
+        if ancestor.exists() and not ancestor.is_dir():
+            raise RunFolderError(f"{folder}: {ancestor} is a file, not a folder")
+    try:
+        check_writable(folder.parent)
+    except RunFolderError as error:
+        raise RunFolderError(f"{folder}: cannot be written there ({error})") from None
+    return folder
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -128,8 +143,7 @@ def staged_folder(folder):
     replaces ``folder`` whole (old files do not survive a rerun), on an error
     or Ctrl-C it is removed and ``folder`` is left as it was: no half-written
     run ever sits where a finished one is expected."""
-    folder = Path(folder)
-    check_writable(folder.parent)
+    folder = check_run_folder(folder)
     staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.partial-", dir=folder.parent))
     try:
         yield staging

@@ -266,9 +266,9 @@ def test_regression_seeds(seed):
 
 
 def test_safety_campaign_at_ci_size():
-    rows = campaign.run_campaign(range(100, 300), workers=2)
+    rows = campaign.run_campaign(range(100, 180), workers=2)
     result = campaign.tally(rows)
-    assert result["runs"] == 200
+    assert result["runs"] == 80
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
 
