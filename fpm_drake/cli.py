@@ -305,7 +305,7 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except (ParameterError, FileNotFoundError, RunFolderError) as error:
-        print(f"fpm-drake: error: {error}", file=sys.stderr)
+        print(f"fpm-drake: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("fpm-drake: interrupted; no unfinished run was kept", file=sys.stderr)

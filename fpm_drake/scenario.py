@@ -820,7 +820,8 @@ def check_keys(data, schema, path: str) -> None:
         if not isinstance(data, dict):
             raise ScenarioError(f"{path} must be a mapping (got {data!r})")
         for key, item in data.items():
-            check_keys(item, args[1], f"{path}.{key}")
+            shown = key if isinstance(key, str) and key.isprintable() else repr(key)
+            check_keys(item, args[1], f"{path}.{shown}")
         return
     if schema is bool:
         if not isinstance(data, bool):
@@ -842,7 +843,8 @@ def check_keys(data, schema, path: str) -> None:
             raise ScenarioError(f"{path or 'scenario'} must be a mapping of "
                                 f"{', '.join(fields)} (got {data!r})")
         for key, value in data.items():
-            where = f"{path}.{key}" if path else str(key)
+            shown = key if isinstance(key, str) and key.isprintable() else repr(key)
+            where = f"{path}.{shown}" if path else shown
             if key not in fields:
                 raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
                                     f"{', '.join(fields)}")
