@@ -15,6 +15,7 @@ from fpm_drake.fpm.validation import ParameterError
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
 DEFAULT_SIMULATE_SCENARIO = "paper_gap_method_2"
+DEFAULT_DIAGRAM_SCENARIO = "doorway"
 
 
 def _print_decision(scenario, summary: dict) -> None:
@@ -287,7 +288,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     diagram = commands.add_parser(
         "diagram", help="the closed-loop block diagram as Graphviz (and SVG if dot exists)")
-    diagram.add_argument("scenario", nargs="?", default=DEFAULT_SIMULATE_SCENARIO)
+    diagram.add_argument("scenario", nargs="?", default=DEFAULT_DIAGRAM_SCENARIO,
+                         help="scenario file or built-in name (default: %(default)s, the full "
+                              "capability)")
     diagram.add_argument("--out", default="diagrams/closed_loop",
                          help="path without suffix (default: %(default)s)")
     diagram.set_defaults(func=cmd_diagram)

@@ -38,8 +38,6 @@ from fpm_drake.signals import (
     ACTUATOR_STATUS,
     GOAL,
     ROBOT_STATE,
-    ROTATIONAL_COMMAND,
-    TRANSLATIONAL_COMMAND,
     TWIST,
     WHEEL_SPEEDS,
     ActuatorStatus,
@@ -143,385 +141,283 @@ def _declare_step_timing(system):
         prerequisites_of_calc={system.nothing_ticket()})
 
 
-class _FpmController(LeafSystem):
-    """What both FPM controllers share: the inputs ``range_scan``,
-    ``robot_state`` and ``goal``; a held ``command``, a held ``safety``
-    status and held PMFs on the direction grid (grade 1 — nothing blocked —
-    until the first decision), all as state output ports; a periodic update
-    at the control rate and an initialization event that decides at t = 0."""
-
-    def __init__(self, params: FpmParams, command_view, initial_command, pmf_names):
-        super().__init__()
-        self._params = params
-        self._command_view = command_view
-        n = params.num_directions
-        self.scan_input = _declare_scan_input(self, n)
-        self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
-        self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
-        self._command = self.DeclareDiscreteState(initial_command[:])
-        self._safety = self.DeclareDiscreteState(
-            make_vector(SafetyStatus, status=float(OK), scale=1.0)[:])
-        self._pmfs = [self.DeclareDiscreteState(np.ones(n)) for _ in pmf_names]
-        self._timing = _declare_step_timing(self)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.command_output = self.DeclareStateOutputPort("command", self._command)
-        for name, index in zip(pmf_names, self._pmfs):
-            setattr(self, f"{name}_output", self.DeclareStateOutputPort(name, index))
-        self.safety_output = self.DeclareStateOutputPort("safety", self._safety)
-
-    @property
-    def params(self) -> FpmParams:
-        return self._params
-
-    def step_durations(self, context) -> list:
-        """The wall time of every decision made so far in ``context`` (this
-        system's context) [s]."""
-        return self._timing.Eval(context).durations
-
-    def _held_command(self, context):
-        return self._command_view(np.array(context.get_discrete_state(self._command).get_value()))
-
-    @staticmethod
-    def _in_robot_frame(angle_W: float, robot_state) -> float | None:
-        """A world-frame angle in the current robot frame, or None if it is NaN
-        (no previous decision, for the hysteresis)."""
-        return None if math.isnan(angle_W) else wrap_angle(
-            float(angle_W) - float(RobotState(robot_state).theta))
-
-    def _inputs_invalid(self, context, discrete_state) -> bool:
-        """With a NaN or infinite pose or goal nothing can be decided: hold the
-        robot (zero speeds, status STOPPED_INVALID_INPUT) and return True."""
-        if np.all(np.isfinite(self.robot_state_input.Eval(context))) and np.all(
-                np.isfinite(self.goal_input.Eval(context))):
-            return False
-        command = self._held_command(context)
-        self._stop(command)
-        discrete_state.get_mutable_vector(self._command).SetFromVector(command[:])
-        discrete_state.get_mutable_vector(self._safety).SetFromVector(
-            make_vector(SafetyStatus, status=float(STOPPED_INVALID_INPUT), scale=0.0)[:])
-        return True
-
-    def _timed_decision(self, context):
-        start = time.perf_counter()
-        decision = self.decide(context)
-        self._timing.Eval(context).durations.append(time.perf_counter() - start)
-        return decision
-
-    def _write(self, discrete_state, command, safety, pmfs) -> None:
-        discrete_state.get_mutable_vector(self._command).SetFromVector(command[:])
-        discrete_state.get_mutable_vector(self._safety).SetFromVector(safety[:])
-        for index, values in zip(self._pmfs, pmfs):
-            discrete_state.get_mutable_vector(index).SetFromVector(values)
-
-
-class FpmTranslationalController(_FpmController):
-    """Translational FPM (eqs. 4–15) at the control rate.
-
-    .. pydrake_system::
-
-        name: FpmTranslationalController
-        input_ports:
-        - range_scan
-        - robot_state
-        - goal
-        - obstacles
-        output_ports:
-        - command
-        - mu_goal
-        - mu_obstacle
-        - mu_mix
-        - safety
-
-    The commanded velocity is eq. (15)'s, scaled by the safety governor
-    (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
-    stops the robot); ``v_out`` stays eq. (15)'s value.
-
-    ``obstacles`` is a DetectedObstacles (robot frame), ``range_scan`` a
-    RangeScan, ``robot_state`` a :data:`fpm_drake.signals.ROBOT_STATE` and
-    ``goal`` a :data:`fpm_drake.signals.GOAL` vector. Held outputs:
-    ``command`` (:data:`fpm_drake.signals.TRANSLATIONAL_COMMAND`);
-    ``mu_goal``, ``mu_obstacle``, ``mu_mix`` — μ_g^t, μ_o^t, μ_mix^t on the
-    direction grid (paper Figs. 7 and 12 for any step); ``safety``
-    (:data:`fpm_drake.signals.SAFETY_STATUS`).
-    """
-
-    def __init__(self, params: FpmParams):
-        initial = make_vector(TranslationalCommand)
-        initial.direction = math.nan  # no previous decision
-        super().__init__(params, TranslationalCommand, initial,
-                         ("mu_goal", "mu_obstacle", "mu_mix"))
-        self.obstacles_input = self.DeclareAbstractInputPort(
-            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
-
-    def decide(self, context):
-        """The decision for the current inputs (used by the update)."""
-        obstacles = self.obstacles_input.Eval(context)
-        robot_state = self.robot_state_input.Eval(context)
-        p_RG, _ = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
-        previous_R = self._in_robot_frame(self._held_command(context).direction, robot_state)
-        return translational_decision(self._params, obstacles.p_RQ, obstacles.radii, p_RG,
-                                      previous_R)
-
-    @staticmethod
-    def _stop(command) -> None:
-        command.v_x = command.v_y = 0.0
-
-    def _update(self, context, discrete_state):
-        if self._inputs_invalid(context, discrete_state):
-            return EventStatus.Succeeded()
-        decision = self._timed_decision(context)
-        v_x, v_y = decision.velocity_R
-        scale, status = 1.0, OK
-        safety = self._params.safety
-        if safety.enabled:
-            scan = self.scan_input.Eval(context)
-            status = sensor_fault(scan.stamp, scan.valid_fraction, context.get_time(), safety)
-            if status == OK:
-                scale, status = translation_scale(self._params.capsule, scan.ranges,
-                                                  decision.phi_out, safety)
-            else:
-                scale = 0.0
-        theta = float(RobotState(self.robot_state_input.Eval(context)).theta)
-        command = make_vector(TranslationalCommand, v_x=scale * v_x, v_y=scale * v_y,
-                              phi_out=decision.phi_out, v_out=decision.v_out,
-                              direction=wrap_angle(theta + decision.phi_out))
-        self._write(discrete_state, command,
-                    make_vector(SafetyStatus, status=float(status), scale=scale),
-                    (decision.mu_goal, decision.mu_obstacle, decision.mu_mix))
-        return EventStatus.Succeeded()
-
-
-class FpmRotationalController(_FpmController):
-    """Rotational FPM (eqs. 16–20) with passage alignment (ours) at the control rate.
-
-    .. pydrake_system::
-
-        name: FpmRotationalController
-        input_ports:
-        - range_scan
-        - robot_state
-        - goal
-        - obstacles
-        output_ports:
-        - command
-        - mu_goal
-        - mu_obstacle
-        - mu_mix
-        - h
-        - safety
-        - alignment
-
-    ``range_scan``'s ranges are the profile d(ψ); ``obstacles`` (the same
-    detections as the translational controller's) feed passage alignment
-    (:func:`fpm_drake.fpm.decision.passage_alignment`), whose target heading,
-    while it is on, replaces the usual desired heading. Held outputs:
-    ``command`` (:data:`fpm_drake.signals.ROTATIONAL_COMMAND`); ``mu_goal``,
-    ``mu_obstacle``, ``mu_mix`` and ``h`` on the grid (paper Fig. 9);
-    ``safety`` (:data:`fpm_drake.signals.SAFETY_STATUS`): ω is held at 0 on a
-    stale or blind scan or when turning would sweep the capsule into something
-    (:func:`fpm_drake.fpm.safety.rotation_allowed`); ``alignment``
-    (:data:`fpm_drake.signals.ALIGNMENT_STATUS`), whose mode and committed side
-    are the alignment's state.
-
-    The previous target heading (world frame) is kept in the state for the
-    hysteresis of :func:`fpm_drake.fpm.rotational.choose_orientation_index`.
-    With rotation disabled (Method I) ω stays 0.
-    """
-
-    def __init__(self, params: FpmParams):
-        initial = make_vector(RotationalCommand)
-        initial.target_heading = math.nan  # no previous target
-        super().__init__(params, RotationalCommand, initial,
-                         ("mu_goal", "mu_obstacle", "mu_mix", "h"))
-        self.obstacles_input = self.DeclareAbstractInputPort(
-            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
-        self._alignment = self.DeclareDiscreteState(make_vector(
-            AlignmentStatus, narrow_direction=math.nan, target_heading=math.nan)[:])
-        self.alignment_output = self.DeclareStateOutputPort("alignment", self._alignment)
-
-    def decide(self, context):
-        """(rotational decision, alignment decision) for the current inputs."""
-        robot_state = self.robot_state_input.Eval(context)
-        obstacles = self.obstacles_input.Eval(context)
-        p_RG, goal_heading_R = goal_in_robot_frame(robot_state, self.goal_input.Eval(context))
-        held = AlignmentStatus(np.array(context.get_discrete_state(self._alignment).get_value()))
-        narrow_R = self._in_robot_frame(held.narrow_direction, robot_state)
-        state = RobotState(robot_state)
-        travelled = (math.hypot(state.x - held.entry_x, state.y - held.entry_y)
-                     if held.aligning else 0.0)
-        previous = AlignmentState(bool(held.aligning), int(held.side),
-                                  math.nan if narrow_R is None else narrow_R, travelled)
-        alignment = passage_alignment(
-            self._params, obstacles, p_RG, goal_heading_R,
-            translational_decision(self._params, obstacles.p_RQ, obstacles.radii, p_RG),
-            previous)
-        previous_R = self._in_robot_frame(self._held_command(context).target_heading,
-                                          robot_state)
-        rotational = rotational_decision(self._params, self.scan_input.Eval(context).ranges,
-                                         p_RG, goal_heading_R, previous_R, alignment.target_R)
-        return rotational, alignment
-
-    @staticmethod
-    def _stop(command) -> None:
-        command.omega = 0.0
-
-    def _update(self, context, discrete_state):
-        if self._inputs_invalid(context, discrete_state):
-            return EventStatus.Succeeded()
-        decision, alignment = self._timed_decision(context)
-        omega, status = decision.omega, OK
-        safety = self._params.safety
-        if safety.enabled and omega != 0.0:
-            scan = self.scan_input.Eval(context)
-            status = sensor_fault(scan.stamp, scan.valid_fraction, context.get_time(), safety)
-            if status == OK and not rotation_allowed(self._params.capsule, scan.ranges,
-                                                     omega * self._params.control_period,
-                                                     safety):
-                status = ROTATION_HELD
-            if status != OK:
-                omega = 0.0
-        robot = RobotState(self.robot_state_input.Eval(context))
-        theta = float(robot.theta)
-        command = make_vector(RotationalCommand, omega=omega, phi_ori=decision.phi_ori,
-                              target_heading=wrap_angle(theta + decision.phi_ori),
-                              desired_heading=wrap_angle(theta + decision.heading))
-        self._write(discrete_state, command,
-                    make_vector(SafetyStatus, status=float(status),
-                                scale=1.0 if omega == decision.omega else 0.0),
-                    (decision.mu_goal, decision.mu_obstacle, decision.mu_mix, decision.h))
-        state = alignment.state
-        held = AlignmentStatus(np.array(context.get_discrete_state(self._alignment).get_value()))
-        entry = ((held.entry_x, held.entry_y) if held.aligning and state.aligning
-                 else (float(robot.x), float(robot.y)))
-        discrete_state.get_mutable_vector(self._alignment).SetFromVector(make_vector(
-            AlignmentStatus, aligning=float(state.aligning), side=float(state.side),
-            narrow_direction=(wrap_angle(theta + alignment.narrow_direction)
-                              if math.isfinite(alignment.narrow_direction) else math.nan),
-            target_heading=(math.nan if alignment.target_R is None
-                            else wrap_angle(theta + alignment.target_R)),
-            entry_x=entry[0], entry_y=entry[1])[:])
-        return EventStatus.Succeeded()
-
-
-IK_DELAY = 1e-3
-"""[s] the IK samples the controllers' commands this long after each control step."""
 SEIZED_SPEED = 0.01
 """[m/s] a wheel measured slower than this ..."""
 SEIZED_TURNING = 0.05
 """[m/s] ... while the motor model says it should turn faster than this, at two
 control steps in a row, is seized."""
 STOPPED = 2
-"""The IK's response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
+"""The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
+PMF_OUTPUTS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
+               "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
+               "rotational_h")
+"""The PMF outputs (with ``publish_pmfs``): μ_g^t, μ_o^t, μ_mix^t (paper Figs. 7,
+12) and μ_g^r, μ_o^r, μ_mix^r, h (Fig. 9) on the direction grid."""
 
 
-class OmniWheelInverseKinematics(LeafSystem):
-    """Eq. (23) with saturation and wheel-fault handling: the held FPM command →
-    wheel speeds.
+class FpmController(LeafSystem):
+    """The FPM — translation (eqs. 4–15), passage alignment (ours), rotation
+    (eqs. 16–20) — the safety governor and the omni-wheel kinematics (eq. 23),
+    in one periodic discrete update at the control rate.
 
     .. pydrake_system::
 
-        name: OmniWheelInverseKinematics
+        name: FpmController
         input_ports:
-        - translational_command
-        - rotational_command
+        - range_scan
+        - obstacles
+        - robot_state
+        - goal
         - measured_wheel_speeds
         output_ports:
+        - translational_command
+        - rotational_command
+        - translational_safety
+        - rotational_safety
+        - alignment
         - wheel_speeds
         - twist
         - saturation_scale
         - actuator_status
+        - translational_mu_goal
+        - translational_mu_obstacle
+        - translational_mu_mix
+        - rotational_mu_goal
+        - rotational_mu_obstacle
+        - rotational_mu_mix
+        - rotational_h
 
-    The wheel speeds are a function of the held commands (they change at the
-    control rate). When a wheel would exceed its limit, the whole twist is
-    scaled down (its direction is kept, docs/design.md §5.3).
+    Each step evaluates every input once and makes, in order:
 
-    Wheel failures. A wheel whose motor stops driving but which still rolls
-    freely changes nothing: its speed is what the other three impose, and
-    those three realise any twist of eq. (23) on their own (their rows are
-    independent), so the base keeps holonomic control. A *seized* wheel does:
-    at every control step the measured speeds are compared with the motor
-    model's prediction (:func:`fpm_drake.fpm.kinematics.motor_response`); a
-    wheel that stands still twice in a row while it should turn is seized, and
-    the robot is stopped (its base can no longer follow the command).
+    - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
+      with the hysteresis of the held direction), scaled by the governor
+      (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
+      stops the robot): ``translational_command``
+      (:data:`fpm_drake.signals.TRANSLATIONAL_COMMAND`) and
+      ``translational_safety``;
+    - passage alignment (:func:`fpm_drake.fpm.decision.passage_alignment`, from
+      the same translational decision), whose mode, committed side and entry
+      point are held in ``alignment`` (:data:`fpm_drake.signals.ALIGNMENT_STATUS`);
+    - the rotational decision (:func:`fpm_drake.fpm.rotational.rotational_decision`,
+      the aligned heading replacing the usual one while aligning), ω held at 0
+      on a stale or blind scan or when turning would sweep the capsule into
+      something (:func:`fpm_drake.fpm.safety.rotation_allowed`):
+      ``rotational_command`` (:data:`fpm_drake.signals.ROTATIONAL_COMMAND`)
+      and ``rotational_safety``;
+    - the wheel speeds of eq. (23) for the twist, the whole twist scaled down
+      when a wheel would exceed its limit (docs/design.md §5.3):
+      ``wheel_speeds`` [m/s], ``twist`` (:data:`fpm_drake.signals.TWIST`),
+      ``saturation_scale`` (≥ 1); and the seized-wheel check — a wheel that
+      stood still at two steps in a row while the motor model
+      (:func:`fpm_drake.fpm.kinematics.motor_response`) says it should turn
+      stops the robot: ``actuator_status``
+      (:data:`fpm_drake.signals.ACTUATOR_STATUS`). A wheel that rolls freely
+      changes nothing: the other three realise any twist of eq. (23).
 
-    The wheel speeds are computed a moment (``delay``, 1 ms by default) after
-    each control step, from the controllers' fresh commands, and held: a
-    sampled output, like the controllers' (the base sees the new command at
-    its next step).
-
-    Inputs: the controllers' commands (:data:`fpm_drake.signals.TRANSLATIONAL_COMMAND`,
-    :data:`fpm_drake.signals.ROTATIONAL_COMMAND`) and the measured wheel speeds
-    (:data:`fpm_drake.signals.WHEEL_SPEEDS`). Held outputs: ``wheel_speeds``
-    [m/s], ``twist`` (:data:`fpm_drake.signals.TWIST`, saturated, robot
-    frame), ``saturation_scale`` (≥ 1), ``actuator_status``
-    (:data:`fpm_drake.signals.ACTUATOR_STATUS`).
+    All outputs are state outputs, held between steps (sample and hold, no
+    direct feedthrough); an initialization event decides at t = 0. The PMF
+    outputs (:data:`PMF_OUTPUTS`, grade 1 until the first step) exist with
+    ``publish_pmfs`` only: writing them costs a seventh of a step. With a NaN
+    or infinite pose or goal the robot is held (status STOPPED_INVALID_INPUT).
     """
 
-    def __init__(self, wheels: OmniWheelParams, motor_time_constant: float = 0.0,
-                 control_period: float = 0.05, delay: float | None = None):
+    def __init__(self, params: FpmParams, wheels: OmniWheelParams,
+                 motor_time_constant: float = 0.0, publish_pmfs: bool = False):
         super().__init__()
-        delay = IK_DELAY if delay is None else delay
+        self._params = params
         self._wheels = wheels
-        self._period = control_period
         self._tau = motor_time_constant
-        self.translational_input = self.DeclareVectorInputPort("translational_command",
-                                                               len(TRANSLATIONAL_COMMAND))
-        self.rotational_input = self.DeclareVectorInputPort("rotational_command",
-                                                            len(ROTATIONAL_COMMAND))
+        n = params.num_directions
+        self.scan_input = _declare_scan_input(self, n)
+        self.obstacles_input = self.DeclareAbstractInputPort(
+            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
+        self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds",
                                                           len(WHEEL_SPEEDS))
-        self._wheel_speeds = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
-        self._twist = self.DeclareDiscreteState(len(TWIST))
-        self._scale = self.DeclareDiscreteState([1.0])
-        self._status = self.DeclareDiscreteState(len(ACTUATOR_STATUS))
-        # The seized-wheel check: per wheel, how many control steps in a row it
-        # stood still while it should turn; the last command and measurement.
-        self._suspect_counts = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
-        self._last_command = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
-        self._last_measured = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, delay, self._update)
-        self.wheel_speeds_output = self.DeclareStateOutputPort("wheel_speeds",
-                                                               self._wheel_speeds)
-        self.twist_output = self.DeclareStateOutputPort("twist", self._twist)
-        self.scale_output = self.DeclareStateOutputPort("saturation_scale", self._scale)
-        self.status_output = self.DeclareStateOutputPort("actuator_status", self._status)
+        no_direction = make_vector(TranslationalCommand, direction=math.nan)
+        no_target = make_vector(RotationalCommand, target_heading=math.nan)
+        ok = make_vector(SafetyStatus, status=float(OK), scale=1.0)
+        held = {
+            "translational_command": no_direction[:],
+            "rotational_command": no_target[:],
+            "translational_safety": ok[:],
+            "rotational_safety": ok[:],
+            "alignment": make_vector(AlignmentStatus, narrow_direction=math.nan,
+                                     target_heading=math.nan)[:],
+            "wheel_speeds": np.zeros(len(WHEEL_SPEEDS)),
+            "twist": np.zeros(len(TWIST)),
+            "saturation_scale": np.ones(1),
+            "actuator_status": np.zeros(len(ACTUATOR_STATUS)),
+        }
+        if publish_pmfs:
+            held.update({name: np.ones(n) for name in PMF_OUTPUTS})
+        self._state = {name: self.DeclareDiscreteState(value) for name, value in held.items()}
+        # The seized-wheel check: per wheel, how many steps in a row it stood
+        # still while it should turn; the last command and measurement.
+        for name in ("suspect_counts", "last_command", "last_measured"):
+            self._state[name] = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
+        self._timing = _declare_step_timing(self)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        for name in held:
+            setattr(self, f"{name}_output", self.DeclareStateOutputPort(name,
+                                                                        self._state[name]))
 
-    def saturated(self, context, failed: int = 0, response: int = 0):
-        """(twist, wheel speeds, scale) for the current inputs."""
-        translational = TranslationalCommand(self.translational_input.Eval(context))
-        rotational = RotationalCommand(self.rotational_input.Eval(context))
-        twist = np.zeros(len(TWIST)) if response == STOPPED else np.array(
-            [translational.v_x, translational.v_y, rotational.omega])
-        active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
-        w = self._wheels
-        return saturate_twist(twist, w.gradient_angle, w.half_diagonal, w.max_wheel_speed,
-                              active)
+    @property
+    def params(self) -> FpmParams:
+        return self._params
+
+    def step_durations(self, context) -> list:
+        """The wall time of every control step made so far in ``context`` (this
+        system's context) [s]."""
+        return self._timing.Eval(context).durations
+
+    def _held(self, context, name: str) -> np.ndarray:
+        return np.array(context.get_discrete_state(self._state[name]).get_value())
 
     def _update(self, context, discrete_state):
-        status = ActuatorStatus(np.array(context.get_discrete_state(self._status).get_value()))
-        failed, response = int(status.failed_wheel), int(status.response)
-        suspects = np.array(context.get_discrete_state(self._suspect_counts).get_value())
+        start = time.perf_counter()
+        robot_state = self.robot_state_input.Eval(context)
+        goal = self.goal_input.Eval(context)
+        scan = self.scan_input.Eval(context)
         measured = self.measured_input.Eval(context)
-        if (failed == 0 and context.get_time() > self._period
+        values = {}
+        if np.all(np.isfinite(robot_state)) and np.all(np.isfinite(goal)):
+            values.update(self._decide(context, robot_state, goal, scan))
+        else:
+            values.update(self._hold(context))
+        values.update(self._wheel_step(context, values["translational_command"],
+                                       values["rotational_command"], measured))
+        for name, value in values.items():
+            if name in self._state:
+                discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
+        self._timing.Eval(context).durations.append(time.perf_counter() - start)
+        return EventStatus.Succeeded()
+
+    def _hold(self, context) -> dict:
+        """A NaN or infinite pose or goal: nothing can be decided; zero speeds."""
+        translational = TranslationalCommand(self._held(context, "translational_command"))
+        translational.v_x = translational.v_y = 0.0
+        rotational = RotationalCommand(self._held(context, "rotational_command"))
+        rotational.omega = 0.0
+        stopped = make_vector(SafetyStatus, status=float(STOPPED_INVALID_INPUT), scale=0.0)
+        return {"translational_command": translational[:], "rotational_command": rotational[:],
+                "translational_safety": stopped[:], "rotational_safety": stopped[:]}
+
+    def _decide(self, context, robot_state, goal, scan) -> dict:
+        p = self._params
+        state = RobotState(robot_state)
+        theta = float(state.theta)
+        obstacles = self.obstacles_input.Eval(context)
+        p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
+        now = context.get_time()
+        fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
+            if p.safety.enabled else OK
+
+        # Translation, eqs. (4)–(15), then the governor.
+        held_t = TranslationalCommand(self._held(context, "translational_command"))
+        translational = translational_decision(p, obstacles.p_RQ, obstacles.radii, p_RG,
+                                               _in_robot_frame(held_t.direction, theta))
+        v_x, v_y = translational.velocity_R
+        scale, status = 1.0, OK
+        if p.safety.enabled:
+            if fault == OK:
+                scale, status = translation_scale(p.capsule, scan.ranges, translational.phi_out,
+                                                  p.safety)
+            else:
+                scale, status = 0.0, fault
+        values = {
+            "translational_command": make_vector(
+                TranslationalCommand, v_x=scale * v_x, v_y=scale * v_y,
+                phi_out=translational.phi_out, v_out=translational.v_out,
+                direction=wrap_angle(theta + translational.phi_out))[:],
+            "translational_safety": make_vector(SafetyStatus, status=float(status),
+                                                scale=scale)[:],
+        }
+
+        # Passage alignment (ours), from the same translational decision.
+        held_a = AlignmentStatus(self._held(context, "alignment"))
+        narrow_R = _in_robot_frame(held_a.narrow_direction, theta)
+        travelled = (math.hypot(state.x - held_a.entry_x, state.y - held_a.entry_y)
+                     if held_a.aligning else 0.0)
+        alignment = passage_alignment(p, obstacles, p_RG, goal_heading_R, translational,
+                                      AlignmentState(bool(held_a.aligning), int(held_a.side),
+                                                     math.nan if narrow_R is None else narrow_R,
+                                                     travelled))
+        new = alignment.state
+        entry = ((held_a.entry_x, held_a.entry_y) if held_a.aligning and new.aligning
+                 else (float(state.x), float(state.y)))
+        values["alignment"] = make_vector(
+            AlignmentStatus, aligning=float(new.aligning), side=float(new.side),
+            narrow_direction=(wrap_angle(theta + alignment.narrow_direction)
+                              if math.isfinite(alignment.narrow_direction) else math.nan),
+            target_heading=(math.nan if alignment.target_R is None
+                            else wrap_angle(theta + alignment.target_R)),
+            entry_x=entry[0], entry_y=entry[1])[:]
+
+        # Rotation, eqs. (16)–(20), then the governor.
+        held_r = RotationalCommand(self._held(context, "rotational_command"))
+        rotational = rotational_decision(p, scan.ranges, p_RG, goal_heading_R,
+                                         _in_robot_frame(held_r.target_heading, theta),
+                                         alignment.target_R)
+        omega, status = rotational.omega, OK
+        if p.safety.enabled and omega != 0.0:
+            status = fault
+            if status == OK and not rotation_allowed(p.capsule, scan.ranges,
+                                                     omega * p.control_period, p.safety):
+                status = ROTATION_HELD
+            if status != OK:
+                omega = 0.0
+        values["rotational_command"] = make_vector(
+            RotationalCommand, omega=omega, phi_ori=rotational.phi_ori,
+            target_heading=wrap_angle(theta + rotational.phi_ori),
+            desired_heading=wrap_angle(theta + rotational.heading))[:]
+        values["rotational_safety"] = make_vector(
+            SafetyStatus, status=float(status),
+            scale=1.0 if omega == rotational.omega else 0.0)[:]
+        if "translational_mu_mix" in self._state:
+            for name, pmf in zip(PMF_OUTPUTS, (
+                    translational.mu_goal, translational.mu_obstacle, translational.mu_mix,
+                    rotational.mu_goal, rotational.mu_obstacle, rotational.mu_mix,
+                    rotational.h)):
+                values[name] = pmf
+        return values
+
+    def _wheel_step(self, context, translational_command, rotational_command,
+                    measured) -> dict:
+        """Eq. (23) with saturation, and the seized-wheel check."""
+        status = ActuatorStatus(self._held(context, "actuator_status"))
+        failed, response = int(status.failed_wheel), int(status.response)
+        suspects = self._held(context, "suspect_counts")
+        period = self._params.control_period
+        if (failed == 0 and context.get_time() > period
                 and (suspects.any() or np.abs(measured).min() < SEIZED_SPEED)):
             # The motor model over one control period (the command is constant
             # over it, so one exact step of the lag is the whole period).
-            predicted = motor_response(
-                context.get_discrete_state(self._last_measured).get_value(),
-                context.get_discrete_state(self._last_command).get_value(), self._period,
-                self._tau, self._wheels.max_wheel_speed)
+            predicted = motor_response(self._held(context, "last_measured"),
+                                       self._held(context, "last_command"), period,
+                                       self._tau, self._wheels.max_wheel_speed)
             seized = (np.abs(measured) < SEIZED_SPEED) & (np.abs(predicted) > SEIZED_TURNING)
             suspects = np.where(seized, suspects + 1, 0.0)
             if suspects.max() >= 2:
                 failed, response = int(np.argmax(suspects)) + 1, STOPPED
-        twist, speeds, scale = self.saturated(context, failed, response)
-        discrete_state.get_mutable_vector(self._wheel_speeds).SetFromVector(speeds)
-        discrete_state.get_mutable_vector(self._twist).SetFromVector(twist)
-        discrete_state.get_mutable_vector(self._scale).SetAtIndex(0, float(scale))
-        discrete_state.get_mutable_vector(self._status).SetFromVector(
-            make_vector(ActuatorStatus, failed_wheel=failed, response=response)[:])
-        discrete_state.get_mutable_vector(self._suspect_counts).SetFromVector(suspects)
-        discrete_state.get_mutable_vector(self._last_command).SetFromVector(speeds)
-        discrete_state.get_mutable_vector(self._last_measured).SetFromVector(measured)
-        return EventStatus.Succeeded()
+        translational = TranslationalCommand(translational_command)
+        twist = np.zeros(len(TWIST)) if response == STOPPED else np.array(
+            [translational.v_x, translational.v_y,
+             RotationalCommand(rotational_command).omega])
+        active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
+        w = self._wheels
+        twist, speeds, scale = saturate_twist(twist, w.gradient_angle, w.half_diagonal,
+                                              w.max_wheel_speed, active)
+        return {"wheel_speeds": speeds, "twist": twist, "saturation_scale": [float(scale)],
+                "actuator_status": make_vector(ActuatorStatus, failed_wheel=failed,
+                                               response=response)[:],
+                "suspect_counts": suspects, "last_command": speeds,
+                "last_measured": np.array(measured)}
+
+
+def _in_robot_frame(angle_W: float, theta: float) -> float | None:
+    """A world-frame angle in the robot frame at heading ``theta``, or None if it
+    is NaN (no previous decision, for the hysteresis)."""
+    return None if math.isnan(angle_W) else wrap_angle(float(angle_W) - theta)

@@ -25,13 +25,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from fpm_drake.controllers import (
-    FpmRotationalController,
-    FpmTranslationalController,
-    GoalSequencer,
-    OmniWheelInverseKinematics,
-    goal_reached,
-)
+from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
 from fpm_drake.export import RunResult, scenario_hash
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.signals import (
@@ -72,21 +66,21 @@ class ClosedLoop:
         diagram: the Diagram named ``closed_loop``. Exported outputs:
             ``robot_state``, ``goal`` (the current goal), ``robot_clearance``,
             ``robot_closest`` (clearance and direction to the nearest
-            geometry), ``wheel_speeds`` (the IK's commands), ``query_object``,
-            and ``waypoints_reached`` on a patrol.
+            geometry), ``wheel_speeds`` (the controller's commands),
+            ``query_object``, and ``waypoints_reached`` on a patrol.
         world: the :class:`fpm_drake.world.World` inside it.
-        translational, rotational, inverse_kinematics: the controller systems.
+        controller: the main robot's :class:`fpm_drake.controllers.FpmController`.
+        guidance: its :class:`fpm_drake.guidance.PathGuidance` (None without).
         loggers: name → VectorLogSink (see :data:`LOG_CHANNELS`).
         scenario: the scenario (with the method and mode it was built for).
-        params: the FPM parameters the controllers use.
+        params: the FPM parameters the controller uses.
         visualizer: the MeshcatVisualizer, if built with a Meshcat.
     """
 
     diagram: object
     world: object
-    translational: FpmTranslationalController
-    rotational: FpmRotationalController
-    inverse_kinematics: OmniWheelInverseKinematics
+    controller: FpmController
+    guidance: object
     loggers: dict
     scenario: object
     params: object
@@ -114,9 +108,7 @@ from :mod:`fpm_drake.signals`). The CSV's columns after ``t`` are the prefixed
 fields in this order (:func:`log_columns`), then, with path guidance, those of
 GUIDANCE_CHANNELS (the carrot the FPM heads for and the planner's status).
 Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
-PMF_CHANNELS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
-                "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
-                "rotational_h")
+PMF_CHANNELS = PMF_OUTPUTS
 
 
 def log_columns(channel: str) -> list[str]:
@@ -135,16 +127,14 @@ def scenario_for(scenario, method: str | None = None, mode: str | None = None,
 
 @dataclass
 class RobotControllers:
-    """One robot's controller systems (see :func:`add_fpm_controllers`):
-    the goal source and its ``goal`` output (the real goal), the FPM
-    controllers, the IK, and — with path guidance — the mapper and the
-    planner whose carrot is the controllers' goal."""
+    """One robot's controller systems (see :func:`add_fpm_controllers`): the
+    goal source and its ``goal`` output (the real goal), the FPM controller,
+    and — with path guidance — the mapper and the planner whose carrot is the
+    controller's goal."""
 
     goal: object
     goal_output: object
-    translational: FpmTranslationalController
-    rotational: FpmRotationalController
-    inverse_kinematics: OmniWheelInverseKinematics
+    controller: FpmController
     mapper: object = None
     guidance: object = None
 
@@ -173,7 +163,8 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     # Add each robot's FPM controllers, wheel kinematics and goal.
     params = scenario.fpm_params(world.robots[0].capsule)
     robot = add_fpm_controllers(builder, world_system, world.robots[0], "", params,
-                                scenario, scenario.goal, scenario.robot.drive, scenario.patrol)
+                                scenario, scenario.goal, scenario.robot.drive, scenario.patrol,
+                                publish_pmfs=log_pmfs)
     for other, spec in zip(world.robots[1:], scenario.other_robots):
         name = other.setup.name
         add_fpm_controllers(builder, world_system, other, f"{name}_",
@@ -192,8 +183,8 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         look_at_scene(meshcat, scenario)
         visualizer = add_meshcat_visualization(
             builder, world_system.GetOutputPort("query_object"), state,
-            robot.translational.command_output, robot.rotational.command_output,
-            params.capsule, meshcat)
+            robot.controller.translational_command_output,
+            robot.controller.rotational_command_output, params.capsule, meshcat)
 
     # Export the ports.
     builder.ExportOutput(state, "robot_state")
@@ -202,12 +193,12 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         builder.ExportOutput(robot.goal.count_output, "waypoints_reached")
     builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
     builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
-    builder.ExportOutput(robot.inverse_kinematics.wheel_speeds_output, "wheel_speeds")
+    builder.ExportOutput(robot.controller.wheel_speeds_output, "wheel_speeds")
     builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
     diagram = builder.Build()
     diagram.set_name("closed_loop")
-    return ClosedLoop(diagram, world, robot.translational, robot.rotational,
-                      robot.inverse_kinematics, loggers, scenario, params, visualizer)
+    return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
+                      params, visualizer)
 
 
 def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario, params,
@@ -219,13 +210,13 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
         "robot_state": world_system.GetOutputPort("robot_state"),
         "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
         "clearance": world_system.GetOutputPort("robot_clearance"),
-        "translational_command": robot.translational.command_output,
-        "rotational_command": robot.rotational.command_output,
-        "saturation_scale": robot.inverse_kinematics.scale_output,
-        "translational_safety": robot.translational.safety_output,
-        "rotational_safety": robot.rotational.safety_output,
-        "actuator_status": robot.inverse_kinematics.status_output,
-        "alignment": robot.rotational.alignment_output,
+        "translational_command": robot.controller.translational_command_output,
+        "rotational_command": robot.controller.rotational_command_output,
+        "saturation_scale": robot.controller.saturation_scale_output,
+        "translational_safety": robot.controller.translational_safety_output,
+        "rotational_safety": robot.controller.rotational_safety_output,
+        "actuator_status": robot.controller.actuator_status_output,
+        "alignment": robot.controller.alignment_output,
     }
     if robot.guidance is not None:
         sources["carrot"] = robot.guidance.carrot_output
@@ -240,19 +231,18 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
         loggers["moving_obstacles"] = LogVectorOutput(
             world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
     if log_pmfs:
-        t, r = robot.translational, robot.rotational
-        pmf_ports = (t.mu_goal_output, t.mu_obstacle_output, t.mu_mix_output,
-                     r.mu_goal_output, r.mu_obstacle_output, r.mu_mix_output, r.h_output)
-        for name, port in zip(PMF_CHANNELS, pmf_ports):
-            loggers[name] = LogVectorOutput(port, builder, params.control_period)
+        for name in PMF_CHANNELS:
+            loggers[name] = LogVectorOutput(getattr(robot.controller, f"{name}_output"),
+                                            builder, params.control_period)
     for system_name, logger in loggers.items():
         logger.set_name(f"log_{system_name}")
     return loggers
 
 
 def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scenario,
-                        goal_spec, drive, patrol=()) -> RobotControllers:
-    """The FPM controllers, the IK, the goal source and, unless
+                        goal_spec, drive, patrol=(), publish_pmfs: bool = False
+                        ) -> RobotControllers:
+    """The FPM controller, the goal source and, unless
     ``controller.guidance.mode`` is none, the path guidance of one robot
     (a :class:`fpm_drake.world.WorldRobot`), connected to the world's ports
     ``<robot name>_…``; systems named ``<prefix>…``. The goal source is a
@@ -260,7 +250,6 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
     robot_name = robot.setup.name
     state = world_system.GetOutputPort(f"{robot_name}_state")
     scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
-    obstacles = world_system.GetOutputPort(f"{robot_name}_obstacles")
 
     # Add the goal source.
     if patrol:
@@ -278,28 +267,19 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
     mapper, guidance, fpm_goal = _add_guidance(builder, robot, prefix, params, scenario,
                                                goal_spec, patrol, scan, state, goal_output)
 
-    # Add the FPM controllers and the wheel kinematics.
-    translational = builder.AddNamedSystem(f"{prefix}fpm_translational_controller",
-                                           FpmTranslationalController(params))
-    rotational = builder.AddNamedSystem(f"{prefix}fpm_rotational_controller",
-                                        FpmRotationalController(params))
-    kinematics = builder.AddNamedSystem(f"{prefix}omni_wheel_inverse_kinematics",
-                                        OmniWheelInverseKinematics(
-                                            robot.wheels, drive.motor_time_constant,
-                                            params.control_period))
+    # Add the FPM controller (both halves, the governor, eq. 23).
+    controller = builder.AddNamedSystem(f"{prefix}fpm_controller", FpmController(
+        params, robot.wheels, drive.motor_time_constant, publish_pmfs=publish_pmfs))
+    builder.Connect(scan, controller.scan_input)
+    builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
+                    controller.obstacles_input)
+    builder.Connect(state, controller.robot_state_input)
+    builder.Connect(fpm_goal, controller.goal_input)
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
-                    kinematics.measured_input)
-    for controller in (translational, rotational):
-        builder.Connect(obstacles, controller.obstacles_input)
-        builder.Connect(scan, controller.scan_input)
-        builder.Connect(state, controller.robot_state_input)
-        builder.Connect(fpm_goal, controller.goal_input)
-    builder.Connect(translational.command_output, kinematics.translational_input)
-    builder.Connect(rotational.command_output, kinematics.rotational_input)
-    builder.Connect(kinematics.wheel_speeds_output,
+                    controller.measured_input)
+    builder.Connect(controller.wheel_speeds_output,
                     world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
-    return RobotControllers(goal, goal_output, translational, rotational, kinematics, mapper,
-                            guidance)
+    return RobotControllers(goal, goal_output, controller, mapper, guidance)
 
 
 def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patrol, scan,
@@ -582,11 +562,8 @@ def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) ->
     from fpm_drake.metrics import run_metrics
     from fpm_drake.robot_model import body_half_depth
 
-    translational, rotational = (
-        controller.step_durations(controller.GetMyContextFromRoot(root_context))
-        for controller in (loop.translational, loop.rotational))
-    steps = min(len(translational), len(rotational))
-    per_step = np.add(translational[:steps], rotational[:steps])
+    controller = loop.controller
+    per_step = controller.step_durations(controller.GetMyContextFromRoot(root_context))
     half_depth = body_half_depth(loop.scenario.robot.arm)
     return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth)
 

@@ -86,6 +86,5 @@ def test_diagram_command_writes_graphviz(tmp_path):
     result = run_cli("diagram", "--out", str(tmp_path / "loop"))
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "loop.dot").read_text()
-    for name in ("fpm_translational_controller", "fpm_rotational_controller",
-                 "omni_wheel_inverse_kinematics", "robot_range_sensor"):
+    for name in ("fpm_controller", "path_guidance", "occupancy_mapper", "robot_range_sensor"):
         assert name in text

@@ -66,10 +66,9 @@ def test_first_control_step_agrees_with_decide(name):
     simulator = Simulator(loop.diagram)
     simulator.Initialize()  # the controllers' initialization event decides at t = 0
     context = simulator.get_context()
-    translational = loop.translational.command_output.Eval(
-        loop.translational.GetMyContextFromRoot(context))
-    rotational = loop.rotational.command_output.Eval(
-        loop.rotational.GetMyContextFromRoot(context))
+    controller_context = loop.controller.GetMyContextFromRoot(context)
+    translational = loop.controller.translational_command_output.Eval(controller_context)
+    rotational = loop.controller.rotational_command_output.Eval(controller_context)
     params = scenario.fpm_params(robot_capsule(scenario.robot))
     expected = decide_in_scene(params, scenario.world.planar_scene(0.0),
                                scenario.robot.start.as_array(), scenario.goal.as_array()).summary()

@@ -274,32 +274,33 @@ def test_safety_campaign_at_ci_size():
 
 
 @pytest.mark.parametrize("bad", ["pose", "goal"])
-def test_controllers_hold_the_robot_on_a_non_finite_pose_or_goal(bad):
+def test_the_controller_holds_the_robot_on_a_non_finite_pose_or_goal(bad):
     from pydrake.common.value import AbstractValue
     from pydrake.systems.analysis import Simulator
 
-    from fpm_drake.controllers import FpmRotationalController, FpmTranslationalController
+    from fpm_drake.controllers import FpmController
+    from fpm_drake.fpm.parameters import OmniWheelParams
     from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
     from fpm_drake.fpm.safety import STOPPED_INVALID_INPUT
 
-    params = FpmParams()
     state = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     goal = np.array([4.0, 0.0, 0.0])
     (state if bad == "pose" else goal)[0] = math.nan
-    for controller in (FpmTranslationalController(params), FpmRotationalController(params)):
-        context = controller.CreateDefaultContext()
-        controller.scan_input.FixValue(context, AbstractValue.Make(
-            RangeScan(np.full(360, 4.0), np.zeros(360, dtype=bool))))
-        if isinstance(controller, FpmTranslationalController):
-            controller.obstacles_input.FixValue(context, AbstractValue.Make(
-                DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
-        controller.robot_state_input.FixValue(context, state)
-        controller.goal_input.FixValue(context, goal)
-        Simulator(controller, context).Initialize()  # the initialization event decides
-        command = controller.command_output.Eval(context)
-        speeds = command[:2] if isinstance(controller, FpmTranslationalController) else command[:1]
-        np.testing.assert_array_equal(speeds, 0.0)
-        assert controller.safety_output.Eval(context)[0] == STOPPED_INVALID_INPUT
+    controller = FpmController(FpmParams(), OmniWheelParams())
+    context = controller.CreateDefaultContext()
+    controller.scan_input.FixValue(context, AbstractValue.Make(
+        RangeScan(np.full(360, 4.0), np.zeros(360, dtype=bool))))
+    controller.obstacles_input.FixValue(context, AbstractValue.Make(
+        DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+    controller.robot_state_input.FixValue(context, state)
+    controller.goal_input.FixValue(context, goal)
+    controller.measured_input.FixValue(context, np.zeros(4))
+    Simulator(controller, context).Initialize()  # the initialization event decides
+    np.testing.assert_array_equal(controller.translational_command_output.Eval(context)[:2], 0.0)
+    np.testing.assert_array_equal(controller.rotational_command_output.Eval(context)[:1], 0.0)
+    np.testing.assert_array_equal(controller.wheel_speeds_output.Eval(context), 0.0)
+    for port in (controller.translational_safety_output, controller.rotational_safety_output):
+        assert port.Eval(context)[0] == STOPPED_INVALID_INPUT
 
 
 def test_decide_rejects_a_non_finite_goal():
