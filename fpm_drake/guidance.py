@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import RangeScan
@@ -140,8 +140,8 @@ class GuidanceMemory:
     Attributes:
         path: (M, 2) world points of the current path, or None.
         next_plan: [s] when to replan next.
-        map_version: the map version the clearance was computed from.
-        clearance: the clearance map of that version (None before).
+        map_version: the map version last seen (a new one triggers the
+            blocked check).
         best_remaining: [m] the least remaining path length seen since the
             last progress; its time ``best_time``.
         penalties: (x, y) of the places where the robot was held.
@@ -151,7 +151,6 @@ class GuidanceMemory:
     path: np.ndarray | None = None
     next_plan: float = 0.0
     map_version: int = -1
-    clearance: np.ndarray | None = None
     best_remaining: float = math.inf
     best_time: float = 0.0
     penalties: list = field(default_factory=list)
@@ -198,12 +197,23 @@ class PathGuidance(LeafSystem):
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
+        # The map's clearance, derived from the occupancy input: a cache entry,
+        # recomputed only when the map changes (and never copied with the state).
+        self._clearance = self.DeclareCacheEntry(
+            "clearance", ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros((1, 1))),
+                calc=self._calc_clearance),
+            prerequisites_of_calc={self.occupancy_input.ticket()})
         self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
         self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
         self.status_output = self.DeclareStateOutputPort("status", self._status)
+
+    def _calc_clearance(self, context, value):
+        occupancy = self.occupancy_input.Eval(context)
+        value.set_value(clearance_map(occupancy.occupied, occupancy.grid.resolution))
 
     def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
         cost = traversal_cost(clearance, self._cost_model)
@@ -224,35 +234,36 @@ class PathGuidance(LeafSystem):
         occupancy = self.occupancy_input.Eval(context)
         old = context.get_abstract_state(self._memory).get_value()
         memory = dataclasses.replace(old, penalties=list(old.penalties))
-        map_changed = memory.map_version != occupancy.version or memory.clearance is None
-        if map_changed:
-            memory.clearance = clearance_map(occupancy.occupied, occupancy.grid.resolution)
-            memory.map_version = occupancy.version
+        clearance = self._clearance.Eval(context)
+        map_changed = memory.map_version != occupancy.version
+        memory.map_version = occupancy.version
         # Plan on the first step and every replan_period (a failed plan is
         # retried then, not at every step), and at once when blocked.
         replan = memory.replans == 0 or t >= memory.next_plan
         if memory.path is not None and not replan and map_changed:
-            replan = self._blocked(memory, occupancy.grid, position)
-        point = None
+            replan = self._blocked(memory.path, clearance, occupancy.grid, position)
+        point, penalised = None, False
         if memory.path is not None and not replan:
-            point = self._carrot_on(memory, occupancy.grid, position)
+            point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
             if point.remaining < memory.best_remaining - p.stuck_progress:
                 memory.best_remaining, memory.best_time = point.remaining, t
             elif t - memory.best_time > p.stuck_time:
-                # Held in place: penalise where the path leads next and replan.
-                memory.penalties.append((float(point.point[0]), float(point.point[1])))
-                replan = True
+                # Held in place: penalise the narrowest place the path leads
+                # through next (what the FPM would not take) and replan.
+                memory.penalties.append(self._narrowest_ahead(memory.path, clearance,
+                                                              occupancy.grid, position))
+                replan = penalised = True
         if replan:
-            cost = self._cost(occupancy, memory.clearance, memory.penalties)
+            cost = self._cost(occupancy, clearance, memory.penalties)
             path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
             memory.path = None if path is None else path.points
             memory.next_plan = t + p.replan_period
             memory.replans += 1
-            memory.best_remaining, memory.best_time = math.inf, t
             point = None
             if memory.path is not None:
-                point = self._carrot_on(memory, occupancy.grid, position)
-                memory.best_remaining = point.remaining
+                point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
+                if penalised or memory.replans == 1:  # a new route: progress anew
+                    memory.best_remaining, memory.best_time = point.remaining, t
         remaining = math.inf if point is None else point.remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
         if point is not None and remaining > p.lookahead:
@@ -271,20 +282,36 @@ class PathGuidance(LeafSystem):
             replans=float(memory.replans), penalties=float(len(memory.penalties)))[:])
         return EventStatus.Succeeded()
 
-    def _carrot_on(self, memory: GuidanceMemory, grid: GridSpec, position):
-        return carrot(memory.path, position, self._params.lookahead, memory.clearance, grid,
+    def _carrot_on(self, path, clearance, grid: GridSpec, position):
+        return carrot(path, position, self._params.lookahead, clearance, grid,
                       self._cost_model.sight_clearance)
 
-    def _blocked(self, memory: GuidanceMemory, grid: GridSpec, position) -> bool:
+    @staticmethod
+    def _ahead(path, grid: GridSpec, position):
+        """(rows, columns, points) of the path's next BLOCKED_CHECK_DISTANCE
+        beyond where the robot stands."""
+        k = carrot(path, position, 0.0).index
+        ahead = path[k + 1:]
+        if len(ahead) == 0:
+            ahead = path[-1:]
+        steps = np.hypot(*np.diff(np.vstack([position, ahead]), axis=0).T)
+        ahead = ahead[np.cumsum(steps) <= BLOCKED_CHECK_DISTANCE] if len(ahead) > 1 else ahead
+        rows, columns, inside = grid.cells(ahead)
+        return rows[inside], columns[inside], ahead[inside]
+
+    def _narrowest_ahead(self, path, clearance, grid: GridSpec, position) -> tuple:
+        """(x, y) of the least-clearance point of the path just ahead."""
+        rows, columns, points = self._ahead(path, grid, position)
+        if len(points) == 0:
+            return float(path[-1][0]), float(path[-1][1])
+        k = int(np.argmin(clearance[rows, columns]))
+        return float(points[k][0]), float(points[k][1])
+
+    def _blocked(self, path, clearance, grid: GridSpec, position) -> bool:
         """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the
         map's clearance is below the passable minimum."""
-        k = carrot(memory.path, position, 0.0).index
-        ahead = memory.path[k:]
-        steps = np.hypot(*np.diff(ahead, axis=0).T) if len(ahead) > 1 else np.zeros(0)
-        within = np.concatenate([[0.0], np.cumsum(steps)]) <= BLOCKED_CHECK_DISTANCE
-        rows, columns, inside = grid.cells(ahead[within][1:])  # not where the robot stands
-        clearance = memory.clearance[rows[inside], columns[inside]]
-        return bool(np.any(clearance < self._cost_model.min_clearance))
+        rows, columns, _ = self._ahead(path, grid, position)
+        return bool(np.any(clearance[rows, columns] < self._cost_model.min_clearance))
 
 
 def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:

@@ -39,6 +39,7 @@ from fpm_drake.signals import (
     TRANSLATIONAL_COMMAND,
     WHEEL_SPEEDS,
     Closest,
+    GuidanceStatus,
     RobotState,
 )
 from fpm_drake.world import make_world
@@ -375,6 +376,7 @@ class RunMonitor:
         self.min_clearance = math.inf
         self._best_progress = math.inf
         self._best_time = 0.0
+        self._penalties = 0.0
         # Contact is checked after every step; goal and progress at the
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
@@ -403,8 +405,22 @@ class RunMonitor:
                 "omega_rad_s": float(state.omega),
                 "normal": [float(closest.u_x), float(closest.u_y)]}
 
-    def progress_measure(self, state) -> float:
+    def progress_measure(self, state, root_context=None) -> float:
+        """Distance to the goal — along the planned path when there is one (a
+        detour round a wall is progress) — plus HEADING_PROGRESS_WEIGHT times
+        the heading error for a method that controls the heading."""
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
+        guidance = self._loop.guidance
+        if guidance is not None and root_context is not None and not self._patrol:
+            status = GuidanceStatus(guidance.status_output.Eval(
+                guidance.GetMyContextFromRoot(root_context)))
+            if status.penalties != self._penalties:
+                # The planner gave up a route (it penalised where the robot was
+                # held): progress is measured anew along the new one.
+                self._penalties = float(status.penalties)
+                self._best_progress = math.inf
+            if status.has_path and status.remaining >= 0.0:
+                distance = max(distance, float(status.remaining))
         if not self._controls_heading:
             return distance
         return distance + HEADING_PROGRESS_WEIGHT * abs(wrap_angle(self._goal[2] - state[2]))
@@ -445,7 +461,7 @@ class RunMonitor:
             self.outcome = "reached_goal"
             self.time_to_goal = t
             return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
-        progress = self.progress_measure(state)
+        progress = self.progress_measure(state, root_context)
         if progress < self._best_progress - self._stuck_progress:
             self._best_progress, self._best_time = progress, t
         elif self._stuck_time > 0.0 and t - self._best_time > self._stuck_time:

@@ -219,9 +219,9 @@ class PassageParams:
     # [m] the mode holds until the robot has moved this far since it began
     # (a wavering narrow direction must not switch it on and off). >= 0.
     min_travel: float = 0.5
-    # Candidate headings searched over the circle (72: every 5°; side-on to the
-    # direction exactly too). Integer >= 36.
-    num_headings: int = 72
+    # Candidate headings searched over the circle (36: every 10°; side-on to
+    # the direction exactly too). Integer >= 36.
+    num_headings: int = 36
     # [m] the passage at hand: what the capsule would meet moving this far
     # along the direction (farther obstacles are left to later steps). > 0.
     horizon: float = 2.5
