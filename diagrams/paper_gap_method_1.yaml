@@ -17,10 +17,12 @@ world:
     - {name: column_outer_right, x: 2.5, y: -1.8, radius: 0.3}
 simulation:
   duration: 60.0
-# The paper's own method: no path guidance, no passage alignment, no
-# translational hysteresis, no final approach, no goal-heading snap (all ours).
+# The paper's own method: no path guidance, no passage alignment, no tracking
+# of movers, no translational hysteresis, no final approach, no goal-heading
+# snap (all ours).
 controller:
   guidance: {mode: none}
   passage: {enabled: false}
+  tracking: {enabled: false}
   translational: {hysteresis: 0.0, approach_radius: 0.0}
   rotational: {goal_snap_radius: 0.0}

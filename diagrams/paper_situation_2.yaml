@@ -14,10 +14,12 @@ world:
   cylinders:
     - {name: column_a, x: 1.5, y: 0.5, radius: 0.3}
     - {name: column_b, x: 3.0, y: 2.0, radius: 0.3}
-# The paper's own method: no path guidance, no passage alignment, no
-# translational hysteresis, no final approach, no goal-heading snap (all ours).
+# The paper's own method: no path guidance, no passage alignment, no tracking
+# of movers, no translational hysteresis, no final approach, no goal-heading
+# snap (all ours).
 controller:
   guidance: {mode: none}
   passage: {enabled: false}
+  tracking: {enabled: false}
   translational: {hysteresis: 0.0, approach_radius: 0.0}
   rotational: {goal_snap_radius: 0.0}

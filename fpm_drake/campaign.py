@@ -18,6 +18,14 @@ from fpm_drake.generators import mixed_world
 FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
 """Each run draws one of these from its seed (so two thirds of the runs have a fault)."""
 
+STOPPING_FAULTS = ("freeze", "blackout", "wheel_seized")
+"""Faults after which the robot is to stop where it is (the safety layer's job)."""
+
+AFTER_STOPPING_FAULT = 10.0
+"""[s] a run with a stopping fault ends this long after it: the robot is at
+rest by then (a fault stop takes well under a second), so nothing after it can
+be robot-caused, and simulating on to the timeout only costs time."""
+
 
 def campaign_scenario(seed: int):
     scenario = mixed_world(seed=seed)
@@ -32,6 +40,11 @@ def campaign_scenario(seed: int):
                                     failure_mode="free" if fault == "wheel_free" else "locked")
         scenario = dataclasses.replace(scenario,
                                        robot=dataclasses.replace(scenario.robot, drive=drive))
+    if fault in STOPPING_FAULTS:
+        simulation = dataclasses.replace(
+            scenario.simulation,
+            duration=min(scenario.simulation.duration, at + AFTER_STOPPING_FAULT))
+        scenario = dataclasses.replace(scenario, simulation=simulation)
     return scenario.validate(), fault
 
 
@@ -62,10 +75,14 @@ def tally(rows) -> dict:
     causes = collections.Counter(r["contact_cause"] for r in rows if r["contact_cause"])
     faults = collections.Counter(r["fault"] for r in rows)
     survived = sum(1 for r in rows if r["fault"] != "none" and r["contact_cause"] != "robot")
+    stopping = [r for r in rows if r["fault"] in STOPPING_FAULTS]
+    stopped = sum(1 for r in stopping if (r["sensor_fault_stop_s"] or 0.0) > 0.0
+                  or r["seized_wheel_detected_s"] is not None)
     return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
             "robot_caused_seeds": [r["seed"] for r in rows if r["contact_cause"] == "robot"],
             "faults_injected": dict(faults), "faults_survived": survived,
-            "faulted_runs": sum(v for k, v in faults.items() if k != "none")}
+            "faulted_runs": sum(v for k, v in faults.items() if k != "none"),
+            "stopping_fault_runs": len(stopping), "stopped_after_fault": stopped}
 
 
 def markdown(result: dict, runs: int, wall: float) -> str:

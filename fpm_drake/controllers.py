@@ -26,13 +26,16 @@ from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
+    EVADING,
     OK,
     ROTATION_HELD,
     STOPPED_INVALID_INPUT,
     rotation_allowed,
+    sector_clearance,
     sensor_fault,
     translation_scale,
 )
+from fpm_drake.fpm.tracking import Tracks, evasive_direction, predicted_obstacles, strike_risk
 from fpm_drake.fpm.translational import translational_decision
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -148,6 +151,8 @@ SEIZED_TURNING = 0.05
 control steps in a row, is seized."""
 STOPPED = 2
 """The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
+EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
+"""The robot-frame directions an evasive move chooses from."""
 PMF_OUTPUTS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
                "rotational_mu_goal", "rotational_mu_obstacle", "rotational_mu_mix",
                "rotational_h")
@@ -169,6 +174,7 @@ class FpmController(LeafSystem):
         - robot_state
         - goal
         - measured_wheel_speeds
+        - tracks
         output_ports:
         - translational_command
         - rotational_command
@@ -189,6 +195,10 @@ class FpmController(LeafSystem):
 
     Each step evaluates every input once and makes, in order:
 
+    - with ``tracks`` (moving obstacles, ours; the port exists when
+      ``tracking.enabled``), an obstacle where each mover will be at its
+      closest approach (:func:`fpm_drake.fpm.tracking.predicted_obstacles`)
+      joins the detections;
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
@@ -235,6 +245,10 @@ class FpmController(LeafSystem):
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds",
                                                           len(WHEEL_SPEEDS))
+        self.tracks_input = None
+        if params.tracking.enabled:
+            self.tracks_input = self.DeclareAbstractInputPort("tracks",
+                                                              AbstractValue.Make(Tracks()))
         no_direction = make_vector(TranslationalCommand, direction=math.nan)
         no_target = make_vector(RotationalCommand, target_heading=math.nan)
         ok = make_vector(SafetyStatus, status=float(OK), scale=1.0)
@@ -310,6 +324,17 @@ class FpmController(LeafSystem):
         state = RobotState(robot_state)
         theta = float(state.theta)
         obstacles = self.obstacles_input.Eval(context)
+        tracks = self.tracks_input.Eval(context) if self.tracks_input is not None else None
+        v_robot_W = (float(state.v_x), float(state.v_y))
+        seen = obstacles
+        if tracks is not None:
+            p_future, r_future = predicted_obstacles(
+                tracks, robot_state, v_robot_W, p.tracking,
+                p.capsule.radius + max(p.capsule.left, p.capsule.right))
+            if len(r_future):
+                seen = DetectedObstacles(np.vstack([obstacles.p_RQ, p_future]),
+                                         np.concatenate([obstacles.radii, r_future]),
+                                         obstacles.num_circles, obstacles.stamp)
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
         now = context.get_time()
         fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
@@ -317,21 +342,28 @@ class FpmController(LeafSystem):
 
         # Translation, eqs. (4)–(15), then the governor.
         held_t = TranslationalCommand(self._held(context, "translational_command"))
-        translational = translational_decision(p, obstacles.p_RQ, obstacles.radii, p_RG,
+        translational = translational_decision(p, seen.p_RQ, seen.radii, p_RG,
                                                _in_robot_frame(held_t.direction, theta))
-        v_x, v_y = translational.velocity_R
-        scale, status = 1.0, OK
+        direction, v_x, v_y = translational.phi_out, *translational.velocity_R
+        evading = False
+        if tracks is not None and fault == OK:
+            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y)
+            if evasion is not None:
+                direction, evading = evasion, True
+                v_x, v_y = p.translational.v_max * math.cos(direction), \
+                    p.translational.v_max * math.sin(direction)
+        scale, status = 1.0, EVADING if evading else OK
         if p.safety.enabled:
             if fault == OK:
-                scale, status = translation_scale(p.capsule, scan.ranges, translational.phi_out,
-                                                  p.safety)
+                scale, governed = translation_scale(p.capsule, scan.ranges, direction, p.safety)
+                status = governed if governed != OK or not evading else EVADING
             else:
                 scale, status = 0.0, fault
         values = {
             "translational_command": make_vector(
                 TranslationalCommand, v_x=scale * v_x, v_y=scale * v_y,
-                phi_out=translational.phi_out, v_out=translational.v_out,
-                direction=wrap_angle(theta + translational.phi_out))[:],
+                phi_out=direction, v_out=translational.v_out,
+                direction=wrap_angle(theta + direction))[:],
             "translational_safety": make_vector(SafetyStatus, status=float(status),
                                                 scale=scale)[:],
         }
@@ -341,7 +373,7 @@ class FpmController(LeafSystem):
         narrow_R = _in_robot_frame(held_a.narrow_direction, theta)
         travelled = (math.hypot(state.x - held_a.entry_x, state.y - held_a.entry_y)
                      if held_a.aligning else 0.0)
-        alignment = passage_alignment(p, obstacles, p_RG, goal_heading_R, translational,
+        alignment = passage_alignment(p, seen, p_RG, goal_heading_R, translational,
                                       AlignmentState(bool(held_a.aligning), int(held_a.side),
                                                      math.nan if narrow_R is None else narrow_R,
                                                      travelled))
@@ -383,6 +415,24 @@ class FpmController(LeafSystem):
                     rotational.h)):
                 values[name] = pmf
         return values
+
+    def _evasion(self, tracks, robot_state, scan, theta: float, v_x: float, v_y: float
+                 ) -> float | None:
+        """The evasive direction (robot frame) if a mover is predicted to come
+        within ``evade_margin`` of the capsule moving at the FPM's velocity,
+        else None."""
+        p = self._params
+        c, s = math.cos(theta), math.sin(theta)
+        v_W = (c * v_x - s * v_y, s * v_x + c * v_y)
+        risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
+        if risk >= p.tracking.evade_margin:
+            return None
+        free = [sector_clearance(p.capsule, scan.ranges, d, p.safety.sector_half_width)
+                for d in EVASION_DIRECTIONS]
+        free = [-math.inf if f is None else f for f in free]
+        best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
+                                 p.translational.v_max, EVASION_DIRECTIONS)
+        return None if best is None else best[0]
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured) -> dict:

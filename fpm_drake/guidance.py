@@ -39,6 +39,7 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
     update_evidence,
 )
+from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
 
 PENALTY_RADIUS = 0.6
@@ -46,6 +47,8 @@ PENALTY_RADIUS = 0.6
 PENALTY_COST = 8.0
 """A penalised cell costs this much more per metre (finite: if there is no
 other way, the same path is taken again)."""
+MOVER_MARGIN = 0.3
+"""[m] scan hits within a moving track's radius plus this are the mover's."""
 SIGHT_MARGIN = 0.05
 """[m] what the straight line to the carrot keeps beyond Ca + d_s."""
 BLOCKED_CHECK_DISTANCE = 3.0
@@ -84,20 +87,25 @@ class OccupancyMapper(LeafSystem):
         name: OccupancyMapper
         input_ports:
         - range_scan
+        - tracks
         output_ports:
         - occupancy
 
     With ``sensed`` the map starts empty (unknown is free) and takes in a
     range scan every ``period``
     (:func:`fpm_drake.fpm.planner.update_evidence`); otherwise it is the fixed
-    ``prior`` (the scenario's static obstacles). ``occupancy`` is an
-    :class:`OccupancyGrid`: the prior or'ed with the cells whose evidence is
-    positive.
+    ``prior`` (the scenario's static obstacles). With ``tracks`` (moving
+    obstacles tracked, when ``tracking.enabled``), hits on a track not known
+    to stand still (moving, or just come into range) mark nothing: another
+    robot coming down a corridor does not close it on the map.
+    ``occupancy`` is an :class:`OccupancyGrid`: the prior or'ed with the
+    cells whose evidence is positive.
     """
 
     def __init__(self, grid: GridSpec, prior: np.ndarray | None, sensed: bool, period: float,
-                 num_beams: int, max_range: float):
+                 num_beams: int, max_range: float, tracking=None):
         super().__init__()
+        self._tracking = tracking
         self._grid = grid
         self._prior = np.zeros(grid.shape, dtype=bool) if prior is None else prior
         self._directions = direction_grid(num_beams)
@@ -107,6 +115,10 @@ class OccupancyMapper(LeafSystem):
                                                        np.zeros(num_beams, dtype=bool))))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(
             MapMemory(np.zeros(grid.shape, dtype=np.int16))))
+        self.tracks_input = None
+        if sensed and tracking is not None and tracking.enabled:
+            self.tracks_input = self.DeclareAbstractInputPort("tracks",
+                                                              AbstractValue.Make(Tracks()))
         if sensed:
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
             self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
@@ -121,8 +133,13 @@ class OccupancyMapper(LeafSystem):
     def _update(self, context, state):
         scan = self.scan_input.Eval(context)
         memory = context.get_abstract_state(self._memory).get_value()
+        movers = None
+        if self.tracks_input is not None:
+            tracks = self.tracks_input.Eval(context)
+            transient = tracks.transient(self._tracking)
+            movers = (tracks.position[transient], tracks.radius[transient] + MOVER_MARGIN)
         evidence = update_evidence(memory.evidence, self._grid, scan.X_WR, scan.ranges,
-                                   self._directions, self._max_range)
+                                   self._directions, self._max_range, movers)
         state.get_mutable_abstract_state(self._memory).set_value(
             MapMemory(evidence, memory.version + 1))
         return EventStatus.Succeeded()

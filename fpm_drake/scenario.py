@@ -36,6 +36,7 @@ from fpm_drake.fpm.parameters import (
     PassageParams,
     RotationalParams,
     SafetyParams,
+    TrackingParams,
     TranslationalParams,
     method_params,
 )
@@ -425,6 +426,9 @@ class ControllerSpec:
     # Path guidance (ours): a shortest path on a map and a carrot on it as the
     # FPM's goal.
     guidance: GuidanceParams = field(default_factory=GuidanceParams)
+    # Moving obstacles (ours): tracks from the detections, notches where movers
+    # will be, evasion.
+    tracking: TrackingParams = field(default_factory=TrackingParams)
 
 
 @dataclass
@@ -729,7 +733,7 @@ class Scenario:
             base = FpmParams(capsule=capsule, num_directions=c.num_directions,
                              translational=c.translational, rotational=c.rotational,
                              control_period=c.control_period, safety=c.safety,
-                             passage=c.passage)
+                             passage=c.passage, tracking=c.tracking)
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
         return method_params(method or self.method, base)

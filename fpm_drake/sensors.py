@@ -21,7 +21,7 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Cylinder, HalfSpace, QueryObject, Role, Sphere
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import (
@@ -31,6 +31,7 @@ from fpm_drake.fpm.planar_scene import (
     detect_obstacles,
     range_scan,
 )
+from fpm_drake.fpm.tracking import Tracks, detections_in_world, update_tracks
 from fpm_drake.fpm.validation import ParameterError, require_range
 
 UPRIGHT_TOLERANCE = 1e-6
@@ -119,7 +120,8 @@ class SceneReader:
             kind, row, z_range = _planar_primitive(shape, query_object.GetPoseInWorld(geometry_id))
             if self._in_band(z_range):
                 (circles if kind == "circle" else boxes).append(row)
-        return PlanarScene.concatenate([self._anchored, PlanarScene(circles, boxes)])
+        moving = PlanarScene(circles, boxes, np.ones(len(boxes), dtype=bool))
+        return PlanarScene.concatenate([self._anchored, moving])
 
 
 FROZEN_PERIOD = 1e9
@@ -239,7 +241,9 @@ class RangeSensor(LeafSystem):
                 ranges = np.where(ranges < self._max_range, noisy, ranges)
             if self._dropout > 0.0:
                 ranges = np.where(rng.random(ranges.shape) < self._dropout, np.nan, ranges)
-            scan = RangeScan(ranges, scan.hit_box & np.isfinite(ranges), scan.X_WR, t)
+            valid = np.isfinite(ranges)
+            scan = RangeScan(ranges, scan.hit_box & valid, scan.X_WR, t,
+                             scan.hit_movable & valid)
         return scan
 
     def _calc_ranges(self, context, output):
@@ -366,3 +370,51 @@ class ClearanceMonitor(LeafSystem):
 
     def _calc_closest(self, context, output):
         output.SetFromVector(self.closest(self.query_object_input.Eval(context)))
+
+
+class ObstacleTracker(LeafSystem):
+    """Tracks of the obstacles the robot detects (:mod:`fpm_drake.fpm.tracking`).
+
+    .. pydrake_system::
+
+        name: ObstacleTracker
+        input_ports:
+        - obstacles
+        - range_scan
+        output_ports:
+        - tracks
+
+    At the control rate the detections — circles, and whole small objects
+    among the scan's other hits (another robot) — are associated with the
+    tracks, whose positions and velocities an alpha-beta filter estimates
+    (:func:`fpm_drake.fpm.tracking.update_tracks`); a track coasts through a
+    short occlusion and is forgotten after ``forget_after``. ``tracks`` is a
+    :class:`fpm_drake.fpm.tracking.Tracks` (world frame), held. Nothing here
+    reads a velocity from the simulator.
+    """
+
+    def __init__(self, params, num_beams: int, max_range: float, period: float):
+        super().__init__()
+        self._params = params
+        self._max_range = max_range
+        self._directions = direction_grid(num_beams)
+        self.obstacles_input = self.DeclareAbstractInputPort(
+            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        self.scan_input = self.DeclareAbstractInputPort(
+            "range_scan",
+            AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))))
+        self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.tracks_output = self.DeclareStateOutputPort("tracks", self._tracks)
+
+    def _update(self, context, state):
+        scan = self.scan_input.Eval(context)
+        tracks = context.get_abstract_state(self._tracks).get_value()
+        if scan.stamp <= (tracks.last_seen.max() if len(tracks) else -math.inf):
+            return EventStatus.DidNothing()  # no new frame (a frozen sensor)
+        centres, radii = detections_in_world(self.obstacles_input.Eval(context), scan,
+                                             self._directions, self._max_range, self._params)
+        state.get_mutable_abstract_state(self._tracks).set_value(
+            update_tracks(tracks, centres, radii, scan.stamp, self._params))
+        return EventStatus.Succeeded()

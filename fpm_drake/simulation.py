@@ -138,6 +138,7 @@ class RobotControllers:
     controller: FpmController
     mapper: object = None
     guidance: object = None
+    tracker: object = None
 
 
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
@@ -280,7 +281,23 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
                     controller.measured_input)
     builder.Connect(controller.wheel_speeds_output,
                     world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
-    return RobotControllers(goal, goal_output, controller, mapper, guidance)
+
+    # Add the tracker of moving obstacles (ours): the controller and the map
+    # read its tracks.
+    tracker = None
+    if params.tracking.enabled:
+        from fpm_drake.sensors import ObstacleTracker
+
+        tracker = builder.AddNamedSystem(f"{prefix}obstacle_tracker", ObstacleTracker(
+            params.tracking, params.num_directions, params.translational.sensing_range,
+            params.control_period))
+        builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
+                        tracker.obstacles_input)
+        builder.Connect(scan, tracker.scan_input)
+        builder.Connect(tracker.tracks_output, controller.tracks_input)
+        if mapper is not None and mapper.tracks_input is not None:
+            builder.Connect(tracker.tracks_output, mapper.tracks_input)
+    return RobotControllers(goal, goal_output, controller, mapper, guidance, tracker)
 
 
 def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patrol, scan,
@@ -307,7 +324,8 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
     translational = params.translational
     mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(
         grid, prior, sensed=not known, period=guidance_params.map_period,
-        num_beams=params.num_directions, max_range=translational.sensing_range))
+        num_beams=params.num_directions, max_range=translational.sensing_range,
+        tracking=params.tracking))
     planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(
         guidance_params, cost_model_for(params.capsule, translational.safety_distance,
                                         guidance_params),

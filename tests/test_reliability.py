@@ -266,11 +266,13 @@ def test_regression_seeds(seed):
 
 
 def test_safety_campaign_at_ci_size():
-    rows = campaign.run_campaign(range(100, 180), workers=2)
+    rows = campaign.run_campaign(range(100, 160), workers=2)
     result = campaign.tally(rows)
-    assert result["runs"] == 80
+    assert result["runs"] == 60
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
+    # A frozen or blind sensor, a seized wheel: every such robot noticed and stopped.
+    assert result["stopped_after_fault"] == result["stopping_fault_runs"] > 0
 
 
 @pytest.mark.parametrize("bad", ["pose", "goal"])

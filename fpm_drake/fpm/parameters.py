@@ -242,6 +242,71 @@ class PassageParams:
                         high=3600)
 
 
+@dataclass
+class TrackingParams:
+    """Moving obstacles (ours, :mod:`fpm_drake.fpm.tracking`): tracks estimated
+    from the detections, notches where movers will be, evasion."""
+
+    # false: the paper's FPM, which sees only where obstacles are now.
+    enabled: bool = True
+    # [m] a detection further than this (plus max_speed times the time since)
+    # from a track's prediction starts a new track. > 0.
+    gate: float = 0.5
+    # [m/s] no tracked obstacle is taken to move faster. > 0.
+    max_speed: float = 3.0
+    # Alpha-beta filter position gain. In (0, 1].
+    alpha: float = 0.5
+    # Alpha-beta filter velocity gain. In (0, 1].
+    beta: float = 0.3
+    # [s] a track not detected for this long is forgotten (it coasts on its
+    # estimate until then, through short occlusions). > 0.
+    forget_after: float = 0.6
+    # Detections before a track's velocity is used. Integer >= 1.
+    confirm_hits: int = 4
+    # [m/s] tracks slower than this are static. > 0.
+    moving_speed: float = 0.08
+    # [m] neighbouring scan hits closer than this belong to one object. > 0.
+    cluster_gap: float = 0.3
+    # [m] scan objects larger than this across are structure, not tracked. > 0.
+    max_blob_size: float = 1.3
+    # [s] a mover's notch is where it will be at its closest approach within
+    # this time. > 0.
+    horizon: float = 3.0
+    # [m] a mover's predicted place is kept this far beyond the capsule's reach
+    # plus the mover's radius (nearer, the evasion acts). >= 0.
+    keep_off: float = 0.5
+    # [m] a mover coming head on is taken this much to the robot's left of
+    # where it will be, so two robots meeting both keep right. >= 0.
+    keep_right: float = 0.35
+    # [rad] within this of head on, a mover is oncoming. In [0, π/2].
+    head_on_angle: float = 0.6
+    # [s] the robot evades a mover predicted to come within evade_margin of the
+    # capsule within this time (a last resort: the notches act earlier). > 0.
+    evade_horizon: float = 1.5
+    # [m] see evade_horizon. >= 0.
+    evade_margin: float = 0.15
+    # [m] an evasive move needs this much clearance to everything else along
+    # its direction. > 0.
+    evade_room: float = 0.6
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "tracking") -> None:
+        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
+        for key in ("gate", "max_speed", "forget_after", "moving_speed", "cluster_gap",
+                    "max_blob_size", "horizon", "evade_horizon", "evade_room"):
+            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
+        for key in ("alpha", "beta"):
+            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, high=1.0,
+                          low_inclusive=False)
+        require_integer(f"{prefix}.confirm_hits", self.confirm_hits, low=1, high=1000)
+        require_range(f"{prefix}.keep_right", self.keep_right, low=0.0)
+        require_range(f"{prefix}.keep_off", self.keep_off, low=0.0)
+        require_range(f"{prefix}.head_on_angle", self.head_on_angle, low=0.0, high=math.pi / 2)
+        require_range(f"{prefix}.evade_margin", self.evade_margin, low=0.0)
+
+
 GUIDANCE_MODES = ("none", "known", "sensed")
 
 
@@ -312,6 +377,7 @@ class FpmParams:
             paper implies a camera rate; 20 Hz by default). > 0.
         safety: the safety governor.
         passage: passage alignment (ours).
+        tracking: moving obstacles (ours).
     """
 
     capsule: Capsule = field(default_factory=Capsule)
@@ -321,6 +387,7 @@ class FpmParams:
     control_period: float = 0.05
     safety: SafetyParams = field(default_factory=SafetyParams)
     passage: PassageParams = field(default_factory=PassageParams)
+    tracking: TrackingParams = field(default_factory=TrackingParams)
 
     def __post_init__(self):
         self.validate()
@@ -334,6 +401,7 @@ class FpmParams:
         require_range("control_period", self.control_period, low=0.0, low_inclusive=False)
         self.safety.validate("safety")
         self.passage.validate("passage")
+        self.tracking.validate("tracking")
 
     @property
     def alpha(self) -> float:

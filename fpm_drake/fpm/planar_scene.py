@@ -30,14 +30,19 @@ class PlanarScene:
         circles: (n, 3) rows ``[x, y, radius]`` [m] (cylinders, spheres).
         boxes: (m, 5) rows ``[x, y, yaw, half_length_x, half_length_y]``
             ([m], yaw in rad): rectangles such as boxes, walls, other robots.
+        movable_boxes: (m,) True for a rectangle on a moving frame (another
+            robot): what a scan's object detector would label movable.
     """
 
     circles: np.ndarray = field(default_factory=lambda: _empty(3))
     boxes: np.ndarray = field(default_factory=lambda: _empty(5))
+    movable_boxes: np.ndarray | None = None
 
     def __post_init__(self):
         self.circles = np.asarray(self.circles, dtype=float).reshape(-1, 3)
         self.boxes = np.asarray(self.boxes, dtype=float).reshape(-1, 5)
+        self.movable_boxes = (np.zeros(len(self.boxes), dtype=bool) if self.movable_boxes is None
+                              else np.asarray(self.movable_boxes, dtype=bool).reshape(-1))
 
     @staticmethod
     def concatenate(scenes) -> PlanarScene:
@@ -45,6 +50,7 @@ class PlanarScene:
         return PlanarScene(
             np.concatenate([s.circles for s in scenes] + [_empty(3)]),
             np.concatenate([s.boxes for s in scenes] + [_empty(5)]),
+            np.concatenate([s.movable_boxes for s in scenes] + [np.zeros(0, dtype=bool)]),
         )
 
 
@@ -130,12 +136,20 @@ class RangeScan:
             (reported to the translational PMF as a scan point).
         X_WR: the pose (x, y, θ) the scan was taken from.
         stamp: the time it was taken [s].
+        hit_movable: (N,) True where that rectangle is movable
+            (``PlanarScene.movable_boxes``): the label a scan's object detector
+            gives, which the obstacle tracker segments; all False if unknown.
     """
 
     ranges: np.ndarray
     hit_box: np.ndarray
     X_WR: np.ndarray = field(default_factory=lambda: np.zeros(3))
     stamp: float = 0.0
+    hit_movable: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.hit_movable is None:
+            self.hit_movable = np.zeros(len(self.ranges), dtype=bool)
 
     @functools.cached_property
     def valid_fraction(self) -> float:
@@ -168,17 +182,23 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
     if len(circles):
         circles = circles[np.hypot(circles[:, 0] - x, circles[:, 1] - y)
                           < max_range + circles[:, 2]]
-    boxes = scene.boxes
+    boxes, movable = scene.boxes, scene.movable_boxes
     if len(boxes):
-        boxes = boxes[np.hypot(boxes[:, 0] - x, boxes[:, 1] - y)
-                      < max_range + np.hypot(boxes[:, 3], boxes[:, 4])]
+        in_range = (np.hypot(boxes[:, 0] - x, boxes[:, 1] - y)
+                    < max_range + np.hypot(boxes[:, 3], boxes[:, 4]))
+        boxes, movable = boxes[in_range], movable[in_range]
     to_circles = (_ray_circles(origin, u_x, u_y, circles).min(axis=0) if len(circles)
                   else np.full(n_beams, np.inf))
-    to_boxes = (_ray_boxes(origin, u_x, u_y, boxes).min(axis=0) if len(boxes)
-                else np.full(n_beams, np.inf))
+    if len(boxes):
+        to_each_box = _ray_boxes(origin, u_x, u_y, boxes)
+        nearest_box = np.argmin(to_each_box, axis=0)
+        to_boxes = to_each_box[nearest_box, np.arange(n_beams)]
+    else:
+        nearest_box, to_boxes = np.zeros(n_beams, dtype=int), np.full(n_beams, np.inf)
     ranges = np.minimum(np.minimum(to_circles, to_boxes), max_range)
     hit_box = (to_boxes <= to_circles) & (to_boxes < max_range)
-    return RangeScan(ranges, hit_box, np.array([x, y, theta]))
+    hit_movable = hit_box & movable[nearest_box] if len(boxes) else np.zeros(n_beams, bool)
+    return RangeScan(ranges, hit_box, np.array([x, y, theta]), hit_movable=hit_movable)
 
 
 def _is_grid(directions) -> bool:

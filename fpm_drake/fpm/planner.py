@@ -389,12 +389,15 @@ moving one is cleared after a few scans see through where it was."""
 
 
 def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directions_R,
-                    max_range: float) -> np.ndarray:
+                    max_range: float, movers=None) -> np.ndarray:
     """The evidence grid after one range scan from pose ``X_WR``: the end cell
     of every valid beam that hit something (a range short of max_range by
     more than half a cell: a beam that returned nothing reads max_range)
     gains EVIDENCE_HIT; every cell a valid beam crossed before its end loses
-    EVIDENCE_MISS. Invalid beams (NaN, negative) change nothing."""
+    EVIDENCE_MISS. Invalid beams (NaN, negative) change nothing. Hits on
+    ``movers`` — (centres (m, 2), reach (m,)), e.g. the tracked moving
+    obstacles grown by a margin — mark nothing, and what the movers left
+    before they were tracked is cleared: the map is of what stays."""
     ranges = np.asarray(ranges, dtype=float)
     valid = np.isfinite(ranges) & (ranges >= 0.0)
     ranges = np.where(valid, np.minimum(ranges, max_range), 0.0)
@@ -413,6 +416,11 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     free[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
     hit = valid & (ranges < max_range - 0.5 * step)
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
+    if movers is not None and len(movers[0]):
+        centres, reach = np.asarray(movers[0], float), np.asarray(movers[1], float)
+        on_mover = np.any(np.hypot(hx[:, None] - centres[None, :, 0],
+                                   hy[:, None] - centres[None, :, 1]) <= reach[None], axis=1)
+        hx, hy = hx[~on_mover], hy[~on_mover]
     rows, columns, inside = grid.cells(np.stack([hx, hy], axis=-1))
     occupied = np.zeros(grid.size, dtype=bool)
     occupied[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
@@ -420,4 +428,15 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     flat[free & ~occupied] -= EVIDENCE_MISS
     flat[occupied] += EVIDENCE_HIT
     np.clip(flat, -EVIDENCE_LIMIT, EVIDENCE_LIMIT, out=flat)
+    if movers is not None and len(movers[0]):
+        # What a mover left behind before it was known to move is cleared.
+        xs, ys = grid.centres()
+        for (cx, cy), reach in zip(np.asarray(movers[0], float), np.asarray(movers[1], float)):
+            j0, j1 = np.searchsorted(xs, [cx - reach, cx + reach])
+            i0, i1 = np.searchsorted(ys, [cy - reach, cy + reach])
+            if j0 < j1 and i0 < i1:
+                gx, gy = np.meshgrid(xs[j0:j1], ys[i0:i1])
+                block = new[i0:i1, j0:j1]
+                inside = np.hypot(gx - cx, gy - cy) <= reach
+                block[inside] = np.minimum(block[inside], 0)
     return new

@@ -228,7 +228,7 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
     """
     directions = direction_grid(params.num_directions)
     r, t = params.rotational, params.translational
-    if aligned_heading_R is None and math.hypot(p_RG[0], p_RG[1]) <= r.goal_snap_radius:
+    if math.hypot(p_RG[0], p_RG[1]) <= r.goal_snap_radius:
         aligned_heading_R = goal_heading_R  # at the goal: its heading itself
     if aligned_heading_R is None:
         heading = desired_heading(p_RG, goal_heading_R, r.goal_heading_radius)

@@ -29,11 +29,12 @@ from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
- STOPPED_INVALID_INPUT) = range(7)
+ STOPPED_INVALID_INPUT, EVADING) = range(8)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
                 STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
                 ROTATION_HELD: "rotation held",
-                STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal"}
+                STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal",
+                EVADING: "evading a mover"}
 """The status codes in the controllers' ``safety`` outputs (and the CSV's
 ``translational_safety_status`` / ``rotational_safety_status`` columns)."""
 
@@ -47,20 +48,29 @@ def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -
     return OK
 
 
+def sector_clearance(capsule: Capsule, ranges, direction: float, half_width: float
+                     ) -> float | None:
+    """The smallest capsule clearance (range − l(ψ)) over the valid beams
+    within ``half_width`` of ``direction`` (robot frame) [m]; None if fewer
+    than half of them are valid (it cannot see there)."""
+    ranges = np.asarray(ranges, dtype=float)
+    n = len(ranges)
+    sector = neighbourhood_indices(direction, n, half_width)
+    valid = valid_beams(ranges[sector])
+    if 2 * np.count_nonzero(valid) < len(sector):
+        return None
+    return float(np.min((ranges[sector] - capsule_contour_on_grid(capsule, n)[sector])[valid]))
+
+
 def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tuple[float, int]:
     """(factor in [0, 1], status) for moving along ``direction`` (robot frame).
 
     The clearance is the smallest capsule clearance over the valid beams
     within ``sector_half_width`` of the direction of motion.
     """
-    ranges = np.asarray(ranges, dtype=float)
-    n = len(ranges)
-    sector = neighbourhood_indices(direction, n, params.sector_half_width)
-    seen = ranges[sector] - capsule_contour_on_grid(capsule, n)[sector]
-    valid = valid_beams(ranges[sector])
-    if 2 * np.count_nonzero(valid) < len(sector):
+    nearest = sector_clearance(capsule, ranges, direction, params.sector_half_width)
+    if nearest is None:
         return 0.0, STOPPED_BLACKOUT  # cannot see where it is going
-    nearest = float(np.min(seen[valid]))
     if nearest <= params.stop_clearance:
         return 0.0, STOPPED_OBSTACLE
     if nearest >= params.slow_clearance:

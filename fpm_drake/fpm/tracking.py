@@ -1,0 +1,290 @@
+"""Moving obstacles (ours): tracks from detections, and what the FPM does with
+them — a notch where a mover will be at the closest approach, an evasive move
+when something is about to strike the robot.
+
+The paper's FPM sees only where obstacles are now (eqs. 4–11). A mover that
+crosses the robot's path, or drives into a robot at rest, is avoided only once
+it is close — too late when it is as fast as the robot. Here the detections
+of each control step (circles, and clusters of scan points the size of a
+robot or smaller) are associated with tracks, whose velocities an alpha-beta
+filter estimates; the controllers never read the simulator's velocities.
+
+All positions and velocities are in the world frame W unless named ``_R``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
+from fpm_drake.fpm.planar_scene import robot_to_world
+
+
+def _empty(*shape) -> np.ndarray:
+    return np.zeros((0, *shape))
+
+
+@dataclass
+class Tracks:
+    """The tracked obstacles.
+
+    Attributes:
+        ids: (n,) track numbers (never reused).
+        position: (n, 2) filtered centres [m].
+        velocity: (n, 2) estimated velocities [m/s].
+        radius: (n,) radii [m] (a scan-point cluster's: its half extent).
+        last_seen: (n,) when each was last detected [s].
+        hits: (n,) how many times each was detected.
+        next_id: the number of the next new track.
+    """
+
+    ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    position: np.ndarray = field(default_factory=lambda: _empty(2))
+    velocity: np.ndarray = field(default_factory=lambda: _empty(2))
+    radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    last_seen: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    hits: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    next_id: int = 0
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def select(self, keep) -> Tracks:
+        keep = np.asarray(keep)
+        return Tracks(self.ids[keep], self.position[keep], self.velocity[keep],
+                      self.radius[keep], self.last_seen[keep], self.hits[keep], self.next_id)
+
+    def moving(self, params) -> np.ndarray:
+        """Confirmed tracks faster than the moving threshold (bool mask)."""
+        return (self.hits >= params.confirm_hits) & (self._speed() >= params.moving_speed)
+
+    def transient(self, params) -> np.ndarray:
+        """Tracks not known to stand still: moving, or not yet confirmed (a
+        robot that has just come into range) — what a map of what stays
+        leaves out (bool mask)."""
+        return ~((self.hits >= params.confirm_hits) & (self._speed() < params.moving_speed))
+
+    def _speed(self) -> np.ndarray:
+        return np.hypot(self.velocity[:, 0], self.velocity[:, 1]) if len(self) else np.zeros(0)
+
+
+def scan_blobs(ranges, hit_movable, directions_R, X_WR, gap: float, max_size: float,
+               max_range: float) -> tuple[np.ndarray, np.ndarray]:
+    """Whole objects among the scan's hits labelled movable (other robots;
+    ``RangeScan.hit_movable``): runs of adjacent
+    beams whose neighbouring hits lie within ``gap`` of each other, no larger
+    than ``max_size`` across, and *in front of* what the beams just beside the
+    run see (farther by more than ``gap``, or nothing while the run's end is
+    more than ``gap`` inside ``max_range``) — another robot in a corridor, not
+    the visible piece of a wall cut off by something nearer or by the range
+    limit, nor a piece split off by a dropped beam (NaN: unknown).
+    Each becomes a circle (centroid, half its largest extent), world frame.
+    Long runs are structure, whose visible part's centroid moves with the
+    viewpoint: not tracked."""
+    ranges = np.asarray(ranges, dtype=float)
+    hit = np.asarray(hit_movable, dtype=bool) & np.isfinite(ranges)
+    n = len(ranges)
+    if not hit.any():
+        return _empty(2), np.zeros(0)
+    angles = float(X_WR[2]) + np.asarray(directions_R, dtype=float)
+    points = np.stack([X_WR[0] + ranges * np.cos(angles), X_WR[1] + ranges * np.sin(angles)],
+                      axis=1)
+    linked = hit & np.roll(hit, -1) & (np.hypot(*(np.roll(points, -1, axis=0)
+                                                  - points).T) <= gap)
+    centres, radii = [], []
+    start_candidates = np.flatnonzero(hit & ~np.roll(linked, 1))
+    if len(start_candidates) == 0:  # one run all the way round: structure
+        return _empty(2), np.zeros(0)
+    for start in start_candidates:
+        members = [start]
+        k = start
+        while linked[k] and len(members) < n:
+            k = (k + 1) % n
+            members.append(k)
+        members = np.array(members)
+        cluster = points[members]
+        extent = float(np.max(np.hypot(*(cluster[:, None] - cluster[None]).T))) \
+            if len(cluster) > 1 else 0.0
+        before, after = (members[0] - 1) % n, (members[-1] + 1) % n
+        in_front = all(ranges[b] > ranges[m] + gap if ranges[b] < max_range
+                       else ranges[b] == max_range and ranges[m] < max_range - gap
+                       for b, m in ((before, members[0]), (after, members[-1])))
+        if extent <= max_size and in_front:
+            centre = cluster.mean(axis=0)
+            centres.append(centre)
+            radii.append(max(0.5 * extent, float(np.max(np.hypot(*(cluster - centre).T)))))
+    return np.array(centres).reshape(-1, 2), np.array(radii)
+
+
+def update_tracks(tracks: Tracks, centres, radii, t: float, params) -> Tracks:
+    """One step of the tracker: predict every track to ``t``, match detections
+    to the nearest predicted tracks within the gate (greedy, nearest first),
+    correct matched tracks with the alpha-beta filter, coast unmatched ones
+    and drop those unseen for ``forget_after``, start a track for every
+    unmatched detection."""
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    dt = np.maximum(t - tracks.last_seen, 1e-6)
+    predicted = tracks.position + tracks.velocity * dt[:, None]
+    matched_track, matched_detection = [], []
+    if len(tracks) and len(centres):
+        distance = np.hypot(*(predicted[:, None, :] - centres[None, :, :]).transpose(2, 0, 1))
+        gate = params.gate + params.max_speed * dt
+        distance = np.where(distance <= gate[:, None], distance, np.inf)
+        while np.isfinite(distance).any():
+            i, j = np.unravel_index(np.argmin(distance), distance.shape)
+            matched_track.append(int(i))
+            matched_detection.append(int(j))
+            distance[i, :] = np.inf
+            distance[:, j] = np.inf
+    position = predicted.copy()
+    velocity = tracks.velocity.copy()
+    radius = tracks.radius.copy()
+    last_seen = tracks.last_seen.copy()
+    hits = tracks.hits.copy()
+    if matched_track:
+        i, j = np.array(matched_track), np.array(matched_detection)
+        residual = centres[j] - predicted[i]
+        position[i] = predicted[i] + params.alpha * residual
+        velocity[i] = velocity[i] + (params.beta / dt[i])[:, None] * residual
+        speed = np.hypot(velocity[i, 0], velocity[i, 1])
+        velocity[i] *= np.minimum(1.0, params.max_speed / np.maximum(speed, 1e-12))[:, None]
+        radius[i] = np.maximum(0.8 * radius[i], radii[j])
+        last_seen[i] = t
+        hits[i] += 1
+    keep = t - last_seen <= params.forget_after
+    new = np.setdiff1d(np.arange(len(centres)), matched_detection)
+    count = len(new)
+    return Tracks(
+        np.concatenate([tracks.ids[keep], tracks.next_id + np.arange(count)]),
+        np.vstack([position[keep], centres[new]]),
+        np.vstack([velocity[keep], np.zeros((count, 2))]),
+        np.concatenate([radius[keep], radii[new]]),
+        np.concatenate([last_seen[keep], np.full(count, t)]),
+        np.concatenate([hits[keep], np.ones(count, dtype=int)]),
+        tracks.next_id + count)
+
+
+def detections_in_world(obstacles, scan, directions_R, max_range: float, params
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """What the tracker associates, world frame: the detected circles and the
+    whole small objects among the scan's other hits (:func:`scan_blobs`,
+    ``max_range`` the scan's range cap)."""
+    circles = obstacles.num_circles
+    centres_W = robot_to_world(obstacles.p_RQ[:circles], scan.X_WR).reshape(-1, 2)
+    blob_centres, blob_radii = scan_blobs(scan.ranges, scan.hit_movable, directions_R, scan.X_WR,
+                                          params.cluster_gap, params.max_blob_size, max_range)
+    return (np.vstack([centres_W, blob_centres]),
+            np.concatenate([obstacles.radii[:circles], blob_radii]))
+
+
+def closest_approach(p_R, v_rel_R, horizon: float) -> np.ndarray:
+    """Time [s] in [0, horizon] at which points at ``p_R`` moving at ``v_rel_R``
+    (relative to the robot) come closest to it. (n,)."""
+    p = np.asarray(p_R, dtype=float).reshape(-1, 2)
+    v = np.asarray(v_rel_R, dtype=float).reshape(-1, 2)
+    speed2 = np.sum(v * v, axis=1)
+    t = -np.sum(p * v, axis=1) / np.maximum(speed2, 1e-12)
+    return np.clip(np.where(speed2 > 1e-12, t, 0.0), 0.0, horizon)
+
+
+def time_to_distance(p_R, v_rel_R, distance) -> np.ndarray:
+    """The first time [s] at which points at ``p_R`` moving at ``v_rel_R``
+    come within ``distance`` of the robot (0 if already; +inf if never). (n,)."""
+    p = np.asarray(p_R, dtype=float).reshape(-1, 2)
+    v = np.asarray(v_rel_R, dtype=float).reshape(-1, 2)
+    d = np.broadcast_to(np.asarray(distance, dtype=float), (len(p),))
+    a = np.sum(v * v, axis=1)
+    b = 2.0 * np.sum(p * v, axis=1)
+    c = np.sum(p * p, axis=1) - d * d
+    disc = b * b - 4.0 * a * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / (2.0 * a)
+    t = np.where((disc >= 0.0) & (a > 1e-12) & (t >= 0.0), t, np.inf)
+    return np.where(c <= 0.0, 0.0, t)
+
+
+def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: float = 0.0):
+    """Where each moving track will be when it comes closest to the robot
+    (its velocity relative to the robot's, over the prediction horizon), but
+    no nearer than the capsule's reach plus its radius plus ``keep_off`` —
+    shifted to the robot's left of its bearing by ``keep_right`` when it comes
+    head on, so that both of two robots meeting pass on their right — as
+    (p_RQ (m, 2), radii (m,)), robot frame; empty without movers."""
+    moving = tracks.moving(params)
+    if not moving.any():
+        return _empty(2), np.zeros(0)
+    x, y, theta = (float(v) for v in X_WR[:3])
+    c, s = math.cos(theta), math.sin(theta)
+
+    def to_R(vectors):
+        vectors = np.asarray(vectors, dtype=float)
+        return np.stack([c * vectors[:, 0] + s * vectors[:, 1],
+                         -s * vectors[:, 0] + c * vectors[:, 1]], axis=1)
+
+    p_R = to_R(tracks.position[moving] - [x, y])
+    v_R = to_R(tracks.velocity[moving])
+    v_rel = v_R - to_R(np.asarray(v_robot_W, dtype=float).reshape(1, 2))
+    t_ca = closest_approach(p_R, v_rel, params.horizon)
+    # Not nearer than keep_off: a mover on a collision course would otherwise
+    # be predicted onto the robot, and its notch would cover every direction
+    # (the evasion handles what is imminent).
+    keep_off = capsule_reach + tracks.radius[moving] + params.keep_off
+    t_ca = np.minimum(t_ca, time_to_distance(p_R, v_rel, keep_off))
+    future = p_R + v_R * t_ca[:, None]
+    # Head on: the mover comes toward the robot from ahead of its bearing.
+    distance = np.hypot(p_R[:, 0], p_R[:, 1])
+    bearing = p_R / np.maximum(distance, 1e-9)[:, None]
+    closing = -np.sum(v_R * bearing, axis=1)
+    speed = np.hypot(v_R[:, 0], v_R[:, 1])
+    head_on = closing > math.cos(params.head_on_angle) * np.maximum(speed, 1e-9)
+    left = np.stack([-bearing[:, 1], bearing[:, 0]], axis=1)
+    future = future + np.where(head_on, params.keep_right, 0.0)[:, None] * left
+    return future, tracks.radius[moving]
+
+
+def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tuple[float, int]:
+    """(the least predicted clearance [m] between the capsule — moving with
+    ``v_robot_W`` — and any moving track over the evasion horizon, the index of
+    that track among the moving ones; +inf, −1 without movers)."""
+    moving = np.flatnonzero(tracks.moving(params))
+    if len(moving) == 0:
+        return math.inf, -1
+    times = np.linspace(0.0, params.evade_horizon, 16)
+    x, y, theta = (float(v) for v in X_WR[:3])
+    rel = (tracks.position[moving][None, :, :] + times[:, None, None]
+           * (tracks.velocity[moving] - np.asarray(v_robot_W, float))[None, :, :]
+           - np.array([x, y]))
+    c, s = math.cos(theta), math.sin(theta)
+    rel_R = np.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]],
+                     axis=-1)
+    clearance = capsule_signed_distance(capsule, rel_R) - tracks.radius[moving][None, :]
+    worst = np.unravel_index(np.argmin(clearance), clearance.shape)
+    return float(clearance[worst]), int(worst[1])
+
+
+def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, params,
+                      speed: float, directions_R) -> tuple[float, float] | None:
+    """The robot-frame direction, among ``directions_R``, in which moving at
+    ``speed`` keeps the capsule farthest from every mover over the evasion
+    horizon — among those whose ``static_clearance`` (the capsule's clearance
+    to everything else along that direction, [m]) allows the move — as
+    (direction, predicted clearance); None if no direction beats standing
+    still."""
+    x, y, theta = (float(v) for v in X_WR[:3])
+    c, s = math.cos(theta), math.sin(theta)
+    still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params)
+    best = None
+    travel = speed * params.evade_horizon
+    for direction, free in zip(directions_R, static_clearance):
+        if free < min(travel, params.evade_room):
+            continue
+        v_W = speed * np.array([c * math.cos(direction) - s * math.sin(direction),
+                                s * math.cos(direction) + c * math.sin(direction)])
+        risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params)
+        if risk > still + 0.05 and (best is None or risk > best[1]):
+            best = (float(direction), risk)
+    return best
