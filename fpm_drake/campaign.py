@@ -54,7 +54,8 @@ def run_seed(seed: int) -> dict:
     scenario, fault = campaign_scenario(seed)
     summary = simulate(scenario, log_pmfs=False).summary
     return {"seed": seed, "fault": fault, "outcome": summary["outcome"],
-            "contact_cause": summary["contact_cause"],
+            "contact_cause": summary["contact_cause"], "contacts": summary["contacts"],
+            "movers_outpace_robot": summary["movers_outpace_robot"],
             "min_clearance_m": summary["min_clearance_m"],
             "sensor_fault_stop_s": summary["sensor_fault_stop_s"],
             "seized_wheel_detected_s": summary["seized_wheel_detected_s"]}
@@ -78,7 +79,12 @@ def tally(rows) -> dict:
     stopping = [r for r in rows if r["fault"] in STOPPING_FAULTS]
     stopped = sum(1 for r in stopping if (r["sensor_fault_stop_s"] or 0.0) > 0.0
                   or r["seized_wheel_detected_s"] is not None)
+    touched = [r for r in rows if r.get("contacts", 0) > 0]
     return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
+            "runs_with_contact": len(touched),
+            "runs_with_contact_share": len(touched) / len(rows) if rows else 0.0,
+            "runs_with_contact_movers_outpacing": sum(1 for r in touched
+                                                      if r.get("movers_outpace_robot")),
             "robot_caused_seeds": [r["seed"] for r in rows if r["contact_cause"] == "robot"],
             "faults_injected": dict(faults), "faults_survived": survived,
             "faulted_runs": sum(v for k, v in faults.items() if k != "none"),

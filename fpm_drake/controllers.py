@@ -35,7 +35,13 @@ from fpm_drake.fpm.safety import (
     sensor_fault,
     translation_scale,
 )
-from fpm_drake.fpm.tracking import Tracks, evasive_direction, predicted_obstacles, strike_risk
+from fpm_drake.fpm.tracking import (
+    Tracks,
+    evasive_direction,
+    passing_offset,
+    predicted_obstacles,
+    strike_risk,
+)
 from fpm_drake.fpm.translational import translational_decision
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -147,8 +153,9 @@ def _declare_step_timing(system):
 SEIZED_SPEED = 0.01
 """[m/s] a wheel measured slower than this ..."""
 SEIZED_TURNING = 0.05
-"""[m/s] ... while the motor model says it should turn faster than this, at two
-control steps in a row, is seized."""
+"""[m/s] ... while the motor model says it should turn faster than this (under
+the last command and the one before), at two control steps in a row, is
+seized."""
 STOPPED = 2
 """The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
 EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
@@ -268,8 +275,9 @@ class FpmController(LeafSystem):
             held.update({name: np.ones(n) for name in PMF_OUTPUTS})
         self._state = {name: self.DeclareDiscreteState(value) for name, value in held.items()}
         # The seized-wheel check: per wheel, how many steps in a row it stood
-        # still while it should turn; the last command and measurement.
-        for name in ("suspect_counts", "last_command", "last_measured"):
+        # still while it should turn; the last two commands and the last
+        # measurement.
+        for name in ("suspect_counts", "last_command", "command_before_last", "last_measured"):
             self._state[name] = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
         self._timing = _declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
@@ -336,6 +344,9 @@ class FpmController(LeafSystem):
                                          np.concatenate([obstacles.radii, r_future]),
                                          obstacles.num_circles, obstacles.stamp)
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
+        p_RG_rotation = p_RG
+        if tracks is not None:
+            p_RG = p_RG + passing_offset(tracks, robot_state, p_RG, p.tracking)
         now = context.get_time()
         fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
             if p.safety.enabled else OK
@@ -390,7 +401,7 @@ class FpmController(LeafSystem):
 
         # Rotation, eqs. (16)–(20), then the governor.
         held_r = RotationalCommand(self._held(context, "rotational_command"))
-        rotational = rotational_decision(p, scan.ranges, p_RG, goal_heading_R,
+        rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),
                                          alignment.target_R)
         omega, status = rotational.omega, OK
@@ -444,11 +455,19 @@ class FpmController(LeafSystem):
         if (failed == 0 and context.get_time() > period
                 and (suspects.any() or np.abs(measured).min() < SEIZED_SPEED)):
             # The motor model over one control period (the command is constant
-            # over it, so one exact step of the lag is the whole period).
-            predicted = motor_response(self._held(context, "last_measured"),
-                                       self._held(context, "last_command"), period,
-                                       self._tau, self._wheels.max_wheel_speed)
-            seized = (np.abs(measured) < SEIZED_SPEED) & (np.abs(predicted) > SEIZED_TURNING)
+            # over it, so one exact step of the lag is the whole period). The
+            # measurement may lag the command by a step (a drive updated at the
+            # same instants as this controller reads it before it applies the
+            # new command): a wheel is suspect only if both the last command
+            # and the one before would have turned it, the same way — a command
+            # reversal passing through zero is not a seizure.
+            last = self._held(context, "last_measured")
+            predicted = [motor_response(last, self._held(context, name), period, self._tau,
+                                        self._wheels.max_wheel_speed)
+                         for name in ("last_command", "command_before_last")]
+            seized = ((np.abs(measured) < SEIZED_SPEED)
+                      & (np.minimum(np.abs(predicted[0]), np.abs(predicted[1])) > SEIZED_TURNING)
+                      & (np.sign(predicted[0]) == np.sign(predicted[1])))
             suspects = np.where(seized, suspects + 1, 0.0)
             if suspects.max() >= 2:
                 failed, response = int(np.argmax(suspects)) + 1, STOPPED
@@ -464,6 +483,7 @@ class FpmController(LeafSystem):
                 "actuator_status": make_vector(ActuatorStatus, failed_wheel=failed,
                                                response=response)[:],
                 "suspect_counts": suspects, "last_command": speeds,
+                "command_before_last": self._held(context, "last_command"),
                 "last_measured": np.array(measured)}
 
 

@@ -55,6 +55,16 @@ def smoothness(trajectory) -> tuple[float, float]:
     return (float(np.nanmean(np.hypot(jerk[0], jerk[1]))), float(np.nanmean(np.abs(angular))))
 
 
+def fastest_mover_speed(scenario) -> float:
+    """[m/s] the highest speed of any moving cylinder (constant velocity or
+    along waypoints) or other robot (its v_max, the scenario's controller)."""
+    speeds = [float(np.hypot(*m.velocity)) if not m.waypoints else float(m.speed)
+              for m in scenario.world.moving_cylinders]
+    if scenario.other_robots:
+        speeds.append(float(scenario.controller.translational.v_max))
+    return max(speeds, default=0.0)
+
+
 def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float
                 ) -> dict:
     """The metrics of one run (to merge into its summary)."""
@@ -66,8 +76,15 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
                                            scenario.robot.start.as_array(),
                                            scenario.goal.as_array(), body_half_depth)
     optimal_time = shortest / scenario.controller.translational.v_max
+    fastest = fastest_mover_speed(scenario)
     return {
-        "success": summary["reached_goal"],
+        # Reached, and touched by nothing: a contact counts whoever moved.
+        "success": bool(summary["reached_goal"] and summary["contacts"] == 0),
+        # [m/s] the fastest moving obstacle or other robot (0 without), and
+        # whether it outpaces the robot (such a mover can corner it: a
+        # contact is then not the method's failure alone).
+        "fastest_mover_mps": fastest,
+        "movers_outpace_robot": bool(fastest > scenario.controller.translational.v_max + 1e-9),
         **fault_metrics(trajectory),
         "time_below_safety_distance_share": float(np.mean(clearance < safety))
         if len(clearance) else 0.0,

@@ -413,8 +413,9 @@ class ObstacleTracker(LeafSystem):
         tracks = context.get_abstract_state(self._tracks).get_value()
         if scan.stamp <= (tracks.last_seen.max() if len(tracks) else -math.inf):
             return EventStatus.DidNothing()  # no new frame (a frozen sensor)
-        centres, radii = detections_in_world(self.obstacles_input.Eval(context), scan,
-                                             self._directions, self._max_range, self._params)
+        centres, radii, agent = detections_in_world(
+            self.obstacles_input.Eval(context), scan, self._directions, self._max_range,
+            self._params)
         state.get_mutable_abstract_state(self._tracks).set_value(
-            update_tracks(tracks, centres, radii, scan.stamp, self._params))
+            update_tracks(tracks, centres, radii, scan.stamp, self._params, agent))
         return EventStatus.Succeeded()

@@ -197,6 +197,9 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
     builder.ExportOutput(robot.controller.wheel_speeds_output, "wheel_speeds")
     builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
+    for other in world.robots[1:]:
+        name = other.setup.name
+        builder.ExportOutput(world_system.GetOutputPort(f"{name}_state"), f"{name}_state")
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
@@ -401,6 +404,12 @@ class RunMonitor:
         self._next_check = 0.0
         self._next_clearance_check = 0.0
         self._closing_speed = closing_speed_bound(loop)
+        # The other robots (each with its own goal): the run is a success when
+        # every robot has reached its goal; until then the robots at theirs wait.
+        self._others = [(spec.name, loop.diagram.GetOutputPort(f"{spec.name}_state"), spec.goal,
+                         scenario_controls_heading(spec, loop))
+                        for spec in loop.scenario.other_robots]
+        self.others_time_to_goal = {name: None for name, *_ in self._others}
 
     def classify_contact(self, root_context) -> dict:
         """Who caused a contact: the robot's velocity toward the obstacle, along
@@ -476,9 +485,12 @@ class RunMonitor:
                 self._best_progress, self._best_time = math.inf, t
         elif goal_reached(state, self._goal, self._position_tolerance, self._heading_tolerance,
                           self._controls_heading):
-            self.outcome = "reached_goal"
-            self.time_to_goal = t
-            return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
+            self.time_to_goal = self.time_to_goal or t
+            if self._others_at_goals(root_context, t):
+                self.outcome = "reached_goal"
+                return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
+            self._best_time = t  # at its goal, waiting for the others: not stuck
+            return EventStatus.Succeeded()
         progress = self.progress_measure(state, root_context)
         if progress < self._best_progress - self._stuck_progress:
             self._best_progress, self._best_time = progress, t
@@ -486,6 +498,26 @@ class RunMonitor:
             self.outcome = "stuck"
             return EventStatus.ReachedTermination(system, f"no progress for {self._stuck_time} s")
         return EventStatus.Succeeded()
+
+
+    def _others_at_goals(self, root_context, t: float) -> bool:
+        """Whether every other robot stands at its goal now (recording when each
+        first got there)."""
+        every = True
+        for name, port, goal, controls_heading in self._others:
+            if goal_reached(port.Eval(root_context), goal.as_array(), goal.position_tolerance,
+                            goal.heading_tolerance, controls_heading):
+                self.others_time_to_goal[name] = self.others_time_to_goal[name] or t
+            else:
+                every = False
+        return every
+
+
+def scenario_controls_heading(spec, loop: ClosedLoop) -> bool:
+    """Whether another robot's method steers its heading (not Method I)."""
+    from fpm_drake.fpm.parameters import method_params
+
+    return method_params(spec.method, loop.params).rotational.enabled
 
 
 def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
@@ -587,6 +619,8 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
         "contact_cause": None if monitor.contact is None else monitor.contact["cause"],
         "contacts": len(monitor.contacts),
         "contacts_caused_by_robot": sum(c["cause"] == "robot" for c in monitor.contacts),
+        # [s] when each other robot reached its goal (null: it did not).
+        "other_robots_time_to_goal_s": monitor.others_time_to_goal,
     }
     summary.update(_metrics(loop, summary, trajectory, root_context))
     return RunResult(summary, trajectory, pmfs, scenario)

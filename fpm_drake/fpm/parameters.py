@@ -255,9 +255,9 @@ class TrackingParams:
     # [m/s] no tracked obstacle is taken to move faster. > 0.
     max_speed: float = 3.0
     # Alpha-beta filter position gain. In (0, 1].
-    alpha: float = 0.5
+    alpha: float = 0.3
     # Alpha-beta filter velocity gain. In (0, 1].
-    beta: float = 0.3
+    beta: float = 0.05
     # [s] a track not detected for this long is forgotten (it coasts on its
     # estimate until then, through short occlusions). > 0.
     forget_after: float = 0.6
@@ -280,6 +280,10 @@ class TrackingParams:
     keep_right: float = 0.35
     # [rad] within this of head on, a mover is oncoming. In [0, π/2].
     head_on_angle: float = 0.6
+    # [m] another robot ahead nearer than this is met: the robot keeps right. > 0.
+    meet_distance: float = 4.0
+    # [m] how far to the right of its target a robot meeting another aims. >= 0.
+    pass_offset: float = 0.6
     # [s] the robot evades a mover predicted to come within evade_margin of the
     # capsule within this time (a last resort: the notches act earlier). > 0.
     evade_horizon: float = 1.5
@@ -295,7 +299,7 @@ class TrackingParams:
     def validate(self, prefix: str = "tracking") -> None:
         require_choice(f"{prefix}.enabled", self.enabled, (True, False))
         for key in ("gate", "max_speed", "forget_after", "moving_speed", "cluster_gap",
-                    "max_blob_size", "horizon", "evade_horizon", "evade_room"):
+                    "max_blob_size", "horizon", "meet_distance", "evade_horizon", "evade_room"):
             require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
         for key in ("alpha", "beta"):
             require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, high=1.0,
@@ -303,6 +307,7 @@ class TrackingParams:
         require_integer(f"{prefix}.confirm_hits", self.confirm_hits, low=1, high=1000)
         require_range(f"{prefix}.keep_right", self.keep_right, low=0.0)
         require_range(f"{prefix}.keep_off", self.keep_off, low=0.0)
+        require_range(f"{prefix}.pass_offset", self.pass_offset, low=0.0)
         require_range(f"{prefix}.head_on_angle", self.head_on_angle, low=0.0, high=math.pi / 2)
         require_range(f"{prefix}.evade_margin", self.evade_margin, low=0.0)
 

@@ -39,6 +39,8 @@ class Tracks:
         last_seen: (n,) when each was last detected [s].
         hits: (n,) how many times each was detected.
         next_id: the number of the next new track.
+        agent: (n,) True for a track seen as a movable scan object (another
+            robot), which may move at any time even when it stands.
     """
 
     ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
@@ -48,6 +50,11 @@ class Tracks:
     last_seen: np.ndarray = field(default_factory=lambda: np.zeros(0))
     hits: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     next_id: int = 0
+    agent: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.agent is None:
+            self.agent = np.zeros(len(self.ids), dtype=bool)
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -55,17 +62,19 @@ class Tracks:
     def select(self, keep) -> Tracks:
         keep = np.asarray(keep)
         return Tracks(self.ids[keep], self.position[keep], self.velocity[keep],
-                      self.radius[keep], self.last_seen[keep], self.hits[keep], self.next_id)
+                      self.radius[keep], self.last_seen[keep], self.hits[keep], self.next_id,
+                      self.agent[keep])
 
     def moving(self, params) -> np.ndarray:
         """Confirmed tracks faster than the moving threshold (bool mask)."""
         return (self.hits >= params.confirm_hits) & (self._speed() >= params.moving_speed)
 
     def transient(self, params) -> np.ndarray:
-        """Tracks not known to stand still: moving, or not yet confirmed (a
-        robot that has just come into range) — what a map of what stays
-        leaves out (bool mask)."""
-        return ~((self.hits >= params.confirm_hits) & (self._speed() < params.moving_speed))
+        """Tracks not known to stand still: moving, not yet confirmed (just come
+        into range), or another robot (which may drive off at any time) — what
+        a map of what stays leaves out (bool mask)."""
+        return self.agent | ~((self.hits >= params.confirm_hits)
+                              & (self._speed() < params.moving_speed))
 
     def _speed(self) -> np.ndarray:
         return np.hypot(self.velocity[:, 0], self.velocity[:, 1]) if len(self) else np.zeros(0)
@@ -119,14 +128,17 @@ def scan_blobs(ranges, hit_movable, directions_R, X_WR, gap: float, max_size: fl
     return np.array(centres).reshape(-1, 2), np.array(radii)
 
 
-def update_tracks(tracks: Tracks, centres, radii, t: float, params) -> Tracks:
+def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) -> Tracks:
     """One step of the tracker: predict every track to ``t``, match detections
     to the nearest predicted tracks within the gate (greedy, nearest first),
     correct matched tracks with the alpha-beta filter, coast unmatched ones
     and drop those unseen for ``forget_after``, start a track for every
-    unmatched detection."""
+    unmatched detection. ``agent`` (bool per detection, default all False)
+    marks detections of other robots; a track matched to one stays an agent."""
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
     radii = np.asarray(radii, dtype=float).reshape(-1)
+    agent = (np.zeros(len(centres), dtype=bool) if agent is None
+             else np.asarray(agent, dtype=bool).reshape(-1))
     dt = np.maximum(t - tracks.last_seen, 1e-6)
     predicted = tracks.position + tracks.velocity * dt[:, None]
     matched_track, matched_detection = [], []
@@ -145,6 +157,7 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params) -> Tracks:
     radius = tracks.radius.copy()
     last_seen = tracks.last_seen.copy()
     hits = tracks.hits.copy()
+    is_agent = tracks.agent.copy()
     if matched_track:
         i, j = np.array(matched_track), np.array(matched_detection)
         residual = centres[j] - predicted[i]
@@ -155,6 +168,7 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params) -> Tracks:
         radius[i] = np.maximum(0.8 * radius[i], radii[j])
         last_seen[i] = t
         hits[i] += 1
+        is_agent[i] |= agent[j]
     keep = t - last_seen <= params.forget_after
     new = np.setdiff1d(np.arange(len(centres)), matched_detection)
     count = len(new)
@@ -165,20 +179,23 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params) -> Tracks:
         np.concatenate([radius[keep], radii[new]]),
         np.concatenate([last_seen[keep], np.full(count, t)]),
         np.concatenate([hits[keep], np.ones(count, dtype=int)]),
-        tracks.next_id + count)
+        tracks.next_id + count,
+        np.concatenate([is_agent[keep], agent[new]]))
 
 
 def detections_in_world(obstacles, scan, directions_R, max_range: float, params
-                        ) -> tuple[np.ndarray, np.ndarray]:
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What the tracker associates, world frame: the detected circles and the
-    whole small objects among the scan's other hits (:func:`scan_blobs`,
-    ``max_range`` the scan's range cap)."""
+    whole movable objects among the scan's hits (:func:`scan_blobs`,
+    ``max_range`` the scan's range cap), as (centres, radii, agent) — agent
+    True for the scan objects (other robots)."""
     circles = obstacles.num_circles
     centres_W = robot_to_world(obstacles.p_RQ[:circles], scan.X_WR).reshape(-1, 2)
     blob_centres, blob_radii = scan_blobs(scan.ranges, scan.hit_movable, directions_R, scan.X_WR,
                                           params.cluster_gap, params.max_blob_size, max_range)
     return (np.vstack([centres_W, blob_centres]),
-            np.concatenate([obstacles.radii[:circles], blob_radii]))
+            np.concatenate([obstacles.radii[:circles], blob_radii]),
+            np.concatenate([np.zeros(circles, dtype=bool), np.ones(len(blob_radii), dtype=bool)]))
 
 
 def closest_approach(p_R, v_rel_R, horizon: float) -> np.ndarray:
@@ -212,9 +229,12 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     (its velocity relative to the robot's, over the prediction horizon), but
     no nearer than the capsule's reach plus its radius plus ``keep_off`` —
     shifted to the robot's left of its bearing by ``keep_right`` when it comes
-    head on, so that both of two robots meeting pass on their right — as
-    (p_RQ (m, 2), radii (m,)), robot frame; empty without movers."""
-    moving = tracks.moving(params)
+    head on, so that the robot passes it on its right — as (p_RQ (m, 2),
+    radii (m,)), robot frame; empty without movers. Other robots (agent
+    tracks) get no predicted notch: they steer themselves (a notch where one
+    would be made both robots of a corridor meeting back away), they are
+    passed by :func:`passing_offset`, and the scan shows where they are."""
+    moving = tracks.moving(params) & ~tracks.agent
     if not moving.any():
         return _empty(2), np.zeros(0)
     x, y, theta = (float(v) for v in X_WR[:3])
@@ -246,11 +266,46 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     return future, tracks.radius[moving]
 
 
+def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
+    """The keep-right rule for robots meeting: when another robot (an agent
+    track, confirmed, standing or moving but not moving away) is ahead — within
+    ``meet_distance`` and ``head_on_angle`` of the direction to the target
+    ``p_RG`` — the target is moved ``pass_offset`` (at most half the distance
+    to it) to the robot's right of that direction, so two robots meeting head
+    on both keep right and pass (each deciding alone by the same rule: the
+    deadlock is broken without talking).
+    Returns the shift of ``p_RG`` (2,), robot frame; zeros when no one is met."""
+    p_RG = np.asarray(p_RG, dtype=float)
+    to_target = float(np.hypot(p_RG[0], p_RG[1]))
+    met = tracks.agent & (tracks.hits >= params.confirm_hits)
+    if to_target < 1e-9 or not met.any():
+        return np.zeros(2)
+    x, y, theta = (float(v) for v in X_WR[:3])
+    c, s = math.cos(theta), math.sin(theta)
+    d_W = tracks.position[met] - [x, y]
+    p_R = np.stack([c * d_W[:, 0] + s * d_W[:, 1], -s * d_W[:, 0] + c * d_W[:, 1]], axis=1)
+    v_R = np.stack([c * tracks.velocity[met, 0] + s * tracks.velocity[met, 1],
+                    -s * tracks.velocity[met, 0] + c * tracks.velocity[met, 1]], axis=1)
+    distance = np.hypot(p_R[:, 0], p_R[:, 1])
+    u = p_RG / to_target
+    along = p_R @ u
+    receding = np.sum(v_R * p_R, axis=1) / np.maximum(distance, 1e-9) > params.moving_speed
+    ahead = ((distance < params.meet_distance)
+             & (along > math.cos(params.head_on_angle) * distance) & ~receding)
+    if not ahead.any():
+        return np.zeros(2)
+    # Never more than half the way to the target: near its goal the robot
+    # still converges on it.
+    return min(params.pass_offset, 0.5 * to_target) * np.array([u[1], -u[0]])
+
+
 def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tuple[float, int]:
     """(the least predicted clearance [m] between the capsule — moving with
     ``v_robot_W`` — and any moving track over the evasion horizon, the index of
-    that track among the moving ones; +inf, −1 without movers)."""
-    moving = np.flatnonzero(tracks.moving(params))
+    that track among the moving ones; +inf, −1 without movers). Other robots
+    are left out, as in :func:`predicted_obstacles`: evading one that steers
+    by the same rule made two robots meeting in a corridor both retreat."""
+    moving = np.flatnonzero(tracks.moving(params) & ~tracks.agent)
     if len(moving) == 0:
         return math.inf, -1
     times = np.linspace(0.0, params.evade_horizon, 16)

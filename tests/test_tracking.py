@@ -1,0 +1,158 @@
+"""Moving obstacles: the tracker against scripted motion, the scan's whole
+movable objects, the keep-right rule, and closed-loop avoidance (issue 13)."""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.parameters import TrackingParams
+from fpm_drake.fpm.planar_scene import PlanarScene, range_scan
+from fpm_drake.fpm.tracking import (
+    Tracks,
+    passing_offset,
+    predicted_obstacles,
+    scan_blobs,
+    update_tracks,
+)
+
+PERIOD = 0.05
+
+
+def _track(positions, times, seed=0, noise=0.01):
+    params = TrackingParams()
+    rng = np.random.default_rng(seed)
+    tracks = Tracks()
+    for p, t in zip(positions, times):
+        if p is None:  # occluded: no detection this step
+            tracks = update_tracks(tracks, np.zeros((0, 2)), np.zeros(0), t, params)
+        else:
+            tracks = update_tracks(tracks, np.asarray([p]) + rng.normal(0.0, noise, 2),
+                                   np.array([0.3]), t, params)
+    return tracks
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_velocity_is_estimated_within_5_cm_per_s_after_one_second(seed):
+    velocity = np.array([0.3 * math.cos(0.7), 0.3 * math.sin(0.7)])
+    times = np.arange(0.0, 1.0 + 1e-9, PERIOD)
+    tracks = _track([np.array([2.0, -1.0]) + velocity * t for t in times], times, seed=seed)
+    assert len(tracks) == 1
+    assert np.hypot(*(tracks.velocity[0] - velocity)) <= 0.05
+    assert tracks.moving(TrackingParams())[0]
+
+
+def test_a_track_is_kept_through_a_short_occlusion():
+    velocity = np.array([0.3, 0.0])
+    times = np.arange(0.0, 2.0 + 1e-9, PERIOD)
+    occluded = (times > 1.0) & (times <= 1.2)  # 0.2 s unseen
+    positions = [None if hidden else velocity * t for t, hidden in zip(times, occluded)]
+    tracks = _track(positions, times)
+    assert len(tracks) == 1 and tracks.ids[0] == 0  # the same track, not a new one
+    assert np.hypot(*(tracks.velocity[0] - velocity)) <= 0.05
+    # Unseen for longer than forget_after, it is forgotten.
+    params = TrackingParams()
+    later = update_tracks(tracks, np.zeros((0, 2)), np.zeros(0),
+                          times[-1] + params.forget_after + PERIOD, params)
+    assert len(later) == 0
+
+
+def test_a_standing_obstacle_is_not_moving():
+    times = np.arange(0.0, 1.0 + 1e-9, PERIOD)
+    tracks = _track([np.array([1.0, 1.0])] * len(times), times, noise=0.0)
+    assert not tracks.moving(TrackingParams())[0]
+    assert predicted_obstacles(tracks, (0.0, 0.0, 0.0), (0.0, 0.0), TrackingParams())[1].size == 0
+
+
+def _blobs(scene, X_WR):
+    directions = direction_grid(360)
+    scan = range_scan(scene, np.asarray(X_WR, float), directions, 4.0)
+    return scan_blobs(scan.ranges, scan.hit_movable, directions, scan.X_WR, 0.3, 1.3, 4.0)
+
+
+def test_another_robot_is_a_whole_object_and_walls_are_not():
+    walls = [[0.0, 1.0, 0.0, 6.0, 0.05], [0.0, -1.0, 0.0, 6.0, 0.05]]
+    robot = [2.0, 0.2, 0.3, 0.2, 0.5]
+    scene = PlanarScene(boxes=walls + [robot], movable_boxes=[False, False, True])
+    centres, radii = _blobs(scene, (0.0, 0.0, 0.0))
+    assert len(centres) == 1
+    assert np.hypot(*(centres[0] - robot[:2])) < 0.3 and 0.2 < radii[0] < 0.6
+    # The same walls, nothing movable: no object to track.
+    assert len(_blobs(PlanarScene(boxes=walls), (0.0, 0.0, 0.0))[0]) == 0
+    # A robot cut off by the range limit is not whole: not a detection.
+    far = PlanarScene(boxes=[[3.9, 0.0, 0.0, 0.2, 0.5]], movable_boxes=[True])
+    assert len(_blobs(far, (0.0, 0.0, 0.0))[0]) == 0
+
+
+def _agent_ahead(x, v_x):
+    params = TrackingParams()
+    tracks = Tracks(np.array([0]), np.array([[x, 0.0]]), np.array([[v_x, 0.0]]),
+                    np.array([0.5]), np.array([0.0]), np.array([params.confirm_hits]), 1,
+                    np.array([True]))
+    return tracks, params
+
+
+@pytest.mark.parametrize("v_x", [-0.4, 0.0])
+def test_a_robot_met_ahead_is_passed_on_the_right(v_x):
+    tracks, params = _agent_ahead(3.0, v_x)
+    offset = passing_offset(tracks, (0.0, 0.0, 0.0), (1.5, 0.0), params)
+    np.testing.assert_allclose(offset, [0.0, -params.pass_offset])  # to the right (−y)
+    # The same rule seen from the other robot: it too keeps to its right.
+    mirrored = passing_offset(Tracks(np.array([0]), np.array([[0.0, 0.0]]),
+                                     np.array([[-v_x, 0.0]]), np.array([0.5]), np.array([0.0]),
+                                     np.array([params.confirm_hits]), 1, np.array([True])),
+                              (3.0, 0.0, math.pi), (1.5, 0.0), params)
+    np.testing.assert_allclose(mirrored, [0.0, -params.pass_offset], atol=1e-12)
+
+
+def test_no_offset_for_a_robot_behind_moving_away_or_out_of_range():
+    params = TrackingParams()
+    for x, v_x in ((-2.0, 0.0), (3.0, 0.4), (params.meet_distance + 0.5, 0.0)):
+        tracks, _ = _agent_ahead(x, v_x)
+        assert not passing_offset(tracks, (0.0, 0.0, 0.0), (1.5, 0.0), params).any()
+    # Near the target the offset shrinks (at most half the way): the goal is still reached.
+    tracks, _ = _agent_ahead(1.0, 0.0)
+    assert np.hypot(*passing_offset(tracks, (0.0, 0.0, 0.0), (0.2, 0.0), params)) <= 0.1
+
+
+def test_a_crossing_mover_that_struck_the_robot_is_avoided():
+    """moving_crossing at v_max, seed 2: without tracking a mover strikes the
+    robot (measured: 6 of 12 seeds); with it the robot reaches the goal
+    untouched."""
+    from fpm_drake.generators import moving_crossing
+    from fpm_drake.simulation import simulate
+
+    scenario = moving_crossing(count=4, speed=0.5, seed=2)
+    blind = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, tracking=dataclasses.replace(scenario.controller.tracking,
+                                                          enabled=False)))
+    assert simulate(blind, log_pmfs=False).summary["contacts"] > 0
+    summary = simulate(scenario, log_pmfs=False).summary
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["fastest_mover_mps"] == pytest.approx(0.5)
+    assert not summary["movers_outpace_robot"]
+
+
+def test_two_wide_robots_meeting_in_a_corridor_both_pass():
+    """The paper's Fig. 1 (diagrams/corridor_meeting.yaml): head on in a 2.5 m
+    corridor, each robot deciding alone. Both reach their goals without
+    contact and pass each other inside the corridor — neither backs out and
+    goes round outside."""
+    import numpy as np
+
+    from fpm_drake.scenario import load_scenario
+    from fpm_drake.simulation import simulate
+
+    scenario = load_scenario(Path(__file__).parents[1] / "diagrams" / "corridor_meeting.yaml")
+    result = simulate(scenario, log_pmfs=False)
+    summary, trajectory = result.summary, result.trajectory
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["other_robots_time_to_goal_s"]["oncoming"] is not None
+    half_width = scenario.world.walls[0].start[1]
+    for name in ("y", "oncoming_y"):
+        assert np.abs(trajectory[name]).max() < half_width
+    # Neither retreated behind its own start.
+    assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
