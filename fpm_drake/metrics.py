@@ -78,8 +78,12 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
     optimal_time = shortest / scenario.controller.translational.v_max
     fastest = fastest_mover_speed(scenario)
     return {
-        # Reached, and touched by nothing: a contact counts whoever moved.
-        "success": bool(summary["reached_goal"] and summary["contacts"] == 0),
+        # Reached, touched by nothing (a contact counts whoever moved), and
+        # every other robot reached its goal too (two robots meeting succeed
+        # together, or not at all).
+        "success": bool(summary["reached_goal"] and summary["contacts"] == 0
+                        and all(t is not None for t in
+                                summary.get("other_robots_time_to_goal_s", {}).values())),
         # [m/s] the fastest moving obstacle or other robot (0 without), and
         # whether it outpaces the robot (such a mover can corner it: a
         # contact is then not the method's failure alone).

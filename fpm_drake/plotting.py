@@ -37,9 +37,11 @@ def pyplot():
     return plt
 
 
-def _pose_at(trajectory, t: float) -> np.ndarray:
+def _pose_at(trajectory, t: float, prefix: str = "") -> np.ndarray:
+    """The pose logged nearest ``t``: the main robot's, or with ``prefix``
+    ``"{name}_"`` another robot's."""
     k = int(np.argmin(np.abs(trajectory["t"] - t)))
-    return np.array([trajectory["x"][k], trajectory["y"][k], trajectory["theta"][k]])
+    return np.array([trajectory[f"{prefix}{axis}"][k] for axis in ("x", "y", "theta")])
 
 
 def draw_world(ax, scenario, t: float = 0.0) -> None:
@@ -67,7 +69,9 @@ def draw_world(ax, scenario, t: float = 0.0) -> None:
 
 def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis"):
     """The path coloured by time, with the real footprint and the capsule drawn
-    every ``every`` seconds (paper Figs. 13–14). Returns the path's LineCollection."""
+    every ``every`` seconds (paper Figs. 13–14); other robots' paths dashed,
+    their footprints in the same time colours (Fig. 1). Returns the main
+    path's LineCollection."""
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Polygon
 
@@ -85,9 +89,24 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
     norm.autoscale(trajectory["t"])
     colours = path.get_cmap()
     t_end = trajectory["t"][-1]
+    # The other robots (paper Fig. 1): dashed paths, their footprints at the
+    # same instants in the same time colours, so who was where when reads
+    # off the colour.
+    others = [(f"{o.name}_", model_outlines(o.arm), o) for o in scenario.other_robots
+              if f"{o.name}_x" in trajectory]
+    for prefix, _, other in others:
+        other_points = np.column_stack([trajectory[f"{prefix}x"], trajectory[f"{prefix}y"]])
+        other_path = LineCollection(np.stack([other_points[:-1], other_points[1:]], axis=1),
+                                    cmap=colour_map, norm=norm, linewidths=1.5,
+                                    linestyles="dashed", zorder=4)
+        other_path.set_array(trajectory["t"][:-1])
+        ax.add_collection(other_path)
+        ax.plot(other.goal.x, other.goal.y, "x", color="k", ms=8, zorder=5)
+        ax.annotate(other.name, other_points[0], textcoords="offset points", xytext=(4, 4),
+                    fontsize=8)
     for t in np.arange(0.0, t_end + 1e-9, every):
-        pose = _pose_at(trajectory, t)
         colour = colours(norm(t))
+        pose = _pose_at(trajectory, t)
         for footprint in footprints:
             ax.add_patch(Polygon(robot_to_world(footprint, pose), closed=True, fill=False,
                                  ec=colour, lw=1.0, zorder=3))
@@ -95,6 +114,11 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
                 lw=0.8, zorder=3)
         front = robot_to_world(np.array([[0.0, 0.0], [0.25, 0.0]]), pose)
         ax.plot(*front.T, "-", color=colour, lw=1.0, zorder=3)
+        for prefix, other_footprints, _ in others:
+            other_pose = _pose_at(trajectory, t, prefix)
+            for footprint in other_footprints:
+                ax.add_patch(Polygon(robot_to_world(footprint, other_pose), closed=True,
+                                     fill=False, ec=colour, lw=1.0, ls="--", zorder=3))
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
