@@ -205,7 +205,11 @@ class FpmController(LeafSystem):
     - with ``tracks`` (moving obstacles, ours; the port exists when
       ``tracking.enabled``), an obstacle where each mover will be at its
       closest approach (:func:`fpm_drake.fpm.tracking.predicted_obstacles`)
-      joins the detections;
+      joins the detections, the target of translation and alignment moves
+      to the right of another robot met ahead
+      (:func:`fpm_drake.fpm.tracking.passing_offset`), and a mover still
+      predicted to strike the capsule is evaded
+      (:func:`fpm_drake.fpm.tracking.evasive_direction`);
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan

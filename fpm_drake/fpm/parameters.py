@@ -276,7 +276,7 @@ class TrackingParams:
     # plus the mover's radius (nearer, the evasion acts). >= 0.
     keep_off: float = 0.5
     # [m] a mover coming head on is taken this much to the robot's left of
-    # where it will be, so two robots meeting both keep right. >= 0.
+    # where it will be, so that it is passed on the right. >= 0.
     keep_right: float = 0.35
     # [rad] within this of head on, a mover is oncoming. In [0, π/2].
     head_on_angle: float = 0.6
