@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
-from fpm_drake.fpm.planar_scene import robot_to_world
+from fpm_drake.fpm.planar_scene import robot_to_world, world_to_robot
 
 
 def _empty(*shape) -> np.ndarray:
@@ -224,6 +224,11 @@ def time_to_distance(p_R, v_rel_R, distance) -> np.ndarray:
     return np.where(c <= 0.0, 0.0, t)
 
 
+def _vectors_to_robot(vectors_W, theta: float) -> np.ndarray:
+    """World-frame vectors (n, 2) (velocities) in the robot frame: R_WRᵀ v."""
+    return world_to_robot(vectors_W, (0.0, 0.0, theta))
+
+
 def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: float = 0.0):
     """Where each moving track will be when it comes closest to the robot
     (its velocity relative to the robot's, over the prediction horizon), but
@@ -237,17 +242,10 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     moving = tracks.moving(params) & ~tracks.agent
     if not moving.any():
         return _empty(2), np.zeros(0)
-    x, y, theta = (float(v) for v in X_WR[:3])
-    c, s = math.cos(theta), math.sin(theta)
-
-    def to_R(vectors):
-        vectors = np.asarray(vectors, dtype=float)
-        return np.stack([c * vectors[:, 0] + s * vectors[:, 1],
-                         -s * vectors[:, 0] + c * vectors[:, 1]], axis=1)
-
-    p_R = to_R(tracks.position[moving] - [x, y])
-    v_R = to_R(tracks.velocity[moving])
-    v_rel = v_R - to_R(np.asarray(v_robot_W, dtype=float).reshape(1, 2))
+    theta = float(X_WR[2])
+    p_R = world_to_robot(tracks.position[moving], X_WR[:3])
+    v_R = _vectors_to_robot(tracks.velocity[moving], theta)
+    v_rel = v_R - _vectors_to_robot(np.asarray(v_robot_W, dtype=float).reshape(1, 2), theta)
     t_ca = closest_approach(p_R, v_rel, params.horizon)
     # Not nearer than keep_off: a mover on a collision course would otherwise
     # be predicted onto the robot, and its notch would cover every direction
@@ -280,12 +278,8 @@ def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
     met = tracks.agent & (tracks.hits >= params.confirm_hits)
     if to_target < 1e-9 or not met.any():
         return np.zeros(2)
-    x, y, theta = (float(v) for v in X_WR[:3])
-    c, s = math.cos(theta), math.sin(theta)
-    d_W = tracks.position[met] - [x, y]
-    p_R = np.stack([c * d_W[:, 0] + s * d_W[:, 1], -s * d_W[:, 0] + c * d_W[:, 1]], axis=1)
-    v_R = np.stack([c * tracks.velocity[met, 0] + s * tracks.velocity[met, 1],
-                    -s * tracks.velocity[met, 0] + c * tracks.velocity[met, 1]], axis=1)
+    p_R = world_to_robot(tracks.position[met], X_WR[:3])
+    v_R = _vectors_to_robot(tracks.velocity[met], float(X_WR[2]))
     distance = np.hypot(p_R[:, 0], p_R[:, 1])
     u = p_RG / to_target
     along = p_R @ u
