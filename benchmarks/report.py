@@ -28,6 +28,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_closed_loop  # noqa: E402
 import bench_decision  # noqa: E402
+import bench_planner  # noqa: E402
 import bench_world  # noqa: E402
 
 from fpm_drake.batch import (  # noqa: E402
@@ -113,6 +114,26 @@ def section_world() -> str:
             + f"\n\nTargets: scan ≤ 0.5 ms — {s['range_sensor_us'] / 1e3:.2f} ms "
               f"({'met' if s['range_sensor_us'] <= 500 else 'NOT met'}); plant stepping ≥ 60× — "
               f"{plant:.0f}× ({'met' if plant >= 60 else 'NOT met'}).\n")
+
+
+def section_planner(quick: bool) -> str:
+    repeats = 5 if quick else 20
+    results = [bench_planner.replan_cost(repeats, resolution=r) for r in (0.05, 0.1)]
+    lines = ["| resolution [m] | cells | clearance (distance transform) [ms] | cost [ms] | "
+             "path (Dijkstra + walk back) [ms] | one replan [ms] |",
+             "|---:|---:|---:|---:|---:|---:|"]
+    for r in results:
+        lines.append(f"| {r['resolution_m']} | {r['cells']} | {r['clearance_ms']:.1f} | "
+                     f"{r['cost_ms']:.1f} | {r['path_ms']:.1f} | {r['replan_ms']:.1f} |")
+    fine = results[0]["replan_ms"]
+    return (header("Path guidance: one replan", f"python benchmarks/bench_planner.py --repeats "
+                   f"{repeats}")
+            + f"\nA {bench_planner.SIZE:.0f} m × {bench_planner.SIZE:.0f} m map, 60 columns and "
+              "8 walls, corner to corner; medians. SciPy only, no Drake.\n\n"
+            + "\n".join(lines)
+            + f"\n\nTarget one replan ≤ 20 ms at 5 cm — {fine:.0f} ms "
+              f"({'met' if fine <= 20 else 'NOT met'}; SciPy's Dijkstra over the 8-connected "
+              "cell graph is most of it). The shipped default is 0.1 m.\n")
 
 
 def section_closed_loop(quick: bool) -> str:
@@ -251,6 +272,7 @@ SECTIONS = {
     "decision": ("One FPM decision (translation + rotation)", section_decision),
     "world": ("Drake world: sensing and plant stepping", lambda quick: section_world()),
     "closed_loop": ("Closed loop: the paper's §4.2 gap, Method II", section_closed_loop),
+    "planner": ("Path guidance: one replan", section_planner),
     "throughput": ("Batch throughput", section_throughput),
     "gap_sweep": ("Gap-width sweep",
                   lambda quick: _suite_section("gap_sweep", quick, "Gap-width sweep")),

@@ -49,8 +49,6 @@ PENALTY_COST = 8.0
 other way, the same path is taken again)."""
 MOVER_MARGIN = 0.3
 """[m] scan hits within a moving track's radius plus this are the mover's."""
-SIGHT_MARGIN = 0.05
-"""[m] what the straight line to the carrot keeps beyond Ca + d_s."""
 BLOCKED_CHECK_DISTANCE = 3.0
 """[m] the stretch of the path ahead that is checked against the map."""
 
@@ -329,20 +327,6 @@ class PathGuidance(LeafSystem):
         map's clearance is below the passable minimum."""
         rows, columns, _ = self._ahead(path, grid, position)
         return bool(np.any(clearance[rows, columns] < self._cost_model.min_clearance))
-
-
-def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:
-    """The planner's cost model for a robot with ``capsule``: passable down to
-    the narrowest half-extent plus d_s (Ca + d_s, less half a cell diagonal for
-    the grid's discretisation), comfortable from the widest (max(CL, CR) + Ca
-    + d_s: wide enough not to turn); the line to the carrot keeps Ca + d_s
-    + SIGHT_MARGIN where the path does."""
-    slack = 0.5 * math.sqrt(2.0) * guidance.resolution
-    narrowest = capsule.radius + safety_distance
-    widest = max(capsule.left, capsule.right) + capsule.radius + safety_distance
-    return CostModel(min_clearance=max(narrowest - slack, 0.0), preferred_clearance=widest,
-                     clearance_weight=guidance.clearance_weight,
-                     sight_clearance=narrowest + SIGHT_MARGIN)
 
 
 def known_map(scene, grid: GridSpec) -> np.ndarray:

@@ -312,13 +312,8 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
     guidance_params = scenario.controller.guidance
     if guidance_params.mode == "none":
         return None, None, goal_output
-    from fpm_drake.guidance import (
-        OccupancyMapper,
-        PathGuidance,
-        cost_model_for,
-        guidance_grid,
-        known_map,
-    )
+    from fpm_drake.fpm.planner import cost_model_for
+    from fpm_drake.guidance import OccupancyMapper, PathGuidance, guidance_grid, known_map
 
     waypoints = [robot.setup.start[:2], goal_spec.as_array()[:2]] + [w[:2] for w in patrol]
     grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)

@@ -155,6 +155,24 @@ class CostModel:
     edge_weight: float = 4.0
 
 
+SIGHT_MARGIN = 0.05
+"""[m] what the straight line to the carrot keeps beyond Ca + d_s."""
+
+
+def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:
+    """The planner's cost model for a robot with ``capsule``: passable down to
+    the narrowest half-extent plus d_s (Ca + d_s, less half a cell diagonal for
+    the grid's discretisation), comfortable from the widest (max(CL, CR) + Ca
+    + d_s: wide enough not to turn); the line to the carrot keeps Ca + d_s
+    + SIGHT_MARGIN where the path does."""
+    slack = 0.5 * math.sqrt(2.0) * guidance.resolution
+    narrowest = capsule.radius + safety_distance
+    widest = max(capsule.left, capsule.right) + capsule.radius + safety_distance
+    return CostModel(min_clearance=max(narrowest - slack, 0.0), preferred_clearance=widest,
+                     clearance_weight=guidance.clearance_weight,
+                     sight_clearance=narrowest + SIGHT_MARGIN)
+
+
 def traversal_cost(clearance: np.ndarray, model: CostModel) -> np.ndarray:
     """Cost per unit length of each cell (+inf where impassable)."""
     span = max(model.preferred_clearance - model.min_clearance, 1e-9)
