@@ -80,7 +80,17 @@ def tally(rows) -> dict:
     stopped = sum(1 for r in stopping if (r["sensor_fault_stop_s"] or 0.0) > 0.0
                   or r["seized_wheel_detected_s"] is not None)
     touched = [r for r in rows if r.get("contacts", 0) > 0]
+    going = [r for r in rows if r["fault"] not in STOPPING_FAULTS]
     return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
+            # The runs in which the robot can still move (no fault, or a free
+            # wheel): how many reach the goal, how many are touched.
+            "moving_runs": len(going),
+            "moving_runs_reached": sum(1 for r in going if r["outcome"] == "reached_goal"),
+            "moving_runs_with_contact": sum(1 for r in going if r.get("contacts", 0) > 0),
+            # A robot stopped by its fault (blind, frozen, seized) cannot get
+            # out of the way: what strikes it then, by fault kind.
+            "stopped_runs_with_contact": dict(collections.Counter(
+                r["fault"] for r in stopping if r.get("contacts", 0) > 0)),
             "runs_with_contact": len(touched),
             "runs_with_contact_share": len(touched) / len(rows) if rows else 0.0,
             "runs_with_contact_movers_outpacing": sum(1 for r in touched
@@ -89,6 +99,10 @@ def tally(rows) -> dict:
             "faults_injected": dict(faults), "faults_survived": survived,
             "faulted_runs": sum(v for k, v in faults.items() if k != "none"),
             "stopping_fault_runs": len(stopping), "stopped_after_fault": stopped}
+
+
+def _share(part: int, whole: int) -> str:
+    return f"{part / whole:.1%}" if whole else "–"
 
 
 def markdown(result: dict, runs: int, wall: float) -> str:
@@ -114,5 +128,18 @@ def markdown(result: dict, runs: int, wall: float) -> str:
             t["faults_injected"].items())) + ". A fault is survived when the run ends without "
         "a collision caused by the robot (a frozen or blind sensor, or a seized wheel, stops "
         "the robot; a free-rolling wheel changes nothing).",
-        f"Robot-caused collision seeds: {t['robot_caused_seeds'] or 'none'}.", ""]
+        f"Robot-caused collision seeds: {t['robot_caused_seeds'] or 'none'}.", "",
+        f"Contacts of any cause: {t['runs_with_contact']} runs "
+        f"({t['runs_with_contact_share']:.1%}; {t['runs_with_contact_movers_outpacing']} with a "
+        "mover faster than the robot). Runs in which the robot can move (no fault or a free "
+        f"wheel): {t['moving_runs']}, of which {t['moving_runs_reached']} reached the goal "
+        f"({_share(t['moving_runs_reached'], t['moving_runs'])}) and "
+        f"{t['moving_runs_with_contact']} were touched "
+        f"({_share(t['moving_runs_with_contact'], t['moving_runs'])}). Runs with a stopping "
+        f"fault: {t['stopping_fault_runs']}, every robot stopped: "
+        f"{'yes' if t['stopped_after_fault'] == t['stopping_fault_runs'] else 'NO'} "
+        f"({t['stopped_after_fault']}); struck while stopped, by fault: "
+        + (", ".join(f"{k}: {v}" for k, v in sorted(t["stopped_runs_with_contact"].items()))
+           or "none") + " (a stopped robot cannot get out of the way; each such run ends "
+        "10 s after its fault).", ""]
     return "\n".join(lines)
