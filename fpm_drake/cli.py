@@ -49,8 +49,12 @@ def _print_summary(summary: dict, written) -> None:
     print(f"scenario {summary['scenario']} ({summary['method']}, {summary['mode']} mode): "
           f"{outcome} after {summary['sim_time_s']:.2f} s simulated "
           f"({summary['wall_time_s']:.2f} s wall, {summary['real_time_factor']:.0f}x real time)")
+    waiting = summary.get("other_robots_not_at_goal") or []
     if summary["reached_goal"]:
         print(f"  time to goal {summary['time_to_goal_s']:.2f} s")
+    elif waiting and summary.get("time_to_goal_s") is not None:
+        print(f"  at its goal from {summary['time_to_goal_s']:.2f} s; not at theirs: "
+              + ", ".join(waiting))
     elif summary.get("at_goal_position"):
         print(f"  at the goal position ({summary['goal_distance_m']:.3f} m), heading "
               f"{summary['goal_heading_error_rad']:+.3f} rad off the goal's")

@@ -154,8 +154,8 @@ SEIZED_SPEED = 0.01
 """[m/s] a wheel measured slower than this ..."""
 SEIZED_TURNING = 0.05
 """[m/s] ... while the motor model says it should turn faster than this (under
-the last command and the one before), at two control steps in a row, is
-seized."""
+the last command and the one before, either way), at two control steps with
+no step between at which it was measured turning, is seized."""
 STOPPED = 2
 """The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
 EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
@@ -463,16 +463,21 @@ class FpmController(LeafSystem):
             # measurement may lag the command by a step (a drive updated at the
             # same instants as this controller reads it before it applies the
             # new command): a wheel is suspect only if both the last command
-            # and the one before would have turned it, the same way — a command
-            # reversal passing through zero is not a seizure.
+            # and the one before would have turned it (either way) — a wheel
+            # measured at zero just after it was first commanded to turn, or
+            # after a command to stop, is not seized.
             last = self._held(context, "last_measured")
             predicted = [motor_response(last, self._held(context, name), period, self._tau,
                                         self._wheels.max_wheel_speed)
                          for name in ("last_command", "command_before_last")]
             seized = ((np.abs(measured) < SEIZED_SPEED)
-                      & (np.minimum(np.abs(predicted[0]), np.abs(predicted[1])) > SEIZED_TURNING)
-                      & (np.sign(predicted[0]) == np.sign(predicted[1])))
-            suspects = np.where(seized, suspects + 1, 0.0)
+                      & (np.minimum(np.abs(predicted[0]), np.abs(predicted[1])) > SEIZED_TURNING))
+            # Only a wheel measured turning is cleared: a step at which the
+            # model expects it to stand tells nothing, and must not reset the
+            # count (a seized wheel under a command that stops every third
+            # step would never be caught).
+            suspects = np.where(seized, suspects + 1,
+                                np.where(np.abs(measured) >= SEIZED_SPEED, 0.0, suspects))
             if suspects.max() >= 2:
                 failed, response = int(np.argmax(suspects)) + 1, STOPPED
         translational = TranslationalCommand(translational_command)

@@ -79,11 +79,12 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
     fastest = fastest_mover_speed(scenario)
     return {
         # Reached, touched by nothing (a contact counts whoever moved), and
-        # every other robot reached its goal too (two robots meeting succeed
-        # together, or not at all).
+        # every other robot reached its goal too, untouched (two robots
+        # meeting succeed together, or not at all).
         "success": bool(summary["reached_goal"] and summary["contacts"] == 0
                         and all(t is not None for t in
-                                summary.get("other_robots_time_to_goal_s", {}).values())),
+                                summary.get("other_robots_time_to_goal_s", {}).values())
+                        and not any(summary.get("other_robots_contacts", {}).values())),
         # [m/s] the fastest moving obstacle or other robot (0 without), and
         # whether it outpaces the robot (such a mover can corner it: a
         # contact is then not the method's failure alone).

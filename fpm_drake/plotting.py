@@ -92,9 +92,10 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
     # The other robots (paper Fig. 1): dashed paths, their footprints at the
     # same instants in the same time colours, so who was where when reads
     # off the colour.
-    others = [(f"{o.name}_", model_outlines(o.arm), o) for o in scenario.other_robots
-              if f"{o.name}_x" in trajectory]
-    for prefix, _, other in others:
+    others = [(f"{name}_", model_outlines(o.arm), o, name)
+              for name, o in zip(scenario.robot_names()[1:], scenario.other_robots)
+              if f"{name}_x" in trajectory]
+    for prefix, _, other, name in others:
         other_points = np.column_stack([trajectory[f"{prefix}x"], trajectory[f"{prefix}y"]])
         other_path = LineCollection(np.stack([other_points[:-1], other_points[1:]], axis=1),
                                     cmap=colour_map, norm=norm, linewidths=1.5,
@@ -102,7 +103,7 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
         other_path.set_array(trajectory["t"][:-1])
         ax.add_collection(other_path)
         ax.plot(other.goal.x, other.goal.y, "x", color="k", ms=8, zorder=5)
-        ax.annotate(other.name, other_points[0], textcoords="offset points", xytext=(4, 4),
+        ax.annotate(name, other_points[0], textcoords="offset points", xytext=(4, 4),
                     fontsize=8)
     for t in np.arange(0.0, t_end + 1e-9, every):
         colour = colours(norm(t))
@@ -114,7 +115,7 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
                 lw=0.8, zorder=3)
         front = robot_to_world(np.array([[0.0, 0.0], [0.25, 0.0]]), pose)
         ax.plot(*front.T, "-", color=colour, lw=1.0, zorder=3)
-        for prefix, other_footprints, _ in others:
+        for prefix, other_footprints, _, _ in others:
             other_pose = _pose_at(trajectory, t, prefix)
             for footprint in other_footprints:
                 ax.add_patch(Polygon(robot_to_world(footprint, other_pose), closed=True,

@@ -200,6 +200,8 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     for other in world.robots[1:]:
         name = other.setup.name
         builder.ExportOutput(world_system.GetOutputPort(f"{name}_state"), f"{name}_state")
+        builder.ExportOutput(world_system.GetOutputPort(f"{name}_clearance"),
+                             f"{name}_clearance")
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
@@ -401,10 +403,19 @@ class RunMonitor:
         self._closing_speed = closing_speed_bound(loop)
         # The other robots (each with its own goal): the run is a success when
         # every robot has reached its goal; until then the robots at theirs wait.
-        self._others = [(spec.name, loop.diagram.GetOutputPort(f"{spec.name}_state"), spec.goal,
+        names = loop.scenario.robot_names()[1:]  # defaults filled in, as the world names them
+        self._others = [(name, loop.diagram.GetOutputPort(f"{name}_state"), spec.goal,
                          scenario_controls_heading(spec, loop))
-                        for spec in loop.scenario.other_robots]
+                        for name, spec in zip(names, loop.scenario.other_robots)]
         self.others_time_to_goal = {name: None for name, *_ in self._others}
+        # Whether each stood at its goal at the last check.
+        self.others_at_end = {name: False for name, *_ in self._others}
+        # Their contacts (with anything, the main robot included), counted at
+        # the control checks: success means no contact of any robot.
+        self._others_clearance = {name: loop.diagram.GetOutputPort(f"{name}_clearance")
+                                  for name in names}
+        self.others_contacts = {name: 0 for name in names}
+        self._others_in_contact = {name: False for name in names}
 
     def classify_contact(self, root_context) -> dict:
         """Who caused a contact: the robot's velocity toward the obstacle, along
@@ -472,6 +483,7 @@ class RunMonitor:
         if t < self._next_check:
             return EventStatus.Succeeded()
         self._next_check = t + self._check_period - 1e-9
+        others_there = self._others_at_goals(root_context, t)
         state = self._state_port.Eval(root_context)
         if self._patrol:
             goal = self._goal_port.Eval(root_context)
@@ -480,8 +492,8 @@ class RunMonitor:
                 self._best_progress, self._best_time = math.inf, t
         elif goal_reached(state, self._goal, self._position_tolerance, self._heading_tolerance,
                           self._controls_heading):
-            self.time_to_goal = self.time_to_goal or t
-            if self._others_at_goals(root_context, t):
+            self.time_to_goal = t if self.time_to_goal is None else self.time_to_goal
+            if others_there:
                 self.outcome = "reached_goal"
                 return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
             self._best_time = t  # at its goal, waiting for the others: not stuck
@@ -496,23 +508,25 @@ class RunMonitor:
 
 
     def _others_at_goals(self, root_context, t: float) -> bool:
-        """Whether every other robot stands at its goal now (recording when each
-        first got there)."""
-        every = True
+        """Whether every other robot stands at its goal now (recording, at every
+        check, when each first got there)."""
         for name, port, goal, controls_heading in self._others:
-            if goal_reached(port.Eval(root_context), goal.as_array(), goal.position_tolerance,
-                            goal.heading_tolerance, controls_heading):
-                self.others_time_to_goal[name] = self.others_time_to_goal[name] or t
-            else:
-                every = False
-        return every
+            touching = float(self._others_clearance[name].Eval(root_context)[0]) <= 0.0
+            if touching and not self._others_in_contact[name]:
+                self.others_contacts[name] += 1
+            self._others_in_contact[name] = touching
+            at = goal_reached(port.Eval(root_context), goal.as_array(), goal.position_tolerance,
+                              goal.heading_tolerance, controls_heading)
+            self.others_at_end[name] = at
+            if at and self.others_time_to_goal[name] is None:
+                self.others_time_to_goal[name] = t
+        return all(self.others_at_end.values())
 
 
 def scenario_controls_heading(spec, loop: ClosedLoop) -> bool:
-    """Whether another robot's method steers its heading (not Method I)."""
-    from fpm_drake.fpm.parameters import method_params
-
-    return method_params(spec.method, loop.params).rotational.enabled
+    """Whether another robot's method steers its heading (not Method I), by
+    that robot's own method, whatever the main robot's."""
+    return loop.scenario.fpm_params(loop.params.capsule, spec.method).rotational.enabled
 
 
 def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
@@ -616,6 +630,13 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
         "contacts_caused_by_robot": sum(c["cause"] == "robot" for c in monitor.contacts),
         # [s] when each other robot reached its goal (null: it did not).
         "other_robots_time_to_goal_s": monitor.others_time_to_goal,
+        # The other robots away from their goals when the run ended (the main
+        # robot may have waited at its own: then time_to_goal_s is set while
+        # the outcome is not reached_goal).
+        "other_robots_not_at_goal": [name for name, at in monitor.others_at_end.items()
+                                     if not at],
+        # Contacts of each other robot (with anything), counted at the control rate.
+        "other_robots_contacts": monitor.others_contacts,
     }
     summary.update(_metrics(loop, summary, trajectory, root_context))
     return RunResult(summary, trajectory, pmfs, scenario)

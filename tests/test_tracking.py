@@ -156,3 +156,27 @@ def test_two_wide_robots_meeting_in_a_corridor_both_pass():
         assert np.abs(trajectory[name]).max() < half_width
     # Neither retreated behind its own start.
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
+
+
+def test_other_robots_arrivals_are_timed_and_an_unnamed_one_is_followed():
+    """Each other robot's arrival is its own (not when the main robot got to
+    its goal); an unnamed other robot is followed under the name the world
+    gives it (robot_1); a robot that never arrives is named in the summary."""
+    from fpm_drake.generators import _scenario
+    from fpm_drake.scenario import GoalSpec, OtherRobotSpec, Pose2d, WorldSpec
+    from fpm_drake.simulation import simulate
+
+    near = OtherRobotSpec(start=Pose2d(0.0, 8.0, 0.0), goal=GoalSpec(x=1.5, y=8.0, theta=0.0))
+    scenario = _scenario("early_other", "", (0.0, 0.0, 0.0), (5.0, 0.0, 0.0), WorldSpec(),
+                         "capsule", "kinematic", 30.0, other_robots=[near])
+    summary = simulate(scenario, log_pmfs=False).summary
+    assert summary["success"]
+    assert summary["other_robots_time_to_goal_s"]["robot_1"] < summary["time_to_goal_s"] - 2.0
+    far = dataclasses.replace(near, name="far", goal=GoalSpec(x=60.0, y=8.0, theta=0.0))
+    scenario = dataclasses.replace(scenario, other_robots=[far],
+                                   simulation=dataclasses.replace(scenario.simulation,
+                                                                  duration=15.0))
+    summary = simulate(scenario, log_pmfs=False).summary
+    assert summary["time_to_goal_s"] is not None  # the main robot got there and waited
+    assert not summary["success"] and summary["outcome"] == "timeout"
+    assert summary["other_robots_not_at_goal"] == ["far"]
