@@ -71,14 +71,19 @@ def test_replay_renders_and_plays_offline(replay, browser):
     # Start the replay from the beginning, so a slow page load cannot have let
     # it run to its end already.
     browser.execute_script("viewer.animator.reset(); viewer.animator.play();")
+    time.sleep(0.5)
+    # The clock is read before each screenshot: software WebGL screenshots on a
+    # loaded machine take seconds, and the 10 s replay may end meanwhile.
+    t_first = browser.execute_script("return viewer.animator.time")
+    playing = browser.execute_script("return viewer.animator.playing")
+    first = screenshot(browser)
     time.sleep(1.0)
-    first, t_first = screenshot(browser), browser.execute_script("return viewer.animator.time")
-    time.sleep(2.0)
-    second, t_second = screenshot(browser), browser.execute_script("return viewer.animator.time")
+    t_second = browser.execute_script("return viewer.animator.time")
+    second = screenshot(browser)
     # A non-blank canvas: many distinct colours, not one flat fill.
     assert first.std() > 10.0
     assert len(np.unique(first.reshape(-1, 3), axis=0)) > 100
     # The animation plays: its clock advances and the picture changes.
-    assert browser.execute_script("return viewer.animator.playing") is True
+    assert playing is True
     assert t_second > t_first
     assert np.abs(second - first).mean() > 0.05
