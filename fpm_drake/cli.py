@@ -111,7 +111,7 @@ def cmd_simulate(args) -> int:
     if args.html and not args.no_html:
         html_path = Path(args.html)
         if html_path.resolve() == out_dir.resolve() or \
-                html_path.resolve().parent == out_dir.resolve():
+                out_dir.resolve() in html_path.resolve().parents:
             raise ParameterError(f"--html {html_path} lies in the run folder {out_dir}, whose "
                                  f"files the run replaces; leave --html out (the replay goes "
                                  f"to {out_dir / 'replay.html'}) or choose another folder")
@@ -155,6 +155,10 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+MIN_EVERY = 0.05
+"""[s] the finest footprint spacing ``plot --every`` draws (the control period)."""
+
+
 def cmd_plot(args) -> int:
     from pathlib import Path
 
@@ -170,11 +174,20 @@ def cmd_plot(args) -> int:
     result = load_run(run_dir)
     if result.scenario is None:
         raise FileNotFoundError(f"{run_dir} has no scenario.yaml: it cannot be redrawn")
+    # Everything is checked before a figure is written: a bad --compare or
+    # --time leaves the existing figures as they are.
+    other = load_run(args.compare) if args.compare else None
+    t_end = float(result.trajectory["t"][-1])
+    if args.time is not None and args.time > t_end:
+        raise ParameterError(f"--time must lie in [0, {t_end:g}] s, the run's span "
+                             f"(got {args.time:g})")
+    every = args.every or 1.0
+    if every < MIN_EVERY:
+        raise ParameterError(f"--every must be >= {MIN_EVERY} s (got {every:g})")
     check_writable(run_dir)
-    written = write_figures(result, run_dir, every=args.every or 1.0, t=args.time)
-    if args.compare:
-        other = load_run(args.compare)
-        figure = comparison_figure(other, result, every=args.every or 1.0)
+    written = write_figures(result, run_dir, every=every, t=args.time)
+    if other is not None:
+        figure = comparison_figure(other, result, every=every)
         figure.savefig(run_dir / COMPARISON_PNG, dpi=110)
         pyplot().close(figure)
         written.append(run_dir / COMPARISON_PNG)

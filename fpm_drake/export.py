@@ -197,6 +197,10 @@ def read_summary(run_dir) -> dict:
     return summary
 
 
+REQUIRED_COLUMNS = ("t", "x", "y", "theta")
+"""The trajectory columns every reader needs."""
+
+
 def load_run(run_dir) -> RunResult:
     """Reads a run back: the CSV's columns, the NPZ's PMFs, the summary. A
     missing, truncated or corrupt file is a RunFolderError naming it."""
@@ -213,6 +217,10 @@ def load_run(run_dir) -> RunResult:
         raise RunFolderError(f"{path}: no such file") from None
     except (OSError, StopIteration, ValueError, UnicodeDecodeError) as error:
         raise RunFolderError(f"{path}: truncated or corrupt ({error or 'empty'})") from None
+    missing = [name for name in REQUIRED_COLUMNS if name not in columns]
+    if missing:
+        raise RunFolderError(f"{path}: not a trajectory of this library (no column "
+                             f"{', '.join(missing)})")
     data = np.array(values).reshape(-1, len(columns))
     trajectory = {name: data[:, i] for i, name in enumerate(columns)}
     pmfs = {}

@@ -519,7 +519,8 @@ class SimulationSpec:
     stuck_time: float = 15.0
     # [m] the progress that counts (distance + 0.5 m/rad x heading error). > 0.
     stuck_progress: float = 0.1
-    # [s] period of the trajectory log. > 0.
+    # [s] period of the trajectory log. At least 1 ms and duration / 1e6, at
+    # most the duration.
     log_period: float = 0.05
     # End the run at the first contact ("collided"); false: count (and
     # classify) contacts and go on.
@@ -535,6 +536,12 @@ class SimulationSpec:
                       low_inclusive=False)
         require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
         require_choice(f"{prefix}.stop_on_contact", self.stop_on_contact, (True, False))
+
+
+MIN_LOG_PERIOD = 1e-3
+"""[s] the shortest log period accepted."""
+MAX_LOG_SAMPLES = 1e6
+"""The most log samples a run may keep (memory: every channel is kept)."""
 
 
 def default_plant_config() -> MultibodyPlantConfig:
@@ -626,8 +633,9 @@ class Scenario:
                        CONTACT_APPROXIMATIONS)
         require_range("simulation.duration", self.simulation.duration, low=period,
                       high=DURATION_LIMIT)
-        require_range("simulation.log_period", self.simulation.log_period, low=0.0,
-                      low_inclusive=False, high=self.simulation.duration)
+        require_range("simulation.log_period", self.simulation.log_period,
+                      low=max(MIN_LOG_PERIOD, self.simulation.duration / MAX_LOG_SAMPLES),
+                      high=self.simulation.duration)
         sensing_range = self.controller.translational.sensing_range
         for where, capsule in [("robot.capsule", self.robot.capsule)] + [
                 (f"other_robots[{i}].capsule", o.capsule)

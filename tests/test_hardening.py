@@ -71,6 +71,11 @@ SCENARIO_CASES = [
      "length: 1, width: 1}]}\npatrol: [[5.0, 5.0, 0.0]]\n", ["patrol[0]", "world.boxes[0]"]),
     ("unknown guidance mode", "name: t\n" + BASE + "controller: {guidance: {mode: magic}}\n",
      ["guidance.mode"]),
+    ("a log period that would never end", "name: t\ngoal: {x: 3, y: 0}\n"
+     "simulation: {mode: kinematic, duration: 2.0, log_period: 1.0e-9}\n",
+     ["simulation.log_period", "0.001"]),
+    ("a sensing range no memory holds", "name: t\n" + BASE + "controller: {translational: "
+     "{sensing_range: 1.0e9}}\n", ["sensing_range", "50"]),
 ]
 
 
@@ -111,6 +116,8 @@ def test_outputs_are_checked_before_the_run(tmp_path):
                               "/proc/fpm_drake.html"), "/proc")
     assert_one_line_error(cli("simulate", good, "--out", tmp_path / "run", "--html",
                               tmp_path / "run" / "trajectory.csv"), "--html")
+    assert_one_line_error(cli("simulate", good, "--out", tmp_path / "run", "--html",
+                              tmp_path / "run" / "sub" / "r.html"), "--html")
     assert not (tmp_path / "run").exists()
 
 
@@ -152,9 +159,20 @@ def test_plot_refuses_broken_runs_in_one_line(tmp_path):
     out = tmp_path / "run"
     assert cli("simulate", good, "--out", out, "--no-html").returncode == 0
     assert_one_line_error(cli("plot", out, "--time", "nan"), "--time")
+    assert cli("plot", out).returncode == 0
+    figures = {p: p.read_bytes() for p in out.glob("*.png")}
+    assert_one_line_error(cli("plot", out, "--time", "1e9"), "--time", "[0, 2]")
+    assert_one_line_error(cli("plot", out, "--every", "1e-9"), "--every", "0.05")
+    assert_one_line_error(cli("plot", out, "--compare", tmp_path / "nope"), "nope")
+    assert figures and {p: p.read_bytes() for p in out.glob("*.png")} == figures  # untouched
     csv_text = (out / "trajectory.csv").read_text()
     (out / "trajectory.csv").write_text(csv_text[: len(csv_text) // 2])
     assert_one_line_error(cli("plot", out), "trajectory.csv")
+    (out / "trajectory.csv").write_text("a,b\n1,2\n")
+    npz = (out / "trajectory.npz").read_bytes()
+    (out / "trajectory.npz").unlink()
+    assert_one_line_error(cli("plot", out), "trajectory.csv", "column")
+    (out / "trajectory.npz").write_bytes(npz)
     (out / "trajectory.csv").write_text(csv_text)
     (out / "summary.json").write_text("{not json")
     assert_one_line_error(cli("plot", out), "summary.json")

@@ -25,13 +25,17 @@ from fpm_drake.fpm.validation import (
     require_range,
 )
 
+MAX_SENSING_RANGE = 50.0
+"""[m] the longest sensing range accepted: every beam is sampled along its
+length for the sensed map, so memory grows with it."""
+
 
 @dataclass
 class TranslationalParams:
     """Translational FPM (paper §3.2–3.3, eqs. 4–15)."""
 
     # a [m], eq. (8): obstacles at or beyond it get no PMF; also the range
-    # sensor's maximum range. > 0.
+    # sensor's maximum range. > 0, at most 50 (the map sampling grows with it).
     sensing_range: float = 4.0
     # d_s [m], eq. (9): extra clearance kept to obstacles. >= 0.
     safety_distance: float = 0.3
@@ -61,7 +65,8 @@ class TranslationalParams:
         self.validate()
 
     def validate(self, prefix: str = "translational") -> None:
-        require_range(f"{prefix}.sensing_range", self.sensing_range, low=0.0, low_inclusive=False)
+        require_range(f"{prefix}.sensing_range", self.sensing_range, low=0.0, low_inclusive=False,
+                      high=MAX_SENSING_RANGE)
         require_range(f"{prefix}.safety_distance", self.safety_distance, low=0.0)
         require_range(f"{prefix}.epsilon", self.epsilon, low=0.0, low_inclusive=False)
         require_range(f"{prefix}.eta", self.eta, low=0.0, high=1.0, high_inclusive=False)
