@@ -48,7 +48,8 @@ def require_range(
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a number {allowed} (got {value!r})") from None
     if isinstance(value, bool) or not math.isfinite(number):
-        raise ParameterError(f"{name} must be a finite number {allowed} (got {value!r})")
+        bounds = "" if low is None and high is None else f" {allowed}"
+        raise ParameterError(f"{name} must be a finite number{bounds} (got {value!r})")
     too_low = low is not None and (number < low if low_inclusive else number <= low)
     too_high = high is not None and (number > high if high_inclusive else number >= high)
     if too_low or too_high:
