@@ -180,3 +180,12 @@ def test_other_robots_arrivals_are_timed_and_an_unnamed_one_is_followed():
     assert summary["time_to_goal_s"] is not None  # the main robot got there and waited
     assert not summary["success"] and summary["outcome"] == "timeout"
     assert summary["other_robots_not_at_goal"] == ["far"]
+
+
+def test_a_track_is_an_agent_only_while_it_is_seen_as_one():
+    params = TrackingParams()
+    tracks = Tracks()
+    for k, seen_as_robot in enumerate([True, True, False]):
+        tracks = update_tracks(tracks, [[1.0, 0.0]], [0.3], k * PERIOD, params,
+                               agent=[seen_as_robot])
+        assert len(tracks) == 1 and bool(tracks.agent[0]) is seen_as_robot

@@ -134,7 +134,8 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
     correct matched tracks with the alpha-beta filter, coast unmatched ones
     and drop those unseen for ``forget_after``, start a track for every
     unmatched detection. ``agent`` (bool per detection, default all False)
-    marks detections of other robots; a track matched to one stays an agent."""
+    marks detections of other robots; a track is an agent while its latest
+    detection is one."""
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
     radii = np.asarray(radii, dtype=float).reshape(-1)
     agent = (np.zeros(len(centres), dtype=bool) if agent is None
@@ -168,7 +169,7 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
         radius[i] = np.maximum(0.8 * radius[i], radii[j])
         last_seen[i] = t
         hits[i] += 1
-        is_agent[i] |= agent[j]
+        is_agent[i] = agent[j]  # what it was last seen as
     keep = t - last_seen <= params.forget_after
     new = np.setdiff1d(np.arange(len(centres)), matched_detection)
     count = len(new)
