@@ -11,7 +11,7 @@ import json
 import math
 import sys
 
-from fpm_drake.fpm.validation import ParameterError
+from fpm_drake.fpm.validation import ParameterError, require_range
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
 DEFAULT_SIMULATE_SCENARIO = "paper_gap_method_2"
@@ -166,9 +166,8 @@ def cmd_plot(args) -> int:
     from fpm_drake.plotting import COMPARISON_PNG, comparison_figure, pyplot, write_figures
 
     run_dir = Path(args.run)
-    _finite("--every", args.every)
-    if args.time is not None and not (math.isfinite(args.time) and args.time >= 0.0):
-        raise ParameterError(f"--time must be a finite number >= 0 (got {args.time})")
+    every = 1.0 if args.every is None else args.every
+    require_range("--every", every, low=MIN_EVERY)
     if not run_dir.is_dir() or not (run_dir / "trajectory.csv").is_file():
         raise FileNotFoundError(f"{run_dir} holds no exported run (no trajectory.csv)")
     result = load_run(run_dir)
@@ -178,12 +177,9 @@ def cmd_plot(args) -> int:
     # --time leaves the existing figures as they are.
     other = load_run(args.compare) if args.compare else None
     t_end = float(result.trajectory["t"][-1])
-    if args.time is not None and args.time > t_end:
+    if args.time is not None and not (math.isfinite(args.time) and 0.0 <= args.time <= t_end):
         raise ParameterError(f"--time must lie in [0, {t_end:g}] s, the run's span "
                              f"(got {args.time:g})")
-    every = args.every or 1.0
-    if every < MIN_EVERY:
-        raise ParameterError(f"--every must be >= {MIN_EVERY} s (got {every:g})")
     check_writable(run_dir)
     written = write_figures(result, run_dir, every=every, t=args.time)
     if other is not None:

@@ -23,7 +23,7 @@ from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState
-from fpm_drake.fpm.planar_scene import DetectedObstacles, RangeScan
+from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
     EVADING,
@@ -43,6 +43,7 @@ from fpm_drake.fpm.tracking import (
     strike_risk,
 )
 from fpm_drake.fpm.translational import translational_decision
+from fpm_drake.sensors import declare_obstacles_input, declare_scan_input
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
     GOAL,
@@ -114,12 +115,6 @@ class GoalSequencer(LeafSystem):
     def _calc_goal(self, context, output):
         index = int(context.get_discrete_state(self._index).GetAtIndex(0))
         output.SetFromVector(self._waypoints[index])
-
-
-def _declare_scan_input(system, num_beams: int):
-    return system.DeclareAbstractInputPort(
-        "range_scan", AbstractValue.Make(RangeScan(np.zeros(num_beams),
-                                                   np.zeros(num_beams, dtype=bool))))
 
 
 def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
@@ -249,9 +244,8 @@ class FpmController(LeafSystem):
         self._wheels = wheels
         self._tau = motor_time_constant
         n = params.num_directions
-        self.scan_input = _declare_scan_input(self, n)
-        self.obstacles_input = self.DeclareAbstractInputPort(
-            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
+        self.scan_input = declare_scan_input(self, n)
+        self.obstacles_input = declare_obstacles_input(self)
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds",
@@ -340,9 +334,8 @@ class FpmController(LeafSystem):
         v_robot_W = (float(state.v_x), float(state.v_y))
         seen = obstacles
         if tracks is not None:
-            p_future, r_future = predicted_obstacles(
-                tracks, robot_state, v_robot_W, p.tracking,
-                p.capsule.radius + max(p.capsule.left, p.capsule.right))
+            p_future, r_future = predicted_obstacles(tracks, robot_state, v_robot_W,
+                                                     p.tracking, p.capsule.reach)
             if len(r_future):
                 seen = DetectedObstacles(np.vstack([obstacles.p_RQ, p_future]),
                                          np.concatenate([obstacles.radii, r_future]),
@@ -437,8 +430,7 @@ class FpmController(LeafSystem):
         within ``evade_margin`` of the capsule moving at the FPM's velocity,
         else None."""
         p = self._params
-        c, s = math.cos(theta), math.sin(theta)
-        v_W = (c * v_x - s * v_y, s * v_x + c * v_y)
+        v_W = vectors_to_world((v_x, v_y), theta)
         risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
         if risk >= p.tracking.evade_margin:
             return None

@@ -27,7 +27,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from fpm_drake.fpm.directions import direction_grid
-from fpm_drake.fpm.planar_scene import RangeScan
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
@@ -40,6 +39,7 @@ from fpm_drake.fpm.planner import (
     update_evidence,
 )
 from fpm_drake.fpm.tracking import Tracks
+from fpm_drake.sensors import declare_scan_input
 from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
 
 PENALTY_RADIUS = 0.6
@@ -108,9 +108,7 @@ class OccupancyMapper(LeafSystem):
         self._prior = np.zeros(grid.shape, dtype=bool) if prior is None else prior
         self._directions = direction_grid(num_beams)
         self._max_range = max_range
-        self.scan_input = self.DeclareAbstractInputPort(
-            "range_scan", AbstractValue.Make(RangeScan(np.zeros(num_beams),
-                                                       np.zeros(num_beams, dtype=bool))))
+        self.scan_input = declare_scan_input(self, num_beams)
         self._memory = self.DeclareAbstractState(AbstractValue.Make(
             MapMemory(np.zeros(grid.shape, dtype=np.int16))))
         self.tracks_input = None

@@ -641,7 +641,7 @@ class Scenario:
                 (f"other_robots[{i}].capsule", o.capsule)
                 for i, o in enumerate(self.other_robots)]:
             if capsule is not None:
-                reach = capsule.radius + max(capsule.left, capsule.right)
+                reach = capsule.reach
                 if reach >= sensing_range:
                     raise ScenarioError(
                         f"{where} reaches {reach:g} m from the centre, beyond "

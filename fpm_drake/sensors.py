@@ -153,6 +153,20 @@ def _query_object_port(system):
     return system.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
 
 
+def declare_scan_input(system, num_beams: int):
+    """Declares ``system``'s abstract input ``range_scan`` (a RangeScan of
+    ``num_beams``) and returns it."""
+    return system.DeclareAbstractInputPort("range_scan",
+                                           AbstractValue.Make(RangeScan.empty(num_beams)))
+
+
+def declare_obstacles_input(system):
+    """Declares ``system``'s abstract input ``obstacles`` (DetectedObstacles)
+    and returns it."""
+    return system.DeclareAbstractInputPort("obstacles",
+                                           AbstractValue.Make(DetectedObstacles.empty()))
+
+
 class RangeSensor(LeafSystem):
     """A planar scan of N beams from the robot centre, capped at ``max_range``.
 
@@ -200,8 +214,7 @@ class RangeSensor(LeafSystem):
         self._seed = int(seed)
         self.query_object_input = _query_object_port(self)
         self.scan_output = self.DeclareAbstractOutputPort(
-            "range_scan",
-            lambda: AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))),
+            "range_scan", lambda: AbstractValue.Make(RangeScan.empty(num_beams)),
             self._calc_scan)
         self.ranges_output = self.DeclareVectorOutputPort("ranges", num_beams, self._calc_ranges)
         self._frozen = None
@@ -283,12 +296,9 @@ class ObstacleDetector(LeafSystem):
         self._directions = direction_grid(num_beams)
         self._sensing_range = sensing_range
         self.query_object_input = _query_object_port(self)
-        self.scan_input = self.DeclareAbstractInputPort(
-            "range_scan",
-            AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))))
+        self.scan_input = declare_scan_input(self, num_beams)
         self.obstacles_output = self.DeclareAbstractOutputPort(
-            "obstacles",
-            lambda: AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)),
+            "obstacles", lambda: AbstractValue.Make(DetectedObstacles.empty()),
             self._calc_obstacles)
         self._frozen = None
         if freeze_at >= 0.0:
@@ -398,11 +408,8 @@ class ObstacleTracker(LeafSystem):
         self._params = params
         self._max_range = max_range
         self._directions = direction_grid(num_beams)
-        self.obstacles_input = self.DeclareAbstractInputPort(
-            "obstacles", AbstractValue.Make(DetectedObstacles(np.zeros((0, 2)), np.zeros(0), 0)))
-        self.scan_input = self.DeclareAbstractInputPort(
-            "range_scan",
-            AbstractValue.Make(RangeScan(np.zeros(num_beams), np.zeros(num_beams, bool))))
+        self.obstacles_input = declare_obstacles_input(self)
+        self.scan_input = declare_scan_input(self, num_beams)
         self._tracks = self.DeclareAbstractState(AbstractValue.Make(Tracks()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)

@@ -257,6 +257,7 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
     robot_name = robot.setup.name
     state = world_system.GetOutputPort(f"{robot_name}_state")
     scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
+    obstacles = world_system.GetOutputPort(f"{robot_name}_obstacles")
 
     # Add the goal source.
     if patrol:
@@ -278,8 +279,7 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
     controller = builder.AddNamedSystem(f"{prefix}fpm_controller", FpmController(
         params, robot.wheels, drive.motor_time_constant, publish_pmfs=publish_pmfs))
     builder.Connect(scan, controller.scan_input)
-    builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
-                    controller.obstacles_input)
+    builder.Connect(obstacles, controller.obstacles_input)
     builder.Connect(state, controller.robot_state_input)
     builder.Connect(fpm_goal, controller.goal_input)
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
@@ -296,8 +296,7 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
         tracker = builder.AddNamedSystem(f"{prefix}obstacle_tracker", ObstacleTracker(
             params.tracking, params.num_directions, params.translational.sensing_range,
             params.control_period))
-        builder.Connect(world_system.GetOutputPort(f"{robot_name}_obstacles"),
-                        tracker.obstacles_input)
+        builder.Connect(obstacles, tracker.obstacles_input)
         builder.Connect(scan, tracker.scan_input)
         builder.Connect(tracker.tracks_output, controller.tracks_input)
         if mapper is not None and mapper.tracks_input is not None:
@@ -404,16 +403,15 @@ class RunMonitor:
         # The other robots (each with its own goal): the run is a success when
         # every robot has reached its goal; until then the robots at theirs wait.
         names = loop.scenario.robot_names()[1:]  # defaults filled in, as the world names them
-        self._others = [(name, loop.diagram.GetOutputPort(f"{name}_state"), spec.goal,
+        self._others = [(name, loop.diagram.GetOutputPort(f"{name}_state"),
+                         loop.diagram.GetOutputPort(f"{name}_clearance"), spec.goal,
                          scenario_controls_heading(spec, loop))
                         for name, spec in zip(names, loop.scenario.other_robots)]
-        self.others_time_to_goal = {name: None for name, *_ in self._others}
+        self.others_time_to_goal = {name: None for name in names}
         # Whether each stood at its goal at the last check.
-        self.others_at_end = {name: False for name, *_ in self._others}
+        self.others_at_end = {name: False for name in names}
         # Their contacts (with anything, the main robot included), counted at
         # the control checks: success means no contact of any robot.
-        self._others_clearance = {name: loop.diagram.GetOutputPort(f"{name}_clearance")
-                                  for name in names}
         self.others_contacts = {name: 0 for name in names}
         self._others_in_contact = {name: False for name in names}
 
@@ -506,12 +504,11 @@ class RunMonitor:
             return EventStatus.ReachedTermination(system, f"no progress for {self._stuck_time} s")
         return EventStatus.Succeeded()
 
-
     def _others_at_goals(self, root_context, t: float) -> bool:
         """Whether every other robot stands at its goal now (recording, at every
-        check, when each first got there)."""
-        for name, port, goal, controls_heading in self._others:
-            touching = float(self._others_clearance[name].Eval(root_context)[0]) <= 0.0
+        check, when each first got there, and counting its contacts)."""
+        for name, port, clearance, goal, controls_heading in self._others:
+            touching = float(clearance.Eval(root_context)[0]) <= 0.0
             if touching and not self._others_in_contact[name]:
                 self.others_contacts[name] += 1
             self._others_in_contact[name] = touching

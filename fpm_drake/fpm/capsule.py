@@ -52,6 +52,12 @@ class Capsule:
         return np.array([0.0, -self.right])
 
     @property
+    def reach(self) -> float:
+        """[m] the farthest the capsule extends from the robot centre:
+        Ca + max(CL, CR)."""
+        return self.radius + max(self.left, self.right)
+
+    @property
     def area(self) -> float:
         return 2.0 * self.radius * (self.left + self.right) + math.pi * self.radius**2
 
@@ -243,7 +249,7 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     a_q = p[:, 0] * u_x + p[:, 1] * u_y
     b_q = -p[:, 0] * u_y + p[:, 1] * u_x
     if math.isfinite(exact_below):
-        reach = max(capsule.left, capsule.right) + capsule.radius + exact_below + r
+        reach = capsule.reach + exact_below + r
         near = (np.abs(b_q) < reach) & (a_q > -reach) & (a_q < travel + reach)
         a_q, b_q, r = a_q[near], b_q[near], r[near]
     if len(a_q) == 0:

@@ -151,6 +151,11 @@ class RangeScan:
         if self.hit_movable is None:
             self.hit_movable = np.zeros(len(self.ranges), dtype=bool)
 
+    @staticmethod
+    def empty(num_beams: int) -> RangeScan:
+        """A scan of ``num_beams`` zero ranges, no hits (a port's model value)."""
+        return RangeScan(np.zeros(num_beams), np.zeros(num_beams, dtype=bool))
+
     @functools.cached_property
     def valid_fraction(self) -> float:
         """The share of valid beams (:func:`valid_beams`); computed once per scan
@@ -223,6 +228,11 @@ class DetectedObstacles:
     num_circles: int
     stamp: float = 0.0
 
+    @staticmethod
+    def empty() -> DetectedObstacles:
+        """No obstacles (a port's model value)."""
+        return DetectedObstacles(_empty(2), np.zeros(0), 0)
+
 
 def world_to_robot(points_W, X_WR) -> np.ndarray:
     """Expresses world points (…, 2) in the robot frame: p_RQ = R_WRᵀ(p_WQ − p_WR)."""
@@ -240,6 +250,17 @@ def robot_to_world(points_R, X_WR) -> np.ndarray:
     p = np.asarray(points_R, dtype=float)
     return np.stack([x + c * p[..., 0] - s * p[..., 1], y + s * p[..., 0] + c * p[..., 1]],
                     axis=-1)
+
+
+def vectors_to_robot(vectors_W, theta: float) -> np.ndarray:
+    """World-frame vectors (…, 2) (velocities) in the robot frame at heading
+    ``theta``: R_WRᵀ v."""
+    return world_to_robot(vectors_W, (0.0, 0.0, theta))
+
+
+def vectors_to_world(vectors_R, theta: float) -> np.ndarray:
+    """Robot-frame vectors (…, 2) in the world frame: R_WR v."""
+    return robot_to_world(vectors_R, (0.0, 0.0, theta))
 
 
 def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: RangeScan,

@@ -167,7 +167,7 @@ def cost_model_for(capsule, safety_distance: float, guidance) -> CostModel:
     + SIGHT_MARGIN where the path does."""
     slack = 0.5 * math.sqrt(2.0) * guidance.resolution
     narrowest = capsule.radius + safety_distance
-    widest = max(capsule.left, capsule.right) + capsule.radius + safety_distance
+    widest = capsule.reach + safety_distance
     return CostModel(min_clearance=max(narrowest - slack, 0.0), preferred_clearance=widest,
                      clearance_weight=guidance.clearance_weight,
                      sight_clearance=narrowest + SIGHT_MARGIN)
@@ -436,6 +436,9 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
     if movers is not None and len(movers[0]):
         centres, reach = np.asarray(movers[0], float), np.asarray(movers[1], float)
+    else:
+        centres, reach = np.zeros((0, 2)), np.zeros(0)
+    if len(centres):
         on_mover = np.any(np.hypot(hx[:, None] - centres[None, :, 0],
                                    hy[:, None] - centres[None, :, 1]) <= reach[None], axis=1)
         hx, hy = hx[~on_mover], hy[~on_mover]
@@ -446,15 +449,15 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     flat[free & ~occupied] -= EVIDENCE_MISS
     flat[occupied] += EVIDENCE_HIT
     np.clip(flat, -EVIDENCE_LIMIT, EVIDENCE_LIMIT, out=flat)
-    if movers is not None and len(movers[0]):
+    if len(centres):
         # What a mover left behind before it was known to move is cleared.
         xs, ys = grid.centres()
-        for (cx, cy), reach in zip(np.asarray(movers[0], float), np.asarray(movers[1], float)):
-            j0, j1 = np.searchsorted(xs, [cx - reach, cx + reach])
-            i0, i1 = np.searchsorted(ys, [cy - reach, cy + reach])
+        for (cx, cy), r in zip(centres, reach):
+            j0, j1 = np.searchsorted(xs, [cx - r, cx + r])
+            i0, i1 = np.searchsorted(ys, [cy - r, cy + r])
             if j0 < j1 and i0 < i1:
                 gx, gy = np.meshgrid(xs[j0:j1], ys[i0:i1])
                 block = new[i0:i1, j0:j1]
-                inside = np.hypot(gx - cx, gy - cy) <= reach
+                inside = np.hypot(gx - cx, gy - cy) <= r
                 block[inside] = np.minimum(block[inside], 0)
     return new

@@ -20,7 +20,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
-from fpm_drake.fpm.planar_scene import robot_to_world, world_to_robot
+from fpm_drake.fpm.planar_scene import (
+    robot_to_world,
+    vectors_to_robot,
+    vectors_to_world,
+    world_to_robot,
+)
 
 
 def _empty(*shape) -> np.ndarray:
@@ -68,6 +73,11 @@ class Tracks:
     def moving(self, params) -> np.ndarray:
         """Confirmed tracks faster than the moving threshold (bool mask)."""
         return (self.hits >= params.confirm_hits) & (self._speed() >= params.moving_speed)
+
+    def movers(self, params) -> np.ndarray:
+        """The moving tracks that are not other robots: those predicted and
+        evaded (other robots steer themselves, :func:`passing_offset`)."""
+        return self.moving(params) & ~self.agent
 
     def transient(self, params) -> np.ndarray:
         """Tracks not known to stand still: moving, not yet confirmed (just come
@@ -225,11 +235,6 @@ def time_to_distance(p_R, v_rel_R, distance) -> np.ndarray:
     return np.where(c <= 0.0, 0.0, t)
 
 
-def _vectors_to_robot(vectors_W, theta: float) -> np.ndarray:
-    """World-frame vectors (n, 2) (velocities) in the robot frame: R_WRᵀ v."""
-    return world_to_robot(vectors_W, (0.0, 0.0, theta))
-
-
 def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: float = 0.0):
     """Where each moving track will be when it comes closest to the robot
     (its velocity relative to the robot's, over the prediction horizon), but
@@ -240,13 +245,13 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     tracks) get no predicted notch: they steer themselves (a notch where one
     would be made both robots of a corridor meeting back away), they are
     passed by :func:`passing_offset`, and the scan shows where they are."""
-    moving = tracks.moving(params) & ~tracks.agent
+    moving = tracks.movers(params)
     if not moving.any():
         return _empty(2), np.zeros(0)
     theta = float(X_WR[2])
     p_R = world_to_robot(tracks.position[moving], X_WR[:3])
-    v_R = _vectors_to_robot(tracks.velocity[moving], theta)
-    v_rel = v_R - _vectors_to_robot(np.asarray(v_robot_W, dtype=float).reshape(1, 2), theta)
+    v_R = vectors_to_robot(tracks.velocity[moving], theta)
+    v_rel = v_R - vectors_to_robot(np.asarray(v_robot_W, dtype=float).reshape(1, 2), theta)
     t_ca = closest_approach(p_R, v_rel, params.horizon)
     # Not nearer than keep_off: a mover on a collision course would otherwise
     # be predicted onto the robot, and its notch would cover every direction
@@ -280,7 +285,7 @@ def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
     if to_target < 1e-9 or not met.any():
         return np.zeros(2)
     p_R = world_to_robot(tracks.position[met], X_WR[:3])
-    v_R = _vectors_to_robot(tracks.velocity[met], float(X_WR[2]))
+    v_R = vectors_to_robot(tracks.velocity[met], float(X_WR[2]))
     distance = np.hypot(p_R[:, 0], p_R[:, 1])
     u = p_RG / to_target
     along = p_R @ u
@@ -300,17 +305,15 @@ def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tu
     that track among the moving ones; +inf, −1 without movers). Other robots
     are left out, as in :func:`predicted_obstacles`: evading one that steers
     by the same rule made two robots meeting in a corridor both retreat."""
-    moving = np.flatnonzero(tracks.moving(params) & ~tracks.agent)
+    moving = np.flatnonzero(tracks.movers(params))
     if len(moving) == 0:
         return math.inf, -1
     times = np.linspace(0.0, params.evade_horizon, 16)
-    x, y, theta = (float(v) for v in X_WR[:3])
-    rel = (tracks.position[moving][None, :, :] + times[:, None, None]
-           * (tracks.velocity[moving] - np.asarray(v_robot_W, float))[None, :, :]
-           - np.array([x, y]))
-    c, s = math.cos(theta), math.sin(theta)
-    rel_R = np.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]],
-                     axis=-1)
+    # Each mover over time relative to the robot as it moves (the robot's
+    # frame at its current pose, carried along with it).
+    future_W = (tracks.position[moving][None, :, :] + times[:, None, None]
+                * (tracks.velocity[moving] - np.asarray(v_robot_W, float))[None, :, :])
+    rel_R = world_to_robot(future_W, X_WR[:3])
     clearance = capsule_signed_distance(capsule, rel_R) - tracks.radius[moving][None, :]
     worst = np.unravel_index(np.argmin(clearance), clearance.shape)
     return float(clearance[worst]), int(worst[1])
@@ -324,16 +327,15 @@ def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, 
     to everything else along that direction, [m]) allows the move — as
     (direction, predicted clearance); None if no direction beats standing
     still."""
-    x, y, theta = (float(v) for v in X_WR[:3])
-    c, s = math.cos(theta), math.sin(theta)
+    theta = float(X_WR[2])
     still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params)
     best = None
     travel = speed * params.evade_horizon
     for direction, free in zip(directions_R, static_clearance):
         if free < min(travel, params.evade_room):
             continue
-        v_W = speed * np.array([c * math.cos(direction) - s * math.sin(direction),
-                                s * math.cos(direction) + c * math.sin(direction)])
+        v_W = vectors_to_world(speed * np.array([math.cos(direction), math.sin(direction)]),
+                                theta)
         risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params)
         if risk > still + 0.05 and (best is None or risk > best[1]):
             best = (float(direction), risk)
