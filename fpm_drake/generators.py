@@ -13,8 +13,8 @@ Families (:data:`FAMILIES`):
 - ``moving_crossing``: moving cylinders crossing the path (speed ≤ v_max);
 - ``doorway``: a long wall with one door at any offset, approached at any angle;
 - ``office_floor``: rooms joined by doors, the goal in another room;
-- ``dense_clutter``: columns packed as densely as the turned capsule allows
-  (every gap ≥ ``min_gap``), where the circle fails;
+- ``dense_clutter``: a closed room packed with columns, every gap ≥ ``min_gap``
+  (the turned capsule's) and none wide enough for the circle;
 - ``mixed_world``: the safety campaign's worlds.
 """
 
@@ -25,7 +25,10 @@ import math
 
 import numpy as np
 
+from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS
+from fpm_drake.fpm.planner import shortest_path
 from fpm_drake.fpm.validation import require_choice, require_range
+from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import (
     BoxSpec,
     ControllerSpec,
@@ -344,35 +347,99 @@ def office_floor(seed: int = 0, rooms_x: int = 3, rooms_y: int = 2, room_size: f
                      start, goal, WorldSpec(walls=walls), method, mode, duration)
 
 
-def dense_clutter(density: float = 0.2, min_gap: float = 1.15, seed: int = 0,
-                  length: float = 10.0, width: float = 6.0, method: str = "capsule",
-                  mode: str = "kinematic", duration: float = 90.0) -> Scenario:
-    """Columns (r ∈ [0.1, 0.25] m) at up to ``density`` per m² over a ``length``
-    × ``width`` field between the start (0, 0) and the goal (length, 0), no two
-    closer than ``min_gap`` [m] surface to surface: every gap fits the turned
-    capsule (2·(Ca + d_s) = 1.02 m for the shipped robot) while the 0.6 m
-    circle needs 1.8 m — the density at which the circle fails. Placement is
-    by rejection, so crowded fields hold fewer columns than asked."""
+DENSE_BLOCKING_ROUNDS = 80
+"""How many columns :func:`dense_clutter` adds at most to take the circle's
+last way through."""
+
+
+def dense_clutter(density: float = 0.2, min_gap: float = 1.3, seed: int = 0,
+                  length: float = 10.0, width: float = 6.0, walled: bool = True,
+                  method: str = "capsule", mode: str = "kinematic",
+                  duration: float = 90.0) -> Scenario:
+    """Columns (r ∈ [0.1, 0.25] m) over a ``length`` × ``width`` field between
+    the start (0, 0) and the goal (length, 0), where every gap fits the turned
+    capsule and none the 0.6 m circle (2·(0.6 + d_s) = 1.8 m). The default
+    ``min_gap`` of 1.3 m is what the shipped robot passes between two columns
+    at any approach angle up to 45° in the gap sweep (BENCHMARKS.md; the
+    geometric limit 2·(Ca + d_s) is 1.02 m; in a field every gap comes at
+    its own angle, with little room to turn before it).
+
+    First up to ``density`` columns per m² at random, no two closer than
+    ``min_gap`` [m] surface to surface (by rejection, so crowded fields hold
+    fewer). With ``walled`` (the default) the field is a closed room (walls
+    ``min_gap`` beyond the field's sides, 2 m beyond its ends) and more
+    columns are then put on the circle's way — each ``min_gap`` clear of the
+    walls and of every column it does not overlap, a cluster of overlapping
+    columns being one obstacle — until the planner
+    (:func:`fpm_drake.fpm.planner.shortest_path`) finds no way for the circle
+    with d_s, keeping one for the turned capsule; the description says if a
+    way for the circle is left after DENSE_BLOCKING_ROUNDS columns. Without
+    walls the circle can go round the field."""
     require_range("density", density, low=0.0, high=1.0)
     require_range("min_gap", min_gap, low=0.0)
     rng = _rng(seed)
     start, goal = (0.0, 0.0, 0.0), (length, 0.0, 0.0)
+    half = 0.5 * width
+    inner = half - (min_gap if walled else 0.0)  # column surfaces stay within
+
+    def fits(x, y, r, overlap_allowed):
+        if not _free_of((x, y), start, goal, KEEP_FREE_RADIUS + r) or abs(y) + r > inner:
+            return False
+        gaps = [math.hypot(x - cx, y - cy) - r - cr for cx, cy, cr in columns]
+        return all(g >= min_gap or (overlap_allowed and g <= 0.0) for g in gaps)
+
     count = int(round(density * length * width))
     columns = []
     for _ in range(200 * (count + 1)):
         if len(columns) >= count:
             break
-        x, y, r = rng.uniform(0.0, length), rng.uniform(-width / 2, width / 2), \
-            rng.uniform(0.1, 0.25)
-        if not _free_of((x, y), start, goal, KEEP_FREE_RADIUS + r):
-            continue
-        if all(math.hypot(x - cx, y - cy) - r - cr >= min_gap for cx, cy, cr in columns):
+        x, y, r = rng.uniform(0.0, length), rng.uniform(-half, half), rng.uniform(0.1, 0.25)
+        if fits(x, y, r, overlap_allowed=False):
             columns.append((x, y, r))
-    world = WorldSpec(cylinders=[CylinderSpec(name=f"column_{i}", x=x, y=y, radius=r)
-                                 for i, (x, y, r) in enumerate(columns)])
-    return _scenario(f"dense_clutter_d{density:.2f}_g{min_gap:.2f}_s{seed}",
-                     f"{len(columns)} columns at least {min_gap:.2f} m apart", start, goal,
+    walls = []
+    circle_blocked = None
+    if walled:
+        corners = [(-2.0, -half - 0.05), (length + 2.0, -half - 0.05),
+                   (length + 2.0, half + 0.05), (-2.0, half + 0.05)]
+        walls = [WallSpec(name=f"wall_{i}", start=list(a), end=list(b))
+                 for i, (a, b) in enumerate(zip(corners, corners[1:] + corners[:1]))]
+        d_s = ControllerSpec().translational.safety_distance
+        circle = METHOD_I_CIRCLE_RADIUS + d_s
+        narrowest = robot_capsule(RobotSpec()).radius + d_s
+
+        def way(inflation):
+            scene = WorldSpec(cylinders=_columns(columns), walls=walls).planar_scene(0.0)
+            return shortest_path(scene, start, goal, inflation)
+
+        for _ in range(DENSE_BLOCKING_ROUNDS):
+            path = way(circle)
+            if path is None:
+                break
+            # A column on the circle's way (anywhere along it, at random).
+            for _ in range(200):
+                k = rng.integers(1, len(path.points) - 1)
+                x, y = path.points[k] + rng.uniform(-0.3, 0.3, 2)
+                r = rng.uniform(0.1, 0.25)
+                if fits(x, y, r, overlap_allowed=True):
+                    columns.append((x, y, r))
+                    if way(narrowest) is None:  # a cluster closed the room off
+                        columns.pop()
+                        continue
+                    break
+        circle_blocked = way(circle) is None
+    world = WorldSpec(cylinders=_columns(columns), walls=walls)
+    description = f"{len(columns)} columns at least {min_gap:.2f} m apart"
+    if circle_blocked is not None:
+        description += (", in a closed room" + ("" if circle_blocked
+                                                 else "; a way for the circle is left"))
+    return _scenario(f"dense_clutter_d{density:.2f}_g{min_gap:.2f}_s{seed}"
+                     + ("" if walled else "_open"), description, start, goal,
                      world, method, mode, duration)
+
+
+def _columns(columns) -> list:
+    return [CylinderSpec(name=f"column_{i}", x=x, y=y, radius=r)
+            for i, (x, y, r) in enumerate(columns)]
 
 
 def gap_opening(family: str, parameters: dict):

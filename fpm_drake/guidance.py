@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planner import (
@@ -39,6 +39,7 @@ from fpm_drake.fpm.planner import (
     update_evidence,
 )
 from fpm_drake.fpm.tracking import Tracks
+from fpm_drake.fpm.values import SharedArrays
 from fpm_drake.sensors import declare_scan_input
 from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
 
@@ -56,18 +57,25 @@ BLOCKED_CHECK_DISTANCE = 3.0
 @dataclass
 class OccupancyGrid:
     """What a :class:`OccupancyMapper` outputs: the grid geometry, its occupied
-    cells and a version that changes whenever they may have."""
+    cells, their clearance (:func:`fpm_drake.fpm.planner.clearance_map`) and a
+    version that changes whenever they do."""
 
     grid: GridSpec
     occupied: np.ndarray
+    clearance: np.ndarray
     version: int = 0
 
 
 @dataclass
-class MapMemory:
-    """The mapper's abstract state: the per-cell evidence and a version counter."""
+class MapMemory(SharedArrays):
+    """The mapper's abstract state: the per-cell evidence, the occupied cells
+    (the prior or'ed with positive evidence) and their clearance, recomputed
+    only when a cell changed between free and occupied, and a version counter
+    of those changes."""
 
     evidence: np.ndarray
+    occupied: np.ndarray
+    clearance: np.ndarray
     version: int = 0
 
 
@@ -109,8 +117,9 @@ class OccupancyMapper(LeafSystem):
         self._directions = direction_grid(num_beams)
         self._max_range = max_range
         self.scan_input = declare_scan_input(self, num_beams)
-        self._memory = self.DeclareAbstractState(AbstractValue.Make(
-            MapMemory(np.zeros(grid.shape, dtype=np.int16))))
+        initial = MapMemory(np.zeros(grid.shape, dtype=np.int16), self._prior,
+                            clearance_map(self._prior, grid.resolution))
+        self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.tracks_input = None
         if sensed and tracking is not None and tracking.enabled:
             self.tracks_input = self.DeclareAbstractInputPort("tracks",
@@ -119,7 +128,8 @@ class OccupancyMapper(LeafSystem):
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
             self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.occupancy_output = self.DeclareAbstractOutputPort(
-            "occupancy", lambda: AbstractValue.Make(OccupancyGrid(grid, self._prior)),
+            "occupancy", lambda: AbstractValue.Make(
+                OccupancyGrid(grid, initial.occupied, initial.clearance)),
             self._calc_occupancy, prerequisites_of_calc={self.abstract_state_ticket(self._memory)})
 
     @property
@@ -136,18 +146,26 @@ class OccupancyMapper(LeafSystem):
             movers = (tracks.position[transient], tracks.radius[transient] + MOVER_MARGIN)
         evidence = update_evidence(memory.evidence, self._grid, scan.X_WR, scan.ranges,
                                    self._directions, self._max_range, movers)
-        state.get_mutable_abstract_state(self._memory).set_value(
-            MapMemory(evidence, memory.version + 1))
+        # The clearance (a distance transform of the whole grid) anew only when
+        # a cell changed between free and occupied; the planner's blocked
+        # check follows the version.
+        occupied = self._prior | (evidence > 0)
+        if np.array_equal(occupied, memory.occupied):
+            new = MapMemory(evidence, memory.occupied, memory.clearance, memory.version)
+        else:
+            new = MapMemory(evidence, occupied, clearance_map(occupied, self._grid.resolution),
+                            memory.version + 1)
+        state.get_mutable_abstract_state(self._memory).set_value(new)
         return EventStatus.Succeeded()
 
     def _calc_occupancy(self, context, output):
         memory = context.get_abstract_state(self._memory).get_value()
-        output.set_value(OccupancyGrid(self._grid, self._prior | (memory.evidence > 0),
+        output.set_value(OccupancyGrid(self._grid, memory.occupied, memory.clearance,
                                        memory.version))
 
 
 @dataclass
-class GuidanceMemory:
+class GuidanceMemory(SharedArrays):
     """The planner's abstract state.
 
     Attributes:
@@ -206,17 +224,11 @@ class PathGuidance(LeafSystem):
         self._cost_model = cost_model
         self.occupancy_input = self.DeclareAbstractInputPort(
             "occupancy", AbstractValue.Make(OccupancyGrid(GridSpec((0.0, 0.0), 1.0, (1, 1)),
-                                                          np.zeros((1, 1), bool))))
+                                                          np.zeros((1, 1), bool),
+                                                          np.full((1, 1), np.inf))))
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
-        # The map's clearance, derived from the occupancy input: a cache entry,
-        # recomputed only when the map changes (and never copied with the state).
-        self._clearance = self.DeclareCacheEntry(
-            "clearance", ValueProducer(
-                allocate=lambda: AbstractValue.Make(np.zeros((1, 1))),
-                calc=self._calc_clearance),
-            prerequisites_of_calc={self.occupancy_input.ticket()})
         self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
         self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
@@ -224,18 +236,17 @@ class PathGuidance(LeafSystem):
         self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
         self.status_output = self.DeclareStateOutputPort("status", self._status)
 
-    def _calc_clearance(self, context, value):
-        occupancy = self.occupancy_input.Eval(context)
-        value.set_value(clearance_map(occupancy.occupied, occupancy.grid.resolution))
-
     def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
         cost = traversal_cost(clearance, self._cost_model)
-        if penalties:
-            xs, ys = occupancy.grid.centres()
-            gx, gy = np.meshgrid(xs, ys)
-            for x, y in penalties:
-                near = np.hypot(gx - x, gy - y) < PENALTY_RADIUS
-                cost = np.where(near & np.isfinite(cost), cost + PENALTY_COST, cost)
+        xs, ys = occupancy.grid.centres()
+        for x, y in penalties:
+            # Only the cells of the penalty's bounding box (and a cell more, for
+            # rounding at its edge) are visited.
+            reach = PENALTY_RADIUS + occupancy.grid.resolution
+            j0, j1 = np.searchsorted(xs, [x - reach, x + reach])
+            i0, i1 = np.searchsorted(ys, [y - reach, y + reach])
+            near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < PENALTY_RADIUS
+            cost[i0:i1, j0:j1] += np.where(near, PENALTY_COST, 0.0)  # +inf stays +inf
         return cost
 
     def _update(self, context, state):
@@ -247,7 +258,7 @@ class PathGuidance(LeafSystem):
         occupancy = self.occupancy_input.Eval(context)
         old = context.get_abstract_state(self._memory).get_value()
         memory = dataclasses.replace(old, penalties=list(old.penalties))
-        clearance = self._clearance.Eval(context)
+        clearance = occupancy.clearance
         map_changed = memory.map_version != occupancy.version
         memory.map_version = occupancy.version
         # Plan on the first step and every replan_period (a failed plan is

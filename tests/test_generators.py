@@ -91,13 +91,29 @@ def test_unknown_parameters_are_named():
         generate("maze")
 
 
-def test_dense_clutter_keeps_every_gap_open_for_the_turned_capsule():
-    scenario = generate("dense_clutter", seed=2, density=0.3, min_gap=1.15)
-    columns = scenario.world.cylinders
-    assert len(columns) >= 10
-    for i, a in enumerate(columns):
-        for b in columns[i + 1:]:
-            assert math.hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius >= 1.15
+def test_dense_clutter_leaves_a_way_for_the_turned_capsule_and_none_for_the_circle():
+    from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS
+    from fpm_drake.fpm.planner import shortest_path
+    from fpm_drake.robot_model import robot_capsule
+
+    d_s = 0.3
+    for seed in (0, 3):
+        scenario = generate("dense_clutter", seed=seed, density=0.25)
+        columns = scenario.world.cylinders
+        assert len(columns) >= 8 and len(scenario.world.walls) == 4
+        for i, a in enumerate(columns):
+            for b in columns[i + 1:]:
+                gap = math.hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius
+                assert gap <= 0.0 or gap >= 1.3  # overlapping columns are one obstacle
+            assert abs(a.y) + a.radius <= 3.0 - 1.3  # and as far from the side walls
+        scene = scenario.world.planar_scene(0.0)
+        start, goal = (0.0, 0.0), (scenario.goal.x, scenario.goal.y)
+        narrowest = robot_capsule(scenario.robot).radius + d_s
+        assert shortest_path(scene, start, goal, narrowest) is not None
+        assert shortest_path(scene, start, goal, METHOD_I_CIRCLE_RADIUS + d_s) is None
+    # Without walls the circle goes round the field.
+    open_field = generate("dense_clutter", seed=0, density=0.25, walled=False)
+    assert not open_field.world.walls
 
 
 def test_office_floor_rooms_are_joined_and_the_goal_is_in_another_room():

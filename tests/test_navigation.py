@@ -18,7 +18,9 @@ from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
     carrot,
+    cheapest_route,
     clearance_map,
+    coarse_factor,
     grid_around,
     plan_path,
     rasterize,
@@ -165,6 +167,51 @@ def test_the_path_prefers_a_wide_door_to_a_narrow_one_as_near():
     far = wall_with_doors([(-1.6, -0.5), (3.5, 5.0)], extent=8.0)
     path, _, _ = planned(far, (-3.0, -1.05), (3.0, -1.05))
     assert passed_through(path.points[:, 0], path.points[:, 1], 0.0, 0.55, centre=-1.05)
+
+
+def random_columns(seed: int, size: float = 12.0) -> PlanarScene:
+    rng = np.random.default_rng(seed)
+    return PlanarScene(circles=np.column_stack([rng.uniform(0.0, size, (30, 2)),
+                                                rng.uniform(0.1, 0.4, 30)]))
+
+
+def test_coarse_to_fine_search_costs_what_the_whole_grid_search_costs():
+    # 240 x 240 cells at 5 cm: searched coarse to fine (factor 3).
+    grid = GridSpec((0.0, 0.0), 0.05, (240, 240))
+    assert coarse_factor(grid.shape) > 1
+    found = 0
+    for seed in range(4):
+        cost = traversal_cost(clearance_map(rasterize(random_columns(seed), grid), 0.05), MODEL)
+        rng = np.random.default_rng(seed)
+        for a, b in rng.choice(np.flatnonzero(np.isfinite(cost)), (3, 2)):
+            start, goal = (grid.point(*np.unravel_index(k, cost.shape)) for k in (a, b))
+            path = plan_path(cost, grid, start, goal, snap_radius=0.0)
+            whole = cheapest_route(cost, 0.05, grid.cell(start), grid.cell(goal))
+            assert (path is None) == (whole is None)
+            if path is not None:
+                found += 1
+                assert whole[0] <= path.cost <= 1.01 * whole[0]
+                rows, columns, _ = grid.cells(path.points[1:-1])
+                assert np.all(np.isfinite(cost[rows, columns]))
+    assert found >= 6
+
+
+def test_coarse_to_fine_search_falls_back_to_the_whole_grid():
+    # A one-cell wall on the diagonal with its only opening in a far corner:
+    # the coarse grid (a coarse cell costs its cheapest fine cell) sees
+    # straight through it, the fine search in the corridor cannot cross it.
+    cost = np.ones((200, 200))
+    index = np.arange(160)
+    cost[index, index + 10] = np.inf
+    cost[index[:-1] + 1, index[:-1] + 10] = np.inf  # no diagonal step through
+    grid = GridSpec((0.0, 0.0), 0.05, cost.shape)
+    start, goal = grid.point(60, 120), grid.point(120, 60)
+    path = plan_path(cost, grid, start, goal, snap_radius=0.0)
+    assert path is not None
+    assert path.cost == pytest.approx(cheapest_route(cost, 0.05, (60, 120), (120, 60))[0])
+    rows, columns, _ = grid.cells(path.points[1:-1])
+    assert np.all(np.isfinite(cost[rows, columns]))
+    assert path.length > 2 * 0.05 * 100  # round the wall's end, not through it
 
 
 def test_shortest_path_length_in_free_space_and_round_a_wall():

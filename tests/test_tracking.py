@@ -119,13 +119,13 @@ def test_no_offset_for_a_robot_behind_moving_away_or_out_of_range():
 
 
 def test_a_crossing_mover_that_struck_the_robot_is_avoided():
-    """moving_crossing at v_max, seed 2: without tracking a mover strikes the
-    robot (measured: 6 of 12 seeds); with it the robot reaches the goal
-    untouched."""
+    """moving_crossing at v_max, seed 0: without tracking a mover strikes the
+    robot (measured 2026-12-15: seeds 0, 5, 9, 10, 11 of 0–11); with it the
+    robot reaches the goal untouched (all 12)."""
     from fpm_drake.generators import moving_crossing
     from fpm_drake.simulation import simulate
 
-    scenario = moving_crossing(count=4, speed=0.5, seed=2)
+    scenario = moving_crossing(count=4, speed=0.5, seed=0)
     blind = dataclasses.replace(scenario, controller=dataclasses.replace(
         scenario.controller, tracking=dataclasses.replace(scenario.controller.tracking,
                                                           enabled=False)))

@@ -255,23 +255,26 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     if len(a_q) == 0:
         return np.full(headings.shape[0], np.inf)
     r = r.reshape(1, -1)
+    if math.isinf(travel):
+        # A half-strip: the same as a parallelogram whose far end is farther
+        # from every obstacle than the start segment (which passes through the
+        # robot's centre, within |a| + |b| of each).
+        travel = 2.0 * float(np.max(np.abs(a_q)) + np.max(np.abs(b_q))) + capsule.reach + 1.0
     # The capsule's lateral axis (0, 1) at each heading θ, in travel
     # coordinates: (sin(ψ − θ), cos(ψ − θ)) for the direction ψ.
     ey_a, ey_b = np.sin(direction_R - headings), np.cos(direction_R - headings)
     a_l, b_l = capsule.left * ey_a, capsule.left * ey_b
     a_r, b_r = -capsule.right * ey_a, -capsule.right * ey_b
-    distance = _segment_distance(a_q, b_q, a_r, b_r, a_l, b_l)
-    for a_e, b_e in ((a_l, b_l), (a_r, b_r)):  # the sides swept by the two ends
-        if math.isinf(travel):
-            side = np.where(a_q >= a_e, np.abs(b_q - b_e), np.hypot(a_q - a_e, b_q - b_e))
-        else:
-            side = _segment_distance(a_q, b_q, a_e, b_e, a_e + travel, b_e)
-        distance = np.minimum(distance, side)
-    if not math.isinf(travel):
-        distance = np.minimum(distance, _segment_distance(a_q, b_q, a_r + travel, b_r,
-                                                          a_l + travel, b_l))
-    # Inside the swept region: between the sides, ahead of the segment (and
-    # behind its final position).
+    # The swept region's boundary, four segments stacked (one broadcast call):
+    # the segment P_R P_L where it starts, the sides swept by its two ends and
+    # the segment where it stops.
+    distance = _segment_distance(
+        a_q, b_q,
+        np.stack([a_r, a_l, a_r, a_r + travel]), np.stack([b_r, b_l, b_r, b_r]),
+        np.stack([a_l, a_l + travel, a_r + travel, a_l + travel]),
+        np.stack([b_l, b_l, b_r, b_l])).min(axis=0)
+    # Inside the swept region: between the sides, ahead of the segment and
+    # behind its final position.
     b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
     span = np.where(np.abs(b_l - b_r) > 1e-12, b_l - b_r, 1e-12)
     a_segment = a_r + (b_q - b_r) / span * (a_l - a_r)

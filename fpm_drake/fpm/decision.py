@@ -96,7 +96,7 @@ def passage_alignment(params: FpmParams, obstacles: DetectedObstacles, p_RG,
     grade."""
     usual = desired_heading(p_RG, goal_heading_R, params.rotational.goal_heading_radius)
     return align(params, obstacles.p_RQ, obstacles.radii, p_RG, usual,
-                 float(np.max(translational.mu_mix)), state)
+                 float(np.max(translational.mu_mix)), state, translational.mu_goal)
 
 
 def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmDecision:

@@ -96,7 +96,7 @@ def _candidate_headings(count: int, direction: float) -> np.ndarray:
 
 
 def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_best: float,
-          state: AlignmentState) -> AlignmentDecision:
+          state: AlignmentState, mu_goal=None) -> AlignmentDecision:
     """One step of passage alignment (module docstring).
 
     Args:
@@ -108,6 +108,8 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
             (robot frame).
         current_best: max μ_mix^t of the capsule at its current heading.
         state: the previous step's :class:`AlignmentState`.
+        mu_goal: μ_g^t over the direction grid for ``p_RG`` (eqs. 12–13), if
+            the translational decision has it already.
     """
     passage = params.passage
     t = params.translational
@@ -123,19 +125,20 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     in_range = np.hypot(p_RQ[:, 0], p_RQ[:, 1]) < t.sensing_range
     p_RQ, radii = p_RQ[in_range], radii[in_range]
     narrow = Capsule.circle(capsule.radius)
-    mu_mix = goal_pmf(directions, p_RG, t.epsilon, t.eta) * obstacle_pmf(
-        directions, narrow, p_RQ, radii, d_s, t.sensing_range)
+    if mu_goal is None:
+        mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
+    mu_mix = mu_goal * obstacle_pmf(directions, narrow, p_RQ, radii, d_s, t.sensing_range)
     previous = state.narrow_direction_R if state.aligning else None
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
     exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
     reach = passage.horizon  # the passage at hand: what the robot meets within this
-    now = float(swept_clearance(capsule, p_RQ, radii, [0.0], direction, travel=reach,
-                                exact_below=exact)[0])
+    # The current heading (0 in the robot frame) and the usual one.
+    now, usual = (float(c) for c in swept_clearance(capsule, p_RQ, radii,
+                                                    [0.0, usual_heading_R], direction,
+                                                    travel=reach, exact_below=exact))
     kept = AlignmentState(False, 0, direction)
-    usual = float(swept_clearance(capsule, p_RQ, radii, [usual_heading_R], direction,
-                                  travel=reach, exact_below=exact)[0])
     holding = state.aligning and state.travelled < passage.min_travel
     if not holding and usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
         # The usual heading takes the passage (or it is behind): nothing to do.

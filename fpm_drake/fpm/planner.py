@@ -183,43 +183,96 @@ def traversal_cost(clearance: np.ndarray, model: CostModel) -> np.ndarray:
     return np.where(clearance >= model.min_clearance, cost, np.inf)
 
 
-@functools.lru_cache(maxsize=8)
-def _grid_graph(shape: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The 8-connected grid graph in CSR form, both directions of every edge:
-    (indptr, target of each edge, source of each edge, edge length in cells),
-    built once per grid shape."""
-    ny, nx = shape
-    index = np.arange(ny * nx).reshape(ny, nx)
-    sources, targets, lengths = [], [], []
-    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        a = index[0:ny - dy, max(0, -dx):nx - max(0, dx)].ravel()
-        b = index[dy:ny, max(0, dx):nx + min(0, dx)].ravel()
-        sources += [a, b]
-        targets += [b, a]
-        lengths += [np.full(2 * a.size, math.hypot(dy, dx))]
-    source, target, length = (np.concatenate(v) for v in (sources, targets, lengths))
-    order = np.argsort(source, kind="stable")
-    source, target, length = source[order], target[order], length[order]
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(source, minlength=ny * nx))])
-    result = (indptr, target.astype(np.int32), source, length)
-    for array in result:
-        array.setflags(write=False)
-    return result
+NEIGHBOURS = ((0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1))
+"""The 8-connected grid's steps (rows, columns)."""
+COARSE_CELLS = 10_000
+"""A grid of more than twice this many cells is searched coarse to fine
+(:func:`plan_path`): first on a grid coarser by an integer factor, with at
+most about this many cells, then at full resolution in a corridor round the
+coarse path."""
+CORRIDOR_HALF_WIDTH = 0.5
+"""[m] the fine search's corridor: the cells within this of the coarse path."""
 
 
-def cost_to_go(cost: np.ndarray, resolution: float, goal_cell) -> tuple[np.ndarray, np.ndarray]:
-    """Dijkstra from ``goal_cell`` over the 8-connected grid: (cost to reach the
-    goal from every cell [m-equivalent], predecessor index toward the goal;
-    −9999 where unreachable). An edge costs its length times the mean of its
-    two cells' costs (infinite into or out of an impassable cell)."""
-    indptr, target, source, length = _grid_graph(cost.shape)
-    flat = cost.ravel()
-    weight = (0.5 * resolution) * (flat[source] + flat[target]) * length
-    graph = sparse.csr_matrix((weight, target, indptr), shape=(cost.size, cost.size))
-    goal = int(np.ravel_multi_index(goal_cell, cost.shape))
-    distance, predecessors = dijkstra(graph, directed=True, indices=goal,
+def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
+                   allowed: np.ndarray | None = None) -> tuple[float, np.ndarray] | None:
+    """The cheapest 8-connected route from ``start_cell`` to ``goal_cell``
+    over the passable cells (finite cost; with ``allowed``, only those where
+    it is True): (its cost [m-equivalent], the flat indices of its cells,
+    start first), or None. An edge costs its length times the mean of its two
+    cells' costs. SciPy's compiled Dijkstra from the goal, on the graph of the
+    passable cells alone (8 edge slots per cell; a missing neighbour is a
+    self-loop of infinite weight)."""
+    # On the grid padded by one impassable cell all round, a neighbour's
+    # index is the cell's plus a fixed offset.
+    padded = np.pad(cost, 1, constant_values=np.inf)
+    passable = np.isfinite(padded)
+    if allowed is not None:
+        passable[1:-1, 1:-1] &= allowed
+    width = padded.shape[1]
+    start = (start_cell[0] + 1) * width + start_cell[1] + 1
+    goal = (goal_cell[0] + 1) * width + goal_cell[1] + 1
+    flat, passable = padded.ravel(), passable.ravel()
+    if not (passable[start] and passable[goal]):
+        return None
+    nodes = np.flatnonzero(passable)
+    count = len(nodes)
+    local = np.full(padded.size, -1, dtype=np.int64)
+    local[nodes] = np.arange(count)
+    own = np.arange(count, dtype=np.int32)
+    targets = np.empty((count, len(NEIGHBOURS)), dtype=np.int32)
+    weights = np.empty((count, len(NEIGHBOURS)))
+    here = flat[nodes]
+    for k, (di, dj) in enumerate(NEIGHBOURS):
+        neighbour = nodes + (di * width + dj)
+        target = local[neighbour]
+        linked = target >= 0
+        targets[:, k] = np.where(linked, target, own)
+        weights[:, k] = np.where(linked, (0.5 * resolution * math.hypot(di, dj))
+                                 * (here + flat[neighbour]), np.inf)
+    graph = sparse.csr_matrix((weights.ravel(), targets.ravel(),
+                               np.arange(0, targets.size + 1, len(NEIGHBOURS))),
+                              shape=(count, count))
+    distance, predecessors = dijkstra(graph, directed=True, indices=int(local[goal]),
                                       return_predecessors=True)
-    return distance.reshape(cost.shape), predecessors
+    node, goal_node = int(local[start]), int(local[goal])
+    if not np.isfinite(distance[node]):
+        return None
+    route = [node]
+    while node != goal_node:
+        node = int(predecessors[node])
+        route.append(node)
+    rows, columns = np.divmod(nodes[np.asarray(route)], width)
+    return float(distance[local[start]]), (rows - 1) * cost.shape[1] + columns - 1
+
+
+def coarse_factor(shape) -> int:
+    """The integer factor by which :func:`plan_path` coarsens a grid first (1:
+    it is searched at full resolution only)."""
+    size = shape[0] * shape[1]
+    return 1 if size <= 2 * COARSE_CELLS else int(math.ceil(math.sqrt(size / COARSE_CELLS)))
+
+
+def coarse_corridor(cost: np.ndarray, resolution: float, start_cell, goal_cell, factor: int,
+                    half_width: float = CORRIDOR_HALF_WIDTH) -> np.ndarray | None:
+    """The cells within ``half_width`` [m] (at least a coarse cell) of the
+    cheapest route on the grid coarser by ``factor``, or None if that has no
+    route. A coarse cell costs the least of its fine cells (optimistic: a
+    passage open at full resolution stays open, the fine search decides)."""
+    ny, nx = cost.shape
+    padded = np.pad(cost, ((0, -ny % factor), (0, -nx % factor)), constant_values=np.inf)
+    coarse = functools.reduce(np.minimum, (padded[a::factor, b::factor]
+                                           for a in range(factor) for b in range(factor)))
+    route = cheapest_route(coarse, resolution * factor,
+                           (start_cell[0] // factor, start_cell[1] // factor),
+                           (goal_cell[0] // factor, goal_cell[1] // factor))
+    if route is None:
+        return None
+    on_route = np.zeros(coarse.shape, dtype=bool)
+    on_route.ravel()[route[1]] = True
+    reach = max(1, int(math.ceil(half_width / (resolution * factor))))
+    near = ndimage.binary_dilation(on_route, structure=np.ones((3, 3), bool), iterations=reach)
+    return np.repeat(np.repeat(near, factor, axis=0), factor, axis=1)[:ny, :nx]
 
 
 def nearest_passable_cell(cost: np.ndarray, cell, grid: GridSpec, radius: float):
@@ -260,25 +313,33 @@ def plan_path(cost: np.ndarray, grid: GridSpec, start_W, goal_W,
     """The cheapest 8-connected path from ``start_W`` to ``goal_W`` over the
     cost grid, or None if there is none. A start or goal in an impassable cell
     (the robot next to a wall) is snapped to the nearest passable cell within
-    ``snap_radius``."""
+    ``snap_radius``.
+
+    A large grid (:func:`coarse_factor`) is searched coarse to fine: the
+    cheapest route on the coarser grid, then the cheapest at full resolution
+    within CORRIDOR_HALF_WIDTH of it (:func:`coarse_corridor`); over the whole
+    grid if the corridor has none. The result may cost a little more than
+    the whole grid's cheapest (a route the corridor leaves out), never passes
+    a cell the whole grid would not."""
     start = nearest_passable_cell(cost, grid.cell(start_W), grid, snap_radius)
     goal = nearest_passable_cell(cost, grid.cell(goal_W), grid, snap_radius)
     if start is None or goal is None:
         return None
-    distance, predecessors = cost_to_go(cost, grid.resolution, goal)
-    if not np.isfinite(distance[start]):
+    route = None
+    factor = coarse_factor(cost.shape)
+    if factor > 1:
+        corridor = coarse_corridor(cost, grid.resolution, start, goal, factor)
+        if corridor is not None:
+            route = cheapest_route(cost, grid.resolution, start, goal, corridor)
+    if route is None:
+        route = cheapest_route(cost, grid.resolution, start, goal)
+    if route is None:
         return None
-    node = int(np.ravel_multi_index(start, cost.shape))
-    goal_node = int(np.ravel_multi_index(goal, cost.shape))
-    nodes = [node]
-    while node != goal_node:
-        node = int(predecessors[node])
-        nodes.append(node)
-    rows, columns = np.unravel_index(np.asarray(nodes), cost.shape)
+    rows, columns = np.unravel_index(route[1], cost.shape)
     centres = np.column_stack([grid.origin[0] + columns * grid.resolution,
                                grid.origin[1] + rows * grid.resolution])
     points = np.vstack([np.asarray(start_W[:2], float), centres, np.asarray(goal_W[:2], float)])
-    return PlannedPath(points, float(distance[start]), polyline_length(points))
+    return PlannedPath(points, route[0], polyline_length(points))
 
 
 def polyline_length(points) -> float:
@@ -286,24 +347,30 @@ def polyline_length(points) -> float:
     return float(np.sum(np.hypot(*np.diff(points, axis=0).T))) if len(points) > 1 else 0.0
 
 
-def shortest_path_length(scene: PlanarScene, start_W, goal_W, inflation: float,
-                         resolution: float = 0.1, margin: float = 2.0,
-                         max_cells: int = 40_000) -> tuple[float, bool]:
-    """The length of the shortest grid path from start to goal around the
-    obstacles inflated by ``inflation`` [m], in a region around start and goal
-    (``margin``, or half their distance if more). (length, found); if none is
-    found, the straight-line distance and False. This is :func:`plan_path`
-    without a clearance preference."""
+def shortest_path(scene: PlanarScene, start_W, goal_W, inflation: float,
+                  resolution: float = 0.1, margin: float = 2.0,
+                  max_cells: int = 40_000) -> PlannedPath | None:
+    """The shortest grid path from start to goal around the obstacles inflated
+    by ``inflation`` [m], in a region around start and goal (``margin``, or
+    half their distance if more), or None. This is :func:`plan_path` without a
+    clearance preference."""
     start = np.asarray(start_W[:2], dtype=float)
     goal = np.asarray(goal_W[:2], dtype=float)
     straight = float(np.hypot(*(goal - start)))
     grid = grid_around([start, goal], max(margin, 0.5 * straight), resolution, max_cells)
     clearance = clearance_map(rasterize(scene, grid), grid.resolution)
     cost = np.where(clearance > inflation, 1.0, np.inf)
-    path = plan_path(cost, grid, start, goal, snap_radius=0.0)
-    if path is None:
-        return straight, False
-    return max(path.length, straight), True
+    return plan_path(cost, grid, start, goal, snap_radius=0.0)
+
+
+def shortest_path_length(scene: PlanarScene, start_W, goal_W, inflation: float,
+                         resolution: float = 0.1, margin: float = 2.0,
+                         max_cells: int = 40_000) -> tuple[float, bool]:
+    """(length, found) of :func:`shortest_path`; if none is found, the
+    straight-line distance and False."""
+    path = shortest_path(scene, start_W, goal_W, inflation, resolution, margin, max_cells)
+    straight = math.dist(start_W[:2], goal_W[:2])
+    return (straight, False) if path is None else (max(path.length, straight), True)
 
 
 @dataclass

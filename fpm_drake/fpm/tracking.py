@@ -26,6 +26,7 @@ from fpm_drake.fpm.planar_scene import (
     vectors_to_world,
     world_to_robot,
 )
+from fpm_drake.fpm.values import SharedArrays
 
 
 def _empty(*shape) -> np.ndarray:
@@ -33,7 +34,7 @@ def _empty(*shape) -> np.ndarray:
 
 
 @dataclass
-class Tracks:
+class Tracks(SharedArrays):
     """The tracked obstacles.
 
     Attributes:
