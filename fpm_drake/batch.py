@@ -46,7 +46,7 @@ from fpm_drake.scenario import (
 RESERVED_PARAMETERS = {"seed", "method", "mode"}
 """Generator arguments a suite sets itself (seeds, methods, mode)."""
 TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
-                 "controller_step_ms_max")
+                 "controller_step_ms_max", "control_step_ms_median", "control_step_ms_max")
 """Summary fields that measure this machine, not the run: they differ between
 otherwise identical runs."""
 RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome", "success",
@@ -54,8 +54,8 @@ RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome",
                   "collided", "stuck", "timeout", "time_to_goal_s", "sim_time_s",
                   "path_length_m", "min_clearance_m", "time_below_safety_distance_share",
                   "mean_abs_jerk", "mean_abs_angular_acceleration", "controller_step_ms_median",
-                  "controller_step_ms_max", "shortest_path_m", "barn_score", "wall_time_s",
-                  "error")
+                  "controller_step_ms_max", "control_step_ms_median", "shortest_path_m",
+                  "barn_score", "wall_time_s", "error")
 
 
 @dataclass
@@ -447,6 +447,8 @@ def aggregate(rows) -> list[dict]:
         entry["median_barn_score"] = _median(r["barn_score"] for r in members)
         entry["median_controller_step_ms"] = _median(r["controller_step_ms_median"]
                                                      for r in members)
+        entry["median_control_step_ms"] = _median(r.get("control_step_ms_median")
+                                                  for r in members)
         aggregates.append(entry)
     return aggregates
 

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
@@ -59,6 +59,7 @@ from fpm_drake.signals import (
     TranslationalCommand,
     make_vector,
 )
+from fpm_drake.timing import declare_step_timing
 
 
 def goal_reached(robot_state, goal, position_tolerance: float, heading_tolerance: float,
@@ -126,23 +127,6 @@ def goal_in_robot_frame(robot_state, goal) -> tuple[np.ndarray, float]:
     d_x, d_y = float(target.x) - float(state.x), float(target.y) - float(state.y)
     return (np.array([c * d_x + s * d_y, c * d_y - s * d_x]),
             wrap_angle(float(target.theta) - float(state.theta)))
-
-
-class StepTiming:
-    """Wall time of each decision of one controller in one context [s]
-    (kept in a per-context cache entry, never in the System)."""
-
-    def __init__(self):
-        self.durations = []
-
-
-def _declare_step_timing(system):
-    """A cache entry that holds a :class:`StepTiming` per context. It depends on
-    nothing, so once evaluated it stays valid; the updates append to it."""
-    return system.DeclareCacheEntry(
-        "step_timing", ValueProducer(allocate=lambda: AbstractValue.Make(StepTiming()),
-                                     calc=lambda context, value: None),
-        prerequisites_of_calc={system.nothing_ticket()})
 
 
 SEIZED_SPEED = 0.01
@@ -277,7 +261,7 @@ class FpmController(LeafSystem):
         # measurement.
         for name in ("suspect_counts", "last_command", "command_before_last", "last_measured"):
             self._state[name] = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
-        self._timing = _declare_step_timing(self)
+        self._timing = declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         for name in held:

@@ -36,12 +36,16 @@ class RunResult:
         trajectory: column name → array, sampled at the log period.
         pmfs: PMF channel → (steps, N) array, plus ``pmf_t`` (empty if not logged).
         scenario: the scenario as run (method and mode applied).
+        scenario_yaml: ``scenario`` as Drake writes it (what ``scenario.yaml``
+            holds and ``scenario_sha256`` hashes), if already made: for a world
+            of 1000 columns writing it costs 0.7 s.
     """
 
     summary: dict
     trajectory: dict
     pmfs: dict = field(default_factory=dict)
     scenario: object = None
+    scenario_yaml: str | None = None
 
 
 
@@ -56,12 +60,19 @@ class RunFolderError(OSError):
     """A run folder cannot be written or read (one line naming it)."""
 
 
-def scenario_hash(scenario) -> str:
-    """SHA-256 of the scenario as Drake writes it: two runs with the same hash
-    ran the same scenario (method and mode included)."""
+def scenario_yaml(scenario) -> str:
+    """The scenario as Drake writes it (``yaml_dump_typed``)."""
     from pydrake.common.yaml import yaml_dump_typed
 
-    return hashlib.sha256(yaml_dump_typed(scenario).encode()).hexdigest()
+    return yaml_dump_typed(scenario)
+
+
+def scenario_hash(scenario, text: str | None = None) -> str:
+    """SHA-256 of the scenario as Drake writes it (``text``, if made already):
+    two runs with the same hash ran the same scenario (method and mode
+    included)."""
+    return hashlib.sha256((scenario_yaml(scenario) if text is None else text).encode()
+                          ).hexdigest()
 
 
 def check_writable(folder) -> Path:
@@ -174,9 +185,8 @@ def write_run(result: RunResult, out_dir) -> Path:
         writer.writerows([[f"{value:.17g}" for value in row] for row in rows])
     np.savez_compressed(out / NPZ_NAME, **result.trajectory, **result.pmfs)
     if result.scenario is not None:
-        from pydrake.common.yaml import yaml_dump_typed
-
-        (out / SCENARIO_NAME).write_text(yaml_dump_typed(result.scenario))
+        (out / SCENARIO_NAME).write_text(result.scenario_yaml
+                                         or scenario_yaml(result.scenario))
     partial = out / (SUMMARY_NAME + ".partial")
     partial.write_text(json.dumps(result.summary, indent=2) + "\n")
     os.replace(partial, out / SUMMARY_NAME)

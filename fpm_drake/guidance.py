@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,6 +43,7 @@ from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.fpm.values import SharedArrays
 from fpm_drake.sensors import declare_scan_input
 from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
+from fpm_drake.timing import declare_step_timing
 
 PENALTY_RADIUS = 0.6
 """[m] the radius of the cost penalty put where the robot was held."""
@@ -235,6 +237,12 @@ class PathGuidance(LeafSystem):
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
         self.status_output = self.DeclareStateOutputPort("status", self._status)
+        self._timing = declare_step_timing(self)
+
+    def step_durations(self, context) -> list:
+        """The wall time of every update made so far in ``context`` (this
+        system's context) [s]."""
+        return self._timing.Eval(context).durations
 
     def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
         cost = traversal_cost(clearance, self._cost_model)
@@ -250,6 +258,7 @@ class PathGuidance(LeafSystem):
         return cost
 
     def _update(self, context, state):
+        start = time.perf_counter()
         t = context.get_time()
         p = self._params
         robot = RobotState(self.robot_state_input.Eval(context))
@@ -304,6 +313,7 @@ class PathGuidance(LeafSystem):
             GuidanceStatus, has_path=float(memory.path is not None),
             remaining=remaining if math.isfinite(remaining) else -1.0,
             replans=float(memory.replans), penalties=float(len(memory.penalties)))[:])
+        self._timing.Eval(context).durations.append(time.perf_counter() - start)
         return EventStatus.Succeeded()
 
     def _carrot_on(self, path, clearance, grid: GridSpec, position):

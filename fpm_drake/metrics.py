@@ -65,13 +65,21 @@ def fastest_mover_speed(scenario) -> float:
     return max(speeds, default=0.0)
 
 
-def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float
-                ) -> dict:
-    """The metrics of one run (to merge into its summary)."""
+def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float,
+                guidance_durations=None) -> dict:
+    """The metrics of one run (to merge into its summary). ``step_durations``
+    are the FPM controller's updates [s], ``guidance_durations`` the path
+    guidance's (None without guidance), one per control step each."""
     clearance = np.asarray(trajectory["clearance"])
     safety = scenario.controller.translational.safety_distance
     jerk, angular = smoothness(trajectory)
     durations = np.asarray(step_durations, dtype=float) * 1e3
+    # A control step: the controller's update and, with guidance, the planner's
+    # at the same instant (both periodic at the control period, from t = 0).
+    control = durations.copy()
+    if guidance_durations is not None:
+        common = min(len(control), len(guidance_durations))
+        control = control[:common] + np.asarray(guidance_durations[:common], dtype=float) * 1e3
     shortest, found = shortest_path_length(scenario.world.planar_scene(0.0),
                                            scenario.robot.start.as_array(),
                                            scenario.goal.as_array(), body_half_depth)
@@ -97,6 +105,9 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
         "mean_abs_angular_acceleration": angular,
         "controller_step_ms_median": float(np.median(durations)) if len(durations) else None,
         "controller_step_ms_max": float(np.max(durations)) if len(durations) else None,
+        # [ms] the controller and the path guidance together, per control step.
+        "control_step_ms_median": float(np.median(control)) if len(control) else None,
+        "control_step_ms_max": float(np.max(control)) if len(control) else None,
         "shortest_path_m": shortest,
         "shortest_path_found": found,
         "optimal_time_s": optimal_time,

@@ -15,6 +15,7 @@ them.
 """
 
 
+import collections
 import dataclasses
 import importlib.resources
 import math
@@ -288,7 +289,7 @@ class WorldSpec:
                 item.validate(f"{prefix}.{group}[{i}]")
         names = [item.name for group in ("cylinders", "boxes", "walls", "moving_cylinders")
                  for item in getattr(self, group) if item.name]
-        repeated = sorted({n for n in names if names.count(n) > 1})
+        repeated = sorted(n for n, count in collections.Counter(names).items() if count > 1)
         if repeated:
             raise ScenarioError(f"{prefix}: obstacle names must be unique; repeated: "
                                 f"{', '.join(repeated)}")
@@ -612,7 +613,7 @@ class Scenario:
             require_coordinate(f"patrol[{i}].y", waypoint[1])
             require_range(f"patrol[{i}].theta", waypoint[2])
         names = self.robot_names()
-        duplicated = sorted({n for n in names if names.count(n) > 1})
+        duplicated = sorted(n for n, count in collections.Counter(names).items() if count > 1)
         if duplicated:
             raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
                                 f"{', '.join(duplicated)}")

@@ -26,7 +26,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
-from fpm_drake.export import RunResult, scenario_hash
+from fpm_drake.export import RunResult, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -597,9 +597,10 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
     trajectory, pmfs = _collect(loop, root_context)
     sim_time = root_context.get_time()
     final = loop.diagram.GetOutputPort("robot_state").Eval(root_context)
+    text = scenario_yaml(scenario)
     summary = {
         "scenario": scenario.name,
-        "scenario_sha256": scenario_hash(scenario),
+        "scenario_sha256": scenario_hash(scenario, text),
         "method": scenario.method,
         "mode": scenario.simulation.mode,
         "outcome": monitor.outcome,
@@ -636,7 +637,7 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
         "other_robots_contacts": monitor.others_contacts,
     }
     summary.update(_metrics(loop, summary, trajectory, root_context))
-    return RunResult(summary, trajectory, pmfs, scenario)
+    return RunResult(summary, trajectory, pmfs, scenario, text)
 
 
 def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) -> dict:
@@ -645,8 +646,10 @@ def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) ->
 
     controller = loop.controller
     per_step = controller.step_durations(controller.GetMyContextFromRoot(root_context))
+    guidance = (None if loop.guidance is None else
+                loop.guidance.step_durations(loop.guidance.GetMyContextFromRoot(root_context)))
     half_depth = body_half_depth(loop.scenario.robot.arm)
-    return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth)
+    return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth, guidance)
 
 
 def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None = None,

@@ -7,6 +7,7 @@ import pytest
 
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import (
+    WINDOWED_CIRCLES,
     PlanarScene,
     detect_obstacles,
     range_scan,
@@ -75,6 +76,25 @@ def test_random_scene_against_sampling_oracle():
             inside |= (np.abs(local[:, 0]) <= hx) & (np.abs(local[:, 1]) <= hy)
         marched = t[np.argmax(inside)] if inside.any() else 5.0
         assert expected == pytest.approx(marched, abs=2e-3)
+
+
+@pytest.mark.parametrize("num_beams", [90, 360, 720])
+def test_windowed_circle_casting_equals_casting_every_beam(num_beams):
+    # Many columns (the windowed path), poses all round, the wrap at ±π, and
+    # a robot standing in a column.
+    rng = np.random.default_rng(num_beams)
+    directions = direction_grid(num_beams)
+    for _ in range(60):
+        count = int(rng.integers(WINDOWED_CIRCLES, 300))
+        circles = np.column_stack([rng.uniform(-6, 6, (count, 2)), rng.uniform(0.02, 0.8, count)])
+        pose = (*rng.uniform(-1, 1, 2), rng.uniform(-4, 4))
+        scene = PlanarScene(circles=circles)
+        windowed = range_scan(scene, pose, directions, 5.0).ranges
+        every_beam = np.minimum(ray_circle_distances(pose[:2], directions + pose[2],
+                                                     circles).min(axis=0), 5.0)
+        np.testing.assert_allclose(windowed, every_beam, rtol=0, atol=1e-12)
+    inside = PlanarScene(circles=np.vstack([[0.1, 0.0, 0.3], circles]))
+    assert np.all(range_scan(inside, (0.0, 0.0, 0.0), directions, 5.0).ranges == 0.0)
 
 
 def test_detection_reports_circles_and_box_points_in_the_robot_frame():

@@ -84,6 +84,46 @@ def _ray_circles(origin, u_x, u_y, circles) -> np.ndarray:
     return distance
 
 
+WINDOWED_CIRCLES = 20
+"""From this many circles in range, :func:`range_scan` casts each circle only
+against the beams it can hit (:func:`_ray_circles_windowed`); below, against
+all beams at once (fewer, larger numpy calls win)."""
+
+
+def _ray_circles_windowed(origin, theta: float, u_x, u_y, circles) -> np.ndarray:
+    """The nearest circle along each beam of the direction grid turned by
+    ``theta`` — world-frame beam directions ``u_x``, ``u_y`` (N,) — [m], inf
+    for a miss: each circle is cast only against the beams within its angular
+    half-width asin(r/d) (and a beam more either side), so the cost grows
+    with the beams the circles cover, not with circles × beams. Bit for bit
+    :func:`_ray_circles`'s nearest distances (``tests/test_planar_scene.py``)."""
+    num_beams = len(u_x)
+    ranges = np.full(num_beams, np.inf)
+    if len(circles) == 0:
+        return ranges
+    c_x = circles[:, 0] - origin[0]
+    c_y = circles[:, 1] - origin[1]
+    c = c_x * c_x + c_y * c_y - circles[:, 2] ** 2  # > 0: the origin is outside
+    if np.any(c <= 0.0):
+        return np.zeros(num_beams)  # the origin in (or on) a circle
+    step = 2.0 * math.pi / num_beams
+    # Grid beam k points at −π + k·step in the robot frame (direction_grid).
+    centre = (np.arctan2(c_y, c_x) - theta + math.pi) / step
+    half = np.arcsin(np.minimum(circles[:, 2] / np.sqrt(c_x * c_x + c_y * c_y), 1.0)) / step
+    first = np.floor(centre - half - 1.0).astype(np.int64)
+    count = np.minimum(np.ceil(centre + half + 1.0).astype(np.int64) - first + 1, num_beams)
+    # One (circle, beam) pair per beam in each circle's window.
+    owner = np.repeat(np.arange(len(circles)), count)
+    beam = (first[owner] + np.arange(int(count.sum()))
+            - np.repeat(np.cumsum(count) - count, count)) % num_beams
+    b = c_x[owner] * u_x[beam] + c_y[owner] * u_y[beam]  # the centre projected on the beam
+    disc = b * b - c[owner]
+    t = b - np.sqrt(np.maximum(disc, 0.0))
+    hit = (disc >= 0.0) & (t >= 0.0)
+    np.minimum.at(ranges, beam[hit], t[hit])
+    return ranges
+
+
 def ray_box_distances(origin, directions_W, boxes) -> np.ndarray:
     """Distance along each ray to each oriented rectangle (slab method), (m, N).
 
@@ -192,8 +232,11 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
         in_range = (np.hypot(boxes[:, 0] - x, boxes[:, 1] - y)
                     < max_range + np.hypot(boxes[:, 3], boxes[:, 4]))
         boxes, movable = boxes[in_range], movable[in_range]
-    to_circles = (_ray_circles(origin, u_x, u_y, circles).min(axis=0) if len(circles)
-                  else np.full(n_beams, np.inf))
+    if len(circles) >= WINDOWED_CIRCLES and _is_grid(directions_R):
+        to_circles = _ray_circles_windowed(origin, theta, u_x, u_y, circles)
+    else:
+        to_circles = (_ray_circles(origin, u_x, u_y, circles).min(axis=0) if len(circles)
+                      else np.full(n_beams, np.inf))
     if len(boxes):
         to_each_box = _ray_boxes(origin, u_x, u_y, boxes)
         nearest_box = np.argmin(to_each_box, axis=0)
