@@ -2,10 +2,12 @@
 
     python benchmarks/bench_planner.py [--repeats N] [--json]
 
-A replan in `fpm_drake.guidance.PathGuidance` is: the clearance of every cell
-(SciPy's exact distance transform, `clearance_map`; a cache entry that changes
-only with the map), the traversal cost (`traversal_cost`) and the cheapest path
-(`plan_path`: SciPy's compiled Dijkstra from the goal, then the path walked back
+A replan in `fpm_drake.guidance.PathGuidance` after a map change is: the
+clearance of every cell (SciPy's exact distance transform, `clearance_map`; the
+mapper recomputes it only when a cell changed between free and occupied), the
+traversal cost (`traversal_cost`) and the cheapest path (`plan_path`: above
+20 000 cells coarse to fine — SciPy's compiled Dijkstra on a coarser grid, then
+at full resolution in a corridor round that route — then the path walked back
 from the start). Measured on a 400 × 400 grid with 60 random columns and 8 walls
 (the shipped robot's capsule and d_s), from one corner to the other; medians;
 also at the default 0.1 m (`guidance.resolution`).

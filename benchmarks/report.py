@@ -121,7 +121,7 @@ def section_planner(quick: bool) -> str:
     repeats = 5 if quick else 20
     results = [bench_planner.replan_cost(repeats, resolution=r) for r in (0.05, 0.1)]
     lines = ["| resolution [m] | cells | clearance (distance transform) [ms] | cost [ms] | "
-             "path (Dijkstra + walk back) [ms] | one replan [ms] |",
+             "path (coarse to fine Dijkstra + walk back) [ms] | one replan [ms] |",
              "|---:|---:|---:|---:|---:|---:|"]
     for r in results:
         lines.append(f"| {r['resolution_m']} | {r['cells']} | {r['clearance_ms']:.1f} | "
@@ -132,9 +132,11 @@ def section_planner(quick: bool) -> str:
             + f"\nA {bench_planner.SIZE:.0f} m × {bench_planner.SIZE:.0f} m map, 60 columns and "
               "8 walls, corner to corner; medians. SciPy only, no Drake.\n\n"
             + "\n".join(lines)
-            + f"\n\nTarget one replan ≤ 20 ms at 5 cm — {fine:.0f} ms "
-              f"({'met' if fine <= 20 else 'NOT met'}; SciPy's Dijkstra over the 8-connected "
-              "cell graph is most of it). The shipped default is 0.1 m.\n")
+            + f"\n\nTarget one replan ≤ 20 ms at 5 cm — {fine:.1f} ms "
+              f"({'met' if fine <= 20 else 'NOT met'}). One replan is the clearance of the "
+              "changed map (SciPy's distance transform, ~6 ms of C for 160 000 cells: the floor "
+              "here), the cost and the path (54 ms before the coarse-to-fine search, of which "
+              "40 ms Dijkstra on the whole grid). The shipped default is 0.1 m.\n")
 
 
 def section_closed_loop(quick: bool) -> str:
