@@ -8,9 +8,15 @@
 2. The real-time factor of a 20 s open-loop run (constant wheel commands that
    drive and turn the robot) in plant mode (MultibodyPlant, 1e-2 s step) and in
    kinematic mode.
+3. Many obstacles: the paper's §4.2 run (kinematic, Method II) with 1000 more
+   columns — spread over a 120 m square outside the run's region, or packed
+   beside the path within sensing range — the closed loop's wall time (the
+   simulation alone) against the paper layout's, and the time to build each
+   world.
 """
 
 import argparse
+import dataclasses
 import json
 import statistics
 import time
@@ -23,7 +29,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.kinematics import inverse_kinematics
 from fpm_drake.fpm.planar_scene import range_scan
-from fpm_drake.scenario import load_scenario
+from fpm_drake.scenario import load_named_scenario, load_scenario
 from fpm_drake.world import make_world
 
 
@@ -106,6 +112,53 @@ world:
             "time_step_s": scenario.replaced(mode=mode).time_step()}
 
 
+def with_columns(scenario, count: int, packed: bool, seed: int = 0):
+    """``scenario`` with ``count`` more 0.1 m columns: spread over a 120 m square
+    outside the run's region (x −10…20, |y| < 8), or packed in the bands
+    2.5–12 m either side of the path (x −4…14), where the sensor sees them."""
+    from fpm_drake.scenario import CylinderSpec
+
+    rng = np.random.default_rng(seed)
+    columns = list(scenario.world.cylinders)
+    while len(columns) < len(scenario.world.cylinders) + count:
+        if packed:
+            x, y = rng.uniform(-4.0, 14.0), rng.uniform(-12.0, 12.0)
+            if abs(y) < 2.5:
+                continue
+        else:
+            x, y = rng.uniform(-60.0, 60.0, 2)
+            if abs(y) < 8.0 and -10.0 < x < 20.0:
+                continue
+        columns.append(CylinderSpec(name=f"extra_{len(columns)}", x=float(x), y=float(y),
+                                    radius=0.1))
+    return dataclasses.replace(scenario, world=dataclasses.replace(scenario.world,
+                                                                   cylinders=columns))
+
+
+def many_obstacles(count: int = 1000, repeats: int = 3) -> dict:
+    from fpm_drake.simulation import make_closed_loop, run_closed_loop
+
+    paper = load_named_scenario("paper_gap_method_2").replaced(mode="kinematic")
+    result = {"columns": count}
+    for label, scenario in (("paper", paper), ("spread", with_columns(paper, count, False)),
+                            ("packed", with_columns(paper, count, True))):
+        builds, walls = [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            loop = make_closed_loop(scenario, log_pmfs=False)
+            builds.append(time.perf_counter() - start)
+            run = run_closed_loop(loop)
+            walls.append(run.summary["wall_time_s"])
+        result[label] = {"build_s": min(builds), "wall_s": min(walls),
+                         "sim_time_s": run.summary["sim_time_s"],
+                         "outcome": run.summary["outcome"]}
+    for label in ("spread", "packed"):
+        result[label]["step_cost_ratio"] = (
+            (result[label]["wall_s"] / result[label]["sim_time_s"])
+            / (result["paper"]["wall_s"] / result["paper"]["sim_time_s"]))
+    return result
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
@@ -113,7 +166,8 @@ def main():
     result = {"sensing": sensing(),
               "open_loop": [max((open_loop_real_time_factor(m) for _ in range(3)),
                                 key=lambda r: r["real_time_factor"])
-                            for m in ("plant", "kinematic")]}
+                            for m in ("plant", "kinematic")],
+              "many_obstacles": many_obstacles()}
     if args.json:
         print(json.dumps(result, indent=2))
         return
@@ -129,6 +183,20 @@ def main():
     for r in result["open_loop"]:
         print(f"| {r['mode']} | {r['time_step_s']} | {r['wall_time_s']:.3f} | "
               f"{r['real_time_factor']:.0f}× |")
+    print("\n" + many_obstacles_markdown(result["many_obstacles"]))
+
+
+def many_obstacles_markdown(m: dict) -> str:
+    lines = ["| world | build [s] | simulated [s] | wall [s] | step cost vs paper | outcome |",
+             "|---|---:|---:|---:|---:|---|"]
+    for label, what in (("paper", "paper §4.2 layout (4 columns)"),
+                        ("spread", f"+ {m['columns']} columns spread outside the run"),
+                        ("packed", f"+ {m['columns']} columns packed beside the path")):
+        r = m[label]
+        ratio = f"{r['step_cost_ratio']:.2f}×" if "step_cost_ratio" in r else "1×"
+        lines.append(f"| {what} | {r['build_s']:.2f} | {r['sim_time_s']:.2f} | "
+                     f"{r['wall_s']:.3f} | {ratio} | {r['outcome']} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

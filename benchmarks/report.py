@@ -108,13 +108,25 @@ def section_world() -> str:
         lines.append(f"| {r['mode']} | {r['time_step_s']} | {r['wall_time_s']:.3f} | "
                      f"{r['real_time_factor']:.0f}× |")
     plant = open_loop[0]["real_time_factor"]
+    many = bench_world.many_obstacles()
+    spread, packed = many["spread"]["step_cost_ratio"], many["packed"]["step_cost_ratio"]
+    many_text = (f"\n\nMany obstacles: the §4.2 closed loop (kinematic, Method II) with "
+                 f"{many['columns']} more 0.1 m columns, best of 3; the wall time is the "
+                 "simulation alone, the build time the diagram's.\n\n"
+                 + bench_world.many_obstacles_markdown(many)
+                 + f"\n\nTarget per-step cost at 1000 cylinders ≤ 1.3× the paper layout's — "
+                   f"{spread:.2f}× spread, {packed:.2f}× packed "
+                   f"({'met' if max(spread, packed) <= 1.3 else 'NOT met'}; columns in sensing "
+                   "range are cast against the beams they can hit only, `docs/design.md` "
+                   "§6.2). Building is Drake's SceneGraph registering proximity geometry, "
+                   "which grows quadratically (§6.2).\n")
     return (header("Drake world: sensing and plant stepping", "python benchmarks/bench_world.py")
             + f"\n{s['beams']} beams against {s['cylinders']} cylinders and {s['boxes']} boxes; "
               "a 20 s open-loop run (constant wheel commands), best of 3.\n\n"
             + "\n".join(lines)
             + f"\n\nTargets: scan ≤ 0.5 ms — {s['range_sensor_us'] / 1e3:.2f} ms "
               f"({'met' if s['range_sensor_us'] <= 500 else 'NOT met'}); plant stepping ≥ 60× — "
-              f"{plant:.0f}× ({'met' if plant >= 60 else 'NOT met'}).\n")
+              f"{plant:.0f}× ({'met' if plant >= 60 else 'NOT met'}).\n" + many_text)
 
 
 def section_planner(quick: bool) -> str:
