@@ -17,7 +17,6 @@ import json
 import os
 import platform
 import shutil
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -36,6 +35,7 @@ from fpm_drake.batch import (  # noqa: E402
     Suite,
     SuiteEntry,
     aggregates_markdown,
+    finite_median,
     gap_sweep,
     gap_sweep_markdown,
     load_suite,
@@ -211,11 +211,6 @@ def section_throughput(quick: bool) -> str:
               "worker start-up and the shared machine).\n")
 
 
-def _median_of(values):
-    values = [float(v) for v in values if v not in (None, "")]
-    return statistics.median(values) if values else None
-
-
 def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
     suite = load_suite(name)
     if quick:
@@ -229,14 +224,15 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
             + f"\n{suite.description}; {len(result.rows)} runs, {suite.mode} mode. Rates with "
               "95 % Wilson intervals; medians of time and path over successful runs.\n\n"
             + aggregates_markdown(result.aggregates) + "\n")
-    steps = {method: _median_of(r.get("control_step_ms_median") for r in result.rows
-                                if r["method"] == method)
+    steps = {method: finite_median(r.get("control_step_ms_median") for r in result.rows
+                                  if r["method"] == method)
              for method in suite.methods}
-    text += ("\nMedian control step (the FPM controller and the path guidance, per 20 Hz "
-             "step; median over the runs of each run's median): "
-             + ", ".join(f"{method} {ms:.2f} ms" for method, ms in steps.items()
-                         if ms is not None)
-             + " (issue 12 target ≤ 1 ms).\n")
+    steps = {method: ms for method, ms in steps.items() if ms is not None}
+    if steps:
+        text += ("\nMedian control step (the FPM controller and the path guidance — planner "
+                 "and map updates — per 20 Hz step; median over the runs of each run's "
+                 "median): " + ", ".join(f"{method} {ms:.2f} ms" for method, ms in steps.items())
+                 + " (issue 12 target ≤ 1 ms).\n")
     sweep = gap_sweep(result.rows)
     if sweep and name == "gap_sweep":
         from fpm_drake.plotting import gap_sweep_figure, pyplot

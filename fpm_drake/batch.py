@@ -54,8 +54,8 @@ RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome",
                   "collided", "stuck", "timeout", "time_to_goal_s", "sim_time_s",
                   "path_length_m", "min_clearance_m", "time_below_safety_distance_share",
                   "mean_abs_jerk", "mean_abs_angular_acceleration", "controller_step_ms_median",
-                  "controller_step_ms_max", "control_step_ms_median", "shortest_path_m",
-                  "barn_score", "wall_time_s", "error")
+                  "controller_step_ms_max", "control_step_ms_median", "control_step_ms_max",
+                  "shortest_path_m", "barn_score", "wall_time_s", "error")
 
 
 @dataclass
@@ -416,7 +416,9 @@ def read_rows(path) -> list[dict]:
         return list(csv.DictReader(handle))
 
 
-def _median(values):
+def finite_median(values):
+    """The median of the finite values among ``values`` (numbers or CSV strings;
+    None and "" skipped), or None if there are none."""
     values = [float(v) for v in values if v is not None and v != "" and math.isfinite(float(v))]
     return statistics.median(values) if values else None
 
@@ -441,13 +443,13 @@ def aggregate(rows) -> list[dict]:
             entry[f"{flag}_rate"] = k / n
             entry[f"{flag}_ci_low"], entry[f"{flag}_ci_high"] = low, high
         successes = [r for r in members if _flag(r["success"])]
-        entry["median_time_to_goal_s"] = _median(r["time_to_goal_s"] for r in successes)
-        entry["median_path_length_m"] = _median(r["path_length_m"] for r in successes)
-        entry["median_min_clearance_m"] = _median(r["min_clearance_m"] for r in members)
-        entry["median_barn_score"] = _median(r["barn_score"] for r in members)
-        entry["median_controller_step_ms"] = _median(r["controller_step_ms_median"]
+        entry["median_time_to_goal_s"] = finite_median(r["time_to_goal_s"] for r in successes)
+        entry["median_path_length_m"] = finite_median(r["path_length_m"] for r in successes)
+        entry["median_min_clearance_m"] = finite_median(r["min_clearance_m"] for r in members)
+        entry["median_barn_score"] = finite_median(r["barn_score"] for r in members)
+        entry["median_controller_step_ms"] = finite_median(r["controller_step_ms_median"]
                                                      for r in members)
-        entry["median_control_step_ms"] = _median(r.get("control_step_ms_median")
+        entry["median_control_step_ms"] = finite_median(r.get("control_step_ms_median")
                                                   for r in members)
         aggregates.append(entry)
     return aggregates

@@ -272,10 +272,10 @@ class FpmController(LeafSystem):
     def params(self) -> FpmParams:
         return self._params
 
-    def step_durations(self, context) -> list:
-        """The wall time of every control step made so far in ``context`` (this
-        system's context) [s]."""
-        return self._timing.Eval(context).durations
+    def step_timing(self, context):
+        """The :class:`fpm_drake.timing.StepTiming` of the updates made so far
+        in ``context`` (this system's context)."""
+        return self._timing.Eval(context)
 
     def _held(self, context, name: str) -> np.ndarray:
         return np.array(context.get_discrete_state(self._state[name]).get_value())
@@ -296,7 +296,7 @@ class FpmController(LeafSystem):
         for name, value in values.items():
             if name in self._state:
                 discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
-        self._timing.Eval(context).durations.append(time.perf_counter() - start)
+        self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
     def _hold(self, context) -> dict:

@@ -14,7 +14,8 @@ Families (:data:`FAMILIES`):
 - ``doorway``: a long wall with one door at any offset, approached at any angle;
 - ``office_floor``: rooms joined by doors, the goal in another room;
 - ``dense_clutter``: a closed room packed with columns, every gap ≥ ``min_gap``
-  (the turned capsule's) and none wide enough for the circle;
+  (the turned capsule's) and, by the planner's check, no way through for the
+  circle;
 - ``mixed_world``: the safety campaign's worlds.
 """
 
@@ -358,7 +359,9 @@ def dense_clutter(density: float = 0.2, min_gap: float = 1.3, seed: int = 0,
                   duration: float = 90.0) -> Scenario:
     """Columns (r ∈ [0.1, 0.25] m) over a ``length`` × ``width`` field between
     the start (0, 0) and the goal (length, 0), where every gap fits the turned
-    capsule and none the 0.6 m circle (2·(0.6 + d_s) = 1.8 m). The default
+    capsule and — in the walled room, by the planner's check — no way leads
+    through for the 0.6 m circle (2·(0.6 + d_s) = 1.8 m; single gaps may be
+    wider, but not a whole way). The default
     ``min_gap`` of 1.3 m is what the shipped robot passes between two columns
     at any approach angle up to 45° in the gap sweep (BENCHMARKS.md; the
     geometric limit 2·(Ca + d_s) is 1.02 m; in a field every gap comes at

@@ -60,7 +60,7 @@ BLOCKED_CHECK_DISTANCE = 3.0
 class OccupancyGrid:
     """What a :class:`OccupancyMapper` outputs: the grid geometry, its occupied
     cells, their clearance (:func:`fpm_drake.fpm.planner.clearance_map`) and a
-    version that changes whenever they do."""
+    version that changes with every update of the map."""
 
     grid: GridSpec
     occupied: np.ndarray
@@ -73,7 +73,7 @@ class MapMemory(SharedArrays):
     """The mapper's abstract state: the per-cell evidence, the occupied cells
     (the prior or'ed with positive evidence) and their clearance, recomputed
     only when a cell changed between free and occupied, and a version counter
-    of those changes."""
+    of the updates."""
 
     evidence: np.ndarray
     occupied: np.ndarray
@@ -129,6 +129,7 @@ class OccupancyMapper(LeafSystem):
         if sensed:
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
             self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self._timing = declare_step_timing(self)
         self.occupancy_output = self.DeclareAbstractOutputPort(
             "occupancy", lambda: AbstractValue.Make(
                 OccupancyGrid(grid, initial.occupied, initial.clearance)),
@@ -138,7 +139,13 @@ class OccupancyMapper(LeafSystem):
     def grid(self) -> GridSpec:
         return self._grid
 
+    def step_timing(self, context):
+        """The :class:`fpm_drake.timing.StepTiming` of the map updates made so
+        far in ``context`` (this system's context)."""
+        return self._timing.Eval(context)
+
     def _update(self, context, state):
+        start = time.perf_counter()
         scan = self.scan_input.Eval(context)
         memory = context.get_abstract_state(self._memory).get_value()
         movers = None
@@ -149,15 +156,17 @@ class OccupancyMapper(LeafSystem):
         evidence = update_evidence(memory.evidence, self._grid, scan.X_WR, scan.ranges,
                                    self._directions, self._max_range, movers)
         # The clearance (a distance transform of the whole grid) anew only when
-        # a cell changed between free and occupied; the planner's blocked
-        # check follows the version.
+        # a cell changed between free and occupied. The version counts every
+        # update: the planner checks the path ahead after each (the robot has
+        # moved on, a blocked cell may have come within reach).
         occupied = self._prior | (evidence > 0)
         if np.array_equal(occupied, memory.occupied):
-            new = MapMemory(evidence, memory.occupied, memory.clearance, memory.version)
+            occupied, clearance = memory.occupied, memory.clearance
         else:
-            new = MapMemory(evidence, occupied, clearance_map(occupied, self._grid.resolution),
-                            memory.version + 1)
+            clearance = clearance_map(occupied, self._grid.resolution)
+        new = MapMemory(evidence, occupied, clearance, memory.version + 1)
         state.get_mutable_abstract_state(self._memory).set_value(new)
+        self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
     def _calc_occupancy(self, context, output):
@@ -239,10 +248,10 @@ class PathGuidance(LeafSystem):
         self.status_output = self.DeclareStateOutputPort("status", self._status)
         self._timing = declare_step_timing(self)
 
-    def step_durations(self, context) -> list:
-        """The wall time of every update made so far in ``context`` (this
-        system's context) [s]."""
-        return self._timing.Eval(context).durations
+    def step_timing(self, context):
+        """The :class:`fpm_drake.timing.StepTiming` of the updates made so far
+        in ``context`` (this system's context)."""
+        return self._timing.Eval(context)
 
     def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
         cost = traversal_cost(clearance, self._cost_model)
@@ -313,7 +322,7 @@ class PathGuidance(LeafSystem):
             GuidanceStatus, has_path=float(memory.path is not None),
             remaining=remaining if math.isfinite(remaining) else -1.0,
             replans=float(memory.replans), penalties=float(len(memory.penalties)))[:])
-        self._timing.Eval(context).durations.append(time.perf_counter() - start)
+        self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
     def _carrot_on(self, path, clearance, grid: GridSpec, position):

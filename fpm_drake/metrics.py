@@ -69,7 +69,8 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
                 guidance_durations=None) -> dict:
     """The metrics of one run (to merge into its summary). ``step_durations``
     are the FPM controller's updates [s], ``guidance_durations`` the path
-    guidance's (None without guidance), one per control step each."""
+    guidance's — the planner's and the map updates made at the same step —
+    (None without guidance), one per control step each."""
     clearance = np.asarray(trajectory["clearance"])
     safety = scenario.controller.translational.safety_distance
     jerk, angular = smoothness(trajectory)
@@ -105,7 +106,7 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
         "mean_abs_angular_acceleration": angular,
         "controller_step_ms_median": float(np.median(durations)) if len(durations) else None,
         "controller_step_ms_max": float(np.max(durations)) if len(durations) else None,
-        # [ms] the controller and the path guidance together, per control step.
+        # [ms] the controller and the path guidance (planner and map) per control step.
         "control_step_ms_median": float(np.median(control)) if len(control) else None,
         "control_step_ms_max": float(np.max(control)) if len(control) else None,
         "shortest_path_m": shortest,

@@ -76,6 +76,8 @@ class ClosedLoop:
         scenario: the scenario (with the method and mode it was built for).
         params: the FPM parameters the controller uses.
         visualizer: the MeshcatVisualizer, if built with a Meshcat.
+        mapper: the guidance's :class:`fpm_drake.guidance.OccupancyMapper`
+            (None without guidance).
     """
 
     diagram: object
@@ -86,6 +88,7 @@ class ClosedLoop:
     scenario: object
     params: object
     visualizer: object = None
+    mapper: object = None
 
 
 LOG_CHANNELS = {
@@ -205,7 +208,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
-                      params, visualizer)
+                      params, visualizer, robot.mapper)
 
 
 def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario, params,
@@ -644,10 +647,20 @@ def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) ->
     from fpm_drake.metrics import run_metrics
     from fpm_drake.robot_model import body_half_depth
 
-    controller = loop.controller
-    per_step = controller.step_durations(controller.GetMyContextFromRoot(root_context))
-    guidance = (None if loop.guidance is None else
-                loop.guidance.step_durations(loop.guidance.GetMyContextFromRoot(root_context)))
+    def timing(system):
+        return system.step_timing(system.GetMyContextFromRoot(root_context))
+
+    per_step = timing(loop.controller).durations
+    guidance = None
+    if loop.guidance is not None:
+        # The planner's update and the mapper's at the same control step.
+        guidance = list(timing(loop.guidance).durations)
+        mapper = timing(loop.mapper) if loop.mapper is not None else None
+        period = loop.scenario.controller.control_period
+        for t, duration in (zip(mapper.times, mapper.durations) if mapper else ()):
+            k = int(round(t / period))
+            if 0 <= k < len(guidance):
+                guidance[k] += duration
     half_depth = body_half_depth(loop.scenario.robot.arm)
     return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth, guidance)
 

@@ -2,15 +2,24 @@
 entry), never in a System: what the run metrics report as the cost of a
 step (``controller_step_ms_*``, ``control_step_ms_*``)."""
 
+import time
+
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
 
 
 class StepTiming:
-    """Wall time of each update of one system in one context [s]."""
+    """Wall time of each update of one system in one context: ``durations``
+    [s] and the simulated ``times`` [s] at which they were made."""
 
     def __init__(self):
         self.durations = []
+        self.times = []
+
+    def record(self, context, start: float) -> None:
+        """Appends the update begun at wall time ``start`` (``time.perf_counter()``)."""
+        self.durations.append(time.perf_counter() - start)
+        self.times.append(context.get_time())
 
 
 def declare_step_timing(system):

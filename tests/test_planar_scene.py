@@ -9,6 +9,7 @@ from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import (
     WINDOWED_CIRCLES,
     PlanarScene,
+    _ray_circles,
     detect_obstacles,
     range_scan,
     ray_box_distances,
@@ -80,19 +81,21 @@ def test_random_scene_against_sampling_oracle():
 
 @pytest.mark.parametrize("num_beams", [90, 360, 720])
 def test_windowed_circle_casting_equals_casting_every_beam(num_beams):
-    # Many columns (the windowed path), poses all round, the wrap at ±π, and
-    # a robot standing in a column.
+    # Many columns (the windowed path), headings all round and far beyond ±π,
+    # the wrap at ±π, and a robot standing in a column: the same ranges bit
+    # for bit as every circle against every beam.
     rng = np.random.default_rng(num_beams)
     directions = direction_grid(num_beams)
-    for _ in range(60):
+    for heading in [*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 7 * math.pi, 1e3]:
         count = int(rng.integers(WINDOWED_CIRCLES, 300))
         circles = np.column_stack([rng.uniform(-6, 6, (count, 2)), rng.uniform(0.02, 0.8, count)])
-        pose = (*rng.uniform(-1, 1, 2), rng.uniform(-4, 4))
-        scene = PlanarScene(circles=circles)
-        windowed = range_scan(scene, pose, directions, 5.0).ranges
-        every_beam = np.minimum(ray_circle_distances(pose[:2], directions + pose[2],
-                                                     circles).min(axis=0), 5.0)
-        np.testing.assert_allclose(windowed, every_beam, rtol=0, atol=1e-12)
+        pose = (*rng.uniform(-1, 1, 2), heading)
+        windowed = range_scan(PlanarScene(circles=circles), pose, directions, 5.0).ranges
+        u_x = math.cos(heading) * np.cos(directions) - math.sin(heading) * np.sin(directions)
+        u_y = math.sin(heading) * np.cos(directions) + math.cos(heading) * np.sin(directions)
+        every_beam = np.minimum(_ray_circles(np.array(pose[:2]), u_x, u_y, circles).min(axis=0),
+                                5.0)
+        assert np.array_equal(windowed, every_beam)
     inside = PlanarScene(circles=np.vstack([[0.1, 0.0, 0.3], circles]))
     assert np.all(range_scan(inside, (0.0, 0.0, 0.0), directions, 5.0).ranges == 0.0)
 

@@ -108,7 +108,7 @@ def _ray_circles_windowed(origin, theta: float, u_x, u_y, circles) -> np.ndarray
         return np.zeros(num_beams)  # the origin in (or on) a circle
     step = 2.0 * math.pi / num_beams
     # Grid beam k points at −π + k·step in the robot frame (direction_grid).
-    centre = (np.arctan2(c_y, c_x) - theta + math.pi) / step
+    centre = (np.arctan2(c_y, c_x) - math.remainder(theta, 2.0 * math.pi) + math.pi) / step
     half = np.arcsin(np.minimum(circles[:, 2] / np.sqrt(c_x * c_x + c_y * c_y), 1.0)) / step
     first = np.floor(centre - half - 1.0).astype(np.int64)
     count = np.minimum(np.ceil(centre + half + 1.0).astype(np.int64) - first + 1, num_beams)

@@ -246,6 +246,13 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
     return float(distance[local[start]]), (rows - 1) * cost.shape[1] + columns - 1
 
 
+def connected(cost: np.ndarray, start_cell, goal_cell) -> bool:
+    """Whether the passable cells join ``start_cell`` to ``goal_cell``
+    (8-connected; SciPy's connected-component labelling)."""
+    labels, _ = ndimage.label(np.isfinite(cost), structure=np.ones((3, 3), bool))
+    return bool(labels[tuple(start_cell)] and labels[tuple(start_cell)] == labels[tuple(goal_cell)])
+
+
 def coarse_factor(shape) -> int:
     """The integer factor by which :func:`plan_path` coarsens a grid first (1:
     it is searched at full resolution only)."""
@@ -318,9 +325,9 @@ def plan_path(cost: np.ndarray, grid: GridSpec, start_W, goal_W,
     A large grid (:func:`coarse_factor`) is searched coarse to fine: the
     cheapest route on the coarser grid, then the cheapest at full resolution
     within CORRIDOR_HALF_WIDTH of it (:func:`coarse_corridor`); over the whole
-    grid if the corridor has none. The result may cost a little more than
-    the whole grid's cheapest (a route the corridor leaves out), never passes
-    a cell the whole grid would not."""
+    grid if the corridor has none and start and goal are connected. The
+    result may cost a little more than the whole grid's cheapest (a route the
+    corridor leaves out), never passes a cell the whole grid would not."""
     start = nearest_passable_cell(cost, grid.cell(start_W), grid, snap_radius)
     goal = nearest_passable_cell(cost, grid.cell(goal_W), grid, snap_radius)
     if start is None or goal is None:
@@ -329,8 +336,11 @@ def plan_path(cost: np.ndarray, grid: GridSpec, start_W, goal_W,
     factor = coarse_factor(cost.shape)
     if factor > 1:
         corridor = coarse_corridor(cost, grid.resolution, start, goal, factor)
-        if corridor is not None:
-            route = cheapest_route(cost, grid.resolution, start, goal, corridor)
+        if corridor is None:
+            return None  # the coarse grid is optimistic: no route there, none here
+        route = cheapest_route(cost, grid.resolution, start, goal, corridor)
+        if route is None and not connected(cost, start, goal):
+            return None  # the coarse grid saw through a thin wall round the goal
     if route is None:
         route = cheapest_route(cost, grid.resolution, start, goal)
     if route is None:
