@@ -23,13 +23,15 @@ from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState
-from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
+from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_robot, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
     EVADING,
     OK,
     ROTATION_HELD,
     STOPPED_INVALID_INPUT,
+    STOPPED_OBSTACLE,
+    motion_allowed,
     rotation_allowed,
     sector_clearance,
     sensor_fault,
@@ -345,10 +347,18 @@ class FpmController(LeafSystem):
                 v_x, v_y = p.translational.v_max * math.cos(direction), \
                     p.translational.v_max * math.sin(direction)
         scale, status = 1.0, EVADING if evading else OK
+        # The drive's first-order lag τ: a command u given at a speed u_now
+        # moves u·T + u_now·τ in all if the next step stops.
+        v_now_R = vectors_to_robot(np.array([state.v_x, state.v_y]), theta) * self._tau
         if p.safety.enabled:
             if fault == OK:
                 scale, governed = translation_scale(p.capsule, scan.ranges, direction, p.safety)
                 status = governed if governed != OK or not evading else EVADING
+                step_R = (scale * v_x * p.control_period + v_now_R[0],
+                          scale * v_y * p.control_period + v_now_R[1])
+                if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
+                                                      translation_R=step_R):
+                    scale, status = 0.0, STOPPED_OBSTACLE
             else:
                 scale, status = 0.0, fault
         values = {
@@ -388,8 +398,12 @@ class FpmController(LeafSystem):
         omega, status = rotational.omega, OK
         if p.safety.enabled and omega != 0.0:
             status = fault
-            if status == OK and not rotation_allowed(p.capsule, scan.ranges,
-                                                     omega * p.control_period, p.safety):
+            # This step's motion and the coast after it (as for the translation).
+            step_R = (scale * v_x * p.control_period + v_now_R[0],
+                      scale * v_y * p.control_period + v_now_R[1])
+            turn = omega * p.control_period + float(state.omega) * self._tau
+            if status == OK and not rotation_allowed(p.capsule, scan.ranges, turn, p.safety,
+                                                     step_R):
                 status = ROTATION_HELD
             if status != OK:
                 omega = 0.0

@@ -28,6 +28,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
 from fpm_drake.export import RunResult, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.fpm.planar_scene import vectors_to_world
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
     ALIGNMENT_STATUS,
@@ -419,13 +420,22 @@ class RunMonitor:
         self._others_in_contact = {name: False for name in names}
 
     def classify_contact(self, root_context) -> dict:
-        """Who caused a contact: the robot's velocity toward the obstacle, along
-        the contact normal, decides. Above CONTACT_SPEED_THRESHOLD the robot
-        drove into it ("robot"); otherwise it was struck, at rest or while
+        """Who caused a contact: the velocity toward the obstacle, along the
+        contact normal, of the robot's point nearest it — the capsule's point
+        farthest along the normal, carried by the robot's translation and its
+        rotation — decides. Above CONTACT_SPEED_THRESHOLD the robot drove or
+        turned into it ("robot"); otherwise it was struck, at rest or while
         moving away ("struck_at_rest", "struck_moving_away")."""
         state = RobotState(self._state_port.Eval(root_context))
         closest = Closest(self._loop.diagram.GetOutputPort("robot_closest").Eval(root_context))
-        toward = float(state.v_x * closest.u_x + state.v_y * closest.u_y)
+        u = np.array([closest.u_x, closest.u_y])
+        capsule = self._loop.params.capsule
+        ends_W = vectors_to_world(np.array([[0.0, capsule.left], [0.0, -capsule.right]]),
+                                  float(state.theta))
+        p_RC = ends_W[int(np.argmax(ends_W @ u))] + capsule.radius * u  # toward the contact
+        v_C = (float(state.v_x) - float(state.omega) * p_RC[1],
+               float(state.v_y) + float(state.omega) * p_RC[0])
+        toward = float(v_C[0] * u[0] + v_C[1] * u[1])
         speed = float(math.hypot(state.v_x, state.v_y))
         moving = speed > CONTACT_SPEED_THRESHOLD or abs(state.omega) > CONTACT_SPEED_THRESHOLD
         if toward > CONTACT_SPEED_THRESHOLD:

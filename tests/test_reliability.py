@@ -20,6 +20,7 @@ from fpm_drake.fpm.safety import (
     STOPPED_BLACKOUT,
     STOPPED_OBSTACLE,
     STOPPED_STALE,
+    motion_allowed,
     rotation_allowed,
     sensor_fault,
     translation_scale,
@@ -147,6 +148,26 @@ def test_governor_unit_behaviour():
     assert rotation_allowed(capsule, side, 0.3, SAFETY)
     assert rotation_allowed(capsule, free, 0.3, SAFETY)
 
+
+
+def test_governor_judges_exact_distances_for_a_wall_met_at_a_grazing_angle():
+    # The fitted capsule facing a wall 3 cm ahead of its front face (x = Ca + 0.03),
+    # which runs across its whole length: turning either way swings an end
+    # circle into it; sliding along it keeps the clearance, drifting toward it
+    # does not.
+    capsule = Capsule(0.2077, 0.444, 0.444)
+    grid = np.linspace(-math.pi, math.pi, GRID_N, endpoint=False)
+    ahead = np.abs(grid) < math.radians(85)
+    wall = np.where(ahead, (capsule.radius + 0.03) / np.cos(np.where(ahead, grid, 0.0)), 4.0)
+    for turn in (0.05, -0.05):
+        assert not rotation_allowed(capsule, wall, turn, SAFETY)
+    assert motion_allowed(capsule, wall, SAFETY, translation_R=(0.0, -0.05))
+    assert motion_allowed(capsule, wall, SAFETY, translation_R=(-0.02, -0.05))
+    assert not motion_allowed(capsule, wall, SAFETY, translation_R=(0.02, -0.05))
+    # Far from everything any motion of a step is allowed, and none without one.
+    free = np.full(GRID_N, 4.0)
+    assert motion_allowed(capsule, free, SAFETY, 0.05, (0.03, 0.0))
+    assert motion_allowed(capsule, wall, SAFETY)
 
 def with_sensors(scenario, **changes):
     return dataclasses.replace(scenario, sensors=dataclasses.replace(scenario.sensors,
@@ -314,3 +335,34 @@ def test_decide_rejects_a_non_finite_goal():
         decide(FpmParams(), obstacles, np.full(360, 4.0), np.array([math.nan, 0.0]), 0.0)
     with pytest.raises(ValueError, match="must be finite"):
         decide(FpmParams(), obstacles, np.full(360, 4.0), np.array([1.0, 0.0]), math.inf)
+
+
+TURN_INTO_WALL = """
+name: turn_into_wall
+method: capsule
+robot:
+  start: {x: 0.0, y: 0.0, theta: 0.0}
+goal: {x: -0.8, y: -2.5, theta: 1.5}
+world:
+  walls: [{name: wall, start: [0.34, -3.0], end: [0.34, 3.0]}]
+simulation: {mode: kinematic, duration: 3.0}
+controller:
+  guidance: {mode: none}
+  passage: {enabled: false}
+  tracking: {enabled: false}
+"""
+
+
+def test_a_turn_into_a_wall_is_the_robots_contact_and_the_governor_holds_it():
+    # The body's front 0.14 m from a wall; the goal heading asks for a turn
+    # that swings a front corner into it while the robot moves along it.
+    scenario = load_scenario(data=TURN_INTO_WALL)
+    ungoverned = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, safety=dataclasses.replace(scenario.controller.safety,
+                                                        enabled=False)))
+    summary = simulate(ungoverned, log_pmfs=False).summary
+    assert summary["collided"]
+    assert summary["contact"]["cause"] == "robot"  # turning, not translating
+    assert abs(summary["contact"]["speed_m_s"]) < 0.02 < abs(summary["contact"]["omega_rad_s"])
+    governed = simulate(scenario, log_pmfs=False).summary
+    assert governed["contacts"] == 0 and governed["min_clearance_m"] > 0.0

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid
+from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
@@ -79,28 +79,55 @@ def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tup
             SLOWED)
 
 
-def rotation_allowed(capsule: Capsule, ranges, rotation: float, params) -> bool:
-    """False if turning the capsule by ``rotation`` (rad, over the next control
-    period) would bring it nearer than ``stop_clearance`` to a return while
-    reducing its clearance."""
-    if rotation == 0.0:
+def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
+                   translation_R=(0.0, 0.0)) -> bool:
+    """False if turning the capsule by ``rotation`` [rad] while moving it by
+    ``translation_R`` (robot frame [m]) — the motion of the next control
+    period and the coast after it — would bring it nearer than
+    ``stop_clearance`` to a scan return while reducing its clearance.
+
+    The clearance is the exact distance from each return (the end point of a
+    valid beam) to the capsule (:func:`fpm_drake.fpm.capsule.capsule_signed_distance`),
+    at fractions of the motion — the capsule turned and moved together. (A
+    radial test, beam range against the turned contour, and the sector test of
+    :func:`translation_scale` alone underrated how near a wall met at a grazing
+    angle came: in an office floor a 1 rad/s turn took the body from 0.05 to
+    0.01 m, a slow drift then to 0.001 m, and a later turn into the wall.)"""
+    if rotation == 0.0 and translation_R[0] == 0.0 and translation_R[1] == 0.0:
         return True
     ranges = np.asarray(ranges, dtype=float)
     n = len(ranges)
     valid = valid_beams(ranges)
     if not valid.any():
         return False  # nothing valid to judge by
-    contour = capsule_contour_on_grid(capsule, n)
-    now = float(np.min(ranges[valid] - contour[valid]))
-    if now >= params.slow_clearance:
-        return True
-    # Sample the sweep: the capsule turned by fractions of the rotation.
-    steps = max(1, int(math.ceil(abs(rotation) / (2.0 * math.pi / n))))
+    valid &= np.isfinite(ranges)
+    if not valid.any():
+        return True  # nothing within range
     grid = direction_grid(n)
-    for k in range(1, steps + 1):
-        shift = rotation * k / steps
-        turned = np.interp(grid - shift, grid, contour, period=2.0 * math.pi)
-        after = float(np.min(ranges[valid] - turned[valid]))
-        if after < params.stop_clearance and after < now:
-            return False
-    return True
+    points = ranges[valid, None] * np.column_stack([np.cos(grid[valid]), np.sin(grid[valid])])
+    now = float(np.min(capsule_signed_distance(capsule, points)))
+    travel = float(np.hypot(*translation_R))
+    if now - travel - abs(rotation) * capsule.reach >= params.stop_clearance:
+        return True  # this motion cannot come that near anything
+    # Sampled at least every beam spacing of turn and every 1 cm of travel.
+    steps = max(1, int(math.ceil(abs(rotation) / (2.0 * math.pi / n))),
+                int(math.ceil(travel / 0.01)))
+    fractions = np.arange(1, steps + 1) / steps
+    angle = -rotation * fractions  # the returns seen from the turned and moved robot
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    d_x = points[None, :, 0] - fractions[:, None] * translation_R[0]
+    d_y = points[None, :, 1] - fractions[:, None] * translation_R[1]
+    moved = np.stack([c * d_x - s * d_y, s * d_x + c * d_y], axis=-1)
+    after = float(np.min(capsule_signed_distance(capsule, moved)))
+    return not (after < params.stop_clearance and after < now)
+
+
+def rotation_allowed(capsule: Capsule, ranges, rotation: float, params,
+                     translation_R=(0.0, 0.0)) -> bool:
+    """False if turning the capsule by ``rotation`` (rad, over the next control
+    period and the coast after it) while it moves by ``translation_R`` would
+    bring it nearer than ``stop_clearance`` to a return while reducing its
+    clearance (:func:`motion_allowed`); True without a rotation."""
+    if rotation == 0.0:
+        return True
+    return motion_allowed(capsule, ranges, params, rotation, translation_R)
