@@ -396,6 +396,11 @@ class FpmController(LeafSystem):
                                          _in_robot_frame(held_r.target_heading, theta),
                                          alignment.target_R)
         omega, status = rotational.omega, OK
+        if evading and omega != 0.0:
+            # The evasive direction was chosen for the capsule at its current
+            # heading; a turn now would sweep its ends toward the mover (the
+            # governor judges the scan as if it stood still).
+            omega, status = 0.0, ROTATION_HELD
         if p.safety.enabled and omega != 0.0:
             status = fault
             # This step's motion and the coast after it (as for the translation).
