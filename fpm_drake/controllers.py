@@ -349,15 +349,18 @@ class FpmController(LeafSystem):
         scale, status = 1.0, EVADING if evading else OK
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
-        v_now_R = vectors_to_robot(np.array([state.v_x, state.v_y]), theta) * self._tau
+        coast_R = vectors_to_robot(np.array([state.v_x, state.v_y]), theta) * self._tau
+
+        def step_R(scale: float) -> tuple:
+            return (scale * v_x * p.control_period + coast_R[0],
+                    scale * v_y * p.control_period + coast_R[1])
+
         if p.safety.enabled:
             if fault == OK:
                 scale, governed = translation_scale(p.capsule, scan.ranges, direction, p.safety)
                 status = governed if governed != OK or not evading else EVADING
-                step_R = (scale * v_x * p.control_period + v_now_R[0],
-                          scale * v_y * p.control_period + v_now_R[1])
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
-                                                      translation_R=step_R):
+                                                      translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
             else:
                 scale, status = 0.0, fault
@@ -403,12 +406,10 @@ class FpmController(LeafSystem):
             omega, status = 0.0, ROTATION_HELD
         if p.safety.enabled and omega != 0.0:
             status = fault
-            # This step's motion and the coast after it (as for the translation).
-            step_R = (scale * v_x * p.control_period + v_now_R[0],
-                      scale * v_y * p.control_period + v_now_R[1])
+            # This step's turn and move and the coast after them.
             turn = omega * p.control_period + float(state.omega) * self._tau
             if status == OK and not rotation_allowed(p.capsule, scan.ranges, turn, p.safety,
-                                                     step_R):
+                                                     step_R(scale)):
                 status = ROTATION_HELD
             if status != OK:
                 omega = 0.0
