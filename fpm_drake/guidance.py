@@ -31,6 +31,7 @@ from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
+    Polyline,
     carrot,
     clearance_map,
     grid_around,
@@ -180,7 +181,7 @@ class GuidanceMemory(SharedArrays):
     """The planner's abstract state.
 
     Attributes:
-        path: (M, 2) world points of the current path, or None.
+        path: the current path (its world points and their geometry), or None.
         next_plan: [s] when to replan next.
         map_version: the map version last seen (a new one triggers the
             blocked check).
@@ -190,7 +191,7 @@ class GuidanceMemory(SharedArrays):
         replans: how many plans were made.
     """
 
-    path: np.ndarray | None = None
+    path: Polyline | None = None
     next_plan: float = 0.0
     map_version: int = -1
     best_remaining: float = math.inf
@@ -298,7 +299,7 @@ class PathGuidance(LeafSystem):
         if replan:
             cost = self._cost(occupancy, clearance, memory.penalties)
             path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
-            memory.path = None if path is None else path.points
+            memory.path = None if path is None else Polyline.of(path.points)
             memory.next_plan = t + p.replan_period
             memory.replans += 1
             point = None
@@ -333,10 +334,10 @@ class PathGuidance(LeafSystem):
     def _ahead(path, grid: GridSpec, position):
         """(rows, columns, points) of the path's next BLOCKED_CHECK_DISTANCE
         beyond where the robot stands."""
-        k = carrot(path, position, 0.0).index
-        ahead = path[k + 1:]
+        k, _ = path.nearest(position)
+        ahead = path.points[k + 1:]
         if len(ahead) == 0:
-            ahead = path[-1:]
+            ahead = path.points[-1:]
         steps = np.hypot(*np.diff(np.vstack([position, ahead]), axis=0).T)
         ahead = ahead[np.cumsum(steps) <= BLOCKED_CHECK_DISTANCE] if len(ahead) > 1 else ahead
         rows, columns, inside = grid.cells(ahead)
@@ -346,7 +347,7 @@ class PathGuidance(LeafSystem):
         """(x, y) of the least-clearance point of the path just ahead."""
         rows, columns, points = self._ahead(path, grid, position)
         if len(points) == 0:
-            return float(path[-1][0]), float(path[-1][1])
+            return float(path.points[-1][0]), float(path.points[-1][1])
         k = int(np.argmin(clearance[rows, columns]))
         return float(points[k][0]), float(points[k][1])
 
@@ -354,7 +355,7 @@ class PathGuidance(LeafSystem):
         """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the
         map's clearance is below the passable minimum."""
         rows, columns, _ = self._ahead(path, grid, position)
-        return bool(np.any(clearance[rows, columns] < self._cost_model.min_clearance))
+        return bool((clearance[rows, columns] < self._cost_model.min_clearance).any())
 
 
 def known_map(scene, grid: GridSpec) -> np.ndarray:

@@ -66,7 +66,21 @@ class GridSpec:
         j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
         i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
-        return (np.clip(i, 0, self.shape[0] - 1), np.clip(j, 0, self.shape[1] - 1), inside)
+        return (np.minimum(np.maximum(i, 0), self.shape[0] - 1),
+                np.minimum(np.maximum(j, 0), self.shape[1] - 1), inside)
+
+    def sample(self, values: np.ndarray, points_W, outside: float = math.inf) -> np.ndarray:
+        """``values`` (a grid-shaped array) at the cells holding ``points_W``
+        (…, 2); ``outside`` for points outside the grid."""
+        points = np.asarray(points_W, dtype=float)
+        j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        rows, columns = self.shape
+        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < columns)
+        if inside.all():
+            return values[i, j]
+        return np.where(inside, values[np.minimum(np.maximum(i, 0), rows - 1),
+                                       np.minimum(np.maximum(j, 0), columns - 1)], outside)
 
     def point(self, row: int, column: int) -> np.ndarray:
         """The world position of a cell's centre."""
@@ -409,9 +423,64 @@ LINE_OF_SIGHT_SKIP = 0.5
 robot itself may stand closer to something than the planner's minimum."""
 
 
-def carrot(points, position_W, lookahead: float, clearance: np.ndarray | None = None,
+@dataclass(frozen=True)
+class Polyline:
+    """A path's points and the per-segment geometry that every carrot needs,
+    computed once per path (a path is planned a few times a second, the
+    carrot moves at the control rate).
+
+    Attributes:
+        points: (M, 2) world points [m].
+        start: (M − 1, 2) the first point of each segment; ``segment`` its
+            vector, ``length`` its length, ``safe`` the length kept above 0
+            (1e-12) for dividing by it.
+        along: (M,) the path length up to each point [m].
+    """
+
+    points: np.ndarray
+    start: np.ndarray
+    segment: np.ndarray
+    length: np.ndarray
+    safe: np.ndarray
+    along: np.ndarray
+
+    @staticmethod
+    def of(points) -> Polyline:
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        segment = np.diff(points, axis=0)
+        length = np.hypot(segment[:, 0], segment[:, 1])
+        safe = np.maximum(length, 1e-12)
+        along = np.concatenate([[0.0], np.cumsum(length)])
+        for array in (points, segment, length, safe, along):
+            array.setflags(write=False)
+        return Polyline(points, points[:-1], segment, length, safe, along)
+
+    @property
+    def total_length(self) -> float:
+        return float(self.along[-1])
+
+    def nearest(self, position) -> tuple[int, float]:
+        """(k, s): the segment holding the path point nearest ``position`` and
+        the path length up to that point [m]."""
+        a_x, a_y = self.start[:, 0], self.start[:, 1]
+        s_x, s_y = self.segment[:, 0], self.segment[:, 1]
+        t = np.minimum(np.maximum(((position[0] - a_x) * s_x + (position[1] - a_y) * s_y)
+                                  / (self.safe * self.safe), 0.0), 1.0)
+        k = int(np.argmin(np.hypot(a_x + t * s_x - position[0], a_y + t * s_y - position[1])))
+        return k, float(self.along[k] + t[k] * self.length[k])
+
+    def at(self, s_values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(points (n, 2), segments (n,)) at path lengths ``s_values`` (clamped)."""
+        m = np.minimum(np.maximum(np.searchsorted(self.along, s_values, side="right") - 1, 0),
+                       len(self.segment) - 1)
+        u = np.minimum(np.maximum((s_values - self.along[m]) / self.safe[m], 0.0), 1.0)
+        return self.start[m] + u[:, None] * self.segment[m], m
+
+
+def carrot(path, position_W, lookahead: float, clearance: np.ndarray | None = None,
            grid: GridSpec | None = None, min_clearance: float = 0.0) -> Carrot:
-    """The carrot: the point ``lookahead`` [m] further along the path than the
+    """The carrot on ``path`` (a :class:`Polyline` or its (M, 2) points): the
+    point ``lookahead`` [m] further along the path than the
     path point nearest to ``position_W`` — or, with a clearance map, the
     farthest point up to there that the robot sees in a straight line keeping
     ``min_clearance`` all along (the carrot does not cut a corner into a wall,
@@ -419,58 +488,46 @@ def carrot(points, position_W, lookahead: float, clearance: np.ndarray | None = 
     if that is nearer than MIN_CARROT_DISTANCE, the farthest it sees keeping
     as much clearance as the path itself keeps up there (straight into the
     passage); the nearest point ahead if none is in sight."""
-    points = np.asarray(points, dtype=float)
-    position = np.asarray(position_W[:2], dtype=float)
-    if len(points) == 1:
-        return Carrot(points[0].copy(), 0.0, 0.0, 0)
-    a, b = points[:-1], points[1:]
-    segment = b - a
-    length = np.hypot(segment[:, 0], segment[:, 1])
-    safe = np.maximum(length, 1e-12)
-    t = np.clip(np.sum((position - a) * segment, axis=1) / safe**2, 0.0, 1.0)
-    foot = a + t[:, None] * segment
-    k = int(np.argmin(np.hypot(*(foot - position).T)))
-    along = np.concatenate([[0.0], np.cumsum(length)])
-    s_here = along[k] + t[k] * length[k]
-    remaining = float(along[-1] - s_here)
-    step = grid.resolution if grid is not None else max(float(np.median(safe)), 1e-3)
+    line = path if isinstance(path, Polyline) else Polyline.of(path)
+    position = np.array([float(position_W[0]), float(position_W[1])])
+    if len(line.points) == 1:
+        return Carrot(line.points[0].copy(), 0.0, 0.0, 0)
+    k, s_here = line.nearest(position)
+    end = line.total_length
+    remaining = end - s_here
+    if grid is not None:
+        step = grid.resolution
+    else:
+        step = max(float(np.median(line.safe)), 1e-3)
     arc = np.minimum(s_here + np.arange(1, max(1, int(math.ceil(lookahead / step))) + 1) * step,
-                     along[-1])
-    arc[-1] = min(s_here + lookahead, along[-1])
-
-    def at(s_values):
-        m = np.clip(np.searchsorted(along, s_values, side="right") - 1, 0, len(segment) - 1)
-        u = np.clip((s_values - along[m]) / safe[m], 0.0, 1.0)
-        return a[m] + u[:, None] * segment[m], m
-
-    candidates, segments = at(arc)
+                     end)
+    arc[-1] = min(s_here + lookahead, end)
+    candidates, segments = line.at(arc)
     choice = len(arc) - 1
     if clearance is not None and grid is not None:
         offsets = candidates - position
         distance = np.hypot(offsets[:, 0], offsets[:, 1])
         count = int(math.ceil(lookahead / grid.resolution)) + 1
         fractions = np.arange(1, count + 1) / count
-        rows, columns, inside = grid.cells(position + fractions[None, :, None]
-                                           * offsets[:, None, :])
-        seen = np.where(inside, clearance[rows, columns], np.inf)
+        seen = grid.sample(clearance, position + fractions[None, :, None] * offsets[:, None, :])
         checked = fractions[None, :] * distance[:, None] > LINE_OF_SIGHT_SKIP
         # Sight with min_clearance all along: a carrot before a narrow passage,
         # so that the robot reaches its mouth first ...
-        strict = np.all((seen >= min_clearance) | ~checked, axis=1)
-        if strict.any() and distance[np.flatnonzero(strict)[-1]] >= MIN_CARROT_DISTANCE:
-            choice = int(np.flatnonzero(strict)[-1])
+        in_sight = np.flatnonzero(((seen >= min_clearance) | ~checked).all(axis=1))
+        if len(in_sight) and distance[in_sight[-1]] >= MIN_CARROT_DISTANCE:
+            choice = int(in_sight[-1])
         else:
             # ... and at the mouth, as much clearance as the path keeps up to
             # the candidate: straight on into the passage.
-            rows, columns, inside = grid.cells(candidates)
-            along_path = np.minimum.accumulate(np.where(inside, clearance[rows, columns],
-                                                        np.inf))
-            relaxed = np.all((seen >= along_path[:, None] - 1e-9) | ~checked, axis=1)
-            choice = int(np.flatnonzero(relaxed)[-1]) if relaxed.any() else 0
+            along_path = np.minimum.accumulate(grid.sample(clearance, candidates))
+            relaxed = np.flatnonzero(((seen >= along_path[:, None] - 1e-9) | ~checked).all(axis=1))
+            choice = int(relaxed[-1]) if len(relaxed) else 0
     target, m = candidates[choice], int(segments[choice])
     # The direction over the next stretch (a single cell step is too jagged).
-    ahead, _ = at(np.array([min(arc[choice] + lookahead, along[-1])]))
-    heading_vector = ahead[0] - target if np.hypot(*(ahead[0] - target)) > 1e-9 else segment[m]
+    ahead, _ = line.at(np.array([min(arc[choice] + lookahead, end)]))
+    heading_vector = ahead[0] - target
+    if math.hypot(heading_vector[0], heading_vector[1]) <= 1e-9:
+        heading_vector = line.segment[m]
     return Carrot(target, math.atan2(heading_vector[1], heading_vector[0]), remaining, k)
 
 
