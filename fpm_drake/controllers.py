@@ -22,7 +22,7 @@ from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
-from fpm_drake.fpm.passage import AlignmentState
+from fpm_drake.fpm.passage import AlignmentState, applies
 from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_robot, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
@@ -229,6 +229,7 @@ class FpmController(LeafSystem):
         self._params = params
         self._wheels = wheels
         self._tau = motor_time_constant
+        self._aligns = applies(params)
         n = params.num_directions
         self.scan_input = declare_scan_input(self, n)
         self.obstacles_input = declare_obstacles_input(self)
@@ -337,7 +338,8 @@ class FpmController(LeafSystem):
         # Translation, eqs. (4)–(15), then the governor.
         held_t = TranslationalCommand(self._held(context, "translational_command"))
         translational = translational_decision(p, seen.p_RQ, seen.radii, p_RG,
-                                               _in_robot_frame(held_t.direction, theta))
+                                               _in_robot_frame(held_t.direction, theta),
+                                               self._aligns)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
         evading = False
         if tracks is not None and fault == OK:

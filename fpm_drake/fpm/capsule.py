@@ -67,6 +67,19 @@ class Capsule:
         return Capsule(radius=radius, left=0.0, right=0.0)
 
 
+@functools.lru_cache(maxsize=16)
+def _circle(radius: float) -> Capsule:
+    return Capsule.circle(radius)
+
+
+def narrow_outline(capsule: Capsule) -> Capsule:
+    """The robot's narrowest outline (:mod:`fpm_drake.fpm.passage`): the
+    capsule turned so that its long axis lies along the direction of travel
+    sweeps a strip of half-width Ca, which is what the circle of radius Ca
+    sweeps. Shared, not to be modified."""
+    return _circle(float(capsule.radius))
+
+
 def capsule_contour_paper(capsule: Capsule, phi):
     """``l(φ)`` of eqs. (1)–(3): distance from P_O to the capsule boundary [m].
 
@@ -220,7 +233,8 @@ def _segment_distance(a_q, b_q, a0, b0, a1, b1):
     """Distance from points (a_q, b_q) to segments (a0, b0)–(a1, b1), broadcast."""
     d_a, d_b = a1 - a0, b1 - b0
     length2 = d_a * d_a + d_b * d_b
-    t = np.clip(((a_q - a0) * d_a + (b_q - b0) * d_b) / np.maximum(length2, 1e-18), 0.0, 1.0)
+    t = np.minimum(np.maximum(((a_q - a0) * d_a + (b_q - b0) * d_b) / np.maximum(length2, 1e-18),
+                              0.0), 1.0)
     return np.hypot(a_q - (a0 + t * d_a), b_q - (b0 + t * d_b))
 
 
@@ -268,11 +282,14 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     # The swept region's boundary, four segments stacked (one broadcast call):
     # the segment P_R P_L where it starts, the sides swept by its two ends and
     # the segment where it stops.
+    shape = (4,) + a_l.shape
+    a_r_end, a_l_end = a_r + travel, a_l + travel
     distance = _segment_distance(
         a_q, b_q,
-        np.stack([a_r, a_l, a_r, a_r + travel]), np.stack([b_r, b_l, b_r, b_r]),
-        np.stack([a_l, a_l + travel, a_r + travel, a_l + travel]),
-        np.stack([b_l, b_l, b_r, b_l])).min(axis=0)
+        np.concatenate((a_r, a_l, a_r, a_r_end)).reshape(shape),
+        np.concatenate((b_r, b_l, b_r, b_r)).reshape(shape),
+        np.concatenate((a_l, a_l_end, a_r_end, a_l_end)).reshape(shape),
+        np.concatenate((b_l, b_l, b_r, b_l)).reshape(shape)).min(axis=0)
     # Inside the swept region: between the sides, ahead of the segment and
     # behind its final position.
     b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
@@ -280,4 +297,4 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     a_segment = a_r + (b_q - b_r) / span * (a_l - a_r)
     inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment) & (a_q <= a_segment + travel)
     distance = np.where(inside, 0.0, distance)
-    return np.min(distance - capsule.radius - r, axis=1)
+    return (distance - capsule.radius - r).min(axis=1)

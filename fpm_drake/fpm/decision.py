@@ -13,7 +13,7 @@ import numpy as np
 
 from fpm_drake.fpm.directions import ccw_to_paper_cw, direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
-from fpm_drake.fpm.passage import AlignmentDecision, AlignmentState, align
+from fpm_drake.fpm.passage import AlignmentDecision, AlignmentState, align, applies
 from fpm_drake.fpm.planar_scene import (
     DetectedObstacles,
     PlanarScene,
@@ -80,7 +80,7 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
         raise ParameterError(f"p_RG and goal_heading_R must be finite (got {p_RG!r}, "
                              f"{goal_heading_R!r})")
     translational = translational_decision(params, obstacles.p_RQ, obstacles.radii, p_RG,
-                                           previous_direction_R)
+                                           previous_direction_R, applies(params))
     alignment = passage_alignment(params, obstacles, p_RG, goal_heading_R, translational,
                                   alignment_state or AlignmentState())
     rotational = rotational_decision(params, ranges, p_RG, goal_heading_R, previous_target_R,
@@ -96,7 +96,8 @@ def passage_alignment(params: FpmParams, obstacles: DetectedObstacles, p_RG,
     grade."""
     usual = desired_heading(p_RG, goal_heading_R, params.rotational.goal_heading_radius)
     return align(params, obstacles.p_RQ, obstacles.radii, p_RG, usual,
-                 float(np.max(translational.mu_mix)), state, translational.mu_goal)
+                 float(np.max(translational.mu_mix)), state, translational.mu_goal,
+                 translational.mu_obstacle_narrow)
 
 
 def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmDecision:

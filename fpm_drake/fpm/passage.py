@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule, swept_clearance
+from fpm_drake.fpm.capsule import narrow_outline, swept_clearance
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.translational import defuzzify, goal_pmf, obstacle_pmf
@@ -95,8 +95,16 @@ def _candidate_headings(count: int, direction: float) -> np.ndarray:
                            wrap_angle(direction + np.array([0.5, -0.5]) * math.pi)])
 
 
+def applies(params: FpmParams) -> bool:
+    """Passage alignment is on, the rotation is controlled and the capsule has
+    a narrow side (a circle has none)."""
+    capsule = params.capsule
+    return (params.passage.enabled and params.rotational.enabled
+            and capsule.left + capsule.right > 0.0)
+
+
 def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_best: float,
-          state: AlignmentState, mu_goal=None) -> AlignmentDecision:
+          state: AlignmentState, mu_goal=None, mu_obstacle_narrow=None) -> AlignmentDecision:
     """One step of passage alignment (module docstring).
 
     Args:
@@ -110,34 +118,48 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
         state: the previous step's :class:`AlignmentState`.
         mu_goal: μ_g^t over the direction grid for ``p_RG`` (eqs. 12–13), if
             the translational decision has it already.
+        mu_obstacle_narrow: μ_o^t of the narrow outline for these obstacles,
+            likewise (:func:`fpm_drake.fpm.translational.translational_decision`
+            with ``with_narrow_outline``).
     """
     passage = params.passage
     t = params.translational
     d_s = t.safety_distance
     capsule = params.capsule
     off = AlignmentDecision(None, AlignmentState(), math.nan, 0.0, math.inf)
-    if (not passage.enabled or not params.rotational.enabled
-            or capsule.left + capsule.right == 0.0):
+    if not applies(params):
         return off  # off, no rotation control, or a circle (it has no narrow side)
     directions = direction_grid(params.num_directions)
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     radii = np.asarray(radii, dtype=float).reshape(-1)
     in_range = np.hypot(p_RQ[:, 0], p_RQ[:, 1]) < t.sensing_range
     p_RQ, radii = p_RQ[in_range], radii[in_range]
-    narrow = Capsule.circle(capsule.radius)
     if mu_goal is None:
         mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
-    mu_mix = mu_goal * obstacle_pmf(directions, narrow, p_RQ, radii, d_s, t.sensing_range)
+    if mu_obstacle_narrow is None:
+        # Obstacles out of range have no notch (eq. 8): the same PMF as for all.
+        mu_obstacle_narrow = obstacle_pmf(directions, narrow_outline(capsule), p_RQ, radii, d_s,
+                                          t.sensing_range)
+    mu_mix = mu_goal * mu_obstacle_narrow
     previous = state.narrow_direction_R if state.aligning else None
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
     exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
     reach = passage.horizon  # the passage at hand: what the robot meets within this
-    # The current heading (0 in the robot frame) and the usual one.
-    now, usual = (float(c) for c in swept_clearance(capsule, p_RQ, radii,
-                                                    [0.0, usual_heading_R], direction,
-                                                    travel=reach, exact_below=exact))
+    def clearances(candidates):
+        return swept_clearance(capsule, p_RQ, radii, candidates, direction, travel=reach,
+                               exact_below=exact)
+
+    # The current heading (0 in the robot frame) and the usual one; while
+    # aligning the candidates are almost always needed too: one call.
+    if state.aligning:
+        headings = _candidate_headings(passage.num_headings, direction)
+        swept = clearances(np.concatenate([[0.0, usual_heading_R], headings]))
+        clearance = swept[2:]
+    else:
+        swept, clearance = clearances([0.0, usual_heading_R]), None
+    now, usual = float(swept[0]), float(swept[1])
     kept = AlignmentState(False, 0, direction)
     holding = state.aligning and state.travelled < passage.min_travel
     if not holding and usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
@@ -149,11 +171,10 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
         if now < d_s and grade < current_best + passage.enter_gain:
             return AlignmentDecision(None, kept, direction, grade, now)
         side, needed = 0, d_s
+        headings = _candidate_headings(passage.num_headings, direction)
+        clearance = clearances(headings)
     else:
         side, needed = state.side, d_s - passage.slack
-    headings = _candidate_headings(passage.num_headings, direction)
-    clearance = swept_clearance(capsule, p_RQ, radii, headings, direction, travel=reach,
-                                exact_below=exact)
     offset = wrap_angle(headings - usual_heading_R)
     allowed = clearance >= needed
     if side != 0:

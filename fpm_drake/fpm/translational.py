@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule, swept_clearance
+from fpm_drake.fpm.capsule import Capsule, narrow_outline, swept_clearance
 from fpm_drake.fpm.directions import (
     direction_grid,
     grid_index,
@@ -54,14 +54,19 @@ def obstacle_blocked_arcs(capsule: Capsule, p_RQ, obstacle_radii, safety_distanc
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
     x, y = p_RQ[:, 0], p_RQ[:, 1]
-    return _blocked_arcs(capsule, x, y, x * x + y * y, radii + (capsule.radius + safety_distance),
-                         safety_distance)
+    bearing, low, high = _blocked_arcs((capsule,), x, y, x * x + y * y,
+                                       (radii + (capsule.radius + safety_distance))[None],
+                                       safety_distance)
+    return bearing, low[0], high[0]
 
 
-def _blocked_arcs(capsule: Capsule, x, y, r_squared, D, safety_distance: float):
-    """:func:`obstacle_blocked_arcs` on coordinate arrays (the hot path)."""
-    # Rows: the end-circle centres P_L = (0, CL) and P_R = (0, −CR).
-    c = np.array([[capsule.left], [-capsule.right]])
+def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float):
+    """:func:`obstacle_blocked_arcs` on coordinate arrays (the hot path), for
+    several capsules at once: ``D`` is (K, n) for K capsules; returns the
+    bearings (n,) and the arcs' ends (K, n)."""
+    # Rows: each capsule's end-circle centres P_L = (0, CL) and P_R = (0, −CR).
+    c = np.array([[[capsule.left], [-capsule.right]] for capsule in capsules])
+    D = D[:, None, :]
     c_y = c * y
     dot = r_squared - c_y  # (P_O→Q_O)·(P→Q_O)
     dist = np.sqrt(np.maximum(dot - c_y + c * c, 0.0))  # ‖P→Q_O‖
@@ -77,7 +82,7 @@ def _blocked_arcs(capsule: Capsule, x, y, r_squared, D, safety_distance: float):
     half_width = np.arcsin(argument)
     half_width = np.where(far, half_width, np.pi - half_width)  # eqs. (6)–(7)
     bearing = np.arctan2(y, x)  # eq. (10)
-    return bearing, (offset - half_width).min(axis=0), (offset + half_width).max(axis=0)
+    return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
 
 
 def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
@@ -116,25 +121,35 @@ def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
 
     Arc j covers indices ``starts[j], …, starts[j] + lengths[j] − 1`` (mod N),
     with 0 ≤ starts < N and lengths ≤ N (≤ 0: empty). Uncovered indices get 0.
+    With (K, n) arrays, K independent sets of arcs: a (K, N) result.
 
     A sparse table run backwards: each arc is two (overlapping) blocks of
     length 2^k, written at level k; levels are then pushed down to single
     indices. The cost is O(N log N + n) for n arcs, so the PMF of many
     obstacles costs little more than that of one. The circle is unrolled onto
-    2N cells and folded back at the end. For few arcs a dense (n, N) mask is
-    used instead (same result, lower fixed cost).
+    2N cells and folded back at the end (the K sets side by side). For few
+    arcs a dense (n, N) mask is used instead (same result, lower fixed cost).
     """
     starts = np.asarray(starts, dtype=np.int64)
     lengths = np.asarray(lengths, dtype=np.int64)
-    if starts.size * num_directions <= DENSE_ARC_LIMIT:
+    values = np.asarray(values, dtype=float)
+    sets = starts.shape[0] if starts.ndim == 2 else None
+    if sets is None:
+        starts, lengths, values = starts[None], lengths[None], values[None]
+    count = starts.shape[1]
+    if count * num_directions <= DENSE_ARC_LIMIT:
         # Few arcs: an (n, N) mask is cheaper than the table's fixed cost.
         # With d = k − start ∈ (−N, N), index k is covered iff
         # (k − start) mod N < length, i.e. d < length and (d ≥ 0 or d < length − N).
         dtype = np.int16 if num_directions < 2**14 else np.int64
-        d = _indices(num_directions, dtype) - starts.astype(dtype)[:, None]
-        length = lengths.astype(dtype)[:, None]
+        d = _indices(num_directions, dtype) - starts.astype(dtype)[..., None]
+        length = lengths.astype(dtype)[..., None]
         covered = (d < length) & ((d >= 0) | (d < length - num_directions))
-        return np.where(covered, np.asarray(values, dtype=float)[:, None], 0.0).max(axis=0)
+        if count == 0:
+            result = np.zeros((starts.shape[0], num_directions))
+        else:
+            result = np.where(covered, values[..., None], 0.0).max(axis=1)
+        return result if sets is not None else result[0]
     # An empty arc (length ≤ 0: a very narrow arc between two grid
     # directions) covers nothing: one cell of value 0.
     empty = lengths < 1
@@ -143,8 +158,10 @@ def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
         lengths = np.where(empty, 1, lengths)
     levels = np.frexp(lengths)[1] - 1  # floor(log2(length)), exactly
     top = int(levels.max()) + 1
-    table = np.zeros((top, 2 * num_directions))
+    width = 2 * num_directions
+    table = np.zeros((top, width * starts.shape[0]))
     block = 1 << levels
+    starts = starts + width * np.arange(starts.shape[0])[:, None]
     np.maximum.at(table, (levels, starts), values)
     np.maximum.at(table, (levels, starts + lengths - block), values)
     for level in range(top - 1, 0, -1):
@@ -152,8 +169,9 @@ def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
         row, below = table[level], table[level - 1]
         np.maximum(below, row, out=below)
         np.maximum(below[half:], row[:-half], out=below[half:])
-    line = table[0]
-    return np.maximum(line[:num_directions], line[num_directions:])
+    line = table[0].reshape(-1, width)
+    result = np.maximum(line[:, :num_directions], line[:, num_directions:])
+    return result if sets is not None else result[0]
 
 
 ARC_EDGE_TOLERANCE = 1e-9
@@ -170,15 +188,25 @@ def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_dist
     Args:
         directions: the grid of :func:`fpm_drake.fpm.directions.direction_grid`.
     """
+    return obstacle_pmfs(directions, (capsule,), p_RQ, obstacle_radii, safety_distance,
+                         sensing_range)[0]
+
+
+def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: float,
+                  sensing_range: float) -> np.ndarray:
+    """(K, N): :func:`obstacle_pmf` for each of K capsules (e.g. the robot's
+    and its narrow outline, :mod:`fpm_drake.fpm.passage`), from one pass over
+    the obstacles — identical to K separate calls."""
     num_directions = len(directions)
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     if p_RQ.shape[0] == 0:
-        return np.ones(num_directions)
+        return np.ones((len(capsules), num_directions))
     x, y = p_RQ[:, 0], p_RQ[:, 1]
     r_squared = x * x + y * y
-    D = np.asarray(obstacle_radii, dtype=float).reshape(-1) + (capsule.radius + safety_distance)
+    radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    D = radii + np.array([[capsule.radius + safety_distance] for capsule in capsules])
     depth = _depth(np.sqrt(r_squared), D, sensing_range)
-    bearing, low, high = _blocked_arcs(capsule, x, y, r_squared, D, safety_distance)
+    bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance)
     # Grid direction k is ψ_k = −π + k·step: the arc [bearing + low,
     # bearing + high] covers the indices first … last (mod N).
     scale = num_directions / (2.0 * np.pi)
@@ -262,6 +290,9 @@ class TranslationalDecision:
         v_out: speed ‖v_out‖ of eq. (15) [m/s].
         index: grid index of φ_out.
         mu_goal, mu_obstacle, mu_mix: μ_g^t, μ_o^t, μ_mix^t over the grid.
+        mu_obstacle_narrow: μ_o^t of the robot's narrow outline
+            (:func:`fpm_drake.fpm.capsule.narrow_outline`, for passage
+            alignment) when asked for, else None.
     """
 
     phi_out: float
@@ -270,6 +301,7 @@ class TranslationalDecision:
     mu_goal: np.ndarray
     mu_obstacle: np.ndarray
     mu_mix: np.ndarray
+    mu_obstacle_narrow: np.ndarray | None = None
 
     @property
     def velocity_R(self) -> np.ndarray:
@@ -278,7 +310,8 @@ class TranslationalDecision:
 
 
 def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
-                           previous_direction_R: float | None = None) -> TranslationalDecision:
+                           previous_direction_R: float | None = None,
+                           with_narrow_outline: bool = False) -> TranslationalDecision:
     """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
 
     Args:
@@ -287,22 +320,29 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
         p_RG: goal position in the robot frame [m].
         previous_direction_R: the previous step's φ_out in the current robot
             frame, for the hysteresis (None on the first step).
+        with_narrow_outline: also the narrow outline's μ_o^t (for passage
+            alignment; one pass over the obstacles makes both).
     """
     directions = direction_grid(params.num_directions)
     t = params.translational
-    mu_obstacle = obstacle_pmf(directions, params.capsule, p_RQ, obstacle_radii,
-                               t.safety_distance, t.sensing_range)
+    capsules = ((params.capsule, narrow_outline(params.capsule)) if with_narrow_outline
+                else (params.capsule,))
+    pmfs = obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, t.safety_distance,
+                         t.sensing_range)
+    mu_obstacle = pmfs[0]
+    mu_narrow = pmfs[1] if with_narrow_outline else None
     mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
     mu_mix = mu_goal * mu_obstacle  # eq. (14)
     bearing = math.atan2(p_RG[1], p_RG[0])
     approach = final_approach(params, p_RQ, obstacle_radii, p_RG)
     if approach is not None:
         index = grid_index(bearing, params.num_directions)
-        return TranslationalDecision(bearing, approach, index, mu_goal, mu_obstacle, mu_mix)
+        return TranslationalDecision(bearing, approach, index, mu_goal, mu_obstacle, mu_mix,
+                                     mu_narrow)
     index = defuzzify(directions, mu_mix, bearing, previous_direction_R, t.hysteresis)
     v_out = float(mu_mix[index]) * (t.v_max - t.v_min) + t.v_min  # eq. (15)
     return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
-                                 mu_mix)
+                                 mu_mix, mu_narrow)
 
 
 def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | None:
