@@ -23,7 +23,7 @@ from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
-from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_robot, vectors_to_world
+from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
     EVADING,
@@ -290,7 +290,7 @@ class FpmController(LeafSystem):
         scan = self.scan_input.Eval(context)
         measured = self.measured_input.Eval(context)
         values = {}
-        if np.all(np.isfinite(robot_state)) and np.all(np.isfinite(goal)):
+        if np.isfinite(robot_state).all() and np.isfinite(goal).all():
             values.update(self._decide(context, robot_state, goal, scan))
         else:
             values.update(self._hold(context))
@@ -351,7 +351,10 @@ class FpmController(LeafSystem):
         scale, status = 1.0, EVADING if evading else OK
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
-        coast_R = vectors_to_robot(np.array([state.v_x, state.v_y]), theta) * self._tau
+        # (R_WRᵀ v as in fpm.planar_scene.vectors_to_robot, on two scalars.)
+        c, s = np.cos(theta), np.sin(theta)
+        v_x_W, v_y_W = v_robot_W
+        coast_R = ((c * v_x_W + s * v_y_W) * self._tau, (-s * v_x_W + c * v_y_W) * self._tau)
 
         def step_R(scale: float) -> tuple:
             return (scale * v_x * p.control_period + coast_R[0],

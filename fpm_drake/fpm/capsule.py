@@ -147,7 +147,7 @@ def capsule_signed_distance(capsule: Capsule, p_RQ) -> np.ndarray:
     Negative inside. This is the distance to the segment P_R P_L minus Ca.
     """
     p_RQ = np.asarray(p_RQ, dtype=float)
-    y_on_segment = np.clip(p_RQ[..., 1], -capsule.right, capsule.left)
+    y_on_segment = np.minimum(np.maximum(p_RQ[..., 1], -capsule.right), capsule.left)
     return np.hypot(p_RQ[..., 0], p_RQ[..., 1] - y_on_segment) - capsule.radius
 
 

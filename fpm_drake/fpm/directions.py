@@ -75,6 +75,17 @@ def ccw_to_paper_contour_angle(angle):
     return np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
 
 
+@functools.lru_cache(maxsize=32)
+def grid_cos_sin(num_directions: int) -> tuple[np.ndarray, np.ndarray]:
+    """(cos ψ, sin ψ) over :func:`direction_grid` (read-only, cached): the unit
+    vectors of the beams, to turn a range profile into robot-frame points."""
+    grid = direction_grid(num_directions)
+    cos, sin = np.cos(grid), np.sin(grid)
+    cos.setflags(write=False)
+    sin.setflags(write=False)
+    return cos, sin
+
+
 @functools.lru_cache(maxsize=64)
 def _offsets(num_directions: int, half_width: float) -> np.ndarray:
     half = max(1, int(round(half_width * num_directions / (2.0 * math.pi))))

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fpm_drake.fpm.directions import MIN_DIRECTIONS, direction_grid
+from fpm_drake.fpm.directions import MIN_DIRECTIONS, direction_grid, grid_cos_sin
 
 
 def _empty(columns: int) -> np.ndarray:
@@ -156,15 +156,6 @@ def _ray_boxes(origin, u_x, u_y, boxes) -> np.ndarray:
     return np.where(inside, 0.0, np.where(hit, np.maximum(t_near, 0.0), np.inf))
 
 
-@functools.lru_cache(maxsize=32)
-def _grid_cos_sin(num_directions: int) -> tuple[np.ndarray, np.ndarray]:
-    grid = direction_grid(num_directions)
-    cos, sin = np.cos(grid), np.sin(grid)
-    cos.setflags(write=False)
-    sin.setflags(write=False)
-    return cos, sin
-
-
 @dataclass
 class RangeScan:
     """A planar range scan from the robot centre.
@@ -217,7 +208,7 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
     n_beams = directions_R.shape[0]
     c, s = math.cos(theta), math.sin(theta)
     if _is_grid(directions_R):
-        cos_R, sin_R = _grid_cos_sin(n_beams)
+        cos_R, sin_R = grid_cos_sin(n_beams)
     else:
         cos_R, sin_R = np.cos(directions_R), np.sin(directions_R)
     u_x, u_y = c * cos_R - s * sin_R, s * cos_R + c * sin_R  # beams in the world

@@ -30,7 +30,7 @@ def sanitize_ranges(ranges, sensing_range: float) -> np.ndarray:
     """
     ranges = np.asarray(ranges, dtype=float)
     capped = np.minimum(ranges, sensing_range)  # +inf → a; NaN stays NaN
-    if np.all(capped >= 0.0):  # the common case: no NaN, nothing negative
+    if (capped >= 0.0).all():  # the common case: no NaN, nothing negative
         return capped
     return np.where(capped >= 0.0, capped, RANGE_UNKNOWN)
 

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid, capsule_signed_distance
-from fpm_drake.fpm.directions import direction_grid, neighbourhood_indices
+from fpm_drake.fpm.directions import grid_cos_sin, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
@@ -59,7 +59,7 @@ def sector_clearance(capsule: Capsule, ranges, direction: float, half_width: flo
     valid = valid_beams(ranges[sector])
     if 2 * np.count_nonzero(valid) < len(sector):
         return None
-    return float(np.min((ranges[sector] - capsule_contour_on_grid(capsule, n)[sector])[valid]))
+    return float((ranges[sector] - capsule_contour_on_grid(capsule, n)[sector])[valid].min())
 
 
 def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tuple[float, int]:
@@ -103,9 +103,9 @@ def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
     valid &= np.isfinite(ranges)
     if not valid.any():
         return True  # nothing within range
-    grid = direction_grid(n)
-    points = ranges[valid, None] * np.column_stack([np.cos(grid[valid]), np.sin(grid[valid])])
-    now = float(np.min(capsule_signed_distance(capsule, points)))
+    cos, sin = grid_cos_sin(n)
+    points = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
+    now = float(capsule_signed_distance(capsule, points).min())
     travel = float(np.hypot(*translation_R))
     if now - travel - abs(rotation) * capsule.reach >= params.stop_clearance:
         return True  # this motion cannot come that near anything
@@ -118,7 +118,7 @@ def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
     d_x = points[None, :, 0] - fractions[:, None] * translation_R[0]
     d_y = points[None, :, 1] - fractions[:, None] * translation_R[1]
     moved = np.stack([c * d_x - s * d_y, s * d_x + c * d_y], axis=-1)
-    after = float(np.min(capsule_signed_distance(capsule, moved)))
+    after = float(capsule_signed_distance(capsule, moved).min())
     return not (after < params.stop_clearance and after < now)
 
 

@@ -217,7 +217,7 @@ def closest_approach(p_R, v_rel_R, horizon: float) -> np.ndarray:
     v = np.asarray(v_rel_R, dtype=float).reshape(-1, 2)
     speed2 = np.sum(v * v, axis=1)
     t = -np.sum(p * v, axis=1) / np.maximum(speed2, 1e-12)
-    return np.clip(np.where(speed2 > 1e-12, t, 0.0), 0.0, horizon)
+    return np.minimum(np.maximum(np.where(speed2 > 1e-12, t, 0.0), 0.0), horizon)
 
 
 def time_to_distance(p_R, v_rel_R, distance) -> np.ndarray:

@@ -153,7 +153,7 @@ def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
     # An empty arc (length ≤ 0: a very narrow arc between two grid
     # directions) covers nothing: one cell of value 0.
     empty = lengths < 1
-    if np.any(empty):
+    if empty.any():
         values = np.where(empty, 0.0, values)
         lengths = np.where(empty, 1, lengths)
     levels = np.frexp(lengths)[1] - 1  # floor(log2(length)), exactly
