@@ -6,18 +6,28 @@ systems read and write these vectors by name (``state.theta``,
 same tuples (:data:`fpm_drake.simulation.LOG_CHANNELS`).
 """
 
+import functools
+
 import numpy as np
 from pydrake.common.containers import namedview
+
+
+@functools.lru_cache(maxsize=None)
+def _slots(view) -> dict:
+    return {name: index for index, name in enumerate(view.get_fields())}
 
 
 def make_vector(view, **values):
     """A float vector of the namedview ``view`` with the given fields set (the
     others 0): ``make_vector(SafetyStatus, status=0.0, scale=1.0)``."""
-    fields = view.get_fields()
-    unknown = set(values) - set(fields)
-    if unknown:
-        raise KeyError(f"{view.__name__} has no field(s) {sorted(unknown)}")
-    return view(np.array([values.get(name, 0.0) for name in fields], dtype=float))
+    slots = _slots(view)
+    vector = [0.0] * len(slots)
+    for name, value in values.items():
+        if name not in slots:
+            unknown = sorted(set(values) - set(slots))
+            raise KeyError(f"{view.__name__} has no field(s) {unknown}")
+        vector[slots[name]] = value
+    return view(np.array(vector, dtype=float))
 
 
 ROBOT_STATE = ("x", "y", "theta", "v_x", "v_y", "omega")
