@@ -12,7 +12,7 @@ import numpy as np
 from pydrake.common.containers import namedview
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _slots(view) -> dict:
     return {name: index for index, name in enumerate(view.get_fields())}
 
