@@ -27,6 +27,7 @@ from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
     EVADING,
+    MAKING_ROOM,
     OK,
     ROTATION_HELD,
     STOPPED_INVALID_INPUT,
@@ -40,8 +41,10 @@ from fpm_drake.fpm.safety import (
 from fpm_drake.fpm.tracking import (
     Tracks,
     evasive_direction,
+    met_agent,
     passing_offset,
     predicted_obstacles,
+    room_to_pass,
     strike_risk,
 )
 from fpm_drake.fpm.translational import translational_decision
@@ -139,6 +142,11 @@ the last command and the one before, either way), at two control steps with
 no step between at which it was measured turning, is seized."""
 STOPPED = 2
 """The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
+MAKE_ROOM_TIME = 0.5
+"""[s] making room for a robot met, the robot steps aside at the room left
+there over this time (at most v_max): it slows as it nears the wall ..."""
+MAKE_ROOM_MIN = 0.02
+"""[m] ... and leaves the FPM to decide once less than this is left."""
 EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
 """The robot-frame directions an evasive move chooses from."""
 PMF_OUTPUTS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
@@ -341,14 +349,20 @@ class FpmController(LeafSystem):
                                                _in_robot_frame(held_t.direction, theta),
                                                self._aligns)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
-        evading = False
+        evading, own = False, OK
         if tracks is not None and fault == OK:
             evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y)
             if evasion is not None:
-                direction, evading = evasion, True
+                direction, evading, own = evasion, True, EVADING
                 v_x, v_y = p.translational.v_max * math.cos(direction), \
                     p.translational.v_max * math.sin(direction)
-        scale, status = 1.0, EVADING if evading else OK
+            else:
+                aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
+                if aside is not None:
+                    direction, speed = aside
+                    v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
+                        MAKING_ROOM
+        scale, status = 1.0, own
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
         # (R_WRᵀ v as in fpm.planar_scene.vectors_to_robot, on two scalars.)
@@ -363,7 +377,7 @@ class FpmController(LeafSystem):
         if p.safety.enabled:
             if fault == OK:
                 scale, governed = translation_scale(p.capsule, scan.ranges, direction, p.safety)
-                status = governed if governed != OK or not evading else EVADING
+                status = governed if governed != OK else own
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
                                                       translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
@@ -449,6 +463,25 @@ class FpmController(LeafSystem):
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
                                  p.translational.v_max, EVASION_DIRECTIONS)
         return None if best is None else best[0]
+
+    def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
+        """(direction, speed), robot frame: the step aside to the right of the
+        way to ``p_RG`` when another robot is met too close across the way to
+        pass (:func:`fpm_drake.fpm.tracking.room_to_pass`) and there is room
+        on the right (the capsule's clearance there beyond d_s and
+        ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`); else
+        None. Both robots keep right: each makes half the room."""
+        p = self._params
+        met = met_agent(tracks, robot_state, p_RG, p.tracking)
+        d_s = p.translational.safety_distance
+        if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
+            return None
+        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
+        free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
+        room = -math.inf if free is None else free - d_s - p.tracking.room_margin
+        if room < MAKE_ROOM_MIN:
+            return None
+        return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured) -> dict:

@@ -118,6 +118,26 @@ def test_no_offset_for_a_robot_behind_moving_away_or_out_of_range():
     assert np.hypot(*passing_offset(tracks, (0.0, 0.0, 0.0), (0.2, 0.0), params)) <= 0.1
 
 
+def test_room_to_pass_counts_the_heading_and_the_lateral_distance():
+    from fpm_drake.fpm.capsule import Capsule
+    from fpm_drake.fpm.tracking import met_agent, room_to_pass
+
+    capsule, d_s = Capsule(radius=0.2, left=0.4, right=0.4), 0.3
+    tracks, params = _agent_ahead(2.0, -0.3)
+    met = met_agent(tracks, (0.0, 0.0, 0.0), (1.5, 0.0), params)
+    np.testing.assert_allclose(met[0], [2.0, 0.0])
+    # Facing along the way the capsule is 2·(0.2 + 0.4) wide across it: the
+    # other (radius 0.5) needs 0.6 + 0.5 + 0.3 = 1.4 m of lateral distance.
+    assert room_to_pass(capsule, met, (1.5, 0.0), d_s) == pytest.approx(1.4)
+    # Turned side-on to the way it needs only Ca + r + d_s = 1.0 m.
+    side_on = met_agent(tracks, (0.0, 0.0, math.pi / 2), (0.0, -1.5), params)
+    assert room_to_pass(capsule, side_on, (0.0, -1.5), d_s) == pytest.approx(1.0)
+    # 0.4 m apart across the way already: 0.6 m more to make.
+    tracks.position[0] = [2.0, 0.4]
+    shifted = met_agent(tracks, (0.0, 0.0, math.pi / 2), (0.0, -1.5), params)
+    assert room_to_pass(capsule, shifted, (0.0, -1.5), d_s) == pytest.approx(0.6)
+
+
 def test_a_crossing_mover_that_struck_the_robot_is_avoided():
     """moving_crossing at v_max, seed 0: without tracking a mover strikes the
     robot (measured 2026-12-15: seeds 0, 5, 9, 10, 11 of 0–11); with it the
@@ -155,6 +175,25 @@ def test_two_wide_robots_meeting_in_a_corridor_both_pass():
     for name in ("y", "oncoming_y"):
         assert np.abs(trajectory[name]).max() < half_width
     # Neither retreated behind its own start.
+    assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
+
+
+def test_two_robots_make_room_for_each_other_in_a_2_m_corridor():
+    """A 2.0 m corridor (generators.corridor, seed 0): two side-on robots need
+    2·Ca + 3·d_s = 1.72 m to pass. Before the make-room step both turned
+    side-on and stood 0.36 m apart across the corridor for 34 s, then one
+    backed out and went round outside (a timeout at 80 s). Now each steps to
+    its right and they pass inside the corridor."""
+    from fpm_drake.fpm.safety import MAKING_ROOM
+    from fpm_drake.generators import corridor
+    from fpm_drake.simulation import simulate
+
+    result = simulate(corridor(width=2.0, seed=0), log_pmfs=False)
+    summary, trajectory = result.summary, result.trajectory
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["other_robots_time_to_goal_s"]["oncoming"] is not None
+    assert (trajectory["translational_safety_status"] == MAKING_ROOM).any()
+    assert np.abs(trajectory["y"]).max() < 1.0 and np.abs(trajectory["oncoming_y"]).max() < 1.0
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 

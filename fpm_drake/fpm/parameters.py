@@ -289,6 +289,9 @@ class TrackingParams:
     meet_distance: float = 4.0
     # [m] how far to the right of its target a robot meeting another aims. >= 0.
     pass_offset: float = 0.6
+    # [m] a robot met too close across the way to pass is made room for: the
+    # robot steps to its right until this much beyond d_s is left there. >= 0.
+    room_margin: float = 0.05
     # [s] the robot evades a mover predicted to come within evade_margin of the
     # capsule within this time (a last resort: the notches act earlier). > 0.
     evade_horizon: float = 1.5
@@ -313,6 +316,7 @@ class TrackingParams:
         require_range(f"{prefix}.keep_right", self.keep_right, low=0.0)
         require_range(f"{prefix}.keep_off", self.keep_off, low=0.0)
         require_range(f"{prefix}.pass_offset", self.pass_offset, low=0.0)
+        require_range(f"{prefix}.room_margin", self.room_margin, low=0.0)
         require_range(f"{prefix}.head_on_angle", self.head_on_angle, low=0.0, high=math.pi / 2)
         require_range(f"{prefix}.evade_margin", self.evade_margin, low=0.0)
 

@@ -29,12 +29,12 @@ from fpm_drake.fpm.directions import grid_cos_sin, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
- STOPPED_INVALID_INPUT, EVADING) = range(8)
+ STOPPED_INVALID_INPUT, EVADING, MAKING_ROOM) = range(9)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
                 STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
                 ROTATION_HELD: "rotation held",
                 STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal",
-                EVADING: "evading a mover"}
+                EVADING: "evading a mover", MAKING_ROOM: "making room for a robot met"}
 """The status codes in the controllers' ``safety`` outputs (and the CSV's
 ``translational_safety_status`` / ``rotational_safety_status`` columns)."""
 

@@ -271,33 +271,59 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     return future, tracks.radius[moving]
 
 
-def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
-    """The keep-right rule for robots meeting: when another robot (an agent
-    track, confirmed, standing or moving but not moving away) is ahead — within
-    ``meet_distance`` and ``head_on_angle`` of the direction to the target
-    ``p_RG`` — the target is moved ``pass_offset`` (at most half the distance
-    to it) to the robot's right of that direction, so two robots meeting head
-    on both keep right and pass (each deciding alone by the same rule: the
-    deadlock is broken without talking).
-    Returns the shift of ``p_RG`` (2,), robot frame; zeros when no one is met."""
+def met_agent(tracks: Tracks, X_WR, p_RG, params) -> tuple[np.ndarray, float] | None:
+    """The nearest other robot met on the way to the target ``p_RG`` (robot
+    frame): an agent track, confirmed, standing or moving but not moving away,
+    within ``meet_distance`` and ``head_on_angle`` of the direction to the
+    target — as (its position, robot frame; its radius); None if none is met."""
     p_RG = np.asarray(p_RG, dtype=float)
-    to_target = float(np.hypot(p_RG[0], p_RG[1]))
+    to_target = math.hypot(p_RG[0], p_RG[1])
     met = tracks.agent & (tracks.hits >= params.confirm_hits)
     if to_target < 1e-9 or not met.any():
-        return np.zeros(2)
+        return None
     p_R = world_to_robot(tracks.position[met], X_WR[:3])
     v_R = vectors_to_robot(tracks.velocity[met], float(X_WR[2]))
     distance = np.hypot(p_R[:, 0], p_R[:, 1])
-    u = p_RG / to_target
-    along = p_R @ u
+    along = p_R @ (p_RG / to_target)
     receding = np.sum(v_R * p_R, axis=1) / np.maximum(distance, 1e-9) > params.moving_speed
     ahead = ((distance < params.meet_distance)
              & (along > math.cos(params.head_on_angle) * distance) & ~receding)
     if not ahead.any():
+        return None
+    k = int(np.flatnonzero(ahead)[np.argmin(distance[ahead])])
+    return p_R[k], float(tracks.radius[met][k])
+
+
+def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
+    """The keep-right rule for robots meeting: when another robot is met
+    (:func:`met_agent`) the target is moved ``pass_offset`` (at most half the
+    distance to it) to the robot's right of the direction to it, so two robots
+    meeting head on both keep right and pass (each deciding alone by the same
+    rule: the deadlock is broken without talking).
+    Returns the shift of ``p_RG`` (2,), robot frame; zeros when no one is met."""
+    if met_agent(tracks, X_WR, p_RG, params) is None:
         return np.zeros(2)
+    p_RG = np.asarray(p_RG, dtype=float)
+    to_target = math.hypot(p_RG[0], p_RG[1])
+    u = p_RG / to_target
     # Never more than half the way to the target: near its goal the robot
     # still converges on it.
     return min(params.pass_offset, 0.5 * to_target) * np.array([u[1], -u[0]])
+
+
+def room_to_pass(capsule: Capsule, met, p_RG, safety_distance: float) -> float:
+    """How much further apart, across the way to ``p_RG``, the robot and the
+    robot it meets (``met`` of :func:`met_agent`) must be to pass each other
+    with ``safety_distance`` [m] between them, the robot at its current
+    heading: the capsule's half-extent across the way (Ca + max(CL, CR)·|cos ψ|
+    for the way's direction ψ, robot frame), the other's radius and d_s, less
+    their lateral distance now; ≤ 0 when they can pass."""
+    p_RG = np.asarray(p_RG, dtype=float)
+    u = p_RG / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
+    position, radius = met
+    lateral = abs(u[0] * position[1] - u[1] * position[0])
+    half_extent = capsule.radius + max(capsule.left, capsule.right) * abs(u[0])
+    return half_extent + radius + safety_distance - lateral
 
 
 def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tuple[float, int]:
