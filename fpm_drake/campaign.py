@@ -77,8 +77,9 @@ def tally(rows) -> dict:
     faults = collections.Counter(r["fault"] for r in rows)
     survived = sum(1 for r in rows if r["fault"] != "none" and r["contact_cause"] != "robot")
     stopping = [r for r in rows if r["fault"] in STOPPING_FAULTS]
-    stopped = sum(1 for r in stopping if (r["sensor_fault_stop_s"] or 0.0) > 0.0
-                  or r["seized_wheel_detected_s"] is not None)
+    not_stopped = [r["seed"] for r in stopping if not ((r["sensor_fault_stop_s"] or 0.0) > 0.0
+                                                      or r["seized_wheel_detected_s"] is not None)]
+    stopped = len(stopping) - len(not_stopped)
     touched = [r for r in rows if r.get("contacts", 0) > 0]
     going = [r for r in rows if r["fault"] not in STOPPING_FAULTS]
     return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
@@ -98,7 +99,8 @@ def tally(rows) -> dict:
             "robot_caused_seeds": [r["seed"] for r in rows if r["contact_cause"] == "robot"],
             "faults_injected": dict(faults), "faults_survived": survived,
             "faulted_runs": sum(v for k, v in faults.items() if k != "none"),
-            "stopping_fault_runs": len(stopping), "stopped_after_fault": stopped}
+            "stopping_fault_runs": len(stopping), "stopped_after_fault": stopped,
+            "not_stopped_seeds": not_stopped}
 
 
 def _share(part: int, whole: int) -> str:
@@ -138,8 +140,11 @@ def markdown(result: dict, runs: int, wall: float) -> str:
         f"({_share(t['moving_runs_with_contact'], t['moving_runs'])}). Runs with a stopping "
         f"fault: {t['stopping_fault_runs']}, every robot stopped: "
         f"{'yes' if t['stopped_after_fault'] == t['stopping_fault_runs'] else 'NO'} "
-        f"({t['stopped_after_fault']}); struck while stopped, by fault: "
+        f"({t['stopped_after_fault']}"
+        + (f"; not stopped: seeds {t['not_stopped_seeds']}" if t.get("not_stopped_seeds") else "")
+        + "); struck while stopped, by fault: "
         + (", ".join(f"{k}: {v}" for k, v in sorted(t["stopped_runs_with_contact"].items()))
-           or "none") + " (a stopped robot cannot get out of the way; each such run ends "
-        "10 s after its fault).", ""]
+           or "none") + " (a robot stopped by a seized wheel still evades along that wheel's "
+        "rollers; a blind or frozen one cannot see what comes; each such run ends 10 s after "
+        "its fault).", ""]
     return "\n".join(lines)

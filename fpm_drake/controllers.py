@@ -20,7 +20,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
-from fpm_drake.fpm.kinematics import motor_response, saturate_twist
+from fpm_drake.fpm.kinematics import motor_response, saturate_twist, wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
 from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
@@ -303,7 +303,9 @@ class FpmController(LeafSystem):
         else:
             values.update(self._hold(context))
         values.update(self._wheel_step(context, values["translational_command"],
-                                       values["rotational_command"], measured))
+                                       values["rotational_command"], measured,
+                                       SafetyStatus(values["translational_safety"]).status
+                                       == EVADING))
         for name, value in values.items():
             if name in self._state:
                 discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
@@ -350,13 +352,24 @@ class FpmController(LeafSystem):
                                                self._aligns)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
         evading, own = False, OK
+        # A seized wheel stopped the robot: it moves only to evade, along the
+        # seized wheel's rollers (the twists that leave that wheel still).
+        seized = self._seized_wheel(context)
+        directions = EVASION_DIRECTIONS if seized is None else self._roller_directions(seized)
         if tracks is not None and fault == OK:
-            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y)
-            if evasion is not None:
-                direction, evading, own = evasion, True, EVADING
-                v_x, v_y = p.translational.v_max * math.cos(direction), \
-                    p.translational.v_max * math.sin(direction)
-            else:
+            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions)
+            if evasion is not None and evasion[0] is not None:
+                direction, speed = evasion
+                evading, own = True, EVADING
+                v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
+            elif evasion is not None:
+                # A strike no move can avoid (boxed in): hold the heading (a
+                # turn would sweep the capsule's end into the mover) and do
+                # not move toward it.
+                evading, own = True, EVADING
+                if evasion[1]:
+                    v_x = v_y = 0.0
+            elif seized is None:
                 aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
                 if aside is not None:
                     direction, speed = aside
@@ -447,22 +460,41 @@ class FpmController(LeafSystem):
                 values[name] = pmf
         return values
 
-    def _evasion(self, tracks, robot_state, scan, theta: float, v_x: float, v_y: float
-                 ) -> float | None:
-        """The evasive direction (robot frame) if a mover is predicted to come
-        within ``evade_margin`` of the capsule moving at the FPM's velocity,
-        else None."""
+    def _seized_wheel(self, context) -> int | None:
+        """The index of the wheel found seized (the robot stopped), or None."""
+        status = ActuatorStatus(self._held(context, "actuator_status"))
+        if int(status.response) != STOPPED or int(status.failed_wheel) == 0:
+            return None
+        return int(status.failed_wheel) - 1
+
+    def _roller_directions(self, wheel: int) -> np.ndarray:
+        """The two robot-frame directions of translation that leave ``wheel``
+        still (eq. 23's row of that wheel is zero along them): along its
+        rollers."""
+        row = wheel_jacobian(self._wheels.gradient_angle, self._wheels.half_diagonal)[wheel]
+        along = math.atan2(row[0], -row[1])
+        return np.array([along, wrap_angle(along + math.pi)])
+
+    def _evasion(self, tracks, robot_state, scan, theta: float, v_x: float, v_y: float,
+                 directions=EVASION_DIRECTIONS) -> tuple | None:
+        """None if no mover is predicted to come within ``evade_margin`` of the
+        capsule moving at the FPM's velocity; else (direction, speed) of the
+        evasive move (robot frame), or (None, whether the FPM's move is worse
+        than standing still) when no move beats standing still."""
         p = self._params
         v_W = vectors_to_world((v_x, v_y), theta)
         risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
         if risk >= p.tracking.evade_margin:
             return None
         free = [sector_clearance(p.capsule, scan.ranges, d, p.safety.sector_half_width)
-                for d in EVASION_DIRECTIONS]
+                for d in directions]
         free = [-math.inf if f is None else f for f in free]
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
-                                 p.translational.v_max, EVASION_DIRECTIONS)
-        return None if best is None else best[0]
+                                 p.translational.v_max, directions)
+        if best is None:
+            still, _ = strike_risk(p.capsule, tracks, robot_state, (0.0, 0.0), p.tracking)
+            return None, risk < still
+        return best[0], best[1]
 
     def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
         """(direction, speed), robot frame: the step aside to the right of the
@@ -484,8 +516,10 @@ class FpmController(LeafSystem):
         return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
     def _wheel_step(self, context, translational_command, rotational_command,
-                    measured) -> dict:
-        """Eq. (23) with saturation, and the seized-wheel check."""
+                    measured, evading: bool = False) -> dict:
+        """Eq. (23) with saturation, and the seized-wheel check. A robot
+        stopped by a seized wheel makes only an evasive move (``evading``,
+        chosen along the seized wheel's rollers), no rotation."""
         status = ActuatorStatus(self._held(context, "actuator_status"))
         failed, response = int(status.failed_wheel), int(status.response)
         suspects = self._held(context, "suspect_counts")
@@ -515,9 +549,13 @@ class FpmController(LeafSystem):
             if suspects.max() >= 2:
                 failed, response = int(np.argmax(suspects)) + 1, STOPPED
         translational = TranslationalCommand(translational_command)
-        twist = np.zeros(len(TWIST)) if response == STOPPED else np.array(
-            [translational.v_x, translational.v_y,
-             RotationalCommand(rotational_command).omega])
+        if response != STOPPED:
+            twist = np.array([translational.v_x, translational.v_y,
+                              RotationalCommand(rotational_command).omega])
+        elif evading and status.response == STOPPED:  # stopped before this step
+            twist = np.array([translational.v_x, translational.v_y, 0.0])
+        else:
+            twist = np.zeros(len(TWIST))
         active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
         w = self._wheels
         twist, speeds, scale = saturate_twist(twist, w.gradient_angle, w.half_diagonal,

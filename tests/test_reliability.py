@@ -222,6 +222,26 @@ def test_a_seized_wheel_stops_the_robot(mode):
     assert not result.summary["collided"] and not result.summary["reached_goal"]
 
 
+def test_a_robot_stopped_by_a_seized_wheel_still_evades_along_its_rollers():
+    """Campaign seed 41: wheel 2 seizes at 11 s and a mover comes. The robot
+    stopped where it was and was struck at rest (2026-12-15; 6 of the 40
+    seized-wheel runs among seeds 0–239); now it moves out of the way along
+    the seized wheel's rollers — no rotation, that wheel still — and is not
+    touched (0 of 40)."""
+    from fpm_drake.fpm.safety import EVADING
+
+    scenario, fault = campaign.campaign_scenario(41)
+    assert fault == "wheel_seized"
+    result = simulate(scenario, log_pmfs=False)
+    summary, tr = result.summary, result.trajectory
+    assert summary["seized_wheel"] == 2 and summary["contacts"] == 0
+    after = tr["t"] > summary["seized_wheel_detected_s"] + 0.5
+    evading = after & (tr["translational_safety_status"] == EVADING)
+    assert evading.any()
+    assert np.abs(tr["wheel_2"][after]).max() < 0.01
+    assert np.hypot(np.diff(tr["x"][after]), np.diff(tr["y"][after])).sum() > 0.3
+
+
 def test_slow_motors_still_reach_the_goal():
     scenario = with_drive(load_named_scenario("paper_gap_method_2"), motor_time_constant=0.2)
     result = simulate(scenario, mode="kinematic", log_pmfs=False)
@@ -284,6 +304,15 @@ fpm_drake.campaign."""
 def test_regression_seeds(seed):
     row = campaign.run_seed(seed)
     assert row["contact_cause"] != "robot"
+
+
+@pytest.mark.parametrize("seed", [367, 744])
+def test_campaign_seeds_the_robot_touched_are_not_its_contacts(seed):
+    """The robot-caused contacts of the 1000-run campaigns of 2026-12-15: 367
+    turned while evading (the heading is now held), 744 turned while a mover
+    came at it boxed in by clutter with no room to evade (the robot now holds
+    its heading and does not move toward it: struck at rest)."""
+    assert campaign.run_seed(seed)["contact_cause"] != "robot"
 
 
 def test_safety_campaign_at_ci_size():

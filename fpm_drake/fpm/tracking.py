@@ -346,24 +346,34 @@ def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tu
     return float(clearance[worst]), int(worst[1])
 
 
+MIN_EVASION_SPEED = 0.05
+"""[m/s] an evasive move slower than this (too little room) is not tried."""
+
+
 def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, params,
-                      speed: float, directions_R) -> tuple[float, float] | None:
-    """The robot-frame direction, among ``directions_R``, in which moving at
-    ``speed`` keeps the capsule farthest from every mover over the evasion
-    horizon — among those whose ``static_clearance`` (the capsule's clearance
-    to everything else along that direction, [m]) allows the move — as
-    (direction, predicted clearance); None if no direction beats standing
-    still."""
+                      speed: float, directions_R) -> tuple[float, float, float] | None:
+    """The robot-frame direction, among ``directions_R``, in which moving keeps
+    the capsule farthest from every mover over the evasion horizon, as
+    (direction, speed, predicted clearance); None if no direction beats
+    standing still. A direction whose ``static_clearance`` (the capsule's
+    clearance to everything else along it, [m]) has ``evade_room`` (or the
+    whole move) is tried at ``speed``; one with less room at the speed that
+    uses what it has, ``evade_margin`` kept, over the horizon (a robot boxed
+    in by clutter moves what it can)."""
     theta = float(X_WR[2])
     still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params)
     best = None
     travel = speed * params.evade_horizon
     for direction, free in zip(directions_R, static_clearance):
-        if free < min(travel, params.evade_room):
-            continue
-        v_W = vectors_to_world(speed * np.array([math.cos(direction), math.sin(direction)]),
+        if free >= min(travel, params.evade_room):
+            along = speed
+        else:
+            along = min(speed, (free - params.evade_margin) / params.evade_horizon)
+            if along < MIN_EVASION_SPEED:
+                continue
+        v_W = vectors_to_world(along * np.array([math.cos(direction), math.sin(direction)]),
                                 theta)
         risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params)
-        if risk > still + 0.05 and (best is None or risk > best[1]):
-            best = (float(direction), risk)
+        if risk > still + 0.05 and (best is None or risk > best[2]):
+            best = (float(direction), float(along), risk)
     return best
