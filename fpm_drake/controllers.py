@@ -196,9 +196,12 @@ class FpmController(LeafSystem):
       closest approach (:func:`fpm_drake.fpm.tracking.predicted_obstacles`)
       joins the detections, the target of translation and alignment moves
       to the right of another robot met ahead
-      (:func:`fpm_drake.fpm.tracking.passing_offset`), and a mover still
-      predicted to strike the capsule is evaded
-      (:func:`fpm_drake.fpm.tracking.evasive_direction`);
+      (:func:`fpm_drake.fpm.tracking.passing_offset`), a robot met too close
+      across the way to pass is made room for by a step to the right
+      (:func:`fpm_drake.fpm.tracking.room_to_pass`, status MAKING_ROOM), and a
+      mover still predicted to strike the capsule is evaded
+      (:func:`fpm_drake.fpm.tracking.evasive_direction`; with no room to
+      evade the heading is held and the robot does not move toward it);
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
@@ -221,7 +224,8 @@ class FpmController(LeafSystem):
       stood still at two steps in a row while the motor model
       (:func:`fpm_drake.fpm.kinematics.motor_response`) says it should turn
       stops the robot: ``actuator_status``
-      (:data:`fpm_drake.signals.ACTUATOR_STATUS`). A wheel that rolls freely
+      (:data:`fpm_drake.signals.ACTUATOR_STATUS`); stopped, it makes only
+      evasive moves, along the seized wheel's rollers. A wheel that rolls freely
       changes nothing: the other three realise any twist of eq. (23).
 
     All outputs are state outputs, held between steps (sample and hold, no
