@@ -88,8 +88,9 @@ def tally(rows) -> dict:
             "moving_runs": len(going),
             "moving_runs_reached": sum(1 for r in going if r["outcome"] == "reached_goal"),
             "moving_runs_with_contact": sum(1 for r in going if r.get("contacts", 0) > 0),
-            # A robot stopped by its fault (blind, frozen, seized) cannot get
-            # out of the way: what strikes it then, by fault kind.
+            # A robot stopped by its fault: blind or frozen, it cannot see
+            # what comes; seized, it can only evade along the seized wheel's
+            # rollers. What strikes it then, by fault kind.
             "stopped_runs_with_contact": dict(collections.Counter(
                 r["fault"] for r in stopping if r.get("contacts", 0) > 0)),
             "runs_with_contact": len(touched),

@@ -40,6 +40,7 @@ from fpm_drake.fpm.safety import (
 )
 from fpm_drake.fpm.tracking import (
     Tracks,
+    approaching_agent,
     evasive_direction,
     met_agent,
     passing_offset,
@@ -201,7 +202,8 @@ class FpmController(LeafSystem):
       (:func:`fpm_drake.fpm.tracking.room_to_pass`, status MAKING_ROOM), and a
       mover still predicted to strike the capsule is evaded
       (:func:`fpm_drake.fpm.tracking.evasive_direction`; with no room to
-      evade the heading is held and the robot does not move toward it);
+      evade the heading is held, and the robot stops if the FPM's move
+      brings the mover nearer than standing still);
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
@@ -308,8 +310,7 @@ class FpmController(LeafSystem):
             values.update(self._hold(context))
         values.update(self._wheel_step(context, values["translational_command"],
                                        values["rotational_command"], measured,
-                                       SafetyStatus(values["translational_safety"]).status
-                                       == EVADING))
+                                       values.pop("evasive_move", False)))
         for name, value in values.items():
             if name in self._state:
                 discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
@@ -355,26 +356,32 @@ class FpmController(LeafSystem):
                                                _in_robot_frame(held_t.direction, theta),
                                                self._aligns)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
-        evading, own = False, OK
+        evading, own, yield_heading_R = False, OK, None
         # A seized wheel stopped the robot: it moves only to evade, along the
         # seized wheel's rollers (the twists that leave that wheel still).
         seized = self._seized_wheel(context)
-        directions = EVASION_DIRECTIONS if seized is None else self._roller_directions(seized)
+        directions = EVASION_DIRECTIONS
+        if seized is not None:
+            # It stands still (the FPM's move is not made) and can move only
+            # along the seized wheel's rollers.
+            directions, v_x, v_y = self._roller_directions(seized), 0.0, 0.0
+        evasive_move = False
         if tracks is not None and fault == OK:
             evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions)
             if evasion is not None and evasion[0] is not None:
                 direction, speed = evasion
-                evading, own = True, EVADING
+                evading, own, evasive_move = True, EVADING, True
                 v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
             elif evasion is not None:
                 # A strike no move can avoid (boxed in): hold the heading (a
-                # turn would sweep the capsule's end into the mover) and do
-                # not move toward it.
+                # turn would sweep the capsule's end into the mover), and stop
+                # if the FPM's move brings the mover nearer than standing still.
                 evading, own = True, EVADING
                 if evasion[1]:
                     v_x = v_y = 0.0
             elif seized is None:
-                aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
+                aside, yield_heading_R = self._room_step(tracks, robot_state, scan,
+                                                         p_RG_rotation)
                 if aside is not None:
                     direction, speed = aside
                     v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
@@ -407,6 +414,8 @@ class FpmController(LeafSystem):
                 direction=wrap_angle(theta + direction))[:],
             "translational_safety": make_vector(SafetyStatus, status=float(status),
                                                 scale=scale)[:],
+            # A seized-wheel robot's roller move (the wheel step lets only that through).
+            "evasive_move": evasive_move and seized is not None and scale > 0.0,
         }
 
         # Passage alignment (ours), from the same translational decision.
@@ -431,7 +440,9 @@ class FpmController(LeafSystem):
 
         # Rotation, eqs. (16)–(20), then the governor.
         held_r = RotationalCommand(self._held(context, "rotational_command"))
-        rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
+        rotational = rotational_decision(p, scan.ranges, p_RG_rotation,
+                                         goal_heading_R if yield_heading_R is None
+                                         else yield_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),
                                          alignment.target_R)
         omega, status = rotational.omega, OK
@@ -500,30 +511,47 @@ class FpmController(LeafSystem):
             return None, risk < still
         return best[0], best[1]
 
-    def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
-        """(direction, speed), robot frame: the step aside to the right of the
-        way to ``p_RG`` when another robot is met too close across the way to
-        pass (:func:`fpm_drake.fpm.tracking.room_to_pass`) and there is room
-        on the right (the capsule's clearance there beyond d_s and
-        ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`); else
-        None. Both robots keep right: each makes half the room."""
+    def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple:
+        """(step, heading): the step aside, (direction, speed) robot frame, to
+        the right of the way to ``p_RG`` when another robot is met too close
+        across the way to pass (:func:`fpm_drake.fpm.tracking.room_to_pass`)
+        and there is room on the right (the capsule's clearance there beyond
+        d_s and ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`),
+        else None; both robots keep right, each makes half the room. A robot
+        at its goal (within ``goal_snap_radius``) has no way of its own: it
+        makes room for a robot coming toward it as if that one's way were its
+        own, and turns side-on to it (``heading``, robot frame; else None),
+        which a robot on its way has done already by passage alignment."""
         p = self._params
-        met = met_agent(tracks, robot_state, p_RG, p.tracking)
         d_s = p.translational.safety_distance
-        if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
-            return None
-        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
+        at_goal = math.hypot(p_RG[0], p_RG[1]) <= p.rotational.goal_snap_radius
+        if at_goal:
+            met = approaching_agent(tracks, robot_state, p.tracking)
+            way = None if met is None else met[0]
+        else:
+            met, way = met_agent(tracks, robot_state, p_RG, p.tracking), p_RG
+        if met is None or room_to_pass(p.capsule, met, way, d_s) <= 0.0:
+            return None, None
+        bearing = math.atan2(way[1], way[0])
+        heading = None
+        if at_goal:
+            # Side-on to the way: the nearer of the two headings that put the
+            # capsule's long axis along it.
+            heading = min((wrap_angle(bearing + 0.5 * math.pi),
+                           wrap_angle(bearing - 0.5 * math.pi)), key=abs)
+        right = wrap_angle(bearing - 0.5 * math.pi)
         free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
         room = -math.inf if free is None else free - d_s - p.tracking.room_margin
         if room < MAKE_ROOM_MIN:
-            return None
-        return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
+            return None, heading
+        return (right, min(p.translational.v_max, room / MAKE_ROOM_TIME)), heading
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured, evading: bool = False) -> dict:
         """Eq. (23) with saturation, and the seized-wheel check. A robot
-        stopped by a seized wheel makes only an evasive move (``evading``,
-        chosen along the seized wheel's rollers), no rotation."""
+        stopped by a seized wheel makes only an evasive move (``evading``: the
+        translational command is one, chosen along the seized wheel's
+        rollers), no rotation, and only one that leaves that wheel still."""
         status = ActuatorStatus(self._held(context, "actuator_status"))
         failed, response = int(status.failed_wheel), int(status.response)
         suspects = self._held(context, "suspect_counts")
@@ -556,10 +584,14 @@ class FpmController(LeafSystem):
         if response != STOPPED:
             twist = np.array([translational.v_x, translational.v_y,
                               RotationalCommand(rotational_command).omega])
-        elif evading and status.response == STOPPED:  # stopped before this step
-            twist = np.array([translational.v_x, translational.v_y, 0.0])
         else:
             twist = np.zeros(len(TWIST))
+            if evading and status.response == STOPPED:  # stopped before this step
+                roller_move = np.array([translational.v_x, translational.v_y, 0.0])
+                row = wheel_jacobian(self._wheels.gradient_angle,
+                                     self._wheels.half_diagonal)[failed - 1]
+                if abs(float(row @ roller_move)) <= 1e-9:  # leaves the seized wheel still
+                    twist = roller_move
         active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
         w = self._wheels
         twist, speeds, scale = saturate_twist(twist, w.gradient_angle, w.half_diagonal,

@@ -462,6 +462,8 @@ class Polyline:
     def nearest(self, position) -> tuple[int, float]:
         """(k, s): the segment holding the path point nearest ``position`` and
         the path length up to that point [m]."""
+        if len(self.segment) == 0:
+            return 0, 0.0
         a_x, a_y = self.start[:, 0], self.start[:, 1]
         s_x, s_y = self.segment[:, 0], self.segment[:, 1]
         t = np.minimum(np.maximum(((position[0] - a_x) * s_x + (position[1] - a_y) * s_y)
