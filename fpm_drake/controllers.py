@@ -40,7 +40,6 @@ from fpm_drake.fpm.safety import (
 )
 from fpm_drake.fpm.tracking import (
     Tracks,
-    approaching_agent,
     evasive_direction,
     met_agent,
     passing_offset,
@@ -356,7 +355,7 @@ class FpmController(LeafSystem):
                                                _in_robot_frame(held_t.direction, theta),
                                                self._aligns)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
-        evading, own, yield_heading_R = False, OK, None
+        evading, own = False, OK
         # A seized wheel stopped the robot: it moves only to evade, along the
         # seized wheel's rollers (the twists that leave that wheel still).
         seized = self._seized_wheel(context)
@@ -380,8 +379,7 @@ class FpmController(LeafSystem):
                 if evasion[1]:
                     v_x = v_y = 0.0
             elif seized is None:
-                aside, yield_heading_R = self._room_step(tracks, robot_state, scan,
-                                                         p_RG_rotation)
+                aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
                 if aside is not None:
                     direction, speed = aside
                     v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
@@ -440,9 +438,7 @@ class FpmController(LeafSystem):
 
         # Rotation, eqs. (16)–(20), then the governor.
         held_r = RotationalCommand(self._held(context, "rotational_command"))
-        rotational = rotational_decision(p, scan.ranges, p_RG_rotation,
-                                         goal_heading_R if yield_heading_R is None
-                                         else yield_heading_R,
+        rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),
                                          alignment.target_R)
         omega, status = rotational.omega, OK
@@ -511,40 +507,24 @@ class FpmController(LeafSystem):
             return None, risk < still
         return best[0], best[1]
 
-    def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple:
-        """(step, heading): the step aside, (direction, speed) robot frame, to
-        the right of the way to ``p_RG`` when another robot is met too close
-        across the way to pass (:func:`fpm_drake.fpm.tracking.room_to_pass`)
-        and there is room on the right (the capsule's clearance there beyond
-        d_s and ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`),
-        else None; both robots keep right, each makes half the room. A robot
-        at its goal (within ``goal_snap_radius``) has no way of its own: it
-        makes room for a robot coming toward it as if that one's way were its
-        own, and turns side-on to it (``heading``, robot frame; else None),
-        which a robot on its way has done already by passage alignment."""
+    def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
+        """(direction, speed), robot frame: the step aside to the right of the
+        way to ``p_RG`` when another robot is met too close across the way to
+        pass (:func:`fpm_drake.fpm.tracking.room_to_pass`) and there is room
+        on the right (the capsule's clearance there beyond d_s and
+        ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`); else
+        None. Both robots keep right: each makes half the room."""
         p = self._params
+        met = met_agent(tracks, robot_state, p_RG, p.tracking)
         d_s = p.translational.safety_distance
-        at_goal = math.hypot(p_RG[0], p_RG[1]) <= p.rotational.goal_snap_radius
-        if at_goal:
-            met = approaching_agent(tracks, robot_state, p.tracking)
-            way = None if met is None else met[0]
-        else:
-            met, way = met_agent(tracks, robot_state, p_RG, p.tracking), p_RG
-        if met is None or room_to_pass(p.capsule, met, way, d_s) <= 0.0:
-            return None, None
-        bearing = math.atan2(way[1], way[0])
-        heading = None
-        if at_goal:
-            # Side-on to the way: the nearer of the two headings that put the
-            # capsule's long axis along it.
-            heading = min((wrap_angle(bearing + 0.5 * math.pi),
-                           wrap_angle(bearing - 0.5 * math.pi)), key=abs)
-        right = wrap_angle(bearing - 0.5 * math.pi)
+        if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
+            return None
+        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
         free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
         room = -math.inf if free is None else free - d_s - p.tracking.room_margin
         if room < MAKE_ROOM_MIN:
-            return None, heading
-        return (right, min(p.translational.v_max, room / MAKE_ROOM_TIME)), heading
+            return None
+        return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured, evading: bool = False) -> dict:

@@ -294,26 +294,6 @@ def met_agent(tracks: Tracks, X_WR, p_RG, params) -> tuple[np.ndarray, float] | 
     return p_R[k], float(tracks.radius[met][k])
 
 
-def approaching_agent(tracks: Tracks, X_WR, params) -> tuple[np.ndarray, float] | None:
-    """The nearest other robot coming toward this one (an agent track,
-    confirmed, within ``meet_distance``, closing faster than
-    ``moving_speed``), as (its position, robot frame; its radius); None if
-    none. For a robot with no way of its own (at its goal): it makes room for
-    such a robot as if that one's way were its own."""
-    coming = tracks.agent & (tracks.hits >= params.confirm_hits)
-    if not coming.any():
-        return None
-    p_R = world_to_robot(tracks.position[coming], X_WR[:3])
-    v_R = vectors_to_robot(tracks.velocity[coming], float(X_WR[2]))
-    distance = np.hypot(p_R[:, 0], p_R[:, 1])
-    closing = -np.sum(v_R * p_R, axis=1) / np.maximum(distance, 1e-9)
-    near = (distance < params.meet_distance) & (closing > params.moving_speed)
-    if not near.any():
-        return None
-    k = int(np.flatnonzero(near)[np.argmin(distance[near])])
-    return p_R[k], float(tracks.radius[coming][k])
-
-
 def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
     """The keep-right rule for robots meeting: when another robot is met
     (:func:`met_agent`) the target is moved ``pass_offset`` (at most half the
