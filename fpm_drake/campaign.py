@@ -10,6 +10,7 @@ it at CI size.
 import collections
 import dataclasses
 import datetime
+import math
 import multiprocessing
 import platform
 
@@ -27,10 +28,15 @@ rest by then (a fault stop takes well under a second), so nothing after it can
 be robot-caused, and simulating on to the timeout only costs time."""
 
 
+def fault_time(seed: int) -> float:
+    """[s] when the fault of ``seed`` is injected: between 3 and 13 s."""
+    return 3.0 + (seed * 7919 % 100) / 10.0
+
+
 def campaign_scenario(seed: int):
     scenario = mixed_world(seed=seed)
     fault = FAULTS[seed % len(FAULTS)]
-    at = 3.0 + (seed * 7919 % 100) / 10.0  # a failure time between 3 and 13 s
+    at = fault_time(seed)
     if fault in ("freeze", "blackout"):
         sensors = dataclasses.replace(scenario.sensors, **{f"{fault}_at": at})
         scenario = dataclasses.replace(scenario, sensors=sensors)
@@ -58,7 +64,9 @@ def run_seed(seed: int) -> dict:
             "movers_outpace_robot": summary["movers_outpace_robot"],
             "min_clearance_m": summary["min_clearance_m"],
             "sensor_fault_stop_s": summary["sensor_fault_stop_s"],
-            "seized_wheel_detected_s": summary["seized_wheel_detected_s"]}
+            "seized_wheel_detected_s": summary["seized_wheel_detected_s"],
+            "fault_at_s": fault_time(seed) if fault != "none" else None,
+            "sim_time_s": summary["sim_time_s"]}
 
 
 def run_campaign(seeds, workers: int) -> list[dict]:
@@ -77,9 +85,13 @@ def tally(rows) -> dict:
     faults = collections.Counter(r["fault"] for r in rows)
     survived = sum(1 for r in rows if r["fault"] != "none" and r["contact_cause"] != "robot")
     stopping = [r for r in rows if r["fault"] in STOPPING_FAULTS]
-    not_stopped = [r["seed"] for r in stopping if not ((r["sensor_fault_stop_s"] or 0.0) > 0.0
-                                                      or r["seized_wheel_detected_s"] is not None)]
-    stopped = len(stopping) - len(not_stopped)
+    # A run that ended (reached the goal, or a contact) before its fault had
+    # nothing to stop for.
+    faulted = [r for r in stopping
+               if r.get("sim_time_s", math.inf) > (r.get("fault_at_s") or 0.0)]
+    not_stopped = [r["seed"] for r in faulted if not ((r["sensor_fault_stop_s"] or 0.0) > 0.0
+                                                     or r["seized_wheel_detected_s"] is not None)]
+    stopped = len(faulted) - len(not_stopped)
     touched = [r for r in rows if r.get("contacts", 0) > 0]
     going = [r for r in rows if r["fault"] not in STOPPING_FAULTS]
     return {"runs": len(rows), "outcomes": dict(outcomes), "collisions_by_cause": dict(causes),
@@ -100,7 +112,8 @@ def tally(rows) -> dict:
             "robot_caused_seeds": [r["seed"] for r in rows if r["contact_cause"] == "robot"],
             "faults_injected": dict(faults), "faults_survived": survived,
             "faulted_runs": sum(v for k, v in faults.items() if k != "none"),
-            "stopping_fault_runs": len(stopping), "stopped_after_fault": stopped,
+            "stopping_fault_runs": len(stopping), "reached_stopping_fault": len(faulted),
+            "stopped_after_fault": stopped,
             "not_stopped_seeds": not_stopped}
 
 
@@ -139,8 +152,9 @@ def markdown(result: dict, runs: int, wall: float) -> str:
         f"({_share(t['moving_runs_reached'], t['moving_runs'])}) and "
         f"{t['moving_runs_with_contact']} were touched "
         f"({_share(t['moving_runs_with_contact'], t['moving_runs'])}). Runs with a stopping "
-        f"fault: {t['stopping_fault_runs']}, every robot stopped: "
-        f"{'yes' if t['stopped_after_fault'] == t['stopping_fault_runs'] else 'NO'} "
+        f"fault: {t['stopping_fault_runs']} ({t['reached_stopping_fault']} still running when "
+        "the fault came), every robot stopped: "
+        f"{'yes' if t['stopped_after_fault'] == t['reached_stopping_fault'] else 'NO'} "
         f"({t['stopped_after_fault']}"
         + (f"; not stopped: seeds {t['not_stopped_seeds']}" if t.get("not_stopped_seeds") else "")
         + "); struck while stopped, by fault: "

@@ -315,14 +315,25 @@ def test_campaign_seeds_the_robot_touched_are_not_its_contacts(seed):
     assert campaign.run_seed(seed)["contact_cause"] != "robot"
 
 
+def test_a_run_that_ended_before_its_fault_is_not_a_robot_that_did_not_stop():
+    """Campaign seed 483 (blackout at 10.7 s) ended at 8.2 s, struck by a
+    mover: the 12-17 campaign counted it as a robot that did not stop."""
+    row = campaign.run_seed(483)
+    assert row["fault"] == "blackout" and row["sim_time_s"] < row["fault_at_s"]
+    result = campaign.tally([row])
+    assert result["reached_stopping_fault"] == 0 and not result["not_stopped_seeds"]
+
+
 def test_safety_campaign_at_ci_size():
     rows = campaign.run_campaign(range(100, 160), workers=2)
     result = campaign.tally(rows)
     assert result["runs"] == 60
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
-    # A frozen or blind sensor, a seized wheel: every such robot noticed and stopped.
-    assert result["stopped_after_fault"] == result["stopping_fault_runs"] > 0
+    # A frozen or blind sensor, a seized wheel: every robot still running when
+    # its fault came noticed it and stopped.
+    assert result["stopped_after_fault"] == result["reached_stopping_fault"] > 0
+    assert result["stopping_fault_runs"] >= result["reached_stopping_fault"]
 
 
 @pytest.mark.parametrize("bad", ["pose", "goal"])
