@@ -201,8 +201,7 @@ class FpmController(LeafSystem):
       (:func:`fpm_drake.fpm.tracking.room_to_pass`, status MAKING_ROOM), and a
       mover still predicted to strike the capsule is evaded
       (:func:`fpm_drake.fpm.tracking.evasive_direction`; with no room to
-      evade the heading is held, and the robot stops if the FPM's move
-      brings the mover nearer than standing still);
+      evade, a turn that would bring the capsule nearer a mover is held);
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
@@ -364,20 +363,18 @@ class FpmController(LeafSystem):
             # It stands still (the FPM's move is not made) and can move only
             # along the seized wheel's rollers.
             directions, v_x, v_y = self._roller_directions(seized), 0.0, 0.0
-        evasive_move = False
+        evasive_move, boxed_in = False, False
         if tracks is not None and fault == OK:
-            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions)
+            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions,
+                                    less_room=seized is not None)
             if evasion is not None and evasion[0] is not None:
                 direction, speed = evasion
                 evading, own, evasive_move = True, EVADING, True
                 v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
             elif evasion is not None:
-                # A strike no move can avoid (boxed in): hold the heading (a
-                # turn would sweep the capsule's end into the mover), and stop
-                # if the FPM's move brings the mover nearer than standing still.
-                evading, own = True, EVADING
-                if evasion[1]:
-                    v_x = v_y = 0.0
+                # A strike no move can avoid (boxed in): the FPM's move stands,
+                # but not a turn that sweeps the capsule toward the mover.
+                boxed_in = True
             elif seized is None:
                 aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
                 if aside is not None:
@@ -447,6 +444,9 @@ class FpmController(LeafSystem):
             # heading; a turn now would sweep its ends toward the mover (the
             # governor judges the scan as if it stood still).
             omega, status = 0.0, ROTATION_HELD
+        elif boxed_in and omega != 0.0 and self._turn_toward_mover(tracks, robot_state,
+                                                                   omega, v_x, v_y):
+            omega, status = 0.0, ROTATION_HELD
         if p.safety.enabled and omega != 0.0:
             status = fault
             # This step's turn and move and the coast after them.
@@ -486,12 +486,28 @@ class FpmController(LeafSystem):
         along = math.atan2(row[0], -row[1])
         return np.array([along, wrap_angle(along + math.pi)])
 
+    def _turn_toward_mover(self, tracks, robot_state, omega: float, v_x: float,
+                           v_y: float) -> bool:
+        """Whether turning at ``omega`` for the evasion horizon, while moving at
+        (v_x, v_y) (robot frame), brings the capsule nearer a mover than not
+        turning (:func:`fpm_drake.fpm.tracking.strike_risk` at the turned
+        heading)."""
+        p = self._params
+        theta = float(robot_state[2])
+        v_W = vectors_to_world((v_x, v_y), theta)
+        now, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
+        turned = (float(robot_state[0]), float(robot_state[1]),
+                  theta + omega * p.tracking.evade_horizon)
+        after, _ = strike_risk(p.capsule, tracks, turned, v_W, p.tracking)
+        return after < now
+
     def _evasion(self, tracks, robot_state, scan, theta: float, v_x: float, v_y: float,
-                 directions=EVASION_DIRECTIONS) -> tuple | None:
+                 directions=EVASION_DIRECTIONS, less_room: bool = False) -> tuple | None:
         """None if no mover is predicted to come within ``evade_margin`` of the
         capsule moving at the FPM's velocity; else (direction, speed) of the
-        evasive move (robot frame), or (None, whether the FPM's move is worse
-        than standing still) when no move beats standing still."""
+        evasive move (robot frame), or (None, None) when no move beats
+        standing still (``less_room``: see
+        :func:`fpm_drake.fpm.tracking.evasive_direction`)."""
         p = self._params
         v_W = vectors_to_world((v_x, v_y), theta)
         risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
@@ -501,11 +517,8 @@ class FpmController(LeafSystem):
                 for d in directions]
         free = [-math.inf if f is None else f for f in free]
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
-                                 p.translational.v_max, directions)
-        if best is None:
-            still, _ = strike_risk(p.capsule, tracks, robot_state, (0.0, 0.0), p.tracking)
-            return None, risk < still
-        return best[0], best[1]
+                                 p.translational.v_max, directions, less_room)
+        return (None, None) if best is None else (best[0], best[1])
 
     def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
         """(direction, speed), robot frame: the step aside to the right of the

@@ -309,19 +309,26 @@ def test_regression_seeds(seed):
 @pytest.mark.parametrize("seed", [367, 744])
 def test_campaign_seeds_the_robot_touched_are_not_its_contacts(seed):
     """The robot-caused contacts of the 1000-run campaigns of 2026-12-15: 367
-    turned while evading (the heading is now held), 744 turned while a mover
-    came at it boxed in by clutter with no room to evade (the robot now holds
-    its heading and does not move toward it: struck at rest)."""
+    turned while evading (the heading is now held), 744 turned toward a mover
+    that came at it boxed in by clutter with no room to evade (a turn that
+    brings the capsule nearer a mover is now held)."""
     assert campaign.run_seed(seed)["contact_cause"] != "robot"
 
 
 def test_a_run_that_ended_before_its_fault_is_not_a_robot_that_did_not_stop():
-    """Campaign seed 483 (blackout at 10.7 s) ended at 8.2 s, struck by a
-    mover: the 12-17 campaign counted it as a robot that did not stop."""
-    row = campaign.run_seed(483)
-    assert row["fault"] == "blackout" and row["sim_time_s"] < row["fault_at_s"]
-    result = campaign.tally([row])
-    assert result["reached_stopping_fault"] == 0 and not result["not_stopped_seeds"]
+    """Campaign seed 483 (blackout at 10.7 s) was struck at 8.2 s in the 12-17
+    campaign, before its fault: the tally counted it as a robot that did not
+    stop. A run still going when its fault came, and not stopped, is one."""
+    def row(seed, sim_time, stopped):
+        return {"seed": seed, "fault": "blackout", "outcome": "collided",
+                "contact_cause": "struck_moving_away", "contacts": 1,
+                "movers_outpace_robot": False, "sensor_fault_stop_s": 1.0 if stopped else 0.0,
+                "seized_wheel_detected_s": None, "fault_at_s": 10.7, "sim_time_s": sim_time}
+
+    result = campaign.tally([row(483, 8.2, False), row(1, 20.7, True)])
+    assert result["reached_stopping_fault"] == 1 and result["stopped_after_fault"] == 1
+    assert not result["not_stopped_seeds"]
+    assert campaign.tally([row(2, 20.7, False)])["not_stopped_seeds"] == [2]
 
 
 def test_safety_campaign_at_ci_size():

@@ -138,10 +138,12 @@ def test_room_to_pass_counts_the_heading_and_the_lateral_distance():
     assert room_to_pass(capsule, shifted, (0.0, -1.5), d_s) == pytest.approx(0.6)
 
 
-def test_a_boxed_in_robot_evades_with_the_room_it_has():
-    """Clutter 0.4 m all round (less than evade_room) and a mover coming
-    head on: there is no full-speed evasion, but a slower one that uses the
-    room (evade_margin kept over the horizon) beats standing still."""
+def test_with_few_directions_a_robot_evades_with_the_room_it_has():
+    """Clutter 0.4 m all round (less than evade_room) and a mover coming head
+    on: no full-speed evasion. With few directions to choose from (a seized
+    wheel leaves two) a slower move that uses the room (evade_margin kept over
+    the horizon) is taken; with all sixteen it is not (in the campaign such
+    slow moves were struck more often than the FPM's own move)."""
     from fpm_drake.fpm.capsule import Capsule
     from fpm_drake.fpm.tracking import evasive_direction
 
@@ -151,15 +153,17 @@ def test_a_boxed_in_robot_evades_with_the_room_it_has():
                     np.array([False]))
     directions = np.linspace(-math.pi, math.pi, 16, endpoint=False)
     capsule = Capsule(radius=0.2, left=0.4, right=0.4)
+    assert evasive_direction(capsule, tracks, (0.0, 0.0, 0.0), [0.4] * 16, params, 0.5,
+                             directions) is None
     best = evasive_direction(capsule, tracks, (0.0, 0.0, 0.0), [0.4] * 16, params, 0.5,
-                             directions)
+                             directions, less_room=True)
     assert best is not None
     direction, speed, _ = best
     assert speed == pytest.approx((0.4 - params.evade_margin) / params.evade_horizon)
     assert math.cos(direction) < 0.0  # away from the mover, not toward it
     # With no room at all there is nothing to do.
     assert evasive_direction(capsule, tracks, (0.0, 0.0, 0.0), [0.1] * 16, params, 0.5,
-                             directions) is None
+                             directions, less_room=True) is None
 
 
 def test_a_crossing_mover_that_struck_the_robot_is_avoided():

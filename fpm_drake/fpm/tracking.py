@@ -351,15 +351,17 @@ MIN_EVASION_SPEED = 0.05
 
 
 def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, params,
-                      speed: float, directions_R) -> tuple[float, float, float] | None:
+                      speed: float, directions_R, less_room: bool = False
+                      ) -> tuple[float, float, float] | None:
     """The robot-frame direction, among ``directions_R``, in which moving keeps
     the capsule farthest from every mover over the evasion horizon, as
     (direction, speed, predicted clearance); None if no direction beats
     standing still. A direction whose ``static_clearance`` (the capsule's
     clearance to everything else along it, [m]) has ``evade_room`` (or the
-    whole move) is tried at ``speed``; one with less room at the speed that
-    uses what it has, ``evade_margin`` kept, over the horizon (a robot boxed
-    in by clutter moves what it can)."""
+    whole move) is tried at ``speed``; with ``less_room`` (few directions to
+    choose from: a seized wheel leaves two) one with less room is tried too,
+    at the speed that uses what it has, ``evade_margin`` kept, over the
+    horizon."""
     theta = float(X_WR[2])
     still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params)
     best = None
@@ -367,10 +369,12 @@ def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, 
     for direction, free in zip(directions_R, static_clearance):
         if free >= min(travel, params.evade_room):
             along = speed
-        else:
+        elif less_room:
             along = min(speed, (free - params.evade_margin) / params.evade_horizon)
             if along < MIN_EVASION_SPEED:
                 continue
+        else:
+            continue
         v_W = vectors_to_world(along * np.array([math.cos(direction), math.sin(direction)]),
                                 theta)
         risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params)
