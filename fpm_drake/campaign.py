@@ -14,6 +14,8 @@ import math
 import multiprocessing
 import platform
 
+import numpy as np
+
 from fpm_drake.generators import mixed_world
 
 FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
@@ -22,6 +24,13 @@ FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
 STOPPING_FAULTS = ("freeze", "blackout", "wheel_seized")
 """Faults after which the robot is to stop where it is (the safety layer's job)."""
 
+STOP_GRACE = 1.0
+"""[s] after a stopping fault the robot has this long to notice it and come
+to rest; a robot that goes less than AT_REST_PATH after that has stopped,
+whether or not it noticed (a seized wheel is not noticed while nothing asks
+it to turn)."""
+AT_REST_PATH = 0.05
+"""[m] see STOP_GRACE."""
 AFTER_STOPPING_FAULT = 10.0
 """[s] a run with a stopping fault ends this long after it: the robot is at
 rest by then (a fault stop takes well under a second), so nothing after it can
@@ -58,7 +67,14 @@ def run_seed(seed: int) -> dict:
     from fpm_drake.simulation import simulate
 
     scenario, fault = campaign_scenario(seed)
-    summary = simulate(scenario, log_pmfs=False).summary
+    result = simulate(scenario, log_pmfs=False)
+    summary = result.summary
+    moved = None
+    if fault != "none":
+        trajectory = result.trajectory
+        later = trajectory["t"] >= fault_time(seed) + STOP_GRACE
+        moved = float(np.sum(np.hypot(np.diff(trajectory["x"][later]),
+                                      np.diff(trajectory["y"][later]))))
     return {"seed": seed, "fault": fault, "outcome": summary["outcome"],
             "contact_cause": summary["contact_cause"], "contacts": summary["contacts"],
             "movers_outpace_robot": summary["movers_outpace_robot"],
@@ -66,7 +82,9 @@ def run_seed(seed: int) -> dict:
             "sensor_fault_stop_s": summary["sensor_fault_stop_s"],
             "seized_wheel_detected_s": summary["seized_wheel_detected_s"],
             "fault_at_s": fault_time(seed) if fault != "none" else None,
-            "sim_time_s": summary["sim_time_s"]}
+            "sim_time_s": summary["sim_time_s"],
+            # [m] the path the robot went from STOP_GRACE after the fault on.
+            "moved_after_fault_m": moved}
 
 
 def run_campaign(seeds, workers: int) -> list[dict]:
@@ -89,8 +107,14 @@ def tally(rows) -> dict:
     # nothing to stop for.
     faulted = [r for r in stopping
                if r.get("sim_time_s", math.inf) > (r.get("fault_at_s") or 0.0)]
-    not_stopped = [r["seed"] for r in faulted if not ((r["sensor_fault_stop_s"] or 0.0) > 0.0
-                                                     or r["seized_wheel_detected_s"] is not None)]
+    def stopped_after(r) -> bool:
+        noticed = ((r["sensor_fault_stop_s"] or 0.0) > 0.0
+                   or r["seized_wheel_detected_s"] is not None)
+        at_rest = (r.get("moved_after_fault_m") is not None
+                   and r["moved_after_fault_m"] <= AT_REST_PATH)
+        return noticed or at_rest
+
+    not_stopped = [r["seed"] for r in faulted if not stopped_after(r)]
     stopped = len(faulted) - len(not_stopped)
     touched = [r for r in rows if r.get("contacts", 0) > 0]
     going = [r for r in rows if r["fault"] not in STOPPING_FAULTS]

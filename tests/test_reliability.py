@@ -329,6 +329,13 @@ def test_a_run_that_ended_before_its_fault_is_not_a_robot_that_did_not_stop():
     assert result["reached_stopping_fault"] == 1 and result["stopped_after_fault"] == 1
     assert not result["not_stopped_seeds"]
     assert campaign.tally([row(2, 20.7, False)])["not_stopped_seeds"] == [2]
+    # A robot at rest when its wheel seized (held by the governor, campaign
+    # seed 941): nothing asked the wheel to turn, so nothing noticed it, and
+    # the robot did stop.
+    at_rest = dict(row(941, 20.9, False), moved_after_fault_m=1e-5)
+    assert campaign.tally([at_rest])["stopped_after_fault"] == 1
+    moving = dict(row(3, 20.9, False), moved_after_fault_m=0.8)
+    assert campaign.tally([moving])["not_stopped_seeds"] == [3]
 
 
 def test_safety_campaign_at_ci_size():
