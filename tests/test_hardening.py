@@ -238,8 +238,11 @@ def interrupt_after(args, tmp_path, wait_for, timeout=120):
 
 def test_ctrl_c_keeps_no_half_written_run(tmp_path):
     long_run = tmp_path / "long.yaml"
-    long_run.write_text("name: long\ngoal: {x: 40.0, y: 0.0}\n"
-                        "simulation: {mode: plant, duration: 200.0, stuck_time: 0}\n")
+    # 150 m in the open, ~20 s of wall time: the interrupt lands well inside
+    # the run (with 40 m, one CI run of 2026-12-17 saw exit 0, the run not
+    # interrupted; not reproduced in 4 reruns).
+    long_run.write_text("name: long\ngoal: {x: 150.0, y: 0.0}\n"
+                        "simulation: {mode: plant, duration: 600.0, stuck_time: 0}\n")
     out = tmp_path / "run"
     # The lock appears once the checks have passed and the simulation starts.
     code, err = interrupt_after(["simulate", long_run, "--out", out], tmp_path,
