@@ -224,9 +224,14 @@ def test_batch_resumes_only_matching_intact_runs(tmp_path):
 
 def interrupt_after(args, tmp_path, wait_for, timeout=120):
     """Starts the CLI, waits until ``wait_for()`` holds, sends SIGINT."""
+    # Ctrl-C's default in the child: a test suite started in the background by
+    # a non-interactive shell inherits SIGINT ignored, and a Python started
+    # with SIGINT ignored never raises KeyboardInterrupt (the run then ends
+    # normally, exit 0: seen when .ci/run was started with `nohup ... &`).
     process = subprocess.Popen([sys.executable, "-m", "fpm_drake.cli", *map(str, args)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               cwd=tmp_path)
+                               cwd=tmp_path,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + timeout
     while not wait_for() and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.05)
@@ -238,16 +243,13 @@ def interrupt_after(args, tmp_path, wait_for, timeout=120):
 
 def test_ctrl_c_keeps_no_half_written_run(tmp_path):
     long_run = tmp_path / "long.yaml"
-    # 150 m in the open, ~20 s of wall time: the interrupt lands well inside
-    # the run (with 40 m, one CI run of 2026-12-17 saw exit 0, the run not
-    # interrupted; not reproduced in 4 reruns).
-    long_run.write_text("name: long\ngoal: {x: 150.0, y: 0.0}\n"
-                        "simulation: {mode: plant, duration: 600.0, stuck_time: 0}\n")
+    long_run.write_text("name: long\ngoal: {x: 40.0, y: 0.0}\n"
+                        "simulation: {mode: plant, duration: 200.0, stuck_time: 0}\n")
     out = tmp_path / "run"
     # The lock appears once the checks have passed and the simulation starts.
     code, err = interrupt_after(["simulate", long_run, "--out", out], tmp_path,
                                 lambda: (tmp_path / ".run.lock").exists())
-    assert code == 130 and "interrupted" in err and "Traceback" not in err
+    assert code == 130 and "interrupted" in err and "Traceback" not in err, err[-2000:]
     assert not out.exists() and not list(tmp_path.glob(".run.partial-*"))
     # A batch: every run folder left behind is a complete run.
     suite = tmp_path / "suite.yaml"
