@@ -308,7 +308,7 @@ class FpmController(LeafSystem):
             values.update(self._hold(context))
         values.update(self._wheel_step(context, values["translational_command"],
                                        values["rotational_command"], measured,
-                                       values.pop("evasive_move", False)))
+                                       values.pop("roller_move", False)))
         for name, value in values.items():
             if name in self._state:
                 discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
@@ -363,7 +363,7 @@ class FpmController(LeafSystem):
             # It stands still (the FPM's move is not made) and can move only
             # along the seized wheel's rollers.
             directions, v_x, v_y = self._roller_directions(seized), 0.0, 0.0
-        evasive_move, boxed_in = False, False
+        evasive_move, boxed_in, risk = False, False, math.inf
         if tracks is not None and fault == OK:
             evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions,
                                     less_room=seized is not None)
@@ -374,7 +374,7 @@ class FpmController(LeafSystem):
             elif evasion is not None:
                 # A strike no move can avoid (boxed in): the FPM's move stands,
                 # but not a turn that sweeps the capsule toward the mover.
-                boxed_in = True
+                boxed_in, risk = True, evasion[1]
             elif seized is None:
                 aside = self._room_step(tracks, robot_state, scan, p_RG_rotation)
                 if aside is not None:
@@ -410,7 +410,7 @@ class FpmController(LeafSystem):
             "translational_safety": make_vector(SafetyStatus, status=float(status),
                                                 scale=scale)[:],
             # A seized-wheel robot's roller move (the wheel step lets only that through).
-            "evasive_move": evasive_move and seized is not None and scale > 0.0,
+            "roller_move": evasive_move and seized is not None and scale > 0.0,
         }
 
         # Passage alignment (ours), from the same translational decision.
@@ -445,7 +445,7 @@ class FpmController(LeafSystem):
             # governor judges the scan as if it stood still).
             omega, status = 0.0, ROTATION_HELD
         elif boxed_in and omega != 0.0 and self._turn_toward_mover(tracks, robot_state,
-                                                                   omega, v_x, v_y):
+                                                                   omega, v_x, v_y, risk):
             omega, status = 0.0, ROTATION_HELD
         if p.safety.enabled and omega != 0.0:
             status = fault
@@ -482,20 +482,23 @@ class FpmController(LeafSystem):
         """The two robot-frame directions of translation that leave ``wheel``
         still (eq. 23's row of that wheel is zero along them): along its
         rollers."""
-        row = wheel_jacobian(self._wheels.gradient_angle, self._wheels.half_diagonal)[wheel]
+        row = self._wheel_row(wheel)
         along = math.atan2(row[0], -row[1])
         return np.array([along, wrap_angle(along + math.pi)])
 
+    def _wheel_row(self, wheel: int) -> np.ndarray:
+        """Eq. (23)'s row of ``wheel`` (0–3): its speed per unit of twist."""
+        return wheel_jacobian(self._wheels.gradient_angle, self._wheels.half_diagonal)[wheel]
+
     def _turn_toward_mover(self, tracks, robot_state, omega: float, v_x: float,
-                           v_y: float) -> bool:
+                           v_y: float, now: float) -> bool:
         """Whether turning at ``omega`` for the evasion horizon, while moving at
-        (v_x, v_y) (robot frame), brings the capsule nearer a mover than not
-        turning (:func:`fpm_drake.fpm.tracking.strike_risk` at the turned
-        heading)."""
+        (v_x, v_y) (robot frame), brings the capsule nearer a mover than
+        ``now``, the least predicted clearance without turning
+        (:func:`fpm_drake.fpm.tracking.strike_risk` at the turned heading)."""
         p = self._params
         theta = float(robot_state[2])
         v_W = vectors_to_world((v_x, v_y), theta)
-        now, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
         turned = (float(robot_state[0]), float(robot_state[1]),
                   theta + omega * p.tracking.evade_horizon)
         after, _ = strike_risk(p.capsule, tracks, turned, v_W, p.tracking)
@@ -505,9 +508,9 @@ class FpmController(LeafSystem):
                  directions=EVASION_DIRECTIONS, less_room: bool = False) -> tuple | None:
         """None if no mover is predicted to come within ``evade_margin`` of the
         capsule moving at the FPM's velocity; else (direction, speed) of the
-        evasive move (robot frame), or (None, None) when no move beats
-        standing still (``less_room``: see
-        :func:`fpm_drake.fpm.tracking.evasive_direction`)."""
+        evasive move (robot frame), or (None, the least predicted clearance at
+        the FPM's velocity) when no move beats standing still (``less_room``:
+        see :func:`fpm_drake.fpm.tracking.evasive_direction`)."""
         p = self._params
         v_W = vectors_to_world((v_x, v_y), theta)
         risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
@@ -518,7 +521,7 @@ class FpmController(LeafSystem):
         free = [-math.inf if f is None else f for f in free]
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
                                  p.translational.v_max, directions, less_room)
-        return (None, None) if best is None else (best[0], best[1])
+        return (None, risk) if best is None else (best[0], best[1])
 
     def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
         """(direction, speed), robot frame: the step aside to the right of the
@@ -540,11 +543,12 @@ class FpmController(LeafSystem):
         return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
     def _wheel_step(self, context, translational_command, rotational_command,
-                    measured, evading: bool = False) -> dict:
+                    measured, roller_move: bool = False) -> dict:
         """Eq. (23) with saturation, and the seized-wheel check. A robot
-        stopped by a seized wheel makes only an evasive move (``evading``: the
-        translational command is one, chosen along the seized wheel's
-        rollers), no rotation, and only one that leaves that wheel still."""
+        stopped by a seized wheel (at an earlier step) makes only an evasive
+        move (``roller_move``: the translational command is one, chosen along
+        the seized wheel's rollers), no rotation, and only one that leaves that
+        wheel still."""
         status = ActuatorStatus(self._held(context, "actuator_status"))
         failed, response = int(status.failed_wheel), int(status.response)
         suspects = self._held(context, "suspect_counts")
@@ -579,12 +583,10 @@ class FpmController(LeafSystem):
                               RotationalCommand(rotational_command).omega])
         else:
             twist = np.zeros(len(TWIST))
-            if evading and status.response == STOPPED:  # stopped before this step
-                roller_move = np.array([translational.v_x, translational.v_y, 0.0])
-                row = wheel_jacobian(self._wheels.gradient_angle,
-                                     self._wheels.half_diagonal)[failed - 1]
-                if abs(float(row @ roller_move)) <= 1e-9:  # leaves the seized wheel still
-                    twist = roller_move
+            if roller_move:  # set only for a robot stopped at an earlier step
+                move = np.array([translational.v_x, translational.v_y, 0.0])
+                if abs(float(self._wheel_row(failed - 1) @ move)) <= 1e-9:  # wheel kept still
+                    twist = move
         active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
         w = self._wheels
         twist, speeds, scale = saturate_twist(twist, w.gradient_angle, w.half_diagonal,

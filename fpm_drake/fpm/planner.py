@@ -62,25 +62,26 @@ class GridSpec:
 
     def cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rows, columns, inside) of points (…, 2); outside points are clamped."""
-        points = np.asarray(points_W, dtype=float)
-        j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
+        i, j, inside = self._unclamped_cells(points_W)
         return (np.minimum(np.maximum(i, 0), self.shape[0] - 1),
                 np.minimum(np.maximum(j, 0), self.shape[1] - 1), inside)
 
     def sample(self, values: np.ndarray, points_W, outside: float = math.inf) -> np.ndarray:
         """``values`` (a grid-shaped array) at the cells holding ``points_W``
         (…, 2); ``outside`` for points outside the grid."""
+        i, j, inside = self._unclamped_cells(points_W)
+        if inside.all():
+            return values[i, j]
+        rows, columns, _ = self.cells(points_W)
+        return np.where(inside, values[rows, columns], outside)
+
+    def _unclamped_cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, columns, inside) of points (…, 2), rows and columns not clamped."""
         points = np.asarray(points_W, dtype=float)
         j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
         i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        rows, columns = self.shape
-        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < columns)
-        if inside.all():
-            return values[i, j]
-        return np.where(inside, values[np.minimum(np.maximum(i, 0), rows - 1),
-                                       np.minimum(np.maximum(j, 0), columns - 1)], outside)
+        inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
+        return i, j, inside
 
     def point(self, row: int, column: int) -> np.ndarray:
         """The world position of a cell's centre."""
