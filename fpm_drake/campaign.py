@@ -22,7 +22,8 @@ FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
 """Each run draws one of these from its seed (so two thirds of the runs have a fault)."""
 
 STOPPING_FAULTS = ("freeze", "blackout", "wheel_seized")
-"""Faults after which the robot is to stop where it is (the safety layer's job)."""
+"""Faults after which the robot is to stop where it is (the safety layer's job),
+moving only to evade a mover."""
 
 STOP_GRACE = 1.0
 """[s] after a stopping fault the robot has this long to notice it and come
@@ -124,9 +125,9 @@ def tally(rows) -> dict:
             "moving_runs": len(going),
             "moving_runs_reached": sum(1 for r in going if r["outcome"] == "reached_goal"),
             "moving_runs_with_contact": sum(1 for r in going if r.get("contacts", 0) > 0),
-            # A robot stopped by its fault: blind or frozen, it cannot see
-            # what comes; seized, it can only evade along the seized wheel's
-            # rollers. What strikes it then, by fault kind.
+            # A robot stopped by its fault: blind or frozen, it evades only
+            # the movers it tracked before; seized, it can only evade along
+            # the seized wheel's rollers. What strikes it then, by fault kind.
             "stopped_runs_with_contact": dict(collections.Counter(
                 r["fault"] for r in stopping if r.get("contacts", 0) > 0)),
             "runs_with_contact": len(touched),
@@ -177,13 +178,14 @@ def markdown(result: dict, runs: int, wall: float) -> str:
         f"{t['moving_runs_with_contact']} were touched "
         f"({_share(t['moving_runs_with_contact'], t['moving_runs'])}). Runs with a stopping "
         f"fault: {t['stopping_fault_runs']} ({t['reached_stopping_fault']} still running when "
-        "the fault came), every robot stopped: "
+        "the fault came), every robot stopped (moving only to evade): "
         f"{'yes' if t['stopped_after_fault'] == t['reached_stopping_fault'] else 'NO'} "
         f"({t['stopped_after_fault']}"
         + (f"; not stopped: seeds {t['not_stopped_seeds']}" if t.get("not_stopped_seeds") else "")
         + "); struck while stopped, by fault: "
         + (", ".join(f"{k}: {v}" for k, v in sorted(t["stopped_runs_with_contact"].items()))
            or "none") + " (a robot stopped by a seized wheel still evades along that wheel's "
-        "rollers; a blind or frozen one cannot see what comes; each such run ends 10 s after "
+        "rollers; a blind or frozen one evades the movers it tracked before, on its last scan; "
+        "each such run ends 10 s after "
         "its fault).", ""]
     return "\n".join(lines)

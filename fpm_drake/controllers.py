@@ -23,10 +23,11 @@ from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist, wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
-from fpm_drake.fpm.planar_scene import DetectedObstacles, vectors_to_world
+from fpm_drake.fpm.planar_scene import DetectedObstacles, ranges_seen_from, vectors_to_world
 from fpm_drake.fpm.rotational import rotational_decision
 from fpm_drake.fpm.safety import (
     EVADING,
+    EVADING_BLIND,
     MAKING_ROOM,
     OK,
     ROTATION_HELD,
@@ -40,6 +41,7 @@ from fpm_drake.fpm.safety import (
 )
 from fpm_drake.fpm.tracking import (
     Tracks,
+    coast,
     evasive_direction,
     met_agent,
     passing_offset,
@@ -202,6 +204,13 @@ class FpmController(LeafSystem):
       mover still predicted to strike the capsule is evaded
       (:func:`fpm_drake.fpm.tracking.evasive_direction`; with no room to
       evade, a turn that would bring the capsule nearer a mover is held);
+      stopped by a frozen or blind sensor, the robot still evades what it
+      tracked before (each mover coasting at its last velocity, its radius
+      grown by ``blind_growth`` per second unseen,
+      :func:`fpm_drake.fpm.tracking.coast`), judging room and the governor by
+      the last good scan carried to where it is now
+      (:func:`fpm_drake.fpm.planar_scene.ranges_seen_from`; status
+      EVADING_BLIND), and makes no other move;
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
@@ -276,6 +285,9 @@ class FpmController(LeafSystem):
         # measurement.
         for name in ("suspect_counts", "last_command", "command_before_last", "last_measured"):
             self._state[name] = self.DeclareDiscreteState(len(WHEEL_SPEEDS))
+        # The last scan seen without a sensor fault: the pose it was taken
+        # from (x, y, θ) and its ranges (NaN until the first).
+        self._state["last_sight"] = self.DeclareDiscreteState(np.full(3 + n, np.nan))
         self._timing = declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
@@ -363,10 +375,12 @@ class FpmController(LeafSystem):
             # It stands still (the FPM's move is not made) and can move only
             # along the seized wheel's rollers.
             directions, v_x, v_y = self._roller_directions(seized), 0.0, 0.0
-        evasive_move, boxed_in, risk = False, False, math.inf
+        evasive_move, boxed_in, risk, blind_view = False, False, math.inf, None
+        if fault == OK:
+            values_sight = np.concatenate([scan.X_WR[:3], scan.ranges])
         if tracks is not None and fault == OK:
-            evasion = self._evasion(tracks, robot_state, scan, theta, v_x, v_y, directions,
-                                    less_room=seized is not None)
+            evasion = self._evasion(tracks, robot_state, scan.ranges, theta, v_x, v_y,
+                                    directions, less_room=seized is not None)
             if evasion is not None and evasion[0] is not None:
                 direction, speed = evasion
                 evading, own, evasive_move = True, EVADING, True
@@ -381,6 +395,20 @@ class FpmController(LeafSystem):
                     direction, speed = aside
                     v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
                         MAKING_ROOM
+        elif tracks is not None and fault != OK:
+            # It cannot see (frozen or blind) and stands, but still evades
+            # what it tracked: each mover predicted on at its last velocity,
+            # the last good scan carried to where the robot is now.
+            blind_view = self._blind_view(context, robot_state)
+            v_x = v_y = 0.0
+            if blind_view is not None:
+                evasion = self._evasion(coast(tracks, now, p.tracking.blind_growth),
+                                        robot_state, blind_view, theta, 0.0, 0.0, directions,
+                                        less_room=seized is not None)
+                if evasion is not None and evasion[0] is not None:
+                    direction, speed = evasion
+                    evading, own, evasive_move = True, EVADING_BLIND, True
+                    v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
         scale, status = 1.0, own
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
@@ -400,6 +428,13 @@ class FpmController(LeafSystem):
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
                                                       translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
+            elif evasive_move:
+                # The governor judges the blind evasion by the carried scan.
+                scale, governed = translation_scale(p.capsule, blind_view, direction, p.safety)
+                if scale > 0.0 and not motion_allowed(p.capsule, blind_view, p.safety,
+                                                      translation_R=step_R(scale)):
+                    scale = 0.0
+                status = fault if scale == 0.0 else governed if governed != OK else own
             else:
                 scale, status = 0.0, fault
         values = {
@@ -412,6 +447,8 @@ class FpmController(LeafSystem):
             # A seized-wheel robot's roller move (the wheel step lets only that through).
             "roller_move": evasive_move and seized is not None and scale > 0.0,
         }
+        if fault == OK:
+            values["last_sight"] = values_sight
 
         # Passage alignment (ours), from the same translational decision.
         held_a = AlignmentStatus(self._held(context, "alignment"))
@@ -504,7 +541,16 @@ class FpmController(LeafSystem):
         after, _ = strike_risk(p.capsule, tracks, turned, v_W, p.tracking)
         return after < now
 
-    def _evasion(self, tracks, robot_state, scan, theta: float, v_x: float, v_y: float,
+    def _blind_view(self, context, robot_state) -> np.ndarray | None:
+        """The last scan seen without a sensor fault as it would read from
+        ``robot_state``'s pose (:func:`fpm_drake.fpm.planar_scene.ranges_seen_from`);
+        None before the first."""
+        sight = context.get_discrete_state(self._state["last_sight"]).get_value()
+        if not math.isfinite(sight[0]):
+            return None
+        return ranges_seen_from(sight[3:], sight[:3], robot_state[:3])
+
+    def _evasion(self, tracks, robot_state, ranges, theta: float, v_x: float, v_y: float,
                  directions=EVASION_DIRECTIONS, less_room: bool = False) -> tuple | None:
         """None if no mover is predicted to come within ``evade_margin`` of the
         capsule moving at the FPM's velocity; else (direction, speed) of the
@@ -516,7 +562,7 @@ class FpmController(LeafSystem):
         risk, _ = strike_risk(p.capsule, tracks, robot_state, v_W, p.tracking)
         if risk >= p.tracking.evade_margin:
             return None
-        free = [sector_clearance(p.capsule, scan.ranges, d, p.safety.sector_half_width)
+        free = [sector_clearance(p.capsule, ranges, d, p.safety.sector_half_width)
                 for d in directions]
         free = [-math.inf if f is None else f for f in free]
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,

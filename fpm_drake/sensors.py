@@ -398,15 +398,20 @@ class ObstacleTracker(LeafSystem):
     among the scan's other hits (another robot) — are associated with the
     tracks, whose positions and velocities an alpha-beta filter estimates
     (:func:`fpm_drake.fpm.tracking.update_tracks`); a track coasts through a
-    short occlusion and is forgotten after ``forget_after``. ``tracks`` is a
+    short occlusion and is forgotten after ``forget_after``. A frame that is
+    not new (a frozen sensor) or that sees too little (fewer valid beams than
+    ``min_valid_fraction``: a blackout) changes nothing: the robot, blind, has
+    no news of what it tracked, not news that it went. ``tracks`` is a
     :class:`fpm_drake.fpm.tracking.Tracks` (world frame), held. Nothing here
     reads a velocity from the simulator.
     """
 
-    def __init__(self, params, num_beams: int, max_range: float, period: float):
+    def __init__(self, params, num_beams: int, max_range: float, period: float,
+                 min_valid_fraction: float = 0.0):
         super().__init__()
         self._params = params
         self._max_range = max_range
+        self._min_valid_fraction = min_valid_fraction
         self._directions = direction_grid(num_beams)
         self.obstacles_input = declare_obstacles_input(self)
         self.scan_input = declare_scan_input(self, num_beams)
@@ -418,8 +423,8 @@ class ObstacleTracker(LeafSystem):
     def _update(self, context, state):
         scan = self.scan_input.Eval(context)
         tracks = context.get_abstract_state(self._tracks).get_value()
-        if scan.stamp <= (tracks.last_seen.max() if len(tracks) else -math.inf):
-            return EventStatus.DidNothing()  # no new frame (a frozen sensor)
+        if scan.stamp <= tracks.stamp or scan.valid_fraction < self._min_valid_fraction:
+            return EventStatus.DidNothing()  # no new frame (frozen), or blind
         centres, radii, agent = detections_in_world(
             self.obstacles_input.Eval(context), scan, self._directions, self._max_range,
             self._params)

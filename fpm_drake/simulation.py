@@ -299,7 +299,7 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
 
         tracker = builder.AddNamedSystem(f"{prefix}obstacle_tracker", ObstacleTracker(
             params.tracking, params.num_directions, params.translational.sensing_range,
-            params.control_period))
+            params.control_period, params.safety.min_valid_fraction))
         builder.Connect(obstacles, tracker.obstacles_input)
         builder.Connect(scan, tracker.scan_input)
         builder.Connect(tracker.tracks_output, controller.tracks_input)

@@ -12,6 +12,7 @@ from fpm_drake.fpm.planar_scene import (
     _ray_circles,
     detect_obstacles,
     range_scan,
+    ranges_seen_from,
     ray_box_distances,
     ray_circle_distances,
     world_to_robot,
@@ -111,3 +112,24 @@ def test_detection_reports_circles_and_box_points_in_the_robot_frame():
     points = detected.p_RQ[1:]
     assert len(points) > 10 and np.all(detected.radii[1:] == 0)
     np.testing.assert_allclose(points[:, 0], -1.9, atol=1e-9)  # the wall is behind
+
+
+def test_a_scan_carried_to_a_nearby_pose_reads_as_a_fresh_one_there():
+    scene = PlanarScene(circles=[[2.0, 0.5, 0.3], [-1.0, 1.5, 0.4]],
+                        boxes=[[0.0, -1.2, 0.0, 3.0, 0.05], [3.0, 0.0, 0.0, 0.05, 3.0]])
+    X_WS = np.array([0.0, 0.0, 0.3])
+    scan = range_scan(scene, X_WS, GRID, 5.0)
+    # From where it was taken: the same scan.
+    np.testing.assert_allclose(ranges_seen_from(scan.ranges, X_WS, X_WS), scan.ranges,
+                               atol=1e-9)
+    # Moved 0.3 m and turned: where an end falls in a beam it is a surface
+    # there (or the range cap), within a beam's rounding of the fresh scan.
+    X_WR = np.array([0.25, -0.15, -0.4])
+    carried = ranges_seen_from(scan.ranges, X_WS, X_WR)
+    fresh = range_scan(scene, X_WR, GRID, 5.0).ranges
+    known = np.isfinite(carried)
+    assert known.mean() > 0.85
+    near = known & (fresh < 4.0)
+    assert np.mean(np.abs(carried[near] - fresh[near]) < 0.05) > 0.9
+    # Invalid beams have no end; a scan of nothing valid knows nothing.
+    assert np.isnan(ranges_seen_from(np.full(360, np.nan), X_WS, X_WR)).all()

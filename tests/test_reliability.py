@@ -242,6 +242,30 @@ def test_a_robot_stopped_by_a_seized_wheel_still_evades_along_its_rollers():
     assert np.hypot(np.diff(tr["x"][after]), np.diff(tr["y"][after])).sum() > 0.3
 
 
+@pytest.mark.parametrize("seed", [843, 806])
+def test_a_robot_that_cannot_see_still_evades_what_it_tracked(seed):
+    """Campaign seeds 843 (blackout at 4.7 s) and 806 (sensor frozen at 4.4 s):
+    the robot stopped blind and a mover it had tracked struck it where it
+    stood (at 10.9 and 8.85 s; 61 of the 64 blind or frozen robots struck in
+    the 12-17 campaign are not now). It now evades on its last tracks and
+    its last good scan carried to where it is, and makes no other move: no
+    rotation, and it stays stopped while nothing comes."""
+    from fpm_drake.fpm.safety import EVADING_BLIND, STOPPED_BLACKOUT, STOPPED_STALE
+
+    scenario, fault = campaign.campaign_scenario(seed)
+    assert fault == {843: "blackout", 806: "freeze"}[seed]
+    result = simulate(scenario, log_pmfs=False)
+    summary, tr = result.summary, result.trajectory
+    assert summary["contacts"] == 0
+    after = tr["t"] > campaign.fault_time(seed) + 0.3
+    status = tr["translational_safety_status"][after]
+    assert np.isin(status, (EVADING_BLIND, STOPPED_BLACKOUT, STOPPED_STALE)).all()
+    assert (status == EVADING_BLIND).any() and (status != EVADING_BLIND).any()
+    assert np.all(tr["cmd_omega"][after] == 0.0)
+    moving = np.hypot(tr["cmd_v_x"][after], tr["cmd_v_y"][after]) > 0.0
+    np.testing.assert_array_equal(moving, status == EVADING_BLIND)
+
+
 def test_slow_motors_still_reach_the_goal():
     scenario = with_drive(load_named_scenario("paper_gap_method_2"), motor_time_constant=0.2)
     result = simulate(scenario, mode="kinematic", log_pmfs=False)

@@ -13,6 +13,7 @@ from fpm_drake.fpm.parameters import TrackingParams
 from fpm_drake.fpm.planar_scene import PlanarScene, range_scan
 from fpm_drake.fpm.tracking import (
     Tracks,
+    coast,
     passing_offset,
     predicted_obstacles,
     scan_blobs,
@@ -53,11 +54,31 @@ def test_a_track_is_kept_through_a_short_occlusion():
     tracks = _track(positions, times)
     assert len(tracks) == 1 and tracks.ids[0] == 0  # the same track, not a new one
     assert np.hypot(*(tracks.velocity[0] - velocity)) <= 0.05
+    # While unseen it is predicted on at its velocity from step to step (each
+    # step used to add the whole time since it was last seen to the last
+    # prediction: 0.045 m too far after these three steps, and growing with
+    # the square of the steps).
+    last_hidden = int(np.flatnonzero(occluded)[-1])
+    hidden = _track(positions[:last_hidden + 1], times[:last_hidden + 1], noise=0.0)
+    assert np.hypot(*(hidden.position[0] - velocity * times[last_hidden])) <= 0.02
+    assert hidden.stamp == times[last_hidden] and hidden.last_seen[0] == pytest.approx(1.0)
     # Unseen for longer than forget_after, it is forgotten.
     params = TrackingParams()
     later = update_tracks(tracks, np.zeros((0, 2)), np.zeros(0),
                           times[-1] + params.forget_after + PERIOD, params)
     assert len(later) == 0
+
+
+def test_coasting_tracks_move_on_at_their_velocity_and_grow_less_sure():
+    tracks = Tracks(np.array([0, 1]), np.array([[1.0, 2.0], [0.0, 0.0]]),
+                    np.array([[0.3, -0.1], [0.0, 0.0]]), np.array([0.25, 0.4]),
+                    np.array([4.0, 3.5]), np.array([9, 9]), 2)
+    assert tracks.stamp == 4.0  # positions for when it was last updated
+    later = coast(tracks, 6.0, spread=0.05)
+    np.testing.assert_allclose(later.position, [[1.6, 1.8], [0.0, 0.0]])
+    np.testing.assert_allclose(later.radius, [0.35, 0.5])
+    assert later.stamp == 6.0 and list(later.ids) == [0, 1]
+    np.testing.assert_array_equal(later.last_seen, tracks.last_seen)  # not seen since
 
 
 def test_a_standing_obstacle_is_not_moving():

@@ -300,6 +300,11 @@ class TrackingParams:
     # [m] an evasive move needs this much clearance to everything else along
     # its direction. > 0.
     evade_room: float = 0.6
+    # [m/s] a robot whose sensor fails (frozen or blind) still evades the
+    # movers it tracked: each is predicted on at its last velocity, its
+    # radius grown by this much per second unseen (the velocity estimate's
+    # error). >= 0.
+    blind_growth: float = 0.05
 
     def __post_init__(self):
         self.validate()
@@ -319,6 +324,7 @@ class TrackingParams:
         require_range(f"{prefix}.room_margin", self.room_margin, low=0.0)
         require_range(f"{prefix}.head_on_angle", self.head_on_angle, low=0.0, high=math.pi / 2)
         require_range(f"{prefix}.evade_margin", self.evade_margin, low=0.0)
+        require_range(f"{prefix}.blind_growth", self.blind_growth, low=0.0)
 
 
 GUIDANCE_MODES = ("none", "known", "sensed")

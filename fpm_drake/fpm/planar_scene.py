@@ -240,6 +240,28 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
     return RangeScan(ranges, hit_box, np.array([x, y, theta]), hit_movable=hit_movable)
 
 
+def ranges_seen_from(ranges, X_WS, X_WR) -> np.ndarray:
+    """A range profile taken from pose ``X_WS`` over :func:`direction_grid`,
+    as it would read from pose ``X_WR``: each valid beam's end (a return, or
+    the range cap: nothing nearer) carried into the frame at ``X_WR`` and
+    kept, nearest first, in the grid beam nearest its bearing; beams that no
+    end falls in are unknown (NaN). What a robot that cannot see now knows of
+    what stands around it, from where it last saw (a nearby ``X_WR``: the
+    ends are the surfaces' samples, so an end's distance is exact and only
+    its bearing is rounded to the grid)."""
+    ranges = np.asarray(ranges, dtype=float)
+    n = len(ranges)
+    valid = valid_beams(ranges) & np.isfinite(ranges)
+    cos, sin = grid_cos_sin(n)
+    ends_S = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
+    p_R = world_to_robot(robot_to_world(ends_S, X_WS), X_WR)
+    k = np.rint((np.arctan2(p_R[:, 1], p_R[:, 0]) + math.pi) * n / (2.0 * math.pi)
+                ).astype(int) % n
+    seen = np.full(n, np.nan)
+    np.fmin.at(seen, k, np.hypot(p_R[:, 0], p_R[:, 1]))
+    return seen
+
+
 def _is_grid(directions) -> bool:
     """True for the (cached) array of ``direction_grid(N)``: its cos/sin are cached too."""
     n = directions.shape[0]

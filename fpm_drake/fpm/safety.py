@@ -6,6 +6,9 @@ Safe behaviour, by case (documented in README "Reliability"):
 - **stale scan** (older than ``stale_timeout``, e.g. a frozen driver): stop —
   no translation, no rotation — until fresh data arrives;
 - **blackout** (fewer valid beams than ``min_valid_fraction``): stop;
+- stopped by either, the robot still evades a mover it tracked before (its
+  last velocity, the last good scan carried to where the robot is now:
+  status EVADING_BLIND, :class:`fpm_drake.controllers.FpmController`);
 - **invalid beams** (NaN, −inf, negative: no valid return; +inf means
   "nothing within range" and is valid) are never free space: in the
   rotational PMF they count as an obstacle at the robot
@@ -29,12 +32,13 @@ from fpm_drake.fpm.directions import grid_cos_sin, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
- STOPPED_INVALID_INPUT, EVADING, MAKING_ROOM) = range(9)
+ STOPPED_INVALID_INPUT, EVADING, MAKING_ROOM, EVADING_BLIND) = range(10)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
                 STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
                 ROTATION_HELD: "rotation held",
                 STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal",
-                EVADING: "evading a mover", MAKING_ROOM: "making room for a robot met"}
+                EVADING: "evading a mover", MAKING_ROOM: "making room for a robot met",
+                EVADING_BLIND: "evading a mover tracked before the sensor failed"}
 """The status codes in the controllers' ``safety`` outputs (and the CSV's
 ``translational_safety_status`` / ``rotational_safety_status`` columns)."""
 

@@ -47,6 +47,9 @@ class Tracks(SharedArrays):
         next_id: the number of the next new track.
         agent: (n,) True for a track seen as a movable scan object (another
             robot), which may move at any time even when it stands.
+        stamp: the time the positions are for [s] (the last update; default
+            the latest ``last_seen``). A track not seen then was predicted to
+            it.
     """
 
     ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
@@ -57,10 +60,13 @@ class Tracks(SharedArrays):
     hits: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     next_id: int = 0
     agent: np.ndarray | None = None
+    stamp: float | None = None
 
     def __post_init__(self):
         if self.agent is None:
             self.agent = np.zeros(len(self.ids), dtype=bool)
+        if self.stamp is None:
+            self.stamp = float(self.last_seen.max()) if len(self.ids) else -math.inf
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -69,7 +75,7 @@ class Tracks(SharedArrays):
         keep = np.asarray(keep)
         return Tracks(self.ids[keep], self.position[keep], self.velocity[keep],
                       self.radius[keep], self.last_seen[keep], self.hits[keep], self.next_id,
-                      self.agent[keep])
+                      self.agent[keep], self.stamp)
 
     def moving(self, params) -> np.ndarray:
         """Confirmed tracks faster than the moving threshold (bool mask)."""
@@ -139,6 +145,20 @@ def scan_blobs(ranges, hit_movable, directions_R, X_WR, gap: float, max_size: fl
     return np.array(centres).reshape(-1, 2), np.array(radii)
 
 
+def coast(tracks: Tracks, t: float, spread: float = 0.0) -> Tracks:
+    """The tracks predicted to time ``t``: each moved at its velocity from
+    ``tracks.stamp``, its radius grown by ``spread`` [m/s] times that time (how
+    far its velocity estimate may be off: a robot that cannot see, e.g. with a
+    frozen sensor, predicts what it tracked before, less surely the longer it
+    has not seen)."""
+    elapsed = t - tracks.stamp
+    if not len(tracks) or elapsed == 0.0:
+        return tracks
+    return Tracks(tracks.ids, tracks.position + tracks.velocity * elapsed, tracks.velocity,
+                  tracks.radius + spread * max(elapsed, 0.0), tracks.last_seen, tracks.hits,
+                  tracks.next_id, tracks.agent, t)
+
+
 def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) -> Tracks:
     """One step of the tracker: predict every track to ``t``, match detections
     to the nearest predicted tracks within the gate (greedy, nearest first),
@@ -151,8 +171,11 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
     radii = np.asarray(radii, dtype=float).reshape(-1)
     agent = (np.zeros(len(centres), dtype=bool) if agent is None
              else np.asarray(agent, dtype=bool).reshape(-1))
+    # Since each was last seen (the filter's gains and the gate), and the
+    # positions predicted from the last update on (a track not seen then was
+    # already predicted to it).
     dt = np.maximum(t - tracks.last_seen, 1e-6)
-    predicted = tracks.position + tracks.velocity * dt[:, None]
+    predicted = coast(tracks, t).position
     matched_track, matched_detection = [], []
     if len(tracks) and len(centres):
         distance = np.hypot(*(predicted[:, None, :] - centres[None, :, :]).transpose(2, 0, 1))
@@ -192,7 +215,7 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
         np.concatenate([last_seen[keep], np.full(count, t)]),
         np.concatenate([hits[keep], np.ones(count, dtype=int)]),
         tracks.next_id + count,
-        np.concatenate([is_agent[keep], agent[new]]))
+        np.concatenate([is_agent[keep], agent[new]]), t)
 
 
 def detections_in_world(obstacles, scan, directions_R, max_range: float, params
