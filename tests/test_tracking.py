@@ -187,6 +187,25 @@ def test_with_few_directions_a_robot_evades_with_the_room_it_has():
                              directions, less_room=True) is None
 
 
+def test_an_evading_robot_steps_out_of_a_movers_path_rather_than_run_ahead_of_it():
+    """A mover 1.4 m away on the wide robot's left, coming at it at 0.4 m/s,
+    room all round: judged over the move alone, backing along the mover's path
+    (at -112.5°) kept it farthest; judged with the robot standing after the
+    move, it steps out of the path along its narrow axis."""
+    from fpm_drake.controllers import EVASION_DIRECTIONS
+    from fpm_drake.fpm.capsule import Capsule
+    from fpm_drake.fpm.tracking import evasive_direction
+
+    params = TrackingParams()
+    tracks = Tracks(np.array([0]), np.array([[0.0, 1.4]]), np.array([[0.0, -0.4]]),
+                    np.array([0.3]), np.array([0.0]), np.array([params.confirm_hits]), 1)
+    capsule = Capsule(radius=0.208, left=0.444, right=0.444)
+    direction, speed, _ = evasive_direction(capsule, tracks, (0.0, 0.0, 0.0),
+                                            [5.0] * len(EVASION_DIRECTIONS), params, 0.5,
+                                            EVASION_DIRECTIONS)
+    assert abs(math.cos(direction)) > 0.9 and speed == 0.5
+
+
 def test_a_crossing_mover_that_struck_the_robot_is_avoided():
     """moving_crossing at v_max, seed 0: without tracking a mover strikes the
     robot (measured 2026-12-15: seeds 0, 5, 9, 10, 11 of 0–11); with it the

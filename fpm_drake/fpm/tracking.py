@@ -349,20 +349,26 @@ def room_to_pass(capsule: Capsule, met, p_RG, safety_distance: float) -> float:
     return half_extent + radius + safety_distance - lateral
 
 
-def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params) -> tuple[float, int]:
+def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params,
+                stand_for: float = 0.0) -> tuple[float, int]:
     """(the least predicted clearance [m] between the capsule — moving with
-    ``v_robot_W`` — and any moving track over the evasion horizon, the index of
-    that track among the moving ones; +inf, −1 without movers). Other robots
+    ``v_robot_W`` over the evasion horizon, then standing where that leaves it
+    for ``stand_for`` [s] — and any moving track, the index of that track
+    among the moving ones; +inf, −1 without movers). Other robots
     are left out, as in :func:`predicted_obstacles`: evading one that steers
     by the same rule made two robots meeting in a corridor both retreat."""
     moving = np.flatnonzero(tracks.movers(params))
     if len(moving) == 0:
         return math.inf, -1
-    times = np.linspace(0.0, params.evade_horizon, 16)
+    horizon = params.evade_horizon
+    times = np.linspace(0.0, horizon + stand_for, 16 + int(round(15 * stand_for / horizon)))
     # Each mover over time relative to the robot as it moves (the robot's
-    # frame at its current pose, carried along with it).
-    future_W = (tracks.position[moving][None, :, :] + times[:, None, None]
-                * (tracks.velocity[moving] - np.asarray(v_robot_W, float))[None, :, :])
+    # frame at its current pose, carried along with it), for the horizon and
+    # then standing for stand_for.
+    future_W = (tracks.position[moving][None, :, :]
+                + times[:, None, None] * tracks.velocity[moving][None, :, :]
+                - np.minimum(times, horizon)[:, None, None]
+                * np.asarray(v_robot_W, float)[None, None, :])
     rel_R = world_to_robot(future_W, X_WR[:3])
     clearance = capsule_signed_distance(capsule, rel_R) - tracks.radius[moving][None, :]
     worst = np.unravel_index(np.argmin(clearance), clearance.shape)
@@ -376,8 +382,12 @@ MIN_EVASION_SPEED = 0.05
 def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, params,
                       speed: float, directions_R, less_room: bool = False
                       ) -> tuple[float, float, float] | None:
-    """The robot-frame direction, among ``directions_R``, in which moving keeps
-    the capsule farthest from every mover over the evasion horizon, as
+    """The robot-frame direction, among ``directions_R``, in which moving over
+    the evasion horizon and then standing as long again keeps the capsule
+    farthest from every mover (a move out of a mover's path, not one that
+    only runs ahead of it: judged over the move alone, the robot backed along
+    the path of a mover coming at it, 2 m in the median over 10 s of a
+    blind campaign run, 1.1 m judged so), as
     (direction, speed, predicted clearance); None if no direction beats
     standing still. A direction whose ``static_clearance`` (the capsule's
     clearance to everything else along it, [m]) has ``evade_room`` (or the
@@ -386,7 +396,8 @@ def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, 
     at the speed that uses what it has, ``evade_margin`` kept, over the
     horizon."""
     theta = float(X_WR[2])
-    still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params)
+    after = params.evade_horizon
+    still, _ = strike_risk(capsule, tracks, X_WR, (0.0, 0.0), params, after)
     best = None
     travel = speed * params.evade_horizon
     for direction, free in zip(directions_R, static_clearance):
@@ -400,7 +411,7 @@ def evasive_direction(capsule: Capsule, tracks: Tracks, X_WR, static_clearance, 
             continue
         v_W = vectors_to_world(along * np.array([math.cos(direction), math.sin(direction)]),
                                 theta)
-        risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params)
+        risk, _ = strike_risk(capsule, tracks, X_WR, v_W, params, after)
         if risk > still + 0.05 and (best is None or risk > best[2]):
             best = (float(direction), float(along), risk)
     return best
