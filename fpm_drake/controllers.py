@@ -355,7 +355,11 @@ class FpmController(LeafSystem):
         p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
         p_RG_rotation = p_RG
         if tracks is not None:
-            p_RG = p_RG + passing_offset(tracks, robot_state, p_RG, p.tracking)
+            # Keep right, where there is room on the right (pressed against a
+            # wall, the shifted target only holds the robot there).
+            shift = passing_offset(tracks, robot_state, p_RG, p.tracking)
+            if shift.any() and self._room_on_the_right(scan, p_RG) >= MAKE_ROOM_MIN:
+                p_RG = p_RG + shift
         now = context.get_time()
         fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
             if p.safety.enabled else OK
@@ -581,12 +585,23 @@ class FpmController(LeafSystem):
         d_s = p.translational.safety_distance
         if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
             return None
-        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
-        free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
-        room = -math.inf if free is None else free - d_s - p.tracking.room_margin
+        room = self._room_on_the_right(scan, p_RG)
         if room < MAKE_ROOM_MIN:
             return None
+        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
         return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
+
+    def _room_on_the_right(self, scan, p_RG) -> float:
+        """[m] how far the robot can step to the right of the way to ``p_RG``
+        (robot frame) keeping d_s and ``room_margin``: the capsule's sector
+        clearance there (:func:`fpm_drake.fpm.safety.sector_clearance`) less
+        both; −inf where it cannot see."""
+        p = self._params
+        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
+        free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
+        if free is None:
+            return -math.inf
+        return free - p.translational.safety_distance - p.tracking.room_margin
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured, roller_move: bool = False) -> dict:

@@ -9,6 +9,8 @@ Families (:data:`FAMILIES`):
 - ``four_column_gap``: the paper's §4.2 layout with a variable inner spacing;
 - ``corridor``: a corridor with a second wide robot coming the other way, both
   running FPM and seeing each other only through sensing (paper Fig. 1);
+- ``junction``: two corridors meeting at an angle, a second wide robot coming
+  out of the side one toward the robot;
 - ``random_clutter``: columns and boxes at a given density;
 - ``moving_crossing``: moving cylinders crossing the path (speed ≤ v_max);
 - ``doorway``: a long wall with one door at any offset, approached at any angle;
@@ -152,6 +154,63 @@ def corridor(width: float = 3.0, length: float = 10.0, seed: int = 0, method: st
                      f"corridor {width:.2f} m wide with an oncoming wide robot",
                      (0.0, offset_a, 0.0), (length, 0.0, 0.0), world, method, mode, duration,
                      other_robots=[other])
+
+
+def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.0,
+             side_length: float = 6.0, seed: int = 0, method: str = "capsule",
+             mode: str = "kinematic", duration: float = 80.0) -> Scenario:
+    """Two corridors of ``width`` [m] meeting at an angle: a main corridor
+    along x, the robot going from one end to the other, and a side corridor
+    of ``side_length`` leaving its left wall at the middle at ``angle`` [rad]
+    to the main axis (π/2: a T junction; less: it leans toward the robot's
+    goal, so a robot coming out of it turns back sharply). A second wide
+    robot (also FPM, same method) comes down the side corridor and turns into
+    the main one toward the robot's start: the two meet at an angle, at the
+    junction or just past it. The seed offsets the robot sideways (±0.3 m)
+    and sets how far up the side corridor the other starts (2.5–4.5 m from
+    the main corridor's wall)."""
+    require_range("width", width, low=0.0, low_inclusive=False)
+    require_range("angle", angle, low=math.pi / 6, high=5 * math.pi / 6)
+    require_range("length", length, low=2 * KEEP_FREE_RADIUS + 2.0)
+    require_range("side_length", side_length, low=5.0)
+    rng = _rng(seed)
+    offset = float(rng.uniform(-0.3, 0.3) * min(1.0, width / 3.0))
+    up = float(rng.uniform(2.5, 4.5))
+    wall = 0.5 * width + 0.05  # wall centre lines (walls 0.1 m thick)
+    margin = 2.0
+    middle = 0.5 * length
+    along = np.array([math.cos(angle), math.sin(angle)])  # up the side corridor
+    across = np.array([-along[1], along[0]])
+
+    def side_wall(side: float) -> tuple[np.ndarray, np.ndarray]:
+        # Where the side wall (the side corridor's axis through (middle, 0)
+        # moved ``side`` times ``wall`` across) meets the main left wall,
+        # and its far end.
+        base = np.array([middle, 0.0]) + side * wall * across
+        s = (wall - base[1]) / along[1]
+        return base + s * along, base + (s + side_length) * along
+
+    (left_meet, left_end), (right_meet, right_end) = side_wall(1.0), side_wall(-1.0)
+    opening = sorted((float(left_meet[0]), float(right_meet[0])))
+    walls = [
+        WallSpec(name="main_right", start=[-margin, -wall], end=[length + margin, -wall]),
+        WallSpec(name="main_left_start", start=[-margin, wall], end=[opening[0], wall]),
+        WallSpec(name="main_left_end", start=[opening[1], wall], end=[length + margin, wall]),
+        WallSpec(name="side_left", start=left_meet.tolist(), end=left_end.tolist()),
+        WallSpec(name="side_right", start=right_meet.tolist(), end=right_end.tolist()),
+    ]
+    # On the side corridor's axis, ``up`` beyond the main corridor's wall,
+    # facing down it.
+    other_start = np.array([middle, 0.0]) + (wall / along[1] + up) * along
+    other = OtherRobotSpec(
+        name="joining", start=Pose2d(float(other_start[0]), float(other_start[1]),
+                                     math.atan2(-along[1], -along[0])),
+        goal=GoalSpec(x=0.0, y=offset, theta=math.pi), method=method)
+    return _scenario(f"junction_w{width:.2f}_a{math.degrees(angle):.0f}_s{seed}",
+                     f"corridors {width:.2f} m wide meeting at {math.degrees(angle):.0f}°, "
+                     "another wide robot coming out of the side one",
+                     (0.0, offset, 0.0), (length, 0.0, 0.0), WorldSpec(walls=walls), method,
+                     mode, duration, other_robots=[other])
 
 
 def _free_of(point, start, goal, clearance) -> bool:
@@ -512,6 +571,7 @@ FAMILIES = {
     "gap": gap,
     "four_column_gap": four_column_gap,
     "corridor": corridor,
+    "junction": junction,
     "random_clutter": random_clutter,
     "moving_crossing": moving_crossing,
     "mixed_world": mixed_world,

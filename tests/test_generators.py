@@ -13,6 +13,7 @@ PARAMS = {
     "gap": {"width": 1.2, "kind": "walls", "approach_angle": 0.4},
     "four_column_gap": {"spacing": 1.5},
     "corridor": {"width": 3.0},
+    "junction": {"width": 1.8, "angle": 1.0},
     "random_clutter": {"density": 0.15},
     "moving_crossing": {"count": 4, "speed": 0.4},
     "mixed_world": {"density": 0.08},
@@ -82,6 +83,31 @@ def test_corridor_has_an_oncoming_fpm_robot():
     (other,) = scenario.other_robots
     assert other.start.theta == pytest.approx(math.pi)
     assert scenario.robot_names() == ["robot", "oncoming"]
+
+
+@pytest.mark.parametrize("angle", [math.pi / 2, math.pi / 4, 2.5])
+def test_junction_side_corridor_has_the_width_and_the_other_robot_comes_out_of_it(angle):
+    width = 1.8
+    scenario = generate("junction", width=width, angle=angle, seed=2)
+    walls = {w.name: (np.array(w.start), np.array(w.end)) for w in scenario.world.walls}
+    (left_a, left_b), (right_a, right_b) = walls["side_left"], walls["side_right"]
+    along = (left_b - left_a) / np.linalg.norm(left_b - left_a)
+    assert math.atan2(along[1], along[0]) == pytest.approx(angle)
+    np.testing.assert_allclose(right_b - right_a, left_b - left_a)  # parallel, as long
+    offset = right_a - left_a
+    # Centre lines one wall thickness (0.1 m) further apart than the clear width.
+    assert abs(offset[0] * along[1] - offset[1] * along[0]) == pytest.approx(width + 0.1)
+    # Both side walls start on the main corridor's left wall, where it is open.
+    top = scenario.world.walls[1].start[1]
+    assert left_a[1] == pytest.approx(top) and right_a[1] == pytest.approx(top)
+    assert walls["main_left_start"][1][0] <= min(left_a[0], right_a[0])
+    assert walls["main_left_end"][0][0] >= max(left_a[0], right_a[0])
+    (other,) = scenario.other_robots
+    p = np.array([other.start.x, other.start.y]) - left_a
+    # On the side corridor's axis, facing down it.
+    assert p[0] * along[1] - p[1] * along[0] == pytest.approx(0.5 * (width + 0.1))
+    assert other.start.theta == pytest.approx(math.atan2(-along[1], -along[0]))
+    assert (other.goal.x, other.goal.y) == (scenario.robot.start.x, scenario.robot.start.y)
 
 
 def test_unknown_parameters_are_named():

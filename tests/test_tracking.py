@@ -246,17 +246,22 @@ def test_two_wide_robots_meeting_in_a_corridor_both_pass():
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 
-def test_two_robots_make_room_for_each_other_in_a_2_m_corridor():
-    """A 2.0 m corridor (generators.corridor, seed 0): two side-on robots need
+@pytest.mark.parametrize("seed", [0, 1])
+def test_two_robots_make_room_for_each_other_in_a_2_m_corridor(seed):
+    """A 2.0 m corridor (generators.corridor): two side-on robots need
     2·Ca + 3·d_s = 1.72 m to pass. Before the make-room step both turned
-    side-on and stood 0.36 m apart across the corridor for 34 s, then one
-    backed out and went round outside (a timeout at 80 s). Now each steps to
-    its right and they pass inside the corridor."""
+    side-on and stood 0.36 m apart across the corridor for 34 s (seed 0),
+    then one backed out and went round outside (a timeout at 80 s). Now each
+    steps to its right and they pass inside the corridor. Seed 1: with the
+    tracker's coasting fixed, one robot, pressed within 4 cm of the wall by
+    its step aside and a turn, was held there for 40 s by the keep-right
+    target shifted into that wall (a timeout); the target now keeps right
+    only where there is room on the right."""
     from fpm_drake.fpm.safety import MAKING_ROOM
     from fpm_drake.generators import corridor
     from fpm_drake.simulation import simulate
 
-    result = simulate(corridor(width=2.0, seed=0), log_pmfs=False)
+    result = simulate(corridor(width=2.0, seed=seed), log_pmfs=False)
     summary, trajectory = result.summary, result.trajectory
     assert summary["success"] and summary["contacts"] == 0
     assert summary["other_robots_time_to_goal_s"]["oncoming"] is not None
