@@ -270,6 +270,21 @@ def test_two_robots_make_room_for_each_other_in_a_2_m_corridor(seed):
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 
+def test_two_robots_meeting_at_a_junction_both_arrive_untouched():
+    """Corridors 2.0 m wide meeting at 90° (generators.junction, seed 0): the
+    other robot comes out of the side corridor and turns toward the robot's
+    start while the robot goes by; both reach their goals, no contact."""
+    from fpm_drake.generators import junction
+    from fpm_drake.simulation import simulate
+
+    result = simulate(junction(width=2.0, angle=math.pi / 2, seed=0), log_pmfs=False)
+    summary, trajectory = result.summary, result.trajectory
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["other_robots_time_to_goal_s"]["joining"] is not None
+    # The other robot came down the side corridor (from y > 3 m) into the main one.
+    assert trajectory["joining_y"][0] > 3.0 and abs(trajectory["joining_y"][-1]) < 0.5
+
+
 def test_other_robots_arrivals_are_timed_and_an_unnamed_one_is_followed():
     """Each other robot's arrival is its own (not when the main robot got to
     its goal); an unnamed other robot is followed under the name the world
