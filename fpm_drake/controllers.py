@@ -434,11 +434,11 @@ class FpmController(LeafSystem):
                     scale, status = 0.0, STOPPED_OBSTACLE
             elif evasive_move:
                 # The governor judges the blind evasion by the carried scan.
-                scale, governed = translation_scale(p.capsule, blind_view, direction, p.safety)
+                scale, _ = translation_scale(p.capsule, blind_view, direction, p.safety)
                 if scale > 0.0 and not motion_allowed(p.capsule, blind_view, p.safety,
                                                       translation_R=step_R(scale)):
                     scale = 0.0
-                status = fault if scale == 0.0 else governed if governed != OK else own
+                status = own if scale > 0.0 else fault
             else:
                 scale, status = 0.0, fault
         values = {

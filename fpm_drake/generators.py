@@ -167,8 +167,8 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
     robot (also FPM, same method) comes down the side corridor and turns into
     the main one toward the robot's start: the two meet at an angle, at the
     junction or just past it. The seed offsets the robot sideways (±0.3 m)
-    and sets how far up the side corridor the other starts (2.5–4.5 m from
-    the main corridor's wall)."""
+    and sets how far up the side corridor the other starts (2.5–4.5 m beyond
+    where both its walls stand)."""
     require_range("width", width, low=0.0, low_inclusive=False)
     require_range("angle", angle, low=math.pi / 6, high=5 * math.pi / 6)
     require_range("length", length, low=2 * KEEP_FREE_RADIUS + 2.0)
@@ -182,16 +182,23 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
     along = np.array([math.cos(angle), math.sin(angle)])  # up the side corridor
     across = np.array([-along[1], along[0]])
 
-    def side_wall(side: float) -> tuple[np.ndarray, np.ndarray]:
-        # Where the side wall (the side corridor's axis through (middle, 0)
-        # moved ``side`` times ``wall`` across) meets the main left wall,
-        # and its far end.
-        base = np.array([middle, 0.0]) + side * wall * across
-        s = (wall - base[1]) / along[1]
-        return base + s * along, base + (s + side_length) * along
-
-    (left_meet, left_end), (right_meet, right_end) = side_wall(1.0), side_wall(-1.0)
+    # Each side wall is the side corridor's axis through (middle, 0) moved
+    # ``side`` times ``wall`` across; ``meet``: how far along it (from that
+    # base) it meets the main left wall. At an angle one meets it further up
+    # than the other: the side corridor proper starts where both stand, and
+    # both end side_length beyond.
+    bases = {side: np.array([middle, 0.0]) + side * wall * across for side in (1.0, -1.0)}
+    meet = {side: (wall - base[1]) / along[1] for side, base in bases.items()}
+    inside = max(meet.values())
+    (left_meet, left_end), (right_meet, right_end) = (
+        (bases[side] + meet[side] * along, bases[side] + (inside + side_length) * along)
+        for side in (1.0, -1.0))
     opening = sorted((float(left_meet[0]), float(right_meet[0])))
+    if opening[0] < KEEP_FREE_RADIUS + 0.5 or opening[1] > length - KEEP_FREE_RADIUS - 0.5:
+        raise ScenarioError(
+            f"junction: the side corridor's opening (x {opening[0]:.2f} to {opening[1]:.2f} m) "
+            f"must lie within the main corridor, {KEEP_FREE_RADIUS + 0.5:.1f} m from its ends: "
+            f"make length (got {length}) larger or the angle (got {angle:.2f}) nearer π/2")
     walls = [
         WallSpec(name="main_right", start=[-margin, -wall], end=[length + margin, -wall]),
         WallSpec(name="main_left_start", start=[-margin, wall], end=[opening[0], wall]),
@@ -199,9 +206,8 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
         WallSpec(name="side_left", start=left_meet.tolist(), end=left_end.tolist()),
         WallSpec(name="side_right", start=right_meet.tolist(), end=right_end.tolist()),
     ]
-    # On the side corridor's axis, ``up`` beyond the main corridor's wall,
-    # facing down it.
-    other_start = np.array([middle, 0.0]) + (wall / along[1] + up) * along
+    # On the side corridor's axis, ``up`` into it, facing down it.
+    other_start = np.array([middle, 0.0]) + (inside + up) * along
     other = OtherRobotSpec(
         name="joining", start=Pose2d(float(other_start[0]), float(other_start[1]),
                                      math.atan2(-along[1], -along[0])),

@@ -299,7 +299,8 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
 
         tracker = builder.AddNamedSystem(f"{prefix}obstacle_tracker", ObstacleTracker(
             params.tracking, params.num_directions, params.translational.sensing_range,
-            params.control_period, params.safety.min_valid_fraction))
+            params.control_period,
+            params.safety.min_valid_fraction if params.safety.enabled else 0.0))
         builder.Connect(obstacles, tracker.obstacles_input)
         builder.Connect(scan, tracker.scan_input)
         builder.Connect(tracker.tracks_output, controller.tracks_input)

@@ -93,7 +93,8 @@ def test_junction_side_corridor_has_the_width_and_the_other_robot_comes_out_of_i
     (left_a, left_b), (right_a, right_b) = walls["side_left"], walls["side_right"]
     along = (left_b - left_a) / np.linalg.norm(left_b - left_a)
     assert math.atan2(along[1], along[0]) == pytest.approx(angle)
-    np.testing.assert_allclose(right_b - right_a, left_b - left_a)  # parallel, as long
+    side = right_b - right_a
+    assert abs(side[0] * along[1] - side[1] * along[0]) < 1e-9  # parallel
     offset = right_a - left_a
     # Centre lines one wall thickness (0.1 m) further apart than the clear width.
     assert abs(offset[0] * along[1] - offset[1] * along[0]) == pytest.approx(width + 0.1)
@@ -104,10 +105,20 @@ def test_junction_side_corridor_has_the_width_and_the_other_robot_comes_out_of_i
     assert walls["main_left_end"][0][0] >= max(left_a[0], right_a[0])
     (other,) = scenario.other_robots
     p = np.array([other.start.x, other.start.y]) - left_a
-    # On the side corridor's axis, facing down it.
+    # On the side corridor's axis, facing down it, between both walls' ends.
     assert p[0] * along[1] - p[1] * along[0] == pytest.approx(0.5 * (width + 0.1))
     assert other.start.theta == pytest.approx(math.atan2(-along[1], -along[0]))
+    for a, b in ((left_a, left_b), (right_a, right_b)):
+        start = np.array([other.start.x, other.start.y])
+        assert 0.0 < (start - a) @ along < (b - a) @ along
+    np.testing.assert_allclose(left_b - right_b, left_a - right_a - (
+        (left_a - right_a) @ along) * along)  # the far ends level across
     assert (other.goal.x, other.goal.y) == (scenario.robot.start.x, scenario.robot.start.y)
+
+
+def test_a_junction_whose_opening_leaves_the_main_corridor_is_refused():
+    with pytest.raises(ScenarioError, match="junction: .*length"):
+        generate("junction", width=2.5, angle=math.pi / 6, length=4.4)
 
 
 def test_unknown_parameters_are_named():

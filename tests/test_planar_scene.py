@@ -131,5 +131,10 @@ def test_a_scan_carried_to_a_nearby_pose_reads_as_a_fresh_one_there():
     assert known.mean() > 0.85
     near = known & (fresh < 4.0)
     assert np.mean(np.abs(carried[near] - fresh[near]) < 0.05) > 0.9
+    # Turned half a beam where it stands: every other beam gets no end of its
+    # own and reads the nearer of its neighbours'.
+    half = ranges_seen_from(scan.ranges, X_WS, X_WS + np.array([0.0, 0.0, math.pi / 360]))
+    assert np.isfinite(half).all()
+    assert np.all(half <= np.maximum(scan.ranges, np.roll(scan.ranges, -1)) + 1e-9)
     # Invalid beams have no end; a scan of nothing valid knows nothing.
     assert np.isnan(ranges_seen_from(np.full(360, np.nan), X_WS, X_WR)).all()

@@ -76,9 +76,25 @@ def test_coasting_tracks_move_on_at_their_velocity_and_grow_less_sure():
     assert tracks.stamp == 4.0  # positions for when it was last updated
     later = coast(tracks, 6.0, spread=0.05)
     np.testing.assert_allclose(later.position, [[1.6, 1.8], [0.0, 0.0]])
-    np.testing.assert_allclose(later.radius, [0.35, 0.5])
+    # Grown for the time each has not been seen: 2 s and 2.5 s.
+    np.testing.assert_allclose(later.radius, [0.35, 0.525])
     assert later.stamp == 6.0 and list(later.ids) == [0, 1]
     np.testing.assert_array_equal(later.last_seen, tracks.last_seen)  # not seen since
+
+
+def test_after_a_blind_spell_old_tracks_are_not_matched_to_what_is_seen_now():
+    """A mover tracked until 4 s, then no news for 3 s (the tracker takes
+    nothing from a blind frame), then a standing column 3 m from it: the
+    gate, grown with the time unseen, would match them (a mover's track at a
+    place where nothing moves); tracking starts afresh instead."""
+    params = TrackingParams()
+    times = np.arange(0.0, 4.0 + 1e-9, PERIOD)
+    tracks = _track([np.array([1.0, 0.0]) + np.array([0.5, 0.0]) * t for t in times], times,
+                    noise=0.0)
+    assert tracks.moving(params)[0]
+    seen = update_tracks(tracks, np.array([[0.0, 3.0]]), np.array([0.3]), 7.0, params)
+    assert len(seen) == 1 and seen.ids[0] != tracks.ids[0]
+    assert np.allclose(seen.velocity, 0.0) and not seen.moving(params).any()
 
 
 def test_a_standing_obstacle_is_not_moving():

@@ -244,11 +244,14 @@ def ranges_seen_from(ranges, X_WS, X_WR) -> np.ndarray:
     """A range profile taken from pose ``X_WS`` over :func:`direction_grid`,
     as it would read from pose ``X_WR``: each valid beam's end (a return, or
     the range cap: nothing nearer) carried into the frame at ``X_WR`` and
-    kept, nearest first, in the grid beam nearest its bearing; beams that no
-    end falls in are unknown (NaN). What a robot that cannot see now knows of
-    what stands around it, from where it last saw (a nearby ``X_WR``: the
-    ends are the surfaces' samples, so an end's distance is exact and only
-    its bearing is rounded to the grid)."""
+    kept, nearest first, in the grid beam nearest its bearing; a beam that no
+    end falls in between two that have one takes the nearer of theirs (a turn
+    of half a beam spacing leaves every other beam empty); other beams are
+    unknown (NaN). What a robot that cannot see now knows of what stands
+    around it, from where it last saw (a nearby ``X_WR``: the ends are the
+    surfaces' samples, so an end's distance is exact and only its bearing is
+    rounded to the grid; a surface the old pose did not see is not there).
+    """
     ranges = np.asarray(ranges, dtype=float)
     n = len(ranges)
     valid = valid_beams(ranges) & np.isfinite(ranges)
@@ -259,6 +262,9 @@ def ranges_seen_from(ranges, X_WS, X_WR) -> np.ndarray:
                 ).astype(int) % n
     seen = np.full(n, np.nan)
     np.fmin.at(seen, k, np.hypot(p_R[:, 0], p_R[:, 1]))
+    before, after = np.roll(seen, 1), np.roll(seen, -1)
+    gap = np.isnan(seen) & ~np.isnan(before) & ~np.isnan(after)
+    seen[gap] = np.minimum(before[gap], after[gap])
     return seen
 
 

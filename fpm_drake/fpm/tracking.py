@@ -147,16 +147,18 @@ def scan_blobs(ranges, hit_movable, directions_R, X_WR, gap: float, max_size: fl
 
 def coast(tracks: Tracks, t: float, spread: float = 0.0) -> Tracks:
     """The tracks predicted to time ``t``: each moved at its velocity from
-    ``tracks.stamp``, its radius grown by ``spread`` [m/s] times that time (how
-    far its velocity estimate may be off: a robot that cannot see, e.g. with a
-    frozen sensor, predicts what it tracked before, less surely the longer it
-    has not seen)."""
+    ``tracks.stamp``, its radius grown by ``spread`` [m/s] times the time since
+    it was last seen (how far its velocity estimate may be off: a robot that
+    cannot see, e.g. with a frozen sensor, predicts what it tracked before,
+    less surely the longer it has not seen it)."""
     elapsed = t - tracks.stamp
     if not len(tracks) or elapsed == 0.0:
         return tracks
+    radius = tracks.radius
+    if spread > 0.0:
+        radius = radius + spread * np.maximum(t - tracks.last_seen, 0.0)
     return Tracks(tracks.ids, tracks.position + tracks.velocity * elapsed, tracks.velocity,
-                  tracks.radius + spread * max(elapsed, 0.0), tracks.last_seen, tracks.hits,
-                  tracks.next_id, tracks.agent, t)
+                  radius, tracks.last_seen, tracks.hits, tracks.next_id, tracks.agent, t)
 
 
 def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) -> Tracks:
@@ -169,6 +171,12 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
     detection is one."""
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
     radii = np.asarray(radii, dtype=float).reshape(-1)
+    if t - tracks.stamp > params.forget_after:
+        # No news for longer than forget_after (the sensor was blind or
+        # frozen): what was tracked before is not matched to what is seen now
+        # (the gate, grown with the time unseen, would match a mover to
+        # anything metres away); tracking starts afresh.
+        tracks = tracks.select(t - tracks.last_seen <= params.forget_after)
     agent = (np.zeros(len(centres), dtype=bool) if agent is None
              else np.asarray(agent, dtype=bool).reshape(-1))
     # Since each was last seen (the filter's gains and the gate), and the
@@ -357,6 +365,8 @@ def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params,
     among the moving ones; +inf, −1 without movers). Other robots
     are left out, as in :func:`predicted_obstacles`: evading one that steers
     by the same rule made two robots meeting in a corridor both retreat."""
+    if stand_for < 0.0:
+        raise ValueError(f"stand_for must be >= 0 (got {stand_for})")
     moving = np.flatnonzero(tracks.movers(params))
     if len(moving) == 0:
         return math.inf, -1
