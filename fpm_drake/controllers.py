@@ -358,7 +358,7 @@ class FpmController(LeafSystem):
             # Keep right, where there is room on the right (pressed against a
             # wall, the shifted target only holds the robot there).
             shift = passing_offset(tracks, robot_state, p_RG, p.tracking)
-            if shift.any() and self._room_on_the_right(scan, p_RG) >= MAKE_ROOM_MIN:
+            if shift.any() and self._room_on_the_right(scan, p_RG)[1] >= MAKE_ROOM_MIN:
                 p_RG = p_RG + shift
         now = context.get_time()
         fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
@@ -380,15 +380,27 @@ class FpmController(LeafSystem):
             # along the seized wheel's rollers.
             directions, v_x, v_y = self._roller_directions(seized), 0.0, 0.0
         evasive_move, boxed_in, risk, blind_view = False, False, math.inf, None
-        if fault == OK:
-            values_sight = np.concatenate([scan.X_WR[:3], scan.ranges])
-        if tracks is not None and fault == OK:
-            evasion = self._evasion(tracks, robot_state, scan.ranges, theta, v_x, v_y,
-                                    directions, less_room=seized is not None)
+        if tracks is not None:
+            if fault == OK:
+                view, known, evading_status = scan.ranges, tracks, EVADING
+            else:
+                # It cannot see (frozen or blind) and stands, but still evades
+                # what it tracked: each mover predicted on at its last
+                # velocity, the last good scan carried to where it is now.
+                blind_view = self._blind_view(context, robot_state)
+                v_x = v_y = 0.0
+                view, known, evading_status = (blind_view, coast(tracks, now,
+                                                                 p.tracking.blind_growth),
+                                               EVADING_BLIND)
+            evasion = None if view is None else self._evasion(
+                known, robot_state, view, theta, v_x, v_y, directions,
+                less_room=seized is not None)
             if evasion is not None and evasion[0] is not None:
                 direction, speed = evasion
-                evading, own, evasive_move = True, EVADING, True
+                evading, own, evasive_move = True, evading_status, True
                 v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
+            elif fault != OK:
+                pass  # blind: no other move
             elif evasion is not None:
                 # A strike no move can avoid (boxed in): the FPM's move stands,
                 # but not a turn that sweeps the capsule toward the mover.
@@ -399,20 +411,6 @@ class FpmController(LeafSystem):
                     direction, speed = aside
                     v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
                         MAKING_ROOM
-        elif tracks is not None and fault != OK:
-            # It cannot see (frozen or blind) and stands, but still evades
-            # what it tracked: each mover predicted on at its last velocity,
-            # the last good scan carried to where the robot is now.
-            blind_view = self._blind_view(context, robot_state)
-            v_x = v_y = 0.0
-            if blind_view is not None:
-                evasion = self._evasion(coast(tracks, now, p.tracking.blind_growth),
-                                        robot_state, blind_view, theta, 0.0, 0.0, directions,
-                                        less_room=seized is not None)
-                if evasion is not None and evasion[0] is not None:
-                    direction, speed = evasion
-                    evading, own, evasive_move = True, EVADING_BLIND, True
-                    v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
         scale, status = 1.0, own
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
@@ -452,7 +450,7 @@ class FpmController(LeafSystem):
             "roller_move": evasive_move and seized is not None and scale > 0.0,
         }
         if fault == OK:
-            values["last_sight"] = values_sight
+            values["last_sight"] = np.concatenate([scan.X_WR[:3], scan.ranges])
 
         # Passage alignment (ours), from the same translational decision.
         held_a = AlignmentStatus(self._held(context, "alignment"))
@@ -549,7 +547,7 @@ class FpmController(LeafSystem):
         """The last scan seen without a sensor fault as it would read from
         ``robot_state``'s pose (:func:`fpm_drake.fpm.planar_scene.ranges_seen_from`);
         None before the first."""
-        sight = context.get_discrete_state(self._state["last_sight"]).get_value()
+        sight = self._held(context, "last_sight")
         if not math.isfinite(sight[0]):
             return None
         return ranges_seen_from(sight[3:], sight[:3], robot_state[:3])
@@ -585,23 +583,23 @@ class FpmController(LeafSystem):
         d_s = p.translational.safety_distance
         if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
             return None
-        room = self._room_on_the_right(scan, p_RG)
+        right, room = self._room_on_the_right(scan, p_RG)
         if room < MAKE_ROOM_MIN:
             return None
-        right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
         return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
-    def _room_on_the_right(self, scan, p_RG) -> float:
-        """[m] how far the robot can step to the right of the way to ``p_RG``
-        (robot frame) keeping d_s and ``room_margin``: the capsule's sector
-        clearance there (:func:`fpm_drake.fpm.safety.sector_clearance`) less
-        both; −inf where it cannot see."""
+    def _room_on_the_right(self, scan, p_RG) -> tuple[float, float]:
+        """(the direction at right angles to the right of the way to ``p_RG``,
+        robot frame; how far [m] the robot can step that way keeping d_s and
+        ``room_margin``: the capsule's sector clearance there
+        (:func:`fpm_drake.fpm.safety.sector_clearance`) less both, −inf where
+        it cannot see)."""
         p = self._params
         right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
         free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
         if free is None:
-            return -math.inf
-        return free - p.translational.safety_distance - p.tracking.room_margin
+            return right, -math.inf
+        return right, free - p.translational.safety_distance - p.tracking.room_margin
 
     def _wheel_step(self, context, translational_command, rotational_command,
                     measured, roller_move: bool = False) -> dict:
