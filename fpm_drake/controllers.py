@@ -20,6 +20,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.fpm.heading_plan import HEADING_BINS, heading_bin
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist, wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
@@ -173,6 +174,8 @@ class FpmController(LeafSystem):
         - goal
         - measured_wheel_speeds
         - tracks
+        - planned_heading
+        - admissible_headings
         output_ports:
         - translational_command
         - rotational_command
@@ -221,7 +224,9 @@ class FpmController(LeafSystem):
       the same translational decision), whose mode, committed side and entry
       point are held in ``alignment`` (:data:`fpm_drake.signals.ALIGNMENT_STATUS`);
     - the rotational decision (:func:`fpm_drake.fpm.rotational.rotational_decision`,
-      the aligned heading replacing the usual one while aligning), ω held at 0
+      the aligned heading replacing the usual one while aligning, otherwise
+      the ``planned_heading`` of the path guidance where it is not NaN — the
+      port exists with ``planned_heading`` —), ω held at 0
       on a stale or blind scan or when turning would sweep the capsule into
       something (:func:`fpm_drake.fpm.safety.rotation_allowed`):
       ``rotational_command`` (:data:`fpm_drake.signals.ROTATIONAL_COMMAND`)
@@ -245,7 +250,8 @@ class FpmController(LeafSystem):
     """
 
     def __init__(self, params: FpmParams, wheels: OmniWheelParams,
-                 motor_time_constant: float = 0.0, publish_pmfs: bool = False):
+                 motor_time_constant: float = 0.0, publish_pmfs: bool = False,
+                 planned_heading: bool = False):
         super().__init__()
         self._params = params
         self._wheels = wheels
@@ -262,6 +268,11 @@ class FpmController(LeafSystem):
         if params.tracking.enabled:
             self.tracks_input = self.DeclareAbstractInputPort("tracks",
                                                               AbstractValue.Make(Tracks()))
+        self.planned_heading_input = self.admissible_headings_input = None
+        if planned_heading:
+            self.planned_heading_input = self.DeclareVectorInputPort("planned_heading", 1)
+            self.admissible_headings_input = self.DeclareVectorInputPort("admissible_headings",
+                                                                         HEADING_BINS)
         no_direction = make_vector(TranslationalCommand, direction=math.nan)
         no_target = make_vector(RotationalCommand, target_heading=math.nan)
         ok = make_vector(SafetyStatus, status=float(OK), scale=1.0)
@@ -472,11 +483,21 @@ class FpmController(LeafSystem):
                             else wrap_angle(theta + alignment.target_R)),
             entry_x=entry[0], entry_y=entry[1])[:]
 
-        # Rotation, eqs. (16)–(20), then the governor.
+        # Rotation, eqs. (16)–(20), then the governor; the desired heading
+        # passage alignment's where the heading plan admits it, else the
+        # plan's, else the usual one.
         held_r = RotationalCommand(self._held(context, "rotational_command"))
+        target_R = alignment.target_R
+        if self.planned_heading_input is not None:
+            planned_R = _in_robot_frame(float(self.planned_heading_input.Eval(context)[0]),
+                                        theta)
+            if planned_R is not None and (
+                    target_R is None or not self.admissible_headings_input.Eval(context)[
+                        heading_bin(theta + target_R)]):
+                target_R = planned_R
         rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),
-                                         alignment.target_R)
+                                         target_R, float(state.omega))
         omega, status = rotational.omega, OK
         if evading and omega != 0.0:
             # The evasive direction was chosen for the capsule at its current

@@ -165,7 +165,8 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
     to the main axis (π/2: a T junction; less: it leans toward the robot's
     goal, so a robot coming out of it turns back sharply). A second wide
     robot (also FPM, same method) comes down the side corridor and turns into
-    the main one toward the robot's start: the two meet at an angle, at the
+    the main one toward the robot's start (its goal there side-on): the two
+    meet at an angle, at the
     junction or just past it. The seed offsets the robot sideways (±0.3 m)
     and sets how far up the side corridor the other starts (2.5–4.5 m beyond
     where both its walls stand)."""
@@ -206,12 +207,15 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
         WallSpec(name="side_left", start=left_meet.tolist(), end=left_end.tolist()),
         WallSpec(name="side_right", start=right_meet.tolist(), end=right_end.tolist()),
     ]
-    # On the side corridor's axis, ``up`` into it, facing down it.
+    # On the side corridor's axis, ``up`` into it, facing down it; its goal
+    # where the robot starts, side-on (the long axis along the corridor:
+    # facing along it at the seed's offset, a wide robot in a 1.6 m corridor
+    # would stand within the safety governor's stop clearance of a wall).
     other_start = np.array([middle, 0.0]) + (inside + up) * along
     other = OtherRobotSpec(
         name="joining", start=Pose2d(float(other_start[0]), float(other_start[1]),
                                      math.atan2(-along[1], -along[0])),
-        goal=GoalSpec(x=0.0, y=offset, theta=math.pi), method=method)
+        goal=GoalSpec(x=0.0, y=offset, theta=math.pi / 2), method=method)
     return _scenario(f"junction_w{width:.2f}_a{math.degrees(angle):.0f}_s{seed}",
                      f"corridors {width:.2f} m wide meeting at {math.degrees(angle):.0f}°, "
                      "another wide robot coming out of the side one",

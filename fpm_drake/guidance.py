@@ -28,6 +28,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
@@ -55,6 +56,8 @@ MOVER_MARGIN = 0.3
 """[m] scan hits within a moving track's radius plus this are the mover's."""
 BLOCKED_CHECK_DISTANCE = 3.0
 """[m] the stretch of the path ahead that is checked against the map."""
+ALL_ADMISSIBLE = np.ones(HEADING_BINS)
+ALL_ADMISSIBLE.setflags(write=False)
 
 
 @dataclass
@@ -182,6 +185,8 @@ class GuidanceMemory(SharedArrays):
 
     Attributes:
         path: the current path (its world points and their geometry), or None.
+        headings: the path's :class:`fpm_drake.fpm.heading_plan.HeadingPlan`,
+            made with it (None without a path or without a heading plan).
         next_plan: [s] when to replan next.
         map_version: the map version last seen (a new one triggers the
             blocked check).
@@ -192,6 +197,7 @@ class GuidanceMemory(SharedArrays):
     """
 
     path: Polyline | None = None
+    headings: HeadingPlan | None = None
     next_plan: float = 0.0
     map_version: int = -1
     best_remaining: float = math.inf
@@ -213,6 +219,8 @@ class PathGuidance(LeafSystem):
         output_ports:
         - carrot
         - status
+        - planned_heading
+        - admissible_headings
 
     At the control rate it replans (every ``replan_period``; at once when,
     after a map update, a cell of the next BLOCKED_CHECK_DISTANCE of the path
@@ -228,12 +236,27 @@ class PathGuidance(LeafSystem):
     lookahead, and whenever there is no path (the FPM then heads for the goal
     alone). ``carrot`` is a :data:`fpm_drake.signals.GOAL` vector, held;
     ``status`` a :data:`fpm_drake.signals.GUIDANCE_STATUS`.
+
+    With a ``capsule`` (one with a narrow side, rotation controlled, and
+    ``guidance.heading_plan``), each plan comes with a heading plan
+    (:func:`fpm_drake.fpm.heading_plan.plan_headings`, keeping
+    ``safety_distance``), and ``planned_heading`` is the world heading its
+    policy turns the robot to where the map constrains the heading ahead
+    (:func:`fpm_drake.fpm.heading_plan.planned_heading`), NaN elsewhere and
+    once the carrot is the goal itself; without, always NaN.
+    ``admissible_headings`` has 1 for each of the HEADING_BINS heading bins
+    (:func:`fpm_drake.fpm.heading_plan.heading_bin`) that the robot can turn
+    to from its own and go on from, 0 for the others (all 1 where there is no
+    planned heading).
     """
 
-    def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W):
+    def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W,
+                 capsule=None, safety_distance: float = 0.0):
         super().__init__()
         self._params = guidance
         self._cost_model = cost_model
+        self._capsule = capsule
+        self._safety_distance = safety_distance
         self.occupancy_input = self.DeclareAbstractInputPort(
             "occupancy", AbstractValue.Make(OccupancyGrid(GridSpec((0.0, 0.0), 1.0, (1, 1)),
                                                           np.zeros((1, 1), bool),
@@ -243,11 +266,22 @@ class PathGuidance(LeafSystem):
         self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
         self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
         self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
+        self._heading = self.DeclareDiscreteState(np.full(1, np.nan))
+        self._admissible = self.DeclareDiscreteState(np.ones(HEADING_BINS))
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
         self.status_output = self.DeclareStateOutputPort("status", self._status)
+        self.planned_heading_output = self.DeclareStateOutputPort("planned_heading",
+                                                                  self._heading)
+        self.admissible_headings_output = self.DeclareStateOutputPort("admissible_headings",
+                                                                      self._admissible)
         self._timing = declare_step_timing(self)
+
+    @property
+    def heads(self) -> bool:
+        """It plans headings (``planned_heading`` is not always NaN)."""
+        return self._capsule is not None
 
     def step_timing(self, context):
         """The :class:`fpm_drake.timing.StepTiming` of the updates made so far
@@ -300,6 +334,10 @@ class PathGuidance(LeafSystem):
             cost = self._cost(occupancy, clearance, memory.penalties)
             path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
             memory.path = None if path is None else Polyline.of(path.points)
+            memory.headings = None
+            if memory.path is not None and self._capsule is not None:
+                memory.headings = plan_headings(memory.path, clearance, occupancy.grid,
+                                                self._capsule, self._safety_distance)
             memory.next_plan = t + p.replan_period
             memory.replans += 1
             point = None
@@ -309,6 +347,12 @@ class PathGuidance(LeafSystem):
                     memory.best_remaining, memory.best_time = point.remaining, t
         remaining = math.inf if point is None else point.remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
+        heading, admissible = math.nan, ALL_ADMISSIBLE
+        if point is not None and remaining > p.lookahead and memory.headings is not None:
+            advice = planned_heading(memory.headings, memory.path.total_length - remaining,
+                                     float(robot.theta), p.lookahead)
+            if advice is not None:
+                heading, admissible = advice.heading, advice.admissible
         if point is not None and remaining > p.lookahead:
             # Along the same bearing at least the lookahead away: the FPM slows
             # down within ε of its goal (eq. 12), which is right only for the
@@ -319,6 +363,8 @@ class PathGuidance(LeafSystem):
             target = np.array([stretched[0], stretched[1], point.heading])
         state.get_mutable_abstract_state(self._memory).set_value(memory)
         state.get_mutable_discrete_state(self._carrot).SetFromVector(target)
+        state.get_mutable_discrete_state(self._heading).SetFromVector([heading])
+        state.get_mutable_discrete_state(self._admissible).SetFromVector(admissible)
         state.get_mutable_discrete_state(self._status).SetFromVector(make_vector(
             GuidanceStatus, has_path=float(memory.path is not None),
             remaining=remaining if math.isfinite(remaining) else -1.0,

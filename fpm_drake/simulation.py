@@ -28,6 +28,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
 from fpm_drake.export import RunResult, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.fpm.passage import applies
 from fpm_drake.fpm.planar_scene import vectors_to_world
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -280,12 +281,18 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
                                                goal_spec, patrol, scan, state, goal_output)
 
     # Add the FPM controller (both halves, the governor, eq. 23).
+    heading_plan = guidance is not None and guidance.heads
     controller = builder.AddNamedSystem(f"{prefix}fpm_controller", FpmController(
-        params, robot.wheels, drive.motor_time_constant, publish_pmfs=publish_pmfs))
+        params, robot.wheels, drive.motor_time_constant, publish_pmfs=publish_pmfs,
+        planned_heading=heading_plan))
     builder.Connect(scan, controller.scan_input)
     builder.Connect(obstacles, controller.obstacles_input)
     builder.Connect(state, controller.robot_state_input)
     builder.Connect(fpm_goal, controller.goal_input)
+    if heading_plan:
+        builder.Connect(guidance.planned_heading_output, controller.planned_heading_input)
+        builder.Connect(guidance.admissible_headings_output,
+                        controller.admissible_headings_input)
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
                     controller.measured_input)
     builder.Connect(controller.wheel_speeds_output,
@@ -330,10 +337,13 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
         grid, prior, sensed=not known, period=guidance_params.map_period,
         num_beams=params.num_directions, max_range=translational.sensing_range,
         tracking=params.tracking))
+    heading_capsule = params.capsule if (guidance_params.heading_plan
+                                         and applies(params)) else None
     planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(
         guidance_params, cost_model_for(params.capsule, translational.safety_distance,
                                         guidance_params),
-        params.control_period, goal_spec.as_array()))
+        params.control_period, goal_spec.as_array(), heading_capsule,
+        translational.safety_distance))
     builder.Connect(scan, mapper.scan_input)
     builder.Connect(mapper.occupancy_output, planner.occupancy_input)
     builder.Connect(state, planner.robot_state_input)

@@ -361,12 +361,18 @@ class GuidanceParams:
     stuck_progress: float = 0.25
     # [s] how often the sensed map takes in a scan. > 0.
     map_period: float = 0.2
+    # true: where the map constrains the capsule's heading along the path (a
+    # corner of narrow corridors), the heading follows a plan of the headings
+    # that keep d_s there (fpm_drake.fpm.heading_plan); passage alignment
+    # still decides before a straight passage it sees.
+    heading_plan: bool = True
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "guidance") -> None:
         require_choice(f"{prefix}.mode", self.mode, GUIDANCE_MODES)
+        require_choice(f"{prefix}.heading_plan", self.heading_plan, (True, False))
         require_range(f"{prefix}.resolution", self.resolution, low=0.0, high=1.0,
                       low_inclusive=False)
         require_range(f"{prefix}.map_margin", self.map_margin, low=0.0, low_inclusive=False)

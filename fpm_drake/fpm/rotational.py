@@ -204,7 +204,8 @@ class RotationalDecision:
 
 def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
                         previous_target_R: float | None = None,
-                        aligned_heading_R: float | None = None) -> RotationalDecision:
+                        aligned_heading_R: float | None = None,
+                        turning: float = 0.0) -> RotationalDecision:
     """Eqs. (16)–(20): μ_mix^r = μ_g^r·μ_o^r, h, φ_ori = argmin h, ω.
 
     With ``aligned_heading_R`` (passage alignment, :mod:`fpm_drake.fpm.passage`)
@@ -225,6 +226,11 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
             current robot frame, for the hysteresis (None on the first step).
         aligned_heading_R: the heading passage alignment turns to (robot
             frame), or None.
+        turning: the robot's yaw rate now [rad/s]: a target within one grid
+            step of straight behind is turned to the way the robot already
+            turns (the sub-grid minimum there wraps from +π to −π and back
+            between steps: a robot whose goal heading was 180° from its own
+            turned ±1 rad/s alternately, on the spot, for 45 s).
     """
     directions = direction_grid(params.num_directions)
     r, t = params.rotational, params.translational
@@ -244,5 +250,8 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
     h = window_integral(mu_mix, r.window_half_width)  # eq. (19)
     index = choose_orientation_index(directions, h, previous_target_R, r.hysteresis)
     phi_ori = refine_minimum(directions, h, index)
+    if (phi_ori * turning < 0.0
+            and abs(phi_ori) > math.pi - 2.0 * math.pi / len(directions)):
+        phi_ori -= math.copysign(2.0 * math.pi, phi_ori)
     omega = omega_command(phi_ori, r, params.control_period)
     return RotationalDecision(phi_ori, omega, index, heading, mu_goal, mu_obstacle, mu_mix, h)

@@ -1,0 +1,234 @@
+"""Heading plan along the path (ours): the headings at which the capsule can
+follow the planned path, and the least-turning way through them.
+
+Why. Passage alignment (:mod:`fpm_drake.fpm.passage`) turns the capsule for a
+*straight* passage seen in the scan. A corner of two corridors barely wider
+than the capsule is no straight passage: the body must turn *with* its
+position, and the turn must start before the corner (a 1.6 m T corner:
+docs/design.md §8.10). The path guidance knows the corner from its map. Here,
+for each point of the path ahead (every PLAN_STEP or grid cell) and each of
+HEADING_BINS headings, the clearance of the capsule standing there is read
+from the map's distance transform (the least along the segment P_R P_L, less
+Ca); a heading keeps d_s when that clearance is at least d_s less half a
+cell's diagonal (the planner's own slack for the grid, so that every path
+point keeps it for the narrowest outline). A dynamic programme over path
+points × headings (a Viterbi recursion, backwards from the end of the plan)
+gives each (point, heading) its least cost to go: the turning [rad] plus
+NARROW_WEIGHT per metre of path at little clearance (graded from
+d_s + COMFORT_MARGIN down to d_s), where from one point to the next the robot
+may turn in place through headings that keep d_s there, then move on at the
+new heading. At each control step the robot follows that policy from where
+it is and its current heading for LEAD metres; the heading reached there is
+its target — where the map constrains the heading at all within the window
+ahead, and only then — and the headings it could turn to from where it is
+and still go on are *admissible*: passage alignment, exact but blind to what
+follows a straight passage, keeps its own target where that is admissible
+(:class:`fpm_drake.controllers.FpmController`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.fpm.values import SharedArrays
+
+HEADING_BINS = 72
+"""Headings over the circle (every 5°)."""
+COMFORT_MARGIN = 0.2
+"""[m] beyond d_s a heading's clearance costs nothing."""
+NARROW_WEIGHT = 1.0
+"""Cost per metre of path at the least clearance (linear up to COMFORT_MARGIN
+beyond d_s), against 1 per radian turned."""
+LEAD = 0.4
+"""[m] how far along the path the policy is followed for the target heading:
+the turn starts this much before the place that needs it."""
+PLAN_LENGTH = 8.0
+"""[m] the stretch of the path planned (the path is replanned every second
+or so; the map beyond is what the sensor saw from afar)."""
+PLAN_STEP = 0.1
+"""[m] the least path length between two points of the plan (a grid cell's
+length if larger)."""
+HEADING_TOLERANCE = 2
+"""Bins: the robot's heading may lie this far off the nearest heading that
+keeps d_s (the map's resolution) and still be followed from there."""
+
+
+@dataclass(frozen=True)
+class HeadingPlan(SharedArrays):
+    """The headings along a path and their cost to go.
+
+    Attributes:
+        step: [m] the path length between two points of the plan (point 0 is
+            the path's start).
+        headings: (m,) the heading bins [rad], world frame.
+        feasible: (n, m) the capsule keeps d_s at point i with heading j.
+        run: (n, m) per point, the label of the arc of feasible headings each
+            bin lies in (−1 where not feasible); the robot turns in place only
+            within one arc.
+        position: (n, m) a bin's place along its arc (in bins), for the
+            turning between two bins of one arc.
+        full: (n,) every heading keeps d_s at the point (one arc, the circle).
+        cost_to_go: (n, m) the least cost from (i, j) to the plan's end.
+        next_bin: (n, m) the policy: the heading bin to turn to at point i
+            from bin j before moving on to point i + 1 (−1 at the last point,
+            and where nothing can go on).
+    """
+
+    step: float
+    headings: np.ndarray
+    feasible: np.ndarray
+    run: np.ndarray
+    position: np.ndarray
+    full: np.ndarray
+    cost_to_go: np.ndarray
+    next_bin: np.ndarray
+
+
+def capsule_clearance_on_map(clearance: np.ndarray, grid, points_W, headings_W,
+                             capsule: Capsule) -> np.ndarray:
+    """(n, m) [m]: for the robot centre at each of ``points_W`` (n, 2) with each
+    of ``headings_W`` (m,), the map's clearance of the capsule — the least
+    distance transform (:func:`fpm_drake.fpm.planner.clearance_map`) over the
+    segment P_R P_L, sampled at half a cell or finer, less Ca."""
+    points = np.asarray(points_W, dtype=float).reshape(-1, 2)
+    headings = np.asarray(headings_W, dtype=float).reshape(-1)
+    length = capsule.left + capsule.right
+    count = max(2, int(math.ceil(length / (0.5 * grid.resolution))) + 1)
+    along = np.linspace(-capsule.right, capsule.left, count)
+    # The robot's +y axis (toward P_L) for each heading.
+    axis = np.stack([-np.sin(headings), np.cos(headings)], axis=-1)
+    samples = (points[:, None, None, :]
+               + along[None, None, :, None] * axis[None, :, None, :])
+    seen = grid.sample(clearance, samples, outside=0.0)
+    return seen.min(axis=-1) - capsule.radius
+
+
+def _feasible_arcs(feasible: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(run, position, full) of a (n, m) mask over the circle: per row, the
+    label of the arc of consecutive feasible bins each bin lies in (−1 where
+    not feasible; an arc may wrap round from the last bin to the first), the
+    bin's place along its arc, and whether the row is feasible all round."""
+    n, m = feasible.shape
+    full = feasible.all(axis=1)
+    # Start each row at a bin that is not feasible: then no arc wraps round.
+    shift = np.where(full, 0, np.argmin(feasible, axis=1))
+    index = (np.arange(m)[None, :] + shift[:, None]) % m
+    rows = np.arange(n)[:, None]
+    rolled = feasible[rows, index]
+    starts = rolled & ~np.concatenate([np.zeros((n, 1), bool), rolled[:, :-1]], axis=1)
+    labels = np.where(rolled, np.cumsum(starts, axis=1) - 1, -1)
+    labels[full] = 0
+    run = np.empty_like(labels)
+    position = np.empty((n, m))
+    run[rows, index] = labels
+    position[rows, index] = np.broadcast_to(np.arange(m, dtype=float), (n, m))
+    return run, position, full
+
+
+def _turning(run: np.ndarray, position: np.ndarray, full: np.ndarray) -> np.ndarray:
+    """(n, m, m) [bins]: at each point, the turning in place from each bin to
+    each other through feasible headings only (+inf where it cannot: another
+    arc, or a heading that does not keep d_s)."""
+    m = run.shape[1]
+    along = np.abs(position[:, :, None] - position[:, None, :])
+    same = (run[:, :, None] == run[:, None, :]) & (run[:, :, None] >= 0)
+    turning = np.where(same, along, np.inf)
+    if full.any():
+        d = np.abs(np.arange(m)[:, None] - np.arange(m)[None, :]).astype(float)
+        turning[full] = np.minimum(d, m - d)
+    return turning
+
+
+def plan_headings(path, clearance: np.ndarray, grid, capsule: Capsule,
+                  safety_distance: float) -> HeadingPlan:
+    """The :class:`HeadingPlan` of a path (:class:`fpm_drake.fpm.planner.Polyline`)
+    on the map ``clearance`` of ``grid`` (module docstring)."""
+    step = max(grid.resolution, PLAN_STEP)
+    length = min(path.total_length, PLAN_LENGTH)
+    s = np.arange(0.0, length + 0.5 * step, step)
+    points, _ = path.at(s)
+    headings = wrap_angle(np.arange(HEADING_BINS) * (2.0 * math.pi / HEADING_BINS) - math.pi)
+    capsule_clearance = capsule_clearance_on_map(clearance, grid, points, headings, capsule)
+    slack = 0.5 * math.sqrt(2.0) * grid.resolution
+    needed = safety_distance - slack
+    feasible = capsule_clearance >= needed
+    narrowness = np.clip((safety_distance + COMFORT_MARGIN - capsule_clearance)
+                         / (COMFORT_MARGIN + slack), 0.0, 1.0)
+    node = np.where(feasible, NARROW_WEIGHT * step * narrowness, np.inf)
+    run, position, full = _feasible_arcs(feasible)
+    # Along a corridor most points have the same feasible headings: the
+    # turning between them is worked out once per distinct set.
+    distinct, first, which = np.unique(feasible, axis=0, return_index=True,
+                                       return_inverse=True)
+    turning = (_turning(run[first], position[first], full[first])
+               * (2.0 * math.pi / HEADING_BINS))
+    which = which.reshape(-1)
+    cost_to_go = np.empty_like(node)
+    next_bin = np.full(node.shape, -1)
+    cost_to_go[-1] = node[-1]
+    for i in range(len(s) - 2, -1, -1):
+        # Turn in place at point i to a heading that keeps d_s at point i + 1.
+        options = turning[which[i]] + cost_to_go[i + 1][None, :]
+        best = options.argmin(axis=1)
+        least = options[np.arange(HEADING_BINS), best]
+        cost_to_go[i] = node[i] + least
+        next_bin[i] = np.where(np.isfinite(least), best, -1)
+    for array in (headings, feasible, run, position, full, cost_to_go, next_bin):
+        array.setflags(write=False)
+    return HeadingPlan(step, headings, feasible, run, position, full, cost_to_go, next_bin)
+
+
+@dataclass(frozen=True)
+class HeadingAdvice:
+    """What the heading plan says at the robot's place on the path.
+
+    Attributes:
+        heading: [rad, world] the heading to turn to (the policy followed for
+            the lead).
+        admissible: (m,) the heading bins (:func:`heading_bin`) the robot can
+            turn to from its own here, through headings that keep d_s, and go
+            on from along the path.
+    """
+
+    heading: float
+    admissible: np.ndarray
+
+
+def heading_bin(angle: float, bins: int = HEADING_BINS) -> int:
+    """The index of the heading bin nearest ``angle`` [rad] (bin 0 is −π)."""
+    return int(round((wrap_angle(angle) + math.pi) * bins / (2.0 * math.pi))) % bins
+
+
+def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: float,
+                    lead: float = LEAD) -> HeadingAdvice | None:
+    """The plan's advice for the robot at path length ``s_here`` with heading
+    ``theta``: the heading the policy turns it to over ``lead`` metres, and
+    the headings admissible now — or None where the map leaves the heading
+    free over the next ``window`` metres (every heading keeps d_s there),
+    where the robot's heading is more than HEADING_TOLERANCE bins off any
+    that can go on, or past the plan."""
+    n, m = plan.feasible.shape
+    i = int(round(s_here / plan.step))
+    if i >= n - 1:
+        return None
+    ahead = min(n, i + 1 + int(math.ceil(window / plan.step)))
+    if plan.full[i:ahead].all():
+        return None
+    offsets = np.arange(-HEADING_TOLERANCE, HEADING_TOLERANCE + 1)
+    near = (heading_bin(theta, m) + offsets) % m
+    cost = plan.cost_to_go[i, near] + np.abs(offsets) * (2.0 * math.pi / m)
+    if not np.isfinite(cost).any():
+        return None
+    j = int(near[int(np.argmin(cost))])
+    admissible = np.isfinite(plan.cost_to_go[i]) & (
+        plan.full[i] | (plan.run[i] == plan.run[i, j]))
+    for k in range(i, min(n - 1, i + int(round(lead / plan.step)))):
+        j = int(plan.next_bin[k, j])
+        if j < 0:
+            return None
+    return HeadingAdvice(float(plan.headings[j]), admissible)

@@ -1,0 +1,163 @@
+"""The heading plan along the path (fpm_drake.fpm.heading_plan): the capsule
+turns *with* its position round a corner that no single heading passes."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
+from fpm_drake.fpm.directions import wrap_angle
+from fpm_drake.fpm.heading_plan import (
+    _feasible_arcs,
+    capsule_clearance_on_map,
+    heading_bin,
+    plan_headings,
+    planned_heading,
+)
+from fpm_drake.fpm.parameters import FpmParams, GuidanceParams
+from fpm_drake.fpm.planar_scene import world_to_robot
+from fpm_drake.fpm.planner import (
+    Polyline,
+    clearance_map,
+    cost_model_for,
+    grid_around,
+    plan_path,
+    rasterize,
+    traversal_cost,
+)
+from fpm_drake.fpm.rotational import rotational_decision
+from fpm_drake.generators import junction
+
+FITTED = Capsule(radius=0.208, left=0.444, right=0.444)
+D_S = 0.3
+
+
+def corner_map(width: float = 1.6, resolution: float = 0.1):
+    """The static walls of a T junction of corridors ``width`` wide (the
+    side corridor comes down x = 5 into the main one along x), their grid
+    and its clearance."""
+    world = dataclasses.replace(junction(width=width, angle=math.pi / 2), other_robots=[]).world
+    scene = world.planar_scene(0.0, moving=False)
+    grid = grid_around([(0.0, -1.0), (10.0, 8.0)], 1.0, resolution, 10**6)
+    return scene, grid, clearance_map(rasterize(scene, grid), grid.resolution)
+
+
+def wall_points(scene, spacing: float = 0.01) -> np.ndarray:
+    """Points along the outline of every box of ``scene`` (x, y, yaw, half
+    length, half width), ``spacing`` apart."""
+    points = []
+    for x, y, yaw, a, b in scene.boxes:
+        corners = np.array([[a, b], [-a, b], [-a, -b], [a, -b], [a, b]])
+        c, s = math.cos(yaw), math.sin(yaw)
+        corners = corners @ np.array([[c, s], [-s, c]]) + [x, y]
+        for p, q in zip(corners[:-1], corners[1:]):
+            count = max(2, int(math.ceil(np.hypot(*(q - p)) / spacing)) + 1)
+            points.append(p + np.linspace(0.0, 1.0, count)[:, None] * (q - p))
+    return np.vstack(points)
+
+
+def test_the_map_clearance_of_the_capsule_is_its_distance_to_the_walls():
+    """Read from the distance transform along the segment P_R P_L, the
+    capsule's clearance in a 1.6 m corridor is the exact one to within a
+    cell: across the corridor 0.8 − Ca − CL, along it 0.8 − Ca."""
+    _, grid, clearance = corner_map()
+    points = np.array([[2.0, 0.0], [8.0, 0.0]])
+    seen = capsule_clearance_on_map(clearance, grid, points, [0.0, math.pi / 2], FITTED)
+    across, along = 0.8 - FITTED.radius - FITTED.left, 0.8 - FITTED.radius
+    assert np.all(np.abs(seen[:, 0] - across) <= grid.resolution)
+    assert np.all(np.abs(seen[:, 1] - along) <= grid.resolution)
+
+
+def test_feasible_arcs_are_labelled_round_the_circle():
+    """Arcs of consecutive feasible bins get one label each, an arc that
+    wraps from the last bin to the first is one arc, and a bin's place along
+    its arc counts from the arc's first bin."""
+    mask = np.array([[True, True, False, True, False, True],
+                     [True] * 6])
+    run, position, full = _feasible_arcs(mask)
+    assert list(full) == [False, True]
+    assert run[0, 0] == run[0, 1] == run[0, 5]  # 5, 0, 1 wrap round
+    assert run[0, 3] != run[0, 0] and run[0, 3] >= 0
+    assert run[0, 2] == run[0, 4] == -1
+    assert position[0, 0] - position[0, 5] == 1 and position[0, 1] - position[0, 0] == 1
+
+
+def test_the_plan_turns_the_capsule_round_a_corner_no_heading_passes():
+    """A 1.6 m T corner: no one heading keeps d_s along the whole path, but
+    following the plan's policy from a heading with the long axis along the
+    side corridor keeps it at every path point — checked against the walls
+    themselves, not the map — and leaves the long axis along the main
+    corridor."""
+    scene, grid, clearance = corner_map()
+    model = cost_model_for(FITTED, D_S, GuidanceParams())
+    path = plan_path(traversal_cost(clearance, model), grid, (5.0, 4.0), (1.0, 0.0))
+    assert path is not None
+    line = Polyline.of(path.points)
+    plan = plan_headings(line, clearance, grid, FITTED, D_S)
+    walls = wall_points(scene, spacing=0.02)
+
+    def exact_clearance(point, theta):
+        return float(capsule_signed_distance(
+            FITTED, world_to_robot(walls, (point[0], point[1], theta))).min())
+
+    # A turn is needed: every heading, held all along, comes within d_s.
+    points, _ = line.at(np.arange(0.0, line.total_length, plan.step))
+    assert all(min(exact_clearance(p, h) for p in points) < D_S for h in plan.headings)
+    theta, s, turned = 0.0, 0.0, []  # the long axis along the side corridor
+    worst = math.inf
+    while s < line.total_length - 0.5:
+        advice = planned_heading(plan, s, theta, 1.5)
+        if advice is not None:
+            assert advice.admissible[heading_bin(theta)]  # it can go on from here
+            theta = advice.heading
+        point, _ = line.at(np.array([s]))
+        worst = min(worst, exact_clearance(point[0], theta))
+        turned.append(theta)
+        s += plan.step
+    slack = 0.5 * math.sqrt(2.0) * grid.resolution
+    assert worst >= D_S - slack
+    # The long axis (the robot's y axis) along the main corridor at the end.
+    assert abs(math.cos(turned[-1])) < math.cos(math.radians(60.0))
+    # It turned more than 60° on the way.
+    assert np.ptp(np.unwrap(turned)) > math.radians(60.0)
+
+
+def test_no_planned_heading_where_the_map_leaves_the_heading_free():
+    _, grid, clearance = corner_map()
+    line = Polyline.of([[1.0, 6.5], [3.0, 6.5]])  # open ground above the corridors
+    plan = plan_headings(line, clearance, grid, FITTED, D_S)
+    assert plan.full.all()
+    assert planned_heading(plan, 0.5, 0.3, 1.0) is None
+
+
+def test_a_target_straight_behind_is_turned_to_the_way_the_robot_turns():
+    """With the goal heading 180° from the robot's, the side of the turn
+    follows the robot's own yaw rate (it used to flip from step to step)."""
+    params = FpmParams(capsule=FITTED)
+    ranges = np.full(params.num_directions, np.inf)
+    p_RG = np.array([0.1, 0.0])  # at the goal: its heading decides
+    for behind in (math.pi - 0.004, -math.pi + 0.004):
+        for turning in (0.5, -0.5):
+            decision = rotational_decision(params, ranges, p_RG, behind, None, None, turning)
+            assert math.copysign(1.0, decision.omega) == math.copysign(1.0, turning)
+            assert abs(wrap_angle(decision.phi_ori - behind)) < 0.02
+
+
+def test_a_wide_robot_alone_turns_a_1_6_m_corner_only_with_the_heading_plan():
+    """The joining robot's trip of the 1.6 m junction, alone: down the side
+    corridor and round the corner into the main one. Without the heading
+    plan it dithers at the corner's mouth (docs/design.md §8.10)."""
+    from fpm_drake.simulation import simulate
+
+    base = junction(width=1.6, angle=math.pi / 2, seed=0)
+    joining = base.other_robots[0]
+    alone = dataclasses.replace(
+        base, robot=dataclasses.replace(base.robot, start=joining.start), goal=joining.goal,
+        other_robots=[], simulation=dataclasses.replace(base.simulation, duration=45.0))
+    result = simulate(alone.validate(), log_pmfs=False)
+    assert result.summary["outcome"] == "reached_goal" and result.summary["contacts"] == 0
+    guidance = dataclasses.replace(alone.controller.guidance, heading_plan=False)
+    without = dataclasses.replace(alone, controller=dataclasses.replace(alone.controller,
+                                                                         guidance=guidance))
+    assert simulate(without.validate(), log_pmfs=False).summary["outcome"] != "reached_goal"
