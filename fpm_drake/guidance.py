@@ -242,8 +242,9 @@ class PathGuidance(LeafSystem):
     (:func:`fpm_drake.fpm.heading_plan.plan_headings`, keeping
     ``safety_distance``), and ``planned_heading`` is the world heading its
     policy turns the robot to where the map constrains the heading ahead
-    (:func:`fpm_drake.fpm.heading_plan.planned_heading`), NaN elsewhere and
-    once the carrot is the goal itself; without, always NaN.
+    (:func:`fpm_drake.fpm.heading_plan.planned_heading`; up to the goal,
+    whose heading the rotational FPM takes within ``goal_snap_radius``), NaN
+    elsewhere; without, always NaN.
     ``admissible_headings`` has 1 for each of the HEADING_BINS heading bins
     (:func:`fpm_drake.fpm.heading_plan.heading_bin`) that the robot can turn
     to from its own and go on from, 0 for the others (all 1 where there is no
@@ -348,7 +349,7 @@ class PathGuidance(LeafSystem):
         remaining = math.inf if point is None else point.remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
         heading, admissible = math.nan, ALL_ADMISSIBLE
-        if point is not None and remaining > p.lookahead and memory.headings is not None:
+        if point is not None and remaining > 0.0 and memory.headings is not None:
             advice = planned_heading(memory.headings, memory.path.total_length - remaining,
                                      float(robot.theta), p.lookahead)
             if advice is not None:

@@ -201,7 +201,7 @@ class HeadingAdvice:
 
 def heading_bin(angle: float, bins: int = HEADING_BINS) -> int:
     """The index of the heading bin nearest ``angle`` [rad] (bin 0 is −π)."""
-    return int(round((wrap_angle(angle) + math.pi) * bins / (2.0 * math.pi))) % bins
+    return int(round((float(angle) + math.pi) * bins / (2.0 * math.pi))) % bins
 
 
 def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: float,
@@ -219,14 +219,16 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
     ahead = min(n, i + 1 + int(math.ceil(window / plan.step)))
     if plan.full[i:ahead].all():
         return None
-    offsets = np.arange(-HEADING_TOLERANCE, HEADING_TOLERANCE + 1)
-    near = (heading_bin(theta, m) + offsets) % m
-    cost = plan.cost_to_go[i, near] + np.abs(offsets) * (2.0 * math.pi / m)
-    if not np.isfinite(cost).any():
+    # (Scalar Python over the few bins near the heading: a numpy call costs
+    # more than this whole search.)
+    nearest, row, j, least = heading_bin(theta, m), plan.cost_to_go[i], -1, math.inf
+    for offset in range(-HEADING_TOLERANCE, HEADING_TOLERANCE + 1):
+        cost = float(row[(nearest + offset) % m]) + abs(offset) * (2.0 * math.pi / m)
+        if cost < least:
+            j, least = (nearest + offset) % m, cost
+    if j < 0:
         return None
-    j = int(near[int(np.argmin(cost))])
-    admissible = np.isfinite(plan.cost_to_go[i]) & (
-        plan.full[i] | (plan.run[i] == plan.run[i, j]))
+    admissible = np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j]))
     for k in range(i, min(n - 1, i + int(round(lead / plan.step)))):
         j = int(plan.next_bin[k, j])
         if j < 0:
