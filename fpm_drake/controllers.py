@@ -497,7 +497,7 @@ class FpmController(LeafSystem):
                 target_R = planned_R
         rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),
-                                         target_R, float(state.omega))
+                                         target_R, float(held_r.omega))
         omega, status = rotational.omega, OK
         if evading and omega != 0.0:
             # The evasive direction was chosen for the capsule at its current

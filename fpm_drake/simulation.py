@@ -28,7 +28,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
 from fpm_drake.export import RunResult, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
-from fpm_drake.fpm.passage import applies
+from fpm_drake.fpm.heading_plan import plans_headings
 from fpm_drake.fpm.planar_scene import vectors_to_world
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -338,7 +338,7 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
         num_beams=params.num_directions, max_range=translational.sensing_range,
         tracking=params.tracking))
     heading_capsule = params.capsule if (guidance_params.heading_plan
-                                         and applies(params)) else None
+                                         and plans_headings(params)) else None
     planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(
         guidance_params, cost_model_for(params.capsule, translational.safety_distance,
                                         guidance_params),

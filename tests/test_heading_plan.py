@@ -9,6 +9,7 @@ import numpy as np
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import (
+    PLAN_LENGTH,
     _feasible_arcs,
     capsule_clearance_on_map,
     heading_bin,
@@ -161,3 +162,35 @@ def test_a_wide_robot_alone_turns_a_1_6_m_corner_only_with_the_heading_plan():
     without = dataclasses.replace(alone, controller=dataclasses.replace(alone.controller,
                                                                          guidance=guidance))
     assert simulate(without.validate(), log_pmfs=False).summary["outcome"] != "reached_goal"
+
+
+def test_the_plan_ends_before_a_point_where_nothing_fits_and_guides_up_to_it():
+    """A goal 0.45 m off the main corridor's axis: the path's last points
+    keep d_s on the map at no heading. The plan stops before them and still
+    turns the robot round the corner (an unreachable end used to leave every
+    earlier point without a way on, and the plan gave no advice at all)."""
+    _, grid, clearance = corner_map()
+    model = cost_model_for(FITTED, D_S, GuidanceParams())
+    path = plan_path(traversal_cost(clearance, model), grid, (5.0, 4.0), (1.0, 0.45))
+    line = Polyline.of(path.points)
+    plan = plan_headings(line, clearance, grid, FITTED, D_S)
+    assert plan.feasible.any(axis=1).all()
+    every = len(np.arange(0.0, min(line.total_length, PLAN_LENGTH) + 0.5 * plan.step,
+                          plan.step))
+    assert len(plan.feasible) < every  # it stopped short of the path's end
+    advice = [planned_heading(plan, s, 0.0, 1.5) for s in np.arange(0.0, 3.0, plan.step)]
+    assert sum(a is not None for a in advice) > 20
+
+
+def test_advice_only_within_the_window_of_what_constrains_the_heading():
+    """From open ground toward the side corridor's mouth: no advice while the
+    corridor is farther than the window, advice once it is within it."""
+    _, grid, clearance = corner_map()
+    line = Polyline.of([[5.0, 8.5], [5.0, 5.0]])  # down the side corridor's axis
+    plan = plan_headings(line, clearance, grid, FITTED, D_S)
+    # Broadside (its half-depth Ca toward them) the capsule keeps d_s from
+    # the walls' ends (y = 6.85) down to Ca + d_s above them:
+    first = int(np.argmin(plan.full)) * plan.step
+    assert abs((8.5 - first) - (6.85 + FITTED.radius + D_S)) < 0.15
+    assert planned_heading(plan, first - 1.0 - 0.2, 0.0, 1.0) is None
+    assert planned_heading(plan, first - 1.0 + 0.2, 0.0, 1.0) is not None

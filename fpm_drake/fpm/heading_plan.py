@@ -14,10 +14,12 @@ cell's diagonal (the planner's own slack for the grid, so that every path
 point keeps it for the narrowest outline). A dynamic programme over path
 points × headings (a Viterbi recursion, backwards from the end of the plan)
 gives each (point, heading) its least cost to go: the turning [rad] plus
-NARROW_WEIGHT per metre of path at little clearance (graded from
-d_s + COMFORT_MARGIN down to d_s), where from one point to the next the robot
+NARROW_WEIGHT per metre of path at little clearance (graded linearly from
+d_s + COMFORT_MARGIN down to the least that keeps d_s), where from one point
+to the next the robot
 may turn in place through headings that keep d_s there, then move on at the
-new heading. At each control step the robot follows that policy from where
+new heading; the plan ends before the first point at which no heading keeps
+d_s on the map. At each control step the robot follows that policy from where
 it is and its current heading for LEAD metres; the heading reached there is
 its target — where the map constrains the heading at all within the window
 ahead, and only then — and the headings it could turn to from where it is
@@ -56,6 +58,13 @@ length if larger)."""
 HEADING_TOLERANCE = 2
 """Bins: the robot's heading may lie this far off the nearest heading that
 keeps d_s (the map's resolution) and still be followed from there."""
+
+
+def plans_headings(params) -> bool:
+    """A heading plan can help (:class:`fpm_drake.fpm.parameters.FpmParams`):
+    the rotation is controlled and the capsule has a narrow side (a circle has
+    none). Independent of passage alignment (``passage.enabled``)."""
+    return params.rotational.enabled and params.capsule.left + params.capsule.right > 0.0
 
 
 @dataclass(frozen=True)
@@ -144,6 +153,13 @@ def _turning(run: np.ndarray, position: np.ndarray, full: np.ndarray) -> np.ndar
     return turning
 
 
+def _no_plan(step: float, headings: np.ndarray) -> HeadingPlan:
+    """A plan of no points (:func:`planned_heading` gives no advice)."""
+    empty = np.zeros((0, len(headings)))
+    return HeadingPlan(step, headings, empty.astype(bool), empty.astype(int), empty,
+                       np.zeros(0, bool), empty, empty.astype(int))
+
+
 def plan_headings(path, clearance: np.ndarray, grid, capsule: Capsule,
                   safety_distance: float) -> HeadingPlan:
     """The :class:`HeadingPlan` of a path (:class:`fpm_drake.fpm.planner.Polyline`)
@@ -157,14 +173,22 @@ def plan_headings(path, clearance: np.ndarray, grid, capsule: Capsule,
     slack = 0.5 * math.sqrt(2.0) * grid.resolution
     needed = safety_distance - slack
     feasible = capsule_clearance >= needed
+    # The plan ends before the first point where no heading keeps d_s on the
+    # map (it says nothing fits there: what follows is passage alignment's and
+    # the FPM's); otherwise every point before it would have no way on.
+    stops = np.flatnonzero(~feasible.any(axis=1))
+    if len(stops):
+        s, capsule_clearance, feasible = (s[:stops[0]], capsule_clearance[:stops[0]],
+                                          feasible[:stops[0]])
+    if len(s) < 2:
+        return _no_plan(step, headings)
     narrowness = np.clip((safety_distance + COMFORT_MARGIN - capsule_clearance)
                          / (COMFORT_MARGIN + slack), 0.0, 1.0)
     node = np.where(feasible, NARROW_WEIGHT * step * narrowness, np.inf)
     run, position, full = _feasible_arcs(feasible)
     # Along a corridor most points have the same feasible headings: the
     # turning between them is worked out once per distinct set.
-    distinct, first, which = np.unique(feasible, axis=0, return_index=True,
-                                       return_inverse=True)
+    _, first, which = np.unique(feasible, axis=0, return_index=True, return_inverse=True)
     turning = (_turning(run[first], position[first], full[first])
                * (2.0 * math.pi / HEADING_BINS))
     which = which.reshape(-1)

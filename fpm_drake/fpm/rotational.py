@@ -226,11 +226,13 @@ def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
             current robot frame, for the hysteresis (None on the first step).
         aligned_heading_R: the heading passage alignment turns to (robot
             frame), or None.
-        turning: the robot's yaw rate now [rad/s]: a target within one grid
-            step of straight behind is turned to the way the robot already
-            turns (the sub-grid minimum there wraps from +π to −π and back
-            between steps: a robot whose goal heading was 180° from its own
-            turned ±1 rad/s alternately, on the spot, for 45 s).
+        turning: the yaw rate commanded at the previous step [rad/s]: a
+            target within one grid step of straight behind is turned to the
+            way the robot was turning (the sub-grid minimum there wraps from +π
+            to −π and back between steps: a robot whose goal heading was 180°
+            from its own turned ±1 rad/s alternately, on the spot, for 45 s).
+            The command, not the measured rate: after the governor held a
+            turn the command is 0 and either way is free again.
     """
     directions = direction_grid(params.num_directions)
     r, t = params.rotational, params.translational
