@@ -8,7 +8,9 @@ mapper recomputes it only when a cell changed between free and occupied), the
 traversal cost (`traversal_cost`) and the cheapest path (`plan_path`: above
 20 000 cells coarse to fine — SciPy's compiled Dijkstra on a coarser grid, then
 at full resolution in a corridor round that route — then the path walked back
-from the start). Measured on a 400 × 400 grid with 60 random columns and 8 walls
+from the start) — and with a capsule that has a narrow side the heading plan
+along the new path (`fpm_drake.fpm.heading_plan.plan_headings`: its first 8 m).
+Measured on a 400 × 400 grid with 60 random columns and 8 walls
 (the shipped robot's capsule and d_s), from one corner to the other; medians;
 also at the default 0.1 m (`guidance.resolution`).
 Plain numpy and SciPy: no Drake.
@@ -22,10 +24,12 @@ import time
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.heading_plan import plan_headings
 from fpm_drake.fpm.parameters import GuidanceParams
 from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.planner import (
     GridSpec,
+    Polyline,
     clearance_map,
     cost_model_for,
     plan_path,
@@ -83,9 +87,18 @@ def replan_cost(repeats: int = 20, seed: int = 0, resolution: float = RESOLUTION
         "clearance_ms": _median_ms(lambda: clearance_map(occupied, resolution), repeats),
         "cost_ms": _median_ms(lambda: traversal_cost(clearance, model), repeats),
         "path_ms": _median_ms(lambda: plan_path(cost, grid, start, goal), repeats),
-        "replan_ms": _median_ms(lambda: plan_path(traversal_cost(
-            clearance_map(occupied, resolution), model), grid, start, goal), repeats),
+        "heading_plan_ms": _median_ms(lambda: plan_headings(
+            Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE), repeats),
+        "replan_ms": _median_ms(lambda: replan(occupied, grid, model, capsule, start, goal),
+                                repeats),
     }
+
+
+def replan(occupied, grid, model, capsule, start, goal):
+    """What PathGuidance does on a replan after a map change."""
+    clearance = clearance_map(occupied, grid.resolution)
+    path = plan_path(traversal_cost(clearance, model), grid, start, goal)
+    return plan_headings(Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE)
 
 
 def main():

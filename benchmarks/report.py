@@ -135,11 +135,13 @@ def section_planner(quick: bool) -> str:
     repeats = 5 if quick else 20
     results = [bench_planner.replan_cost(repeats, resolution=r) for r in (0.05, 0.1)]
     lines = ["| resolution [m] | cells | clearance (distance transform) [ms] | cost [ms] | "
-             "path (coarse to fine Dijkstra + walk back) [ms] | one replan [ms] |",
-             "|---:|---:|---:|---:|---:|---:|"]
+             "path (coarse to fine Dijkstra + walk back) [ms] | heading plan [ms] | "
+             "one replan [ms] |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]
     for r in results:
         lines.append(f"| {r['resolution_m']} | {r['cells']} | {r['clearance_ms']:.1f} | "
-                     f"{r['cost_ms']:.1f} | {r['path_ms']:.1f} | {r['replan_ms']:.1f} |")
+                     f"{r['cost_ms']:.1f} | {r['path_ms']:.1f} | {r['heading_plan_ms']:.1f} | "
+                     f"{r['replan_ms']:.1f} |")
     fine = results[0]["replan_ms"]
     return (header("Path guidance: one replan", f"python benchmarks/bench_planner.py --repeats "
                    f"{repeats}")
@@ -149,8 +151,9 @@ def section_planner(quick: bool) -> str:
             + f"\n\nTarget one replan ≤ 20 ms at 5 cm — {fine:.1f} ms "
               f"({'met' if fine <= 20 else 'NOT met'}). One replan is the clearance of the "
               "changed map (SciPy's distance transform, ~6 ms of C for 160 000 cells: the floor "
-              "here), the cost and the path (54 ms before the coarse-to-fine search, of which "
-              "40 ms Dijkstra on the whole grid). The shipped default is 0.1 m.\n")
+              "here), the cost, the path (54 ms before the coarse-to-fine search, of which "
+              "40 ms Dijkstra on the whole grid) and the heading plan along its first 8 m "
+              "(docs/design.md §8.8). The shipped default is 0.1 m.\n")
 
 
 def section_closed_loop(quick: bool) -> str:

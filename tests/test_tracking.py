@@ -286,14 +286,16 @@ def test_two_robots_make_room_for_each_other_in_a_2_m_corridor(seed):
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 
-def test_two_robots_meeting_at_a_junction_both_arrive_untouched():
-    """Corridors 2.0 m wide meeting at 90° (generators.junction, seed 0): the
-    other robot comes out of the side corridor and turns toward the robot's
-    start while the robot goes by; both reach their goals, no contact."""
+@pytest.mark.parametrize("width", [2.0, 1.6])
+def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
+    """Corridors meeting at 90° (generators.junction, seed 0): the other robot
+    comes out of the side corridor and turns toward the robot's start while
+    the robot goes by; both reach their goals, no contact. At 1.6 m the
+    joining robot's turn round the corner needs the heading plan."""
     from fpm_drake.generators import junction
     from fpm_drake.simulation import simulate
 
-    result = simulate(junction(width=2.0, angle=math.pi / 2, seed=0), log_pmfs=False)
+    result = simulate(junction(width=width, angle=math.pi / 2, seed=0), log_pmfs=False)
     summary, trajectory = result.summary, result.trajectory
     assert summary["success"] and summary["contacts"] == 0
     assert summary["other_robots_time_to_goal_s"]["joining"] is not None

@@ -55,6 +55,10 @@ or so; the map beyond is what the sensor saw from afar)."""
 PLAN_STEP = 0.1
 """[m] the least path length between two points of the plan (a grid cell's
 length if larger)."""
+SAMPLE_SPACING = 0.05
+"""[m] the segment P_R P_L is sampled at least this far apart (on a finer
+grid, every cell or so: the distance transform changes by at most the
+spacing between samples)."""
 HEADING_TOLERANCE = 2
 """Bins: the robot's heading may lie this far off the nearest heading that
 keeps d_s (the map's resolution) and still be followed from there."""
@@ -103,11 +107,13 @@ def capsule_clearance_on_map(clearance: np.ndarray, grid, points_W, headings_W,
     """(n, m) [m]: for the robot centre at each of ``points_W`` (n, 2) with each
     of ``headings_W`` (m,), the map's clearance of the capsule — the least
     distance transform (:func:`fpm_drake.fpm.planner.clearance_map`) over the
-    segment P_R P_L, sampled at half a cell or finer, less Ca."""
+    segment P_R P_L, sampled every half cell or SAMPLE_SPACING if more, less
+    Ca."""
     points = np.asarray(points_W, dtype=float).reshape(-1, 2)
     headings = np.asarray(headings_W, dtype=float).reshape(-1)
     length = capsule.left + capsule.right
-    count = max(2, int(math.ceil(length / (0.5 * grid.resolution))) + 1)
+    spacing = max(0.5 * grid.resolution, SAMPLE_SPACING)
+    count = max(2, int(math.ceil(length / spacing)) + 1)
     along = np.linspace(-capsule.right, capsule.left, count)
     # The robot's +y axis (toward P_L) for each heading.
     axis = np.stack([-np.sin(headings), np.cos(headings)], axis=-1)
