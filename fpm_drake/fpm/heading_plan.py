@@ -115,11 +115,20 @@ def capsule_clearance_on_map(clearance: np.ndarray, grid, points_W, headings_W,
     spacing = max(0.5 * grid.resolution, SAMPLE_SPACING)
     count = max(2, int(math.ceil(length / spacing)) + 1)
     along = np.linspace(-capsule.right, capsule.left, count)
-    # The robot's +y axis (toward P_L) for each heading.
-    axis = np.stack([-np.sin(headings), np.cos(headings)], axis=-1)
-    samples = (points[:, None, None, :]
-               + along[None, None, :, None] * axis[None, :, None, :])
-    seen = grid.sample(clearance, samples, outside=0.0)
+    # The robot's +y axis (toward P_L) for each heading; the cells of the
+    # samples as GridSpec.cells finds them, x and y apart (no (…, 2) array).
+    along = along[None, None, :]
+    x = points[:, 0, None, None] + along * -np.sin(headings)[None, :, None]
+    y = points[:, 1, None, None] + along * np.cos(headings)[None, :, None]
+    column = np.rint((x - grid.origin[0]) / grid.resolution).astype(np.int64)
+    row = np.rint((y - grid.origin[1]) / grid.resolution).astype(np.int64)
+    rows, columns = grid.shape
+    inside = (row >= 0) & (row < rows) & (column >= 0) & (column < columns)
+    if inside.all():
+        seen = clearance[row, column]
+    else:
+        seen = np.where(inside, clearance[np.clip(row, 0, rows - 1),
+                                          np.clip(column, 0, columns - 1)], 0.0)
     return seen.min(axis=-1) - capsule.radius
 
 
