@@ -33,6 +33,7 @@ from fpm_drake.fpm.safety import (
     OK,
     ROTATION_HELD,
     STOPPED_INVALID_INPUT,
+    SLOWED,
     STOPPED_OBSTACLE,
     motion_allowed,
     rotation_allowed,
@@ -441,6 +442,12 @@ class FpmController(LeafSystem):
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
                                                       translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
+                if scale == 0.0 and not evading and (v_x != 0.0 or v_y != 0.0):
+                    slide = self._slide(scan.ranges, direction, math.hypot(v_x, v_y), step_R)
+                    if slide is not None:
+                        direction, speed, scale = slide
+                        v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
+                        status = SLOWED
             elif evasive_move:
                 # The governor judges the blind evasion by the carried scan.
                 scale, _ = translation_scale(p.capsule, blind_view, direction, p.safety)
@@ -591,6 +598,23 @@ class FpmController(LeafSystem):
         best = evasive_direction(p.capsule, tracks, robot_state, free, p.tracking,
                                  p.translational.v_max, directions, less_room)
         return (None, risk) if best is None else (best[0], best[1])
+
+    def _slide(self, ranges, direction: float, speed: float, step_R):
+        """The move nearest ``direction`` that the governor lets through."""
+        p = self._params
+        offsets = np.radians(np.arange(15, 181, 15))
+        for offset in offsets:
+            for d in (direction + offset, direction - offset):
+                d = wrap_angle(d)
+                scale, _ = translation_scale(p.capsule, ranges, d, p.safety)
+                if scale <= 0.0:
+                    continue
+                def step(k, d=d):
+                    return (k * speed * math.cos(d) * p.control_period + step_R(0.0)[0],
+                            k * speed * math.sin(d) * p.control_period + step_R(0.0)[1])
+                if motion_allowed(p.capsule, ranges, p.safety, translation_R=step(scale)):
+                    return d, speed, scale
+        return None
 
     def _room_step(self, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
         """(direction, speed), robot frame: the step aside to the right of the
