@@ -203,7 +203,10 @@ def plan_headings(path, clearance: np.ndarray, grid, capsule: Capsule,
     run, position, full = _feasible_arcs(feasible)
     # Along a corridor most points have the same feasible headings: the
     # turning between them is worked out once per distinct set.
-    _, first, which = np.unique(feasible, axis=0, return_index=True, return_inverse=True)
+    # (Rows packed to bytes: np.unique over rows of bools is ten times slower.)
+    packed = np.packbits(feasible, axis=1)
+    keys = np.ascontiguousarray(packed).view(np.dtype((np.void, packed.shape[1]))).ravel()
+    _, first, which = np.unique(keys, return_index=True, return_inverse=True)
     turning = (_turning(run[first], position[first], full[first])
                * (2.0 * math.pi / HEADING_BINS))
     which = which.reshape(-1)
