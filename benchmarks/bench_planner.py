@@ -89,6 +89,8 @@ def replan_cost(repeats: int = 20, seed: int = 0, resolution: float = RESOLUTION
         "path_ms": _median_ms(lambda: plan_path(cost, grid, start, goal), repeats),
         "heading_plan_ms": _median_ms(lambda: plan_headings(
             Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE), repeats),
+        "path_replan_ms": _median_ms(lambda: plan_path(traversal_cost(
+            clearance_map(occupied, resolution), model), grid, start, goal), repeats),
         "replan_ms": _median_ms(lambda: replan(occupied, grid, model, capsule, start, goal),
                                 repeats),
     }

@@ -142,17 +142,19 @@ def section_planner(quick: bool) -> str:
         lines.append(f"| {r['resolution_m']} | {r['cells']} | {r['clearance_ms']:.1f} | "
                      f"{r['cost_ms']:.1f} | {r['path_ms']:.1f} | {r['heading_plan_ms']:.1f} | "
                      f"{r['replan_ms']:.1f} |")
-    fine = results[0]["replan_ms"]
+    fine, fine_path = results[0]["replan_ms"], results[0]["path_replan_ms"]
     return (header("Path guidance: one replan", f"python benchmarks/bench_planner.py --repeats "
                    f"{repeats}")
             + f"\nA {bench_planner.SIZE:.0f} m × {bench_planner.SIZE:.0f} m map, 60 columns and "
               "8 walls, corner to corner; medians. SciPy only, no Drake.\n\n"
             + "\n".join(lines)
             + f"\n\nTarget one replan ≤ 20 ms at 5 cm — {fine:.1f} ms "
-              f"({'met' if fine <= 20 else 'NOT met'}). One replan is the clearance of the "
-              "changed map (SciPy's distance transform, ~6 ms of C for 160 000 cells: the floor "
-              "here), the cost, the path (54 ms before the coarse-to-fine search, of which "
-              "40 ms Dijkstra on the whole grid) and the heading plan along its first 8 m "
+              f"({'met' if fine <= 20 else 'NOT met'}; without the heading plan "
+              f"{fine_path:.1f} ms). One replan is the clearance of the "
+              "changed map (SciPy's distance transform, C: the floor here; 6 ms for 160 000 cells "
+              "on the machine of 2026-12-15, where the whole replan took 17.9 ms), the cost, "
+              "the path (54 ms before the coarse-to-fine search, of which 40 ms Dijkstra on "
+              "the whole grid) and the heading plan along its first 8 m "
               "(docs/design.md §8.8). The shipped default is 0.1 m.\n")
 
 
