@@ -363,8 +363,9 @@ class GuidanceParams:
     map_period: float = 0.2
     # true: where the map constrains the capsule's heading along the path (a
     # corner of narrow corridors), the heading follows a plan of the headings
-    # that keep d_s there (fpm_drake.fpm.heading_plan); passage alignment
-    # still decides before a straight passage it sees.
+    # that keep d_s there (fpm_drake.fpm.heading_plan); passage alignment keeps
+    # its own target where the plan admits it. Needs rotation control and a
+    # capsule with a narrow side; independent of passage.enabled.
     heading_plan: bool = True
 
     def __post_init__(self):
