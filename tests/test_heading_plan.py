@@ -5,6 +5,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pytest
 
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import wrap_angle
@@ -194,3 +195,50 @@ def test_advice_only_within_the_window_of_what_constrains_the_heading():
     assert abs((8.5 - first) - (6.85 + FITTED.radius + D_S)) < 0.15
     assert planned_heading(plan, first - 1.0 - 0.2, 0.0, 1.0) is None
     assert planned_heading(plan, first - 1.0 + 0.2, 0.0, 1.0) is not None
+
+
+def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan():
+    """Before a 1.2 m door passage alignment has a target. The controller
+    turns to it with no planned heading and where the plan admits it; where
+    the plan does not admit it, to the planned heading."""
+    from pydrake.common.value import AbstractValue
+    from pydrake.systems.analysis import Simulator
+
+    from fpm_drake.controllers import FpmController
+    from fpm_drake.fpm.decision import decide_in_scene
+    from fpm_drake.fpm.directions import direction_grid
+    from fpm_drake.fpm.heading_plan import HEADING_BINS
+    from fpm_drake.fpm.parameters import OmniWheelParams, TrackingParams
+    from fpm_drake.fpm.planar_scene import PlanarScene, detect_obstacles, range_scan
+    from fpm_drake.signals import RotationalCommand
+
+    params = FpmParams(capsule=FITTED, tracking=TrackingParams(enabled=False))
+    door = PlanarScene(boxes=[[0.0, 3.6, math.pi / 2, 3.0, 0.05],
+                              [0.0, -3.6, math.pi / 2, 3.0, 0.05]])
+    X_WR, goal = (-1.5, 0.0, 0.0), np.array([3.5, 0.0, 0.0])
+    aligned = decide_in_scene(params, door, X_WR, goal).alignment.target_R
+    assert aligned is not None
+    directions = direction_grid(params.num_directions)
+    scan = range_scan(door, X_WR, directions, params.translational.sensing_range)
+    obstacles = detect_obstacles(door, X_WR, params.translational.sensing_range, scan,
+                                 directions)
+
+    def desired(planned, admissible):
+        controller = FpmController(params, OmniWheelParams(), planned_heading=True)
+        context = controller.CreateDefaultContext()
+        controller.scan_input.FixValue(context, AbstractValue.Make(scan))
+        controller.obstacles_input.FixValue(context, AbstractValue.Make(obstacles))
+        controller.robot_state_input.FixValue(context, np.array([*X_WR, 0.0, 0.0, 0.0]))
+        controller.goal_input.FixValue(context, goal)
+        controller.measured_input.FixValue(context, np.zeros(4))
+        controller.planned_heading_input.FixValue(context, [planned])
+        controller.admissible_headings_input.FixValue(context, np.full(HEADING_BINS,
+                                                                       admissible))
+        Simulator(controller, context).Initialize()  # the initialization event decides
+        command = RotationalCommand(controller.rotational_command_output.Eval(context))
+        return float(command.desired_heading)
+
+    planned = wrap_angle(aligned + 1.0)  # some other heading
+    assert desired(math.nan, 1.0) == pytest.approx(aligned, abs=1e-9)
+    assert desired(planned, 1.0) == pytest.approx(aligned, abs=1e-9)
+    assert desired(planned, 0.0) == pytest.approx(planned, abs=1e-9)
