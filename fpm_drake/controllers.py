@@ -151,6 +151,9 @@ MAKE_ROOM_TIME = 0.5
 there over this time (at most v_max): it slows as it nears the wall ..."""
 MAKE_ROOM_MIN = 0.02
 """[m] ... and leaves the FPM to decide once less than this is left."""
+JAM_TIME = 2.0
+"""[s] stopped this long by the governor, the robot takes the move nearest the
+FPM's that the governor lets through."""
 EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
 """The robot-frame directions an evasive move chooses from."""
 PMF_OUTPUTS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
@@ -300,6 +303,8 @@ class FpmController(LeafSystem):
         # The last scan seen without a sensor fault: the pose it was taken
         # from (x, y, θ) and its ranges (NaN until the first).
         self._state["last_sight"] = self.DeclareDiscreteState(np.full(3 + n, np.nan))
+        # How many steps in a row the governor has stopped the FPM's move.
+        self._state["stopped_steps"] = self.DeclareDiscreteState(1)
         self._timing = declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
@@ -442,12 +447,20 @@ class FpmController(LeafSystem):
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
                                                       translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
+                held_for = float(self._held(context, "stopped_steps")[0])
                 if scale == 0.0 and not evading and (v_x != 0.0 or v_y != 0.0):
-                    slide = self._slide(scan.ranges, direction, math.hypot(v_x, v_y), step_R)
+                    held_for += 1.0
+                    slide = None
+                    if held_for * p.control_period >= JAM_TIME:
+                        slide = self._slide(scan.ranges, direction, math.hypot(v_x, v_y),
+                                            step_R)
                     if slide is not None:
                         direction, speed, scale = slide
                         v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
                         status = SLOWED
+                else:
+                    held_for = 0.0
+                values_stopped = held_for
             elif evasive_move:
                 # The governor judges the blind evasion by the carried scan.
                 scale, _ = translation_scale(p.capsule, blind_view, direction, p.safety)
@@ -458,6 +471,7 @@ class FpmController(LeafSystem):
             else:
                 scale, status = 0.0, fault
         values = {
+            "stopped_steps": [values_stopped] if p.safety.enabled and fault == OK else [0.0],
             "translational_command": make_vector(
                 TranslationalCommand, v_x=scale * v_x, v_y=scale * v_y,
                 phi_out=direction, v_out=translational.v_out,
