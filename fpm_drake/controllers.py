@@ -32,8 +32,8 @@ from fpm_drake.fpm.safety import (
     MAKING_ROOM,
     OK,
     ROTATION_HELD,
+    SLIDING,
     STOPPED_INVALID_INPUT,
-    SLOWED,
     STOPPED_OBSTACLE,
     motion_allowed,
     rotation_allowed,
@@ -457,7 +457,7 @@ class FpmController(LeafSystem):
                     if slide is not None:
                         direction, speed, scale = slide
                         v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
-                        status = SLOWED
+                        status = SLIDING
                 else:
                     held_for = 0.0
                 values_stopped = held_for
@@ -614,7 +614,11 @@ class FpmController(LeafSystem):
         return (None, risk) if best is None else (best[0], best[1])
 
     def _slide(self, ranges, direction: float, speed: float, step_R):
-        """The move nearest ``direction`` that the governor lets through."""
+        """(direction, speed, scale) of the move nearest ``direction`` (robot
+        frame, in 15° steps either way) that the governor lets through — its
+        sector clear of the stop clearance (:func:`fpm_drake.fpm.safety.translation_scale`)
+        and the exact swept test passed (:func:`fpm_drake.fpm.safety.motion_allowed`)
+        — at the FPM's speed and that sector's scale; None if none."""
         p = self._params
         offsets = np.radians(np.arange(15, 181, 15))
         for offset in offsets:

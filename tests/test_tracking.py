@@ -303,6 +303,20 @@ def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
     assert trajectory["joining_y"][0] > 3.0 and abs(trajectory["joining_y"][-1]) < 0.5
 
 
+def test_a_robot_the_governor_holds_in_a_jam_slides_out_of_it():
+    """Junction 2.5 m at 45°, seed 2: at the side corridor's mouth passage
+    alignment turns the joining robot until, 5 cm from the corner, the
+    governor holds its turn and stops its move (the corner lies in the move's
+    sector) — it stood so for the rest of the run. Held for JAM_TIME, it takes
+    the move nearest the FPM's that the governor lets through."""
+    from fpm_drake.generators import junction
+    from fpm_drake.simulation import simulate
+
+    summary = simulate(junction(width=2.5, angle=math.pi / 4, seed=2), log_pmfs=False).summary
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["other_robots_time_to_goal_s"]["joining"] is not None
+
+
 def test_other_robots_arrivals_are_timed_and_an_unnamed_one_is_followed():
     """Each other robot's arrival is its own (not when the main robot got to
     its goal); an unnamed other robot is followed under the name the world

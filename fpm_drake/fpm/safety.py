@@ -32,13 +32,14 @@ from fpm_drake.fpm.directions import grid_cos_sin, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
- STOPPED_INVALID_INPUT, EVADING, MAKING_ROOM, EVADING_BLIND) = range(10)
+ STOPPED_INVALID_INPUT, EVADING, MAKING_ROOM, EVADING_BLIND, SLIDING) = range(11)
 STATUS_NAMES = {OK: "ok", SLOWED: "slowed", STOPPED_OBSTACLE: "stopped: obstacle",
                 STOPPED_STALE: "stopped: stale scan", STOPPED_BLACKOUT: "stopped: blackout",
                 ROTATION_HELD: "rotation held",
                 STOPPED_INVALID_INPUT: "stopped: non-finite pose or goal",
                 EVADING: "evading a mover", MAKING_ROOM: "making room for a robot met",
-                EVADING_BLIND: "evading a mover tracked before the sensor failed"}
+                EVADING_BLIND: "evading a mover tracked before the sensor failed",
+                SLIDING: "held by the governor for a while: the nearest move it lets through"}
 """The status codes in the controllers' ``safety`` outputs (and the CSV's
 ``translational_safety_status`` / ``rotational_safety_status`` columns)."""
 
