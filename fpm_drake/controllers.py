@@ -221,7 +221,9 @@ class FpmController(LeafSystem):
     - the translational decision (:func:`fpm_drake.fpm.translational.translational_decision`,
       with the hysteresis of the held direction), scaled by the governor
       (:func:`fpm_drake.fpm.safety.translation_scale`; a stale or blind scan
-      stops the robot): ``translational_command``
+      stops the robot; a move the governor has stopped for JAM_TIME in a row
+      gives way to the nearest one it lets through, status SLIDING):
+      ``translational_command``
       (:data:`fpm_drake.signals.TRANSLATIONAL_COMMAND`) and
       ``translational_safety``;
     - passage alignment (:func:`fpm_drake.fpm.decision.passage_alignment`, from
