@@ -89,18 +89,21 @@ def replan_cost(repeats: int = 20, seed: int = 0, resolution: float = RESOLUTION
         "path_ms": _median_ms(lambda: plan_path(cost, grid, start, goal), repeats),
         "heading_plan_ms": _median_ms(lambda: plan_headings(
             Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE), repeats),
-        "path_replan_ms": _median_ms(lambda: plan_path(traversal_cost(
-            clearance_map(occupied, resolution), model), grid, start, goal), repeats),
+        "path_replan_ms": _median_ms(lambda: replan(occupied, grid, model, None, start, goal),
+                                     repeats),
         "replan_ms": _median_ms(lambda: replan(occupied, grid, model, capsule, start, goal),
                                 repeats),
     }
 
 
 def replan(occupied, grid, model, capsule, start, goal):
-    """What PathGuidance does on a replan after a map change."""
+    """What PathGuidance does on a replan after a map change; the heading plan
+    only with a ``capsule``."""
     clearance = clearance_map(occupied, grid.resolution)
     path = plan_path(traversal_cost(clearance, model), grid, start, goal)
-    return plan_headings(Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE)
+    if capsule is not None:
+        plan_headings(Polyline.of(path.points), clearance, grid, capsule, SAFETY_DISTANCE)
+    return path
 
 
 def main():

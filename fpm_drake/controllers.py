@@ -153,7 +153,9 @@ MAKE_ROOM_MIN = 0.02
 """[m] ... and leaves the FPM to decide once less than this is left."""
 JAM_TIME = 2.0
 """[s] stopped this long by the governor, the robot takes the move nearest the
-FPM's that the governor lets through."""
+FPM's that the governor lets through ..."""
+SLIDE_OFFSETS = np.radians(np.arange(15, 181, 15))
+"""[rad] ... trying these offsets from the FPM's direction, either way."""
 EVASION_DIRECTIONS = np.linspace(-math.pi, math.pi, 16, endpoint=False)
 """The robot-frame directions an evasive move chooses from."""
 PMF_OUTPUTS = ("translational_mu_goal", "translational_mu_obstacle", "translational_mu_mix",
@@ -430,7 +432,7 @@ class FpmController(LeafSystem):
                     direction, speed = aside
                     v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
                         MAKING_ROOM
-        scale, status = 1.0, own
+        scale, status, stopped_steps = 1.0, own, 0.0
         # The drive's first-order lag τ: a command u given at a speed u_now
         # moves u·T + u_now·τ in all if the next step stops.
         # (R_WRᵀ v as in fpm.planar_scene.vectors_to_robot, on two scalars.)
@@ -449,20 +451,16 @@ class FpmController(LeafSystem):
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
                                                       translation_R=step_R(scale)):
                     scale, status = 0.0, STOPPED_OBSTACLE
-                held_for = float(self._held(context, "stopped_steps")[0])
                 if scale == 0.0 and not evading and (v_x != 0.0 or v_y != 0.0):
-                    held_for += 1.0
+                    stopped_steps = float(self._held(context, "stopped_steps")[0]) + 1.0
                     slide = None
-                    if held_for * p.control_period >= JAM_TIME:
+                    if stopped_steps * p.control_period >= JAM_TIME:
                         slide = self._slide(scan.ranges, direction, math.hypot(v_x, v_y),
-                                            step_R)
+                                            coast_R)
                     if slide is not None:
                         direction, speed, scale = slide
                         v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
                         status = SLIDING
-                else:
-                    held_for = 0.0
-                values_stopped = held_for
             elif evasive_move:
                 # The governor judges the blind evasion by the carried scan.
                 scale, _ = translation_scale(p.capsule, blind_view, direction, p.safety)
@@ -473,7 +471,7 @@ class FpmController(LeafSystem):
             else:
                 scale, status = 0.0, fault
         values = {
-            "stopped_steps": [values_stopped] if p.safety.enabled and fault == OK else [0.0],
+            "stopped_steps": [stopped_steps],
             "translational_command": make_vector(
                 TranslationalCommand, v_x=scale * v_x, v_y=scale * v_y,
                 phi_out=direction, v_out=translational.v_out,
@@ -615,24 +613,23 @@ class FpmController(LeafSystem):
                                  p.translational.v_max, directions, less_room)
         return (None, risk) if best is None else (best[0], best[1])
 
-    def _slide(self, ranges, direction: float, speed: float, step_R):
+    def _slide(self, ranges, direction: float, speed: float, coast_R):
         """(direction, speed, scale) of the move nearest ``direction`` (robot
-        frame, in 15° steps either way) that the governor lets through — its
+        frame, SLIDE_OFFSETS either way) that the governor lets through — its
         sector clear of the stop clearance (:func:`fpm_drake.fpm.safety.translation_scale`)
-        and the exact swept test passed (:func:`fpm_drake.fpm.safety.motion_allowed`)
-        — at the FPM's speed and that sector's scale; None if none."""
+        and the exact swept test of the step and the coast ``coast_R`` after it
+        passed (:func:`fpm_drake.fpm.safety.motion_allowed`) — at the FPM's
+        speed and that sector's scale; None if none."""
         p = self._params
-        offsets = np.radians(np.arange(15, 181, 15))
-        for offset in offsets:
+        for offset in SLIDE_OFFSETS:
             for d in (direction + offset, direction - offset):
                 d = wrap_angle(d)
                 scale, _ = translation_scale(p.capsule, ranges, d, p.safety)
                 if scale <= 0.0:
                     continue
-                def step(k, d=d):
-                    return (k * speed * math.cos(d) * p.control_period + step_R(0.0)[0],
-                            k * speed * math.sin(d) * p.control_period + step_R(0.0)[1])
-                if motion_allowed(p.capsule, ranges, p.safety, translation_R=step(scale)):
+                step = (scale * speed * math.cos(d) * p.control_period + coast_R[0],
+                        scale * speed * math.sin(d) * p.control_period + coast_R[1])
+                if motion_allowed(p.capsule, ranges, p.safety, translation_R=step):
                     return d, speed, scale
         return None
 

@@ -166,10 +166,9 @@ def junction(width: float = 2.0, angle: float = math.pi / 2, length: float = 10.
     goal, so a robot coming out of it turns back sharply). A second wide
     robot (also FPM, same method) comes down the side corridor and turns into
     the main one toward the robot's start (its goal there side-on): the two
-    meet at an angle, at the
-    junction or just past it. The seed offsets the robot sideways (±0.3 m)
-    and sets how far up the side corridor the other starts (2.5–4.5 m beyond
-    where both its walls stand)."""
+    meet at an angle, at the junction or just past it. The seed offsets the
+    robot sideways (±0.3 m) and sets how far up the side corridor the other
+    starts (2.5–4.5 m beyond where both its walls stand)."""
     require_range("width", width, low=0.0, low_inclusive=False)
     require_range("angle", angle, low=math.pi / 6, high=5 * math.pi / 6)
     require_range("length", length, low=2 * KEEP_FREE_RADIUS + 2.0)

@@ -18,7 +18,7 @@ from fpm_drake.fpm.heading_plan import (
     planned_heading,
 )
 from fpm_drake.fpm.parameters import FpmParams, GuidanceParams
-from fpm_drake.fpm.planar_scene import world_to_robot
+from fpm_drake.fpm.planar_scene import _rectangle, world_to_robot
 from fpm_drake.fpm.planner import (
     Polyline,
     clearance_map,
@@ -49,11 +49,9 @@ def wall_points(scene, spacing: float = 0.01) -> np.ndarray:
     """Points along the outline of every box of ``scene`` (x, y, yaw, half
     length, half width), ``spacing`` apart."""
     points = []
-    for x, y, yaw, a, b in scene.boxes:
-        corners = np.array([[a, b], [-a, b], [-a, -b], [a, -b], [a, b]])
-        c, s = math.cos(yaw), math.sin(yaw)
-        corners = corners @ np.array([[c, s], [-s, c]]) + [x, y]
-        for p, q in zip(corners[:-1], corners[1:]):
+    for box in scene.boxes:
+        corners = _rectangle(box)
+        for p, q in zip(corners, np.roll(corners, -1, axis=0)):
             count = max(2, int(math.ceil(np.hypot(*(q - p)) / spacing)) + 1)
             points.append(p + np.linspace(0.0, 1.0, count)[:, None] * (q - p))
     return np.vstack(points)

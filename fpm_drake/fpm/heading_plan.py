@@ -115,21 +115,11 @@ def capsule_clearance_on_map(clearance: np.ndarray, grid, points_W, headings_W,
     spacing = max(0.5 * grid.resolution, SAMPLE_SPACING)
     count = max(2, int(math.ceil(length / spacing)) + 1)
     along = np.linspace(-capsule.right, capsule.left, count)
-    # The robot's +y axis (toward P_L) for each heading; the cells of the
-    # samples as GridSpec.cells finds them, x and y apart (no (…, 2) array).
+    # Along the robot's +y axis (toward P_L) for each heading; x and y apart.
     along = along[None, None, :]
     x = points[:, 0, None, None] + along * -np.sin(headings)[None, :, None]
     y = points[:, 1, None, None] + along * np.cos(headings)[None, :, None]
-    column = np.rint((x - grid.origin[0]) / grid.resolution).astype(np.int64)
-    row = np.rint((y - grid.origin[1]) / grid.resolution).astype(np.int64)
-    rows, columns = grid.shape
-    inside = (row >= 0) & (row < rows) & (column >= 0) & (column < columns)
-    if inside.all():
-        seen = clearance[row, column]
-    else:
-        seen = np.where(inside, clearance[np.clip(row, 0, rows - 1),
-                                          np.clip(column, 0, columns - 1)], 0.0)
-    return seen.min(axis=-1) - capsule.radius
+    return grid.sample_xy(clearance, x, y, outside=0.0).min(axis=-1) - capsule.radius
 
 
 def _feasible_arcs(feasible: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -209,15 +199,15 @@ def plan_headings(path, clearance: np.ndarray, grid, capsule: Capsule,
     _, first, which = np.unique(keys, return_index=True, return_inverse=True)
     turning = (_turning(run[first], position[first], full[first])
                * (2.0 * math.pi / HEADING_BINS))
-    which = which.reshape(-1)
     cost_to_go = np.empty_like(node)
     next_bin = np.full(node.shape, -1)
     cost_to_go[-1] = node[-1]
+    bins = np.arange(HEADING_BINS)
     for i in range(len(s) - 2, -1, -1):
         # Turn in place at point i to a heading that keeps d_s at point i + 1.
         options = turning[which[i]] + cost_to_go[i + 1][None, :]
         best = options.argmin(axis=1)
-        least = options[np.arange(HEADING_BINS), best]
+        least = options[bins, best]
         cost_to_go[i] = node[i] + least
         next_bin[i] = np.where(np.isfinite(least), best, -1)
     for array in (headings, feasible, run, position, full, cost_to_go, next_bin):

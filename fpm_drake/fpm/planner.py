@@ -69,17 +69,27 @@ class GridSpec:
     def sample(self, values: np.ndarray, points_W, outside: float = math.inf) -> np.ndarray:
         """``values`` (a grid-shaped array) at the cells holding ``points_W``
         (…, 2); ``outside`` for points outside the grid."""
-        i, j, inside = self._unclamped_cells(points_W)
+        points = np.asarray(points_W, dtype=float)
+        return self.sample_xy(values, points[..., 0], points[..., 1], outside)
+
+    def sample_xy(self, values: np.ndarray, x, y, outside: float = math.inf) -> np.ndarray:
+        """:meth:`sample` with the points' x and y [m] given apart (arrays of
+        one shape: no (…, 2) array to build)."""
+        i, j, inside = self._unclamped_cells_xy(x, y)
         if inside.all():
             return values[i, j]
-        rows, columns, _ = self.cells(points_W)
+        rows = np.minimum(np.maximum(i, 0), self.shape[0] - 1)
+        columns = np.minimum(np.maximum(j, 0), self.shape[1] - 1)
         return np.where(inside, values[rows, columns], outside)
 
     def _unclamped_cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rows, columns, inside) of points (…, 2), rows and columns not clamped."""
         points = np.asarray(points_W, dtype=float)
-        j = np.rint((points[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        i = np.rint((points[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        return self._unclamped_cells_xy(points[..., 0], points[..., 1])
+
+    def _unclamped_cells_xy(self, x, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        j = np.rint((x - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.rint((y - self.origin[1]) / self.resolution).astype(np.int64)
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         return i, j, inside
 
