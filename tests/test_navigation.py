@@ -28,6 +28,7 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
     update_evidence,
 )
+from fpm_drake.fpm.translational import final_approach
 from fpm_drake.generators import doorway, gap, passed_through
 from fpm_drake.scenario import load_scenario
 from fpm_drake.simulation import simulate
@@ -287,3 +288,45 @@ def test_sensed_guidance_finds_its_way_round_a_wall_it_did_not_know():
     assert np.min(sensed.trajectory["x"]) < -1.5  # out of the U's open end
     alone = simulate(load_scenario(data=SENSED_TRAP % "none"), log_pmfs=False)
     assert alone.summary["outcome"] == "stuck"  # the FPM alone stays in the U
+
+
+def wall_across(x: float) -> np.ndarray:
+    """Scan points of a wall across the way at ``x``, 2 cm apart."""
+    return np.column_stack([np.full(201, x), np.linspace(-2.0, 2.0, 201)])
+
+
+def test_the_final_approach_comes_as_near_as_a_goal_set_near_a_wall():
+    """A goal 0.9 m ahead whose capsule stands 0.19 m (< d_s) from a wall
+    beyond it: the approach is made (the goal chose that clearance); not
+    with a column on the way, nor to a goal at which the capsule would
+    overlap the wall."""
+    wall = wall_across(1.3)
+    none = np.zeros(len(wall))
+    assert final_approach(PARAMS, wall, none, (0.9, 0.0)) > 0.0
+    on_the_way = np.vstack([wall, [[0.45, 0.1]]])
+    assert final_approach(PARAMS, on_the_way, np.append(none, 0.1), (0.9, 0.0)) is None
+    assert final_approach(PARAMS, wall_across(1.1), none, (0.95, 0.0)) is None
+
+
+ROOM_CORNER = """
+name: room_corner
+robot: {start: {x: 11.0, y: 0.0, theta: 3.141592653589793}}
+goal: {x: 4.9, y: 1.2, theta: 1.5707963267948966}
+world:
+  walls:        # a 4 m room with a 1.2 m door in its east wall
+    - {start: [4.0, -2.0], end: [4.0, 2.0]}
+    - {start: [4.0, -2.0], end: [8.0, -2.0]}
+    - {start: [4.0, 2.0], end: [8.0, 2.0]}
+    - {start: [8.0, -2.0], end: [8.0, -0.6]}
+    - {start: [8.0, 0.6], end: [8.0, 2.0]}
+simulation: {mode: kinematic, duration: 40.0}
+"""
+
+
+def test_a_goal_in_a_room_corner_nearer_than_d_s_to_its_walls_is_reached():
+    """The goal pose leaves the capsule 0.2 m from the west wall: the FPM's
+    notches (for the straight line on for ever) held the robot 0.9 m off it
+    until the time ran out."""
+    result = simulate(load_scenario(data=ROOM_CORNER), log_pmfs=False)
+    assert result.summary["outcome"] == "reached_goal"
+    assert not result.summary["collided"]

@@ -54,12 +54,13 @@ class TranslationalParams:
     # scenarios, whose Method I then stays in front of the columns). In [0, 1].
     hysteresis: float = 0.1
     # [m] final approach (ours): within this goal distance, when the capsule
-    # can move straight to the goal keeping d_s (or what it keeps already),
-    # it does, at eq. (15)'s speed for the goal's own grade — walls the move
-    # does not come near no longer hold it off (in a room every direction has
-    # a notch, and near the goal the shallow goal triangle loses to them);
+    # can move straight to the goal keeping d_s (or what it keeps already, or
+    # what it keeps standing at a goal set near a wall), it does, at eq.
+    # (15)'s speed for the goal's own grade — walls the move does not come
+    # near no longer hold it off (in a room every direction has a notch, and
+    # within epsilon of the goal its triangle is shallow and loses to them);
     # 0: off (the paper). >= 0.
-    approach_radius: float = 0.5
+    approach_radius: float = 1.0
 
     def __post_init__(self):
         self.validate()

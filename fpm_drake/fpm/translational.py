@@ -350,8 +350,9 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
 
     Within ``translational.approach_radius`` of the goal, if the capsule can
     move straight to it keeping d_s — or at least the clearance it keeps
-    already — (:func:`fpm_drake.fpm.capsule.swept_clearance` over the goal's
-    distance), the robot heads straight for the goal at eq. (15)'s speed for
+    already, or the clearance it has standing at the goal, which a goal set
+    near a wall chooses — (:func:`fpm_drake.fpm.capsule.swept_clearance` over
+    the goal's distance), the robot heads straight for the goal at eq. (15)'s speed for
     the goal's own grade g_a. The notches of eqs. (4)–(11) stay as they are
     elsewhere; here they would hold the robot off a goal in a room, where
     every direction has a wall within the sensing range and the goal triangle,
@@ -370,6 +371,13 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
     moving = float(swept_clearance(params.capsule, p_RQ, radii, [0.0], bearing,
                                    travel=distance, exact_below=exact)[0])
     if moving < min(t.safety_distance, now) - 1e-9:
-        return None
+        # A goal placed nearer than d_s to something (a wall's end, a room's
+        # corner) is the user's choice of how close to come: the approach
+        # may come as near as the capsule standing at the goal (not touching).
+        there = float(swept_clearance(params.capsule, p_RQ - np.asarray(p_RG, dtype=float)[:2],
+                                      radii, [0.0], bearing, travel=0.0,
+                                      exact_below=exact)[0])
+        if there <= 0.0 or moving < min(t.safety_distance, now, there) - 1e-9:
+            return None
     g_a, _ = goal_heights(distance, t.epsilon, t.eta)
     return g_a * (t.v_max - t.v_min) + t.v_min
