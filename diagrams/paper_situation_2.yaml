@@ -21,5 +21,5 @@ controller:
   guidance: {mode: none}
   passage: {enabled: false}
   tracking: {enabled: false}
-  translational: {hysteresis: 0.0, approach_radius: 0.0}
+  translational: {hysteresis: 0.0, approach_radius: 0.0, recede_speed: 0.0}
   rotational: {goal_snap_radius: 0.0}

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance, swept_clearance
 from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.parameters import FpmParams, PassageParams
 from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.planner import (
@@ -28,7 +29,7 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
     update_evidence,
 )
-from fpm_drake.fpm.translational import final_approach
+from fpm_drake.fpm.translational import final_approach, translational_decision
 from fpm_drake.generators import doorway, gap, passed_through
 from fpm_drake.scenario import load_scenario
 from fpm_drake.simulation import simulate
@@ -330,3 +331,42 @@ def test_a_goal_in_a_room_corner_nearer_than_d_s_to_its_walls_is_reached():
     result = simulate(load_scenario(data=ROOM_CORNER), log_pmfs=False)
     assert result.summary["outcome"] == "reached_goal"
     assert not result.summary["collided"]
+
+
+def test_recede_from_a_wall_the_notches_leave_no_way_from():
+    """The capsule 0.14 m in front of a wall: eq. (7) leaves each return only
+    the directions straight away from it, and together the returns leave
+    none (μ_o^t = 0 all round). Recede backs away at its speed, the goal's way
+    among the directions that gain the most; off (the paper) it stands."""
+    wall = wall_across(0.35)
+    none = np.zeros(len(wall))
+    decision = translational_decision(PARAMS, wall, none, (3.0, 0.0))
+    assert decision.mu_obstacle.max() == 0.0
+    assert decision.v_out == PARAMS.translational.recede_speed > 0.0
+    assert abs(wrap_angle(decision.phi_out - math.pi)) <= math.radians(15.0)
+    paper = dataclasses.replace(PARAMS, translational=dataclasses.replace(
+        PARAMS.translational, recede_speed=0.0))
+    assert translational_decision(paper, wall, none, (3.0, 0.0)).v_out == 0.0
+    # Not near the goal (the final approach and the goal's slow-down decide).
+    assert translational_decision(PARAMS, wall, none, (0.3, 0.5)).v_out < 0.1
+
+
+FACING_WALL = """
+name: facing_wall
+robot: {start: {x: 0.0, y: 0.0, theta: 0.0}}
+goal: {x: 3.0, y: 0.0, theta: 0.0}
+world:
+  walls:        # 0.15 m in front of the body, the way round past its end
+    - {start: [0.4, -3.0], end: [0.4, 1.0]}
+simulation: {mode: kinematic, duration: 30.0}
+controller: {translational: {recede_speed: %s}}
+"""
+
+
+def test_a_robot_started_against_a_wall_backs_off_and_goes_round_it():
+    result = simulate(load_scenario(data=FACING_WALL % 0.1), log_pmfs=False)
+    assert result.summary["outcome"] == "reached_goal"
+    assert not result.summary["collided"]
+    stood = simulate(load_scenario(data=FACING_WALL % 0.0), log_pmfs=False)
+    assert stood.summary["outcome"] != "reached_goal"
+    assert np.ptp(stood.trajectory["x"]) < 0.05

@@ -428,6 +428,7 @@ controller:
   guidance: {mode: none}
   passage: {enabled: false}
   tracking: {enabled: false}
+  translational: {recede_speed: 0.0}   # a turn alone (recede would back off the wall)
 """
 
 

@@ -61,6 +61,15 @@ class TranslationalParams:
     # within epsilon of the goal its triangle is shallow and loses to them);
     # 0: off (the paper). >= 0.
     approach_radius: float = 1.0
+    # [m/s] recede (ours): where the capsule stands nearer than d_s to
+    # something and its notches (eqs. 4–11) leave no direction this fast — near
+    # a dense run of returns (a wall) eq. (7) blocks every direction but the
+    # one straight away from each return, and together they block all: a
+    # robot started or pushed against a wall stood there — it moves at this
+    # speed the way that leaves the capsule the most clearance (the goal's
+    # way among equals), until a direction opens. Not within approach_radius
+    # of the goal. 0: off (the paper). In [0, v_max].
+    recede_speed: float = 0.1
 
     def __post_init__(self):
         self.validate()
@@ -75,6 +84,7 @@ class TranslationalParams:
         require_range(f"{prefix}.v_min", self.v_min, low=0.0, high=self.v_max)
         require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
         require_range(f"{prefix}.approach_radius", self.approach_radius, low=0.0)
+        require_range(f"{prefix}.recede_speed", self.recede_speed, low=0.0, high=self.v_max)
 
 
 @dataclass

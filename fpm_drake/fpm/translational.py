@@ -12,7 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.capsule import Capsule, narrow_outline, swept_clearance
+from fpm_drake.fpm.capsule import (
+    Capsule,
+    capsule_signed_distance,
+    narrow_outline,
+    swept_clearance,
+)
 from fpm_drake.fpm.directions import (
     direction_grid,
     grid_index,
@@ -341,8 +346,58 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                                      mu_narrow)
     index = defuzzify(directions, mu_mix, bearing, previous_direction_R, t.hysteresis)
     v_out = float(mu_mix[index]) * (t.v_max - t.v_min) + t.v_min  # eq. (15)
+    recede = recede_direction(params, p_RQ, obstacle_radii, p_RG, mu_obstacle)
+    if recede is not None:
+        index = grid_index(recede, params.num_directions)
+        v_out = t.recede_speed
     return TranslationalDecision(float(directions[index]), v_out, index, mu_goal, mu_obstacle,
                                  mu_mix, mu_narrow)
+
+
+RECEDE_DIRECTIONS = 72
+"""Directions tried by :func:`recede_direction` (every 5°)."""
+RECEDE_TOLERANCE = 0.005
+"""[m] directions within this of the most clearance count as equal."""
+
+
+def recede_direction(params: FpmParams, p_RQ, obstacle_radii, p_RG,
+                     mu_obstacle) -> float | None:
+    """Recede (ours): the direction out of a place the notches leave no way
+    out of, or None.
+
+    Where the capsule stands nearer than d_s to an obstacle and no direction
+    of μ_o^t allows ``translational.recede_speed`` by eq. (15) — close to a
+    dense run of returns eq. (7) leaves each return only the directions
+    straight away from it, and a wall's returns together leave none — this
+    is the direction in which a move of d_s (at least Ca) leaves the capsule
+    the most clearance (exact distances to the segment P_R P_L), among those
+    within RECEDE_TOLERANCE of that the one nearest the goal's bearing. None
+    where nothing gains clearance, within ``approach_radius`` of the goal,
+    or with ``recede_speed`` 0 (the paper).
+    """
+    t = params.translational
+    if t.recede_speed <= 0.0 or math.hypot(p_RG[0], p_RG[1]) <= t.approach_radius:
+        return None
+    if float(np.max(mu_obstacle)) * (t.v_max - t.v_min) + t.v_min >= t.recede_speed:
+        return None
+    p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
+    radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    if len(p) == 0:
+        return None
+    capsule = params.capsule
+    now = float(np.min(capsule_signed_distance(capsule, p) - radii))
+    if now >= t.safety_distance:
+        return None
+    psi = direction_grid(RECEDE_DIRECTIONS)
+    step = max(t.safety_distance, capsule.radius)
+    moves = step * np.column_stack([np.cos(psi), np.sin(psi)])
+    after = np.min(capsule_signed_distance(capsule, p[None] - moves[:, None]) - radii, axis=1)
+    best = float(after.max())
+    if best <= now:
+        return None
+    pool = np.flatnonzero(after >= best - RECEDE_TOLERANCE)
+    bearing = math.atan2(p_RG[1], p_RG[0])
+    return float(psi[pool[np.argmin(np.abs(wrap_angle(psi[pool] - bearing)))]])
 
 
 def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | None:
