@@ -29,7 +29,11 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
     update_evidence,
 )
-from fpm_drake.fpm.translational import final_approach, translational_decision
+from fpm_drake.fpm.translational import (
+    final_approach,
+    recede_direction,
+    translational_decision,
+)
 from fpm_drake.generators import doorway, gap, passed_through
 from fpm_drake.scenario import load_scenario
 from fpm_drake.simulation import simulate
@@ -306,6 +310,10 @@ def test_the_final_approach_comes_as_near_as_a_goal_set_near_a_wall():
     assert final_approach(PARAMS, wall, none, (0.9, 0.0)) > 0.0
     on_the_way = np.vstack([wall, [[0.45, 0.1]]])
     assert final_approach(PARAMS, on_the_way, np.append(none, 0.1), (0.9, 0.0)) is None
+    # A column beside the way, 0.25 m from the swept capsule: more than the
+    # goal's 0.19 m but less than d_s, and not near the goal: d_s holds for it.
+    beside = np.vstack([wall, [[0.45, FITTED.left + FITTED.radius + 0.25 + 0.1]]])
+    assert final_approach(PARAMS, beside, np.append(none, 0.1), (0.9, 0.0)) is None
     assert final_approach(PARAMS, wall_across(1.1), none, (0.95, 0.0)) is None
 
 
@@ -347,8 +355,24 @@ def test_recede_from_a_wall_the_notches_leave_no_way_from():
     paper = dataclasses.replace(PARAMS, translational=dataclasses.replace(
         PARAMS.translational, recede_speed=0.0))
     assert translational_decision(paper, wall, none, (3.0, 0.0)).v_out == 0.0
-    # Not near the goal (the final approach and the goal's slow-down decide).
-    assert translational_decision(PARAMS, wall, none, (0.3, 0.5)).v_out < 0.1
+    # Not at the goal (the final approach and the goal's slow-down decide).
+    assert translational_decision(PARAMS, wall, none, (0.2, 0.2)).v_out == 0.0
+    # A non-finite return is left out.
+    blurred = translational_decision(PARAMS, np.vstack([wall, [[np.nan, 0.0]]]),
+                                     np.append(none, 0.0), (3.0, 0.0))
+    assert blurred.v_out == PARAMS.translational.recede_speed
+
+
+def test_no_recede_where_no_move_gains_clearance():
+    """Crosswise in a corridor 5 cm wider than the capsule is long: along the
+    corridor gains only rounding, across it loses; no recede."""
+    half = FITTED.left + FITTED.radius + 0.05
+    x = np.linspace(-4.0, 4.0, 401)
+    walls = np.vstack([np.column_stack([x, np.full_like(x, half)]),
+                       np.column_stack([x, np.full_like(x, -half)])])
+    mu_obstacle = np.zeros(PARAMS.num_directions)  # as if the notches left nothing
+    assert recede_direction(PARAMS, walls, np.zeros(len(walls)), (3.0, 0.0),
+                            mu_obstacle) is None
 
 
 FACING_WALL = """

@@ -67,8 +67,8 @@ class TranslationalParams:
     # one straight away from each return, and together they block all: a
     # robot started or pushed against a wall stood there — it moves at this
     # speed the way that leaves the capsule the most clearance (the goal's
-    # way among equals), until a direction opens. Not within approach_radius
-    # of the goal. 0: off (the paper). In [0, v_max].
+    # way among equals), until a direction opens. Not within
+    # rotational.goal_snap_radius of the goal. 0: off (the paper). In [0, v_max].
     recede_speed: float = 0.1
 
     def __post_init__(self):

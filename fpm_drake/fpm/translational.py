@@ -372,16 +372,20 @@ def recede_direction(params: FpmParams, p_RQ, obstacle_radii, p_RG,
     is the direction in which a move of d_s (at least Ca) leaves the capsule
     the most clearance (exact distances to the segment P_R P_L), among those
     within RECEDE_TOLERANCE of that the one nearest the goal's bearing. None
-    where nothing gains clearance, within ``approach_radius`` of the goal,
-    or with ``recede_speed`` 0 (the paper).
+    where no move gains 2·RECEDE_TOLERANCE, within ``goal_snap_radius`` of
+    the goal (at it, the final approach and the goal's slow-down decide), or
+    with ``recede_speed`` 0 (the paper). Non-finite obstacles are left out.
     """
     t = params.translational
-    if t.recede_speed <= 0.0 or math.hypot(p_RG[0], p_RG[1]) <= t.approach_radius:
+    if (t.recede_speed <= 0.0
+            or math.hypot(p_RG[0], p_RG[1]) <= params.rotational.goal_snap_radius):
         return None
     if float(np.max(mu_obstacle)) * (t.v_max - t.v_min) + t.v_min >= t.recede_speed:
         return None
     p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    known = np.isfinite(p).all(axis=1) & np.isfinite(radii)
+    p, radii = p[known], radii[known]
     if len(p) == 0:
         return None
     capsule = params.capsule
@@ -393,7 +397,9 @@ def recede_direction(params: FpmParams, p_RQ, obstacle_radii, p_RG,
     moves = step * np.column_stack([np.cos(psi), np.sin(psi)])
     after = np.min(capsule_signed_distance(capsule, p[None] - moves[:, None]) - radii, axis=1)
     best = float(after.max())
-    if best <= now:
+    # A real gain (a move along a wall gains only rounding): every direction
+    # in the pool gains at least RECEDE_TOLERANCE.
+    if best < now + 2.0 * RECEDE_TOLERANCE:
         return None
     pool = np.flatnonzero(after >= best - RECEDE_TOLERANCE)
     bearing = math.atan2(p_RG[1], p_RG[0])
@@ -407,8 +413,9 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
     move straight to it keeping d_s — or at least the clearance it keeps
     already, or the clearance it has standing at the goal, which a goal set
     near a wall chooses — (:func:`fpm_drake.fpm.capsule.swept_clearance` over
-    the goal's distance), the robot heads straight for the goal at eq. (15)'s speed for
-    the goal's own grade g_a. The notches of eqs. (4)–(11) stay as they are
+    the goal's distance; the last only toward the obstacles the capsule at the
+    goal is nearer than d_s to), the robot heads straight for the goal at eq.
+    (15)'s speed for the goal's own grade g_a. The notches of eqs. (4)–(11) stay as they are
     elsewhere; here they would hold the robot off a goal in a room, where
     every direction has a wall within the sensing range and the goal triangle,
     shallow so near the goal, loses to them.
@@ -427,12 +434,21 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
                                    travel=distance, exact_below=exact)[0])
     if moving < min(t.safety_distance, now) - 1e-9:
         # A goal placed nearer than d_s to something (a wall's end, a room's
-        # corner) is the user's choice of how close to come: the approach
-        # may come as near as the capsule standing at the goal (not touching).
-        there = float(swept_clearance(params.capsule, p_RQ - np.asarray(p_RG, dtype=float)[:2],
-                                      radii, [0.0], bearing, travel=0.0,
-                                      exact_below=exact)[0])
-        if there <= 0.0 or moving < min(t.safety_distance, now, there) - 1e-9:
+        # corner) is the user's choice of how close to come to *that*: the
+        # approach may come as near those obstacles as the capsule standing at
+        # the goal (not touching), and keeps d_s (or what it keeps already)
+        # from everything else.
+        at_goal = capsule_signed_distance(params.capsule, p_RQ - np.asarray(p_RG)[:2]) - radii
+        by_goal = at_goal < t.safety_distance
+        there = float(at_goal.min()) if len(at_goal) else math.inf
+        if not by_goal.any() or not there > 0.0:
+            return None
+        rest = float(swept_clearance(params.capsule, p_RQ[~by_goal], radii[~by_goal], [0.0],
+                                     bearing, travel=distance, exact_below=exact)[0])
+        near = float(swept_clearance(params.capsule, p_RQ[by_goal], radii[by_goal], [0.0],
+                                     bearing, travel=distance, exact_below=exact)[0])
+        if (rest < min(t.safety_distance, now) - 1e-9
+                or near < min(t.safety_distance, now, there) - 1e-9):
             return None
     g_a, _ = goal_heights(distance, t.epsilon, t.eta)
     return g_a * (t.v_max - t.v_min) + t.v_min
