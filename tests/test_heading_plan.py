@@ -173,9 +173,7 @@ def test_a_target_straight_behind_is_turned_to_the_way_the_robot_turns():
 def test_a_wide_robot_alone_turns_a_1_6_m_corner_only_with_the_heading_plan():
     """The joining robot's trip of the 1.6 m junction, alone: down the side
     corridor and round the corner into the main one. Without the heading
-    plan it dithers at the corner's mouth (docs/design.md §8.10); recede
-    (which backs it off the corner now and then) is off for that run, as it
-    gets it round late (37 s against 28 s; seed 1: 87 s against 34 s)."""
+    plan it dithers at the corner's mouth (docs/design.md §8.10)."""
     from fpm_drake.simulation import simulate
 
     base = junction(width=1.6, angle=math.pi / 2, seed=0)
@@ -186,9 +184,8 @@ def test_a_wide_robot_alone_turns_a_1_6_m_corner_only_with_the_heading_plan():
     result = simulate(alone.validate(), log_pmfs=False)
     assert result.summary["outcome"] == "reached_goal" and result.summary["contacts"] == 0
     guidance = dataclasses.replace(alone.controller.guidance, heading_plan=False)
-    translational = dataclasses.replace(alone.controller.translational, recede_speed=0.0)
-    without = dataclasses.replace(alone, controller=dataclasses.replace(
-        alone.controller, guidance=guidance, translational=translational))
+    without = dataclasses.replace(alone, controller=dataclasses.replace(alone.controller,
+                                                                         guidance=guidance))
     assert simulate(without.validate(), log_pmfs=False).summary["outcome"] != "reached_goal"
 
 

@@ -62,7 +62,7 @@ class TranslationalParams:
     # 0: off (the paper). >= 0.
     approach_radius: float = 1.0
     # [m/s] recede (ours): where the capsule stands nearer than d_s to
-    # something and its notches (eqs. 4–11) leave no direction this fast — near
+    # something and its notches (eqs. 4–11) leave no direction at all — near
     # a dense run of returns (a wall) eq. (7) blocks every direction but the
     # one straight away from each return, and together they block all: a
     # robot started or pushed against a wall stood there — it moves at this

@@ -365,10 +365,10 @@ def recede_direction(params: FpmParams, p_RQ, obstacle_radii, p_RG,
     """Recede (ours): the direction out of a place the notches leave no way
     out of, or None.
 
-    Where the capsule stands nearer than d_s to an obstacle and no direction
-    of μ_o^t allows ``translational.recede_speed`` by eq. (15) — close to a
-    dense run of returns eq. (7) leaves each return only the directions
-    straight away from it, and a wall's returns together leave none — this
+    Where the capsule stands nearer than d_s to an obstacle and μ_o^t is 0
+    in every direction — close to a dense run of returns eq. (7) leaves each
+    return only the directions straight away from it, and a wall's returns
+    together leave none: the FPM has no move at all — this
     is the direction in which a move of d_s (at least Ca) leaves the capsule
     the most clearance (exact distances to the segment P_R P_L), among those
     within RECEDE_TOLERANCE of that the one nearest the goal's bearing. None
@@ -380,7 +380,7 @@ def recede_direction(params: FpmParams, p_RQ, obstacle_radii, p_RG,
     if (t.recede_speed <= 0.0
             or math.hypot(p_RG[0], p_RG[1]) <= params.rotational.goal_snap_radius):
         return None
-    if float(np.max(mu_obstacle)) * (t.v_max - t.v_min) + t.v_min >= t.recede_speed:
+    if mu_obstacle.any():
         return None
     p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
