@@ -358,9 +358,9 @@ def test_recede_from_a_wall_the_notches_leave_no_way_from():
     # Not at the goal (the final approach and the goal's slow-down decide).
     assert translational_decision(PARAMS, wall, none, (0.2, 0.2)).v_out == 0.0
     # A non-finite return is left out.
-    blurred = translational_decision(PARAMS, np.vstack([wall, [[np.nan, 0.0]]]),
-                                     np.append(none, 0.0), (3.0, 0.0))
-    assert blurred.v_out == PARAMS.translational.recede_speed
+    blurred = recede_direction(PARAMS, np.vstack([wall, [[np.nan, 0.0]]]), np.append(none, 0.0),
+                               (3.0, 0.0), decision.mu_obstacle)
+    assert blurred == pytest.approx(decision.phi_out, abs=1e-9)
 
 
 def test_no_recede_where_no_move_gains_clearance():
