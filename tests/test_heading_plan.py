@@ -10,7 +10,6 @@ import pytest
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import (
-    LEAD,
     PLAN_LENGTH,
     _feasible_arcs,
     capsule_clearance_on_map,
@@ -122,31 +121,6 @@ def test_the_plan_turns_the_capsule_round_a_corner_no_heading_passes():
     assert abs(math.cos(turned[-1])) < math.cos(math.radians(60.0))
     # It turned more than 60° on the way.
     assert np.ptp(np.unwrap(turned)) > math.radians(60.0)
-
-
-def test_the_advice_turns_only_as_far_as_the_robot_can_turn_where_it_stands():
-    """The policy followed for the lead may turn through room that opens
-    only further on (round a corner); turning there at once swept a 1.4 m
-    corridor's inner corner. At every point of the T corner and from every
-    heading that can go on, the advised heading is admissible where the
-    robot stands, and somewhere it is not the policy's own."""
-    _, grid, clearance = corner_map()
-    model = cost_model_for(FITTED, D_S, GuidanceParams())
-    path = plan_path(traversal_cost(clearance, model), grid, (5.0, 4.0), (1.0, 0.0))
-    plan = plan_headings(Polyline.of(path.points), clearance, grid, FITTED, D_S)
-    checked = held_back = 0
-    for i in range(len(plan.feasible) - 1):
-        for b in np.flatnonzero(np.isfinite(plan.cost_to_go[i])):
-            advice = planned_heading(plan, i * plan.step, plan.headings[b], 1.5)
-            if advice is None:
-                continue
-            assert advice.admissible[heading_bin(advice.heading)]
-            checked += 1
-            policy = b  # the policy's own heading at the end of the lead
-            for k in range(i, min(len(plan.feasible) - 1, i + round(LEAD / plan.step))):
-                policy = int(plan.next_bin[k, policy])
-            held_back += not advice.admissible[policy]
-    assert checked > 100 and held_back > 0
 
 
 def test_no_planned_heading_where_the_map_leaves_the_heading_free():

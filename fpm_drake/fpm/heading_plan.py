@@ -221,7 +221,7 @@ class HeadingAdvice:
 
     Attributes:
         heading: [rad, world] the heading to turn to (the policy followed for
-            the lead, as far as the headings admissible here allow).
+            the lead).
         admissible: (m,) the heading bins (:func:`heading_bin`) the robot can
             turn to from its own here, through headings that keep d_s, and go
             on from along the path.
@@ -239,9 +239,8 @@ def heading_bin(angle: float, bins: int = HEADING_BINS) -> int:
 def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: float,
                     lead: float = LEAD) -> HeadingAdvice | None:
     """The plan's advice for the robot at path length ``s_here`` with heading
-    ``theta``: the heading the policy turns it to over ``lead`` metres (as
-    far along that turn as the headings admissible where it stands allow),
-    and the headings admissible now — or None where the map leaves the heading
+    ``theta``: the heading the policy turns it to over ``lead`` metres, and
+    the headings admissible now — or None where the map leaves the heading
     free over the next ``window`` metres (every heading keeps d_s there),
     where the robot's heading is more than HEADING_TOLERANCE bins off any
     that can go on, or past the plan."""
@@ -262,15 +261,8 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
     if j < 0:
         return None
     admissible = np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j]))
-    # The turn the policy makes over the lead may need room that opens only
-    # further on: the target is as far along the policy's own turn as the
-    # headings admissible here allow.
-    target, within = j, True
     for k in range(i, min(n - 1, i + int(round(lead / plan.step)))):
         j = int(plan.next_bin[k, j])
         if j < 0:
             return None
-        within = within and bool(admissible[j])
-        if within:
-            target = j
-    return HeadingAdvice(float(plan.headings[target]), admissible)
+    return HeadingAdvice(float(plan.headings[j]), admissible)
