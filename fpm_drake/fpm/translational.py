@@ -440,8 +440,10 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
         # from everything else.
         at_goal = capsule_signed_distance(params.capsule, p_RQ - np.asarray(p_RG)[:2]) - radii
         by_goal = at_goal < t.safety_distance
-        there = float(at_goal.min()) if len(at_goal) else math.inf
-        if not by_goal.any() or not there > 0.0:
+        if not by_goal.any():
+            return None
+        there = float(at_goal.min())  # the least is among by_goal
+        if not there > 0.0:
             return None
         rest = float(swept_clearance(params.capsule, p_RQ[~by_goal], radii[~by_goal], [0.0],
                                      bearing, travel=distance, exact_below=exact)[0])
