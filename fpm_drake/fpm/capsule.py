@@ -19,6 +19,7 @@ import numpy as np
 
 from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
 from fpm_drake.fpm.validation import require_finite, require_range
+from fpm_drake.fpm.vectors import norm, squared_norm
 
 
 @dataclass
@@ -148,7 +149,7 @@ def capsule_signed_distance(capsule: Capsule, p_RQ) -> np.ndarray:
     """
     p_RQ = np.asarray(p_RQ, dtype=float)
     y_on_segment = np.minimum(np.maximum(p_RQ[..., 1], -capsule.right), capsule.left)
-    return np.hypot(p_RQ[..., 0], p_RQ[..., 1] - y_on_segment) - capsule.radius
+    return norm(p_RQ[..., 0], p_RQ[..., 1] - y_on_segment) - capsule.radius
 
 
 def _centre_offsets_for_radius(footprint: np.ndarray, inner_radius) -> tuple:
@@ -229,15 +230,6 @@ def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
     return np.column_stack([length * np.cos(psi), length * np.sin(psi)])
 
 
-def _segment_distance(a_q, b_q, a0, b0, a1, b1):
-    """Distance from points (a_q, b_q) to segments (a0, b0)–(a1, b1), broadcast."""
-    d_a, d_b = a1 - a0, b1 - b0
-    length2 = d_a * d_a + d_b * d_b
-    t = np.minimum(np.maximum(((a_q - a0) * d_a + (b_q - b0) * d_b) / np.maximum(length2, 1e-18),
-                              0.0), 1.0)
-    return np.hypot(a_q - (a0 + t * d_a), b_q - (b0 + t * d_b))
-
-
 def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float,
                     travel: float = math.inf, exact_below: float = math.inf) -> np.ndarray:
     """The clearance between obstacles and the capsule moving straight along
@@ -255,7 +247,7 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     out first (a bounding-box test), which is what makes the many scan points
     of walls cheap.
     """
-    headings = np.asarray(headings_R, dtype=float).reshape(-1, 1)
+    headings = np.asarray(headings_R, dtype=float).reshape(-1)
     p = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     r = np.asarray(radii, dtype=float).reshape(-1)
     u_x, u_y = math.cos(direction_R), math.sin(direction_R)
@@ -266,9 +258,9 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
         reach = capsule.reach + exact_below + r
         near = (np.abs(b_q) < reach) & (a_q > -reach) & (a_q < travel + reach)
         a_q, b_q, r = a_q[near], b_q[near], r[near]
+    result = np.full(headings.shape[0], np.inf)
     if len(a_q) == 0:
-        return np.full(headings.shape[0], np.inf)
-    r = r.reshape(1, -1)
+        return result
     if math.isinf(travel):
         # A half-strip: the same as a parallelogram whose far end is farther
         # from every obstacle than the start segment (which passes through the
@@ -279,22 +271,42 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     ey_a, ey_b = np.sin(direction_R - headings), np.cos(direction_R - headings)
     a_l, b_l = capsule.left * ey_a, capsule.left * ey_b
     a_r, b_r = -capsule.right * ey_a, -capsule.right * ey_b
-    # The swept region's boundary, four segments stacked (one broadcast call):
-    # the segment P_R P_L where it starts, the sides swept by its two ends and
-    # the segment where it stops.
-    shape = (4,) + a_l.shape
-    a_r_end, a_l_end = a_r + travel, a_l + travel
-    distance = _segment_distance(
-        a_q, b_q,
-        np.concatenate((a_r, a_l, a_r, a_r_end)).reshape(shape),
-        np.concatenate((b_r, b_l, b_r, b_r)).reshape(shape),
-        np.concatenate((a_l, a_l_end, a_r_end, a_l_end)).reshape(shape),
-        np.concatenate((b_l, b_l, b_r, b_l)).reshape(shape)).min(axis=0)
+    b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
+    # The (heading, obstacle) pairs to measure: with ``exact_below``, only the
+    # obstacles inside the bounding box of the region swept at that heading,
+    # grown by Ca + exact_below + r (the others are farther than exact_below).
+    if math.isfinite(exact_below):
+        grow = capsule.radius + exact_below
+        a_low = np.minimum(a_l, a_r) - grow
+        a_high = np.maximum(a_l, a_r) + (travel + grow)
+        heading, j = np.nonzero((a_q > a_low[:, None] - r) & (a_q < a_high[:, None] + r)
+                                & (b_q > (b_low - grow)[:, None] - r)
+                                & (b_q < (b_high + grow)[:, None] + r))
+    else:
+        heading = np.repeat(np.arange(headings.shape[0]), len(a_q))
+        j = np.tile(np.arange(len(a_q)), headings.shape[0])
+    if len(j) == 0:
+        return result
+    a_q, b_q, r = a_q[j], b_q[j], r[j]
+    a_l, b_l, a_r, b_r = a_l[heading], b_l[heading], a_r[heading], b_r[heading]
+    b_low, b_high = b_low[heading], b_high[heading]
+    # The swept region's boundary: the segment P_R P_L where it starts and
+    # where it stops (one projection for both), and the two sides swept by
+    # its ends (parallel to the direction).
+    d_a, d_b = a_l - a_r, b_l - b_r
+    length2 = np.maximum(d_a * d_a + d_b * d_b, 1e-18)
+    along = ((a_q - a_r) * d_a + (b_q - b_r) * d_b) / length2
+    s_start = np.minimum(np.maximum(along, 0.0), 1.0)
+    s_end = np.minimum(np.maximum(along - travel * d_a / length2, 0.0), 1.0)
+    distance = np.sqrt(np.minimum(
+        np.minimum(squared_norm(a_q - (a_r + s_start * d_a), b_q - (b_r + s_start * d_b)),
+                   squared_norm(a_q - (a_r + travel + s_end * d_a), b_q - (b_r + s_end * d_b))),
+        np.minimum(squared_norm(a_q - np.minimum(np.maximum(a_q, a_r), a_r + travel), b_q - b_r),
+                   squared_norm(a_q - np.minimum(np.maximum(a_q, a_l), a_l + travel), b_q - b_l))))
     # Inside the swept region: between the sides, ahead of the segment and
     # behind its final position.
-    b_low, b_high = np.minimum(b_l, b_r), np.maximum(b_l, b_r)
-    span = np.where(np.abs(b_l - b_r) > 1e-12, b_l - b_r, 1e-12)
-    a_segment = a_r + (b_q - b_r) / span * (a_l - a_r)
+    span = np.where(np.abs(d_b) > 1e-12, d_b, 1e-12)
+    a_segment = a_r + (b_q - b_r) / span * d_a
     inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment) & (a_q <= a_segment + travel)
-    distance = np.where(inside, 0.0, distance)
-    return (distance - capsule.radius - r).min(axis=1)
+    np.minimum.at(result, heading, np.where(inside, 0.0, distance) - capsule.radius - r)
+    return result

@@ -155,6 +155,9 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     # aligning the candidates are almost always needed too: one call.
     if state.aligning:
         headings = _candidate_headings(passage.num_headings, direction)
+        if state.side != 0:
+            # Only the committed side can be chosen (below): the others are not swept.
+            headings = headings[np.sign(wrap_angle(headings - usual_heading_R)) == state.side]
         swept = clearances(np.concatenate([[0.0, usual_heading_R], headings]))
         clearance = swept[2:]
     else:
