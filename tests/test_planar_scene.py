@@ -7,8 +7,10 @@ import pytest
 
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import (
+    WINDOWED_BOXES,
     WINDOWED_CIRCLES,
     PlanarScene,
+    _ray_boxes,
     _ray_circles,
     detect_obstacles,
     range_scan,
@@ -99,6 +101,37 @@ def test_windowed_circle_casting_equals_casting_every_beam(num_beams):
         assert np.array_equal(windowed, every_beam)
     inside = PlanarScene(circles=np.vstack([[0.1, 0.0, 0.3], circles]))
     assert np.all(range_scan(inside, (0.0, 0.0, 0.0), directions, 5.0).ranges == 0.0)
+
+
+@pytest.mark.parametrize("num_beams", [90, 360])
+def test_windowed_box_casting_equals_casting_every_beam(num_beams):
+    # Many rectangles (the windowed path): long walls, furniture, thin and
+    # zero-width ones, the robot inside one or on its edge, headings all round
+    # and beyond ±π: the same ranges, box hits and movable labels bit for bit
+    # as every rectangle against every beam.
+    rng = np.random.default_rng(num_beams)
+    directions = direction_grid(num_beams)
+    for trial, heading in enumerate([*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 1e3]):
+        count = int(rng.integers(WINDOWED_BOXES, 80))
+        boxes = np.column_stack([rng.uniform(-5, 5, (count, 2)), rng.uniform(-4, 4, count),
+                                 rng.uniform(0.0, 3.0, count), rng.uniform(0.0, 0.5, count)])
+        pose = np.array([*rng.uniform(-1, 1, 2), heading])
+        if trial % 5 == 0:
+            boxes[0, :3] = [pose[0], pose[1], 0.0]  # the robot inside a rectangle
+        if trial % 5 == 1:
+            boxes[0, :5] = [pose[0] + 0.5, pose[1], 0.0, 0.5, 0.2]  # on its edge
+        movable = rng.random(count) < 0.3
+        scan = range_scan(PlanarScene(boxes=boxes, movable_boxes=movable), pose, directions, 5.0)
+        u_x = math.cos(heading) * np.cos(directions) - math.sin(heading) * np.sin(directions)
+        u_y = math.sin(heading) * np.cos(directions) + math.cos(heading) * np.sin(directions)
+        in_range = (np.hypot(boxes[:, 0] - pose[0], boxes[:, 1] - pose[1])
+                    < 5.0 + np.hypot(boxes[:, 3], boxes[:, 4]))
+        every_beam = _ray_boxes(pose[:2], u_x, u_y, boxes[in_range])
+        nearest = np.argmin(every_beam, axis=0)
+        distance = every_beam[nearest, np.arange(num_beams)]
+        assert np.array_equal(scan.ranges, np.minimum(distance, 5.0))
+        assert np.array_equal(scan.hit_box, distance < 5.0)
+        assert np.array_equal(scan.hit_movable, scan.hit_box & movable[in_range][nearest])
 
 
 def test_detection_reports_circles_and_box_points_in_the_robot_frame():
