@@ -37,6 +37,7 @@ from fpm_drake.fpm.safety import (
     STOPPED_OBSTACLE,
     motion_allowed,
     rotation_allowed,
+    scan_returns,
     sector_clearance,
     sensor_fault,
     translation_scale,
@@ -444,19 +445,23 @@ class FpmController(LeafSystem):
             return (scale * v_x * p.control_period + coast_R[0],
                     scale * v_y * p.control_period + coast_R[1])
 
+        # The scan's returns as the governor judges every motion by them.
+        returns = (scan_returns(p.capsule, scan.ranges) if p.safety.enabled and fault == OK
+                   else None)
         if p.safety.enabled:
             if fault == OK:
                 scale, governed = translation_scale(p.capsule, scan.ranges, direction, p.safety)
                 status = governed if governed != OK else own
                 if scale > 0.0 and not motion_allowed(p.capsule, scan.ranges, p.safety,
-                                                      translation_R=step_R(scale)):
+                                                      translation_R=step_R(scale),
+                                                      returns=returns):
                     scale, status = 0.0, STOPPED_OBSTACLE
                 if scale == 0.0 and not evading and (v_x != 0.0 or v_y != 0.0):
                     stopped_steps = float(self._held(context, "stopped_steps")[0]) + 1.0
                     slide = None
                     if stopped_steps * p.control_period >= JAM_TIME:
                         slide = self._slide(scan.ranges, direction, math.hypot(v_x, v_y),
-                                            coast_R)
+                                            coast_R, returns)
                     if slide is not None:
                         direction, speed, scale = slide
                         v_x, v_y = speed * math.cos(direction), speed * math.sin(direction)
@@ -533,7 +538,7 @@ class FpmController(LeafSystem):
             # This step's turn and move and the coast after them.
             turn = omega * p.control_period + float(state.omega) * self._tau
             if status == OK and not rotation_allowed(p.capsule, scan.ranges, turn, p.safety,
-                                                     step_R(scale)):
+                                                     step_R(scale), returns):
                 status = ROTATION_HELD
             if status != OK:
                 omega = 0.0
@@ -613,13 +618,14 @@ class FpmController(LeafSystem):
                                  p.translational.v_max, directions, less_room)
         return (None, risk) if best is None else (best[0], best[1])
 
-    def _slide(self, ranges, direction: float, speed: float, coast_R):
+    def _slide(self, ranges, direction: float, speed: float, coast_R, returns=None):
         """(direction, speed, scale) of the move nearest ``direction`` (robot
         frame, SLIDE_OFFSETS either way) that the governor lets through — its
         sector clear of the stop clearance (:func:`fpm_drake.fpm.safety.translation_scale`)
         and the exact swept test of the step and the coast ``coast_R`` after it
-        passed (:func:`fpm_drake.fpm.safety.motion_allowed`) — at the FPM's
-        speed and that sector's scale; None if none."""
+        passed (:func:`fpm_drake.fpm.safety.motion_allowed`; ``returns``, the
+        ranges' :func:`fpm_drake.fpm.safety.scan_returns`, if made) — at the
+        FPM's speed and that sector's scale; None if none."""
         p = self._params
         for offset in SLIDE_OFFSETS:
             for d in (direction + offset, direction - offset):
@@ -629,7 +635,8 @@ class FpmController(LeafSystem):
                     continue
                 step = (scale * speed * math.cos(d) * p.control_period + coast_R[0],
                         scale * speed * math.sin(d) * p.control_period + coast_R[1])
-                if motion_allowed(p.capsule, ranges, p.safety, translation_R=step):
+                if motion_allowed(p.capsule, ranges, p.safety, translation_R=step,
+                                  returns=returns):
                     return d, speed, scale
         return None
 

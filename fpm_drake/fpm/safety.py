@@ -24,6 +24,7 @@ Safe behaviour, by case (documented in README "Reliability"):
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -84,8 +85,38 @@ def translation_scale(capsule: Capsule, ranges, direction: float, params) -> tup
             SLOWED)
 
 
+@dataclass(frozen=True)
+class ScanReturns:
+    """A scan's returns as the safety governor judges motions by them
+    (:func:`scan_returns`): made once per scan and capsule, shared by every
+    motion tested against it in a control step.
+
+    Attributes:
+        points: (n, 2) the end points of the valid, finite beams, robot frame [m].
+        clearance: [m] the capsule's least signed distance to them (+inf if none).
+        seeing: some beam is valid (+inf counts: nothing within range).
+    """
+
+    points: np.ndarray
+    clearance: float
+    seeing: bool
+
+
+def scan_returns(capsule: Capsule, ranges) -> ScanReturns:
+    """The :class:`ScanReturns` of ``ranges`` (over the direction grid) for ``capsule``."""
+    ranges = np.asarray(ranges, dtype=float)
+    valid = valid_beams(ranges)
+    seeing = bool(valid.any())
+    valid &= np.isfinite(ranges)
+    if not valid.any():
+        return ScanReturns(np.zeros((0, 2)), math.inf, seeing)
+    cos, sin = grid_cos_sin(len(ranges))
+    points = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
+    return ScanReturns(points, float(capsule_signed_distance(capsule, points).min()), seeing)
+
+
 def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
-                   translation_R=(0.0, 0.0)) -> bool:
+                   translation_R=(0.0, 0.0), returns: ScanReturns | None = None) -> bool:
     """False if turning the capsule by ``rotation`` [rad] while moving it by
     ``translation_R`` (robot frame [m]) — the motion of the next control
     period and the coast after it — would bring it nearer than
@@ -97,20 +128,19 @@ def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
     radial test, beam range against the turned contour, and the sector test of
     :func:`translation_scale` alone underrated how near a wall met at a grazing
     angle came: in an office floor a 1 rad/s turn took the body from 0.05 to
-    0.01 m, a slow drift then to 0.001 m, and a later turn into the wall.)"""
+    0.01 m, a slow drift then to 0.001 m, and a later turn into the wall.)
+    ``returns``: :func:`scan_returns` of these ranges and capsule, if made
+    already (the same answer)."""
     if rotation == 0.0 and translation_R[0] == 0.0 and translation_R[1] == 0.0:
         return True
-    ranges = np.asarray(ranges, dtype=float)
-    n = len(ranges)
-    valid = valid_beams(ranges)
-    if not valid.any():
+    if returns is None:
+        returns = scan_returns(capsule, ranges)
+    if not returns.seeing:
         return False  # nothing valid to judge by
-    valid &= np.isfinite(ranges)
-    if not valid.any():
+    points, now = returns.points, returns.clearance
+    if len(points) == 0:
         return True  # nothing within range
-    cos, sin = grid_cos_sin(n)
-    points = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
-    now = float(capsule_signed_distance(capsule, points).min())
+    n = len(ranges)
     travel = float(np.hypot(*translation_R))
     if now - travel - abs(rotation) * capsule.reach >= params.stop_clearance:
         return True  # this motion cannot come that near anything
@@ -128,11 +158,11 @@ def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
 
 
 def rotation_allowed(capsule: Capsule, ranges, rotation: float, params,
-                     translation_R=(0.0, 0.0)) -> bool:
+                     translation_R=(0.0, 0.0), returns: ScanReturns | None = None) -> bool:
     """False if turning the capsule by ``rotation`` (rad, over the next control
     period and the coast after it) while it moves by ``translation_R`` would
     bring it nearer than ``stop_clearance`` to a return while reducing its
     clearance (:func:`motion_allowed`); True without a rotation."""
     if rotation == 0.0:
         return True
-    return motion_allowed(capsule, ranges, params, rotation, translation_R)
+    return motion_allowed(capsule, ranges, params, rotation, translation_R, returns)
