@@ -22,6 +22,7 @@ at ``origin + (j, i)·resolution`` in the world frame W.
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from dataclasses import dataclass
@@ -482,6 +483,14 @@ class Polyline:
         k = int(np.argmin(np.hypot(a_x + t * s_x - position[0], a_y + t * s_y - position[1])))
         return k, float(self.along[k] + t[k] * self.length[k])
 
+    def point_at(self, s_value: float) -> tuple[float, float]:
+        """(x, y) at path length ``s_value`` (clamped): :meth:`at` for one
+        value, in plain floats."""
+        m = min(max(bisect.bisect_right(self.along, s_value) - 1, 0), len(self.segment) - 1)
+        u = min(max((s_value - float(self.along[m])) / float(self.safe[m]), 0.0), 1.0)
+        return (float(self.start[m, 0]) + u * float(self.segment[m, 0]),
+                float(self.start[m, 1]) + u * float(self.segment[m, 1]))
+
     def at(self, s_values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(points (n, 2), segments (n,)) at path lengths ``s_values`` (clamped)."""
         m = np.minimum(np.maximum(np.searchsorted(self.along, s_values, side="right") - 1, 0),
@@ -522,7 +531,8 @@ def carrot(path, position_W, lookahead: float, clearance: np.ndarray | None = No
         distance = np.hypot(offsets[:, 0], offsets[:, 1])
         count = int(math.ceil(lookahead / grid.resolution)) + 1
         fractions = np.arange(1, count + 1) / count
-        seen = grid.sample(clearance, position + fractions[None, :, None] * offsets[:, None, :])
+        seen = grid.sample_xy(clearance, position[0] + fractions[None, :] * offsets[:, 0, None],
+                              position[1] + fractions[None, :] * offsets[:, 1, None])
         checked = fractions[None, :] * distance[:, None] > LINE_OF_SIGHT_SKIP
         # Sight with min_clearance all along: a carrot before a narrow passage,
         # so that the robot reaches its mouth first ...
@@ -537,11 +547,11 @@ def carrot(path, position_W, lookahead: float, clearance: np.ndarray | None = No
             choice = int(relaxed[-1]) if len(relaxed) else 0
     target, m = candidates[choice], int(segments[choice])
     # The direction over the next stretch (a single cell step is too jagged).
-    ahead, _ = line.at(np.array([min(arc[choice] + lookahead, end)]))
-    heading_vector = ahead[0] - target
-    if math.hypot(heading_vector[0], heading_vector[1]) <= 1e-9:
-        heading_vector = line.segment[m]
-    return Carrot(target, math.atan2(heading_vector[1], heading_vector[0]), remaining, k)
+    ahead_x, ahead_y = line.point_at(min(float(arc[choice]) + lookahead, end))
+    heading_x, heading_y = ahead_x - float(target[0]), ahead_y - float(target[1])
+    if math.hypot(heading_x, heading_y) <= 1e-9:
+        heading_x, heading_y = (float(v) for v in line.segment[m])
+    return Carrot(target, math.atan2(heading_y, heading_x), remaining, k)
 
 
 EVIDENCE_HIT = 3
