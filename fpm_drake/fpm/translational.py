@@ -164,11 +164,15 @@ def max_over_arcs(num_directions: int, starts, lengths, values) -> np.ndarray:
     levels = np.frexp(lengths)[1] - 1  # floor(log2(length)), exactly
     top = int(levels.max()) + 1
     width = 2 * num_directions
-    table = np.zeros((top, width * starts.shape[0]))
+    row_length = width * starts.shape[0]
+    table = np.zeros((top, row_length))
     block = 1 << levels
-    starts = starts + width * np.arange(starts.shape[0])[:, None]
-    np.maximum.at(table, (levels, starts), values)
-    np.maximum.at(table, (levels, starts + lengths - block), values)
+    # Flat indices into the table: ufunc.at is several times faster with one
+    # index array than with a (row, column) pair (5 against 32 µs for 656 arcs).
+    starts = starts + (width * np.arange(starts.shape[0])[:, None] + row_length * levels)
+    flat = table.reshape(-1)
+    np.maximum.at(flat, starts, values)
+    np.maximum.at(flat, starts + (lengths - block), values)
     for level in range(top - 1, 0, -1):
         half = 1 << (level - 1)
         row, below = table[level], table[level - 1]
