@@ -10,7 +10,9 @@ import pytest
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import (
+    HEADING_TOLERANCE,
     PLAN_LENGTH,
+    REJOIN_BINS,
     _feasible_arcs,
     capsule_clearance_on_map,
     heading_bin,
@@ -121,6 +123,67 @@ def test_the_plan_turns_the_capsule_round_a_corner_no_heading_passes():
     assert abs(math.cos(turned[-1])) < math.cos(math.radians(60.0))
     # It turned more than 60° on the way.
     assert np.ptp(np.unwrap(turned)) > math.radians(60.0)
+
+
+def test_a_heading_off_the_plan_is_turned_back_onto_it_when_near():
+    """Round the T corner, from every heading that keeps d_s nowhere near the
+    plan's (as at a replan made from inside a corner): the advice is the
+    nearest heading that can go on, up to REJOIN_BINS off; further off, none."""
+    _, grid, clearance = corner_map()
+    model = cost_model_for(FITTED, D_S, GuidanceParams())
+    path = plan_path(traversal_cost(clearance, model), grid, (5.0, 4.0), (1.0, 0.0))
+    plan = plan_headings(Polyline.of(path.points), clearance, grid, FITTED, D_S)
+    m = len(plan.headings)
+    rejoined = dropped = 0
+    for i in range(len(plan.feasible) - 1):
+        finite = np.flatnonzero(np.isfinite(plan.cost_to_go[i]))
+        if plan.full[i] or len(finite) == 0:
+            continue
+        for b in range(m):
+            off = np.abs((finite - b + m // 2) % m - m // 2)
+            if off.min() <= HEADING_TOLERANCE:
+                continue
+            advice = planned_heading(plan, i * plan.step, plan.headings[b], 1.5)
+            if off.min() > REJOIN_BINS:
+                assert advice is None
+                dropped += 1
+                continue
+            assert advice is not None
+            j = heading_bin(advice.heading)
+            assert np.isfinite(plan.cost_to_go[i, j]) and advice.admissible[j]
+            assert abs((j - b + m // 2) % m - m // 2) == off.min()
+            rejoined += 1
+    assert rejoined > 50 and dropped > 0
+
+
+def test_a_wide_robot_turns_a_1_4_m_corridors_corner_after_a_replan_inside_it():
+    """A corridor 1.4 m clear (the turned capsule needs 1.016 m) with a 90°
+    corner, plant mode: a replan from inside the corner left the capsule at a
+    heading the new plan admits nowhere near, and with no advice the usual
+    rotational FPM swung it broadside into the corner (held there at 5 cm).
+    Turned back onto the plan it goes round."""
+    import fpm_drake.fpm.heading_plan as heading_plan
+    from fpm_drake.scenario import load_scenario
+    from fpm_drake.simulation import simulate
+
+    walls = [("l1", (3.25, 0.0), (3.25, 5.75)), ("r1", (4.75, 0.0), (4.75, 4.25)),
+             ("l2", (3.25, 5.75), (10.5, 5.75)), ("r2", (4.75, 4.25), (10.5, 4.25)),
+             ("cap0", (3.25, 0.0), (4.75, 0.0)), ("cap1", (10.5, 5.75), (10.5, 4.25))]
+    text = "\n".join(
+        ["name: corridor_corner_1_4", "robot: {start: {x: 4.0, y: 3.0, theta: 3.14159}}",
+         "goal: {x: 9.5, y: 5.0, theta: 1.5708}",
+         "simulation: {duration: 40.0, mode: plant}", "world:", "  walls:"]
+        + [f"  - {{name: {n}, start: [{a[0]}, {a[1]}], end: [{b[0]}, {b[1]}], thickness: 0.1}}"
+           for n, a, b in walls])
+    scenario = load_scenario(data=text)
+    summary = simulate(scenario, log_pmfs=False).summary
+    assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
+    original = heading_plan.REJOIN_BINS
+    try:
+        heading_plan.REJOIN_BINS = HEADING_TOLERANCE  # no advice once off the plan
+        assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"
+    finally:
+        heading_plan.REJOIN_BINS = original
 
 
 def test_no_planned_heading_where_the_map_leaves_the_heading_free():

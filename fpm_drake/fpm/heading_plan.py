@@ -62,6 +62,10 @@ spacing between samples)."""
 HEADING_TOLERANCE = 2
 """Bins: the robot's heading may lie this far off the nearest heading that
 keeps d_s (the map's resolution) and still be followed from there."""
+REJOIN_BINS = 9
+"""Bins (45°): a robot whose heading is further off the plan than
+HEADING_TOLERANCE, but at most this, is advised the nearest heading that can
+go on (:func:`planned_heading`); further off, the plan gives no advice."""
 
 
 def plans_headings(params) -> bool:
@@ -242,8 +246,9 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
     ``theta``: the heading the policy turns it to over ``lead`` metres, and
     the headings admissible now — or None where the map leaves the heading
     free over the next ``window`` metres (every heading keeps d_s there),
-    where the robot's heading is more than HEADING_TOLERANCE bins off any
-    that can go on, or past the plan."""
+    where the robot's heading is more than REJOIN_BINS off any that can go
+    on, or past the plan. Between HEADING_TOLERANCE and REJOIN_BINS off, the
+    advice is the nearest heading that can go on (back onto the plan)."""
     n, m = plan.feasible.shape
     i = int(round(s_here / plan.step))
     if i >= n - 1:
@@ -259,7 +264,21 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
         if cost < least:
             j, least = (nearest + offset) % m, cost
     if j < 0:
-        return None
+        # Off the plan (nearer something than the map allows at this heading,
+        # e.g. at a replan from inside a corner): turned back to the nearest
+        # heading that can go on, if within REJOIN_BINS; no advice would leave
+        # the turn to the usual rotational FPM, which swung a capsule round a
+        # 1.4 m corridor's corner broadside into it.
+        finite = np.flatnonzero(np.isfinite(row))
+        if len(finite) == 0:
+            return None
+        off = np.abs((finite - nearest + m // 2) % m - m // 2)
+        k = int(np.argmin(off))
+        if off[k] > REJOIN_BINS:
+            return None
+        j = int(finite[k])
+        return HeadingAdvice(float(plan.headings[j]),
+                             np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j])))
     admissible = np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j]))
     for k in range(i, min(n - 1, i + int(round(lead / plan.step)))):
         j = int(plan.next_bin[k, j])
