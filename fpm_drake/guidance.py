@@ -18,7 +18,7 @@ the Context.
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -311,7 +311,8 @@ class PathGuidance(LeafSystem):
         position = np.array([float(robot.x), float(robot.y)])
         occupancy = self.occupancy_input.Eval(context)
         old = context.get_abstract_state(self._memory).get_value()
-        memory = dataclasses.replace(old, penalties=list(old.penalties))
+        memory = copy.copy(old)  # (a held value is never changed in place)
+        memory.penalties = list(old.penalties)
         clearance = occupancy.clearance
         map_changed = memory.map_version != occupancy.version
         memory.map_version = occupancy.version

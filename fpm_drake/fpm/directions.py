@@ -86,6 +86,16 @@ def grid_cos_sin(num_directions: int) -> tuple[np.ndarray, np.ndarray]:
     return cos, sin
 
 
+@functools.lru_cache(maxsize=32)
+def grid_unit_vectors(num_directions: int) -> np.ndarray:
+    """(N, 2) the beams' unit vectors (cos ψ, sin ψ) over :func:`direction_grid`
+    as rows (read-only, cached): ``ranges[:, None] * grid_unit_vectors(N)``
+    are the ends of the beams in the robot frame."""
+    units = np.column_stack(grid_cos_sin(num_directions))
+    units.setflags(write=False)
+    return units
+
+
 @functools.lru_cache(maxsize=64)
 def _offsets(num_directions: int, half_width: float) -> np.ndarray:
     half = max(1, int(round(half_width * num_directions / (2.0 * math.pi))))

@@ -15,7 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fpm_drake.fpm.directions import MIN_DIRECTIONS, direction_grid, grid_cos_sin
+from fpm_drake.fpm.directions import (
+    MIN_DIRECTIONS,
+    direction_grid,
+    grid_cos_sin,
+    grid_unit_vectors,
+)
 
 
 def _empty(columns: int) -> np.ndarray:
@@ -318,8 +323,7 @@ def ranges_seen_from(ranges, X_WS, X_WR) -> np.ndarray:
     ranges = np.asarray(ranges, dtype=float)
     n = len(ranges)
     valid = valid_beams(ranges) & np.isfinite(ranges)
-    cos, sin = grid_cos_sin(n)
-    ends_S = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
+    ends_S = ranges[valid, None] * grid_unit_vectors(n)[valid]
     p_R = world_to_robot(robot_to_world(ends_S, X_WS), X_WR)
     k = np.rint((np.arctan2(p_R[:, 1], p_R[:, 0]) + math.pi) * n / (2.0 * math.pi)
                 ).astype(int) % n
@@ -400,8 +404,12 @@ def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: Range
     in_range = np.hypot(centres_R[:, 0], centres_R[:, 1]) < sensing_range
     beams = np.flatnonzero(scan.hit_box)
     d = scan.ranges[beams]
-    psi = np.asarray(directions_R)[beams]
-    points_R = np.stack([d * np.cos(psi), d * np.sin(psi)], axis=-1)
+    directions_R = np.asarray(directions_R)
+    if _is_grid(directions_R):
+        points_R = d[:, None] * grid_unit_vectors(len(directions_R))[beams]
+    else:
+        psi = directions_R[beams]
+        points_R = np.stack([d * np.cos(psi), d * np.sin(psi)], axis=-1)
     return DetectedObstacles(
         p_RQ=np.concatenate([centres_R[in_range], points_R]),
         radii=np.concatenate([scene.circles[in_range, 2], np.zeros(len(beams))]),

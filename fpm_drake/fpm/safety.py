@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid, capsule_signed_distance
-from fpm_drake.fpm.directions import grid_cos_sin, neighbourhood_indices
+from fpm_drake.fpm.directions import grid_unit_vectors, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
 
 (OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE, STOPPED_BLACKOUT, ROTATION_HELD,
@@ -110,8 +110,7 @@ def scan_returns(capsule: Capsule, ranges) -> ScanReturns:
     valid &= np.isfinite(ranges)
     if not valid.any():
         return ScanReturns(np.zeros((0, 2)), math.inf, seeing)
-    cos, sin = grid_cos_sin(len(ranges))
-    points = ranges[valid, None] * np.column_stack([cos[valid], sin[valid]])
+    points = ranges[valid, None] * grid_unit_vectors(len(ranges))[valid]
     return ScanReturns(points, float(capsule_signed_distance(capsule, points).min()), seeing)
 
 
