@@ -82,6 +82,16 @@ def test_swept_clearance_matches_sampling_the_motion(heading, direction, travel,
         exact <= 0.0 and worst <= 0.0)
 
 
+def test_a_nan_heading_sweeps_to_a_nan_clearance():
+    # Nothing is known of a NaN heading: NaN (never +inf, which would pass
+    # every clearance test), with or without exact_below.
+    capsule = Capsule(0.3, 0.5, 0.5)
+    for exact_below in (math.inf, 0.5):
+        swept = swept_clearance(capsule, [[1.0, 0.0]], [0.0], [math.nan, 0.0], 0.0,
+                                travel=1.0, exact_below=exact_below)
+        assert math.isnan(swept[0]) and swept[1] == pytest.approx(-0.3)
+
+
 def test_exact_below_only_drops_what_cannot_matter():
     rng = np.random.default_rng(3)
     p = rng.uniform(-4, 4, (300, 2))

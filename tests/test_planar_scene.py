@@ -11,6 +11,7 @@ from fpm_drake.fpm.planar_scene import (
     WINDOWED_CIRCLES,
     PlanarScene,
     _ray_boxes,
+    _ray_boxes_windowed,
     _ray_circles,
     detect_obstacles,
     range_scan,
@@ -132,6 +133,31 @@ def test_windowed_box_casting_equals_casting_every_beam(num_beams):
         assert np.array_equal(scan.ranges, np.minimum(distance, 5.0))
         assert np.array_equal(scan.hit_box, distance < 5.0)
         assert np.array_equal(scan.hit_movable, scan.hit_box & movable[in_range][nearest])
+
+
+def test_windowed_box_casting_from_corners_and_edges_equals_casting_every_beam():
+    # Grid-aligned rectangles and origins on their corners and edges (within
+    # rounding, where a corner's bearing from the origin means nothing), and
+    # duplicated rectangles (ties: the first one's index, as np.argmin).
+    rng = np.random.default_rng(11)
+    for _ in range(1500):
+        n = int(rng.choice([36, 90, 360, 720]))
+        m = int(rng.integers(1, 40))
+        boxes = np.column_stack([np.round(rng.uniform(-5, 5, (m, 2)) * 2) / 2,
+                                 rng.choice([0.0, math.pi / 2, math.pi, -math.pi / 4], m),
+                                 np.round(rng.uniform(0, 2, m) * 4) / 4,
+                                 np.round(rng.uniform(0, 0.3, m) * 4) / 4])
+        boxes = np.concatenate([boxes, boxes[: m // 2]])
+        origin = np.round(rng.uniform(-5, 5, 2) * 2) / 2
+        theta = float(rng.choice([rng.uniform(-math.pi, math.pi), 0.0, math.pi]))
+        directions = direction_grid(n)
+        u_x = math.cos(theta) * np.cos(directions) - math.sin(theta) * np.sin(directions)
+        u_y = math.sin(theta) * np.cos(directions) + math.cos(theta) * np.sin(directions)
+        every_beam = _ray_boxes(origin, u_x, u_y, boxes)
+        nearest = np.argmin(every_beam, axis=0)
+        distance, index = _ray_boxes_windowed(origin, theta, u_x, u_y, boxes)
+        assert np.array_equal(distance, every_beam[nearest, np.arange(n)])
+        assert np.array_equal(index, nearest)
 
 
 def test_detection_reports_circles_and_box_points_in_the_robot_frame():

@@ -286,7 +286,7 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
         heading = np.repeat(np.arange(headings.shape[0]), len(a_q))
         j = np.tile(np.arange(len(a_q)), headings.shape[0])
     if len(j) == 0:
-        return result
+        return np.where(np.isnan(headings), np.nan, result)
     a_q, b_q, r = a_q[j], b_q[j], r[j]
     a_l, b_l, a_r, b_r = a_l[heading], b_l[heading], a_r[heading], b_r[heading]
     b_low, b_high = b_low[heading], b_high[heading]
@@ -308,5 +308,7 @@ def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: floa
     span = np.where(np.abs(d_b) > 1e-12, d_b, 1e-12)
     a_segment = a_r + (b_q - b_r) / span * d_a
     inside = (b_q >= b_low) & (b_q <= b_high) & (a_q >= a_segment) & (a_q <= a_segment + travel)
-    np.minimum.at(result, heading, np.where(inside, 0.0, distance) - capsule.radius - r)
-    return result
+    with np.errstate(invalid="ignore"):  # NaN headings: NaN distances
+        np.minimum.at(result, heading, np.where(inside, 0.0, distance) - capsule.radius - r)
+    # A NaN heading sweeps nothing known: NaN, as every distance to it is.
+    return np.where(np.isnan(headings), np.nan, result)

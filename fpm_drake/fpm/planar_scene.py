@@ -173,6 +173,8 @@ against the beams it can hit (:func:`_ray_boxes_windowed`); below, against
 all beams at once. Measured crossover (2026-12-18): 40 rectangles 918 → 481
 µs for 6 m walls, 904 → 313 µs for furniture; at 10, 188 against 295."""
 
+ON_OUTLINE = 1e-6
+"""[m] an origin this near a rectangle counts as on it (:func:`_ray_boxes_windowed`)."""
 _CORNER_SIGNS = (np.array([1.0, 1.0, -1.0, -1.0]), np.array([1.0, -1.0, 1.0, -1.0]))
 
 
@@ -181,7 +183,8 @@ def _ray_boxes_windowed(origin, theta: float, u_x, u_y, boxes) -> tuple[np.ndarr
     ``theta`` (world-frame beam directions ``u_x``, ``u_y``): (distance (N,)
     [m], inf for a miss; the index of the rectangle, 0 for a miss). Each
     rectangle is cast only against the beams within the bearings of its
-    corners (a beam more either side; all beams if the origin is inside it),
+    corners (a beam more either side; all beams if the origin is inside it or
+    on its outline),
     by :func:`_ray_boxes`'s slab method pair by pair: bit for bit the
     minimum and first argmin over its (m, N) distances."""
     num_beams, count_boxes = len(u_x), len(boxes)
@@ -190,7 +193,9 @@ def _ray_boxes_windowed(origin, theta: float, u_x, u_y, boxes) -> tuple[np.ndarr
     d_y = origin[1] - boxes[:, 1]
     o_x, o_y = c * d_x + s * d_y, c * d_y - s * d_x  # the origin in each box frame
     h_x, h_y = boxes[:, 3], boxes[:, 4]
-    inside = (np.abs(o_x) <= h_x) & (np.abs(o_y) <= h_y)
+    # Inside or on the outline (within rounding: at a corner its bearing means
+    # nothing) the rectangle is cast against every beam.
+    every_beam = (np.abs(o_x) <= h_x + ON_OUTLINE) & (np.abs(o_y) <= h_y + ON_OUTLINE)
     # The corners' bearings about the centre's: a convex shape the origin is
     # outside of spans less than π, so they need no wrapping round the circle.
     e_x, e_y = _CORNER_SIGNS[0] * h_x[:, None], _CORNER_SIGNS[1] * h_y[:, None]
@@ -205,7 +210,7 @@ def _ray_boxes_windowed(origin, theta: float, u_x, u_y, boxes) -> tuple[np.ndarr
     first = np.floor(centre + relative.min(axis=1) / step - 1.0).astype(np.int64)
     count = np.minimum(np.ceil(centre + relative.max(axis=1) / step + 1.0).astype(np.int64)
                        - first + 1, num_beams)
-    first, count = np.where(inside, 0, first), np.where(inside, num_beams, count)
+    first, count = np.where(every_beam, 0, first), np.where(every_beam, num_beams, count)
     # One (box, beam) pair per beam in each box's window.
     owner = np.repeat(np.arange(count_boxes), count)
     beam = (first[owner] + np.arange(int(count.sum()))
