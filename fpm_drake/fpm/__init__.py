@@ -10,7 +10,9 @@ outside this subpackage.
 - :mod:`.planar_scene` — planar obstacles, exact ray casting, detection;
 - :mod:`.parameters` — parameter dataclasses with the paper's §4 defaults;
 - :mod:`.safety` — the safety governor (ours);
-- :mod:`.validation` — range checks that name the parameter.
+- :mod:`.validation` — range checks that name the parameter;
+- :mod:`.vectors` — planar vector lengths on arrays (``np.hypot`` without its
+  overflow guard, several times faster).
 
 ``tests/test_structure.py`` imports every module here with pydrake blocked.
 """
