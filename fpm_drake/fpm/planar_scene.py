@@ -95,6 +95,26 @@ against the beams it can hit (:func:`_ray_circles_windowed`); below, against
 all beams at once (fewer, larger numpy calls win)."""
 
 
+def _beam_window_pairs(bearing_W, low, high, theta: float, num_beams: int,
+                       every_beam=None) -> tuple[np.ndarray, np.ndarray]:
+    """(owner, beam): one pair for each shape and each beam of the direction
+    grid turned by ``theta`` within its window — the world bearings
+    ``bearing_W + low … bearing_W + high`` [rad] and a beam more either side,
+    at most all N; all N where ``every_beam``."""
+    step = 2.0 * math.pi / num_beams
+    # Grid beam k points at −π + k·step in the robot frame (direction_grid).
+    centre = (bearing_W - math.remainder(theta, 2.0 * math.pi) + math.pi) / step
+    first = np.floor(centre + low / step - 1.0).astype(np.int64)
+    count = np.minimum(np.ceil(centre + high / step + 1.0).astype(np.int64) - first + 1,
+                       num_beams)
+    if every_beam is not None:
+        first, count = np.where(every_beam, 0, first), np.where(every_beam, num_beams, count)
+    owner = np.repeat(np.arange(len(first)), count)
+    beam = (first[owner] + np.arange(int(count.sum()))
+            - np.repeat(np.cumsum(count) - count, count)) % num_beams
+    return owner, beam
+
+
 def _ray_circles_windowed(origin, theta: float, u_x, u_y, circles) -> np.ndarray:
     """The nearest circle along each beam of the direction grid turned by
     ``theta`` — world-frame beam directions ``u_x``, ``u_y`` (N,) — [m], inf
@@ -111,16 +131,8 @@ def _ray_circles_windowed(origin, theta: float, u_x, u_y, circles) -> np.ndarray
     c = c_x * c_x + c_y * c_y - circles[:, 2] ** 2  # > 0: the origin is outside
     if np.any(c <= 0.0):
         return np.zeros(num_beams)  # the origin in (or on) a circle
-    step = 2.0 * math.pi / num_beams
-    # Grid beam k points at −π + k·step in the robot frame (direction_grid).
-    centre = (np.arctan2(c_y, c_x) - math.remainder(theta, 2.0 * math.pi) + math.pi) / step
-    half = np.arcsin(np.minimum(circles[:, 2] / np.sqrt(c_x * c_x + c_y * c_y), 1.0)) / step
-    first = np.floor(centre - half - 1.0).astype(np.int64)
-    count = np.minimum(np.ceil(centre + half + 1.0).astype(np.int64) - first + 1, num_beams)
-    # One (circle, beam) pair per beam in each circle's window.
-    owner = np.repeat(np.arange(len(circles)), count)
-    beam = (first[owner] + np.arange(int(count.sum()))
-            - np.repeat(np.cumsum(count) - count, count)) % num_beams
+    half = np.arcsin(np.minimum(circles[:, 2] / np.sqrt(c_x * c_x + c_y * c_y), 1.0))
+    owner, beam = _beam_window_pairs(np.arctan2(c_y, c_x), -half, half, theta, num_beams)
     b = c_x[owner] * u_x[beam] + c_y[owner] * u_y[beam]  # the centre projected on the beam
     disc = b * b - c[owner]
     t = b - np.sqrt(np.maximum(disc, 0.0))
@@ -184,9 +196,8 @@ def _ray_boxes_windowed(origin, theta: float, u_x, u_y, boxes) -> tuple[np.ndarr
     [m], inf for a miss; the index of the rectangle, 0 for a miss). Each
     rectangle is cast only against the beams within the bearings of its
     corners (a beam more either side; all beams if the origin is inside it or
-    on its outline),
-    by :func:`_ray_boxes`'s slab method pair by pair: bit for bit the
-    minimum and first argmin over its (m, N) distances."""
+    on its outline), by :func:`_ray_boxes`'s slab method pair by pair: bit
+    for bit the minimum and first argmin over its (m, N) distances."""
     num_beams, count_boxes = len(u_x), len(boxes)
     c, s = np.cos(boxes[:, 2]), np.sin(boxes[:, 2])
     d_x = origin[0] - boxes[:, 0]
@@ -204,17 +215,8 @@ def _ray_boxes_windowed(origin, theta: float, u_x, u_y, boxes) -> tuple[np.ndarr
     centre_bearing = np.arctan2(-d_y, -d_x)
     relative = np.remainder(np.arctan2(corner_y, corner_x) - centre_bearing[:, None] + math.pi,
                             2.0 * math.pi) - math.pi
-    step = 2.0 * math.pi / num_beams
-    # Grid beam k points at −π + k·step in the robot frame (direction_grid).
-    centre = (centre_bearing - math.remainder(theta, 2.0 * math.pi) + math.pi) / step
-    first = np.floor(centre + relative.min(axis=1) / step - 1.0).astype(np.int64)
-    count = np.minimum(np.ceil(centre + relative.max(axis=1) / step + 1.0).astype(np.int64)
-                       - first + 1, num_beams)
-    first, count = np.where(every_beam, 0, first), np.where(every_beam, num_beams, count)
-    # One (box, beam) pair per beam in each box's window.
-    owner = np.repeat(np.arange(count_boxes), count)
-    beam = (first[owner] + np.arange(int(count.sum()))
-            - np.repeat(np.cumsum(count) - count, count)) % num_beams
+    owner, beam = _beam_window_pairs(centre_bearing, relative.min(axis=1),
+                                     relative.max(axis=1), theta, num_beams, every_beam)
     b_x = c[owner] * u_x[beam] + s[owner] * u_y[beam]
     b_y = c[owner] * u_y[beam] - s[owner] * u_x[beam]
     distance = _slab_distance(o_x[owner], o_y[owner], b_x, b_y, h_x[owner], h_y[owner])
