@@ -263,7 +263,8 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
         cost = float(row[(nearest + offset) % m]) + abs(offset) * (2.0 * math.pi / m)
         if cost < least:
             j, least = (nearest + offset) % m, cost
-    if j < 0:
+    rejoin = j < 0
+    if rejoin:
         # Off the plan (nearer something than the map allows at this heading,
         # e.g. at a replan from inside a corner): turned back to the nearest
         # heading that can go on, if within REJOIN_BINS; no advice would leave
@@ -277,9 +278,9 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
         if off[k] > REJOIN_BINS:
             return None
         j = int(finite[k])
-        return HeadingAdvice(float(plan.headings[j]),
-                             np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j])))
     admissible = np.isfinite(row) & (plan.full[i] | (plan.run[i] == plan.run[i, j]))
+    if rejoin:
+        return HeadingAdvice(float(plan.headings[j]), admissible)
     for k in range(i, min(n - 1, i + int(round(lead / plan.step)))):
         j = int(plan.next_bin[k, j])
         if j < 0:
