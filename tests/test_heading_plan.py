@@ -156,7 +156,7 @@ def test_a_heading_off_the_plan_is_turned_back_onto_it_when_near():
     assert rejoined > 50 and dropped > 0
 
 
-def test_a_wide_robot_turns_a_1_4_m_corridors_corner_after_a_replan_inside_it():
+def test_a_wide_robot_turns_a_1_4_m_corridors_corner_after_a_replan_inside_it(monkeypatch):
     """A corridor 1.4 m clear (the turned capsule needs 1.016 m) with a 90°
     corner, plant mode: a replan from inside the corner left the capsule at a
     heading the new plan admits nowhere near, and with no advice the usual
@@ -178,12 +178,9 @@ def test_a_wide_robot_turns_a_1_4_m_corridors_corner_after_a_replan_inside_it():
     scenario = load_scenario(data=text)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
-    original = heading_plan.REJOIN_BINS
-    try:
-        heading_plan.REJOIN_BINS = HEADING_TOLERANCE  # no advice once off the plan
-        assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"
-    finally:
-        heading_plan.REJOIN_BINS = original
+    # No advice once off the plan (the old rule): it does not get round.
+    monkeypatch.setattr(heading_plan, "REJOIN_BINS", HEADING_TOLERANCE)
+    assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"
 
 
 def test_no_planned_heading_where_the_map_leaves_the_heading_free():
