@@ -155,6 +155,19 @@ def planned(scene, start, goal, model=MODEL, resolution=0.05):
     return plan_path(traversal_cost(clearance, model), grid, start, goal), grid, clearance
 
 
+def test_the_clearance_map_is_scipys_euclidean_distance_transform_bit_for_bit():
+    from scipy import ndimage
+
+    rng = np.random.default_rng(7)
+    for _ in range(100):
+        occupied = rng.random(rng.integers(1, 60, 2)) < rng.uniform(0.002, 0.5)
+        resolution = rng.uniform(0.01, 0.3)
+        if occupied.any():
+            expected = ndimage.distance_transform_edt(~occupied, sampling=resolution)
+            assert np.array_equal(clearance_map(occupied, resolution), expected)
+    assert np.all(clearance_map(np.zeros((3, 4), bool), 0.1) == np.inf)
+
+
 def test_the_path_goes_through_a_door_the_turned_capsule_fits():
     path, _, _ = planned(doorway_scene(1.1), (-3.0, 1.5), (3.0, -1.0))
     assert path is not None

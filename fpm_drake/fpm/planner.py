@@ -148,7 +148,21 @@ def clearance_map(occupied: np.ndarray, resolution: float) -> np.ndarray:
     cells, +inf everywhere if nothing is occupied."""
     if not occupied.any():
         return np.full(occupied.shape, np.inf)
-    return ndimage.distance_transform_edt(~occupied, sampling=resolution)
+    # SciPy's feature transform (each cell's nearest occupied cell), then the
+    # distance to it with the arithmetic of ``distance_transform_edt`` — each
+    # offset times the cell size, squared, summed, square root: the same bits —
+    # without its full-size index and offset arrays (9.6 → 7.7 ms at 400 × 400).
+    nearest = ndimage.distance_transform_edt(~occupied, sampling=resolution,
+                                             return_distances=False, return_indices=True)
+    rows, columns = occupied.shape
+    squared = np.subtract(nearest[0], np.arange(rows, dtype=np.int32)[:, None], dtype=float)
+    squared *= resolution
+    squared *= squared
+    across = np.subtract(nearest[1], np.arange(columns, dtype=np.int32), dtype=float)
+    across *= resolution
+    across *= across
+    squared += across
+    return np.sqrt(squared, out=squared)
 
 
 @dataclass(frozen=True)
@@ -229,22 +243,33 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
     cells' costs. SciPy's compiled Dijkstra from the goal, on the graph of the
     passable cells alone (8 edge slots per cell; a missing neighbour is a
     self-loop of infinite weight)."""
-    # On the grid padded by one impassable cell all round, a neighbour's
-    # index is the cell's plus a fixed offset.
-    padded = np.pad(cost, 1, constant_values=np.inf)
-    passable = np.isfinite(padded)
+    passable = np.isfinite(cost)
     if allowed is not None:
-        passable[1:-1, 1:-1] &= allowed
-    width = padded.shape[1]
-    start = (start_cell[0] + 1) * width + start_cell[1] + 1
-    goal = (goal_cell[0] + 1) * width + goal_cell[1] + 1
-    flat, passable = padded.ravel(), passable.ravel()
-    if not (passable[start] and passable[goal]):
+        passable &= allowed
+    if not (passable[tuple(start_cell)] and passable[tuple(goal_cell)]):
         return None
+    # Only the bounding box of the passable cells matters (a corridor's is
+    # often much smaller than the grid): the cells keep their row-major order
+    # in it, so the graph and the route are the same as on the whole grid.
+    rows = np.flatnonzero(passable.any(axis=1))
+    columns = np.flatnonzero(passable.any(axis=0))
+    r0, c0 = int(rows[0]), int(columns[0])
+    window = (slice(r0, int(rows[-1]) + 1), slice(c0, int(columns[-1]) + 1))
+    # On the window padded by one impassable cell all round, a neighbour's
+    # index is the cell's plus a fixed offset.
+    inner = cost[window]
+    padded = np.full((inner.shape[0] + 2, inner.shape[1] + 2), np.inf)
+    padded[1:-1, 1:-1] = inner
+    open_cells = np.zeros(padded.shape, dtype=bool)
+    open_cells[1:-1, 1:-1] = passable[window]
+    width = padded.shape[1]
+    start = (start_cell[0] - r0 + 1) * width + start_cell[1] - c0 + 1
+    goal = (goal_cell[0] - r0 + 1) * width + goal_cell[1] - c0 + 1
+    flat, passable = padded.ravel(), open_cells.ravel()
     nodes = np.flatnonzero(passable)
     count = len(nodes)
-    local = np.full(padded.size, -1, dtype=np.int64)
-    local[nodes] = np.arange(count)
+    local = np.full(padded.size, -1, dtype=np.int32)
+    local[nodes] = np.arange(count, dtype=np.int32)
     own = np.arange(count, dtype=np.int32)
     targets = np.empty((count, len(NEIGHBOURS)), dtype=np.int32)
     weights = np.empty((count, len(NEIGHBOURS)))
@@ -269,7 +294,7 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
         node = int(predecessors[node])
         route.append(node)
     rows, columns = np.divmod(nodes[np.asarray(route)], width)
-    return float(distance[local[start]]), (rows - 1) * cost.shape[1] + columns - 1
+    return float(distance[local[start]]), (rows + r0 - 1) * cost.shape[1] + columns + c0 - 1
 
 
 def connected(cost: np.ndarray, start_cell, goal_cell) -> bool:
@@ -293,7 +318,8 @@ def coarse_corridor(cost: np.ndarray, resolution: float, start_cell, goal_cell, 
     route. A coarse cell costs the least of its fine cells (optimistic: a
     passage open at full resolution stays open, the fine search decides)."""
     ny, nx = cost.shape
-    padded = np.pad(cost, ((0, -ny % factor), (0, -nx % factor)), constant_values=np.inf)
+    padded = (cost if ny % factor == 0 and nx % factor == 0 else
+              np.pad(cost, ((0, -ny % factor), (0, -nx % factor)), constant_values=np.inf))
     coarse = functools.reduce(np.minimum, (padded[a::factor, b::factor]
                                            for a in range(factor) for b in range(factor)))
     route = cheapest_route(coarse, resolution * factor,
@@ -304,7 +330,9 @@ def coarse_corridor(cost: np.ndarray, resolution: float, start_cell, goal_cell, 
     on_route = np.zeros(coarse.shape, dtype=bool)
     on_route.ravel()[route[1]] = True
     reach = max(1, int(math.ceil(half_width / (resolution * factor))))
-    near = ndimage.binary_dilation(on_route, structure=np.ones((3, 3), bool), iterations=reach)
+    # The cells within ``reach`` coarse cells (Chebyshev) of the route: a
+    # separable maximum filter, the same as ``reach`` 3 × 3 dilations.
+    near = ndimage.maximum_filter(on_route, size=2 * reach + 1, mode="constant", cval=False)
     return np.repeat(np.repeat(near, factor, axis=0), factor, axis=1)[:ny, :nx]
 
 
