@@ -86,7 +86,9 @@ narrow outline's best direction and the aligned target heading, world frame
 [m]."""
 AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
 
-GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties")
+GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties", "routes")
 """The path guidance's ``status``: 1 with a path, the path length still ahead
-[m] (−1 without a path), the number of plans made and of penalised places."""
+[m] (−1 without a path), the number of plans made, of penalised places, and of
+new routes (a place penalised, or a longer way round what the map closed:
+progress counts anew along each)."""
 GuidanceStatus = namedview("GuidanceStatus", GUIDANCE_STATUS)

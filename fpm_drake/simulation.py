@@ -408,7 +408,7 @@ class RunMonitor:
         self.min_clearance = math.inf
         self._best_progress = math.inf
         self._best_time = 0.0
-        self._penalties = 0.0
+        self._routes = 0.0
         # Contact is checked after every step; goal and progress at the
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
@@ -469,10 +469,11 @@ class RunMonitor:
         if guidance is not None and root_context is not None and not self._patrol:
             status = GuidanceStatus(guidance.status_output.Eval(
                 guidance.GetMyContextFromRoot(root_context)))
-            if status.penalties != self._penalties:
-                # The planner gave up a route (it penalised where the robot was
-                # held): progress is measured anew along the new one.
-                self._penalties = float(status.penalties)
+            if status.routes != self._routes:
+                # The planner took a new route (it penalised where the robot was
+                # held, or the map closed the old one and the new one is longer):
+                # progress is measured anew along it.
+                self._routes = float(status.routes)
                 self._best_progress = math.inf
             if status.has_path and status.remaining >= 0.0:
                 distance = max(distance, float(status.remaining))
