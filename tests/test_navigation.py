@@ -274,6 +274,49 @@ def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
     assert evidence[grid.cell((2.0, 0.0))] <= 0
 
 
+def test_a_longer_route_round_what_the_map_closed_is_not_a_lack_of_progress():
+    from pydrake.systems.analysis import Simulator
+
+    from fpm_drake.fpm.parameters import GuidanceParams
+    from fpm_drake.fpm.planner import cost_model_for
+    from fpm_drake.guidance import OccupancyGrid, PathGuidance
+
+    # A robot held at (1, 5) whose map first shows nothing between it and the
+    # goal, then (at t = 4 s) a wall across the straight way: the route round
+    # its end is longer. Held, it is penalised 6 s (stuck_time) after the new
+    # route, not 6 s after the first plan.
+    params = GuidanceParams(resolution=0.1)
+    grid = GridSpec((0.0, 0.0), 0.1, (101, 101))
+    guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, (9.0, 5.0, 0.0))
+    simulator = Simulator(guidance)
+    context = simulator.get_mutable_context()
+    guidance.robot_state_input.FixValue(context, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0])
+    guidance.goal_input.FixValue(context, [9.0, 5.0, 0.0])
+
+    def show(occupied, version):
+        guidance.occupancy_input.FixValue(context, OccupancyGrid(
+            grid, occupied, clearance_map(occupied, grid.resolution), version))
+
+    def status():
+        return guidance.status_output.Eval(context)
+
+    empty = np.zeros(grid.shape, dtype=bool)
+    show(empty, 1)
+    simulator.Initialize()
+    simulator.AdvanceTo(4.0)
+    straight = status()[1]
+    assert straight == pytest.approx(8.0, abs=0.3) and status()[3] == 0
+    walled = empty.copy()
+    walled[20:, 50] = True  # x = 5 m, from y = 2 m up
+    show(walled, 2)
+    simulator.AdvanceTo(8.0)
+    has_path, remaining, _, penalties, routes = status()
+    assert has_path and remaining > straight + 1.0  # round the wall's lower end
+    assert (penalties, routes) == (0, 1)
+    simulator.AdvanceTo(12.0)
+    assert status()[3] == 1  # still held: now it is penalised
+
+
 # --- closed loop (kinematic) --------------------------------------------------
 
 @pytest.mark.parametrize("width, angle, kind", [(1.1, 0.0, "walls"), (1.2, 0.0, "columns"),
