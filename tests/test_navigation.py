@@ -155,6 +155,26 @@ def planned(scene, start, goal, model=MODEL, resolution=0.05):
     return plan_path(traversal_cost(clearance, model), grid, start, goal), grid, clearance
 
 
+def test_a_grid_samples_the_cell_nearest_each_point_and_outside_elsewhere():
+    grid = GridSpec((-1.0, 2.0), 0.25, (7, 9))
+    values = np.arange(63.0).reshape(7, 9)
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-2.0, 2.0, (4, 50)), rng.uniform(1.0, 5.0, (4, 50))
+    x[0, 0] = np.nan
+    column, row = np.rint((x + 1.0) / 0.25), np.rint((y - 2.0) / 0.25)
+    inside = (column >= 0) & (column < 9) & (row >= 0) & (row < 7)
+    expected = np.full(x.shape, -1.0)
+    expected[inside] = values[row[inside].astype(int), column[inside].astype(int)]
+    with np.errstate(invalid="ignore"):  # the NaN point
+        assert np.array_equal(grid.sample_xy(values, x, y, outside=-1.0), expected)
+    assert inside.sum() > 50 and (~inside).sum() > 50
+    within = inside.all(axis=0)  # all inside: read through the flat index
+    assert np.array_equal(grid.sample_xy(values, x[:, within], y[:, within]),
+                          expected[:, within])
+    assert grid.sample(values, np.array([-1.0, 2.0])) == 0.0
+    assert grid.sample(np.asfortranarray(values), np.array([1.0, 3.5])) == values[6, 8]
+
+
 def test_the_clearance_map_is_scipys_euclidean_distance_transform_bit_for_bit():
     from scipy import ndimage
 
