@@ -103,6 +103,13 @@ class GridSpec:
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         return i, j, inside
 
+    def flat_cells_xy(self, x, y) -> np.ndarray:
+        """The flat indices (row-major) of the cells holding the points with
+        x and y [m] (arrays of one shape) that lie inside the grid; the
+        others are left out."""
+        i, j, inside = self._unclamped_cells_xy(x, y)
+        return (i * self.shape[1] + j)[inside]
+
     def point(self, row: int, column: int) -> np.ndarray:
         """The world position of a cell's centre."""
         return np.array([self.origin[0] + column * self.resolution,
@@ -622,10 +629,8 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     before = valid[:, None] & (samples[None, :] < ranges[:, None] - step)
     fx = x + u_x[:, None] * samples[None, :]
     fy = y + u_y[:, None] * samples[None, :]
-    rows, columns, inside = grid.cells(np.stack([fx[before], fy[before]], axis=-1))
+    free = grid.flat_cells_xy(fx[before], fy[before])
     new = evidence.astype(np.int16, copy=True)
-    free = np.zeros(grid.size, dtype=bool)
-    free[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
     hit = valid & (ranges < max_range - 0.5 * step)
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
     if movers is not None and len(movers[0]):
@@ -636,13 +641,18 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
         on_mover = np.any(np.hypot(hx[:, None] - centres[None, :, 0],
                                    hy[:, None] - centres[None, :, 1]) <= reach[None], axis=1)
         hx, hy = hx[~on_mover], hy[~on_mover]
-    rows, columns, inside = grid.cells(np.stack([hx, hy], axis=-1))
-    occupied = np.zeros(grid.size, dtype=bool)
-    occupied[np.ravel_multi_index((rows[inside], columns[inside]), grid.shape)] = True
+    occupied = grid.flat_cells_xy(hx, hy)
+    # Only the cells the scan touched change (the others are within the
+    # limits already). A cell indexed twice in ``a[index] -= 1`` changes once:
+    # each free cell loses MISS once, each hit cell gains HIT once.
+    hit_cells = np.zeros(grid.size, dtype=bool)
+    hit_cells[occupied] = True
+    free = free[~hit_cells[free]]
     flat = new.ravel()
-    flat[free & ~occupied] -= EVIDENCE_MISS
+    flat[free] -= EVIDENCE_MISS
     flat[occupied] += EVIDENCE_HIT
-    np.clip(flat, -EVIDENCE_LIMIT, EVIDENCE_LIMIT, out=flat)
+    for cells in (free, occupied):
+        flat[cells] = np.minimum(np.maximum(flat[cells], -EVIDENCE_LIMIT), EVIDENCE_LIMIT)
     if len(centres):
         # What a mover left behind before it was known to move is cleared.
         xs, ys = grid.centres()
