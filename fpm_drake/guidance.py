@@ -193,8 +193,10 @@ class GuidanceMemory(SharedArrays):
         best_remaining: [m] the least remaining path length seen since the
             last progress; its time ``best_time``.
         penalties: (x, y) of the places where the robot was held.
-        routes: how many new routes progress was counted anew along (a place
-            penalised, or a longer way round what the map closed).
+        news: [m] how much replans have added to the remaining path where
+            the robot stood (what the map showed since; negative for shorter
+            ways), beyond ±stuck_progress each; the progress reference moves
+            with it.
         replans: how many plans were made.
     """
 
@@ -206,7 +208,7 @@ class GuidanceMemory(SharedArrays):
     best_time: float = 0.0
     penalties: list = field(default_factory=list)
     replans: int = 0
-    routes: int = 0
+    news: float = 0.0
 
 
 class PathGuidance(LeafSystem):
@@ -337,14 +339,9 @@ class PathGuidance(LeafSystem):
                 replan = penalised = True
         if replan:
             cost = self._cost(occupancy, clearance, memory.penalties)
-            # Whether the map has closed the old route (what the robot saw
-            # since, e.g. more of a wall whose end it was heading for), and how
-            # much of that route was left.
-            closed, before = False, math.inf
-            if old.path is not None:
-                k, s_here = old.path.nearest(position)
-                closed = self._closed(old.path, k, cost, occupancy.grid)
-                before = old.path.total_length - s_here
+            # How much of the old route was left from here.
+            before = (None if old.path is None else
+                      old.path.total_length - old.path.nearest(position)[1])
             path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
             memory.path = None if path is None else Polyline.of(path.points)
             memory.headings = None
@@ -356,13 +353,18 @@ class PathGuidance(LeafSystem):
             point = None
             if memory.path is not None:
                 point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
-                # A new route: progress anew. A longer route round what the
-                # map closed is news, not a lack of progress (longer by what
-                # counts as progress: a door's cells flicker between scans).
-                revealed = closed and point.remaining > before + p.stuck_progress
-                if penalised or revealed or memory.replans == 1:
+                if penalised or memory.replans == 1:  # a new route: progress anew
                     memory.best_remaining, memory.best_time = point.remaining, t
-                    memory.routes += int(penalised or revealed)
+                elif before is not None and abs(point.remaining - before) > p.stuck_progress:
+                    # The route got longer or shorter where the robot stands
+                    # (the map showed more of a wall whose end it was heading
+                    # for, or opened a shorter way): news, neither progress nor
+                    # a lack of it. The reference moves with it, so that a map
+                    # flickering between the two neither holds off the
+                    # penalty of a robot held in place nor counts as progress.
+                    news = point.remaining - before
+                    memory.best_remaining += news
+                    memory.news += news
         remaining = math.inf if point is None else point.remaining
         target = np.array([goal.x, goal.y, goal.theta], dtype=float)
         heading, admissible = math.nan, ALL_ADMISSIBLE
@@ -387,7 +389,7 @@ class PathGuidance(LeafSystem):
             GuidanceStatus, has_path=float(memory.path is not None),
             remaining=remaining if math.isfinite(remaining) else -1.0,
             replans=float(memory.replans), penalties=float(len(memory.penalties)),
-            routes=float(memory.routes))[:])
+            news=memory.news)[:])
         self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
@@ -415,12 +417,6 @@ class PathGuidance(LeafSystem):
             return float(path.points[-1][0]), float(path.points[-1][1])
         k = int(np.argmin(clearance[rows, columns]))
         return float(points[k][0]), float(points[k][1])
-
-    @staticmethod
-    def _closed(path, k: int, cost, grid: GridSpec) -> bool:
-        """A cell of the path beyond its segment ``k`` (the goal point aside: a
-        goal near a wall is snapped) is impassable on the cost map."""
-        return not np.isfinite(grid.sample(cost, path.points[k + 1:-1])).all()
 
     def _blocked(self, path, clearance, grid: GridSpec, position) -> bool:
         """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the

@@ -516,7 +516,8 @@ class SimulationSpec:
     # [s] the time limit. > 0.
     duration: float = 60.0
     # [s] stop and flag "stuck" when the robot has not come closer to the goal
-    # by stuck_progress within this time; 0 disables. >= 0.
+    # (along the planned path, with guidance) by stuck_progress within this
+    # time; 0 disables. >= 0.
     stuck_time: float = 15.0
     # [m] the progress that counts (distance + 0.5 m/rad x heading error). > 0.
     stuck_progress: float = 0.1

@@ -86,9 +86,9 @@ narrow outline's best direction and the aligned target heading, world frame
 [m]."""
 AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
 
-GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties", "routes")
+GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties", "news")
 """The path guidance's ``status``: 1 with a path, the path length still ahead
-[m] (−1 without a path), the number of plans made, of penalised places, and of
-new routes (a place penalised, or a longer way round what the map closed:
-progress counts anew along each)."""
+[m] (−1 without a path), the number of plans made and of penalised places, and
+how much replans have added to the remaining path where the robot stood [m]
+(what the map showed since: neither progress nor a lack of it)."""
 GuidanceStatus = namedview("GuidanceStatus", GUIDANCE_STATUS)

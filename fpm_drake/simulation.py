@@ -408,7 +408,7 @@ class RunMonitor:
         self.min_clearance = math.inf
         self._best_progress = math.inf
         self._best_time = 0.0
-        self._routes = 0.0
+        self._penalties = 0.0
         # Contact is checked after every step; goal and progress at the
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
@@ -462,21 +462,23 @@ class RunMonitor:
 
     def progress_measure(self, state, root_context=None) -> float:
         """Distance to the goal — along the planned path when there is one (a
-        detour round a wall is progress) — plus HEADING_PROGRESS_WEIGHT times
-        the heading error for a method that controls the heading."""
+        detour round a wall is progress; what replans added to the path where
+        the robot stood, ``news``, is left out) — plus HEADING_PROGRESS_WEIGHT
+        times the heading error for a method that controls the heading."""
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
         guidance = self._loop.guidance
         if guidance is not None and root_context is not None and not self._patrol:
             status = GuidanceStatus(guidance.status_output.Eval(
                 guidance.GetMyContextFromRoot(root_context)))
-            if status.routes != self._routes:
-                # The planner took a new route (it penalised where the robot was
-                # held, or the map closed the old one and the new one is longer):
-                # progress is measured anew along it.
-                self._routes = float(status.routes)
+            if status.penalties != self._penalties:
+                # The planner gave up a route (it penalised where the robot was
+                # held): progress is measured anew along the new one.
+                self._penalties = float(status.penalties)
                 self._best_progress = math.inf
             if status.has_path and status.remaining >= 0.0:
-                distance = max(distance, float(status.remaining))
+                # Along the path, less what replans added to it where the robot
+                # stood (the map's news is neither progress nor a lack of it).
+                distance = float(status.remaining) - float(status.news)
         if not self._controls_heading:
             return distance
         return distance + HEADING_PROGRESS_WEIGHT * abs(wrap_angle(self._goal[2] - state[2]))

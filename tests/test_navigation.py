@@ -294,50 +294,68 @@ def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
     assert evidence[grid.cell((2.0, 0.0))] <= 0
 
 
-def test_a_longer_route_round_what_the_map_closed_is_not_a_lack_of_progress():
+def guidance_on(grid, goal):
+    """A PathGuidance alone in a Simulator, its inputs fixed by hand: (system,
+    simulator, context, show(occupied), status())."""
     from pydrake.systems.analysis import Simulator
 
     from fpm_drake.fpm.parameters import GuidanceParams
     from fpm_drake.fpm.planner import cost_model_for
     from fpm_drake.guidance import OccupancyGrid, PathGuidance
+    from fpm_drake.signals import GuidanceStatus
 
-    # A robot held at (1, 5) whose map first shows nothing between it and the
-    # goal, then (at t = 4 s) a wall across the straight way: the route round
-    # its end is longer. Held, it is penalised 6 s (stuck_time) after the new
-    # route, not 6 s after the first plan.
-    params = GuidanceParams(resolution=0.1)
-    grid = GridSpec((0.0, 0.0), 0.1, (101, 101))
-    guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, (9.0, 5.0, 0.0))
+    params = GuidanceParams(resolution=grid.resolution)
+    guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, goal)
     simulator = Simulator(guidance)
     context = simulator.get_mutable_context()
-    guidance.robot_state_input.FixValue(context, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0])
-    guidance.goal_input.FixValue(context, [9.0, 5.0, 0.0])
+    guidance.goal_input.FixValue(context, goal)
+    version = [0]
 
-    def show(occupied, version):
+    def show(occupied):
+        version[0] += 1
         guidance.occupancy_input.FixValue(context, OccupancyGrid(
-            grid, occupied, clearance_map(occupied, grid.resolution), version))
+            grid, occupied, clearance_map(occupied, grid.resolution), version[0]))
 
     def status():
-        return guidance.status_output.Eval(context)
+        return GuidanceStatus(guidance.status_output.Eval(context))
 
+    return guidance, simulator, context, show, status
+
+
+def test_what_the_map_shows_is_neither_progress_nor_a_lack_of_it():
+    """The guidance's stuck timer (stuck_time 6 s, stuck_progress 0.25 m)."""
+    grid = GridSpec((0.0, 0.0), 0.1, (121, 201))
     empty = np.zeros(grid.shape, dtype=bool)
-    show(empty, 1)
-    simulator.Initialize()
-    simulator.AdvanceTo(4.0)
-    straight = status()[1]
-    assert straight == pytest.approx(8.0, abs=0.3) and status()[3] == 0
     walled = empty.copy()
-    walled[20:, 50] = True  # x = 5 m, from y = 2 m up
-    show(walled, 2)
-    simulator.AdvanceTo(8.0)
-    has_path, remaining, _, penalties, routes = status()
-    assert has_path and remaining > straight + 1.0  # round the wall's lower end
-    assert (penalties, routes) == (0, 1)
-    simulator.AdvanceTo(12.0)
-    assert status()[3] == 1  # still held: now it is penalised
+    walled[10:, 100] = True  # x = 10 m from y = 1 m up: the way round is 3 m longer
+    # A robot that follows the carrot at 0.4 m/s: the map shows the wall at
+    # t = 1 s; the longer way is news, not a lack of progress (counted as one,
+    # the robot would need 8 s to get 0.25 m below the shorter route's length).
+    guidance, simulator, context, show, status = guidance_on(grid, (19.0, 6.0, 0.0))
+    position = np.array([1.0, 6.0])
+    guidance.robot_state_input.FixValue(context, [*position, 0.0, 0.0, 0.0, 0.0])
+    show(empty)
+    simulator.Initialize()
+    for k in range(1, 241):
+        if k == 20:
+            show(walled)
+        simulator.AdvanceTo(0.05 * k)
+        carrot = guidance.carrot_output.Eval(context)[:2]
+        position = position + 0.02 * (carrot - position) / np.linalg.norm(carrot - position)
+        guidance.robot_state_input.FixValue(context, [*position, 0.0, 0.0, 0.0, 0.0])
+    assert status().news > 2.5 and status().penalties == 0
+    assert position[1] < 5.0  # on its way round the wall's lower end
+    # A robot held in place whose map flickers between the two: penalised
+    # stuck_time after its last progress, as with a map that stays.
+    guidance, simulator, context, show, status = guidance_on(grid, (19.0, 6.0, 0.0))
+    guidance.robot_state_input.FixValue(context, [1.0, 6.0, 0.0, 0.0, 0.0, 0.0])
+    show(empty)
+    simulator.Initialize()
+    for k in range(1, 8):
+        show(walled if k % 2 else empty)
+        simulator.AdvanceTo(float(k))
+        assert status().penalties == (1 if k >= 7 else 0)
 
-
-# --- closed loop (kinematic) --------------------------------------------------
 
 @pytest.mark.parametrize("width, angle, kind", [(1.1, 0.0, "walls"), (1.2, 0.0, "columns"),
                                                 (1.2, math.pi / 6, "walls")])

@@ -366,7 +366,9 @@ class GuidanceParams:
     # wide passages are preferred unless the detour is long. >= 0.
     clearance_weight: float = 0.5
     # [s] with no progress along the path for this long, the place where the
-    # robot is held is penalised and the path replanned. > 0.
+    # robot is held is penalised and the path replanned (a replan that makes
+    # the path longer or shorter where the robot stands is neither progress nor
+    # a lack of it). > 0.
     stuck_time: float = 6.0
     # [m] the progress along the path that counts. > 0.
     stuck_progress: float = 0.25

@@ -81,11 +81,10 @@ class GridSpec:
         # index (a heading plan reads ~10⁵ cells: 2.7 → 1.9 ms).
         j = np.rint((x - self.origin[0]) / self.resolution)
         i = np.rint((y - self.origin[1]) / self.resolution)
-        if (np.size(i) and i.min() >= 0.0 and j.min() >= 0.0
-                and i.max() < self.shape[0] and j.max() < self.shape[1]):
-            i *= self.shape[1]
-            i += j
-            return values.ravel()[i.astype(np.intp)]
+        if values.ndim == 2 and (np.size(i) == 0 or np.size(j) == 0 or (
+                i.min() >= 0.0 and j.min() >= 0.0
+                and i.max() < self.shape[0] and j.max() < self.shape[1])):
+            return values.ravel()[(i * self.shape[1] + j).astype(np.intp)]
         i, j = i.astype(np.int64), j.astype(np.int64)
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         rows = np.minimum(np.maximum(i, 0), self.shape[0] - 1)
@@ -255,10 +254,15 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
     """The cheapest 8-connected route from ``start_cell`` to ``goal_cell``
     over the passable cells (finite cost; with ``allowed``, only those where
     it is True): (its cost [m-equivalent], the flat indices of its cells,
-    start first), or None. An edge costs its length times the mean of its two
+    start first), or None (also for a cell outside the grid). An edge costs
+    its length times the mean of its two
     cells' costs. SciPy's compiled Dijkstra from the goal, on the graph of the
     passable cells alone (8 edge slots per cell; a missing neighbour is a
     self-loop of infinite weight)."""
+    rows, columns = cost.shape
+    if not all(0 <= cell[0] < rows and 0 <= cell[1] < columns
+               for cell in (start_cell, goal_cell)):
+        return None
     passable = np.isfinite(cost)
     if allowed is not None:
         passable &= allowed
