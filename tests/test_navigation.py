@@ -292,6 +292,12 @@ def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
         evidence = update_evidence(evidence, grid, (0, 0, 0), np.full(360, 4.0), directions,
                                    4.0)
     assert evidence[grid.cell((2.0, 0.0))] <= 0
+    # Evidence in any memory layout takes the scan in.
+    fresh = update_evidence(np.zeros(grid.shape, np.int16), grid, (0, 0, 0), ranges,
+                            directions, 4.0)
+    fortran = update_evidence(np.asfortranarray(np.zeros(grid.shape, np.int16)), grid,
+                              (0, 0, 0), ranges, directions, 4.0)
+    assert np.array_equal(fortran, fresh) and fresh[grid.cell((2.0, 0.0))] == EVIDENCE_HIT
 
 
 def guidance_on(grid, goal):

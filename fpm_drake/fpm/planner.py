@@ -634,7 +634,7 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     fx = x + u_x[:, None] * samples[None, :]
     fy = y + u_y[:, None] * samples[None, :]
     free = grid.flat_cells_xy(fx[before], fy[before])
-    new = evidence.astype(np.int16, copy=True)
+    new = evidence.astype(np.int16, order="C", copy=True)  # (ravel below is a view)
     hit = valid & (ranges < max_range - 0.5 * step)
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
     if movers is not None and len(movers[0]):
