@@ -248,8 +248,7 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
     free over the next ``window`` metres (every heading keeps d_s there),
     where the robot's heading is more than REJOIN_BINS off any that can go
     on, or past the plan. Between HEADING_TOLERANCE and REJOIN_BINS off, the
-    advice is the nearest heading that can go on (back onto the plan; of two
-    as near, the one with the lesser cost to go)."""
+    advice is the nearest heading that can go on (back onto the plan)."""
     n, m = plan.feasible.shape
     i = int(round(s_here / plan.step))
     if i >= n - 1:
@@ -275,8 +274,9 @@ def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: floa
         if len(finite) == 0:
             return None
         off = np.abs((finite - nearest + m // 2) % m - m // 2)
-        # The nearest; of two as near (one either side), the cheaper to go on.
-        k = int(np.lexsort((row[finite], off))[0])
+        # The nearest (of two as near, the lower bin: the cheaper to go on was
+        # tried, docs/design.md §8.8).
+        k = int(np.argmin(off))
         if off[k] > REJOIN_BINS:
             return None
         j = int(finite[k])
