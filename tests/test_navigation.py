@@ -363,6 +363,8 @@ def test_what_the_map_shows_is_neither_progress_nor_a_lack_of_it():
         assert status().penalties == (1 if k >= 7 else 0)
 
 
+# --- closed loop (kinematic) --------------------------------------------------
+
 @pytest.mark.parametrize("width, angle, kind", [(1.1, 0.0, "walls"), (1.2, 0.0, "columns"),
                                                 (1.2, math.pi / 6, "walls")])
 def test_the_capsule_slips_through_narrow_gaps(width, angle, kind):

@@ -64,8 +64,7 @@ class GridSpec:
     def cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rows, columns, inside) of points (…, 2); outside points are clamped."""
         i, j, inside = self._unclamped_cells(points_W)
-        return (np.minimum(np.maximum(i, 0), self.shape[0] - 1),
-                np.minimum(np.maximum(j, 0), self.shape[1] - 1), inside)
+        return (*self._clamped(i, j), inside)
 
     def sample(self, values: np.ndarray, points_W, outside: float = math.inf) -> np.ndarray:
         """``values`` (a grid-shaped array) at the cells holding ``points_W``
@@ -76,20 +75,16 @@ class GridSpec:
     def sample_xy(self, values: np.ndarray, x, y, outside: float = math.inf) -> np.ndarray:
         """:meth:`sample` with the points' x and y [m] given apart (arrays of
         one shape: no (…, 2) array to build)."""
-        # The cells of _unclamped_cells_xy, rounded in floats (exact for
-        # these integers) and, when all are inside, read through one flat
-        # index (a heading plan reads ~10⁵ cells: 2.7 → 1.9 ms).
-        j = np.rint((x - self.origin[0]) / self.resolution)
-        i = np.rint((y - self.origin[1]) / self.resolution)
+        # When all are inside, read through one flat index made in floats
+        # (exact for these integers; a heading plan reads ~10⁵ cells: 2.7 →
+        # 1.9 ms).
+        i, j = self._rounded_xy(x, y)
         if values.ndim == 2 and (np.size(i) == 0 or np.size(j) == 0 or (
                 i.min() >= 0.0 and j.min() >= 0.0
                 and i.max() < self.shape[0] and j.max() < self.shape[1])):
             return values.ravel()[(i * self.shape[1] + j).astype(np.intp)]
-        i, j = i.astype(np.int64), j.astype(np.int64)
-        inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
-        rows = np.minimum(np.maximum(i, 0), self.shape[0] - 1)
-        columns = np.minimum(np.maximum(j, 0), self.shape[1] - 1)
-        return np.where(inside, values[rows, columns], outside)
+        i, j, inside = self._indexed(i, j)
+        return np.where(inside, values[self._clamped(i, j)], outside)
 
     def _unclamped_cells(self, points_W) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rows, columns, inside) of points (…, 2), rows and columns not clamped."""
@@ -97,10 +92,24 @@ class GridSpec:
         return self._unclamped_cells_xy(points[..., 0], points[..., 1])
 
     def _unclamped_cells_xy(self, x, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        j = np.rint((x - self.origin[0]) / self.resolution).astype(np.int64)
-        i = np.rint((y - self.origin[1]) / self.resolution).astype(np.int64)
+        return self._indexed(*self._rounded_xy(x, y))
+
+    def _rounded_xy(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, columns) of the points with x and y [m], unclamped, as
+        (integer-valued) floats."""
+        return (np.rint((y - self.origin[1]) / self.resolution),
+                np.rint((x - self.origin[0]) / self.resolution))
+
+    def _indexed(self, i, j) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, columns, inside) as integers from :meth:`_rounded_xy`."""
+        i, j = i.astype(np.int64), j.astype(np.int64)
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         return i, j, inside
+
+    def _clamped(self, i, j) -> tuple[np.ndarray, np.ndarray]:
+        """Rows and columns clamped into the grid."""
+        return (np.minimum(np.maximum(i, 0), self.shape[0] - 1),
+                np.minimum(np.maximum(j, 0), self.shape[1] - 1))
 
     def flat_cells_xy(self, x, y) -> np.ndarray:
         """The flat indices (row-major) of the cells holding the points with
@@ -255,12 +264,10 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
     over the passable cells (finite cost; with ``allowed``, only those where
     it is True): (its cost [m-equivalent], the flat indices of its cells,
     start first), or None (also for a cell outside the grid). An edge costs
-    its length times the mean of its two
-    cells' costs. SciPy's compiled Dijkstra from the goal, on the graph of the
-    passable cells alone (8 edge slots per cell; a missing neighbour is a
-    self-loop of infinite weight)."""
-    rows, columns = cost.shape
-    if not all(0 <= cell[0] < rows and 0 <= cell[1] < columns
+    its length times the mean of its two cells' costs. SciPy's compiled
+    Dijkstra from the goal, on the graph of the passable cells alone (8 edge
+    slots per cell; a missing neighbour is a self-loop of infinite weight)."""
+    if not all(0 <= cell[0] < cost.shape[0] and 0 <= cell[1] < cost.shape[1]
                for cell in (start_cell, goal_cell)):
         return None
     passable = np.isfinite(cost)
@@ -271,10 +278,10 @@ def cheapest_route(cost: np.ndarray, resolution: float, start_cell, goal_cell,
     # Only the bounding box of the passable cells matters (a corridor's is
     # often much smaller than the grid): the cells keep their row-major order
     # in it, so the graph and the route are the same as on the whole grid.
-    rows = np.flatnonzero(passable.any(axis=1))
-    columns = np.flatnonzero(passable.any(axis=0))
-    r0, c0 = int(rows[0]), int(columns[0])
-    window = (slice(r0, int(rows[-1]) + 1), slice(c0, int(columns[-1]) + 1))
+    used_rows = np.flatnonzero(passable.any(axis=1))
+    used_columns = np.flatnonzero(passable.any(axis=0))
+    r0, c0 = int(used_rows[0]), int(used_columns[0])
+    window = (slice(r0, int(used_rows[-1]) + 1), slice(c0, int(used_columns[-1]) + 1))
     # On the window padded by one impassable cell all round, a neighbour's
     # index is the cell's plus a fixed offset.
     inner = cost[window]
