@@ -20,7 +20,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from fpm_drake.fpm.decision import passage_alignment
 from fpm_drake.fpm.directions import wrap_angle
-from fpm_drake.fpm.heading_plan import HEADING_BINS, heading_bin, turns_the_plans_way
+from fpm_drake.fpm.heading_plan import HEADING_BINS, heading_bin
 from fpm_drake.fpm.kinematics import motor_response, saturate_twist, wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
@@ -266,7 +266,6 @@ class FpmController(LeafSystem):
         self._wheels = wheels
         self._tau = motor_time_constant
         self._aligns = applies(params)
-        self._symmetric = params.capsule.left == params.capsule.right
         n = params.num_directions
         self.scan_input = declare_scan_input(self, n)
         self.obstacles_input = declare_obstacles_input(self)
@@ -519,10 +518,8 @@ class FpmController(LeafSystem):
             planned_R = _in_robot_frame(float(self.planned_heading_input.Eval(context)[0]),
                                         theta)
             if planned_R is not None and (
-                    target_R is None
-                    or not self.admissible_headings_input.Eval(context)[
-                        heading_bin(theta + target_R)]
-                    or not turns_the_plans_way(target_R, planned_R, self._symmetric)):
+                    target_R is None or not self.admissible_headings_input.Eval(context)[
+                        heading_bin(theta + target_R)]):
                 target_R = planned_R
         rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                          _in_robot_frame(held_r.target_heading, theta),

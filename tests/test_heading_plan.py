@@ -18,7 +18,6 @@ from fpm_drake.fpm.heading_plan import (
     heading_bin,
     plan_headings,
     planned_heading,
-    turns_the_plans_way,
 )
 from fpm_drake.fpm.parameters import FpmParams, GuidanceParams
 from fpm_drake.fpm.planar_scene import _rectangle, world_to_robot
@@ -303,34 +302,15 @@ def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan()
     assert desired(planned, 0.0) == pytest.approx(planned, abs=1e-9)
 
 
-def test_alignment_yields_where_it_holds_or_turns_back_while_the_plan_turns():
-    """Passage alignment keeps its target only where it turns the robot the
-    plan's way: the plan holding the heading, or alignment turning the same
-    way beyond the plan's tolerance, or (a capsule symmetric front to back)
-    to the plan's heading turned half round, which is the same outline."""
-    tolerance = HEADING_TOLERANCE * 2.0 * math.pi / 72
-    assert turns_the_plans_way(0.8, 0.5 * tolerance, False)  # the plan holds
-    assert turns_the_plans_way(-0.8, 0.5 * tolerance, False)
-    assert turns_the_plans_way(0.3, 0.7, False)  # the same way, less far
-    assert turns_the_plans_way(1.5, 0.7, False)  # the same way, further
-    assert not turns_the_plans_way(0.0, 0.7, False)  # holds while the plan turns
-    assert not turns_the_plans_way(0.5 * tolerance, 0.7, True)
-    assert not turns_the_plans_way(-0.6, 0.7, False)  # turns back
-    assert not turns_the_plans_way(-0.6, 0.7, True)
-    # −90° and +90° are one outline for a symmetric capsule, two for another.
-    assert turns_the_plans_way(-0.5 * math.pi, 0.5 * math.pi, True)
-    assert not turns_the_plans_way(-0.5 * math.pi, 0.5 * math.pi, False)
-
-
-def test_a_wide_robot_turns_a_1_4_m_corridors_corner_where_alignment_would_hold_it(
-        monkeypatch):
-    """A corridor 1.4 m clear with one 90° corner, entered from its first leg
-    (kinematic): before the corner passage alignment sees a straight way on
-    along the first leg and holds the capsule's heading, which the plan admits
-    there, while the plan turns it. Held, the capsule reaches the corner with
-    its long axis across the second leg and shuttles to and fro at the mouth;
-    turned with the plan it goes round."""
-    import fpm_drake.controllers as controllers
+def test_a_wide_robot_turns_a_1_4_m_corridors_corner_from_the_corridor(monkeypatch):
+    """A corridor 1.4 m clear with one 90° corner, entered along its first leg
+    (kinematic). In the corner no way ahead is straight, and the narrow
+    outline's best direction became straight back along the first leg: passage
+    alignment, turning for that retreat, held the capsule along the first leg
+    (a heading the plan admits), undid the heading plan's turn, and the robot
+    shuttled to and fro at the mouth. Alignment is now off for a retreat, the
+    plan turns the capsule and it goes round."""
+    import fpm_drake.fpm.passage as passage
     from fpm_drake.scenario import load_scenario
     from fpm_drake.simulation import simulate
 
@@ -346,6 +326,5 @@ def test_a_wide_robot_turns_a_1_4_m_corridors_corner_where_alignment_would_hold_
     scenario = load_scenario(data=text)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
-    # Alignment's target wherever the plan admits it (the old rule): stuck.
-    monkeypatch.setattr(controllers, "turns_the_plans_way", lambda *args: True)
+    monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)
     assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"

@@ -143,6 +143,31 @@ def test_no_alignment_where_nothing_needs_it():
                            (3.5, 0.0, 0.0)).alignment.target_R is None
 
 
+
+def test_no_alignment_for_a_retreat(monkeypatch):
+    """A dead-end corridor 1.5 m wide with the goal beyond its end: the narrow
+    outline's best way is straight back, away from the goal. That is no passage
+    to turn for: alignment leaves the heading to the rest (it used to turn the
+    capsule for the retreat at several headings)."""
+    import fpm_drake.fpm.passage as passage
+
+    scene = PlanarScene(boxes=[[-1.5, 0.75, 0.0, 5.0, 0.05], [-1.5, -0.75, 0.0, 5.0, 0.05],
+                               [1.0, 0.0, math.pi / 2, 1.6, 0.05]])
+    headings = np.arange(0.6, 2.6, 0.2)
+
+    def targets():
+        decisions = [decide_in_scene(PARAMS, scene, (0.0, 0.0, heading), (3.0, 0.3, 0.0))
+                     for heading in headings]
+        for heading, decision in zip(headings, decisions):
+            # The narrow outline's best direction: straight back (world −x).
+            assert abs(wrap_angle(decision.alignment.narrow_direction + heading - math.pi)) \
+                < math.radians(5)
+        return [decision.alignment.target_R for decision in decisions]
+
+    assert all(target is None for target in targets())
+    monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)
+    assert any(target is not None for target in targets())
+
 # --- the planner --------------------------------------------------------------
 
 MODEL = CostModel(min_clearance=FITTED.radius + D_S - 0.05,

@@ -240,22 +240,6 @@ def heading_bin(angle: float, bins: int = HEADING_BINS) -> int:
     return int(round((float(angle) + math.pi) * bins / (2.0 * math.pi))) % bins
 
 
-def turns_the_plans_way(target_R: float, planned_R: float, front_back_symmetric: bool,
-                        tolerance: float = HEADING_TOLERANCE * 2.0 * math.pi / HEADING_BINS
-                        ) -> bool:
-    """Whether a turn to ``target_R`` (robot frame: the current heading is 0)
-    goes the way the plan turns the robot to ``planned_R``: the plan holds the
-    heading (within ``tolerance``), or the target turns the same way beyond
-    it; for a capsule symmetric front to back, the plan's heading turned half
-    round is the same outline and counts as the plan's. A target that holds
-    the heading, or turns back, while the plan turns is not the plan's way."""
-    if abs(planned_R) <= tolerance:
-        return True
-    if front_back_symmetric and abs(wrap_angle(target_R - planned_R - math.pi)) <= tolerance:
-        return True
-    return abs(target_R) > tolerance and (target_R > 0.0) == (planned_R > 0.0)
-
-
 def planned_heading(plan: HeadingPlan, s_here: float, theta: float, window: float,
                     lead: float = LEAD) -> HeadingAdvice | None:
     """The plan's advice for the robot at path length ``s_here`` with heading

@@ -29,7 +29,12 @@ wavers between steps does not switch it on and off — or when no heading on
 the committed side passes any more. Only obstacles ahead of the capsule's path
 count (the region it sweeps over the next ``horizon`` metres), so obstacles
 already passed do not hold it, and the shallow notches of far ones (eq. 8)
-are left to later steps.
+are left to later steps. A best direction of the narrow outline more than
+90° from the goal's bearing is a retreat, not a passage on the way: there the
+mode is off. (In a corner of corridors barely wider than the capsule no way
+ahead is straight, and the narrow outline's best direction became straight
+back along the corridor the robot came from: aligning for it held the capsule
+along that corridor and undid the heading plan's turn, docs/design.md §8.7.)
 """
 
 from __future__ import annotations
@@ -95,6 +100,12 @@ def _candidate_headings(count: int, direction: float) -> np.ndarray:
                            wrap_angle(direction + np.array([0.5, -0.5]) * math.pi)])
 
 
+def leads_toward(direction: float, p_RG) -> bool:
+    """The narrow outline's best direction (robot frame) leads toward the goal
+    ``p_RG``: it lies within 90° of the goal's bearing."""
+    return abs(wrap_angle(direction - math.atan2(p_RG[1], p_RG[0]))) <= 0.5 * math.pi
+
+
 def applies(params: FpmParams) -> bool:
     """Passage alignment is on, the rotation is controlled and the capsule has
     a narrow side (a circle has none)."""
@@ -145,6 +156,10 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
+    if not leads_toward(direction, p_RG):
+        # A retreat: no passage to turn for (module docstring).
+        return AlignmentDecision(None, AlignmentState(False, 0, direction), direction, grade,
+                                 math.inf)
     exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
     reach = passage.horizon  # the passage at hand: what the robot meets within this
     def clearances(candidates):
