@@ -59,6 +59,19 @@ def wall_points(scene, spacing: float = 0.01) -> np.ndarray:
     return np.vstack(points)
 
 
+def walled_scenario(name: str, start: str, goal: str, simulation: str, walls):
+    """A scenario of 0.1 m thick walls ``(name, (x, y), (x, y))``; ``start``,
+    ``goal`` and ``simulation`` are YAML flow mappings."""
+    from fpm_drake.scenario import load_scenario
+
+    text = "\n".join(
+        [f"name: {name}", f"robot: {{start: {start}}}", f"goal: {goal}",
+         f"simulation: {simulation}", "world:", "  walls:"]
+        + [f"  - {{name: {n}, start: [{a[0]}, {a[1]}], end: [{b[0]}, {b[1]}], thickness: 0.1}}"
+           for n, a, b in walls])
+    return load_scenario(data=text)
+
+
 def test_the_map_clearance_of_the_capsule_is_its_distance_to_the_walls():
     """Read from the distance transform along the segment P_R P_L, the
     capsule's clearance in a 1.6 m corridor is the exact one to within a
@@ -163,19 +176,14 @@ def test_a_wide_robot_turns_a_1_4_m_corridors_corner_after_a_replan_inside_it(mo
     rotational FPM swung it broadside into the corner (held there at 5 cm).
     Turned back onto the plan it goes round."""
     import fpm_drake.fpm.heading_plan as heading_plan
-    from fpm_drake.scenario import load_scenario
     from fpm_drake.simulation import simulate
 
     walls = [("l1", (3.25, 0.0), (3.25, 5.75)), ("r1", (4.75, 0.0), (4.75, 4.25)),
              ("l2", (3.25, 5.75), (10.5, 5.75)), ("r2", (4.75, 4.25), (10.5, 4.25)),
              ("cap0", (3.25, 0.0), (4.75, 0.0)), ("cap1", (10.5, 5.75), (10.5, 4.25))]
-    text = "\n".join(
-        ["name: corridor_corner_1_4", "robot: {start: {x: 4.0, y: 3.0, theta: 3.14159}}",
-         "goal: {x: 9.5, y: 5.0, theta: 1.5708}",
-         "simulation: {duration: 40.0, mode: plant}", "world:", "  walls:"]
-        + [f"  - {{name: {n}, start: [{a[0]}, {a[1]}], end: [{b[0]}, {b[1]}], thickness: 0.1}}"
-           for n, a, b in walls])
-    scenario = load_scenario(data=text)
+    scenario = walled_scenario("corridor_corner_1_4", "{x: 4.0, y: 3.0, theta: 3.14159}",
+                               "{x: 9.5, y: 5.0, theta: 1.5708}",
+                               "{duration: 40.0, mode: plant}", walls)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
     # No advice once off the plan (the old rule): it does not get round.
@@ -304,26 +312,21 @@ def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan()
 
 def test_a_wide_robot_turns_a_1_4_m_corridors_corner_from_the_corridor(monkeypatch):
     """A corridor 1.4 m clear with one 90° corner, entered along its first leg
-    (kinematic). In the corner no way ahead is straight, and the narrow
+    (plant mode). In the corner no way ahead is straight, and the narrow
     outline's best direction became straight back along the first leg: passage
     alignment, turning for that retreat, held the capsule along the first leg
     (a heading the plan admits), undid the heading plan's turn, and the robot
     shuttled to and fro at the mouth. Alignment is now off for a retreat, the
-    plan turns the capsule and it goes round."""
+    plan turns the capsule and it goes round (at 36 s)."""
     import fpm_drake.fpm.passage as passage
-    from fpm_drake.scenario import load_scenario
     from fpm_drake.simulation import simulate
 
     walls = [("l0", (-1.0, 0.75), (3.25, 0.75)), ("r0", (-1.0, -0.75), (4.75, -0.75)),
              ("l1", (3.25, 0.75), (3.25, 5.0)), ("r1", (4.75, -0.75), (4.75, 5.0)),
              ("cap0", (-1.0, 0.75), (-1.0, -0.75)), ("cap1", (3.25, 5.0), (4.75, 5.0))]
-    text = "\n".join(
-        ["name: corridor_corner_1_4", "robot: {start: {x: 0.0, y: 0.0, theta: 1.5708}}",
-         "goal: {x: 4.0, y: 4.0, theta: 3.1416}", "simulation: {duration: 40.0}",
-         "world:", "  walls:"]
-        + [f"  - {{name: {n}, start: [{a[0]}, {a[1]}], end: [{b[0]}, {b[1]}], thickness: 0.1}}"
-           for n, a, b in walls])
-    scenario = load_scenario(data=text)
+    scenario = walled_scenario("corridor_corner_1_4", "{x: 0.0, y: 0.0, theta: 1.5708}",
+                               "{x: 4.0, y: 4.0, theta: 3.1416}",
+                               "{duration: 60.0, mode: plant}", walls)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
     monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)

@@ -143,7 +143,6 @@ def test_no_alignment_where_nothing_needs_it():
                            (3.5, 0.0, 0.0)).alignment.target_R is None
 
 
-
 def test_no_alignment_for_a_retreat(monkeypatch):
     """A dead-end corridor 1.5 m wide with the goal beyond its end: the narrow
     outline's best way is straight back, away from the goal. That is no passage
@@ -167,6 +166,7 @@ def test_no_alignment_for_a_retreat(monkeypatch):
     assert all(target is None for target in targets())
     monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)
     assert any(target is not None for target in targets())
+
 
 # --- the planner --------------------------------------------------------------
 

@@ -26,15 +26,18 @@ only when the capsule at the usual heading could take the passage again with
 ``exit_margin`` to spare (the passage is behind it) — not before the robot
 has moved ``min_travel`` since the mode began, so that a narrow direction that
 wavers between steps does not switch it on and off — or when no heading on
-the committed side passes any more. Only obstacles ahead of the capsule's path
-count (the region it sweeps over the next ``horizon`` metres), so obstacles
-already passed do not hold it, and the shallow notches of far ones (eq. 8)
-are left to later steps. A best direction of the narrow outline more than
-90° from the goal's bearing is a retreat, not a passage on the way: there the
-mode is off. (In a corner of corridors barely wider than the capsule no way
-ahead is straight, and the narrow outline's best direction became straight
-back along the corridor the robot came from: aligning for it held the capsule
-along that corridor and undid the heading plan's turn, docs/design.md §8.7.)
+the committed side passes any more, or at a retreat (below). Only obstacles
+ahead of the capsule's path count (the region it sweeps over the next
+``horizon`` metres), so obstacles already passed do not hold it, and the
+shallow notches of far ones (eq. 8) are left to later steps.
+
+A best direction of the narrow outline more than 90° from the goal's bearing
+is a retreat, not a passage on the way: there the mode is not entered, and it
+ends (whatever it has travelled). (In a corner of corridors barely wider than
+the capsule no way ahead is straight, and the narrow outline's best direction
+became straight back along the corridor the robot came from: aligning for it
+held the capsule along that corridor and undid the heading plan's turn,
+docs/design.md §8.7.)
 """
 
 from __future__ import annotations
@@ -83,7 +86,8 @@ class AlignmentDecision:
         state: the state for the next step.
         narrow_direction: the narrow outline's best direction (robot frame).
         narrow_grade: its mixed grade μ_g·μ_o of the narrow outline.
-        clearance_now: the swept clearance along it at the current heading [m].
+        clearance_now: the swept clearance along it at the current heading [m]
+            (inf where it is not worked out: alignment off, or a retreat).
     """
 
     target_R: float | None
