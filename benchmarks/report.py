@@ -86,8 +86,9 @@ def section_decision(quick: bool) -> str:
                    f"python benchmarks/bench_decision.py --repeats {repeats}")
             + "\nRandom circles around the robot, a random range profile, the goal ahead; "
               "`fpm_drake.fpm.decision.decide`, median over the repeats.\n\n" + "\n".join(table)
-            + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles — {at[(360, 10)]:.0f} µs "
-              f"({'met' if at[(360, 10)] <= 100 else 'NOT met'}); ≤ 300 µs with 100 — "
+            + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles (issue 14: ≤ 50 µs in pure "
+              f"numpy) — {at[(360, 10)]:.0f} µs "
+              f"({'met' if at[(360, 10)] <= 50 else 'NOT met'}); ≤ 300 µs with 100 — "
               f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}). "
               "The obstacle-dependent part is at most linear in obstacles × directions: "
               "notches are combined by a dense mask up to 20 obstacles and a backwards sparse "
