@@ -26,18 +26,18 @@ only when the capsule at the usual heading could take the passage again with
 ``exit_margin`` to spare (the passage is behind it) — not before the robot
 has moved ``min_travel`` since the mode began, so that a narrow direction that
 wavers between steps does not switch it on and off — or when no heading on
-the committed side passes any more, or at a retreat (below). Only obstacles
-ahead of the capsule's path count (the region it sweeps over the next
-``horizon`` metres), so obstacles already passed do not hold it, and the
-shallow notches of far ones (eq. 8) are left to later steps.
+the committed side passes any more. Only obstacles ahead of the capsule's
+path count (the region it sweeps over the next ``horizon`` metres), so
+obstacles already passed do not hold it, and the shallow notches of far ones
+(eq. 8) are left to later steps.
 
 A best direction of the narrow outline more than 90° from the goal's bearing
-is a retreat, not a passage on the way: there the mode is not entered, and it
-ends (whatever it has travelled). (In a corner of corridors barely wider than
-the capsule no way ahead is straight, and the narrow outline's best direction
-became straight back along the corridor the robot came from: aligning for it
-held the capsule along that corridor and undid the heading plan's turn,
-docs/design.md §8.7.)
+is a retreat, not a passage on the way: the mode is not entered for it (once
+on, the mode ends by the rules above). (In a corner of corridors barely wider
+than the capsule no way ahead is straight, and the narrow outline's best
+direction became straight back along the corridor the robot came from:
+aligning for it held the capsule along that corridor and undid the heading
+plan's turn, docs/design.md §8.7.)
 """
 
 from __future__ import annotations
@@ -160,7 +160,7 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
                       NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
-    if not leads_toward(direction, p_RG):
+    if not state.aligning and not leads_toward(direction, p_RG):
         # A retreat: no passage to turn for (module docstring).
         return AlignmentDecision(None, AlignmentState(False, 0, direction), direction, grade,
                                  math.inf)
