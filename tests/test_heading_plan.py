@@ -329,5 +329,5 @@ def test_a_wide_robot_turns_a_1_4_m_corridors_corner_from_the_corridor(monkeypat
                                "{duration: 60.0, mode: plant}", walls)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
-    monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)
+    monkeypatch.setattr(passage, "leads_toward", lambda direction, goal_bearing: True)
     assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"

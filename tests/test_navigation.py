@@ -164,7 +164,7 @@ def test_no_alignment_for_a_retreat(monkeypatch):
         return [decision.alignment.target_R for decision in decisions]
 
     assert all(target is None for target in targets())
-    monkeypatch.setattr(passage, "leads_toward", lambda direction, p_RG: True)
+    monkeypatch.setattr(passage, "leads_toward", lambda direction, goal_bearing: True)
     assert any(target is not None for target in targets())
 
 

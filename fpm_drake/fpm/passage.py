@@ -104,10 +104,10 @@ def _candidate_headings(count: int, direction: float) -> np.ndarray:
                            wrap_angle(direction + np.array([0.5, -0.5]) * math.pi)])
 
 
-def leads_toward(direction: float, p_RG) -> bool:
-    """The narrow outline's best direction (robot frame) leads toward the goal
-    ``p_RG``: it lies within 90° of the goal's bearing."""
-    return abs(wrap_angle(direction - math.atan2(p_RG[1], p_RG[0]))) <= 0.5 * math.pi
+def leads_toward(direction: float, goal_bearing: float) -> bool:
+    """The narrow outline's best direction leads toward the goal: it lies
+    within 90° of the goal's bearing (both robot frame)."""
+    return abs(wrap_angle(direction - goal_bearing)) <= 0.5 * math.pi
 
 
 def applies(params: FpmParams) -> bool:
@@ -157,13 +157,13 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
                                           t.sensing_range)
     mu_mix = mu_goal * mu_obstacle_narrow
     previous = state.narrow_direction_R if state.aligning else None
-    index = defuzzify(directions, mu_mix, math.atan2(p_RG[1], p_RG[0]), previous,
-                      NARROW_HYSTERESIS)
+    goal_bearing = math.atan2(p_RG[1], p_RG[0])
+    index = defuzzify(directions, mu_mix, goal_bearing, previous, NARROW_HYSTERESIS)
     direction, grade = float(directions[index]), float(mu_mix[index])
-    if not state.aligning and not leads_toward(direction, p_RG):
+    kept = AlignmentState(False, 0, direction)
+    if not state.aligning and not leads_toward(direction, goal_bearing):
         # A retreat: no passage to turn for (module docstring).
-        return AlignmentDecision(None, AlignmentState(False, 0, direction), direction, grade,
-                                 math.inf)
+        return AlignmentDecision(None, kept, direction, grade, math.inf)
     exact = d_s + max(passage.margin, passage.exit_margin) + 0.01  # what the tests compare
     reach = passage.horizon  # the passage at hand: what the robot meets within this
     def clearances(candidates):
@@ -182,7 +182,6 @@ def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_
     else:
         swept, clearance = clearances([0.0, usual_heading_R]), None
     now, usual = float(swept[0]), float(swept[1])
-    kept = AlignmentState(False, 0, direction)
     holding = state.aligning and state.travelled < passage.min_travel
     if not holding and usual >= d_s + (passage.exit_margin if state.aligning else 0.0):
         # The usual heading takes the passage (or it is behind): nothing to do.
