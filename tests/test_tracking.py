@@ -69,6 +69,30 @@ def test_a_track_is_kept_through_a_short_occlusion():
     assert len(later) == 0
 
 
+def test_detections_are_matched_nearest_pair_first_within_the_gate():
+    """Greedy association: the nearest (track, detection) pair is matched
+    first even where it takes a track's own nearest detection from another
+    track; what is left unmatched within the gate starts a new track."""
+    params = TrackingParams()
+    tracks = update_tracks(Tracks(), [[0.0, 0.0], [0.3, 0.0]], [0.1, 0.1], 0.0, params)
+    # Detection 0 lies 0.05 m from track 1 and 0.25 m from track 0, detection 1
+    # 0.1 m beyond track 1: the nearest pair (track 1, detection 0) goes
+    # first, then track 0 takes detection 1 if it is within its gate.
+    detections = np.array([[0.25, 0.0], [0.4, 0.0], [5.0, 5.0]])
+    updated = update_tracks(tracks, detections, [0.1, 0.1, 0.1], PERIOD, params)
+    gate = params.gate + params.max_speed * PERIOD
+    assert gate > 0.4  # track 0 reaches detection 1
+    matched = updated.hits == 2
+    assert list(updated.ids[matched]) == [0, 1]
+    assert updated.position[1][0] == pytest.approx(0.3 + params.alpha * (0.25 - 0.3))
+    assert updated.position[0][0] == pytest.approx(params.alpha * 0.4)
+    # The far detection is a new track.
+    assert len(updated) == 3 and updated.ids[2] == 2 and updated.hits[2] == 1
+    # A tie goes to the lower track: two tracks as far from one detection.
+    tied = update_tracks(tracks, [[0.15, 0.0]], [0.1], PERIOD, params)
+    assert list(tied.hits) == [2, 1]
+
+
 def test_coasting_tracks_move_on_at_their_velocity_and_grow_less_sure():
     tracks = Tracks(np.array([0, 1]), np.array([[1.0, 2.0], [0.0, 0.0]]),
                     np.array([[0.3, -0.1], [0.0, 0.0]]), np.array([0.25, 0.4]),

@@ -161,6 +161,29 @@ def coast(tracks: Tracks, t: float, spread: float = 0.0) -> Tracks:
                   radius, tracks.last_seen, tracks.hits, tracks.next_id, tracks.agent, t)
 
 
+def _greedy_matches(predicted, centres, gate) -> tuple[list, list]:
+    """Greedy nearest-first association: of the (track, detection) pairs
+    within each track's ``gate`` [m], the nearest pair is matched, both leave,
+    and so on (ties to the lower track, then detection). Returns the matched
+    track and detection indices, in matching order.
+
+    (The candidate pairs sorted once, then one pass in Python: repeated
+    arg-mins over the whole distance matrix cost ~10 µs a match.)"""
+    d_x = predicted[:, 0, None] - centres[None, :, 0]
+    d_y = predicted[:, 1, None] - centres[None, :, 1]
+    distance = np.hypot(d_x, d_y)
+    track, detection = np.nonzero(distance <= gate[:, None])  # row-major order
+    order = np.argsort(distance[track, detection], kind="stable")
+    matched_track, matched_detection, used_track, used_detection = [], [], set(), set()
+    for i, j in zip(track[order].tolist(), detection[order].tolist()):
+        if i not in used_track and j not in used_detection:
+            used_track.add(i)
+            used_detection.add(j)
+            matched_track.append(i)
+            matched_detection.append(j)
+    return matched_track, matched_detection
+
+
 def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) -> Tracks:
     """One step of the tracker: predict every track to ``t``, match detections
     to the nearest predicted tracks within the gate (greedy, nearest first),
@@ -186,15 +209,8 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
     predicted = coast(tracks, t).position
     matched_track, matched_detection = [], []
     if len(tracks) and len(centres):
-        distance = np.hypot(*(predicted[:, None, :] - centres[None, :, :]).transpose(2, 0, 1))
-        gate = params.gate + params.max_speed * dt
-        distance = np.where(distance <= gate[:, None], distance, np.inf)
-        while np.isfinite(distance).any():
-            i, j = np.unravel_index(np.argmin(distance), distance.shape)
-            matched_track.append(int(i))
-            matched_detection.append(int(j))
-            distance[i, :] = np.inf
-            distance[:, j] = np.inf
+        matched_track, matched_detection = _greedy_matches(
+            predicted, centres, params.gate + params.max_speed * dt)
     position = predicted.copy()
     velocity = tracks.velocity.copy()
     radius = tracks.radius.copy()
@@ -213,8 +229,15 @@ def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) 
         hits[i] += 1
         is_agent[i] = agent[j]  # what it was last seen as
     keep = t - last_seen <= params.forget_after
-    new = np.setdiff1d(np.arange(len(centres)), matched_detection)
-    count = len(new)
+    unmatched = np.ones(len(centres), dtype=bool)
+    unmatched[matched_detection] = False
+    count = int(np.count_nonzero(unmatched))
+    if count == 0 and keep.all():
+        # Every detection matched a track and every track is kept (a static
+        # scene): no new rows (the arrays above are this update's own copies).
+        return Tracks(tracks.ids.copy(), position, velocity, radius, last_seen, hits,
+                      tracks.next_id, is_agent, t)
+    new = np.flatnonzero(unmatched)
     return Tracks(
         np.concatenate([tracks.ids[keep], tracks.next_id + np.arange(count)]),
         np.vstack([position[keep], centres[new]]),
