@@ -749,11 +749,12 @@ class Scenario:
         return method_params(method or self.method, base)
 
 
-class StrictLoader(yaml.SafeLoader):
+class StrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """PyYAML's safe loader, stricter and closer to YAML 1.2 (what Drake's
     loader reads): a key repeated in one mapping is an error (PyYAML would
     silently keep the last value), and ``1e-3`` is a number (YAML 1.1 needs
-    ``1.0e-3``; Drake reads both)."""
+    ``1.0e-3``; Drake reads both). On libyaml's parser where PyYAML has it
+    (a generated scenario parses in 3 ms instead of 40)."""
 
 
 def _no_duplicate_keys(loader, node, deep=False):
