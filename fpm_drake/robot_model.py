@@ -21,8 +21,8 @@ from fpm_drake.fpm.parameters import OmniWheelParams
 from fpm_drake.fpm.validation import ParameterError
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
-ROBOT_URL = "package://fpm_drake/wide_robot.sdf"
-ARM_URL = "package://fpm_drake/arm.sdf"
+ROBOT_URL = "package://fpm_drake/wide_robot.urdf"
+ARM_URL = "package://fpm_drake/arm.urdf"
 WHEEL_NAMES = ("front_right", "front_left", "back_left", "back_right")
 """Wheel order of eq. (23): rows 1–4."""
 SHOULDER_Y = 0.45
