@@ -18,11 +18,11 @@ world:
 simulation:
   duration: 60.0
 # The paper's own method: no path guidance, no passage alignment, no tracking
-# of movers, no translational hysteresis, no final approach, no goal-heading
-# snap (all ours).
+# of movers, no translational hysteresis, no final approach, no finite-move
+# notches, no goal-heading snap (all ours).
 controller:
   guidance: {mode: none}
   passage: {enabled: false}
   tracking: {enabled: false}
-  translational: {hysteresis: 0.0, approach_radius: 0.0, recede_speed: 0.0}
+  translational: {hysteresis: 0.0, approach_radius: 0.0, recede_speed: 0.0, travel: 0.0}
   rotational: {goal_snap_radius: 0.0}

@@ -17,11 +17,11 @@ world:
     - {name: column_a, x: 1.5, y: 0.5, radius: 0.3}
     - {name: column_b, x: 3.0, y: 2.0, radius: 0.3}
 # The paper's own method: no path guidance, no passage alignment, no tracking
-# of movers, no translational hysteresis, no final approach, no goal-heading
-# snap (all ours).
+# of movers, no translational hysteresis, no final approach, no finite-move
+# notches, no goal-heading snap (all ours).
 controller:
   guidance: {mode: none}
   passage: {enabled: false}
   tracking: {enabled: false}
-  translational: {hysteresis: 0.0, approach_radius: 0.0, recede_speed: 0.0}
+  translational: {hysteresis: 0.0, approach_radius: 0.0, recede_speed: 0.0, travel: 0.0}
   rotational: {goal_snap_radius: 0.0}

@@ -59,14 +59,18 @@ def wall_points(scene, spacing: float = 0.01) -> np.ndarray:
     return np.vstack(points)
 
 
-def walled_scenario(name: str, start: str, goal: str, simulation: str, walls):
+def walled_scenario(name: str, start: str, goal: str, simulation: str, walls,
+                    controller: str = "{translational: {travel: 0.0}}"):
     """A scenario of 0.1 m thick walls ``(name, (x, y), (x, y))``; ``start``,
-    ``goal`` and ``simulation`` are YAML flow mappings."""
+    ``goal``, ``simulation`` and ``controller`` are YAML flow mappings. By
+    default the notches are eq. (6)'s, for a move for ever: these corridors
+    test the heading plan and passage alignment, which finite-move notches
+    (``translational.travel``) make less needed round a corner."""
     from fpm_drake.scenario import load_scenario
 
     text = "\n".join(
         [f"name: {name}", f"robot: {{start: {start}}}", f"goal: {goal}",
-         f"simulation: {simulation}", "world:", "  walls:"]
+         f"simulation: {simulation}", f"controller: {controller}", "world:", "  walls:"]
         + [f"  - {{name: {n}, start: [{a[0]}, {a[1]}], end: [{b[0]}, {b[1]}], thickness: 0.1}}"
            for n, a, b in walls])
     return load_scenario(data=text)
@@ -225,9 +229,12 @@ def test_a_wide_robot_alone_turns_a_1_6_m_corner_only_with_the_heading_plan():
         other_robots=[], simulation=dataclasses.replace(base.simulation, duration=45.0))
     result = simulate(alone.validate(), log_pmfs=False)
     assert result.summary["outcome"] == "reached_goal" and result.summary["contacts"] == 0
+    # Without the plan, and with eq. 6's notches (finite-move notches turn it
+    # round this corner too, docs/design.md §8.12).
     guidance = dataclasses.replace(alone.controller.guidance, heading_plan=False)
-    without = dataclasses.replace(alone, controller=dataclasses.replace(alone.controller,
-                                                                         guidance=guidance))
+    translational = dataclasses.replace(alone.controller.translational, travel=0.0)
+    without = dataclasses.replace(alone, controller=dataclasses.replace(
+        alone.controller, guidance=guidance, translational=translational))
     assert simulate(without.validate(), log_pmfs=False).summary["outcome"] != "reached_goal"
 
 
@@ -274,11 +281,12 @@ def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan()
     from fpm_drake.fpm.decision import decide_in_scene
     from fpm_drake.fpm.directions import direction_grid
     from fpm_drake.fpm.heading_plan import HEADING_BINS
-    from fpm_drake.fpm.parameters import OmniWheelParams, TrackingParams
+    from fpm_drake.fpm.parameters import OmniWheelParams, TrackingParams, TranslationalParams
     from fpm_drake.fpm.planar_scene import PlanarScene, detect_obstacles, range_scan
     from fpm_drake.signals import RotationalCommand
 
-    params = FpmParams(capsule=FITTED, tracking=TrackingParams(enabled=False))
+    params = FpmParams(capsule=FITTED, tracking=TrackingParams(enabled=False),
+                       translational=TranslationalParams(travel=0.0))  # eq. 6's notches
     door = PlanarScene(boxes=[[0.0, 3.6, math.pi / 2, 3.0, 0.05],
                               [0.0, -3.6, math.pi / 2, 3.0, 0.05]])
     X_WR, goal = (-1.5, 0.0, 0.0), np.array([3.5, 0.0, 0.0])

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance, swept_clearance
 from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.directions import wrap_angle
-from fpm_drake.fpm.parameters import FpmParams, PassageParams
+from fpm_drake.fpm.parameters import FpmParams, PassageParams, TranslationalParams
 from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.planner import (
     EVIDENCE_HIT,
@@ -39,7 +39,9 @@ from fpm_drake.scenario import load_scenario
 from fpm_drake.simulation import simulate
 
 FITTED = Capsule(0.2077, 0.444, 0.444)  # the shipped robot's capsule
-PARAMS = FpmParams(capsule=FITTED)
+# Static decisions with the paper's notches, for a move for ever (eq. 6): the
+# rules here are those of a passage seen whole (finite moves: test_translational).
+PARAMS = FpmParams(capsule=FITTED, translational=TranslationalParams(travel=0.0))
 D_S = PARAMS.translational.safety_distance
 
 
@@ -531,3 +533,35 @@ def test_a_robot_started_against_a_wall_backs_off_and_goes_round_it():
     stood = simulate(load_scenario(data=FACING_WALL % 0.0), log_pmfs=False)
     assert stood.summary["outcome"] != "reached_goal"
     assert np.ptp(stood.trajectory["x"]) < 0.05
+
+
+LEDGE = """
+name: ledge
+robot: {start: {x: -1.0, y: 0.0, theta: 0.0}}
+goal: {x: 6.0, y: 0.0, theta: 0.0}
+simulation: {duration: 75.0}
+world:
+  boxes:
+  - {name: block, x: 2.5, y: -0.6, length: 3.0, width: 4.8}
+  walls:
+  - {name: top, start: [-2.0, 3.0], end: [8.0, 3.0]}
+  - {name: bottom, start: [-2.0, -3.0], end: [8.0, -3.0]}
+  - {name: left, start: [-2.0, -3.0], end: [-2.0, 3.0]}
+  - {name: right, start: [8.0, -3.0], end: [8.0, 3.0]}
+"""
+
+
+def test_a_passage_entered_round_a_corner_is_taken_with_notches_for_a_finite_move():
+    """A room whose only way from start to goal is a passage 1.15 m clear and
+    3 m long between a block and the wall (plant mode). The path leads into
+    it round the block's corner, and the straight line to the carrot, for
+    ever, meets the far wall: with eq. (6)'s notches every way in was notched
+    and the robot hovered at the mouth until the timeout. With notches for a
+    0.5 m move (``translational.travel``) it goes through."""
+    scenario = load_scenario(data=LEDGE)
+    summary = simulate(scenario, log_pmfs=False).summary
+    assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
+    translational = dataclasses.replace(scenario.controller.translational, travel=0.0)
+    for_ever = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, translational=translational))
+    assert simulate(for_ever, log_pmfs=False).summary["outcome"] != "reached_goal"

@@ -1,6 +1,7 @@
 """Paper §4.1: the translational decision in Situations I and II (Figs. 11–12),
 and mirror symmetry of the whole decision."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -81,6 +82,9 @@ def test_method_one_is_a_parameter_set():
     circle = method_params("circle")
     assert circle.capsule.radius == 0.6 and circle.capsule.left == circle.capsule.right == 0
     assert not circle.rotational.enabled
+    # The paper's notches, for a move for ever (eq. 6).
+    circle = dataclasses.replace(circle, translational=dataclasses.replace(
+        circle.translational, travel=0.0))
     decision = decide_in_scene(circle, PlanarScene([[2.5, 1.2, 0.3], [2.5, -1.2, 0.3]]),
                                (0.0, 0.0, 0.0), (8.0, 0.0, 0.0))
     assert decision.rotational.omega == 0.0

@@ -232,6 +232,11 @@ def test_a_robot_stopped_by_a_seized_wheel_still_evades_along_its_rollers():
 
     scenario, fault = campaign.campaign_scenario(41)
     assert fault == "wheel_seized"
+    # With eq. 6's notches, as in the campaign of 2026-12-15 (finite-move
+    # notches change the run before the fault: the mover then misses it).
+    scenario = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, translational=dataclasses.replace(
+            scenario.controller.translational, travel=0.0)))
     result = simulate(scenario, log_pmfs=False)
     summary, tr = result.summary, result.trajectory
     assert summary["seized_wheel"] == 2 and summary["contacts"] == 0

@@ -13,8 +13,10 @@ from fpm_drake.fpm.parameters import FpmParams, TranslationalParams
 from fpm_drake.fpm.translational import (
     defuzzify,
     goal_pmf,
+    notch_travel,
     obstacle_depth,
     obstacle_pmf,
+    obstacle_pmfs,
     translational_decision,
 )
 
@@ -196,3 +198,79 @@ def test_blocked_arcs_of_an_obstacle_straight_ahead():
     assert bearing[0] == pytest.approx(0.0)
     assert high[0] == pytest.approx(math.atan2(0.3, 3.0) + half)
     assert low[0] == pytest.approx(-high[0])
+
+
+def _blocked_by_a_move(capsule, q, radius, safety, psi, travel):
+    """Moving the capsule's end circle P by ``travel`` along ψ brings it within
+    D of Q: the segment from P to P + travel·u(ψ) passes within D of Q."""
+    D = capsule.radius + radius + safety
+    blocked = np.zeros_like(psi, dtype=bool)
+    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    for centre in (capsule.p_RL, capsule.p_RR):
+        d = np.asarray(q) - centre
+        along = np.clip(u @ d, 0.0, travel)
+        nearest = along[:, None] * u
+        blocked |= np.hypot(*(d[None, :] - nearest).T) < D
+    return blocked
+
+
+@settings(max_examples=200, deadline=None)
+@given(capsule=capsules, bearing=st.floats(-math.pi, math.pi), distance=st.floats(0.5, 3.9),
+       radius=st.floats(0.0, 0.4), safety=st.floats(0.0, 0.4), travel=st.floats(0.05, 3.0))
+def test_a_finite_move_notches_the_directions_whose_move_comes_within_D(
+        capsule, bearing, distance, radius, safety, travel):
+    """``translational.travel`` (ours): with a finite move, the notch holds
+    every direction in which an end circle moved that far comes within D of
+    the obstacle, adds nothing beyond the hull of those, and an obstacle no
+    such move comes near has no notch."""
+    q = distance * np.array([math.cos(bearing), math.sin(bearing)])
+    D = capsule.radius + radius + safety
+    if min(np.linalg.norm(q - capsule.p_RL), np.linalg.norm(q - capsule.p_RR)) <= D + 1e-3:
+        return
+    mu = obstacle_pmfs(GRID, (capsule,), [q], [radius], safety, 4.0, travel)[0]
+    notch = mu < 1.0
+    truth = _blocked_by_a_move(capsule, q, radius, safety, GRID, travel)
+    assert np.all(notch[truth])
+    step = 2 * math.pi / len(GRID)
+    if not truth.any():
+        # Nothing within reach of the move: no notch, except a sliver where
+        # a grid direction lies within a step of one that would be blocked.
+        fine = np.linspace(-math.pi, math.pi, 36000, endpoint=False)
+        if not _blocked_by_a_move(capsule, q, radius, safety, fine, travel).any():
+            assert not notch.any()
+        return
+    extra = notch & ~truth
+    hull_gap = wrap_angle(GRID[extra] - bearing)
+    blocked_offsets = wrap_angle(GRID[truth] - bearing)
+    assert np.all(hull_gap >= blocked_offsets.min() - step)
+    assert np.all(hull_gap <= blocked_offsets.max() + step)
+    # The move for ever is eq. (6): it blocks at least as much.
+    forever = obstacle_pmf(GRID, capsule, [q], [radius], safety, 4.0) < 1.0
+    assert np.all(forever[notch])
+
+
+def test_the_move_is_at_most_the_way_to_the_goal_and_zero_means_for_ever():
+    finite = TranslationalParams(travel=0.5)
+    assert notch_travel(finite, (3.0, 4.0)) == 0.5
+    assert notch_travel(finite, (0.3, 0.0)) == pytest.approx(0.3)
+    assert math.isinf(notch_travel(TranslationalParams(travel=0.0), (3.0, 4.0)))
+    # A wall 2 m ahead is no notch for a 0.5 m move, and a notch for ever.
+    wall = np.column_stack([np.full(41, 2.0), np.linspace(-2.0, 2.0, 41)])
+    ahead = int(np.argmin(np.abs(GRID)))
+    for travel, notched in ((0.5, False), (0.0, True)):
+        params = FpmParams(capsule=PAPER, translational=TranslationalParams(travel=travel))
+        decision = translational_decision(params, wall, np.zeros(len(wall)), [6.0, 0.0])
+        assert (decision.mu_obstacle[ahead] < 1.0) == notched
+
+
+def test_movers_keep_their_notches_for_ever():
+    """Obstacles marked lasting (movers, where they will be) are notched as
+    by eq. (6) whatever the finite move."""
+    params = FpmParams(capsule=PAPER, translational=TranslationalParams(travel=0.5))
+    ahead = int(np.argmin(np.abs(GRID)))
+    mover = np.array([[2.5, 0.0]])
+    free = translational_decision(params, mover, [0.3], [6.0, 0.0], lasting=[False])
+    kept = translational_decision(params, mover, [0.3], [6.0, 0.0], lasting=[True])
+    forever = obstacle_pmf(GRID, PAPER, mover, [0.3], 0.3, 4.0)
+    assert free.mu_obstacle[ahead] == 1.0
+    np.testing.assert_array_equal(kept.mu_obstacle, forever)

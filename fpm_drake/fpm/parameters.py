@@ -70,6 +70,15 @@ class TranslationalParams:
     # way among equals), until a direction opens. Not within
     # rotational.goal_snap_radius of the goal. 0: off (the paper). In [0, v_max].
     recede_speed: float = 0.1
+    # [m] the straight move each notch stands for (ours): a direction is
+    # blocked only by what the capsule, moving this far along it (at most to
+    # the goal), comes within D of (fpm_drake.fpm.translational._blocked_arcs);
+    # obstacles no such move comes near make no notch. A path's carrot is
+    # 1.5 m or more ahead, and the way into a passage is seldom one straight
+    # line: for ever (eq. 6), the far side of a passage, a wall beyond the
+    # carrot, notched the very direction that led in. 0: for ever (the
+    # paper). >= 0.
+    travel: float = 0.5
 
     def __post_init__(self):
         self.validate()
@@ -85,6 +94,7 @@ class TranslationalParams:
         require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
         require_range(f"{prefix}.approach_radius", self.approach_radius, low=0.0)
         require_range(f"{prefix}.recede_speed", self.recede_speed, low=0.0, high=self.v_max)
+        require_range(f"{prefix}.travel", self.travel, low=0.0)
 
 
 @dataclass

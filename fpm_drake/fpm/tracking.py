@@ -264,6 +264,20 @@ def detections_in_world(obstacles, scan, directions_R, max_range: float, params
             np.concatenate([np.zeros(circles, dtype=bool), np.ones(len(blob_radii), dtype=bool)]))
 
 
+def movers_in_sight(tracks: Tracks, X_WR, params, sensing_range: float) -> bool:
+    """A track that moves or is another robot lies within ``sensing_range``
+    of the robot at ``X_WR``: the scene is not static, and the FPM's notches
+    stay those of eq. (6), for ever (``translational.travel`` assumes that
+    what lies beyond the move stays where it is)."""
+    if not len(tracks):
+        return False
+    moving = tracks.agent | tracks.moving(params)
+    if not moving.any():
+        return False
+    offset = tracks.position[moving] - np.asarray(X_WR[:2], dtype=float)
+    return bool((np.hypot(offset[:, 0], offset[:, 1]) < sensing_range).any())
+
+
 def closest_approach(p_R, v_rel_R, horizon: float) -> np.ndarray:
     """Time [s] in [0, horizon] at which points at ``p_R`` moving at ``v_rel_R``
     (relative to the robot) come closest to it. (n,)."""

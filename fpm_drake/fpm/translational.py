@@ -65,10 +65,17 @@ def obstacle_blocked_arcs(capsule: Capsule, p_RQ, obstacle_radii, safety_distanc
     return bearing, low[0], high[0]
 
 
-def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float):
+def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float, travel=math.inf):
     """:func:`obstacle_blocked_arcs` on coordinate arrays (the hot path), for
     several capsules at once: ``D`` is (K, n) for K capsules; returns the
-    bearings (n,) and the arcs' ends (K, n)."""
+    bearings (n,) and the arcs' ends (K, n).
+
+    With a finite ``travel`` L [m] (ours), a direction is blocked only where
+    an end circle moving L along it comes within D of the obstacle: beyond
+    the tangent point (‖PQ_O‖² > L² + D²) the half-width is that of the circle
+    of radius D about the end of the move, arccos((‖PQ_O‖² + L² − D²) /
+    (2 L ‖PQ_O‖)), and an obstacle farther than L + D blocks nothing (an
+    empty arc: low > high)."""
     # Rows: each capsule's end-circle centres P_L = (0, CL) and P_R = (0, −CR).
     c = np.array([[[capsule.left], [-capsule.right]] for capsule in capsules])
     D = D[:, None, :]
@@ -87,7 +94,17 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float):
     half_width = np.arcsin(argument)
     half_width = np.where(far, half_width, np.pi - half_width)  # eqs. (6)–(7)
     bearing = np.arctan2(y, x)  # eq. (10)
-    return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
+    if np.all(np.isinf(travel)):
+        return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        beyond = far & (dist * dist > travel * travel + D * D)
+        cosine = (dist * dist + (travel * travel - D * D)) / (2.0 * travel * dist)
+    half_width = np.where(beyond, np.arccos(np.minimum(np.maximum(cosine, -1.0), 1.0)),
+                          half_width)
+    empty = beyond & (dist >= travel + D)
+    low = np.where(empty, np.inf, offset - half_width).min(axis=1)
+    high = np.where(empty, -np.inf, offset + half_width).max(axis=1)
+    return bearing, low, high
 
 
 def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
@@ -202,10 +219,12 @@ def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_dist
 
 
 def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: float,
-                  sensing_range: float) -> np.ndarray:
+                  sensing_range: float, travel=math.inf) -> np.ndarray:
     """(K, N): :func:`obstacle_pmf` for each of K capsules (e.g. the robot's
     and its narrow outline, :mod:`fpm_drake.fpm.passage`), from one pass over
-    the obstacles — identical to K separate calls."""
+    the obstacles — identical to K separate calls. With a finite ``travel``
+    [m] (a number, or one per obstacle), each notch is that of a move of that
+    length (:func:`_blocked_arcs`)."""
     num_directions = len(directions)
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     if p_RQ.shape[0] == 0:
@@ -215,7 +234,12 @@ def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: f
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
     D = radii + np.array([[capsule.radius + safety_distance] for capsule in capsules])
     depth = _depth(np.sqrt(r_squared), D, sensing_range)
-    bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance)
+    bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance, travel)
+    if not np.all(np.isinf(travel)):
+        # Obstacles no move of that length comes near: no notch.
+        empty = low > high
+        depth = np.where(empty, 0.0, depth)
+        low, high = np.where(empty, 0.0, low), np.where(empty, 0.0, high)
     # Grid direction k is ψ_k = −π + k·step: the arc [bearing + low,
     # bearing + high] covers the indices first … last (mod N).
     scale = num_directions / (2.0 * np.pi)
@@ -318,9 +342,18 @@ class TranslationalDecision:
         return self.v_out * np.array([np.cos(self.phi_out), np.sin(self.phi_out)])
 
 
+def notch_travel(translational, p_RG) -> float:
+    """The move [m] a notch stands for: ``translational.travel``, at most the
+    way to the goal at ``p_RG``; +inf (eq. 6, for ever) with ``travel`` 0."""
+    if translational.travel <= 0.0:
+        return math.inf
+    return min(translational.travel, math.hypot(float(p_RG[0]), float(p_RG[1])))
+
+
 def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                            previous_direction_R: float | None = None,
-                           with_narrow_outline: bool = False) -> TranslationalDecision:
+                           with_narrow_outline: bool = False,
+                           lasting=None) -> TranslationalDecision:
     """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
 
     Args:
@@ -331,13 +364,19 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
             frame, for the hysteresis (None on the first step).
         with_narrow_outline: also the narrow outline's μ_o^t (for passage
             alignment; one pass over the obstacles makes both).
+        lasting: (n,) bool, the obstacles whose notch stays eq. (6)'s, for
+            ever, whatever ``translational.travel`` (movers and where they
+            will be: :func:`fpm_drake.fpm.tracking.on_movers`).
     """
     directions = direction_grid(params.num_directions)
     t = params.translational
     capsules = ((params.capsule, narrow_outline(params.capsule)) if with_narrow_outline
                 else (params.capsule,))
+    travel = notch_travel(t, p_RG)
+    if lasting is not None and math.isfinite(travel):
+        travel = np.where(np.asarray(lasting, dtype=bool).reshape(-1), math.inf, travel)
     pmfs = obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, t.safety_distance,
-                         t.sensing_range)
+                         t.sensing_range, travel)
     mu_obstacle = pmfs[0]
     mu_narrow = pmfs[1] if with_narrow_outline else None
     mu_goal = goal_pmf(directions, p_RG, t.epsilon, t.eta)
