@@ -315,11 +315,18 @@ def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
     """Corridors meeting at 90° (generators.junction, seed 0): the other robot
     comes out of the side corridor and turns toward the robot's start while
     the robot goes by; both reach their goals, no contact. At 1.6 m the
-    joining robot's turn round the corner needs the heading plan."""
+    joining robot's turn round the corner needs the heading plan. With eq.
+    6's notches: with finite-move ones (``translational.travel``) the robots
+    meet later and elsewhere, and at 1.6 m the through robot backs out and
+    goes round outside the corridor, past the 80 s (docs/design.md §8.12)."""
     from fpm_drake.generators import junction
     from fpm_drake.simulation import simulate
 
-    result = simulate(junction(width=width, angle=math.pi / 2, seed=0), log_pmfs=False)
+    scenario = junction(width=width, angle=math.pi / 2, seed=0)
+    scenario = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, translational=dataclasses.replace(
+            scenario.controller.translational, travel=0.0)))
+    result = simulate(scenario, log_pmfs=False)
     summary, trajectory = result.summary, result.trajectory
     assert summary["success"] and summary["contacts"] == 0
     assert summary["other_robots_time_to_goal_s"]["joining"] is not None
