@@ -96,15 +96,26 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float, travel=m
     bearing = np.arctan2(y, x)  # eq. (10)
     if np.all(np.isinf(travel)):
         return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        beyond = far & (dist * dist > travel * travel + D * D)
-        cosine = (dist * dist + (travel * travel - D * D)) / (2.0 * travel * dist)
-    half_width = np.where(beyond, np.arccos(np.minimum(np.maximum(cosine, -1.0), 1.0)),
-                          half_width)
-    empty = beyond & (dist >= travel + D)
-    low = np.where(empty, np.inf, offset - half_width).min(axis=1)
-    high = np.where(empty, -np.inf, offset + half_width).max(axis=1)
-    return bearing, low, high
+    # Only the end circles whose tangent point lies beyond the move (few, on a
+    # cluttered scan) get the half-width of the circle about the move's end.
+    with np.errstate(invalid="ignore"):  # inf − inf for an endless move: not beyond
+        beyond = far & (dist * dist - D * D > travel * travel)
+    k, e, j = np.nonzero(beyond)
+    if len(j):
+        rho, reach = dist[k, e, j], D[k, 0, j]
+        move = travel[j] if np.ndim(travel) else travel
+        half_width = half_width.copy()
+        with np.errstate(divide="ignore"):  # a move of 0 (at the goal): arccos(1)
+            half_width[k, e, j] = np.arccos(np.minimum(np.maximum(
+                (rho * rho + (move * move - reach * reach)) / (2.0 * move * rho), -1.0), 1.0))
+        gone = rho >= move + reach
+        if gone.any():
+            empty = np.zeros(dist.shape, dtype=bool)
+            empty[k[gone], e[gone], j[gone]] = True
+            low = np.where(empty, np.inf, offset - half_width).min(axis=1)
+            high = np.where(empty, -np.inf, offset + half_width).max(axis=1)
+            return bearing, low, high
+    return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
 
 
 def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
@@ -233,13 +244,27 @@ def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: f
     r_squared = x * x + y * y
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
     D = radii + np.array([[capsule.radius + safety_distance] for capsule in capsules])
+    finite = not np.all(np.isinf(travel))
+    if finite:
+        # An obstacle farther from the centre than the move plus D plus the
+        # end circles' offset is farther than L + D from both end circles: no
+        # notch (the rest of a cluttered scan is left out before any arc).
+        offset = max(max(capsule.left, capsule.right) for capsule in capsules)
+        near = np.sqrt(r_squared) <= travel + (D.max(axis=0) + offset)
+        if not near.all():
+            if not near.any():
+                return np.ones((len(capsules), num_directions))
+            x, y, r_squared, D = x[near], y[near], r_squared[near], D[:, near]
+            if np.ndim(travel):
+                travel = np.asarray(travel)[near]
     depth = _depth(np.sqrt(r_squared), D, sensing_range)
     bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance, travel)
-    if not np.all(np.isinf(travel)):
+    if finite:
         # Obstacles no move of that length comes near: no notch.
         empty = low > high
-        depth = np.where(empty, 0.0, depth)
-        low, high = np.where(empty, 0.0, low), np.where(empty, 0.0, high)
+        if empty.any():
+            depth = np.where(empty, 0.0, depth)
+            low, high = np.where(empty, 0.0, low), np.where(empty, 0.0, high)
     # Grid direction k is ψ_k = −π + k·step: the arc [bearing + low,
     # bearing + high] covers the indices first … last (mod N).
     scale = num_directions / (2.0 * np.pi)
