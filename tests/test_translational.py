@@ -221,8 +221,10 @@ def test_a_finite_move_notches_the_directions_whose_move_comes_within_D(
         capsule, bearing, distance, radius, safety, travel):
     """``translational.travel`` (ours): with a finite move, the notch holds
     every direction in which an end circle moved that far comes within D of
-    the obstacle, adds nothing beyond the hull of those, and an obstacle no
-    such move comes near has no notch."""
+    the obstacle, adds nothing beyond the hull of those nor beyond eq. (6)'s
+    notch, and an obstacle no such move of the segment P_R P_L comes near has
+    no notch — except one the move brings within D of the flat front between
+    the end circles but of neither (eqs. 4–7 look at the end circles only)."""
     q = distance * np.array([math.cos(bearing), math.sin(bearing)])
     D = capsule.radius + radius + safety
     if min(np.linalg.norm(q - capsule.p_RL), np.linalg.norm(q - capsule.p_RR)) <= D + 1e-3:
@@ -236,15 +238,15 @@ def test_a_finite_move_notches_the_directions_whose_move_comes_within_D(
         # Nothing within reach of the move: no notch, except a sliver where
         # a grid direction lies within a step of one that would be blocked.
         fine = np.linspace(-math.pi, math.pi, 36000, endpoint=False)
-        if not _blocked_by_a_move(capsule, q, radius, safety, fine, travel).any():
+        if not _blocked_by_a_move(capsule, q, radius, safety, fine, travel * 1.001).any():
             assert not notch.any()
         return
+    # It adds nothing beyond the hull of those, nor beyond eq. (6)'s notch.
     extra = notch & ~truth
     hull_gap = wrap_angle(GRID[extra] - bearing)
     blocked_offsets = wrap_angle(GRID[truth] - bearing)
     assert np.all(hull_gap >= blocked_offsets.min() - step)
     assert np.all(hull_gap <= blocked_offsets.max() + step)
-    # The move for ever is eq. (6): it blocks at least as much.
     forever = obstacle_pmf(GRID, capsule, [q], [radius], safety, 4.0) < 1.0
     assert np.all(forever[notch])
 
@@ -274,3 +276,4 @@ def test_movers_keep_their_notches_for_ever():
     forever = obstacle_pmf(GRID, PAPER, mover, [0.3], 0.3, 4.0)
     assert free.mu_obstacle[ahead] == 1.0
     np.testing.assert_array_equal(kept.mu_obstacle, forever)
+

@@ -108,6 +108,9 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float, travel=m
         with np.errstate(divide="ignore"):  # a move of 0 (at the goal): arccos(1)
             half_width[k, e, j] = np.arccos(np.minimum(np.maximum(
                 (rho * rho + (move * move - reach * reach)) / (2.0 * move * rho), -1.0), 1.0))
+        # (Per end circle, as eqs. 4–7: a point straight ahead that the move
+        # brings within D of the flat front between them, but of neither end
+        # circle, is not notched — docs/design.md §8.12.)
         gone = rho >= move + reach
         if gone.any():
             empty = np.zeros(dist.shape, dtype=bool)
@@ -390,8 +393,9 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
         with_narrow_outline: also the narrow outline's μ_o^t (for passage
             alignment; one pass over the obstacles makes both).
         lasting: (n,) bool, the obstacles whose notch stays eq. (6)'s, for
-            ever, whatever ``translational.travel`` (movers and where they
-            will be: :func:`fpm_drake.fpm.tracking.on_movers`).
+            ever, whatever ``translational.travel`` (the controller marks
+            them all while a mover is in sight:
+            :func:`fpm_drake.fpm.tracking.movers_in_sight`).
     """
     directions = direction_grid(params.num_directions)
     t = params.translational
@@ -399,7 +403,11 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                 else (params.capsule,))
     travel = notch_travel(t, p_RG)
     if lasting is not None and math.isfinite(travel):
-        travel = np.where(np.asarray(lasting, dtype=bool).reshape(-1), math.inf, travel)
+        lasting = np.asarray(lasting, dtype=bool).reshape(-1)
+        if len(lasting) != len(np.asarray(obstacle_radii).reshape(-1)):
+            raise ValueError(f"lasting has {len(lasting)} entries for "
+                             f"{len(np.asarray(obstacle_radii).reshape(-1))} obstacles")
+        travel = np.where(lasting, math.inf, travel)
     pmfs = obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, t.safety_distance,
                          t.sensing_range, travel)
     mu_obstacle = pmfs[0]
