@@ -76,7 +76,8 @@ class TranslationalParams:
     # obstacles no such move comes near make no notch. A path's carrot is
     # 1.5 m or more ahead, and the way into a passage is seldom one straight
     # line: for ever (eq. 6), the far side of a passage, a wall beyond the
-    # carrot, notched the very direction that led in. 0: for ever (the
+    # carrot, notched the very direction that led in. While a mover or
+    # another robot is in sight, every notch is for ever. 0: for ever (the
     # paper). >= 0.
     travel: float = 0.5
 
