@@ -389,14 +389,12 @@ class FpmController(LeafSystem):
 
         # Translation, eqs. (4)–(15), then the governor.
         held_t = TranslationalCommand(self._held(context, "translational_command"))
-        lasting = None
-        if tracks is not None and movers_in_sight(tracks, robot_state, p.tracking,
-                                                  p.translational.sensing_range):
-            # Something in sight moves: every notch is for ever (eq. 6).
-            lasting = np.ones(len(seen.radii), dtype=bool)
+        # Something in sight moves: every notch is for ever (eq. 6).
+        for_ever = tracks is not None and movers_in_sight(tracks, robot_state, p.tracking,
+                                                          p.translational.sensing_range)
         translational = translational_decision(p, seen.p_RQ, seen.radii, p_RG,
                                                _in_robot_frame(held_t.direction, theta),
-                                               self._aligns, lasting)
+                                               self._aligns, for_ever)
         direction, v_x, v_y = translational.phi_out, *translational.velocity_R
         evading, own = False, OK
         # A seized wheel stopped the robot: it moves only to evade, along the

@@ -266,13 +266,13 @@ def test_the_move_is_at_most_the_way_to_the_goal_and_zero_means_for_ever():
 
 
 def test_movers_keep_their_notches_for_ever():
-    """Obstacles marked lasting (movers, where they will be) are notched as
-    by eq. (6) whatever the finite move."""
+    """With a mover in sight (``for_ever``) the notches are eq. (6)'s whatever
+    the finite move."""
     params = FpmParams(capsule=PAPER, translational=TranslationalParams(travel=0.5))
     ahead = int(np.argmin(np.abs(GRID)))
     mover = np.array([[2.5, 0.0]])
-    free = translational_decision(params, mover, [0.3], [6.0, 0.0], lasting=[False])
-    kept = translational_decision(params, mover, [0.3], [6.0, 0.0], lasting=[True])
+    free = translational_decision(params, mover, [0.3], [6.0, 0.0])
+    kept = translational_decision(params, mover, [0.3], [6.0, 0.0], for_ever=True)
     forever = obstacle_pmf(GRID, PAPER, mover, [0.3], 0.3, 4.0)
     assert free.mu_obstacle[ahead] == 1.0
     np.testing.assert_array_equal(kept.mu_obstacle, forever)

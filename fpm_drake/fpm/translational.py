@@ -65,7 +65,8 @@ def obstacle_blocked_arcs(capsule: Capsule, p_RQ, obstacle_radii, safety_distanc
     return bearing, low[0], high[0]
 
 
-def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float, travel=math.inf):
+def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
+                  travel: float = math.inf):
     """:func:`obstacle_blocked_arcs` on coordinate arrays (the hot path), for
     several capsules at once: ``D`` is (K, n) for K capsules; returns the
     bearings (n,) and the arcs' ends (K, n).
@@ -94,16 +95,14 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float, travel=m
     half_width = np.arcsin(argument)
     half_width = np.where(far, half_width, np.pi - half_width)  # eqs. (6)–(7)
     bearing = np.arctan2(y, x)  # eq. (10)
-    if np.all(np.isinf(travel)):
+    if math.isinf(travel):
         return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
     # Only the end circles whose tangent point lies beyond the move (few, on a
     # cluttered scan) get the half-width of the circle about the move's end.
-    with np.errstate(invalid="ignore"):  # inf − inf for an endless move: not beyond
-        beyond = far & (dist * dist - D * D > travel * travel)
+    beyond = far & (dist * dist - D * D > travel * travel)
     k, e, j = np.nonzero(beyond)
     if len(j):
-        rho, reach = dist[k, e, j], D[k, 0, j]
-        move = travel[j] if np.ndim(travel) else travel
+        rho, reach, move = dist[k, e, j], D[k, 0, j], travel
         half_width = half_width.copy()
         with np.errstate(divide="ignore"):  # a move of 0 (at the goal): arccos(1)
             half_width[k, e, j] = np.arccos(np.minimum(np.maximum(
@@ -233,12 +232,11 @@ def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_dist
 
 
 def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: float,
-                  sensing_range: float, travel=math.inf) -> np.ndarray:
+                  sensing_range: float, travel: float = math.inf) -> np.ndarray:
     """(K, N): :func:`obstacle_pmf` for each of K capsules (e.g. the robot's
     and its narrow outline, :mod:`fpm_drake.fpm.passage`), from one pass over
     the obstacles — identical to K separate calls. With a finite ``travel``
-    [m] (a number, or one per obstacle), each notch is that of a move of that
-    length (:func:`_blocked_arcs`)."""
+    [m], each notch is that of a move of that length (:func:`_blocked_arcs`)."""
     num_directions = len(directions)
     p_RQ = np.asarray(p_RQ, dtype=float).reshape(-1, 2)
     if p_RQ.shape[0] == 0:
@@ -247,7 +245,7 @@ def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: f
     r_squared = x * x + y * y
     radii = np.asarray(obstacle_radii, dtype=float).reshape(-1)
     D = radii + np.array([[capsule.radius + safety_distance] for capsule in capsules])
-    finite = not np.all(np.isinf(travel))
+    finite = not math.isinf(travel)
     if finite:
         # An obstacle farther from the centre than the move plus D plus the
         # end circles' offset is farther than L + D from both end circles: no
@@ -258,8 +256,6 @@ def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: f
             if not near.any():
                 return np.ones((len(capsules), num_directions))
             x, y, r_squared, D = x[near], y[near], r_squared[near], D[:, near]
-            if np.ndim(travel):
-                travel = np.asarray(travel)[near]
     depth = _depth(np.sqrt(r_squared), D, sensing_range)
     bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance, travel)
     if finite:
@@ -381,7 +377,7 @@ def notch_travel(translational, p_RG) -> float:
 def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                            previous_direction_R: float | None = None,
                            with_narrow_outline: bool = False,
-                           lasting=None) -> TranslationalDecision:
+                           for_ever: bool = False) -> TranslationalDecision:
     """Eqs. (4)–(15): μ_mix^t = μ_g^t·μ_o^t, φ_out = argmax, v_out.
 
     Args:
@@ -392,22 +388,15 @@ def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
             frame, for the hysteresis (None on the first step).
         with_narrow_outline: also the narrow outline's μ_o^t (for passage
             alignment; one pass over the obstacles makes both).
-        lasting: (n,) bool, the obstacles whose notch stays eq. (6)'s, for
-            ever, whatever ``translational.travel`` (the controller marks
-            them all while a mover is in sight:
-            :func:`fpm_drake.fpm.tracking.movers_in_sight`).
+        for_ever: every notch is eq. (6)'s, for a move for ever, whatever
+            ``translational.travel`` (the controller's, while a mover is in
+            sight: :func:`fpm_drake.fpm.tracking.movers_in_sight`).
     """
     directions = direction_grid(params.num_directions)
     t = params.translational
     capsules = ((params.capsule, narrow_outline(params.capsule)) if with_narrow_outline
                 else (params.capsule,))
-    travel = notch_travel(t, p_RG)
-    if lasting is not None and math.isfinite(travel):
-        lasting = np.asarray(lasting, dtype=bool).reshape(-1)
-        if len(lasting) != len(np.asarray(obstacle_radii).reshape(-1)):
-            raise ValueError(f"lasting has {len(lasting)} entries for "
-                             f"{len(np.asarray(obstacle_radii).reshape(-1))} obstacles")
-        travel = np.where(lasting, math.inf, travel)
+    travel = math.inf if for_ever else notch_travel(t, p_RG)
     pmfs = obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, t.safety_distance,
                          t.sensing_range, travel)
     mu_obstacle = pmfs[0]
