@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams, TranslationalParams
 from fpm_drake.fpm.translational import (
@@ -200,34 +200,47 @@ def test_blocked_arcs_of_an_obstacle_straight_ahead():
     assert low[0] == pytest.approx(-high[0])
 
 
+def _point_segment_distance(q, a, b):
+    """Distance from q (2,) to the segments a → b, (m, 2) each."""
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab),
+                                                                1e-300), 0.0, 1.0)
+    return np.hypot(*(q - a - t[:, None] * ab).T)
+
+
 def _blocked_by_a_move(capsule, q, radius, safety, psi, travel):
-    """Moving the capsule's end circle P by ``travel`` along ψ brings it within
-    D of Q: the segment from P to P + travel·u(ψ) passes within D of Q."""
+    """Moving the capsule by ``travel`` along ψ brings its segment P_R P_L
+    within D of Q: Q is within D of the parallelogram the segment sweeps."""
     D = capsule.radius + radius + safety
-    blocked = np.zeros_like(psi, dtype=bool)
-    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-    for centre in (capsule.p_RL, capsule.p_RR):
-        d = np.asarray(q) - centre
-        along = np.clip(u @ d, 0.0, travel)
-        nearest = along[:, None] * u
-        blocked |= np.hypot(*(d[None, :] - nearest).T) < D
-    return blocked
+    q = np.asarray(q, dtype=float)
+    u = travel * np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    p_l, p_r = np.broadcast_to(capsule.p_RL, u.shape), np.broadcast_to(capsule.p_RR, u.shape)
+    distance = np.minimum.reduce([_point_segment_distance(q, a, b) for a, b in (
+        (p_r, p_l), (p_r + u, p_l + u), (p_l, p_l + u), (p_r, p_r + u))])
+    # Q inside the parallelogram: q = P_R + s (P_L − P_R) + t u, s, t in [0, 1].
+    side = capsule.p_RL - capsule.p_RR
+    determinant = side[0] * u[:, 1] - side[1] * u[:, 0]
+    d = q - capsule.p_RR
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        s = (d[0] * u[:, 1] - d[1] * u[:, 0]) / determinant
+        t = (side[0] * d[1] - side[1] * d[0]) / determinant
+    inside = (np.abs(determinant) > 1e-12) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
+    return inside | (distance < D)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=400, deadline=None)
 @given(capsule=capsules, bearing=st.floats(-math.pi, math.pi), distance=st.floats(0.5, 3.9),
        radius=st.floats(0.0, 0.4), safety=st.floats(0.0, 0.4), travel=st.floats(0.05, 3.0))
 def test_a_finite_move_notches_the_directions_whose_move_comes_within_D(
         capsule, bearing, distance, radius, safety, travel):
     """``translational.travel`` (ours): with a finite move, the notch holds
-    every direction in which an end circle moved that far comes within D of
-    the obstacle, adds nothing beyond the hull of those nor beyond eq. (6)'s
-    notch, and an obstacle no such move of the segment P_R P_L comes near has
-    no notch — except one the move brings within D of the flat front between
-    the end circles but of neither (eqs. 4–7 look at the end circles only)."""
+    every direction in which the capsule's segment P_R P_L moved that far
+    comes within D of the obstacle (its end circles and the flat front
+    between them), adds nothing beyond the hull of those nor beyond eq. (6)'s
+    notch, and an obstacle no such move comes near has no notch."""
     q = distance * np.array([math.cos(bearing), math.sin(bearing)])
     D = capsule.radius + radius + safety
-    if min(np.linalg.norm(q - capsule.p_RL), np.linalg.norm(q - capsule.p_RR)) <= D + 1e-3:
+    if capsule_signed_distance(capsule, q[None])[0] <= D - capsule.radius + 1e-3:
         return
     mu = obstacle_pmfs(GRID, (capsule,), [q], [radius], safety, 4.0, travel)[0]
     notch = mu < 1.0
@@ -249,6 +262,36 @@ def test_a_finite_move_notches_the_directions_whose_move_comes_within_D(
     assert np.all(hull_gap <= blocked_offsets.max() + step)
     forever = obstacle_pmf(GRID, capsule, [q], [radius], safety, 4.0) < 1.0
     assert np.all(forever[notch])
+
+
+def test_a_finite_move_notches_a_point_ahead_of_the_flat_front():
+    """The band the end circles leave (docs/design.md §8.12): with the
+    paper's capsule, d_s 0.3 and a 0.5 m move, a scan point 1.08 m straight
+    ahead comes within D = 0.6 m of the moved front only (its end circles
+    start √(1.08² + 0.3²) = 1.12 m > L + D = 1.1 m from it), and is notched
+    about straight ahead."""
+    q = np.array([[1.08, 0.0]])
+    mu = obstacle_pmfs(GRID, (PAPER,), q, [0.0], 0.3, 4.0, 0.5)[0]
+    ahead = int(np.argmin(np.abs(GRID)))
+    assert mu[ahead] < 1.0
+    # Only where the front's move reaches: |ψ| < arccos((1.08 − 0.6)/0.5).
+    limit = math.acos(0.48 / 0.5)
+    notched = GRID[mu < 1.0]
+    assert np.all(np.abs(notched) <= limit + 1e-9)
+    assert np.abs(notched).max() >= limit - 2 * math.pi / len(GRID)
+
+
+def test_a_finite_move_keeps_the_notch_of_a_point_within_D_of_the_front():
+    """A point nearer than D to the flat front but far from both end circles
+    (a long capsule) keeps eq. (6)'s notch toward it, however short the move
+    (near the goal): the capsule is within D of it already."""
+    long = Capsule(0.2, 1.0, 1.0)
+    q = np.array([[0.4, 0.0]])  # D = 0.2 + 0.3 = 0.5 from the front
+    ahead = int(np.argmin(np.abs(GRID)))
+    for travel in (0.05, 0.5):
+        mu = obstacle_pmfs(GRID, (long,), q, [0.0], 0.3, 4.0, travel)[0]
+        np.testing.assert_array_equal(mu, obstacle_pmf(GRID, long, q, [0.0], 0.3, 4.0))
+        assert mu[ahead] < 1.0
 
 
 def test_the_move_is_at_most_the_way_to_the_goal_and_zero_means_for_ever():

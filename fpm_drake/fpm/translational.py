@@ -72,11 +72,14 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
     bearings (n,) and the arcs' ends (K, n).
 
     With a finite ``travel`` L [m] (ours), a direction is blocked only where
-    an end circle moving L along it comes within D of the obstacle: beyond
-    the tangent point (‖PQ_O‖² > L² + D²) the half-width is that of the circle
-    of radius D about the end of the move, arccos((‖PQ_O‖² + L² − D²) /
-    (2 L ‖PQ_O‖)), and an obstacle farther than L + D blocks nothing (an
-    empty arc: low > high)."""
+    the capsule's segment P_R P_L moving L along it comes within D of the
+    obstacle. For an end circle whose tangent point lies beyond the move
+    (‖PQ_O‖² > L² + D²) the half-width is that of the circle of radius D
+    about the end of the move, arccos((‖PQ_O‖² + L² − D²) / (2 L ‖PQ_O‖)),
+    and one farther than L + D blocks nothing; where a notch is cut so, the
+    flat front between the end circles adds its own directions
+    (:func:`_flat_front_arcs`). An obstacle no move comes near has an empty
+    arc (low > high); one within D of the segment keeps eqs. (6)–(7)."""
     # Rows: each capsule's end-circle centres P_L = (0, CL) and P_R = (0, −CR).
     c = np.array([[[capsule.left], [-capsule.right]] for capsule in capsules])
     D = D[:, None, :]
@@ -98,8 +101,14 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
     if math.isinf(travel):
         return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
     # Only the end circles whose tangent point lies beyond the move (few, on a
-    # cluttered scan) get the half-width of the circle about the move's end.
-    beyond = far & (dist * dist - D * D > travel * travel)
+    # cluttered scan) get the half-width of the circle about the move's end;
+    # not where the segment P_R P_L is within D of the obstacle already (its
+    # end circles far, eq. 6's notches toward it stand).
+    left, right = c[:, 0], -c[:, 1]
+    front = y - np.minimum(np.maximum(y, -right), left)  # y beyond the segment's ends
+    segment_squared = x * x + front * front
+    beyond = far & (dist * dist - D * D > travel * travel) & \
+        (segment_squared >= D[:, 0] * D[:, 0])[:, None]
     k, e, j = np.nonzero(beyond)
     if len(j):
         rho, reach, move = dist[k, e, j], D[k, 0, j], travel
@@ -107,17 +116,72 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
         with np.errstate(divide="ignore"):  # a move of 0 (at the goal): arccos(1)
             half_width[k, e, j] = np.arccos(np.minimum(np.maximum(
                 (rho * rho + (move * move - reach * reach)) / (2.0 * move * rho), -1.0), 1.0))
-        # (Per end circle, as eqs. 4–7: a point straight ahead that the move
-        # brings within D of the flat front between them, but of neither end
-        # circle, is not notched — docs/design.md §8.12.)
         gone = rho >= move + reach
         if gone.any():
             empty = np.zeros(dist.shape, dtype=bool)
             empty[k[gone], e[gone], j[gone]] = True
             low = np.where(empty, np.inf, offset - half_width).min(axis=1)
             high = np.where(empty, -np.inf, offset + half_width).max(axis=1)
-            return bearing, low, high
+        else:
+            low, high = (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
+        # The move cuts these end circles' notches short, and the flat front
+        # between them may still come within D (without a cut the hull of the
+        # end circles' notches holds the front's).
+        rows, cols, front_low, front_high = _flat_front_arcs(
+            left, right, D[:, 0], x, y, front, travel, beyond[:, 0] | beyond[:, 1],
+            min(capsule.radius for capsule in capsules) + safety_distance)
+        if len(cols):
+            flat = rows * low.shape[1] + cols  # low, high: fresh (K, n) arrays
+            np.minimum.at(low.reshape(-1), flat, front_low)
+            np.maximum.at(high.reshape(-1), flat, front_high)
+        return bearing, low, high
     return bearing, (offset - half_width).min(axis=1), (offset + half_width).max(axis=1)
+
+
+_BELOW_AND_ABOVE = np.array([[-1.0], [1.0]])
+
+
+def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut, D_min: float):
+    """The directions in which moving a capsule's segment P_R P_L by
+    ``travel`` L brings it within D of Q_O = (x, y), beyond those of its end
+    circles (ours, beside :func:`_blocked_arcs`): ``left``, ``right`` (K, 1)
+    are K capsules' C_L, C_R, ``D`` is (K, m) for m obstacles, ``front``
+    (K, m) is y beyond the segment's ends (0 between them), and ``cut`` (K, m)
+    says where the move cuts an end circle's notch short (elsewhere the hull
+    of the end circles' notches holds the front's) and Q_O lies farther than
+    D from the segment; ``D_min`` is a least D.
+
+    Such a move brings Q_O (relatively) into the rectangle [−D, D] × [−C_R,
+    C_L] between the end circles' disks: the directions are those from the
+    rectangle's points within L of Q_O toward Q_O. That set is convex, so its
+    extremes seen from Q_O lie at the rectangle's corners or where the circle
+    of radius L about Q_O crosses an edge. The corners and the ends y = C_L,
+    −C_R lie in the end circles' disks (their directions are the end
+    circles'), which leaves the crossings of the sides x = ±D, and there are
+    some only where Q_O lies within L of a side. A crossing beyond the span
+    is taken at the span's end: a corner, nearer Q_O, whose direction is the
+    end circle's. The farther side is within L only for L > D.
+
+    Returns (rows, cols, low, high): the (capsule, obstacle) pairs that have
+    such directions and their arcs relative to bearing(P_O→Q_O)."""
+    aside = np.abs(x) - D  # from the nearer side, < 0 between the sides
+    rows, cols = np.nonzero((aside * aside + front * front < travel * travel) & cut)
+    x, y, D = x[cols], y[cols], D[rows, cols]
+    low_y, high_y = -right[rows, 0], left[rows, 0]
+    nearer = np.copysign(D, x)
+    offsets = []
+    for side in (nearer, -nearer) if travel > D_min else (nearer,):
+        across = x - side  # Q_O's x from the side
+        half_squared = travel * travel - across * across
+        crossing_y = np.minimum(np.maximum(
+            y + _BELOW_AND_ABOVE * np.sqrt(np.maximum(half_squared, 0.0)), low_y), high_y)
+        v_y = y - crossing_y  # from the crossing to Q_O: (across, v_y)
+        offset = np.arctan2(x * v_y - y * across, x * across + y * v_y)  # from bearing(P_O→Q_O)
+        if side is not nearer:  # only where the circle reaches the farther side
+            offset = np.where(half_squared >= 0.0, offset, np.nan)
+        offsets.append(offset)
+    offset = offsets[0] if len(offsets) == 1 else np.concatenate(offsets)
+    return rows, cols, np.fmin.reduce(offset, axis=0), np.fmax.reduce(offset, axis=0)
 
 
 def obstacle_depth(p_RQ, obstacle_radii, capsule: Capsule, safety_distance: float,
