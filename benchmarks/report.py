@@ -6,7 +6,8 @@ Sections: the decision cost against obstacles × directions; sensing and plant
 stepping; one replan of the path guidance and a control step in closed loop;
 the closed loop's real-time factor (plant and kinematic modes); batch
 throughput against worker count (process pool and Dask); the gap-width sweep;
-the random suite; moving obstacles and other robots; the safety campaign; and
+the random suite; moving obstacles and other robots; junction meetings over
+12 seeds; the safety campaign; and
 the long run (``--only NAME,…`` reruns those sections and keeps the others
 from ``--out``). ``--quick`` runs fewer repeats and seeds (for a check that
 the script works, not for the record).
@@ -336,6 +337,9 @@ SECTIONS = {
     "moving": ("Moving obstacles and other robots",
                lambda quick: _suite_section("moving", quick,
                                             "Moving obstacles and other robots")),
+    "junctions": ("Junction meetings, 12 seeds",
+                  lambda quick: _suite_section("junctions", quick,
+                                               "Junction meetings, 12 seeds")),
     "safety": ("Safety campaign", section_safety),
     "long_run": ("Long run", section_long_run),
 }
