@@ -159,8 +159,11 @@ def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut, D_min: flo
     −C_R lie in the end circles' disks (their directions are the end
     circles'), which leaves the crossings of the sides x = ±D, and there are
     some only where Q_O lies within L of a side. A crossing beyond the span
-    is taken at the span's end: a corner, nearer Q_O, whose direction is the
-    end circle's. The farther side is within L only for L > D.
+    is taken at the span's end, a corner: on the nearer side that corner is
+    within L of Q_O, on the farther one it may not be, but the way from Q_O
+    toward it enters the end circle's disk within L either way, so its
+    direction is blocked (the end circle's). The farther side is within L
+    only for L > D.
 
     Returns (rows, cols, low, high): the (capsule, obstacle) pairs that have
     such directions and their arcs relative to bearing(P_O→Q_O)."""
