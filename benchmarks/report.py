@@ -37,6 +37,7 @@ import bench_world  # noqa: E402
 from fpm_drake.batch import (  # noqa: E402
     Suite,
     SuiteEntry,
+    aggregate,
     aggregates_markdown,
     finite_median,
     gap_sweep,
@@ -220,7 +221,8 @@ def section_throughput(quick: bool) -> str:
               "worker start-up and the shared machine).\n")
 
 
-def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
+def _suite_section(name: str, quick: bool, title: str, extra: str = "",
+                   by_parameters: bool = False) -> str:
     suite = load_suite(name)
     if quick:
         suite.entries = [type(e)(family=e.family, params=e.params,
@@ -233,6 +235,9 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "") -> str:
             + f"\n{suite.description}; {len(result.rows)} runs, {suite.mode} mode. Rates with "
               "95 % Wilson intervals; medians of time and path over successful runs.\n\n"
             + aggregates_markdown(result.aggregates) + "\n")
+    if by_parameters:
+        text += ("\nPer grid point:\n\n"
+                 + aggregates_markdown(aggregate(result.rows, by_parameters=True)) + "\n")
     steps = {method: finite_median(r.get("control_step_ms_median") for r in result.rows
                                   if r["method"] == method)
              for method in suite.methods}
@@ -339,7 +344,8 @@ SECTIONS = {
                                             "Moving obstacles and other robots")),
     "junctions": ("Junction meetings, 12 seeds",
                   lambda quick: _suite_section("junctions", quick,
-                                               "Junction meetings, 12 seeds")),
+                                               "Junction meetings, 12 seeds",
+                                               by_parameters=True)),
     "safety": ("Safety campaign", section_safety),
     "long_run": ("Long run", section_long_run),
 }

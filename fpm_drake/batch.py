@@ -427,11 +427,17 @@ def _flag(value) -> bool:
     return value is True or value == "True"
 
 
-def aggregate(rows) -> list[dict]:
-    """Per family and method: rates with 95 % Wilson intervals, and medians."""
+def aggregate(rows, by_parameters: bool = False) -> list[dict]:
+    """Per family and method: rates with 95 % Wilson intervals, and medians.
+    With ``by_parameters``, per family, parameters (the grid's point, e.g.
+    ``junction {"angle": 1.5708, "width": 1.6}`` in the ``family`` column)
+    and method."""
     groups = {}
     for row in rows:
-        groups.setdefault((row["family"], row["method"]), []).append(row)
+        family = row["family"]
+        if by_parameters:
+            family = f"{family} {row['parameters']}"
+        groups.setdefault((family, row["method"]), []).append(row)
     aggregates = []
     for (family, method), members in sorted(groups.items()):
         n = len(members)

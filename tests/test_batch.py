@@ -10,6 +10,7 @@ from fpm_drake.batch import (
     RESULT_COLUMNS,
     Suite,
     SuiteEntry,
+    aggregate,
     comparable,
     gap_sweep,
     load_suite,
@@ -50,6 +51,23 @@ def test_tiny_suite_end_to_end(serial_run):
         assert 0.0 <= a["success_ci_low"] <= a["success_rate"] <= a["success_ci_high"] <= 1.0
     sweep = gap_sweep(rows)
     assert {s["method"] for s in sweep} == {"capsule", "circle"}
+
+
+def test_aggregates_per_grid_point(serial_run):
+    """``by_parameters`` splits a family's runs by their parameters: the two
+    gap widths of the tiny suite become rows of their own, whose runs and
+    successes add up to the family's."""
+    per_family = {(a["family"], a["method"]): a for a in aggregate(serial_run.rows)}
+    per_point = aggregate(serial_run.rows, by_parameters=True)
+    gaps = [a for a in per_point if a["family"].startswith("gap ")]
+    assert sorted({a["family"] for a in gaps}) == ['gap {"duration": 30.0, "width": 1.1}',
+                                                   'gap {"duration": 30.0, "width": 1.9}']
+    for method in ("capsule", "circle"):
+        mine = [a for a in gaps if a["method"] == method]
+        assert sum(a["runs"] for a in mine) == per_family[("gap", method)]["runs"]
+        successes = sum(a["success_rate"] * a["runs"] for a in mine)
+        assert successes == pytest.approx(per_family[("gap", method)]["success_rate"]
+                                          * per_family[("gap", method)]["runs"])
 
 
 def test_resume_skips_finished_runs(serial_run, tmp_path):
