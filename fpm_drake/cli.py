@@ -7,9 +7,12 @@ one line ``fpm-drake: error: …`` and exit with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import signal
 import sys
+import threading
 
 from fpm_drake.fpm.validation import ParameterError, require_range
 
@@ -80,6 +83,32 @@ def _progress_bar(duration: float):
     return bar, update
 
 
+@contextlib.contextmanager
+def _interrupt_between_steps():
+    """Ctrl-C while simulating is taken in Python between two ``AdvanceTo``
+    calls (the caller raises it by calling the yielded check, e.g. from the
+    progress callback, every simulated second): a KeyboardInterrupt raised
+    inside Drake's bindings while they converted an argument surfaced as a
+    TypeError and a traceback. Outside the main thread, or where Ctrl-C is
+    ignored (a job started with nohup), nothing changes."""
+    pending = []
+
+    def check():
+        if pending:
+            raise KeyboardInterrupt
+
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN):
+        yield check
+        return
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    try:
+        yield check
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    check()
+
+
 def _finite(name: str, value, low: float = 0.0) -> None:
     if value is not None and not (math.isfinite(value) and value > low):
         raise ParameterError(f"{name} must be a finite number > {low:g} (got {value})")
@@ -127,7 +156,12 @@ def cmd_simulate(args) -> int:
     with folder_lock(out_dir):
         bar, update = _progress_bar(scenario.simulation.duration)
         try:
-            result = simulate(scenario, progress_callback=update, meshcat=meshcat)
+            with _interrupt_between_steps() as check_interrupt:
+                def progress(t, duration):
+                    update(t, duration)
+                    check_interrupt()
+
+                result = simulate(scenario, progress_callback=progress, meshcat=meshcat)
         finally:
             bar.close()
         with staged_folder(out_dir) as staging:

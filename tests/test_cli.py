@@ -88,3 +88,30 @@ def test_diagram_command_writes_graphviz(tmp_path):
     text = (tmp_path / "loop.dot").read_text()
     for name in ("fpm_controller", "path_guidance", "occupancy_mapper", "robot_range_sensor"):
         assert name in text
+
+
+def test_ctrl_c_while_simulating_waits_for_the_check():
+    """A SIGINT inside the simulation's context is held until the check the
+    progress callback makes between two AdvanceTo calls (a KeyboardInterrupt
+    raised inside Drake's bindings surfaced as a TypeError), then raised; the
+    previous handler is back afterwards."""
+    import os
+    import signal
+    import time
+
+    from fpm_drake.cli import _interrupt_between_steps
+
+    before = signal.getsignal(signal.SIGINT)
+    if before is signal.SIG_IGN:
+        pytest.skip("SIGINT is ignored in this process (started in the background)")
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with _interrupt_between_steps() as check:
+            check()  # nothing pending: no effect
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # the signal's handler runs here
+            reached.append("after the signal")
+            check()
+            reached.append("after the check")
+    assert reached == ["after the signal"]
+    assert signal.getsignal(signal.SIGINT) is before
