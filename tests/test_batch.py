@@ -17,7 +17,7 @@ from fpm_drake.batch import (
     read_rows,
     run_suite,
 )
-from fpm_drake.scenario import ScenarioError
+from fpm_drake.scenario import ScenarioError, builtin_names
 
 TINY = Suite(name="tiny", mode="kinematic", methods=["capsule", "circle"], entries=[
     SuiteEntry(family="gap", grid={"width": [1.1, 1.9]}, params={"duration": 30.0}, seeds=[0]),
@@ -100,7 +100,9 @@ def test_dask_local_cluster_gives_the_serial_results(serial_run, tmp_path):
 
 
 def test_suite_files_are_checked(tmp_path):
-    for name in ("smoke", "paper", "gap_sweep", "random"):
+    names = builtin_names("fpm_drake.suites")
+    assert {"smoke", "paper", "gap_sweep", "random", "moving", "junctions"} <= set(names)
+    for name in names:
         assert load_suite(name).entries
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: bad\nentries: [{family: gap, sedes: [1]}]\n")
