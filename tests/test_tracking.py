@@ -318,7 +318,8 @@ def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
     joining robot's turn round the corner needs the heading plan. With eq.
     6's notches: with finite-move ones (``translational.travel``) the robots
     meet later and elsewhere, and at 1.6 m the through robot backs out and
-    goes round outside the corridor, past the 80 s (docs/design.md §8.12)."""
+    goes round outside the corridor, arriving at 78.75 s of the 80 — too near
+    the limit to pin (docs/design.md §8.12)."""
     from fpm_drake.generators import junction
     from fpm_drake.simulation import simulate
 

@@ -128,8 +128,7 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
         # between them may still come within D (without a cut the hull of the
         # end circles' notches holds the front's).
         rows, cols, front_low, front_high = _flat_front_arcs(
-            left, right, D[:, 0], x, y, front, travel, beyond[:, 0] | beyond[:, 1],
-            min(capsule.radius for capsule in capsules) + safety_distance)
+            left, right, D[:, 0], x, y, front, travel, beyond[:, 0] | beyond[:, 1])
         if len(cols):
             flat = rows * low.shape[1] + cols  # low, high: fresh (K, n) arrays
             np.minimum.at(low.reshape(-1), flat, front_low)
@@ -141,7 +140,7 @@ def _blocked_arcs(capsules, x, y, r_squared, D, safety_distance: float,
 _BELOW_AND_ABOVE = np.array([[-1.0], [1.0]])
 
 
-def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut, D_min: float):
+def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut):
     """The directions in which moving a capsule's segment P_R P_L by
     ``travel`` L brings it within D of Q_O = (x, y), beyond those of its end
     circles (ours, beside :func:`_blocked_arcs`): ``left``, ``right`` (K, 1)
@@ -149,7 +148,7 @@ def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut, D_min: flo
     (K, m) is y beyond the segment's ends (0 between them), and ``cut`` (K, m)
     says where the move cuts an end circle's notch short (elsewhere the hull
     of the end circles' notches holds the front's) and Q_O lies farther than
-    D from the segment; ``D_min`` is a least D.
+    D from the segment.
 
     Such a move brings Q_O (relatively) into the rectangle [−D, D] × [−C_R,
     C_L] between the end circles' disks: the directions are those from the
@@ -173,7 +172,7 @@ def _flat_front_arcs(left, right, D, x, y, front, travel: float, cut, D_min: flo
     low_y, high_y = -right[rows, 0], left[rows, 0]
     nearer = np.copysign(D, x)
     offsets = []
-    for side in (nearer, -nearer) if travel > D_min else (nearer,):
+    for side in (nearer, -nearer) if len(D) and travel > D.min() else (nearer,):
         across = x - side  # Q_O's x from the side
         half_squared = travel * travel - across * across
         crossing_y = np.minimum(np.maximum(
@@ -318,12 +317,16 @@ def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: f
         # end circles' offset is farther than L + D from both end circles: no
         # notch (the rest of a cluttered scan is left out before any arc).
         offset = max(max(capsule.left, capsule.right) for capsule in capsules)
-        near = np.sqrt(r_squared) <= travel + (D.max(axis=0) + offset)
+        distance = np.sqrt(r_squared)
+        near = distance <= travel + (D.max(axis=0) + offset)
         if not near.all():
             if not near.any():
                 return np.ones((len(capsules), num_directions))
             x, y, r_squared, D = x[near], y[near], r_squared[near], D[:, near]
-    depth = _depth(np.sqrt(r_squared), D, sensing_range)
+            distance = distance[near]
+    else:
+        distance = np.sqrt(r_squared)
+    depth = _depth(distance, D, sensing_range)
     bearing, low, high = _blocked_arcs(capsules, x, y, r_squared, D, safety_distance, travel)
     if finite:
         # Obstacles no move of that length comes near: no notch.
