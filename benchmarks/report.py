@@ -164,27 +164,42 @@ def section_planner(quick: bool) -> str:
 def section_closed_loop(quick: bool) -> str:
     repeats = 1 if quick else 3
     rows = [bench_closed_loop.measure(mode, repeats) for mode in ("plant", "kinematic")]
+    cli = [bench_closed_loop.measure_cli(mode, repeats) for mode in ("plant", "kinematic")]
     lines = ["| mode | time step [s] | control period [s] | simulated [s] | wall [s] | "
              "real-time factor | outcome |", "|---|---:|---:|---:|---:|---:|---|"]
     for r in rows:
         lines.append(f"| {r['mode']} | {r['time_step_s']} | {r['control_period_s']} | "
                      f"{r['sim_time_s']:.2f} | {r['wall_time_s']:.3f} | "
                      f"{r['real_time_factor']:.0f}× | {r['outcome']} |")
+    cli_lines = ["| mode | benchmark | `fpm-drake simulate` prints | ratio |",
+                 "|---|---:|---:|---:|"]
+    ratios = []
+    for r, c in zip(rows, cli):
+        ratio = c["real_time_factor"] / r["real_time_factor"]
+        ratios.append(ratio)
+        cli_lines.append(f"| {r['mode']} | {r['real_time_factor']:.0f}× | "
+                         f"{c['real_time_factor']:.0f}× | {ratio:.2f} |")
+    within = all(ratio >= 0.85 for ratio in ratios)
     plant, kinematic = rows[0]["real_time_factor"], rows[1]["real_time_factor"]
     step_ms = rows[1]["wall_time_s"] / (rows[1]["sim_time_s"] / rows[1]["control_period_s"]) * 1e3
-    needed_ms = rows[1]["control_period_s"] / 300.0 * 1e3
+    needed_ms = rows[1]["control_period_s"] / 200.0 * 1e3
     return (header("Closed loop: the paper's §4.2 gap, Method II",
                    f"python benchmarks/bench_closed_loop.py --repeats {repeats}")
             + "\nBest of the repeats after a warm-up; every run builds its diagram; 20 Hz "
               "Python FPM controllers, sensors at the control rate, the clearance checked "
               "after every step, PMF logging off.\n\n" + "\n".join(lines)
-            + f"\n\nTargets: plant ≥ 60× — {plant:.1f}× ({'met' if plant >= 60 else 'NOT met'}"
-              "; the issue's reference, a plain PlanarJoint base with a 20 Hz Python "
-              "controller, measured 54–66× here); kinematic ≥ 300× — "
-              f"{kinematic:.0f}× ({'met' if kinematic >= 300 else 'NOT met'}: a kinematic run "
+            + "\n\nWhat `fpm-drake simulate --mode MODE` prints for its default scenario (this "
+              "run) with its default outputs on (PMF logging, the replay page built from the "
+              f"logged trajectory after the run), best of {repeats} fresh processes:\n\n"
+            + "\n".join(cli_lines)
+            + f"\n\nTargets (issue 14): plant ≥ 85× at a 10 ms step — {plant:.1f}× "
+              f"({'met' if plant >= 85 else 'NOT met'}); kinematic ≥ 200× in pure numpy — "
+              f"{kinematic:.0f}× ({'met' if kinematic >= 200 else 'NOT met'}: a kinematic run "
               "is one Python control step per 0.05 s — the scan and detection, both "
               f"decisions, the safety governor, the IK, the base, the monitor and the loggers "
-              f"— {step_ms:.2f} ms each; 300× would need {needed_ms:.2f} ms).\n")
+              f"— {step_ms:.2f} ms each; 200× would need {needed_ms:.2f} ms); what "
+              "`fpm-drake simulate` prints within 15 % of the benchmark — "
+              f"{min(ratios):.2f} of it at worst ({'met' if within else 'NOT met'}).\n")
 
 
 def throughput_suite(runs: int) -> Suite:
@@ -215,8 +230,11 @@ def section_throughput(quick: bool) -> str:
             + f"\n{runs} kinematic runs of the §4.2 gap (four-column layout, 1.8 m, Method II, "
               "seeded start jitter); the wall time includes starting the workers.\n\n"
             + "\n".join(lines)
-            + f"\n\nTarget ≥ 20 runs per minute per core — {pool_one:.0f} with one worker "
-              f"({'met' if pool_one >= 20 else 'NOT met'}). Two workers on this 2-core machine: "
+            + "\n\nA generated scenario gets the full capability (sensed path guidance, "
+              "passage alignment, tracking): a run costs two to three times the wall of "
+              "the paper-pinned one (section 'Closed loop').\n\nTarget (issue 14) ≥ 300 runs "
+              f"per minute per core — {pool_one:.0f} with one worker "
+              f"({'met' if pool_one >= 300 else 'NOT met'}). Two workers on this 2-core machine: "
               f"{pool_two / pool_one:.2f}× one worker (near-linear means ≈ 2×; the rest is "
               "worker start-up and the shared machine).\n")
 
