@@ -373,9 +373,14 @@ class DetectedObstacles:
 def world_to_robot(points_W, X_WR) -> np.ndarray:
     """Expresses world points (…, 2) in the robot frame: p_RQ = R_WRᵀ(p_WQ − p_WR)."""
     x, y, theta = (float(v) for v in X_WR)
-    c, s = np.cos(theta), np.sin(theta)
-    d = np.asarray(points_W, dtype=float) - np.array([x, y])
-    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+    c, s = math.cos(theta), math.sin(theta)
+    p = np.asarray(points_W, dtype=float)
+    d_x, d_y = p[..., 0] - x, p[..., 1] - y
+    # Written into one array: np.stack costs more than the arithmetic on a few points.
+    p_RQ = np.empty(p.shape)
+    p_RQ[..., 0] = c * d_x + s * d_y
+    p_RQ[..., 1] = -s * d_x + c * d_y
+    return p_RQ
 
 
 def robot_to_world(points_R, X_WR) -> np.ndarray:
@@ -384,8 +389,11 @@ def robot_to_world(points_R, X_WR) -> np.ndarray:
     x, y, theta = (float(v) for v in X_WR)
     c, s = math.cos(theta), math.sin(theta)
     p = np.asarray(points_R, dtype=float)
-    return np.stack([x + c * p[..., 0] - s * p[..., 1], y + s * p[..., 0] + c * p[..., 1]],
-                    axis=-1)
+    p_x, p_y = p[..., 0], p[..., 1]
+    p_WQ = np.empty(p.shape)
+    p_WQ[..., 0] = x + c * p_x - s * p_y
+    p_WQ[..., 1] = y + s * p_x + c * p_y
+    return p_WQ
 
 
 def vectors_to_robot(vectors_W, theta: float) -> np.ndarray:
