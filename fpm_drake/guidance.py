@@ -35,7 +35,9 @@ from fpm_drake.fpm.planner import (
     Polyline,
     carrot,
     clearance_map,
+    embedded,
     grid_around,
+    grid_covering,
     plan_path,
     rasterize,
     traversal_cost,
@@ -76,19 +78,26 @@ class OccupancyGrid:
 class MapMemory(SharedArrays):
     """The mapper's abstract state: the per-cell evidence, the occupied cells
     (the prior or'ed with positive evidence) and their clearance, recomputed
-    only when a cell changed between free and occupied, and a version counter
-    of the updates."""
+    only when a cell changed between free and occupied, a version counter
+    of the updates, the grid they are on (a sensed map grows) and the prior
+    on it (None: nothing known beforehand)."""
 
     evidence: np.ndarray
     occupied: np.ndarray
     clearance: np.ndarray
     version: int = 0
+    grid: GridSpec | None = None
+    prior: np.ndarray | None = None
 
 
 def guidance_grid(points_W, params) -> GridSpec:
     """The map's grid for a robot: covering ``points_W`` (its start, goal and
     waypoints) with the guidance's margin, resolution and cell limit."""
     return grid_around(points_W, params.map_margin, params.resolution, params.max_cells)
+
+
+GROW_BEYOND_SIGHT = 1.0
+"""[m] a sensed map grows once the robot sees within this of its edge."""
 
 
 class OccupancyMapper(LeafSystem):
@@ -112,19 +121,30 @@ class OccupancyMapper(LeafSystem):
     robot coming down a corridor does not close it on the map.
     ``occupancy`` is an :class:`OccupancyGrid`: the prior or'ed with the
     cells whose evidence is positive.
+
+    A sensed map with ``guidance`` (its ``map_margin`` and ``max_cells``)
+    grows as the robot explores: once the square the robot sees (``max_range``
+    all round) comes within GROW_BEYOND_SIGHT of the map's edge, the map
+    grows by whole cells to cover that square with ``map_margin`` more, as
+    long as it keeps at most ``max_cells`` cells. The map a robot starts with
+    covers only its start and goal with that margin, and the way between them
+    may leave it (a goal in the next room whose door is at the far end of the
+    floor); without growing, the planner would find no way.
     """
 
     def __init__(self, grid: GridSpec, prior: np.ndarray | None, sensed: bool, period: float,
-                 num_beams: int, max_range: float, tracking=None):
+                 num_beams: int, max_range: float, tracking=None, guidance=None):
         super().__init__()
         self._tracking = tracking
+        self._growth = guidance if sensed else None
         self._grid = grid
         self._prior = np.zeros(grid.shape, dtype=bool) if prior is None else prior
         self._directions = direction_grid(num_beams)
         self._max_range = max_range
         self.scan_input = declare_scan_input(self, num_beams)
         initial = MapMemory(np.zeros(grid.shape, dtype=np.int16), self._prior,
-                            clearance_map(self._prior, grid.resolution))
+                            clearance_map(self._prior, grid.resolution), grid=grid,
+                            prior=prior)
         self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.tracks_input = None
         if sensed and tracking is not None and tracking.enabled:
@@ -141,6 +161,8 @@ class OccupancyMapper(LeafSystem):
 
     @property
     def grid(self) -> GridSpec:
+        """The grid the map starts on (a sensed map may grow from it: the
+        ``occupancy`` output carries the current one)."""
         return self._grid
 
     def step_timing(self, context):
@@ -157,25 +179,54 @@ class OccupancyMapper(LeafSystem):
             tracks = self.tracks_input.Eval(context)
             transient = tracks.transient(self._tracking)
             movers = (tracks.position[transient], tracks.radius[transient] + MOVER_MARGIN)
-        evidence = update_evidence(memory.evidence, self._grid, scan.X_WR, scan.ranges,
+        grid, prior = memory.grid, memory.prior
+        grown = self._grown(grid, scan.X_WR)
+        if grown is not None:
+            # The old cells keep their evidence; the new ones are unknown. The
+            # clearance is made anew below (a new cell's nearest occupied one
+            # may be an old cell).
+            grid, offset = grown
+            if prior is not None:
+                prior = embedded(prior, grid.shape, offset, False)
+            memory = MapMemory(embedded(memory.evidence, grid.shape, offset, 0), None, None,
+                               memory.version, grid, prior)
+        evidence = update_evidence(memory.evidence, grid, scan.X_WR, scan.ranges,
                                    self._directions, self._max_range, movers)
         # The clearance (a distance transform of the whole grid) anew only when
         # a cell changed between free and occupied. The version counts every
         # update: the planner checks the path ahead after each (the robot has
         # moved on, a blocked cell may have come within reach).
-        occupied = self._prior | (evidence > 0)
-        if np.array_equal(occupied, memory.occupied):
+        occupied = evidence > 0 if prior is None else prior | (evidence > 0)
+        if memory.occupied is not None and np.array_equal(occupied, memory.occupied):
             occupied, clearance = memory.occupied, memory.clearance
         else:
-            clearance = clearance_map(occupied, self._grid.resolution)
-        new = MapMemory(evidence, occupied, clearance, memory.version + 1)
+            clearance = clearance_map(occupied, grid.resolution)
+        new = MapMemory(evidence, occupied, clearance, memory.version + 1, grid, prior)
         state.get_mutable_abstract_state(self._memory).set_value(new)
         self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
+    def _grown(self, grid: GridSpec, X_WR):
+        """(the grown grid, the offset of the old cells in it), or None: the
+        map does not grow here (class docstring)."""
+        if self._growth is None:
+            return None
+        x, y = float(X_WR[0]), float(X_WR[1])
+        sight = self._max_range + GROW_BEYOND_SIGHT
+        rows, columns = grid.shape
+        low_x, low_y = grid.origin
+        high_x = low_x + (columns - 1) * grid.resolution
+        high_y = low_y + (rows - 1) * grid.resolution
+        if low_x <= x - sight and x + sight <= high_x and low_y <= y - sight \
+                and y + sight <= high_y:
+            return None
+        reach = self._max_range + self._growth.map_margin
+        return grid_covering(grid, (x - reach, y - reach), (x + reach, y + reach),
+                             self._growth.max_cells)
+
     def _calc_occupancy(self, context, output):
         memory = context.get_abstract_state(self._memory).get_value()
-        output.set_value(OccupancyGrid(self._grid, memory.occupied, memory.clearance,
+        output.set_value(OccupancyGrid(memory.grid, memory.occupied, memory.clearance,
                                        memory.version))
 
 

@@ -336,7 +336,7 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
     mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(
         grid, prior, sensed=not known, period=guidance_params.map_period,
         num_beams=params.num_directions, max_range=translational.sensing_range,
-        tracking=params.tracking))
+        tracking=params.tracking, guidance=guidance_params))
     heading_capsule = params.capsule if (guidance_params.heading_plan
                                          and plans_headings(params)) else None
     planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(

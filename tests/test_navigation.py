@@ -22,7 +22,9 @@ from fpm_drake.fpm.planner import (
     cheapest_route,
     clearance_map,
     coarse_factor,
+    embedded,
     grid_around,
+    grid_covering,
     plan_path,
     rasterize,
     shortest_path_length,
@@ -34,7 +36,7 @@ from fpm_drake.fpm.translational import (
     recede_direction,
     translational_decision,
 )
-from fpm_drake.generators import doorway, gap, passed_through
+from fpm_drake.generators import doorway, gap, generate, passed_through
 from fpm_drake.scenario import load_scenario
 from fpm_drake.simulation import simulate
 
@@ -325,6 +327,78 @@ def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
     fortran = update_evidence(np.asfortranarray(np.zeros(grid.shape, np.int16)), grid,
                               (0, 0, 0), ranges, directions, 4.0)
     assert np.array_equal(fortran, fresh) and fresh[grid.cell((2.0, 0.0))] == EVIDENCE_HIT
+
+
+def test_a_grid_grown_to_cover_a_box_keeps_its_cells_where_they_were():
+    grid = GridSpec((-1.0, 2.0), 0.1, (21, 31))  # x in [-1, 2], y in [2, 4]
+    assert grid_covering(grid, (-0.5, 2.5), (1.5, 3.5), 10**6) is None  # covered already
+    grown, (bottom, left) = grid_covering(grid, (-2.03, 1.5), (2.0, 6.01), 10**6)
+    xs, ys = grown.centres()
+    assert grown.resolution == grid.resolution
+    assert xs[0] <= -2.03 and ys[0] <= 1.5 and xs[-1] >= 2.0 and ys[-1] >= 6.01
+    assert xs[0] > -2.03 - 0.1 and ys[-1] < 6.01 + 0.1  # by whole cells, no more
+    old_xs, old_ys = grid.centres()
+    assert np.allclose(xs[left:left + 31], old_xs, atol=1e-12)
+    assert np.allclose(ys[bottom:bottom + 21], old_ys, atol=1e-12)
+    values = np.arange(21 * 31).reshape(21, 31)
+    moved = embedded(values, grown.shape, (bottom, left), -1)
+    assert moved[grown.cell((0.3, 3.1))] == values[grid.cell((0.3, 3.1))]
+    assert moved[grown.cell((-1.8, 5.5))] == -1
+    assert grid_covering(grid, (-2.0, 1.5), (2.0, 6.0), grid.size) is None  # too many cells
+
+
+def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
+    """A map that covers only where the robot started grows, by whole cells
+    and keeping what it holds, once the robot sees near its edge; not beyond
+    max_cells."""
+    from pydrake.systems.analysis import Simulator
+
+    from fpm_drake.fpm.parameters import GuidanceParams
+    from fpm_drake.fpm.planar_scene import RangeScan
+    from fpm_drake.guidance import OccupancyMapper
+
+    grid = GridSpec((-6.0, -6.0), 0.1, (121, 121))  # 12 m square round the origin
+    ranges = np.full(360, 4.0)
+    ranges[180] = 2.0  # a hit 2 m ahead (direction 0)
+
+    def mapped(max_cells, poses):
+        mapper = OccupancyMapper(grid, None, sensed=True, period=0.2, num_beams=360,
+                                 max_range=4.0,
+                                 guidance=GuidanceParams(map_margin=6.0, max_cells=max_cells))
+        simulator = Simulator(mapper)
+        context = simulator.get_mutable_context()
+        for k, pose in enumerate(poses):
+            mapper.scan_input.FixValue(context, RangeScan(ranges, np.zeros(360, bool),
+                                                          np.array(pose), 0.2 * k))
+            simulator.AdvanceTo(0.2 * k + 0.1)  # past the update at 0.2 k
+        return mapper.occupancy_output.Eval(context)
+
+    # At the start nothing is within 5 m (range + 1 m) of the edge: no growth.
+    start = mapped(10**6, [(0.0, 0.0, 0.0)])
+    assert start.grid == grid and start.occupied[grid.cell((2.0, 0.0))]
+    # 3 m east the robot sees within a metre of the east edge: the map grows to
+    # cover what it sees with the margin, and keeps the first hit.
+    on = mapped(10**6, [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0)])
+    xs, ys = on.grid.centres()
+    assert xs[0] <= 3.0 - 10.0 and xs[-1] >= 3.0 + 10.0  # range + margin all round
+    assert ys[0] <= -10.0 and ys[-1] >= 10.0
+    assert on.occupied[on.grid.cell((2.0, 0.0))] and on.occupied[on.grid.cell((5.0, 0.0))]
+    assert np.sum(on.occupied) == 2
+    assert on.clearance[on.grid.cell((8.0, 0.0))] == pytest.approx(3.0)
+    # Not past max_cells: the map stays as it is and maps what falls inside it.
+    capped = mapped(grid.size, [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0)])
+    assert capped.grid == grid and capped.occupied[grid.cell((5.0, 0.0))]
+
+
+def test_a_goal_whose_way_leaves_the_starting_map_is_reached():
+    """An office floor (seed 102) whose goal is in the room above the start,
+    with no door between them: the way goes round through four doors, as far
+    as 10.6 m east, where the map first made covers x up to 8.2 m. A map that
+    did not grow had no way once the robot saw the walls; the FPM alone then
+    headed for the goal through the wall and stopped there."""
+    result = simulate(generate("office_floor", seed=102), mode="kinematic", log_pmfs=False)
+    assert result.summary["outcome"] == "reached_goal"
+    assert np.max(result.trajectory["x"]) > 9.0  # through the door at x 9.1-10.6 m
 
 
 def guidance_on(grid, goal):

@@ -364,9 +364,11 @@ class GuidanceParams:
     # [m] the grid's cell size (coarser if the map would exceed max_cells). In (0, 1].
     resolution: float = 0.1
     # [m] the map covers start, goal and waypoints with this margin (room for
-    # detours round what blocks the direct way). > 0.
+    # detours round what blocks the direct way); a sensed map grows to keep this
+    # margin beyond what the robot sees once it sees near the map's edge. > 0.
     map_margin: float = 6.0
-    # The largest number of grid cells. Integer in [100, 4000000].
+    # The largest number of grid cells (also for a sensed map that grows). Integer in
+    # [100, 4000000].
     max_cells: int = 250_000
     # [m] the carrot lies this far along the path ahead of the robot. > 0.
     lookahead: float = 1.5

@@ -137,6 +137,36 @@ def grid_around(points_W, margin: float, resolution: float, max_cells: int) -> G
     return GridSpec((float(lower[0]), float(lower[1])), resolution, shape)
 
 
+def grid_covering(grid: GridSpec, lower, upper, max_cells: int):
+    """``grid`` grown by whole cells (the same resolution and cell centres) so
+    that it covers the box from ``lower`` to ``upper`` ((x, y) [m]), and the
+    (rows, columns) by which its cells moved in it; None if it covers the box
+    already or the grown grid would have more than ``max_cells`` cells."""
+    res = grid.resolution
+    rows, columns = grid.shape
+    # How many cells to add below and above, along x (columns) and y (rows).
+    left = max(0, math.ceil((grid.origin[0] - lower[0]) / res))
+    bottom = max(0, math.ceil((grid.origin[1] - lower[1]) / res))
+    right = max(0, math.ceil((upper[0] - grid.origin[0]) / res) - (columns - 1))
+    top = max(0, math.ceil((upper[1] - grid.origin[1]) / res) - (rows - 1))
+    if left == bottom == right == top == 0:
+        return None
+    shape = (rows + bottom + top, columns + left + right)
+    if shape[0] * shape[1] > max_cells:
+        return None
+    origin = (grid.origin[0] - left * res, grid.origin[1] - bottom * res)
+    return GridSpec(origin, res, shape), (bottom, left)
+
+
+def embedded(values: np.ndarray, shape: tuple, offset: tuple, fill) -> np.ndarray:
+    """A ``shape`` array of ``fill`` with ``values`` at rows and columns from
+    ``offset`` on (a grid's values in the grid grown from it,
+    :func:`grid_covering`)."""
+    grown = np.full(shape, fill, dtype=values.dtype)
+    grown[offset[0]:offset[0] + values.shape[0], offset[1]:offset[1] + values.shape[1]] = values
+    return grown
+
+
 def rasterize(scene: PlanarScene, grid: GridSpec) -> np.ndarray:
     """Occupied cells (rows × columns, bool): a cell is occupied when an obstacle
     (circle or rectangle of ``scene``) comes within half a cell diagonal of its
