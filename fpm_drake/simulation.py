@@ -329,9 +329,14 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
     from fpm_drake.guidance import OccupancyMapper, PathGuidance, guidance_grid, known_map
 
     waypoints = [robot.setup.start[:2], goal_spec.as_array()[:2]] + [w[:2] for w in patrol]
-    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
     known = guidance_params.mode == "known"
-    prior = known_map(scenario.world.planar_scene(0.0, moving=False), grid) if known else None
+    static = scenario.world.planar_scene(0.0, moving=False) if known else None
+    if known:
+        # A known map covers the static obstacles too (a sensed map grows as the
+        # robot sees them): the way may leave the start and goal's surroundings.
+        waypoints += list(static.extent())
+    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
+    prior = known_map(static, grid) if known else None
     translational = params.translational
     mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(
         grid, prior, sensed=not known, period=guidance_params.map_period,

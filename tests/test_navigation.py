@@ -390,13 +390,18 @@ def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
     assert capped.grid == grid and capped.occupied[grid.cell((5.0, 0.0))]
 
 
-def test_a_goal_whose_way_leaves_the_starting_map_is_reached():
+@pytest.mark.parametrize("mode", ["sensed", "known"])
+def test_a_goal_whose_way_leaves_the_starting_map_is_reached(mode):
     """An office floor (seed 102) whose goal is in the room above the start,
     with no door between them: the way goes round through four doors, as far
-    as 10.6 m east, where the map first made covers x up to 8.2 m. A map that
-    did not grow had no way once the robot saw the walls; the FPM alone then
-    headed for the goal through the wall and stopped there."""
-    result = simulate(generate("office_floor", seed=102), mode="kinematic", log_pmfs=False)
+    as 10.6 m east, where a map of start and goal with the margin ends at
+    x = 8.2 m. A sensed map that did not grow had no way once the robot saw
+    the walls, nor a known map of that extent; the FPM alone then headed for
+    the goal through the wall and stopped there. (A known map now covers the
+    static obstacles too.)"""
+    scenario = generate("office_floor", seed=102)
+    scenario.controller.guidance.mode = mode
+    result = simulate(scenario, mode="kinematic", log_pmfs=False)
     assert result.summary["outcome"] == "reached_goal"
     assert np.max(result.trajectory["x"]) > 9.0  # through the door at x 9.1-10.6 m
 

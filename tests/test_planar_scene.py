@@ -197,3 +197,23 @@ def test_a_scan_carried_to_a_nearby_pose_reads_as_a_fresh_one_there():
     assert np.all(half <= np.maximum(scan.ranges, np.roll(scan.ranges, -1)) + 1e-9)
     # Invalid beams have no end; a scan of nothing valid knows nothing.
     assert np.isnan(ranges_seen_from(np.full(360, np.nan), X_WS, X_WR)).all()
+
+
+def test_a_scenes_extent_holds_every_outline():
+    rng = np.random.default_rng(3)
+    circles = np.column_stack([rng.uniform(-5, 5, (6, 2)), rng.uniform(0.1, 1.0, 6)])
+    boxes = np.column_stack([rng.uniform(-5, 5, (6, 2)), rng.uniform(-np.pi, np.pi, 6),
+                             rng.uniform(0.05, 2.0, (6, 2))])
+    scene = PlanarScene(circles, boxes)
+    low, high = scene.extent()
+    angles = np.linspace(-np.pi, np.pi, 720)
+    outline = [np.column_stack([x + r * np.cos(angles), y + r * np.sin(angles)])
+               for x, y, r in circles]
+    for x, y, yaw, h_x, h_y in boxes:
+        corners = np.array([[h_x, h_y], [-h_x, h_y], [-h_x, -h_y], [h_x, -h_y]])
+        c, s = np.cos(yaw), np.sin(yaw)
+        outline.append(corners @ np.array([[c, s], [-s, c]]) + (x, y))
+    points = np.vstack(outline)
+    assert np.allclose(low, points.min(axis=0), atol=1e-4)  # the circles sampled
+    assert np.allclose(high, points.max(axis=0), atol=1e-4)
+    assert PlanarScene().extent().shape == (0, 2)

@@ -49,6 +49,19 @@ class PlanarScene:
         self.movable_boxes = (np.zeros(len(self.boxes), dtype=bool) if self.movable_boxes is None
                               else np.asarray(self.movable_boxes, dtype=bool).reshape(-1))
 
+    def extent(self) -> np.ndarray:
+        """(2, 2) rows: the least and the largest (x, y) [m] of every obstacle's
+        outline; (0, 2) for an empty scene."""
+        c, b = self.circles, self.boxes
+        cos, sin = np.abs(np.cos(b[:, 2])), np.abs(np.sin(b[:, 2]))
+        centres = np.concatenate([c[:, :2], b[:, :2]])
+        if len(centres) == 0:
+            return _empty(2)
+        reach = np.concatenate([np.column_stack([c[:, 2], c[:, 2]]),
+                                np.column_stack([cos * b[:, 3] + sin * b[:, 4],
+                                                 sin * b[:, 3] + cos * b[:, 4]])])
+        return np.array([(centres - reach).min(axis=0), (centres + reach).max(axis=0)])
+
     @staticmethod
     def concatenate(scenes) -> PlanarScene:
         scenes = list(scenes)
