@@ -97,7 +97,7 @@ def guidance_grid(points_W, params) -> GridSpec:
 
 
 GROW_BEYOND_SIGHT = 1.0
-"""[m] a sensed map grows once the robot sees within this of its edge."""
+"""[m] a sensed map grows once a beam ends within this of its edge."""
 
 
 class OccupancyMapper(LeafSystem):
@@ -123,10 +123,12 @@ class OccupancyMapper(LeafSystem):
     cells whose evidence is positive.
 
     A sensed map with ``guidance`` (its ``map_margin`` and ``max_cells``)
-    grows as the robot explores: once the square the robot sees (``max_range``
-    all round) comes within GROW_BEYOND_SIGHT of the map's edge, the map
-    grows by whole cells to cover that square with ``map_margin`` more, as
-    long as it keeps at most ``max_cells`` cells. The map a robot starts with
+    grows as the robot explores: once a beam of a scan ends (on something, or
+    in free space at ``max_range``) within GROW_BEYOND_SIGHT of the map's
+    edge, the map grows by whole cells to cover the square the robot sees
+    (``max_range`` all round) with ``map_margin`` more, as long as it keeps at
+    most ``max_cells`` cells. A robot inside walls that the map covers sees
+    none of its edge, and its map stays as it is. The map a robot starts with
     covers only its start and goal with that margin, and the way between them
     may leave it (a goal in the next room whose door is at the far end of the
     floor); without growing, the planner would find no way.
@@ -180,7 +182,7 @@ class OccupancyMapper(LeafSystem):
             transient = tracks.transient(self._tracking)
             movers = (tracks.position[transient], tracks.radius[transient] + MOVER_MARGIN)
         grid, prior = memory.grid, memory.prior
-        grown = self._grown(grid, scan.X_WR)
+        grown = self._grown(grid, scan)
         if grown is not None:
             # The old cells keep their evidence; the new ones are unknown. The
             # clearance is made anew below (a new cell's nearest occupied one
@@ -206,22 +208,33 @@ class OccupancyMapper(LeafSystem):
         self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
 
-    def _grown(self, grid: GridSpec, X_WR):
+    def _grown(self, grid: GridSpec, scan):
         """(the grown grid, the offset of the old cells in it), or None: the
         map does not grow here (class docstring)."""
         if self._growth is None:
             return None
-        x, y = float(X_WR[0]), float(X_WR[1])
-        sight = self._max_range + GROW_BEYOND_SIGHT
+        x, y, theta = (float(v) for v in scan.X_WR[:3])
         rows, columns = grid.shape
         low_x, low_y = grid.origin
         high_x = low_x + (columns - 1) * grid.resolution
         high_y = low_y + (rows - 1) * grid.resolution
+        sight = self._max_range + GROW_BEYOND_SIGHT
         if low_x <= x - sight and x + sight <= high_x and low_y <= y - sight \
                 and y + sight <= high_y:
+            return None  # nothing it can see comes near the edge
+        # Where the valid beams end (a hit, or free space as far as the range).
+        ranges = scan.ranges
+        valid = np.isfinite(ranges) & (ranges >= 0.0)
+        reach = np.minimum(ranges[valid], self._max_range)
+        angles = theta + self._directions[valid]
+        end_x, end_y = x + reach * np.cos(angles), y + reach * np.sin(angles)
+        near = GROW_BEYOND_SIGHT
+        if not len(reach) or (end_x.min() >= low_x + near and end_x.max() <= high_x - near
+                              and end_y.min() >= low_y + near
+                              and end_y.max() <= high_y - near):
             return None
-        reach = self._max_range + self._growth.map_margin
-        return grid_covering(grid, (x - reach, y - reach), (x + reach, y + reach),
+        grow = self._max_range + self._growth.map_margin
+        return grid_covering(grid, (x - grow, y - grow), (x + grow, y + grow),
                              self._growth.max_cells)
 
     def _calc_occupancy(self, context, output):

@@ -349,8 +349,8 @@ def test_a_grid_grown_to_cover_a_box_keeps_its_cells_where_they_were():
 
 def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
     """A map that covers only where the robot started grows, by whole cells
-    and keeping what it holds, once the robot sees near its edge; not beyond
-    max_cells."""
+    and keeping what it holds, once a beam ends near its edge; not while the
+    robot sees only walls well inside it, nor beyond max_cells."""
     from pydrake.systems.analysis import Simulator
 
     from fpm_drake.fpm.parameters import GuidanceParams
@@ -361,7 +361,7 @@ def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
     ranges = np.full(360, 4.0)
     ranges[180] = 2.0  # a hit 2 m ahead (direction 0)
 
-    def mapped(max_cells, poses):
+    def mapped(max_cells, poses, ranges=ranges):
         mapper = OccupancyMapper(grid, None, sensed=True, period=0.2, num_beams=360,
                                  max_range=4.0,
                                  guidance=GuidanceParams(map_margin=6.0, max_cells=max_cells))
@@ -385,6 +385,9 @@ def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
     assert on.occupied[on.grid.cell((2.0, 0.0))] and on.occupied[on.grid.cell((5.0, 0.0))]
     assert np.sum(on.occupied) == 2
     assert on.clearance[on.grid.cell((8.0, 0.0))] == pytest.approx(3.0)
+    # Where it sees no farther than walls 1.5 m round it, there: no growth.
+    walled = mapped(10**6, [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0)], np.full(360, 1.5))
+    assert walled.grid == grid
     # Not past max_cells: the map stays as it is and maps what falls inside it.
     capped = mapped(grid.size, [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0)])
     assert capped.grid == grid and capped.occupied[grid.cell((5.0, 0.0))]
