@@ -3,10 +3,12 @@ guidance included).
 
     python benchmarks/bench_control_step.py [--repeats 3] [--json]
 
-A control step is the FPM controller's periodic update plus the path
-guidance's at the same instant (the carrot, a replan when one is due, and the
-mapper's update when it falls on that step): the ``control_step_ms_median`` of
-every run's metrics (``controller_step_ms_median`` is the controller alone).
+A control step is the robot's work at one instant: the FPM controller's
+periodic update, the tracker's, and the path guidance's (the carrot, a replan
+when one is due, and the mapper's update when it falls on that step), not the
+simulated sensors' scan and detection (each system evaluates them before its
+clock starts): the ``control_step_ms_median`` of every run's metrics
+(``controller_step_ms_median`` is the controller alone).
 Each scenario is a generated one with the full default capability (sensed
 guidance, passage alignment, tracking), kinematic mode, no PMF logging; each
 is run ``repeats`` times one after the other and the least median is kept

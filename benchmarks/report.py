@@ -338,9 +338,11 @@ def section_control_step(quick: bool) -> str:
     return (header("Control step in closed loop",
                    f"python benchmarks/bench_control_step.py --repeats {repeats}")
             + "\nGenerated scenarios with the full default capability (sensed guidance, passage "
-              "alignment, tracking), kinematic mode; a control step is the FPM controller's "
-              "update plus the path guidance's at the same instant (carrot, replans, the "
-              f"mapper's update); least median of {repeats} runs each.\n\n"
+              "alignment, tracking), kinematic mode; a control step is the robot's work at "
+              "one instant: the FPM controller's update, the tracker's, and the path "
+              "guidance's (carrot, replans, the mapper's update), not the simulated sensors' "
+              "scan and detection; least median of "
+              f"{repeats} runs each.\n\n"
             + "\n".join(lines)
             + f"\n\nTarget median ≤ 1 ms including guidance (issue 12) — worst here "
               f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}). Where the time goes and "

@@ -331,10 +331,13 @@ class FpmController(LeafSystem):
         return np.array(context.get_discrete_state(self._state[name]).get_value())
 
     def _update(self, context, discrete_state):
+        # The simulated sensors (the scan and the detection) compute their
+        # outputs when first evaluated: that is not the robot's step.
+        scan = self.scan_input.Eval(context)
+        self.obstacles_input.Eval(context)
         start = time.perf_counter()
         robot_state = self.robot_state_input.Eval(context)
         goal = self.goal_input.Eval(context)
-        scan = self.scan_input.Eval(context)
         measured = self.measured_input.Eval(context)
         values = {}
         if np.isfinite(robot_state).all() and np.isfinite(goal).all():

@@ -173,8 +173,8 @@ class OccupancyMapper(LeafSystem):
         return self._timing.Eval(context)
 
     def _update(self, context, state):
+        scan = self.scan_input.Eval(context)  # the simulated sensor's, before the clock
         start = time.perf_counter()
-        scan = self.scan_input.Eval(context)
         memory = context.get_abstract_state(self._memory).get_value()
         movers = None
         if self.tracks_input is not None:

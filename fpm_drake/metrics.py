@@ -68,15 +68,16 @@ def fastest_mover_speed(scenario) -> float:
 def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float,
                 guidance_durations=None) -> dict:
     """The metrics of one run (to merge into its summary). ``step_durations``
-    are the FPM controller's updates [s], ``guidance_durations`` the path
-    guidance's — the planner's and the map updates made at the same step —
-    (None without guidance), one per control step each."""
+    are the FPM controller's updates [s], ``guidance_durations`` the rest of
+    the robot's work at the same step — the tracker's update, the planner's
+    and the map's made then — (None without any), one per control step each;
+    the simulated sensors' scan and detection are in neither."""
     clearance = np.asarray(trajectory["clearance"])
     safety = scenario.controller.translational.safety_distance
     jerk, angular = smoothness(trajectory)
     durations = np.asarray(step_durations, dtype=float) * 1e3
-    # A control step: the controller's update and, with guidance, the planner's
-    # at the same instant (both periodic at the control period, from t = 0).
+    # A control step: the controller's update and the rest of the robot's work
+    # at the same instant (all periodic at the control period, from t = 0).
     control = durations.copy()
     if guidance_durations is not None:
         common = min(len(control), len(guidance_durations))
@@ -106,7 +107,8 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
         "mean_abs_angular_acceleration": angular,
         "controller_step_ms_median": float(np.median(durations)) if len(durations) else None,
         "controller_step_ms_max": float(np.max(durations)) if len(durations) else None,
-        # [ms] the controller and the path guidance (planner and map) per control step.
+        # [ms] the controller, the tracker and the path guidance (planner and map)
+        # per control step, not the simulated sensors.
         "control_step_ms_median": float(np.median(control)) if len(control) else None,
         "control_step_ms_max": float(np.max(control)) if len(control) else None,
         "shortest_path_m": shortest,

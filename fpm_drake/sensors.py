@@ -17,6 +17,7 @@ the shapes the inspector knows; anchored geometry is converted once.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -33,6 +34,7 @@ from fpm_drake.fpm.planar_scene import (
 )
 from fpm_drake.fpm.tracking import Tracks, detections_in_world, update_tracks
 from fpm_drake.fpm.validation import ParameterError, require_range
+from fpm_drake.timing import declare_step_timing
 
 UPRIGHT_TOLERANCE = 1e-6
 """|1 − z_G·z_W| below which a cylinder counts as upright (a circle in the plane)."""
@@ -419,15 +421,25 @@ class ObstacleTracker(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.tracks_output = self.DeclareStateOutputPort("tracks", self._tracks)
+        self._timing = declare_step_timing(self)
+
+    def step_timing(self, context):
+        """The :class:`fpm_drake.timing.StepTiming` of the updates made so far
+        in ``context`` (this system's context); the sensors' outputs it reads
+        are evaluated before each update's clock starts."""
+        return self._timing.Eval(context)
 
     def _update(self, context, state):
         scan = self.scan_input.Eval(context)
+        obstacles = self.obstacles_input.Eval(context)
+        start = time.perf_counter()
         tracks = context.get_abstract_state(self._tracks).get_value()
         if scan.stamp <= tracks.stamp or scan.valid_fraction < self._min_valid_fraction:
+            self._timing.Eval(context).record(context, start)
             return EventStatus.DidNothing()  # no new frame (frozen), or blind
         centres, radii, agent = detections_in_world(
-            self.obstacles_input.Eval(context), scan, self._directions, self._max_range,
-            self._params)
+            obstacles, scan, self._directions, self._max_range, self._params)
         state.get_mutable_abstract_state(self._tracks).set_value(
             update_tracks(tracks, centres, radii, scan.stamp, self._params, agent))
+        self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()

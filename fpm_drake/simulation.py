@@ -80,6 +80,8 @@ class ClosedLoop:
         visualizer: the MeshcatVisualizer, if built with a Meshcat.
         mapper: the guidance's :class:`fpm_drake.guidance.OccupancyMapper`
             (None without guidance).
+        tracker: the main robot's :class:`fpm_drake.sensors.ObstacleTracker`
+            (None without tracking).
     """
 
     diagram: object
@@ -91,6 +93,7 @@ class ClosedLoop:
     params: object
     visualizer: object = None
     mapper: object = None
+    tracker: object = None
 
 
 LOG_CHANNELS = {
@@ -210,7 +213,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
-                      params, visualizer, robot.mapper)
+                      params, visualizer, robot.mapper, robot.tracker)
 
 
 def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario, params,
@@ -672,6 +675,34 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
     return RunResult(summary, trajectory, pmfs, scenario, text)
 
 
+def updates_at_control_steps(controller, others, period: float):
+    """Per update of the controller (a :class:`fpm_drake.timing.StepTiming`),
+    the summed durations [s] of the ``others``' updates (StepTimings, None for
+    a system not there) made at the same control step: the rest of the
+    robot's work then (the tracker's, the planner's, the map's every
+    map_period). Matched by time, and at one time in order: the
+    initialization updates at t = 0 go with each other, the first periodic
+    ones with each other. None if there are no others."""
+
+    def steps(times):
+        count = {}
+        for t in times:
+            k = int(round(t / period))
+            count[k] = count.get(k, -1) + 1
+            yield k, count[k]
+
+    index = {step: i for i, step in enumerate(steps(controller.times))}
+    rest = None
+    for recorded in others:
+        if recorded is None:
+            continue
+        rest = [0.0] * len(controller.durations) if rest is None else rest
+        for step, duration in zip(steps(recorded.times), recorded.durations):
+            if step in index:
+                rest[index[step]] += duration
+    return rest
+
+
 def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) -> dict:
     from fpm_drake.metrics import run_metrics
     from fpm_drake.robot_model import body_half_depth
@@ -679,19 +710,14 @@ def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) ->
     def timing(system):
         return system.step_timing(system.GetMyContextFromRoot(root_context))
 
-    per_step = timing(loop.controller).durations
-    guidance = None
-    if loop.guidance is not None:
-        # The planner's update and the mapper's at the same control step.
-        guidance = list(timing(loop.guidance).durations)
-        mapper = timing(loop.mapper) if loop.mapper is not None else None
-        period = loop.scenario.controller.control_period
-        for t, duration in (zip(mapper.times, mapper.durations) if mapper else ()):
-            k = int(round(t / period))
-            if 0 <= k < len(guidance):
-                guidance[k] += duration
+    controller = timing(loop.controller)
+    others = updates_at_control_steps(
+        controller, [None if system is None else timing(system)
+                     for system in (loop.tracker, loop.guidance, loop.mapper)],
+        loop.scenario.controller.control_period)
     half_depth = body_half_depth(loop.scenario.robot.arm)
-    return run_metrics(summary, trajectory, loop.scenario, per_step, half_depth, guidance)
+    return run_metrics(summary, trajectory, loop.scenario, controller.durations, half_depth,
+                       others)
 
 
 def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None = None,

@@ -117,3 +117,27 @@ def test_pmfs_are_logged_for_every_control_step(method_two):
     for name in ("translational_mu_mix", "rotational_mu_mix", "rotational_h"):
         assert pmfs[name].shape == (steps, 360)
         assert np.all((pmfs[name][:, :] >= 0) | (name == "rotational_h"))
+
+
+
+def test_the_rest_of_a_control_step_is_matched_to_it_by_time():
+    """The tracker's, the planner's and the map's updates are added to the
+    controller's of the same instant: the initialization updates at t = 0
+    with each other, the map's every fourth step with the step it falls on."""
+    from fpm_drake.simulation import updates_at_control_steps
+    from fpm_drake.timing import StepTiming
+
+    def recorded(times, durations):
+        timing = StepTiming()
+        timing.times, timing.durations = list(times), list(durations)
+        return timing
+
+    period = 0.05
+    times = [0.0, 0.0] + [period * k for k in range(1, 9)]
+    controller = recorded(times, [1.0] * len(times))
+    tracker = recorded(times, [0.1 * (i + 1) for i in range(len(times))])
+    mapper = recorded([0.0, 0.0, 0.2, 0.4], [5.0, 6.0, 7.0, 8.0])
+    rest = updates_at_control_steps(controller, [tracker, None, mapper], period)
+    assert rest == pytest.approx([0.1 + 5.0, 0.2 + 6.0, 0.3, 0.4, 0.5, 0.6 + 7.0, 0.7, 0.8,
+                                  0.9, 1.0 + 8.0])
+    assert updates_at_control_steps(controller, [None, None], period) is None
