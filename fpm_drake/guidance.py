@@ -489,6 +489,23 @@ class PathGuidance(LeafSystem):
         return bool((clearance[rows, columns] < self._cost_model.min_clearance).any())
 
 
+KNOWN_EXTENT_PAD = 1.0
+"""[m] a known map covers the static obstacles with this much room round them."""
+
+
+def known_grid(grid: GridSpec, scene, params) -> GridSpec:
+    """``grid`` (start, goal and waypoints with the margin) grown by whole cells
+    to cover the static obstacles of ``scene`` too, with KNOWN_EXTENT_PAD round
+    them, where that keeps at most ``params.max_cells`` cells (a larger world
+    keeps ``grid``, at the resolution asked for)."""
+    extent = scene.extent()
+    if not len(extent):
+        return grid
+    grown = grid_covering(grid, extent[0] - KNOWN_EXTENT_PAD, extent[1] + KNOWN_EXTENT_PAD,
+                          params.max_cells)
+    return grid if grown is None else grown[0]
+
+
 def known_map(scene, grid: GridSpec) -> np.ndarray:
     """The occupied cells of a scene's static obstacles (``guidance.mode: known``)."""
     return rasterize(scene, grid)

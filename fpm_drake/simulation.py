@@ -329,16 +329,22 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
     if guidance_params.mode == "none":
         return None, None, goal_output
     from fpm_drake.fpm.planner import cost_model_for
-    from fpm_drake.guidance import OccupancyMapper, PathGuidance, guidance_grid, known_map
+    from fpm_drake.guidance import (
+        OccupancyMapper,
+        PathGuidance,
+        guidance_grid,
+        known_grid,
+        known_map,
+    )
 
     waypoints = [robot.setup.start[:2], goal_spec.as_array()[:2]] + [w[:2] for w in patrol]
     known = guidance_params.mode == "known"
+    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
     static = scenario.world.planar_scene(0.0, moving=False) if known else None
     if known:
         # A known map covers the static obstacles too (a sensed map grows as the
         # robot sees them): the way may leave the start and goal's surroundings.
-        waypoints += list(static.extent())
-    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
+        grid = known_grid(grid, static, guidance_params)
     prior = known_map(static, grid) if known else None
     translational = params.translational
     mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(

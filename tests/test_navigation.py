@@ -347,6 +347,23 @@ def test_a_grid_grown_to_cover_a_box_keeps_its_cells_where_they_were():
     assert grid_covering(grid, (-2.0, 1.5), (2.0, 6.0), grid.size) is None  # too many cells
 
 
+def test_a_known_map_covers_the_static_obstacles_where_the_cells_allow():
+    from fpm_drake.fpm.parameters import GuidanceParams
+    from fpm_drake.guidance import KNOWN_EXTENT_PAD, known_grid
+
+    grid = GridSpec((-6.0, -6.0), 0.1, (121, 121))
+    wall_far_east = PlanarScene(boxes=[[15.0, 0.0, 0.0, 0.05, 3.0]])
+    grown = known_grid(grid, wall_far_east, GuidanceParams(max_cells=10**6))
+    xs, ys = grown.centres()
+    assert grown.resolution == 0.1 and xs[0] == pytest.approx(-6.0)
+    assert xs[-1] >= 15.05 + KNOWN_EXTENT_PAD and ys[0] == pytest.approx(-6.0)
+    # Inside the grid already, empty, or too large for max_cells: as it was.
+    inside = PlanarScene(circles=[[1.0, 1.0, 0.5]])
+    assert known_grid(grid, inside, GuidanceParams()) == grid
+    assert known_grid(grid, PlanarScene(), GuidanceParams()) == grid
+    assert known_grid(grid, wall_far_east, GuidanceParams(max_cells=grid.size)) == grid
+
+
 def test_the_sensed_map_grows_as_the_robot_sees_past_its_edge():
     """A map that covers only where the robot started grows, by whole cells
     and keeping what it holds, once a beam ends near its edge; not while the
