@@ -261,9 +261,10 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
              for method in suite.methods}
     steps = {method: ms for method, ms in steps.items() if ms is not None}
     if steps:
-        text += ("\nMedian control step (the FPM controller and the path guidance — planner "
-                 "and map updates — per 20 Hz step; median over the runs of each run's "
-                 "median): " + ", ".join(f"{method} {ms:.2f} ms" for method, ms in steps.items())
+        text += ("\nMedian control step (the robot's work per 20 Hz step: the FPM "
+                 "controller, the tracker and the path guidance — planner and map updates — "
+                 "not the simulated sensors; median over the runs of each run's median): "
+                 + ", ".join(f"{method} {ms:.2f} ms" for method, ms in steps.items())
                  + " (issue 12 target ≤ 1 ms).\n")
     sweep = gap_sweep(result.rows)
     if sweep and name == "gap_sweep":

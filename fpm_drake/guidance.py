@@ -54,6 +54,14 @@ PENALTY_RADIUS = 0.6
 PENALTY_COST = 8.0
 """A penalised cell costs this much more per metre (finite: if there is no
 other way, the same path is taken again)."""
+AGENT_PENALTY_FACTOR = 3.0
+"""A robot held with another robot (an agent track) within AGENT_REACH of it
+penalises the place this many times as much: that way is held by something
+that may stay, and waiting for it costs both."""
+AGENT_REACH = 2.5
+"""[m] see AGENT_PENALTY_FACTOR. Such a penalty is dropped once its place,
+within the sensing range, has no other robot within this of it: the robot
+that gave way comes back once the other has gone."""
 MOVER_MARGIN = 0.3
 """[m] scan hits within a moving track's radius plus this are the mover's."""
 BLOCKED_CHECK_DISTANCE = 3.0
@@ -140,12 +148,12 @@ class OccupancyMapper(LeafSystem):
         self._tracking = tracking
         self._growth = guidance if sensed else None
         self._grid = grid
-        self._prior = np.zeros(grid.shape, dtype=bool) if prior is None else prior
+        occupied = np.zeros(grid.shape, dtype=bool) if prior is None else prior
         self._directions = direction_grid(num_beams)
         self._max_range = max_range
         self.scan_input = declare_scan_input(self, num_beams)
-        initial = MapMemory(np.zeros(grid.shape, dtype=np.int16), self._prior,
-                            clearance_map(self._prior, grid.resolution), grid=grid,
+        initial = MapMemory(np.zeros(grid.shape, dtype=np.int16), occupied,
+                            clearance_map(occupied, grid.resolution), grid=grid,
                             prior=prior)
         self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.tracks_input = None
@@ -256,7 +264,8 @@ class GuidanceMemory(SharedArrays):
             blocked check).
         best_remaining: [m] the least remaining path length seen since the
             last progress; its time ``best_time``.
-        penalties: (x, y) of the places where the robot was held.
+        penalties: (x, y, cost per metre, another robot was near) of the
+            places where the robot was held.
         news: [m] how much replans have added to the remaining path where
             the robot stood (what the map showed since; negative for shorter
             ways), beyond ±stuck_progress each; the progress reference moves
@@ -285,6 +294,7 @@ class PathGuidance(LeafSystem):
         - occupancy
         - robot_state
         - goal
+        - tracks
         output_ports:
         - carrot
         - status
@@ -295,7 +305,10 @@ class PathGuidance(LeafSystem):
     after a map update, a cell of the next BLOCKED_CHECK_DISTANCE of the path
     has lost its clearance; and when the robot has not shortened its remaining
     path by ``stuck_progress`` within ``stuck_time``, after penalising the
-    place where it is held) and moves the carrot: the point ``lookahead``
+    place where it is held — AGENT_PENALTY_FACTOR times as much with another
+    robot near, when ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`)
+    is given, and dropped again once that place, within ``sensing_range``, is
+    seen without it) and moves the carrot: the point ``lookahead``
     along the path ahead of the robot, or the farthest point before it that
     the robot sees in a straight line with the passable clearance (the carrot
     does not cut a corner into a wall) — put at least the lookahead away
@@ -321,8 +334,10 @@ class PathGuidance(LeafSystem):
     """
 
     def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W,
-                 capsule=None, safety_distance: float = 0.0):
+                 capsule=None, safety_distance: float = 0.0, tracks: bool = False,
+                 sensing_range: float = math.inf):
         super().__init__()
+        self._sensing_range = sensing_range
         self._params = guidance
         self._cost_model = cost_model
         self._capsule = capsule
@@ -333,6 +348,10 @@ class PathGuidance(LeafSystem):
                                                           np.full((1, 1), np.inf))))
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
+        self.tracks_input = None
+        if tracks:
+            self.tracks_input = self.DeclareAbstractInputPort("tracks",
+                                                              AbstractValue.Make(Tracks()))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
         self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
         self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
@@ -361,14 +380,14 @@ class PathGuidance(LeafSystem):
     def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
         cost = traversal_cost(clearance, self._cost_model)
         xs, ys = occupancy.grid.centres()
-        for x, y in penalties:
+        for x, y, penalty, _ in penalties:
             # Only the cells of the penalty's bounding box (and a cell more, for
             # rounding at its edge) are visited.
             reach = PENALTY_RADIUS + occupancy.grid.resolution
             j0, j1 = np.searchsorted(xs, [x - reach, x + reach])
             i0, i1 = np.searchsorted(ys, [y - reach, y + reach])
             near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < PENALTY_RADIUS
-            cost[i0:i1, j0:j1] += np.where(near, PENALTY_COST, 0.0)  # +inf stays +inf
+            cost[i0:i1, j0:j1] += np.where(near, penalty, 0.0)  # +inf stays +inf
         return cost
 
     def _update(self, context, state):
@@ -398,9 +417,18 @@ class PathGuidance(LeafSystem):
             elif t - memory.best_time > p.stuck_time:
                 # Held in place: penalise the narrowest place the path leads
                 # through next (what the FPM would not take) and replan.
-                memory.penalties.append(self._narrowest_ahead(memory.path, clearance,
-                                                              occupancy.grid, position))
+                agent = self._agents_within(context, position)
+                memory.penalties.append((*self._narrowest_ahead(memory.path, clearance,
+                                                                occupancy.grid, position),
+                                         PENALTY_COST * (AGENT_PENALTY_FACTOR if agent else 1.0),
+                                         agent))
                 replan = penalised = True
+        if any(agent for *_, agent in memory.penalties):
+            # Places another robot held that the robot now sees free of it.
+            kept = [penalty for penalty in memory.penalties
+                    if not (penalty[3] and self._seen_free(context, position, penalty[:2]))]
+            if len(kept) < len(memory.penalties):
+                memory.penalties, replan = kept, True
         if replan:
             cost = self._cost(occupancy, clearance, memory.penalties)
             # How much of the old route was left from here.
@@ -456,6 +484,21 @@ class PathGuidance(LeafSystem):
             news=memory.news)[:])
         self._timing.Eval(context).record(context, start)
         return EventStatus.Succeeded()
+
+    def _agents_within(self, context, place) -> bool:
+        """Another robot (an agent track) is within AGENT_REACH of ``place``."""
+        if self.tracks_input is None:
+            return False
+        tracks = self.tracks_input.Eval(context)
+        if not len(tracks):
+            return False
+        offset = tracks.position[tracks.agent] - np.asarray(place, dtype=float)
+        return bool((np.hypot(offset[:, 0], offset[:, 1]) < AGENT_REACH).any())
+
+    def _seen_free(self, context, position, place) -> bool:
+        """``place`` lies within the sensing range and no other robot is near it."""
+        return (math.dist(position, place) < self._sensing_range
+                and not self._agents_within(context, place))
 
     def _carrot_on(self, path, clearance, grid: GridSpec, position):
         return carrot(path, position, self._params.lookahead, clearance, grid,

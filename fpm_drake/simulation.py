@@ -316,6 +316,8 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
         builder.Connect(tracker.tracks_output, controller.tracks_input)
         if mapper is not None and mapper.tracks_input is not None:
             builder.Connect(tracker.tracks_output, mapper.tracks_input)
+        if guidance is not None and guidance.tracks_input is not None:
+            builder.Connect(tracker.tracks_output, guidance.tracks_input)
     return RobotControllers(goal, goal_output, controller, mapper, guidance, tracker)
 
 
@@ -357,7 +359,8 @@ def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patr
         guidance_params, cost_model_for(params.capsule, translational.safety_distance,
                                         guidance_params),
         params.control_period, goal_spec.as_array(), heading_capsule,
-        translational.safety_distance))
+        translational.safety_distance, tracks=params.tracking.enabled,
+        sensing_range=translational.sensing_range))
     builder.Connect(scan, mapper.scan_input)
     builder.Connect(mapper.occupancy_output, planner.occupancy_input)
     builder.Connect(state, planner.robot_state_input)

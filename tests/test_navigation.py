@@ -426,7 +426,7 @@ def test_a_goal_whose_way_leaves_the_starting_map_is_reached(mode):
     assert np.max(result.trajectory["x"]) > 9.0  # through the door at x 9.1-10.6 m
 
 
-def guidance_on(grid, goal):
+def guidance_on(grid, goal, tracks=False):
     """A PathGuidance alone in a Simulator, its inputs fixed by hand: (system,
     simulator, context, show(occupied), status())."""
     from pydrake.systems.analysis import Simulator
@@ -437,7 +437,8 @@ def guidance_on(grid, goal):
     from fpm_drake.signals import GuidanceStatus
 
     params = GuidanceParams(resolution=grid.resolution)
-    guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, goal)
+    guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, goal,
+                            tracks=tracks)
     simulator = Simulator(guidance)
     context = simulator.get_mutable_context()
     guidance.goal_input.FixValue(context, goal)
@@ -487,6 +488,44 @@ def test_what_the_map_shows_is_neither_progress_nor_a_lack_of_it():
         show(walled if k % 2 else empty)
         simulator.AdvanceTo(float(k))
         assert status().penalties == (1 if k >= 7 else 0)
+
+
+def test_a_place_held_by_another_robot_is_penalised_more():
+    """Held in place for stuck_time, the guidance penalises the place ahead;
+    AGENT_PENALTY_FACTOR times as much when another robot (an agent track) is
+    within AGENT_REACH, so that it gives way sooner, and such a penalty goes
+    once the place is seen without the other robot."""
+    from fpm_drake.fpm.tracking import Tracks
+    from fpm_drake.guidance import AGENT_PENALTY_FACTOR, AGENT_REACH, PENALTY_COST
+
+    grid = GridSpec((0.0, 0.0), 0.1, (121, 201))
+    empty = np.zeros(grid.shape, dtype=bool)
+
+    def tracks_at(place, agent=True):
+        return Tracks(np.array([0]), np.array([place]), np.zeros((1, 2)), np.array([0.5]),
+                      np.array([0.0]), np.array([5]), 1, np.array([agent]), 0.0)
+
+    def held(other_at, agent=True):
+        guidance, simulator, context, show, status = guidance_on(grid, (19.0, 6.0, 0.0),
+                                                                 tracks=True)
+        guidance.robot_state_input.FixValue(context, [1.0, 6.0, 0.0, 0.0, 0.0, 0.0])
+        guidance.tracks_input.FixValue(context, tracks_at(other_at, agent))
+        show(empty)
+        simulator.Initialize()
+        simulator.AdvanceTo(7.0)
+        assert status().penalties == 1
+        memory = context.get_abstract_state(guidance._memory).get_value()
+        return memory.penalties[0][2], (guidance, simulator, context, status)
+
+    cost, (guidance, simulator, context, status) = held((2.5, 6.0))
+    assert cost == PENALTY_COST * AGENT_PENALTY_FACTOR
+    assert held((1.0 + AGENT_REACH + 0.5, 6.0))[0] == PENALTY_COST  # too far
+    assert held((2.5, 6.0), agent=False)[0] == PENALTY_COST  # a column, say
+    # The other robot goes: the place it held is seen free, and the penalty goes.
+    replans = status().replans
+    guidance.tracks_input.FixValue(context, tracks_at((12.0, 1.0)))
+    simulator.AdvanceTo(7.1)
+    assert status().penalties == 0 and status().replans == replans + 1
 
 
 # --- closed loop (kinematic) --------------------------------------------------
