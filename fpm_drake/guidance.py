@@ -265,7 +265,9 @@ class GuidanceMemory(SharedArrays):
         best_remaining: [m] the least remaining path length seen since the
             last progress; its time ``best_time``.
         penalties: (x, y, cost per metre, another robot was near) of the
-            places where the robot was held.
+            places where the robot was held, or that were found blocked twice.
+        blocked_spots: (x, y) of the places where the path ahead was found
+            blocked.
         news: [m] how much replans have added to the remaining path where
             the robot stood (what the map showed since; negative for shorter
             ways), beyond ±stuck_progress each; the progress reference moves
@@ -280,6 +282,7 @@ class GuidanceMemory(SharedArrays):
     best_remaining: float = math.inf
     best_time: float = 0.0
     penalties: list = field(default_factory=list)
+    blocked_spots: list = field(default_factory=list)
     replans: int = 0
     news: float = 0.0
 
@@ -408,7 +411,16 @@ class PathGuidance(LeafSystem):
         # retried then, not at every step), and at once when blocked.
         replan = memory.replans == 0 or t >= memory.next_plan
         if memory.path is not None and not replan and map_changed:
-            replan = self._blocked(memory.path, clearance, occupancy.grid, position)
+            blocked = self._blocked(memory.path, clearance, occupancy.grid, position)
+            if blocked is not None:
+                replan = True
+                # A place found blocked again (the map flickers at a passage
+                # on the limit of what the map lets through): penalised, so
+                # that the robot does not go back and forth between two ways.
+                if any(math.dist(blocked, spot) < PENALTY_RADIUS
+                       for spot in memory.blocked_spots):
+                    memory.penalties.append((*blocked, PENALTY_COST, False))
+                memory.blocked_spots = memory.blocked_spots + [blocked]
         point, penalised = None, False
         if memory.path is not None and not replan:
             point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
@@ -525,11 +537,14 @@ class PathGuidance(LeafSystem):
         k = int(np.argmin(clearance[rows, columns]))
         return float(points[k][0]), float(points[k][1])
 
-    def _blocked(self, path, clearance, grid: GridSpec, position) -> bool:
-        """A point of the next BLOCKED_CHECK_DISTANCE of the path lies where the
-        map's clearance is below the passable minimum."""
-        rows, columns, _ = self._ahead(path, grid, position)
-        return bool((clearance[rows, columns] < self._cost_model.min_clearance).any())
+    def _blocked(self, path, clearance, grid: GridSpec, position):
+        """The first point of the next BLOCKED_CHECK_DISTANCE of the path that
+        lies where the map's clearance is below the passable minimum, as (x,
+        y), or None."""
+        rows, columns, points = self._ahead(path, grid, position)
+        blocked = np.flatnonzero(clearance[rows, columns] < self._cost_model.min_clearance)
+        return None if len(blocked) == 0 else (float(points[blocked[0]][0]),
+                                               float(points[blocked[0]][1]))
 
 
 KNOWN_EXTENT_PAD = 1.0

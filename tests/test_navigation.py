@@ -490,6 +490,34 @@ def test_what_the_map_shows_is_neither_progress_nor_a_lack_of_it():
         assert status().penalties == (1 if k >= 7 else 0)
 
 
+def test_a_passage_the_map_shows_closed_twice_is_penalised():
+    """A map flickering at a passage on the limit of what it lets through
+    (open, closed, open, closed) would send the robot back and forth between
+    that way and the long one round; found blocked the second time, the place
+    is penalised."""
+    grid = GridSpec((0.0, 0.0), 0.1, (121, 201))
+    open_ = np.zeros(grid.shape, dtype=bool)
+    open_[10:111, 100] = True  # a wall at x = 10 m from y = 1 to 11 m
+    open_[55:66, 100] = False  # with a 1 m gap round y = 6 m
+    closed = open_.copy()
+    closed[55:66, 100] = True
+    guidance, simulator, context, show, status = guidance_on(grid, (15.0, 6.0, 0.0))
+    guidance.robot_state_input.FixValue(context, [8.0, 6.0, 0.0, 0.0, 0.0, 0.0])
+    show(open_)
+    simulator.Initialize()
+    through = status().remaining
+    # Closed: replanned at once round the wall's end. Open: back through the
+    # gap at the next periodic replan. Closed again: round, and penalised.
+    for t, gap_open, penalties in ((0.5, False, 0), (1.0, True, 0), (2.0, False, 1)):
+        show(open_ if gap_open else closed)
+        simulator.AdvanceTo(t + (0.7 if gap_open else 0.1))
+        if gap_open:
+            assert status().remaining == pytest.approx(through)
+        else:
+            assert status().remaining > through + 5.0
+        assert status().penalties == penalties
+
+
 def test_a_place_held_by_another_robot_is_penalised_more():
     """Held in place for stuck_time, the guidance penalises the place ahead;
     AGENT_PENALTY_FACTOR times as much when another robot (an agent track) is
