@@ -27,8 +27,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.directions import direction_grid, grid_unit_vectors
 from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
+from fpm_drake.fpm.planar_scene import robot_to_world, valid_beams
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
@@ -221,7 +222,7 @@ class OccupancyMapper(LeafSystem):
         map does not grow here (class docstring)."""
         if self._growth is None:
             return None
-        x, y, theta = (float(v) for v in scan.X_WR[:3])
+        x, y = float(scan.X_WR[0]), float(scan.X_WR[1])
         rows, columns = grid.shape
         low_x, low_y = grid.origin
         high_x = low_x + (columns - 1) * grid.resolution
@@ -231,15 +232,15 @@ class OccupancyMapper(LeafSystem):
                 and y + sight <= high_y:
             return None  # nothing it can see comes near the edge
         # Where the valid beams end (a hit, or free space as far as the range).
-        ranges = scan.ranges
-        valid = np.isfinite(ranges) & (ranges >= 0.0)
-        reach = np.minimum(ranges[valid], self._max_range)
-        angles = theta + self._directions[valid]
-        end_x, end_y = x + reach * np.cos(angles), y + reach * np.sin(angles)
+        valid = valid_beams(scan.ranges)
+        if not valid.any():
+            return None
+        reach = np.minimum(scan.ranges[valid], self._max_range)
+        ends = robot_to_world(reach[:, None] * grid_unit_vectors(len(valid))[valid], scan.X_WR)
+        (end_low_x, end_low_y), (end_high_x, end_high_y) = ends.min(axis=0), ends.max(axis=0)
         near = GROW_BEYOND_SIGHT
-        if not len(reach) or (end_x.min() >= low_x + near and end_x.max() <= high_x - near
-                              and end_y.min() >= low_y + near
-                              and end_y.max() <= high_y - near):
+        if (end_low_x >= low_x + near and end_high_x <= high_x - near
+                and end_low_y >= low_y + near and end_high_y <= high_y - near):
             return None
         grow = self._max_range + self._growth.map_margin
         return grid_covering(grid, (x - grow, y - grow), (x + grow, y + grow),

@@ -66,9 +66,9 @@ def fastest_mover_speed(scenario) -> float:
 
 
 def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_half_depth: float,
-                guidance_durations=None) -> dict:
+                other_durations=None) -> dict:
     """The metrics of one run (to merge into its summary). ``step_durations``
-    are the FPM controller's updates [s], ``guidance_durations`` the rest of
+    are the FPM controller's updates [s], ``other_durations`` the rest of
     the robot's work at the same step — the tracker's update, the planner's
     and the map's made then — (None without any), one per control step each;
     the simulated sensors' scan and detection are in neither."""
@@ -79,9 +79,9 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
     # A control step: the controller's update and the rest of the robot's work
     # at the same instant (all periodic at the control period, from t = 0).
     control = durations.copy()
-    if guidance_durations is not None:
-        common = min(len(control), len(guidance_durations))
-        control = control[:common] + np.asarray(guidance_durations[:common], dtype=float) * 1e3
+    if other_durations is not None:
+        common = min(len(control), len(other_durations))
+        control = control[:common] + np.asarray(other_durations[:common], dtype=float) * 1e3
     shortest, found = shortest_path_length(scenario.world.planar_scene(0.0),
                                            scenario.robot.start.as_array(),
                                            scenario.goal.as_array(), body_half_depth)
