@@ -19,20 +19,36 @@ import dataclasses
 import inspect
 import itertools
 import json
+import logging
 import math
 import multiprocessing
-import os
 import re
 import statistics
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
+from tqdm import tqdm
 
+from fpm_drake.export import load_run, read_summary, scenario_hash, write_run
 from fpm_drake.fpm.parameters import METHODS
 from fpm_drake.fpm.validation import ParameterError, require_choice
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
+from fpm_drake.interrupt import children_ignore_interrupt
 from fpm_drake.metrics import wilson_interval
+from fpm_drake.output import atomic
+from fpm_drake.output.atomic import save_figure
+from fpm_drake.output.run_folder import (
+    RUN,
+    SUITE,
+    OwnedFolder,
+    RunFolderError,
+    check_target,
+    is_complete_run,
+)
+from fpm_drake.plotting import gap_sweep_figure, pyplot
+from fpm_drake.robot_model import body_half_depth
 from fpm_drake.scenario import (
     SIMULATION_MODES,
     ScenarioError,
@@ -42,6 +58,7 @@ from fpm_drake.scenario import (
     require_safe_name,
     resolve_builtin,
 )
+from fpm_drake.simulation import simulate
 
 RESERVED_PARAMETERS = {"seed", "method", "mode"}
 """Generator arguments a suite sets itself (seeds, methods, mode)."""
@@ -111,9 +128,14 @@ class RunTask:
         return load_scenario(data=self.scenario_yaml)
 
 
+def suite_path(name_or_path: str) -> Path:
+    """A suite file: an existing path, or a built-in suite's name."""
+    return resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
+
+
 def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
-    path = resolve_builtin(str(name_or_path), "fpm_drake.suites", "suite")
+    path = suite_path(name_or_path)
     suite = load_typed(Suite, path, kind="suite")
     try:
         check_suite(suite)
@@ -122,10 +144,15 @@ def load_suite(name_or_path: str) -> Suite:
     return suite
 
 
+MAX_RUNS = 10_000
+"""The most runs a suite may expand to (about a day on a 2-core machine)."""
+
+
 def check_suite(suite: Suite) -> None:
     """Raises ScenarioError unless the suite can be expanded: a safe name, a
     mode, methods, entries of known families with seeds, no reserved
-    parameter, every required generator parameter given."""
+    parameter, every required generator parameter given, at most MAX_RUNS
+    runs."""
     require_safe_name("name", suite.name)
     require_choice("mode", suite.mode, SIMULATION_MODES)
     if not suite.methods:
@@ -154,10 +181,27 @@ def check_suite(suite: Suite) -> None:
         for key, values in entry.grid.items():
             if not values:
                 raise ScenarioError(f"entries[{i}].grid.{key} is empty")
+        for key, value in list(entry.params.items()) + [(k, v) for k, values in
+                                                        entry.grid.items() for v in values]:
+            if not math.isfinite(value):
+                raise ScenarioError(f"entries[{i}] ({entry.family}).{key} must be a finite "
+                                    f"number (got {value!r})")
         for group in ("params", "grid", "options"):
             for key in sorted(RESERVED_PARAMETERS & set(getattr(entry, group))):
                 raise ScenarioError(f"entries[{i}].{group}.{key}: the suite sets this "
                                     f"(use the entry's seeds, the suite's methods or mode)")
+    runs = suite_size(suite)
+    if runs > MAX_RUNS:
+        raise ScenarioError(f"the suite expands to {runs} runs (grids × seeds × methods); at "
+                            f"most {MAX_RUNS} are accepted: split it into smaller suites")
+
+
+def suite_size(suite: Suite) -> int:
+    """The number of runs of a suite: per entry, the grid's points × seeds,
+    times the methods."""
+    return len(suite.methods) * sum(
+        math.prod(len(values) for values in entry.grid.values()) * len(entry.seeds)
+        for entry in suite.entries)
 
 
 def _typed(family: str, parameters: dict) -> dict:
@@ -170,7 +214,9 @@ def _typed(family: str, parameters: dict) -> dict:
             if str(value).lower() not in ("true", "false"):
                 raise ScenarioError(f"{family}.{key} must be true or false (got {value!r})")
             typed[key] = str(value).lower() == "true"
-        elif isinstance(default, int) and float(value).is_integer():
+        elif isinstance(default, int):
+            if not float(value).is_integer():
+                raise ScenarioError(f"{family}.{key} must be an integer (got {value!r})")
             typed[key] = int(value)
         else:
             typed[key] = value
@@ -227,29 +273,25 @@ def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
 def run_task(task: RunTask) -> dict:
     """Runs one task (in whatever process) and writes its folder; returns its
     row. A run that raises becomes a row with outcome "error" and the message
-    (and no summary.json, so a rerun tries it again)."""
-    from fpm_drake.export import staged_folder, write_run
-    from fpm_drake.simulation import simulate
-
+    (and no complete run folder, so a rerun tries it again)."""
     try:
         result = simulate(task.scenario(), log_pmfs=False)
-        with staged_folder(task.run_dir) as staging:  # complete, or not there at all
+        with OwnedFolder(task.run_dir, RUN, protected=None, inside_others=True) as folder, \
+                folder.staged() as staging:  # complete, or the run before as it was
             write_run(result, staging)
     except Exception as error:  # noqa: BLE001 — one failed run must not lose the suite
         row = _row(task, {"outcome": "error"}, {"x": [], "y": []})
         row["error"] = f"{type(error).__name__}: {error}"
-        return row  # no summary.json: a rerun tries it again
+        return row
     return _row(task, result.summary, result.trajectory)
 
 
 def _finished_row(task: RunTask) -> dict | None:
-    """The row of a run already done: its folder holds a readable run of the
+    """The row of a run already done: its folder holds a complete run of the
     same scenario (hash of the scenario, method and mode included). Anything
-    else — no folder, a corrupt or truncated file, another scenario or mode —
-    is run again."""
-    from fpm_drake.export import RunFolderError, load_run, read_summary, scenario_hash
-
-    if not Path(task.run_dir).is_dir():
+    else — no folder, a run being written, a corrupt or truncated file,
+    another scenario or mode — is run again."""
+    if not is_complete_run(task.run_dir):
         return None
     try:
         if read_summary(task.run_dir).get("scenario_sha256") != scenario_hash(task.scenario()):
@@ -261,8 +303,6 @@ def _finished_row(task: RunTask) -> dict | None:
 
 
 def _execute_pool(tasks, workers: int, on_done):
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     try:
@@ -271,7 +311,8 @@ def _execute_pool(tasks, workers: int, on_done):
             on_done(future.result())
     except BaseException:
         # Ctrl-C (or any error): drop what has not started; the workers'
-        # half-done runs clean up their staged folders.
+        # half-done runs leave their folders as they were (a run is moved in
+        # from its staging folder only when complete).
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
@@ -303,20 +344,42 @@ def _connect(scheduler: str):
                             f"within {SCHEDULER_TIMEOUT:g} s ({error})") from None
 
 
+def require_dask() -> None:
+    """Raises ScenarioError (one line) unless Dask's distributed scheduler is
+    installed."""
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        raise ScenarioError("--scheduler needs Dask's distributed scheduler, which is not "
+                            "installed: pip install 'fpm_drake[cluster]' (or leave "
+                            "--scheduler out for a local process pool)") from None
+
+
 def _execute_dask(tasks, workers: int, scheduler: str, on_done):
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = _connect(scheduler)
+    # The workers start with Ctrl-C ignored: the whole process group gets it,
+    # and this process, not each worker, stops the run (no worker tracebacks).
+    with children_ignore_interrupt():
+        if scheduler == "local":
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None,
+                                   silence_logs=logging.CRITICAL)
+            client = Client(cluster)
+        else:
+            client = _connect(scheduler)
     try:
         futures = client.map(run_task, tasks, pure=False)
         for future in as_completed(futures):
             on_done(future.result())
+    except BaseException:
+        # Stopping mid-run: what Dask logs while its workers are closed under
+        # them is noise to the user (the runs left are simply not done).
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        client.cancel(futures)
+        raise
     finally:
         client.close()
         if cluster is not None:
@@ -332,37 +395,47 @@ class BatchResult:
     out_dir: Path
     skipped: int = 0
     executed: int = 0
+    sweep: list = field(default_factory=list)
 
 
 def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str | None = None,
-              progress: bool = True, serial: bool = False) -> BatchResult:
-    """Runs (or resumes) a suite and writes results.csv and aggregates.csv.
+              progress: bool = True, serial: bool = False, protected=()) -> BatchResult:
+    """Runs (or resumes) a suite and writes results.csv, aggregates.csv and,
+    for gap families, gap_sweep.md and gap_sweep.png.
 
     Args:
         suite: the suite.
-        out_dir: its output folder.
+        out_dir: its output folder: new, empty, or a suite folder the tool
+            wrote (:func:`fpm_drake.output.run_folder.check_target`).
         workers: processes (default: one per core).
         scheduler: None for a local process pool; "local" for a Dask
             LocalCluster on loopback; or the address of a Dask scheduler.
         progress: show a progress bar.
         serial: run in this process, one after the other (for comparisons).
+        protected: folders the output may neither be nor contain (the suite
+            file's folder).
     """
-    from fpm_drake.export import check_writable, folder_lock
-
     if workers is None:
         workers = multiprocessing.cpu_count()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ScenarioError(f"workers must be an integer >= 1 (got {workers!r})")
-    if scheduler is not None and scheduler != "local":
-        _connect(scheduler).close()  # fails early, before any run or progress bar
-    out = check_writable(out_dir)
-    with folder_lock(out):
-        return _run_suite(suite, out, workers, scheduler, progress, serial)
+    if scheduler is not None:
+        require_dask()
+        if scheduler != "local":
+            _connect(scheduler).close()  # fails early, before any run or progress bar
+    check_target(out_dir, SUITE, protected=protected)
+    with OwnedFolder(out_dir, SUITE, protected=protected) as folder:
+        return _run_suite(suite, folder, workers, scheduler, progress, serial)
 
 
-def _run_suite(suite: Suite, out: Path, workers: int, scheduler, progress: bool,
+def _run_suite(suite: Suite, folder: OwnedFolder, workers: int, scheduler, progress: bool,
                serial: bool) -> BatchResult:
+    out = folder.folder
     tasks = expand_suite(suite, out)
+    runs = out / "runs"
+    folder.may_write("runs")
+    runs.mkdir(exist_ok=True)
+    folder.add("runs")
     rows = {}
     for task in tasks:
         finished = _finished_row(task)
@@ -371,8 +444,6 @@ def _run_suite(suite: Suite, out: Path, workers: int, scheduler, progress: bool,
     todo = [t for t in tasks if t.run_id not in rows]
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), unit="run",
                    desc=f"suite {suite.name}")
 
@@ -394,21 +465,29 @@ def _run_suite(suite: Suite, out: Path, workers: int, scheduler, progress: bool,
         if bar is not None:
             bar.close()
     ordered = [rows[t.run_id] for t in tasks]
-    write_rows(out / "results.csv", ordered, RESULT_COLUMNS)
     aggregates = aggregate(ordered)
-    write_rows(out / "aggregates.csv", aggregates, list(aggregates[0]) if aggregates else [])
+    tables = [("results.csv", ordered, RESULT_COLUMNS),
+              ("aggregates.csv", aggregates, list(aggregates[0]) if aggregates else [])]
+    for name, table, columns in tables:
+        write_rows(folder.may_write(name), table, columns)
+        folder.add(name)
+    sweep = gap_sweep(ordered)
+    if sweep:
+        atomic.write_text(folder.may_write("gap_sweep.md"), gap_sweep_markdown(sweep) + "\n")
+        figure = gap_sweep_figure(sweep)
+        save_figure(figure, folder.may_write("gap_sweep.png"), dpi=110)
+        pyplot().close(figure)
+        folder.add("gap_sweep.md", "gap_sweep.png")
     return BatchResult(ordered, aggregates, out, skipped=len(tasks) - len(todo),
-                       executed=len(todo))
+                       executed=len(todo), sweep=sweep)
 
 
 def write_rows(path: Path, rows, columns) -> None:
     """A CSV table, written atomically (a temporary file renamed into place)."""
-    partial = path.with_name(path.name + ".partial")
-    with open(partial, "w", newline="") as handle:
+    with atomic.atomic_file(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
-    os.replace(partial, path)
 
 
 def read_rows(path) -> list[dict]:
@@ -482,14 +561,6 @@ def aggregates_markdown(aggregates) -> str:
 
 
 SWEEP_PARAMETER = {"gap": "width", "doorway": "width", "four_column_gap": "spacing"}
-def body_depth() -> float:
-    """[m] the robot's narrowest dimension (the shipped model, no arm): no gap
-    narrower than this can be passed."""
-    from fpm_drake.robot_model import body_half_depth
-
-    return 2.0 * body_half_depth("none")
-
-
 def gap_sweep(rows) -> list[dict]:
     """The narrowest gap each method passes through, per gap family (and kind).
 
@@ -527,7 +598,8 @@ def gap_sweep(rows) -> list[dict]:
             from_all = w
         results.append({"family": family, "kind": kind, "method": method,
                         "widths_tried": len(widths), "narrowest_passed_m": narrowest,
-                        "passes_all_from_m": from_all, "body_limit_m": body_depth(),
+                        "passes_all_from_m": from_all,
+                        "body_limit_m": 2.0 * body_half_depth("none"),
                         "points": [(w, passed[w]) for w in widths]})
     return results
 

@@ -7,14 +7,45 @@ one line ``fpm-drake: error: …`` and exit with status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
-import signal
 import sys
-import threading
+from pathlib import Path
 
+from fpm_drake.batch import (
+    aggregates_markdown,
+    gap_sweep_markdown,
+    load_suite,
+    run_suite,
+    suite_path,
+    suite_with,
+)
+from fpm_drake.diagram_picture import write_diagram_picture
+from fpm_drake.export import load_run, write_run
+from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.validation import ParameterError, require_range
+from fpm_drake.interrupt import Interrupted, deferred_interrupt
+from fpm_drake.output.atomic import save_figure
+from fpm_drake.output.run_folder import (
+    RUN,
+    OwnedFolder,
+    RunFolderError,
+    check_file_target,
+    check_target,
+    is_own_replay,
+)
+from fpm_drake.plotting import (
+    COMPARISON_PNG,
+    comparison_figure,
+    figure_names,
+    pyplot,
+    write_figures,
+)
+from fpm_drake.robot_model import robot_capsule
+from fpm_drake.scenario import folder_inside, load_named_scenario, load_scenario, scenario_path
+from fpm_drake.simulation import scenario_for, simulate
+from fpm_drake.visualization import write_replay
+from fpm_drake.world import check_free_space
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
 DEFAULT_SIMULATE_SCENARIO = "paper_gap_method_2"
@@ -31,11 +62,8 @@ def _print_decision(scenario, summary: dict) -> None:
 
 
 def cmd_decide(args) -> int:
-    from fpm_drake.fpm.decision import decide_in_scene
-    from fpm_drake.robot_model import robot_capsule
-    from fpm_drake.scenario import load_named_scenario
-
     scenario = load_named_scenario(args.scenario)
+    check_free_space(scenario)
     params = scenario.fpm_params(robot_capsule(scenario.robot))
     decision = decide_in_scene(params, scenario.world.planar_scene(0.0),
                                scenario.robot.start.as_array(), scenario.goal.as_array())
@@ -83,103 +111,69 @@ def _progress_bar(duration: float):
     return bar, update
 
 
-@contextlib.contextmanager
-def _interrupt_between_steps():
-    """Ctrl-C while simulating is taken in Python between two ``AdvanceTo``
-    calls (the caller raises it by calling the yielded check, e.g. from the
-    progress callback, every simulated second): a KeyboardInterrupt raised
-    inside Drake's bindings while they converted an argument surfaced as a
-    TypeError and a traceback. Outside the main thread, or where Ctrl-C is
-    ignored (a job started with nohup), nothing changes."""
-    pending = []
-
-    def check():
-        if pending:
-            raise KeyboardInterrupt
-
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN):
-        yield check
-        return
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
-    try:
-        yield check
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    check()
-
-
 def _finite(name: str, value, low: float = 0.0) -> None:
     if value is not None and not (math.isfinite(value) and value > low):
         raise ParameterError(f"{name} must be a finite number > {low:g} (got {value})")
 
 
+def _replay_target(args, out_dir: Path, scenario_file: Path | None) -> Path | None:
+    """The ``--html`` file, checked before the run (None: the replay goes into
+    the run folder, or there is none)."""
+    if args.no_html or not args.html:
+        return None
+    html_path = Path(args.html)
+    if html_path.resolve() == out_dir.resolve() or \
+            out_dir.resolve() in html_path.resolve().parents:
+        raise ParameterError(f"--html {html_path} lies in the run folder {out_dir}, whose "
+                             f"files the run replaces; leave --html out (the replay goes "
+                             f"to {out_dir / 'replay.html'}) or choose another folder")
+    return check_file_target(html_path, "--html", is_own_replay,
+                             protected=[scenario_file] if scenario_file else [])
+
+
 def cmd_simulate(args) -> int:
-    from pathlib import Path
-
-    from fpm_drake.export import (
-        check_run_folder,
-        check_writable,
-        folder_lock,
-        staged_folder,
-        write_run,
-    )
-    from fpm_drake.scenario import folder_inside, load_named_scenario
-    from fpm_drake.simulation import scenario_for, simulate
-    from fpm_drake.world import check_free_space
-
     # Everything that can be checked is checked before simulating.
-    scenario = load_named_scenario(args.scenario)
+    scenario_file = scenario_path(args.scenario)
+    scenario = load_scenario(scenario_file)
     _finite("--duration", args.duration)
     scenario = scenario_for(scenario, method=args.method, mode=args.mode,
                             duration=args.duration)
     check_free_space(scenario)
-    out_dir = check_run_folder(Path(args.out) if args.out else
-                               folder_inside("out", scenario.name))
-    html_path = None
-    if args.html and not args.no_html:
-        html_path = Path(args.html)
-        if html_path.resolve() == out_dir.resolve() or \
-                out_dir.resolve() in html_path.resolve().parents:
-            raise ParameterError(f"--html {html_path} lies in the run folder {out_dir}, whose "
-                                 f"files the run replaces; leave --html out (the replay goes "
-                                 f"to {out_dir / 'replay.html'}) or choose another folder")
-        if html_path.is_dir():
-            raise ParameterError(f"--html {html_path} is a folder; give a file name")
-        check_writable(html_path.parent)
+    out_dir = Path(args.out) if args.out is not None else folder_inside("out", scenario.name)
+    protected = [scenario_file.resolve().parent]
+    check_target(out_dir, RUN, protected=protected)
+    html_path = _replay_target(args, out_dir, scenario_file)
     meshcat = None
     if args.meshcat:
         from fpm_drake.visualization import make_meshcat
 
         meshcat = make_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
-    with folder_lock(out_dir):
+    with deferred_interrupt() as interrupt, \
+            OwnedFolder(out_dir, RUN, protected=protected) as folder:
         bar, update = _progress_bar(scenario.simulation.duration)
         try:
-            with _interrupt_between_steps() as check_interrupt:
-                def progress(t, duration):
-                    update(t, duration)
-                    check_interrupt()
+            def progress(t, duration):
+                update(t, duration)
+                interrupt.check()
 
-                result = simulate(scenario, progress_callback=progress, meshcat=meshcat)
+            result = simulate(scenario, progress_callback=progress, meshcat=meshcat)
         finally:
             bar.close()
-        with staged_folder(out_dir) as staging:
+        interrupt.check()
+        with folder.staged() as staging:
             write_run(result, staging)
             if not args.no_html and html_path is None:
-                from fpm_drake.visualization import write_replay
-
-                write_replay(result, staging / "replay.html")
+                write_replay(result, staging / "replay.html", interrupt.check)
             if args.plot:
-                from fpm_drake.plotting import write_figures
-
                 write_figures(result, staging)
             names = sorted(p.name for p in staging.iterdir())
-    written = [out_dir / name for name in names]
-    if html_path is not None:
-        from fpm_drake.visualization import write_replay
-
-        written.append(write_replay(result, html_path))
+        written = [out_dir / name for name in names]
+        if html_path is not None:
+            kept = f"the run was written to {out_dir}; the replay {html_path} was not"
+            interrupt.check(kept)
+            written.append(write_replay(result, html_path, lambda: interrupt.check(kept)))
+        interrupt.check(f"the run was written to {out_dir}")
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
@@ -194,11 +188,6 @@ MIN_EVERY = 0.05
 
 
 def cmd_plot(args) -> int:
-    from pathlib import Path
-
-    from fpm_drake.export import check_writable, load_run
-    from fpm_drake.plotting import COMPARISON_PNG, comparison_figure, pyplot, write_figures
-
     run_dir = Path(args.run)
     every = 1.0 if args.every is None else args.every
     require_range("--every", every, low=MIN_EVERY)
@@ -214,59 +203,48 @@ def cmd_plot(args) -> int:
     if args.time is not None and not (math.isfinite(args.time) and 0.0 <= args.time <= t_end):
         raise ParameterError(f"--time must lie in [0, {t_end:g}] s, the run's span "
                              f"(got {args.time:g})")
-    check_writable(run_dir)
-    written = write_figures(result, run_dir, every=every, t=args.time)
-    if other is not None:
-        figure = comparison_figure(other, result, every=every)
-        figure.savefig(run_dir / COMPARISON_PNG, dpi=110)
-        pyplot().close(figure)
-        written.append(run_dir / COMPARISON_PNG)
+    with deferred_interrupt() as interrupt, \
+            OwnedFolder(run_dir, RUN, protected=None, inside_others=True) as folder:
+        names = figure_names(result) + ([COMPARISON_PNG] if other is not None else [])
+        for name in names:
+            folder.may_write(name)
+        written = write_figures(result, run_dir, every=every, t=args.time,
+                                between=interrupt.check)
+        folder.add(*(path.name for path in written))
+        if other is not None:
+            interrupt.check(f"{', '.join(p.name for p in written)} were written")
+            figure = comparison_figure(other, result, every=every)
+            written.append(save_figure(figure, run_dir / COMPARISON_PNG, dpi=110))
+            pyplot().close(figure)
+            folder.add(COMPARISON_PNG)
+        interrupt.check(f"{', '.join(p.name for p in written)} were written")
     for path in written:
         print(path)
     return 0
 
 
 def cmd_batch(args) -> int:
-    from pathlib import Path
-
-    from fpm_drake.batch import (
-        aggregates_markdown,
-        gap_sweep,
-        gap_sweep_markdown,
-        load_suite,
-        run_suite,
-        suite_with,
-    )
-    from fpm_drake.scenario import folder_inside
-
     suite = load_suite(args.suite)
     if args.mode:
         suite = suite_with(suite, mode=args.mode)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    out_dir = Path(args.out) if args.out else folder_inside(Path("out") / "batch", suite.name)
-    result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler)
+    out_dir = (Path(args.out) if args.out is not None
+               else folder_inside(Path("out") / "batch", suite.name))
+    result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler,
+                       protected=[suite_path(args.suite).resolve().parent])
     print(f"suite {suite.name}: {len(result.rows)} runs ({result.executed} run now, "
           f"{result.skipped} already done) in {out_dir}/")
     print(aggregates_markdown(result.aggregates))
-    sweep = gap_sweep(result.rows)
-    if sweep:
-        from fpm_drake.plotting import gap_sweep_figure, pyplot
-
-        (out_dir / "gap_sweep.md").write_text(gap_sweep_markdown(sweep) + "\n")
-        figure = gap_sweep_figure(sweep)
-        figure.savefig(out_dir / "gap_sweep.png", dpi=110)
-        pyplot().close(figure)
+    if result.sweep:
         print()
-        print(gap_sweep_markdown(sweep))
+        print(gap_sweep_markdown(result.sweep))
     return 0
 
 
 def cmd_diagram(args) -> int:
-    from fpm_drake.diagram_picture import write_diagram_picture
-    from fpm_drake.scenario import load_named_scenario
-
-    for path in write_diagram_picture(load_named_scenario(args.scenario), args.out):
+    scenario = load_named_scenario(args.scenario)
+    for path in write_diagram_picture(scenario, args.out):
         print(path)
     return 0
 
@@ -348,8 +326,6 @@ def main(argv=None) -> int:
     """Runs a command. Every expected failure — bad input, an unreadable or
     unwritable file, a folder in use, no Dask scheduler — is one line naming
     the file or key, exit status 2; Ctrl-C is one line, exit status 130."""
-    from fpm_drake.export import RunFolderError
-
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -357,6 +333,9 @@ def main(argv=None) -> int:
     except (ParameterError, FileNotFoundError, RunFolderError) as error:
         print(f"fpm-drake: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2
+    except Interrupted as interrupted:
+        print(f"fpm-drake: interrupted; {interrupted}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
         print("fpm-drake: interrupted; no unfinished run was kept", file=sys.stderr)
         return 130

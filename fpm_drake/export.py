@@ -13,18 +13,17 @@ when logged, every PMF per control step (``pmf_t`` and ``(steps, N)`` arrays).
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import hashlib
 import json
-import os
-import shutil
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from fpm_drake.output import atomic
+from fpm_drake.output.run_folder import RUN, OwnedFolder, RunFolderError
 
 
 @dataclass
@@ -56,10 +55,6 @@ SCENARIO_NAME = "scenario.yaml"
 """The scenario as run, so that plots can be redrawn without re-simulating."""
 
 
-class RunFolderError(OSError):
-    """A run folder cannot be written or read (one line naming it)."""
-
-
 def scenario_yaml(scenario) -> str:
     """The scenario as Drake writes it (``yaml_dump_typed``)."""
     from pydrake.common.yaml import yaml_dump_typed
@@ -75,122 +70,43 @@ def scenario_hash(scenario, text: str | None = None) -> str:
                           ).hexdigest()
 
 
-def check_writable(folder) -> Path:
-    """Raises RunFolderError unless ``folder`` is (or can become) a writable
-    folder: not a file, under no file, on a writable disk. Creates it."""
-    folder = Path(folder)
-    for ancestor in [folder, *folder.parents]:
-        if ancestor.exists() and not ancestor.is_dir():
-            raise RunFolderError(f"{folder}: {ancestor} is a file, not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-", delete=True)
-        probe.close()
-    except OSError as error:
-        raise RunFolderError(f"{folder}: cannot be written ({error.strerror or error})") from None
-    return folder
-
-
-def check_run_folder(folder) -> Path:
-    """Raises RunFolderError unless a run can be written to ``folder``: a
-    folder or nothing there (never a file, never under one), on a writable
-    disk."""
-    folder = Path(folder)
-    for ancestor in [folder, *folder.parents]:
-        if ancestor.exists() and not ancestor.is_dir():
-            raise RunFolderError(f"{folder}: {ancestor} is a file, not a folder")
-    try:
-        check_writable(folder.parent)
-    except RunFolderError as error:
-        raise RunFolderError(f"{folder}: cannot be written there ({error})") from None
-    return folder
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-@contextlib.contextmanager
-def folder_lock(folder):
-    """Holds ``<folder>.lock`` (beside the folder) for the block: a second run
-    into the same folder is refused while the first runs; a lock left by a
-    process that no longer exists is taken over."""
-    folder = Path(folder)
-    lock = folder.parent / f".{folder.name}.lock"
-    check_writable(folder.parent)
-    for _ in range(2):
-        try:
-            descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            try:
-                holder = int(lock.read_text().strip() or 0)
-            except (OSError, ValueError):
-                holder = 0
-            if holder and holder != os.getpid() and _alive(holder):
-                raise RunFolderError(f"{folder} is in use by process {holder} (its lock: {lock})"
-                                     ) from None
-            lock.unlink(missing_ok=True)  # stale
-            continue
-        with os.fdopen(descriptor, "w") as handle:
-            handle.write(str(os.getpid()))
-        break
-    else:
-        raise RunFolderError(f"{folder}: its lock {lock} cannot be taken")
-    try:
-        yield folder
-    finally:
-        lock.unlink(missing_ok=True)
-
-
-@contextlib.contextmanager
-def staged_folder(folder):
-    """A temporary folder beside ``folder`` to write a run into; on success it
-    replaces ``folder`` whole (old files do not survive a rerun), on an error
-    or Ctrl-C it is removed and ``folder`` is left as it was: no half-written
-    run ever sits where a finished one is expected."""
-    folder = check_run_folder(folder)
-    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.partial-", dir=folder.parent))
-    try:
-        yield staging
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    old = None
-    if folder.exists():
-        old = folder.parent / f".{folder.name}.old-{os.getpid()}"
-        shutil.rmtree(old, ignore_errors=True)
-        os.replace(folder, old)
-    os.replace(staging, folder)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
 def write_run(result: RunResult, out_dir) -> Path:
     """Writes trajectory.csv, trajectory.npz, scenario.yaml and, last,
-    summary.json into ``out_dir`` (created if needed). Callers that replace a
-    run write into a :func:`staged_folder`."""
+    summary.json into ``out_dir`` (created if needed), each file atomically.
+    It writes into the folder as it is: a run folder is written through
+    :func:`save_run` (or an :class:`~fpm_drake.output.run_folder.OwnedFolder`'s
+    staging folder), which checks that the folder is the tool's to write."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns = list(result.trajectory)
     rows = np.column_stack([result.trajectory[c] for c in columns])
-    with open(out / CSV_NAME, "w", newline="") as handle:
+    with atomic.atomic_file(out / CSV_NAME, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(columns)
         writer.writerows([[f"{value:.17g}" for value in row] for row in rows])
-    np.savez_compressed(out / NPZ_NAME, **result.trajectory, **result.pmfs)
+    with atomic.atomic_file(out / NPZ_NAME, "wb") as handle:
+        np.savez_compressed(handle, **result.trajectory, **result.pmfs)
     if result.scenario is not None:
-        (out / SCENARIO_NAME).write_text(result.scenario_yaml
-                                         or scenario_yaml(result.scenario))
-    partial = out / (SUMMARY_NAME + ".partial")
-    partial.write_text(json.dumps(result.summary, indent=2) + "\n")
-    os.replace(partial, out / SUMMARY_NAME)
+        atomic.write_text(out / SCENARIO_NAME, result.scenario_yaml
+                          or scenario_yaml(result.scenario))
+    atomic.write_text(out / SUMMARY_NAME, json.dumps(result.summary, indent=2) + "\n")
     return out
+
+
+def save_run(result: RunResult, out_dir, protected=()) -> Path:
+    """Writes a run into ``out_dir`` the way the command line does: the
+    folder must be new, empty or a run folder the tool wrote
+    (:func:`~fpm_drake.output.run_folder.check_target`; never the working
+    directory, the home folder or a folder of ``protected``); it is locked,
+    the run is staged inside it and replaces the files of the run before."""
+    with OwnedFolder(out_dir, RUN, protected=protected) as folder, \
+            folder.staged() as staging:
+        write_run(result, staging)
+    return Path(out_dir)
+
+
+REQUIRED_SUMMARY_KEYS = ("scenario", "method", "mode", "outcome", "capsule")
+"""The summary keys every reader needs."""
 
 
 def read_summary(run_dir) -> dict:
@@ -204,6 +120,16 @@ def read_summary(run_dir) -> dict:
         raise RunFolderError(f"{path}: not a readable summary ({error})") from None
     if not isinstance(summary, dict):
         raise RunFolderError(f"{path}: not a summary (a JSON object is expected)")
+    missing = [key for key in REQUIRED_SUMMARY_KEYS if key not in summary]
+    if missing:
+        raise RunFolderError(f"{path}: not a summary of this library (no key "
+                             f"{', '.join(missing)})")
+    capsule = summary["capsule"]
+    if not (isinstance(capsule, dict) and all(
+            isinstance(capsule.get(k), (int, float)) and not isinstance(capsule.get(k), bool)
+            for k in ("radius", "left", "right"))):
+        raise RunFolderError(f"{path}: its capsule is not {{radius, left, right}} in metres "
+                             f"(got {capsule!r})")
     return summary
 
 

@@ -28,13 +28,12 @@ import math
 
 import numpy as np
 
-from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS
+from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS, ControllerParams
 from fpm_drake.fpm.planner import shortest_path
 from fpm_drake.fpm.validation import require_choice, require_range
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import (
     BoxSpec,
-    ControllerSpec,
     CylinderSpec,
     GoalSpec,
     MovingCylinderSpec,
@@ -65,7 +64,7 @@ def _scenario(name, description, start, goal, world, method, mode, duration,
         name=name, description=description, method=method,
         robot=RobotSpec(start=Pose2d(*map(float, start)), capsule=capsule),
         goal=GoalSpec(x=float(goal[0]), y=float(goal[1]), theta=float(goal[2])),
-        world=world, controller=controller or ControllerSpec(),
+        world=world, controller=controller or ControllerParams(),
         simulation=SimulationSpec(mode=mode, duration=duration),
         other_robots=list(other_robots))
     return scenario.validate()
@@ -269,7 +268,7 @@ def moving_crossing(count: int = 3, speed: float = 0.3, seed: int = 0, length: f
     places, each at ``speed`` [m/s] (≤ v_max) sideways, timed to cross about
     when the robot, at v_max, would get there."""
     require_range("count", count, low=0, high=50)
-    v_max = ControllerSpec().translational.v_max
+    v_max = ControllerParams().translational.v_max
     require_range("speed", speed, low=0.0, low_inclusive=False, high=v_max)
     rng = _rng(seed)
     movers = []
@@ -474,7 +473,7 @@ def dense_clutter(density: float = 0.2, min_gap: float = 1.3, seed: int = 0,
                    (length + 2.0, half + 0.05), (-2.0, half + 0.05)]
         walls = [WallSpec(name=f"wall_{i}", start=list(a), end=list(b))
                  for i, (a, b) in enumerate(zip(corners, corners[1:] + corners[:1]))]
-        d_s = ControllerSpec().translational.safety_distance
+        d_s = ControllerParams().translational.safety_distance
         circle = METHOD_I_CIRCLE_RADIUS + d_s
         narrowest = robot_capsule(RobotSpec()).radius + d_s
 

@@ -17,7 +17,8 @@ import numpy as np
 from fpm_drake.fpm.capsule import Capsule, capsule_outline
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import robot_to_world
-from fpm_drake.robot_model import model_outlines
+from fpm_drake.output.atomic import save_figure
+from fpm_drake.robot_model import body_half_depth, model_outlines
 
 TRAJECTORY_PNG = "trajectory.png"
 DECISION_PNG = "decision.png"
@@ -227,28 +228,37 @@ def time_series_figure(result):
     return figure
 
 
-def write_figures(result, out_dir, every: float = 1.0, t: float | None = None) -> list[Path]:
+def figure_names(result) -> list[str]:
+    """The files :func:`write_figures` writes for ``result``."""
+    return [TRAJECTORY_PNG, TIME_SERIES_PNG] + ([DECISION_PNG] if result.pmfs else [])
+
+
+def write_figures(result, out_dir, every: float = 1.0, t: float | None = None,
+                  between=None) -> list[Path]:
     """Writes trajectory.png, time_series.png and (if PMFs were logged)
-    decision.png into ``out_dir``; returns their paths."""
+    decision.png into ``out_dir``, each atomically (an interrupted write
+    keeps the figure before); returns their paths. ``between(kept)``, if
+    given, is called before each figure with a note of what is written so
+    far (e.g. to take Ctrl-C there)."""
     plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figures = [(TRAJECTORY_PNG, trajectory_figure(result, every)),
-               (TIME_SERIES_PNG, time_series_figure(result))]
-    if result.pmfs:
-        figures.append((DECISION_PNG, decision_figure(result, t)))
+    makers = {TRAJECTORY_PNG: lambda: trajectory_figure(result, every),
+              TIME_SERIES_PNG: lambda: time_series_figure(result),
+              DECISION_PNG: lambda: decision_figure(result, t)}
     written = []
-    for name, figure in figures:
-        figure.savefig(out / name, dpi=110)
+    for name in figure_names(result):
+        if between is not None:
+            between(f"{', '.join(p.name for p in written) or 'no figure'} written, the "
+                    f"other figures as they were")
+        figure = makers[name]()
+        written.append(save_figure(figure, out / name, dpi=110))
         plt.close(figure)
-        written.append(out / name)
     return written
 
 
 def gap_sweep_figure(sweep):
     """Success against gap width per method, with the body's geometric limit."""
-    from fpm_drake.batch import body_depth
-
     plt = pyplot()
     figure, ax = plt.subplots(figsize=(8, 4), layout="constrained")
     for i, s in enumerate(sweep):
@@ -256,7 +266,7 @@ def gap_sweep_figure(sweep):
         passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
         ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
                 label=f"{s['family']} ({s['kind']}), {s['method']}")
-    depth = body_depth()
+    depth = 2.0 * body_half_depth("none")
     ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.1f} m")
     ax.set_xlabel("gap width (clear, surface to surface) [m]")
     ax.set_ylabel("passed through (1) / not (0)")

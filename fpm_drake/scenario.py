@@ -27,27 +27,25 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.parameters import (
-    METHODS,
-    FpmParams,
-    GuidanceParams,
-    PassageParams,
-    RotationalParams,
-    SafetyParams,
-    TrackingParams,
-    TranslationalParams,
-    method_params,
-)
+from fpm_drake.fpm.parameters import METHODS, ControllerParams, FpmParams, method_params
 from fpm_drake.fpm.planar_scene import (
     PlanarScene,
     convex_overlap,
     overlapping_obstacles,
     robot_to_world,
 )
-from fpm_drake.fpm.validation import ParameterError, require_choice, require_range
+from fpm_drake.fpm.validation import (
+    Bounds,
+    ParameterError,
+    bounded,
+    check_fields,
+    flag,
+    require_range,
+)
 
 
 class ScenarioError(ParameterError):
@@ -87,14 +85,28 @@ DURATION_LIMIT = 86400.0
 """[s] the longest run (a day of simulated time)."""
 SPEED_LIMIT = 100.0
 """[m/s] the fastest a moving obstacle may be."""
+ANGLE_LIMIT = 100.0
+"""[rad] every angle lies within ±this (16 turns): beyond, a double has too
+few digits left for the fraction of a turn."""
+MAX_OBSTACLES = 5000
+"""The most obstacles (static and moving) a world may hold: Drake's collision
+filter makes registering them quadratic (about 15 s for 5000 here)."""
+OBSTACLE_GROUPS = ("cylinders", "boxes", "walls", "moving_cylinders")
+
+
+def require_world_size(prefix: str, counts: dict) -> None:
+    """Raises ScenarioError if the obstacle lists (group → count) hold more
+    than MAX_OBSTACLES in all."""
+    total = sum(counts.values())
+    if total > MAX_OBSTACLES:
+        listed = ", ".join(f"{count} {group}" for group, count in counts.items() if count)
+        raise ScenarioError(f"{prefix} holds {total} obstacles ({listed}); at most "
+                            f"{MAX_OBSTACLES} are accepted (a larger world takes too long "
+                            f"to build)")
 
 
 def require_coordinate(name: str, value) -> None:
     require_range(name, value, low=-WORLD_LIMIT, high=WORLD_LIMIT)
-
-
-def require_size(name: str, value) -> None:
-    require_range(name, value, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
 
 
 def _require_point(name: str, value) -> None:
@@ -109,16 +121,14 @@ class Pose2d:
     """A planar pose in the world frame."""
 
     # [m] position along the world x axis.
-    x: float = 0.0
+    x: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [m] position along the world y axis.
-    y: float = 0.0
+    y: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [rad] heading, counter-clockwise from +x.
-    theta: float = 0.0
+    theta: float = bounded(0.0, low=-ANGLE_LIMIT, high=ANGLE_LIMIT)
 
     def validate(self, prefix: str) -> None:
-        require_coordinate(f"{prefix}.x", self.x)
-        require_coordinate(f"{prefix}.y", self.y)
-        require_range(f"{prefix}.theta", self.theta)
+        check_fields(self, prefix)
 
     def as_array(self) -> np.ndarray:
         return np.array([self.x, self.y, self.theta])
@@ -133,19 +143,16 @@ class CylinderSpec:
     # Optional name (shown in messages and in the scene).
     name: str = ""
     # [m] centre x.
-    x: float = 0.0
+    x: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [m] centre y.
-    y: float = 0.0
-    # [m] radius, > 0.
-    radius: float = 0.3
-    # [m] height, > 0.
-    height: float = 1.0
+    y: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
+    # [m] radius
+    radius: float = bounded(0.3, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [m] height
+    height: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
 
     def validate(self, prefix: str) -> None:
-        require_coordinate(f"{prefix}.x", self.x)
-        require_coordinate(f"{prefix}.y", self.y)
-        require_size(f"{prefix}.radius", self.radius)
-        require_size(f"{prefix}.height", self.height)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -157,24 +164,20 @@ class BoxSpec:
     # Optional name (shown in messages and in the scene).
     name: str = ""
     # [m] centre x.
-    x: float = 0.0
+    x: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [m] centre y.
-    y: float = 0.0
+    y: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [rad] rotation about the vertical, counter-clockwise.
-    yaw: float = 0.0
-    # [m] size along the box's own x axis, > 0.
-    length: float = 1.0
-    # [m] size along the box's own y axis, > 0.
-    width: float = 1.0
-    # [m] height, > 0.
-    height: float = 1.0
+    yaw: float = bounded(0.0, low=-ANGLE_LIMIT, high=ANGLE_LIMIT)
+    # [m] size along the box's own x axis
+    length: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [m] size along the box's own y axis
+    width: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [m] height
+    height: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
 
     def validate(self, prefix: str) -> None:
-        require_coordinate(f"{prefix}.x", self.x)
-        require_coordinate(f"{prefix}.y", self.y)
-        require_range(f"{prefix}.yaw", self.yaw)
-        for key in ("length", "width", "height"):
-            require_size(f"{prefix}.{key}", getattr(self, key))
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -189,18 +192,17 @@ class WallSpec:
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # [m] [x, y] of the other end, not equal to start.
     end: list[float] = field(default_factory=lambda: [1.0, 0.0])
-    # [m] thickness, > 0.
-    thickness: float = 0.1
-    # [m] height, > 0.
-    height: float = 1.0
+    # [m] thickness
+    thickness: float = bounded(0.1, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [m] height
+    height: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
 
     def validate(self, prefix: str) -> None:
         _require_point(f"{prefix}.start", self.start)
         _require_point(f"{prefix}.end", self.end)
         if math.dist(self.start, self.end) <= 0.0:
             raise ScenarioError(f"{prefix}: start and end must differ (a wall of length > 0)")
-        require_size(f"{prefix}.thickness", self.thickness)
-        require_size(f"{prefix}.height", self.height)
+        check_fields(self, prefix)
 
     def as_box(self) -> BoxSpec:
         (x0, y0), (x1, y1) = self.start, self.end
@@ -219,24 +221,23 @@ class MovingCylinderSpec:
 
     # Optional name (shown in messages and in the scene).
     name: str = ""
-    # [m] radius, > 0.
-    radius: float = 0.3
-    # [m] height, > 0.
-    height: float = 1.0
+    # [m] radius
+    radius: float = bounded(0.3, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [m] height
+    height: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
     # [m] [x, y] at t = 0.
     start: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # [m/s] [vx, vy], constant; used when there are no waypoints.
     velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # [m] [[x, y], ...] visited in order after start; empty: constant velocity.
     waypoints: list[list[float]] = field(default_factory=list)
-    # [m/s] speed along the waypoints, > 0.
-    speed: float = 0.3
+    # [m/s] speed along the waypoints
+    speed: float = bounded(0.3, low=0.0, low_inclusive=False, high=SPEED_LIMIT)
     # Back to start and round again (true) or stop at the last waypoint.
-    loop: bool = True
+    loop: bool = flag(True)
 
     def validate(self, prefix: str) -> None:
-        require_size(f"{prefix}.radius", self.radius)
-        require_size(f"{prefix}.height", self.height)
+        check_fields(self, prefix)
         _require_point(f"{prefix}.start", self.start)
         if not isinstance(self.velocity, (list, tuple)) or len(self.velocity) != 2:
             raise ScenarioError(f"{prefix}.velocity must be a list [vx, vy] of two numbers "
@@ -246,9 +247,6 @@ class MovingCylinderSpec:
                           high=SPEED_LIMIT)
         for i, point in enumerate(self.waypoints):
             _require_point(f"{prefix}.waypoints[{i}]", point)
-        require_range(f"{prefix}.speed", self.speed, low=0.0, low_inclusive=False,
-                      high=SPEED_LIMIT)
-        require_choice(f"{prefix}.loop", self.loop, (True, False))
 
     def position(self, t) -> np.ndarray:
         """Centre [x, y] at time(s) ``t`` [s]; shape (..., 2)."""
@@ -284,11 +282,12 @@ class WorldSpec:
     moving_cylinders: list[MovingCylinderSpec] = field(default_factory=list)
 
     def validate(self, prefix: str = "world") -> None:
-        for group in ("cylinders", "boxes", "walls", "moving_cylinders"):
+        require_world_size(prefix, {group: len(getattr(self, group)) for group in OBSTACLE_GROUPS})
+        for group in OBSTACLE_GROUPS:
             for i, item in enumerate(getattr(self, group)):
                 item.validate(f"{prefix}.{group}[{i}]")
-        names = [item.name for group in ("cylinders", "boxes", "walls", "moving_cylinders")
-                 for item in getattr(self, group) if item.name]
+        names = [item.name for group in OBSTACLE_GROUPS for item in getattr(self, group)
+                 if item.name]
         repeated = sorted(n for n, count in collections.Counter(names).items() if count > 1)
         if repeated:
             raise ScenarioError(f"{prefix}: obstacle names must be unique; repeated: "
@@ -316,38 +315,27 @@ class DriveSpec:
     """The omni base's actuation (the wheel layout itself comes from the model)."""
 
     # [m/s] wheel surface-speed limit; the IK scales the whole twist to respect
-    # it (eq. 23). > 0.
-    max_wheel_speed: float = 1.0
-    # [s] first-order lag of each wheel motor. >= 0.
-    motor_time_constant: float = 0.05
+    # it (eq. 23).
+    max_wheel_speed: float = bounded(1.0, low=0.0, low_inclusive=False)
+    # [s] first-order lag of each wheel motor.
+    motor_time_constant: float = bounded(0.05, low=0.0)
     # [s] time constant of the force that makes the base follow the wheels'
-    # twist (plant mode). > 0.
-    tracking_time_constant: float = 0.05
-    # [N] limit of that force. > 0.
-    max_force: float = 400.0
-    # [N m] limit of the yaw torque. > 0.
-    max_torque: float = 100.0
+    # twist (plant mode).
+    tracking_time_constant: float = bounded(0.05, low=0.0, low_inclusive=False)
+    # [N] limit of that force.
+    max_force: float = bounded(400.0, low=0.0, low_inclusive=False)
+    # [N m] limit of the yaw torque.
+    max_torque: float = bounded(100.0, low=0.0, low_inclusive=False)
     # Inject a wheel failure: 1-4 in eq. (23)'s order (front-right, front-left,
     # back-left, back-right); 0 for none.
-    failed_wheel: int = 0
-    # [s] when the wheel fails. >= 0.
-    failure_time: float = 0.0
+    failed_wheel: int = bounded(0, integer=True, low=0, high=4)
+    # [s] when the wheel fails.
+    failure_time: float = bounded(0.0, low=0.0, high=DURATION_LIMIT)
     # free (the motor stops driving, the wheel rolls freely) | locked (it seizes).
-    failure_mode: str = "free"
+    failure_mode: str = bounded("free", choices=("free", "locked"))
 
     def validate(self, prefix: str = "robot.drive") -> None:
-        require_range(f"{prefix}.max_wheel_speed", self.max_wheel_speed, low=0.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.motor_time_constant", self.motor_time_constant, low=0.0)
-        require_range(f"{prefix}.tracking_time_constant", self.tracking_time_constant,
-                      low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.max_force", self.max_force, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.max_torque", self.max_torque, low=0.0, low_inclusive=False)
-        if self.failed_wheel not in (0, 1, 2, 3, 4) or isinstance(self.failed_wheel, bool):
-            raise ScenarioError(f"{prefix}.failed_wheel must be 0 (none) or 1-4 "
-                                f"(got {self.failed_wheel!r})")
-        require_range(f"{prefix}.failure_time", self.failure_time, low=0.0)
-        require_choice(f"{prefix}.failure_mode", self.failure_mode, ("free", "locked"))
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -358,11 +346,12 @@ class RobotSpec:
     start: Pose2d = field(default_factory=Pose2d)
     # The controller's capsule case (Ca, CL, CR); null fits it to the robot
     # model's collision geometry (fpm_drake.robot_model). A given capsule must
-    # contain that geometry (checked).
+    # contain that geometry (checked), and its reach Ca + max(CL, CR) must be
+    # shorter than controller.translational.sensing_range.
     capsule: Capsule | None = None
     # none | left | right: an arm held out to that side (paper Fig. 1), which
     # makes the body, and its capsule, asymmetric.
-    arm: str = "none"
+    arm: str = bounded("none", choices=ARM_SIDES)
     # Wheel-speed limit, motor lag, base tracking and injected wheel faults.
     drive: DriveSpec = field(default_factory=DriveSpec)
 
@@ -370,7 +359,7 @@ class RobotSpec:
         self.start.validate(f"{prefix}.start")
         if self.capsule is not None:
             self.capsule.validate(f"{prefix}.capsule")
-        require_choice(f"{prefix}.arm", self.arm, ARM_SIDES)
+        check_fields(self, prefix)
         self.drive.validate(f"{prefix}.drive")
 
 
@@ -381,55 +370,21 @@ class GoalSpec:
     REQUIRED_KEYS: typing.ClassVar[tuple] = ('x', 'y')
 
     # [m] goal x.
-    x: float = 0.0
+    x: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [m] goal y.
-    y: float = 0.0
+    y: float = bounded(0.0, low=-WORLD_LIMIT, high=WORLD_LIMIT)
     # [rad] the goal heading.
-    theta: float = 0.0
-    # [m] reached within this distance. > 0.
-    position_tolerance: float = 0.05
+    theta: float = bounded(0.0, low=-ANGLE_LIMIT, high=ANGLE_LIMIT)
+    # [m] reached within this distance.
+    position_tolerance: float = bounded(0.05, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
     # [rad] and within this heading error (methods that control the heading).
-    # In (0, pi].
-    heading_tolerance: float = 0.05
+    heading_tolerance: float = bounded(0.05, low=0.0, low_inclusive=False, high=math.pi)
 
     def validate(self, prefix: str = "goal") -> None:
-        require_coordinate(f"{prefix}.x", self.x)
-        require_coordinate(f"{prefix}.y", self.y)
-        require_range(f"{prefix}.theta", self.theta)
-        require_range(f"{prefix}.position_tolerance", self.position_tolerance, low=0.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.heading_tolerance", self.heading_tolerance, low=0.0,
-                      low_inclusive=False, high=math.pi)
+        check_fields(self, prefix)
 
     def as_array(self) -> np.ndarray:
         return np.array([self.x, self.y, self.theta])
-
-
-@dataclass
-class ControllerSpec:
-    """FPM settings (see :class:`fpm_drake.fpm.parameters.FpmParams`); the
-    defaults are the paper's §4 values where it gives them."""
-
-    # N, the directions of the grid over [-pi, pi) (and the range sensor's
-    # beams). Integer in [36, 3600].
-    num_directions: int = 360
-    # [s] period of the controllers' discrete update (20 Hz). > 0.
-    control_period: float = 0.05
-    # Translational FPM, eqs. (4)-(15).
-    translational: TranslationalParams = field(default_factory=TranslationalParams)
-    # Rotational FPM, eqs. (16)-(20), and the omega law.
-    rotational: RotationalParams = field(default_factory=RotationalParams)
-    # The safety governor between the FPM and the wheels (ours).
-    safety: SafetyParams = field(default_factory=SafetyParams)
-    # Passage alignment (ours): turn the capsule before a passage it can take
-    # only turned.
-    passage: PassageParams = field(default_factory=PassageParams)
-    # Path guidance (ours): a shortest path on a map and a carrot on it as the
-    # FPM's goal.
-    guidance: GuidanceParams = field(default_factory=GuidanceParams)
-    # Moving obstacles (ours): tracks from the detections, notches where movers
-    # will be, evasion.
-    tracking: TrackingParams = field(default_factory=TrackingParams)
 
 
 @dataclass
@@ -448,9 +403,9 @@ class OtherRobotSpec:
     # Its goal.
     goal: GoalSpec = field(default_factory=GoalSpec)
     # capsule | circle.
-    method: str = "capsule"
+    method: str = bounded("capsule", choices=METHODS)
     # none | left | right, as for the main robot.
-    arm: str = "none"
+    arm: str = bounded("none", choices=ARM_SIDES)
     # As for the main robot: null fits it to the model.
     capsule: Capsule | None = None
     # As for the main robot.
@@ -459,8 +414,7 @@ class OtherRobotSpec:
     def validate(self, prefix: str) -> None:
         self.start.validate(f"{prefix}.start")
         self.goal.validate(f"{prefix}.goal")
-        require_choice(f"{prefix}.method", self.method, METHODS)
-        require_choice(f"{prefix}.arm", self.arm, ARM_SIDES)
+        check_fields(self, prefix)
         if self.capsule is not None:
             self.capsule.validate(f"{prefix}.capsule")
         self.drive.validate(f"{prefix}.drive")
@@ -473,33 +427,29 @@ class OtherRobotSpec:
 class SensorSpec:
     """Sensor imperfections and injected sensor faults (all off by default)."""
 
-    # [m] sigma of Gaussian noise added to every beam. >= 0.
-    range_noise_std: float = 0.0
-    # Chance that a beam has no valid return (reads NaN). In [0, 1].
-    dropout_probability: float = 0.0
-    # Seeds the noise: the same seed gives the same scans. Integer >= 0.
-    seed: int = 0
-    # [m] the clearance monitor reports at most this (farther pairs are pruned). > 0.
-    clearance_max_distance: float = 1.0
+    # [m] sigma of Gaussian noise added to every beam.
+    range_noise_std: float = bounded(0.0, low=0.0, high=SIZE_LIMIT)
+    # Chance that a beam has no valid return (reads NaN).
+    dropout_probability: float = bounded(0.0, low=0.0, high=1.0)
+    # Seeds the noise: the same seed gives the same scans.
+    seed: int = bounded(0, integer=True, low=0, high=2**32 - 1)
+    # [m] the clearance monitor reports at most this (farther pairs are pruned).
+    clearance_max_distance: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
     # [s] from this time on the sensors repeat their last frame (a frozen
     # driver); < 0: never.
-    freeze_at: float = -1.0
+    freeze_at: float = bounded(-1.0, low=-DURATION_LIMIT, high=DURATION_LIMIT)
     # [s] from this time on every beam reads NaN and nothing is detected
     # (blind sensors); < 0: never.
-    blackout_at: float = -1.0
+    blackout_at: float = bounded(-1.0, low=-DURATION_LIMIT, high=DURATION_LIMIT)
 
     def validate(self, prefix: str = "sensors") -> None:
-        require_range(f"{prefix}.range_noise_std", self.range_noise_std, low=0.0)
-        require_range(f"{prefix}.dropout_probability", self.dropout_probability, low=0.0,
-                      high=1.0)
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise ScenarioError(f"{prefix}.seed must be an integer >= 0 (got {self.seed!r})")
-        require_range(f"{prefix}.clearance_max_distance", self.clearance_max_distance, low=0.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.freeze_at", self.freeze_at)
-        require_range(f"{prefix}.blackout_at", self.blackout_at)
+        check_fields(self, prefix)
 
 
+MIN_LOG_PERIOD = 1e-3
+"""[s] the shortest log period accepted."""
+MAX_LOG_SAMPLES = 1e6
+"""The most log samples a run may keep (memory: every channel is kept)."""
 SIMULATION_MODES = ("plant", "kinematic")
 
 
@@ -509,41 +459,30 @@ class SimulationSpec:
 
     # plant (MultibodyPlant dynamics and contact) | kinematic (the base
     # integrates the wheels' twist; the same systems otherwise).
-    mode: str = "plant"
+    mode: str = bounded("plant", choices=SIMULATION_MODES)
     # [s] the kinematic base's step; without dynamics nothing is gained below
-    # the control period, so that is the default. In (0, controller.control_period].
-    kinematic_time_step: float = 0.05
-    # [s] the time limit. > 0.
-    duration: float = 60.0
+    # the control period, so that is the default. In kinematic mode at most
+    # controller.control_period.
+    kinematic_time_step: float = bounded(0.05, low=0.0, low_inclusive=False, high=1.0)
+    # [s] the time limit.
+    duration: float = bounded(60.0, low="controller.control_period", high=DURATION_LIMIT)
     # [s] stop and flag "stuck" when the robot has not come closer to the goal
     # (along the planned path, with guidance) by stuck_progress within this
-    # time; 0 disables. >= 0.
-    stuck_time: float = 15.0
-    # [m] the progress that counts (distance + 0.5 m/rad x heading error). > 0.
-    stuck_progress: float = 0.1
-    # [s] period of the trajectory log. At least 1 ms and duration / 1e6, at
-    # most the duration.
-    log_period: float = 0.05
+    # time; 0 disables.
+    stuck_time: float = bounded(15.0, low=0.0, high=DURATION_LIMIT)
+    # [m] the progress that counts (distance + 0.5 m/rad x heading error).
+    stuck_progress: float = bounded(0.1, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
+    # [s] period of the trajectory log; also at least duration / 1e6 (a log
+    # keeps at most a million samples).
+    log_period: float = bounded(0.05, low=MIN_LOG_PERIOD, high="duration")
     # End the run at the first contact ("collided"); false: count (and
     # classify) contacts and go on.
-    stop_on_contact: bool = True
+    stop_on_contact: bool = flag(True)
 
-    def validate(self, prefix: str = "simulation") -> None:
-        require_choice(f"{prefix}.mode", self.mode, SIMULATION_MODES)
-        require_range(f"{prefix}.kinematic_time_step", self.kinematic_time_step, low=0.0,
-                      low_inclusive=False, high=1.0)
-        require_range(f"{prefix}.duration", self.duration, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.stuck_time", self.stuck_time, low=0.0)
-        require_range(f"{prefix}.stuck_progress", self.stuck_progress, low=0.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.log_period", self.log_period, low=0.0, low_inclusive=False)
-        require_choice(f"{prefix}.stop_on_contact", self.stop_on_contact, (True, False))
+    def validate(self, prefix: str = "simulation", root=None) -> None:
+        check_fields(self, prefix, root)
 
 
-MIN_LOG_PERIOD = 1e-3
-"""[s] the shortest log period accepted."""
-MAX_LOG_SAMPLES = 1e6
-"""The most log samples a run may keep (memory: every channel is kept)."""
 
 
 def default_plant_config() -> MultibodyPlantConfig:
@@ -557,6 +496,19 @@ def default_plant_config() -> MultibodyPlantConfig:
 
 CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
 CONTACT_APPROXIMATIONS = ("tamsi", "sap", "similar", "lagged")
+PLANT_CONFIG_BOUNDS = {
+    "time_step": Bounds(low=0.0, low_inclusive=False, high="controller.control_period"),
+    "use_sampled_output_ports": Bounds(choices=(True, False)),
+    "penetration_allowance": Bounds(low=0.0, low_inclusive=False, high=SIZE_LIMIT),
+    "stiction_tolerance": Bounds(low=0.0, low_inclusive=False, high=SPEED_LIMIT),
+    "contact_model": Bounds(choices=CONTACT_MODELS),
+    "discrete_contact_approximation": Bounds(choices=CONTACT_APPROXIMATIONS),
+    "sap_near_rigid_threshold": Bounds(low=0.0, high=SIZE_LIMIT),
+    "contact_surface_representation": Bounds(choices=("triangle", "polygon")),
+    "adjacent_bodies_collision_filters": Bounds(choices=(True, False)),
+}
+"""What the scenario accepts in Drake's MultibodyPlantConfig (in the
+simulation mode that uses them: the time step is checked in plant mode)."""
 
 
 @dataclass
@@ -572,7 +524,7 @@ class Scenario:
     description: str = ""
     # capsule (Method II, the paper's proposal) | circle (Method I: a 0.6 m
     # circle, no rotation control).
-    method: str = "capsule"
+    method: str = bounded("capsule", choices=METHODS)
     # The wide robot.
     robot: RobotSpec = field(default_factory=RobotSpec)
     # The goal pose and its tolerances.
@@ -580,13 +532,13 @@ class Scenario:
     # The obstacles.
     world: WorldSpec = field(default_factory=WorldSpec)
     # The FPM controllers.
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    controller: ControllerParams = field(default_factory=ControllerParams)
     # Sensor noise and injected sensor faults.
     sensors: SensorSpec = field(default_factory=SensorSpec)
     # How the run is simulated and when it stops.
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
-    # Drake's MultibodyPlantConfig for plant mode (time_step in
-    # (0, controller.control_period], contact model, ...).
+    # Drake's MultibodyPlantConfig for plant mode (time step, contact model,
+    # ...); the values it accepts are listed with its table below.
     plant_config: MultibodyPlantConfig = field(default_factory=default_plant_config)
     # More wide robots, each running its own FPM.
     other_robots: list[OtherRobotSpec] = field(default_factory=list)
@@ -599,12 +551,21 @@ class Scenario:
         obstacle-free start and goal poses need the robot's body: see
         :meth:`check_free_space`."""
         require_safe_name("name", self.name)
-        require_choice("method", self.method, METHODS)
+        check_fields(self)
         self.robot.validate("robot")
         self.goal.validate("goal")
         self.world.validate("world")
         self.sensors.validate("sensors")
-        self.simulation.validate("simulation")
+        try:
+            self.controller.validate()
+            self.fpm_params(self.robot.capsule or Capsule())
+        except ParameterError as error:
+            raise ScenarioError(f"controller.{error}") from None
+        self.simulation.validate("simulation", root=self)
+        self._check_time_steps()
+        for name, bounds in PLANT_CONFIG_BOUNDS.items():
+            if name != "time_step":
+                bounds.check(f"plant_config.{name}", getattr(self.plant_config, name))
         for i, other in enumerate(self.other_robots):
             other.validate(f"other_robots[{i}]")
         for i, waypoint in enumerate(self.patrol):
@@ -612,32 +573,14 @@ class Scenario:
                 raise ScenarioError(f"patrol[{i}] must be [x, y, theta] (got {waypoint!r})")
             require_coordinate(f"patrol[{i}].x", waypoint[0])
             require_coordinate(f"patrol[{i}].y", waypoint[1])
-            require_range(f"patrol[{i}].theta", waypoint[2])
+            require_range(f"patrol[{i}].theta", waypoint[2], low=-ANGLE_LIMIT, high=ANGLE_LIMIT)
         names = self.robot_names()
         duplicated = sorted(n for n, count in collections.Counter(names).items() if count > 1)
         if duplicated:
             raise ScenarioError(f"other_robots: robot names must be unique; repeated: "
                                 f"{', '.join(duplicated)}")
-        self.fpm_params(self.robot.capsule or Capsule())  # validates the controller block
-        try:
-            self.controller.guidance.validate("guidance")
-        except ParameterError as error:
-            raise ScenarioError(f"controller.{error}") from None
-        period = self.controller.control_period
-        require_range("plant_config.time_step", self.plant_config.time_step, low=0.0,
-                      low_inclusive=False, high=period)
-        require_range("simulation.kinematic_time_step", self.simulation.kinematic_time_step,
-                      low=0.0, low_inclusive=False, high=period)
-        require_choice("plant_config.contact_model", self.plant_config.contact_model,
-                       CONTACT_MODELS)
-        require_choice("plant_config.discrete_contact_approximation",
-                       self.plant_config.discrete_contact_approximation,
-                       CONTACT_APPROXIMATIONS)
-        require_range("simulation.duration", self.simulation.duration, low=period,
-                      high=DURATION_LIMIT)
         require_range("simulation.log_period", self.simulation.log_period,
-                      low=max(MIN_LOG_PERIOD, self.simulation.duration / MAX_LOG_SAMPLES),
-                      high=self.simulation.duration)
+                      low=self.simulation.duration / MAX_LOG_SAMPLES)
         sensing_range = self.controller.translational.sensing_range
         for where, capsule in [("robot.capsule", self.robot.capsule)] + [
                 (f"other_robots[{i}].capsule", o.capsule)
@@ -651,6 +594,24 @@ class Scenario:
                         f"the robot could not sense past its own body; make the capsule "
                         f"smaller or the range larger")
         return self
+
+    def _check_time_steps(self) -> None:
+        """The simulation mode's step is at most the control period; a step
+        left at its default is named as such, with what can be changed."""
+        period = self.controller.control_period
+        if self.simulation.mode == "plant":
+            key, step, default = ("plant_config.time_step", self.plant_config.time_step,
+                                  default_plant_config().time_step)
+        else:
+            key, step, default = ("simulation.kinematic_time_step",
+                                  self.simulation.kinematic_time_step,
+                                  SimulationSpec().kinematic_time_step)
+        require_range(key, step, low=0.0, low_inclusive=False)
+        if step > period:
+            given = "its default" if step == default else "as given"
+            raise ScenarioError(f"{key} = {step:g} s ({given}) is longer than "
+                                f"controller.control_period = {period:g} s; set {key} to at "
+                                f"most {period:g} s, or a longer control period")
 
     def time_step(self) -> float:
         """[s] the discrete step of the simulation mode: the plant's
@@ -738,12 +699,8 @@ class Scenario:
         the model); Method I replaces it by its circle. ``method`` defaults to
         the scenario's (other robots pass their own).
         """
-        c = self.controller
         try:
-            base = FpmParams(capsule=capsule, num_directions=c.num_directions,
-                             translational=c.translational, rotational=c.rotational,
-                             control_period=c.control_period, safety=c.safety,
-                             passage=c.passage, tracking=c.tracking)
+            base = FpmParams.of(self.controller, capsule)
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
         return method_params(method or self.method, base)
@@ -761,6 +718,10 @@ def _no_duplicate_keys(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, (str, int, float, bool)) and key is not None:
+            mark = key_node.start_mark
+            raise ScenarioError(f"a key must be a word, not a {type(key).__name__} (line "
+                                f"{mark.line + 1}, column {mark.column + 1})")
         if key in seen:
             mark = key_node.start_mark
             raise ScenarioError(f"key '{key}' appears twice in one mapping (line "
@@ -871,15 +832,26 @@ def check_keys(data, schema, path: str) -> None:
                                     f"{schema.__name__} needs {', '.join(schema.REQUIRED_KEYS)})")
 
 
-def load_typed(schema, path=None, *, data: str | None = None, kind: str = "scenario"):
-    """A ``schema`` dataclass from a YAML file or string: read strictly
-    (:func:`read_yaml`), checked key by key (:func:`check_keys`), then loaded
-    by Drake's ``yaml_load_typed``. Errors are ScenarioErrors naming the file."""
-    from pydrake.common.yaml import yaml_load_typed
+def _check_raw_sizes(raw) -> None:
+    """Refuses a world too large to build before Drake's loader spends its
+    time on it (ten seconds for 20 000 cylinders)."""
+    world = raw.get("world") if isinstance(raw, dict) else None
+    if isinstance(world, dict):
+        require_world_size("world", {group: len(world[group]) for group in OBSTACLE_GROUPS
+                                     if isinstance(world.get(group), list)})
 
+
+def load_typed(schema, path=None, *, data: str | None = None, kind: str = "scenario",
+               precheck=None):
+    """A ``schema`` dataclass from a YAML file or string: read strictly
+    (:func:`read_yaml`), ``precheck(raw)`` if given, checked key by key
+    (:func:`check_keys`), then loaded by Drake's ``yaml_load_typed``. Errors
+    are ScenarioErrors naming the file."""
     text, raw = read_yaml(path, data=data, kind=kind)
     source = str(path) if path is not None else "<string>"
     try:
+        if precheck is not None:
+            precheck(raw)
         check_keys({} if raw is None else raw, schema, "")
     except ScenarioError as error:
         raise ScenarioError(f"{source}: {error}") from None
@@ -899,7 +871,7 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
             range, an unreadable file; the message names the file and field.
         FileNotFoundError: no such file.
     """
-    scenario = load_typed(Scenario, path, data=data)
+    scenario = load_typed(Scenario, path, data=data, precheck=_check_raw_sizes)
     source = str(path) if path is not None else "<string>"
     try:
         return scenario.validate()

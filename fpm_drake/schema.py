@@ -47,15 +47,33 @@ def field_comments(cls) -> dict:
     return comments
 
 
-def _fields(schema) -> list:
-    """[(name, type, default)] of a dataclass or a Drake struct (``__fields__``)."""
+def _fields(schema, default=None) -> list:
+    """[(name, type, default)] of a dataclass or a Drake struct (``__fields__``);
+    the defaults are those of ``default`` (the instance the enclosing field's
+    default makes) or of ``schema()``."""
+    default = schema() if default is None else default
     if dataclasses.is_dataclass(schema):
         hints = typing.get_type_hints(schema)
-        default = schema()
         return [(f.name, hints[f.name], getattr(default, f.name))
                 for f in dataclasses.fields(schema)]
-    default = schema()
     return [(f.name, f.type, getattr(default, f.name)) for f in schema.__fields__]
+
+
+def _bounds(schema) -> dict:
+    """Field name → Bounds: the dataclass's own, or those the scenario
+    declares for a Drake struct."""
+    from fpm_drake.fpm.validation import field_bounds
+    from fpm_drake.scenario import PLANT_CONFIG_BOUNDS
+
+    if dataclasses.is_dataclass(schema):
+        return field_bounds(schema)
+    return PLANT_CONFIG_BOUNDS if schema.__name__ == "MultibodyPlantConfig" else {}
+
+
+def _nested_default(kind, value):
+    """The default instance of a nested struct field (None for lists and
+    optional structs: their tables show the struct's own defaults)."""
+    return value if _is_struct(kind) else None
 
 
 def _is_struct(kind) -> bool:
@@ -104,8 +122,9 @@ def _default(value) -> str:
     return "see below"
 
 
-def _section(path: str, schema, sections: list) -> None:
-    """Appends the table of ``schema`` at ``path`` and then its sub-structs."""
+def _section(path: str, schema, sections: list, default=None) -> None:
+    """Appends the table of ``schema`` at ``path`` (defaults from ``default``,
+    the instance its enclosing field makes) and then its sub-structs."""
     comments = field_comments(schema) if dataclasses.is_dataclass(schema) else {}
     required = set(getattr(schema, "REQUIRED_KEYS", ()))
     name = schema.__name__
@@ -117,22 +136,24 @@ def _section(path: str, schema, sections: list) -> None:
     if name in DRAKE_STRUCT_DOCS:
         lines += [f"Drake's own struct, loaded as Drake loads it: see [{name}]"
                   f"({DRAKE_STRUCT_DOCS[name]}).", ""]
-    lines += ["| key | type | default | meaning |", "|---|---|---|---|"]
+    lines += ["| key | type | default | allowed | meaning |", "|---|---|---|---|---|"]
     nested = []
-    for key, kind, default in _fields(schema):
+    bounds = _bounds(schema)
+    for key, kind, value in _fields(schema, default):
         meaning = comments.get(key, "")
         if key in required:
             meaning = ("**required.** " + meaning).strip()
-        lines.append(f"| `{key}` | {_type_name(kind)} | {_default(default)} | "
-                     f"{meaning.replace('|', '/')} |")
+        allowed = bounds[key].text() if key in bounds else ""
+        lines.append(f"| `{key}` | {_type_name(kind)} | {_default(value)} | "
+                     f"{allowed.replace('|', '/')} | {meaning.replace('|', '/')} |")
         inner = _inner(kind)
         if inner is not None:
             is_list = typing.get_origin(kind) is list
-            nested.append((f"{path}.{key}" if path else key) + ("[i]" if is_list else ""))
-            nested[-1] = (nested[-1], inner)
+            sub_path = (f"{path}.{key}" if path else key) + ("[i]" if is_list else "")
+            nested.append((sub_path, inner, _nested_default(kind, value)))
     sections.append("\n".join(lines) + "\n")
-    for sub_path, inner in nested:
-        _section(sub_path, inner, sections)
+    for sub_path, inner, value in nested:
+        _section(sub_path, inner, sections, value)
 
 
 def render_reference() -> str:

@@ -26,10 +26,11 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
-from fpm_drake.export import RunResult, scenario_hash, scenario_yaml
+from fpm_drake.export import RunResult, save_run, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import plans_headings
 from fpm_drake.fpm.planar_scene import vectors_to_world
+from fpm_drake.output.run_folder import RUN, check_file_target, check_target, is_own_replay
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
     ALIGNMENT_STATUS,
@@ -44,6 +45,7 @@ from fpm_drake.signals import (
     GuidanceStatus,
     RobotState,
 )
+from fpm_drake.visualization import write_replay
 from fpm_drake.world import make_world
 
 OUTCOMES = ("reached_goal", "collided", "stuck", "timeout")
@@ -737,8 +739,8 @@ def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None
     Args:
         scenario: a :class:`fpm_drake.scenario.Scenario`.
         out_dir: folder for trajectory.csv, trajectory.npz, summary.json and
-            scenario.yaml (:func:`fpm_drake.export.write_run`; the command
-            line writes into a staged folder instead, see ``fpm_drake.cli``).
+            scenario.yaml (:func:`fpm_drake.export.save_run`): new, empty or a
+            run folder the tool wrote, checked before the run.
         method, mode, duration: override the scenario's.
         log_pmfs: log every PMF (for the decision figure).
         progress_callback: ``f(t, duration)``, about once per simulated second.
@@ -746,15 +748,15 @@ def simulate(scenario, out_dir=None, method: str | None = None, mode: str | None
         html_path: write the offline replay page there, built from the log
             after the run (:func:`fpm_drake.visualization.write_replay`).
     """
+    if out_dir is not None:
+        check_target(out_dir, RUN)
+    if html_path is not None:
+        check_file_target(html_path, "html_path", is_own_replay)
     loop = make_closed_loop(scenario_for(scenario, method=method, mode=mode, duration=duration),
                             log_pmfs=log_pmfs, meshcat=meshcat)
     result = run_closed_loop(loop, progress_callback=progress_callback)
     if out_dir is not None:
-        from fpm_drake.export import write_run
-
-        write_run(result, out_dir)
+        save_run(result, out_dir)
     if html_path is not None:
-        from fpm_drake.visualization import write_replay
-
         write_replay(result, html_path)
     return result

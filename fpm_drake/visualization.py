@@ -24,9 +24,11 @@ from pydrake.geometry import (
     Rgba,
 )
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 
 from fpm_drake.fpm.capsule import Capsule, capsule_outline
+from fpm_drake.output import atomic
+from fpm_drake.output.run_folder import REPLAY_MARK
 from fpm_drake.signals import (
     ROBOT_STATE,
     ROTATIONAL_COMMAND,
@@ -35,6 +37,7 @@ from fpm_drake.signals import (
     RotationalCommand,
     TranslationalCommand,
 )
+from fpm_drake.world import make_world
 
 OVERLAY_PATH = "/fpm"
 CAPSULE_COLOUR = Rgba(0.1, 0.75, 0.3, 1.0)
@@ -136,15 +139,14 @@ REPLAY_RATE = 30.0
 """[Hz] frames of the offline replay."""
 
 
-def write_replay(result, html_path) -> Path:
+def write_replay(result, html_path, between=None) -> Path:
     """The offline replay page of a finished run, built from its log (nothing
     is recorded during the run): the scene posed at every frame — the robots
     (wheels spinning at the logged speeds), the obstacles, moving ones where
     they were — with the FPM overlay, recorded into a quiet localhost Meshcat's
-    animation and written as its self-contained page."""
-    from pydrake.systems.framework import DiagramBuilder
-
-    from fpm_drake.world import make_world
+    animation and written as its self-contained page, atomically, its first
+    line :data:`~fpm_drake.output.run_folder.REPLAY_MARK`. ``between()``, if
+    given, is called between frames (e.g. to take Ctrl-C there)."""
 
     scenario = result.scenario.replaced(mode="kinematic")
     tr = result.trajectory
@@ -170,6 +172,8 @@ def write_replay(result, html_path) -> Path:
     visualizer_context = visualizer.GetMyContextFromRoot(context)
     visualizer.StartRecording()
     for k in frames:
+        if between is not None:
+            between()
         context.SetTime(float(t[k]))
         for robot in world.robots:
             name = robot.setup.name
@@ -184,9 +188,7 @@ def write_replay(result, html_path) -> Path:
                      float(tr["cmd_target_heading"][k]), float(t[k]))
     visualizer.StopRecording()
     visualizer.PublishRecording()
-    path = Path(html_path)
-    path.write_text(meshcat.StaticHtml())
-    return path
+    return atomic.write_text(html_path, REPLAY_MARK + "\n" + meshcat.StaticHtml())
 
 
 def look_at_scene(meshcat: Meshcat, scenario) -> None:

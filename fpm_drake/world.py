@@ -55,7 +55,9 @@ from pydrake.multibody.plant import (
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LinearSystem, MatrixGain, Saturation
+from tqdm import tqdm
 
+from fpm_drake import interrupt
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
 from fpm_drake.fpm.parameters import OmniWheelParams
@@ -446,25 +448,28 @@ FLOOR_COLOUR = Rgba(0.97, 0.97, 0.95, 1.0)
 
 
 def _register_static_obstacles(plant, world_spec, hydroelastic: bool) -> None:
+    """Registers the floor (illustration only) and every static obstacle's
+    collision and visual geometry on the world body. A large world shows a
+    progress bar after two seconds, and Ctrl-C is taken between obstacles
+    (:func:`fpm_drake.interrupt.poll`)."""
     properties = contact_properties(hydroelastic)
     world = plant.world_body()
     # The floor: illustration only (no proximity role: distance queries do
     # not support half spaces, and the base rides a PlanarJoint anyway).
     plant.RegisterVisualGeometry(world, RigidTransform([0.0, 0.0, -0.005]), Box(30.0, 30.0, 0.01),
                                  "floor", FLOOR_COLOUR.rgba)
-    for i, c in enumerate(world_spec.cylinders):
-        X_WG = RigidTransform([c.x, c.y, 0.5 * c.height])
-        name = c.name or f"cylinder_{i}"
-        plant.RegisterCollisionGeometry(world, X_WG, Cylinder(c.radius, c.height), name,
-                                        properties)
-        plant.RegisterVisualGeometry(world, X_WG, Cylinder(c.radius, c.height), name,
-                                     OBSTACLE_COLOUR.rgba)
-    for i, b in enumerate(world_spec.all_boxes()):
-        X_WG = RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [b.x, b.y, 0.5 * b.height])
-        name = b.name or f"box_{i}"
-        shape = Box(b.length, b.width, b.height)
-        plant.RegisterCollisionGeometry(world, X_WG, shape, name, properties)
-        plant.RegisterVisualGeometry(world, X_WG, shape, name, OBSTACLE_COLOUR.rgba)
+    shapes = [(RigidTransform([c.x, c.y, 0.5 * c.height]), Cylinder(c.radius, c.height),
+               c.name or f"cylinder_{i}") for i, c in enumerate(world_spec.cylinders)]
+    shapes += [(RigidTransform(RotationMatrix.MakeZRotation(b.yaw), [b.x, b.y, 0.5 * b.height]),
+                Box(b.length, b.width, b.height), b.name or f"box_{i}")
+               for i, b in enumerate(world_spec.all_boxes())]
+    with tqdm(total=len(shapes), unit="obstacle", desc="building the world", delay=2.0,
+              leave=False, disable=len(shapes) < 100) as bar:
+        for X_WG, shape, name in shapes:
+            interrupt.poll()
+            plant.RegisterCollisionGeometry(world, X_WG, shape, name, properties)
+            plant.RegisterVisualGeometry(world, X_WG, shape, name, OBSTACLE_COLOUR.rgba)
+            bar.update(1)
 
 
 def robot_setups(scenario) -> list[RobotSetup]:

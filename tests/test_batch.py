@@ -138,12 +138,12 @@ def test_text_options_are_typed(tmp_path):
 
 
 def test_a_failing_run_becomes_an_error_row(tmp_path, monkeypatch):
-    import fpm_drake.simulation as simulation
+    import fpm_drake.batch as batch
 
     def boom(*args, **kwargs):
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr(simulation, "simulate", boom)
+    monkeypatch.setattr(batch, "simulate", boom)
     result = run_suite(TINY, tmp_path, progress=False, serial=True)
     assert len(result.rows) == 6 and all(r["outcome"] == "error" for r in result.rows)
     assert "solver exploded" in result.rows[0]["error"]

@@ -90,28 +90,31 @@ def test_diagram_command_writes_graphviz(tmp_path):
         assert name in text
 
 
-def test_ctrl_c_while_simulating_waits_for_the_check():
-    """A SIGINT inside the simulation's context is held until the check the
-    progress callback makes between two AdvanceTo calls (a KeyboardInterrupt
-    raised inside Drake's bindings surfaced as a TypeError), then raised; the
-    previous handler is back afterwards."""
+def test_ctrl_c_is_held_until_a_clean_point():
+    """A SIGINT inside :func:`deferred_interrupt` is held until the program
+    checks for it (a KeyboardInterrupt raised inside Drake's bindings surfaced
+    as a TypeError), then raised with what was kept; ``poll`` checks the
+    active block from library code; the previous handler is back afterwards."""
     import os
     import signal
     import time
 
-    from fpm_drake.cli import _interrupt_between_steps
+    from fpm_drake.interrupt import Interrupted, deferred_interrupt, poll
 
     before = signal.getsignal(signal.SIGINT)
     if before is signal.SIG_IGN:
         pytest.skip("SIGINT is ignored in this process (started in the background)")
     reached = []
-    with pytest.raises(KeyboardInterrupt):
-        with _interrupt_between_steps() as check:
-            check()  # nothing pending: no effect
+    with pytest.raises(Interrupted, match="kept nothing"):
+        with deferred_interrupt() as point:
+            point.check()  # nothing pending: no effect
+            poll()
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)  # the signal's handler runs here
             reached.append("after the signal")
-            check()
+            point.kept = "kept nothing"
+            poll()
             reached.append("after the check")
     assert reached == ["after the signal"]
     assert signal.getsignal(signal.SIGINT) is before
+    poll()  # outside any block: nothing to take

@@ -134,22 +134,32 @@ def test_a_rerun_replaces_the_whole_folder(tmp_path):
     assert f"wrote {out / 'summary.json'}" in result.stdout
 
 
+def hold_lock(folder: Path):
+    """A process that holds ``folder``'s lock (as a run writing there does)."""
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import fcntl, os, sys, time; "
+         f"d = os.open({str(folder / '.fpm-drake' / 'lock')!r}, os.O_RDWR | os.O_CREAT); "
+         "fcntl.flock(d, fcntl.LOCK_EX); os.pwrite(d, str(os.getpid()).encode(), 0); "
+         "print('held', flush=True); time.sleep(60)"], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline().strip() == "held"
+    return holder
+
+
 def test_a_folder_in_use_is_refused_and_left_alone(tmp_path):
     good = tmp_path / "good.yaml"
     good.write_text("name: good\n" + BASE)
     out = tmp_path / "run"
     assert cli("simulate", good, "--out", out, "--no-html").returncode == 0
     before = (out / "summary.json").read_text()
-    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    holder = hold_lock(out)
     try:
-        (tmp_path / ".run.lock").write_text(str(holder.pid))
         assert_one_line_error(cli("simulate", good, "--out", out, "--no-html"), "in use",
                               str(holder.pid))
     finally:
         holder.kill()
         holder.wait()
     assert (out / "summary.json").read_text() == before
-    # A lock left by a process that is gone is taken over.
+    # The kernel drops a lock with the process that held it.
     assert cli("simulate", good, "--out", out, "--no-html").returncode == 0
 
 
@@ -248,9 +258,10 @@ def test_ctrl_c_keeps_no_half_written_run(tmp_path):
     out = tmp_path / "run"
     # The lock appears once the checks have passed and the simulation starts.
     code, err = interrupt_after(["simulate", long_run, "--out", out], tmp_path,
-                                lambda: (tmp_path / ".run.lock").exists())
-    assert code == 130 and "interrupted" in err and "Traceback" not in err, err[-2000:]
-    assert not out.exists() and not list(tmp_path.glob(".run.partial-*"))
+                                lambda: (out / ".fpm-drake" / "lock").exists())
+    assert code == 130 and "no unfinished run was kept" in err and "Traceback" not in err, \
+        err[-2000:]
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["long.yaml"]
     # A batch: every run folder left behind is a complete run.
     suite = tmp_path / "suite.yaml"
     suite.write_text("name: many\nmethods: [capsule]\nentries:\n  - family: gap\n"
@@ -261,8 +272,9 @@ def test_ctrl_c_keeps_no_half_written_run(tmp_path):
                                 if (out / "runs").exists() else False)
     assert code == 130 and "Traceback" not in err
     for run in (out / "runs").glob("*"):
-        if not run.name.startswith("."):
+        if (run / "summary.json").exists():  # a folder with a summary holds a whole run
             assert json.loads((run / "summary.json").read_text())["outcome"]
+            assert {p.name for p in run.iterdir()} >= {"trajectory.csv", "trajectory.npz"}
     again = cli("batch", suite, "--out", out, "--workers", "2", timeout=600)
     assert again.returncode == 0 and "6 runs" in again.stdout
 

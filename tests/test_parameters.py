@@ -29,7 +29,7 @@ from fpm_drake.fpm.parameters import (
     (OmniWheelParams, {"max_wheel_speed": -1.0}, r"wheels.max_wheel_speed"),
     (FpmParams, {"num_directions": 35}, r"num_directions must be an integer >= 36"),
     (FpmParams, {"num_directions": 360.5}, r"num_directions"),
-    (FpmParams, {"control_period": 0.0}, r"control_period must be > 0"),
+    (FpmParams, {"control_period": 0.0}, r"control_period must be >= 0.001 and <= 1"),
 ])
 def test_invalid_values_name_the_parameter_and_range(factory, kwargs, message):
     with pytest.raises(ValueError, match=message):

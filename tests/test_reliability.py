@@ -64,10 +64,10 @@ CATALOGUE = [
      "radius: 0.3}]}\n", r"inside world.moving_cylinders\[0\]"),
     ("bad enum", BASE + "simulation: {mode: fast}\n", r"simulation.mode must be one of"),
     ("bad wheel", BASE + "robot: {drive: {failed_wheel: 7}}\n",
-     r"robot.drive.failed_wheel must be 0 \(none\) or 1-4"),
+     r"robot.drive.failed_wheel must be an integer >= 0 and <= 4"),
     ("impossible capsule", BASE + "robot: {capsule: {radius: 0.0, left: 0.3, right: 0.3}}\n",
      r"robot.capsule.radius must be > 0"),
-    ("duration", BASE + "simulation: {duration: 0}\n", r"simulation.duration must be > 0"),
+    ("duration", BASE + "simulation: {duration: 0}\n", r"simulation.duration must be >= 0.05"),
     ("not YAML", "name: [unclosed", r"not valid YAML"),
 ]
 

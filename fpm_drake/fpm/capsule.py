@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
-from fpm_drake.fpm.validation import require_finite, require_range
+from fpm_drake.fpm.validation import bounded, check_fields, require_finite, require_range
 from fpm_drake.fpm.vectors import norm, squared_norm
 
 
@@ -27,20 +27,18 @@ class Capsule:
     """Capsule case parameters (paper §2, Fig. 2; defaults from §4)."""
 
     # Ca [m]: radius of both end circles, also the capsule's half-depth (its
-    # extent to the front and to the back). > 0.
-    radius: float = 0.3
-    # CL [m]: distance from the robot centre P_O to the left circle's centre P_L. >= 0.
-    left: float = 0.3
-    # CR [m]: distance from P_O to the right circle's centre P_R. >= 0.
-    right: float = 0.3
+    # extent to the front and to the back).
+    radius: float = bounded(0.3, low=0.0, low_inclusive=False)
+    # CL [m]: distance from the robot centre P_O to the left circle's centre P_L.
+    left: float = bounded(0.3, low=0.0)
+    # CR [m]: distance from P_O to the right circle's centre P_R.
+    right: float = bounded(0.3, low=0.0)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "capsule") -> None:
-        require_range(f"{prefix}.radius", self.radius, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.left", self.left, low=0.0)
-        require_range(f"{prefix}.right", self.right, low=0.0)
+        check_fields(self, prefix)
 
     @property
     def p_RL(self) -> np.ndarray:

@@ -19,12 +19,13 @@ from dataclasses import dataclass, field
 
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS
-from fpm_drake.fpm.validation import (
-    require_choice,
-    require_integer,
-    require_range,
-)
+from fpm_drake.fpm.validation import bounded, check_fields, flag, require_choice
 
+MIN_CONTROL_PERIOD = 1e-3
+"""[s] the shortest control period: a step costs about a millisecond of
+computing, so a shorter period cannot run in reasonable time."""
+MAX_CONTROL_PERIOD = 1.0
+"""[s] the longest control period (the robot moves up to v_max·T blind)."""
 MAX_SENSING_RANGE = 50.0
 """[m] the longest sensing range accepted: every beam is sampled along its
 length for the sensed map, so memory grows with it."""
@@ -35,32 +36,32 @@ class TranslationalParams:
     """Translational FPM (paper §3.2–3.3, eqs. 4–15)."""
 
     # a [m], eq. (8): obstacles at or beyond it get no PMF; also the range
-    # sensor's maximum range. > 0, at most 50 (the map sampling grows with it).
-    sensing_range: float = 4.0
-    # d_s [m], eq. (9): extra clearance kept to obstacles. >= 0.
-    safety_distance: float = 0.3
+    # sensor's maximum range (the map sampling grows with it).
+    sensing_range: float = bounded(4.0, low=0.0, low_inclusive=False, high=MAX_SENSING_RANGE)
+    # d_s [m], eq. (9): extra clearance kept to obstacles.
+    safety_distance: float = bounded(0.3, low=0.0)
     # ε [m], eq. (12): below this goal distance the goal PMF's height
-    # g_a = ‖r_rg‖/ε shrinks, so the robot slows to a stop. > 0.
-    epsilon: float = 1.0
-    # η, eq. (13): g_b = η·g_a, the goal PMF's grade opposite the goal. In [0, 1).
-    eta: float = 0.2
-    # v_max [m/s], eq. (15). > 0.
-    v_max: float = 0.5
-    # v_min [m/s], eq. (15). In [0, v_max].
-    v_min: float = 0.0
+    # g_a = ‖r_rg‖/ε shrinks, so the robot slows to a stop.
+    epsilon: float = bounded(1.0, low=0.0, low_inclusive=False)
+    # η, eq. (13): g_b = η·g_a, the goal PMF's grade opposite the goal.
+    eta: float = bounded(0.2, low=0.0, high=1.0, high_inclusive=False)
+    # v_max [m/s], eq. (15).
+    v_max: float = bounded(0.5, low=0.0, low_inclusive=False)
+    # v_min [m/s], eq. (15).
+    v_min: float = bounded(0.0, low=0.0, high="v_max")
     # Keep moving near the previous direction while its grade is at least
     # (1 − hysteresis) of the best (translational.defuzzify): the robot commits
     # to one side of an obstacle instead of alternating (0 in the paper's
-    # scenarios, whose Method I then stays in front of the columns). In [0, 1].
-    hysteresis: float = 0.1
+    # scenarios, whose Method I then stays in front of the columns).
+    hysteresis: float = bounded(0.1, low=0.0, high=1.0)
     # [m] final approach (ours): within this goal distance, when the capsule
     # can move straight to the goal keeping d_s (or what it keeps already, or
     # what it keeps standing at a goal set near a wall), it does, at eq.
     # (15)'s speed for the goal's own grade — walls the move does not come
     # near no longer hold it off (in a room every direction has a notch, and
     # within epsilon of the goal its triangle is shallow and loses to them);
-    # 0: off (the paper). >= 0.
-    approach_radius: float = 1.0
+    # 0: off (the paper).
+    approach_radius: float = bounded(1.0, low=0.0)
     # [m/s] recede (ours): where the capsule stands nearer than d_s to
     # something and its notches (eqs. 4–11) leave no direction at all — near
     # a dense run of returns (a wall) eq. (7) blocks every direction but the
@@ -68,8 +69,8 @@ class TranslationalParams:
     # robot started or pushed against a wall stood there — it moves at this
     # speed the way that leaves the capsule the most clearance (the goal's
     # way among equals), until a direction opens. Not within
-    # rotational.goal_snap_radius of the goal. 0: off (the paper). In [0, v_max].
-    recede_speed: float = 0.1
+    # rotational.goal_snap_radius of the goal. 0: off (the paper).
+    recede_speed: float = bounded(0.1, low=0.0, high="v_max")
     # [m] the straight move each notch stands for (ours): a direction is
     # blocked only by what the capsule, moving this far along it (at most to
     # the goal), comes within D of (fpm_drake.fpm.translational._blocked_arcs);
@@ -78,24 +79,14 @@ class TranslationalParams:
     # line: for ever (eq. 6), the far side of a passage, a wall beyond the
     # carrot, notched the very direction that led in. While a mover or
     # another robot is in sight, every notch is for ever. 0: for ever (the
-    # paper). >= 0.
-    travel: float = 0.5
+    # paper).
+    travel: float = bounded(0.5, low=0.0)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "translational") -> None:
-        require_range(f"{prefix}.sensing_range", self.sensing_range, low=0.0, low_inclusive=False,
-                      high=MAX_SENSING_RANGE)
-        require_range(f"{prefix}.safety_distance", self.safety_distance, low=0.0)
-        require_range(f"{prefix}.epsilon", self.epsilon, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.eta", self.eta, low=0.0, high=1.0, high_inclusive=False)
-        require_range(f"{prefix}.v_max", self.v_max, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.v_min", self.v_min, low=0.0, high=self.v_max)
-        require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
-        require_range(f"{prefix}.approach_radius", self.approach_radius, low=0.0)
-        require_range(f"{prefix}.recede_speed", self.recede_speed, low=0.0, high=self.v_max)
-        require_range(f"{prefix}.travel", self.travel, low=0.0)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -103,55 +94,41 @@ class RotationalParams:
     """Rotational FPM (paper §3.4–3.5, eqs. 16–20) and the ω law."""
 
     # false gives Method I (no rotation control, ω = 0).
-    enabled: bool = True
+    enabled: bool = flag(True)
     # α [m], eqs. (16)-(17): normalisation of the range profile; 0 means the
-    # sensing range a. >= 0.
-    alpha: float = 0.0
+    # sensing range a.
+    alpha: float = bounded(0.0, low=0.0)
     # ζ [rad], eq. (19): half-width of the window integral that rejects
-    # single-beam noise (10°). In [0, π/2].
-    window_half_width: float = math.radians(10.0)
-    # ω_max [rad/s]: upper limit of |ω| (§3.5). > 0.
-    omega_max: float = 1.0
-    # ω_min [rad/s]: lower limit of |ω| while turning. In [0, omega_max].
-    omega_min: float = 0.05
+    # single-beam noise (10°).
+    window_half_width: float = bounded(math.radians(10.0), low=0.0, high=math.pi / 2)
+    # ω_max [rad/s]: upper limit of |ω| (§3.5).
+    omega_max: float = bounded(1.0, low=0.0, low_inclusive=False)
+    # ω_min [rad/s]: lower limit of |ω| while turning.
+    omega_min: float = bounded(0.05, low=0.0, high="omega_max")
     # [1/s]: |ω| = clip(gain·|φ_ori|, ω_min, ω_max), our reading of the
-    # truncated eq. (20). > 0.
-    omega_gain: float = 2.0
-    # [rad]: |φ_ori| at or below this gives ω = 0. In [0, π].
-    heading_deadband: float = 0.005
+    # truncated eq. (20).
+    omega_gain: float = bounded(2.0, low=0.0, low_inclusive=False)
+    # [rad]: |φ_ori| at or below this gives ω = 0.
+    heading_deadband: float = bounded(0.005, low=0.0, high=math.pi)
     # Keep turning toward the previous target while its window integral is
-    # within hysteresis·(max h − min h) of the global minimum. In [0, 1].
-    hysteresis: float = 0.2
+    # within hysteresis·(max h − min h) of the global minimum.
+    hysteresis: float = bounded(0.2, low=0.0, high=1.0)
     # [m]: within this goal distance the desired heading is the goal's own
-    # heading; beyond twice it, the goal bearing; a linear blend between. > 0.
-    goal_heading_radius: float = 1.0
+    # heading; beyond twice it, the goal bearing; a linear blend between.
+    goal_heading_radius: float = bounded(1.0, low=0.0, low_inclusive=False)
     # Turn the front or the back toward the closest obstacle
     # (docs/design.md §4.2): min(μ_o^r(ψ), μ_o^r(ψ+π)).
-    front_back_symmetric: bool = True
+    front_back_symmetric: bool = flag(True)
     # [m] within this goal distance the target orientation is the goal's
     # heading itself (ours): the window integral of μ_g^r·μ_o^r would settle a
-    # few degrees off it when an obstacle's notch lies within ζ of it. >= 0.
-    goal_snap_radius: float = 0.3
+    # few degrees off it when an obstacle's notch lies within ζ of it.
+    goal_snap_radius: float = bounded(0.3, low=0.0)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "rotational") -> None:
-        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
-        require_range(f"{prefix}.alpha", self.alpha, low=0.0)
-        require_range(f"{prefix}.window_half_width", self.window_half_width, low=0.0,
-                      high=math.pi / 2)
-        require_range(f"{prefix}.omega_max", self.omega_max, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.omega_min", self.omega_min, low=0.0, high=self.omega_max)
-        require_range(f"{prefix}.omega_gain", self.omega_gain, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.heading_deadband", self.heading_deadband, low=0.0,
-                      high=math.pi)
-        require_range(f"{prefix}.hysteresis", self.hysteresis, low=0.0, high=1.0)
-        require_range(f"{prefix}.goal_heading_radius", self.goal_heading_radius, low=0.0,
-                      low_inclusive=False)
-        require_choice(f"{prefix}.front_back_symmetric", self.front_back_symmetric,
-                       (True, False))
-        require_range(f"{prefix}.goal_snap_radius", self.goal_snap_radius, low=0.0)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -170,21 +147,17 @@ class OmniWheelParams:
             saturation scales the whole twist. > 0.
     """
 
-    gradient_angle: float = math.pi / 8
-    half_diagonal: float = 0.38
-    wheel_radius: float = 0.05
-    max_wheel_speed: float = 1.0
+    gradient_angle: float = bounded(math.pi / 8, low=0.0, low_inclusive=False,
+                                    high=math.pi / 2, high_inclusive=False)
+    half_diagonal: float = bounded(0.38, low=0.0, low_inclusive=False)
+    wheel_radius: float = bounded(0.05, low=0.0, low_inclusive=False)
+    max_wheel_speed: float = bounded(1.0, low=0.0, low_inclusive=False)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "wheels") -> None:
-        require_range(f"{prefix}.gradient_angle", self.gradient_angle, low=0.0,
-                      high=math.pi / 2, low_inclusive=False, high_inclusive=False)
-        require_range(f"{prefix}.half_diagonal", self.half_diagonal, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.wheel_radius", self.wheel_radius, low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.max_wheel_speed", self.max_wheel_speed, low=0.0,
-                      low_inclusive=False)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -193,35 +166,28 @@ class SafetyParams:
     see :mod:`fpm_drake.fpm.safety`)."""
 
     # false passes the FPM's twist through unchanged.
-    enabled: bool = True
+    enabled: bool = flag(True)
     # [m] translation toward anything closer than this to the capsule stops,
-    # and so does any rotation that would sweep the capsule closer. >= 0.
-    stop_clearance: float = 0.05
+    # and so does any rotation that would sweep the capsule closer.
+    stop_clearance: float = bounded(0.05, low=0.0)
     # [m] translation toward obstacles slows linearly from here to
-    # stop_clearance. > stop_clearance.
-    slow_clearance: float = 0.25
+    # stop_clearance.
+    slow_clearance: float = bounded(0.25, low="stop_clearance", low_inclusive=False)
     # [rad] the beams within this of the direction of motion count as
-    # "toward" (60°). In (0, π/2].
-    sector_half_width: float = 1.0471975511965976
-    # [s] a scan older than this stops the robot. > 0.
-    stale_timeout: float = 0.25
+    # "toward" (60°).
+    sector_half_width: float = bounded(1.0471975511965976, low=0.0, low_inclusive=False,
+                                       high=math.pi / 2)
+    # [s] a scan older than this stops the robot.
+    stale_timeout: float = bounded(0.25, low=0.0, low_inclusive=False)
     # Fewer valid beams than this share stops the robot (a blacked-out
-    # sensor). In [0, 1].
-    min_valid_fraction: float = 0.5
+    # sensor).
+    min_valid_fraction: float = bounded(0.5, low=0.0, high=1.0)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "safety") -> None:
-        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
-        require_range(f"{prefix}.stop_clearance", self.stop_clearance, low=0.0)
-        require_range(f"{prefix}.slow_clearance", self.slow_clearance, low=self.stop_clearance,
-                      low_inclusive=False)
-        require_range(f"{prefix}.sector_half_width", self.sector_half_width, low=0.0,
-                      high=math.pi / 2, low_inclusive=False)
-        require_range(f"{prefix}.stale_timeout", self.stale_timeout, low=0.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.min_valid_fraction", self.min_valid_fraction, low=0.0, high=1.0)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -231,42 +197,33 @@ class PassageParams:
     can take only turned."""
 
     # false: the paper's rotational FPM alone (the paper's scenarios).
-    enabled: bool = True
+    enabled: bool = flag(True)
     # The narrow outline's mixed grade must beat the current capsule's best by
-    # this before the robot starts turning for a passage. In (0, 1).
-    enter_gain: float = 0.1
-    # [m] clearance beyond d_s sought at the aligned heading. >= 0.
-    margin: float = 0.05
+    # this before the robot starts turning for a passage.
+    enter_gain: float = bounded(0.1, low=0.0, low_inclusive=False, high=1.0, high_inclusive=False)
+    # [m] clearance beyond d_s sought at the aligned heading.
+    margin: float = bounded(0.05, low=0.0, high=1.0)
     # [m] the mode ends when the capsule at the usual heading would clear the
-    # passage by d_s plus this (the passage is behind it). >= 0.
-    exit_margin: float = 0.05
+    # passage by d_s plus this (the passage is behind it).
+    exit_margin: float = bounded(0.05, low=0.0, high=1.0)
     # [m] while aligned, a heading may come this far inside d_s before the mode
-    # gives up. >= 0.
-    slack: float = 0.1
+    # gives up.
+    slack: float = bounded(0.1, low=0.0, high=1.0)
     # [m] the mode holds until the robot has moved this far since it began
-    # (a wavering narrow direction must not switch it on and off). >= 0.
-    min_travel: float = 0.5
+    # (a wavering narrow direction must not switch it on and off).
+    min_travel: float = bounded(0.5, low=0.0)
     # Candidate headings searched over the circle (36: every 10°; side-on to
-    # the direction exactly too). Integer >= 36.
-    num_headings: int = 36
+    # the direction exactly too).
+    num_headings: int = bounded(36, integer=True, low=MIN_DIRECTIONS, high=MAX_DIRECTIONS)
     # [m] the passage at hand: what the capsule would meet moving this far
-    # along the direction (farther obstacles are left to later steps). > 0.
-    horizon: float = 2.5
+    # along the direction (farther obstacles are left to later steps).
+    horizon: float = bounded(2.5, low=0.0, low_inclusive=False)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "passage") -> None:
-        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
-        require_range(f"{prefix}.enter_gain", self.enter_gain, low=0.0, high=1.0,
-                      low_inclusive=False, high_inclusive=False)
-        require_range(f"{prefix}.margin", self.margin, low=0.0, high=1.0)
-        require_range(f"{prefix}.exit_margin", self.exit_margin, low=0.0, high=1.0)
-        require_range(f"{prefix}.slack", self.slack, low=0.0, high=1.0)
-        require_range(f"{prefix}.min_travel", self.min_travel, low=0.0)
-        require_range(f"{prefix}.horizon", self.horizon, low=0.0, low_inclusive=False)
-        require_integer(f"{prefix}.num_headings", self.num_headings, low=MIN_DIRECTIONS,
-                        high=3600)
+        check_fields(self, prefix)
 
 
 @dataclass
@@ -275,78 +232,64 @@ class TrackingParams:
     from the detections, notches where movers will be, evasion."""
 
     # false: the paper's FPM, which sees only where obstacles are now.
-    enabled: bool = True
+    enabled: bool = flag(True)
     # [m] a detection further than this (plus max_speed times the time since)
-    # from a track's prediction starts a new track. > 0.
-    gate: float = 0.5
-    # [m/s] no tracked obstacle is taken to move faster. > 0.
-    max_speed: float = 3.0
-    # Alpha-beta filter position gain. In (0, 1].
-    alpha: float = 0.3
-    # Alpha-beta filter velocity gain. In (0, 1].
-    beta: float = 0.05
+    # from a track's prediction starts a new track.
+    gate: float = bounded(0.5, low=0.0, low_inclusive=False)
+    # [m/s] no tracked obstacle is taken to move faster.
+    max_speed: float = bounded(3.0, low=0.0, low_inclusive=False)
+    # Alpha-beta filter position gain.
+    alpha: float = bounded(0.3, low=0.0, low_inclusive=False, high=1.0)
+    # Alpha-beta filter velocity gain.
+    beta: float = bounded(0.05, low=0.0, low_inclusive=False, high=1.0)
     # [s] a track not detected for this long is forgotten (it coasts on its
-    # estimate until then, through short occlusions). > 0.
-    forget_after: float = 0.6
-    # Detections before a track's velocity is used. Integer >= 1.
-    confirm_hits: int = 4
-    # [m/s] tracks slower than this are static. > 0.
-    moving_speed: float = 0.08
-    # [m] neighbouring scan hits closer than this belong to one object. > 0.
-    cluster_gap: float = 0.3
-    # [m] scan objects larger than this across are structure, not tracked. > 0.
-    max_blob_size: float = 1.3
+    # estimate until then, through short occlusions).
+    forget_after: float = bounded(0.6, low=0.0, low_inclusive=False)
+    # Detections before a track's velocity is used.
+    confirm_hits: int = bounded(4, integer=True, low=1, high=1000)
+    # [m/s] tracks slower than this are static.
+    moving_speed: float = bounded(0.08, low=0.0, low_inclusive=False)
+    # [m] neighbouring scan hits closer than this belong to one object.
+    cluster_gap: float = bounded(0.3, low=0.0, low_inclusive=False)
+    # [m] scan objects larger than this across are structure, not tracked.
+    max_blob_size: float = bounded(1.3, low=0.0, low_inclusive=False)
     # [s] a mover's notch is where it will be at its closest approach within
-    # this time. > 0.
-    horizon: float = 3.0
+    # this time.
+    horizon: float = bounded(3.0, low=0.0, low_inclusive=False)
     # [m] a mover's predicted place is kept this far beyond the capsule's reach
-    # plus the mover's radius (nearer, the evasion acts). >= 0.
-    keep_off: float = 0.5
+    # plus the mover's radius (nearer, the evasion acts).
+    keep_off: float = bounded(0.5, low=0.0)
     # [m] a mover coming head on is taken this much to the robot's left of
-    # where it will be, so that it is passed on the right. >= 0.
-    keep_right: float = 0.35
-    # [rad] within this of head on, a mover is oncoming. In [0, π/2].
-    head_on_angle: float = 0.6
-    # [m] another robot ahead nearer than this is met: the robot keeps right. > 0.
-    meet_distance: float = 4.0
-    # [m] how far to the right of its target a robot meeting another aims. >= 0.
-    pass_offset: float = 0.6
+    # where it will be, so that it is passed on the right.
+    keep_right: float = bounded(0.35, low=0.0)
+    # [rad] within this of head on, a mover is oncoming.
+    head_on_angle: float = bounded(0.6, low=0.0, high=math.pi / 2)
+    # [m] another robot ahead nearer than this is met: the robot keeps right.
+    meet_distance: float = bounded(4.0, low=0.0, low_inclusive=False)
+    # [m] how far to the right of its target a robot meeting another aims.
+    pass_offset: float = bounded(0.6, low=0.0)
     # [m] a robot met too close across the way to pass is made room for: the
-    # robot steps to its right until this much beyond d_s is left there. >= 0.
-    room_margin: float = 0.05
+    # robot steps to its right until this much beyond d_s is left there.
+    room_margin: float = bounded(0.05, low=0.0)
     # [s] the robot evades a mover predicted to come within evade_margin of the
-    # capsule within this time (a last resort: the notches act earlier). > 0.
-    evade_horizon: float = 1.5
-    # [m] see evade_horizon. >= 0.
-    evade_margin: float = 0.15
+    # capsule within this time (a last resort: the notches act earlier).
+    evade_horizon: float = bounded(1.5, low=0.0, low_inclusive=False)
+    # [m] see evade_horizon.
+    evade_margin: float = bounded(0.15, low=0.0)
     # [m] an evasive move needs this much clearance to everything else along
-    # its direction. > 0.
-    evade_room: float = 0.6
+    # its direction.
+    evade_room: float = bounded(0.6, low=0.0, low_inclusive=False)
     # [m/s] a robot whose sensor fails (frozen or blind) still evades the
     # movers it tracked: each is predicted on at its last velocity, its
     # radius grown by this much per second unseen (the velocity estimate's
-    # error). >= 0.
-    blind_growth: float = 0.05
+    # error).
+    blind_growth: float = bounded(0.05, low=0.0)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "tracking") -> None:
-        require_choice(f"{prefix}.enabled", self.enabled, (True, False))
-        for key in ("gate", "max_speed", "forget_after", "moving_speed", "cluster_gap",
-                    "max_blob_size", "horizon", "meet_distance", "evade_horizon", "evade_room"):
-            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
-        for key in ("alpha", "beta"):
-            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, high=1.0,
-                          low_inclusive=False)
-        require_integer(f"{prefix}.confirm_hits", self.confirm_hits, low=1, high=1000)
-        require_range(f"{prefix}.keep_right", self.keep_right, low=0.0)
-        require_range(f"{prefix}.keep_off", self.keep_off, low=0.0)
-        require_range(f"{prefix}.pass_offset", self.pass_offset, low=0.0)
-        require_range(f"{prefix}.room_margin", self.room_margin, low=0.0)
-        require_range(f"{prefix}.head_on_angle", self.head_on_angle, low=0.0, high=math.pi / 2)
-        require_range(f"{prefix}.evade_margin", self.evade_margin, low=0.0)
-        require_range(f"{prefix}.blind_growth", self.blind_growth, low=0.0)
+        check_fields(self, prefix)
 
 
 GUIDANCE_MODES = ("none", "known", "sensed")
@@ -360,54 +303,44 @@ class GuidanceParams:
     # none (the FPM heads for the goal itself: the paper) | known (a map of the
     # scenario's static obstacles) | sensed (a map built from the robot's own
     # range scans, the realistic default for unknown worlds).
-    mode: str = "sensed"
-    # [m] the grid's cell size (coarser if the map would exceed max_cells). In (0, 1].
-    resolution: float = 0.1
+    mode: str = bounded("sensed", choices=GUIDANCE_MODES)
+    # [m] the grid's cell size (coarser if the map would exceed max_cells).
+    resolution: float = bounded(0.1, low=0.0, low_inclusive=False, high=1.0)
     # [m] the map covers start, goal and waypoints with this margin (room for
     # detours round what blocks the direct way); a sensed map grows to keep this
-    # margin beyond what the robot sees once it sees near the map's edge. > 0.
-    map_margin: float = 6.0
-    # The largest number of grid cells (also for a sensed map that grows). Integer in
-    # [100, 4000000].
-    max_cells: int = 250_000
-    # [m] the carrot lies this far along the path ahead of the robot. > 0.
-    lookahead: float = 1.5
-    # [s] the path is replanned this often, and at once when it is blocked. > 0.
-    replan_period: float = 1.0
+    # margin beyond what the robot sees once it sees near the map's edge.
+    map_margin: float = bounded(6.0, low=0.0, low_inclusive=False)
+    # The largest number of grid cells (also for a sensed map that grows).
+    max_cells: int = bounded(250_000, integer=True, low=100, high=4_000_000)
+    # [m] the carrot lies this far along the path ahead of the robot.
+    lookahead: float = bounded(1.5, low=0.0, low_inclusive=False)
+    # [s] the path is replanned this often, and at once when it is blocked.
+    replan_period: float = bounded(1.0, low=0.0, low_inclusive=False)
     # A cell at the narrowest passable clearance costs 1 + this times its
     # length (linear down to 1 where the capsule passes without turning):
-    # wide passages are preferred unless the detour is long. >= 0.
-    clearance_weight: float = 0.5
+    # wide passages are preferred unless the detour is long.
+    clearance_weight: float = bounded(0.5, low=0.0)
     # [s] with no progress along the path for this long, the place where the
     # robot is held is penalised and the path replanned (a replan that makes
     # the path longer or shorter where the robot stands is neither progress nor
-    # a lack of it). > 0.
-    stuck_time: float = 6.0
-    # [m] the progress along the path that counts. > 0.
-    stuck_progress: float = 0.25
-    # [s] how often the sensed map takes in a scan. > 0.
-    map_period: float = 0.2
+    # a lack of it).
+    stuck_time: float = bounded(6.0, low=0.0, low_inclusive=False)
+    # [m] the progress along the path that counts.
+    stuck_progress: float = bounded(0.25, low=0.0, low_inclusive=False)
+    # [s] how often the sensed map takes in a scan.
+    map_period: float = bounded(0.2, low=0.0, low_inclusive=False)
     # true: where the map constrains the capsule's heading along the path (a
     # corner of narrow corridors), the heading follows a plan of the headings
     # that keep d_s there (fpm_drake.fpm.heading_plan); passage alignment keeps
     # its own target where the plan admits it. Needs rotation control and a
     # capsule with a narrow side; independent of passage.enabled.
-    heading_plan: bool = True
+    heading_plan: bool = flag(True)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self, prefix: str = "guidance") -> None:
-        require_choice(f"{prefix}.mode", self.mode, GUIDANCE_MODES)
-        require_choice(f"{prefix}.heading_plan", self.heading_plan, (True, False))
-        require_range(f"{prefix}.resolution", self.resolution, low=0.0, high=1.0,
-                      low_inclusive=False)
-        require_range(f"{prefix}.map_margin", self.map_margin, low=0.0, low_inclusive=False)
-        require_integer(f"{prefix}.max_cells", self.max_cells, low=100, high=4_000_000)
-        for key in ("lookahead", "replan_period", "stuck_time", "stuck_progress",
-                    "map_period"):
-            require_range(f"{prefix}.{key}", getattr(self, key), low=0.0, low_inclusive=False)
-        require_range(f"{prefix}.clearance_weight", self.clearance_weight, low=0.0)
+        check_fields(self, prefix)
 
 
 METHODS = ("capsule", "circle")
@@ -418,43 +351,60 @@ METHOD_I_CIRCLE_RADIUS = 0.6
 
 
 @dataclass
-class FpmParams:
-    """Everything one FPM decision needs.
+class ControllerParams:
+    """FPM settings of one robot, all but its capsule: the scenario's
+    ``controller`` block. The defaults are the paper's §4 values where it
+    gives them."""
 
-    Attributes:
-        capsule: the capsule case (§2); Method I uses a circle (CL = CR = 0).
-        num_directions: N, directions of the grid over [-π, π). In [36, 3600].
-        translational: eqs. 4–15.
-        rotational: eqs. 16–20.
-        control_period: [s] period of the controllers' discrete update (the
-            paper implies a camera rate; 20 Hz by default). > 0.
-        safety: the safety governor.
-        passage: passage alignment (ours).
-        tracking: moving obstacles (ours).
-    """
-
-    capsule: Capsule = field(default_factory=Capsule)
-    num_directions: int = 360
+    # N, the directions of the grid over [-pi, pi) (and the range sensor's
+    # beams).
+    num_directions: int = bounded(360, integer=True, low=MIN_DIRECTIONS, high=MAX_DIRECTIONS)
+    # [s] period of the controllers' discrete update (20 Hz; the paper implies
+    # a camera rate).
+    control_period: float = bounded(0.05, low=MIN_CONTROL_PERIOD, high=MAX_CONTROL_PERIOD)
+    # Translational FPM, eqs. (4)-(15).
     translational: TranslationalParams = field(default_factory=TranslationalParams)
+    # Rotational FPM, eqs. (16)-(20), and the omega law.
     rotational: RotationalParams = field(default_factory=RotationalParams)
-    control_period: float = 0.05
+    # The safety governor between the FPM and the wheels (ours).
     safety: SafetyParams = field(default_factory=SafetyParams)
+    # Passage alignment (ours): turn the capsule before a passage it can take
+    # only turned.
     passage: PassageParams = field(default_factory=PassageParams)
+    # Path guidance (ours): a shortest path on a map and a carrot on it as the
+    # FPM's goal.
+    guidance: GuidanceParams = field(default_factory=GuidanceParams)
+    # Moving obstacles (ours): tracks from the detections, notches where movers
+    # will be, evasion.
     tracking: TrackingParams = field(default_factory=TrackingParams)
 
     def __post_init__(self):
         self.validate()
 
-    def validate(self) -> None:
-        self.capsule.validate("capsule")
-        require_integer("num_directions", self.num_directions, low=MIN_DIRECTIONS,
-                        high=MAX_DIRECTIONS)
-        self.translational.validate("translational")
-        self.rotational.validate("rotational")
-        require_range("control_period", self.control_period, low=0.0, low_inclusive=False)
-        self.safety.validate("safety")
-        self.passage.validate("passage")
-        self.tracking.validate("tracking")
+    def validate(self, prefix: str = "") -> None:
+        dot = f"{prefix}." if prefix else ""
+        check_fields(self, prefix)
+        for name in ("translational", "rotational", "safety", "passage", "guidance",
+                     "tracking"):
+            getattr(self, name).validate(f"{dot}{name}")
+
+
+@dataclass
+class FpmParams(ControllerParams):
+    """Everything one FPM decision needs: the controller settings and the
+    robot's capsule case (§2; Method I uses a circle, CL = CR = 0)."""
+
+    capsule: Capsule = field(default_factory=Capsule)
+
+    def validate(self, prefix: str = "") -> None:
+        self.capsule.validate(f"{prefix}.capsule" if prefix else "capsule")
+        super().validate(prefix)
+
+    @classmethod
+    def of(cls, controller: ControllerParams, capsule: Capsule) -> "FpmParams":
+        """The controller settings ``controller`` for a robot with ``capsule``."""
+        return cls(capsule=capsule, **{f.name: getattr(controller, f.name)
+                                       for f in dataclasses.fields(ControllerParams)})
 
     @property
     def alpha(self) -> float:

@@ -6,7 +6,9 @@ early with a message such as ``capsule.radius must be > 0 (got -0.1)``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -70,3 +72,110 @@ def require_integer(name: str, value, low: int | None = None, high: int | None =
         raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")
     if (low is not None and value < low) or (high is not None and value > high):
         raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")
+
+
+BOUNDS = "bounds"
+"""The dataclass field metadata key of a field's :class:`Bounds`."""
+
+
+def _number(value) -> str:
+    if isinstance(value, str):
+        return f"`{value}`"
+    if value == math.pi:
+        return "π"
+    if value == math.pi / 2:
+        return "π/2"
+    return f"{value:g}"
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The values a field accepts: a range (its ends numbers, or the names of
+    other fields: a sibling's name, or a path from the scenario's top such as
+    ``controller.control_period``), an integer range, or a set of choices.
+    The one source of both the check (:func:`check_fields`) and the schema's
+    "allowed" column (:mod:`fpm_drake.schema`)."""
+
+    low: float | str | None = None
+    high: float | str | None = None
+    low_inclusive: bool = True
+    high_inclusive: bool = True
+    integer: bool = False
+    choices: tuple | None = None
+
+    def text(self) -> str:
+        """The allowed values in words, e.g. ``> 0 and <= 50``."""
+        if self.choices is not None:
+            if self.choices == (True, False):
+                return "true or false"
+            return " or ".join(str(c) for c in self.choices)
+        parts = []
+        if self.low is not None:
+            parts.append(f"{'>=' if self.low_inclusive else '>'} {_number(self.low)}")
+        if self.high is not None:
+            parts.append(f"{'<=' if self.high_inclusive else '<'} {_number(self.high)}")
+        text = " and ".join(parts) if parts else "finite"
+        return f"integer {text}" if self.integer else text
+
+    def check(self, name: str, value, low=None, high=None) -> None:
+        """Raises ParameterError unless ``value`` is allowed, with the range's
+        ends resolved to ``low`` and ``high`` (numbers, or None: unbounded)."""
+        if self.choices is not None:
+            if self.choices == (True, False):
+                if not isinstance(value, bool):
+                    raise ParameterError(f"{name} must be true or false (got {value!r})")
+                return
+            if isinstance(value, bool):
+                raise ParameterError(f"{name} must be one of "
+                                     f"{', '.join(repr(c) for c in self.choices)} (got {value!r})")
+            require_choice(name, value, self.choices)
+            return
+        if self.integer:
+            shown = dataclasses.replace(self, low=low, high=high)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or (
+                    low is not None and value < low) or (high is not None and value > high):
+                raise ParameterError(f"{name} must be an {shown.text()} (got {value!r})")
+            return
+        require_range(name, value, low, high, self.low_inclusive, self.high_inclusive)
+
+
+def bounded(default=dataclasses.MISSING, *, default_factory=dataclasses.MISSING,
+            **bounds) -> dataclasses.Field:
+    """A dataclass field with its :class:`Bounds` (the keyword arguments)."""
+    return dataclasses.field(default=default, default_factory=default_factory,
+                             metadata={BOUNDS: Bounds(**bounds)})
+
+
+def flag(default: bool) -> dataclasses.Field:
+    """A true/false dataclass field."""
+    return bounded(default, choices=(True, False))
+
+
+def field_bounds(cls) -> dict:
+    """Field name → :class:`Bounds` of a dataclass (fields without none left out)."""
+    return {f.name: f.metadata[BOUNDS] for f in dataclasses.fields(cls) if BOUNDS in f.metadata}
+
+
+def _resolve(end, obj, root):
+    """A range end: a number, a sibling field's value, a path from ``root``
+    (None where there is no root to read it from), or None."""
+    if not isinstance(end, str):
+        return end
+    if "." not in end:
+        return getattr(obj, end)
+    if root is None:
+        return None
+    value = root
+    for part in end.split("."):
+        value = getattr(value, part)
+    return value
+
+
+def check_fields(obj, prefix: str = "", root=None) -> None:
+    """Checks every field of the dataclass ``obj`` that has :class:`Bounds`
+    (``prefix`` names it in messages; ``root``, the whole scenario, resolves
+    ends given as paths). Raises ParameterError naming the first bad field."""
+    for name, bounds in field_bounds(type(obj)).items():
+        where = f"{prefix}.{name}" if prefix else name
+        bounds.check(where, getattr(obj, name), _resolve(bounds.low, obj, root),
+                     _resolve(bounds.high, obj, root))
