@@ -33,9 +33,9 @@ from tqdm import tqdm
 
 from fpm_drake.export import load_run, read_summary, scenario_hash, write_run
 from fpm_drake.fpm.parameters import METHODS
-from fpm_drake.fpm.validation import ParameterError, require_choice
+from fpm_drake.fpm.validation import ParameterError, require_choice, shown
 from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
-from fpm_drake.interrupt import children_ignore_interrupt
+from fpm_drake.interrupt import Interrupted, children_ignore_interrupt
 from fpm_drake.metrics import wilson_interval
 from fpm_drake.output import atomic
 from fpm_drake.output.atomic import save_figure
@@ -185,7 +185,7 @@ def check_suite(suite: Suite) -> None:
                                                         entry.grid.items() for v in values]:
             if not math.isfinite(value):
                 raise ScenarioError(f"entries[{i}] ({entry.family}).{key} must be a finite "
-                                    f"number (got {value!r})")
+                                    f"number (got {shown(value)})")
         for group in ("params", "grid", "options"):
             for key in sorted(RESERVED_PARAMETERS & set(getattr(entry, group))):
                 raise ScenarioError(f"entries[{i}].{group}.{key}: the suite sets this "
@@ -212,11 +212,11 @@ def _typed(family: str, parameters: dict) -> dict:
         default = defaults[key].default if key in defaults else None
         if isinstance(default, bool):
             if str(value).lower() not in ("true", "false"):
-                raise ScenarioError(f"{family}.{key} must be true or false (got {value!r})")
+                raise ScenarioError(f"{family}.{key} must be true or false (got {shown(value)})")
             typed[key] = str(value).lower() == "true"
         elif isinstance(default, int):
             if not float(value).is_integer():
-                raise ScenarioError(f"{family}.{key} must be an integer (got {value!r})")
+                raise ScenarioError(f"{family}.{key} must be an integer (got {shown(value)})")
             typed[key] = int(value)
         else:
             typed[key] = value
@@ -329,7 +329,7 @@ def scheduler_address(text: str) -> str:
                          r":(\d{1,5})", text)
     if text == "local" or match is None or not 0 < int(match.group(3)) < 65536:
         raise ScenarioError(f"--scheduler must be 'local' or a scheduler address "
-                            f"tcp://host:port (got {text!r})")
+                            f"tcp://host:port (got {shown(text)})")
     return text if match.group(1) else f"tcp://{text}"
 
 
@@ -418,7 +418,7 @@ def run_suite(suite: Suite, out_dir, workers: int | None = None, scheduler: str 
     if workers is None:
         workers = multiprocessing.cpu_count()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ScenarioError(f"workers must be an integer >= 1 (got {workers!r})")
+        raise ScenarioError(f"workers must be an integer >= 1 (got {shown(workers)})")
     if scheduler is not None:
         require_dask()
         if scheduler != "local":
@@ -461,6 +461,9 @@ def _run_suite(suite: Suite, folder: OwnedFolder, workers: int, scheduler, progr
                 _execute_dask(todo, workers, scheduler, on_done)
             else:
                 _execute_pool(todo, workers, on_done)
+    except KeyboardInterrupt:
+        raise Interrupted(f"{len(rows)} of {len(tasks)} runs are finished in {runs}; the "
+                          f"same command goes on from there") from None
     finally:
         if bar is not None:
             bar.close()

@@ -116,17 +116,30 @@ def _finite(name: str, value, low: float = 0.0) -> None:
         raise ParameterError(f"{name} must be a finite number > {low:g} (got {value})")
 
 
+def _named_path(option: str, text: str | None, default=None) -> Path | None:
+    """``text`` as a path, or ``default`` when the option was not given; an
+    empty value is refused (``Path("")`` would be the working directory)."""
+    if text is None:
+        return default
+    if not text.strip():
+        raise ParameterError(f"{option} is empty; give a path")
+    return Path(text)
+
+
 def _replay_target(args, out_dir: Path, scenario_file: Path | None) -> Path | None:
     """The ``--html`` file, checked before the run (None: the replay goes into
     the run folder, or there is none)."""
-    if args.no_html or not args.html:
+    html_path = _named_path("--html", args.html)
+    if args.no_html or html_path is None:
         return None
-    html_path = Path(args.html)
-    if html_path.resolve() == out_dir.resolve() or \
-            out_dir.resolve() in html_path.resolve().parents:
+    html, run = html_path.resolve(), out_dir.resolve()
+    if html == run or run in html.parents:
         raise ParameterError(f"--html {html_path} lies in the run folder {out_dir}, whose "
                              f"files the run replaces; leave --html out (the replay goes "
                              f"to {out_dir / 'replay.html'}) or choose another folder")
+    if html in run.parents:
+        raise ParameterError(f"--html {html_path} is a folder the run folder {out_dir} is "
+                             f"made in; give the replay another file name")
     return check_file_target(html_path, "--html", is_own_replay,
                              protected=[scenario_file] if scenario_file else [])
 
@@ -139,7 +152,7 @@ def cmd_simulate(args) -> int:
     scenario = scenario_for(scenario, method=args.method, mode=args.mode,
                             duration=args.duration)
     check_free_space(scenario)
-    out_dir = Path(args.out) if args.out is not None else folder_inside("out", scenario.name)
+    out_dir = _named_path("--out", args.out) or folder_inside("out", scenario.name)
     protected = [scenario_file.resolve().parent]
     check_target(out_dir, RUN, protected=protected)
     html_path = _replay_target(args, out_dir, scenario_file)
@@ -229,8 +242,7 @@ def cmd_batch(args) -> int:
         suite = suite_with(suite, mode=args.mode)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    out_dir = (Path(args.out) if args.out is not None
-               else folder_inside(Path("out") / "batch", suite.name))
+    out_dir = _named_path("--out", args.out) or folder_inside(Path("out") / "batch", suite.name)
     result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler,
                        protected=[suite_path(args.suite).resolve().parent])
     print(f"suite {suite.name}: {len(result.rows)} runs ({result.executed} run now, "

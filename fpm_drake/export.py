@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fpm_drake.fpm.validation import shown
 from fpm_drake.output import atomic
 from fpm_drake.output.run_folder import RUN, OwnedFolder, RunFolderError
 
@@ -129,7 +130,7 @@ def read_summary(run_dir) -> dict:
             isinstance(capsule.get(k), (int, float)) and not isinstance(capsule.get(k), bool)
             for k in ("radius", "left", "right"))):
         raise RunFolderError(f"{path}: its capsule is not {{radius, left, right}} in metres "
-                             f"(got {capsule!r})")
+                             f"(got {shown(capsule)})")
     return summary
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS, ControllerParams
 from fpm_drake.fpm.planner import shortest_path
-from fpm_drake.fpm.validation import require_choice, require_range
+from fpm_drake.fpm.validation import require_choice, require_range, shown
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import (
     BoxSpec,
@@ -54,7 +54,7 @@ KEEP_FREE_RADIUS = 1.2
 
 def _rng(seed: int) -> np.random.Generator:
     if not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ScenarioError(f"seed must be an integer >= 0 (got {seed!r})")
+        raise ScenarioError(f"seed must be an integer >= 0 (got {shown(seed)})")
     return np.random.default_rng(int(seed))
 
 

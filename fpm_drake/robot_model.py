@@ -18,7 +18,7 @@ import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contains, capsule_signed_distance, fit_capsule
 from fpm_drake.fpm.parameters import OmniWheelParams
-from fpm_drake.fpm.validation import ParameterError
+from fpm_drake.fpm.validation import ParameterError, shown
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 ROBOT_URL = "package://fpm_drake/wide_robot.urdf"
@@ -96,7 +96,7 @@ def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=No
     arm_instance = None
     if arm != "none":
         if arm not in ("left", "right"):
-            raise ParameterError(f"arm must be one of 'none', 'left', 'right' (got {arm!r})")
+            raise ParameterError(f"arm must be one of 'none', 'left', 'right' (got {shown(arm)})")
         (arm_instance,) = parser.AddModels(url=ARM_URL)
         plant.RenameModelInstance(arm_instance, f"{name}_arm")
         side = 1.0 if arm == "left" else -1.0

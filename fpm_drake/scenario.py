@@ -45,6 +45,7 @@ from fpm_drake.fpm.validation import (
     check_fields,
     flag,
     require_range,
+    shown,
 )
 
 
@@ -63,7 +64,7 @@ def require_safe_name(where: str, name) -> None:
     if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or ".." in name:
         raise ScenarioError(
             f"{where} must be 1-100 characters of letters, digits and _ . + - starting with "
-            f"a letter or digit, without '..' (it names a folder; got {name!r})")
+            f"a letter or digit, without '..' (it names a folder; got {shown(name)})")
 
 
 def folder_inside(root, name: str, where: str = "name") -> Path:
@@ -111,7 +112,7 @@ def require_coordinate(name: str, value) -> None:
 
 def _require_point(name: str, value) -> None:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {value!r})")
+        raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {shown(value)})")
     for axis, coordinate in zip("xy", value):
         require_coordinate(f"{name}.{axis}", coordinate)
 
@@ -241,7 +242,7 @@ class MovingCylinderSpec:
         _require_point(f"{prefix}.start", self.start)
         if not isinstance(self.velocity, (list, tuple)) or len(self.velocity) != 2:
             raise ScenarioError(f"{prefix}.velocity must be a list [vx, vy] of two numbers "
-                                f"(got {self.velocity!r})")
+                                f"(got {shown(self.velocity)})")
         for axis, value in zip("xy", self.velocity):
             require_range(f"{prefix}.velocity.{axis}", value, low=-SPEED_LIMIT,
                           high=SPEED_LIMIT)
@@ -420,7 +421,7 @@ class OtherRobotSpec:
         self.drive.validate(f"{prefix}.drive")
         if self.name and not re.fullmatch(r"[a-z][a-z0-9_]*", self.name):
             raise ScenarioError(f"{prefix}.name must be snake_case (a-z, 0-9, _), starting "
-                                f"with a letter (got {self.name!r})")
+                                f"with a letter (got {shown(self.name)})")
 
 
 @dataclass
@@ -570,7 +571,7 @@ class Scenario:
             other.validate(f"other_robots[{i}]")
         for i, waypoint in enumerate(self.patrol):
             if not isinstance(waypoint, (list, tuple)) or len(waypoint) != 3:
-                raise ScenarioError(f"patrol[{i}] must be [x, y, theta] (got {waypoint!r})")
+                raise ScenarioError(f"patrol[{i}] must be [x, y, theta] (got {shown(waypoint)})")
             require_coordinate(f"patrol[{i}].x", waypoint[0])
             require_coordinate(f"patrol[{i}].y", waypoint[1])
             require_range(f"patrol[{i}].theta", waypoint[2], low=-ANGLE_LIMIT, high=ANGLE_LIMIT)
@@ -788,39 +789,39 @@ def check_keys(data, schema, path: str) -> None:
         return
     if origin is list:
         if not isinstance(data, list):
-            raise ScenarioError(f"{path} must be a list (got {data!r})")
+            raise ScenarioError(f"{path} must be a list (got {shown(data)})")
         for i, item in enumerate(data):
             check_keys(item, args[0], f"{path}[{i}]")
         return
     if origin is dict:
         if not isinstance(data, dict):
-            raise ScenarioError(f"{path} must be a mapping (got {data!r})")
+            raise ScenarioError(f"{path} must be a mapping (got {shown(data)})")
         for key, item in data.items():
-            shown = key if isinstance(key, str) and key.isprintable() else repr(key)
-            check_keys(item, args[1], f"{path}.{shown}")
+            key_text = key if isinstance(key, str) and key.isprintable() else repr(key)
+            check_keys(item, args[1], f"{path}.{key_text}")
         return
     if schema is bool:
         if not isinstance(data, bool):
-            raise ScenarioError(f"{path} must be true or false (got {data!r})")
+            raise ScenarioError(f"{path} must be true or false (got {shown(data)})")
         return
     if schema in (int, float):
         kinds = (int,) if schema is int else (int, float)
         if isinstance(data, bool) or not isinstance(data, kinds):
             raise ScenarioError(f"{path} must be {'an integer' if schema is int else 'a number'}"
-                                f" (got {data!r})")
+                                f" (got {shown(data)})")
         return
     if schema is str:
         if not isinstance(data, str):
-            raise ScenarioError(f"{path} must be a string (got {data!r})")
+            raise ScenarioError(f"{path} must be a string (got {shown(data)})")
         return
     fields = schema_fields(schema)
     if fields:
         if not isinstance(data, dict):
             raise ScenarioError(f"{path or 'scenario'} must be a mapping of "
-                                f"{', '.join(fields)} (got {data!r})")
+                                f"{', '.join(fields)} (got {shown(data)})")
         for key, value in data.items():
-            shown = key if isinstance(key, str) and key.isprintable() else repr(key)
-            where = f"{path}.{shown}" if path else shown
+            key_text = key if isinstance(key, str) and key.isprintable() else repr(key)
+            where = f"{path}.{key_text}" if path else key_text
             if key not in fields:
                 raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
                                     f"{', '.join(fields)}")

@@ -145,7 +145,8 @@ def write_replay(result, html_path, between=None) -> Path:
     (wheels spinning at the logged speeds), the obstacles, moving ones where
     they were — with the FPM overlay, recorded into a quiet localhost Meshcat's
     animation and written as its self-contained page, atomically, its first
-    line :data:`~fpm_drake.output.run_folder.REPLAY_MARK`. ``between()``, if
+    line :data:`~fpm_drake.output.run_folder.REPLAY_MARK` (missing folders
+    on the way are made). ``between()``, if
     given, is called between frames (e.g. to take Ctrl-C there)."""
 
     scenario = result.scenario.replaced(mode="kinematic")
@@ -188,6 +189,7 @@ def write_replay(result, html_path, between=None) -> Path:
                      float(tr["cmd_target_heading"][k]), float(t[k]))
     visualizer.StopRecording()
     visualizer.PublishRecording()
+    Path(html_path).parent.mkdir(parents=True, exist_ok=True)
     return atomic.write_text(html_path, REPLAY_MARK + "\n" + meshcat.StaticHtml())
 
 

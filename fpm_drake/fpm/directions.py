@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from fpm_drake.fpm.validation import shown
+
 MIN_DIRECTIONS = 36
 MAX_DIRECTIONS = 3600
 """N beyond this buys nothing (0.1° steps) and costs memory in every PMF log."""
@@ -53,7 +55,7 @@ def validate_num_directions(num_directions) -> None:
     if (isinstance(num_directions, bool) or not isinstance(num_directions, (int, np.integer))
             or not MIN_DIRECTIONS <= num_directions <= MAX_DIRECTIONS):
         raise ValueError(f"num_directions must be an integer in [{MIN_DIRECTIONS}, "
-                         f"{MAX_DIRECTIONS}]; got {num_directions!r}")
+                         f"{MAX_DIRECTIONS}]; got {shown(num_directions)}")
 
 
 def ccw_to_paper_cw(angle):

@@ -29,7 +29,7 @@ def _format_range(low, high, low_inclusive, high_inclusive) -> str:
 def require_finite(name: str, value) -> None:
     array = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(array)):
-        raise ParameterError(f"{name} must be finite (got {value!r})")
+        raise ParameterError(f"{name} must be finite (got {shown(value)})")
 
 
 def require_range(
@@ -48,20 +48,20 @@ def require_range(
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number {allowed} (got {value!r})") from None
+        raise ParameterError(f"{name} must be a number {allowed} (got {shown(value)})") from None
     if isinstance(value, bool) or not math.isfinite(number):
         bounds = "" if low is None and high is None else f" {allowed}"
-        raise ParameterError(f"{name} must be a finite number{bounds} (got {value!r})")
+        raise ParameterError(f"{name} must be a finite number{bounds} (got {shown(value)})")
     too_low = low is not None and (number < low if low_inclusive else number <= low)
     too_high = high is not None and (number > high if high_inclusive else number >= high)
     if too_low or too_high:
-        raise ParameterError(f"{name} must be {allowed} (got {value!r})")
+        raise ParameterError(f"{name} must be {allowed} (got {shown(value)})")
 
 
 def require_choice(name: str, value, choices) -> None:
     if value not in choices:
         raise ParameterError(
-            f"{name} must be one of {', '.join(repr(c) for c in choices)} (got {value!r})"
+            f"{name} must be one of {', '.join(repr(c) for c in choices)} (got {shown(value)})"
         )
 
 
@@ -69,9 +69,9 @@ def require_integer(name: str, value, low: int | None = None, high: int | None =
     """Raises ParameterError unless ``value`` is an integer in [low, high]."""
     allowed = _format_range(low, high, True, True)
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")
+        raise ParameterError(f"{name} must be an integer {allowed} (got {shown(value)})")
     if (low is not None and value < low) or (high is not None and value > high):
-        raise ParameterError(f"{name} must be an integer {allowed} (got {value!r})")
+        raise ParameterError(f"{name} must be an integer {allowed} (got {shown(value)})")
 
 
 BOUNDS = "bounds"
@@ -86,6 +86,17 @@ def _number(value) -> str:
     if value == math.pi / 2:
         return "π/2"
     return f"{value:g}"
+
+
+def shown(value, limit: int = 60) -> str:
+    """``repr(value)`` for a message, cut to about ``limit`` characters (a
+    message stays one readable line whatever the input holds)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit - 5]} ...{text[-1]}"
+
+
+OWN_END = object()
+"""For :meth:`Bounds.check`: the range end as the Bounds give it."""
 
 
 @dataclass(frozen=True)
@@ -117,26 +128,36 @@ class Bounds:
         text = " and ".join(parts) if parts else "finite"
         return f"integer {text}" if self.integer else text
 
-    def check(self, name: str, value, low=None, high=None) -> None:
+    def check(self, name: str, value, low=OWN_END, high=OWN_END) -> None:
         """Raises ParameterError unless ``value`` is allowed, with the range's
-        ends resolved to ``low`` and ``high`` (numbers, or None: unbounded)."""
+        ends resolved to ``low`` and ``high`` (numbers, or None: unbounded;
+        left out: the ends as given, which must then be numbers or None)."""
+        low = self._own(self.low) if low is OWN_END else low
+        high = self._own(self.high) if high is OWN_END else high
         if self.choices is not None:
             if self.choices == (True, False):
                 if not isinstance(value, bool):
-                    raise ParameterError(f"{name} must be true or false (got {value!r})")
+                    raise ParameterError(f"{name} must be true or false (got {shown(value)})")
                 return
             if isinstance(value, bool):
-                raise ParameterError(f"{name} must be one of "
-                                     f"{', '.join(repr(c) for c in self.choices)} (got {value!r})")
+                choices = ", ".join(repr(c) for c in self.choices)
+                raise ParameterError(f"{name} must be one of {choices} (got {shown(value)})")
             require_choice(name, value, self.choices)
             return
         if self.integer:
-            shown = dataclasses.replace(self, low=low, high=high)
+            resolved = dataclasses.replace(self, low=low, high=high)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or (
                     low is not None and value < low) or (high is not None and value > high):
-                raise ParameterError(f"{name} must be an {shown.text()} (got {value!r})")
+                raise ParameterError(f"{name} must be an {resolved.text()} (got {shown(value)})")
             return
         require_range(name, value, low, high, self.low_inclusive, self.high_inclusive)
+
+
+    @staticmethod
+    def _own(end):
+        if isinstance(end, str):
+            raise TypeError(f"the range end {end!r} names a field: resolve it (check_fields)")
+        return end
 
 
 def bounded(default=dataclasses.MISSING, *, default_factory=dataclasses.MISSING,
