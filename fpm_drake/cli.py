@@ -22,7 +22,8 @@ from fpm_drake.batch import (
 )
 from fpm_drake.diagram_picture import write_diagram_picture
 from fpm_drake.export import load_run, write_run
-from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.safety import STATUS_NAMES
+from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.fpm.validation import ParameterError, require_range
 from fpm_drake.interrupt import Interrupted, deferred_interrupt
 from fpm_drake.output.atomic import save_figure
@@ -59,6 +60,12 @@ def _print_decision(scenario, summary: dict) -> None:
           f"v_out = {summary['v_out']:.4f} m/s")
     print(f"  rotation:    phi_ori = {summary['phi_ori']:+.4f} rad CCW "
           f"({math.degrees(summary['phi_ori']):+.1f} deg), omega = {summary['omega']:+.4f} rad/s")
+    if "command_twist" in summary:
+        v_x, v_y, omega = summary["command_twist"]
+        print(f"  command:     (v_x, v_y, omega) = ({v_x:+.4f} m/s, {v_y:+.4f} m/s, "
+              f"{omega:+.4f} rad/s) after the governor "
+              f"({STATUS_NAMES[summary['translational_status']]}, "
+              f"{STATUS_NAMES[summary['rotational_status']]}), the closed loop's step at t = 0")
 
 
 def cmd_decide(args) -> int:

@@ -1,6 +1,8 @@
 """The named vectors that flow between the systems, one place for their slots.
 
-Each is a field tuple and a :func:`pydrake.common.containers.namedview` of it:
+Each is a field tuple and a :func:`pydrake.common.containers.namedview` of it
+(the fields of the vectors a control step reads and writes are those of
+:mod:`fpm_drake.fpm.commands`, where they are documented):
 systems read and write these vectors by name (``state.theta``,
 ``command.phi_out``), and the trajectory log derives its column names from the
 same tuples (:data:`fpm_drake.simulation.LOG_CHANNELS`).
@@ -10,6 +12,8 @@ import functools
 
 import numpy as np
 from pydrake.common.containers import namedview
+
+from fpm_drake.fpm import commands
 
 
 @functools.cache
@@ -30,45 +34,28 @@ def make_vector(view, **values):
     return view(np.array(vector, dtype=float))
 
 
-ROBOT_STATE = ("x", "y", "theta", "v_x", "v_y", "omega")
-"""A robot's planar state, world frame: position [m], heading θ [rad] and the
-world-frame twist [m/s, m/s, rad/s]."""
+ROBOT_STATE = commands.RobotState._fields
 RobotState = namedview("RobotState", ROBOT_STATE)
 
-GOAL = ("x", "y", "theta")
-"""A goal pose [m, m, rad], world frame."""
+GOAL = commands.Goal._fields
 Goal = namedview("Goal", GOAL)
 
-WHEEL_SPEEDS = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
-"""Wheel surface speeds [m/s] in eq. (23)'s order: front-right, front-left,
-back-left, back-right."""
+WHEEL_SPEEDS = commands.WheelSpeeds._fields
 WheelSpeeds = namedview("WheelSpeeds", WHEEL_SPEEDS)
 
-TWIST = ("v_x", "v_y", "omega")
-"""A body twist in the robot frame R [m/s, m/s, rad/s]."""
+TWIST = commands.Twist._fields
 Twist = namedview("Twist", TWIST)
 
-TRANSLATIONAL_COMMAND = ("v_x", "v_y", "phi_out", "v_out", "direction")
-"""The translational controller's held ``command``: (v_x, v_y) [m/s] and φ_out
-in the robot frame, v_out of eq. (15) [m/s], and the direction of motion
-θ + φ_out in the world frame (NaN before the first decision)."""
+TRANSLATIONAL_COMMAND = commands.TranslationalCommand._fields
 TranslationalCommand = namedview("TranslationalCommand", TRANSLATIONAL_COMMAND)
 
-ROTATIONAL_COMMAND = ("omega", "phi_ori", "target_heading", "desired_heading")
-"""The rotational controller's held ``command``: ω [rad/s], φ_ori (robot
-frame), the target orientation θ + φ_ori and the desired heading of μ_g^r,
-both in the world frame [rad] (target NaN before the first decision)."""
+ROTATIONAL_COMMAND = commands.RotationalCommand._fields
 RotationalCommand = namedview("RotationalCommand", ROTATIONAL_COMMAND)
 
-SAFETY_STATUS = ("status", "scale")
-"""The controllers' held ``safety``: the governor's status code
-(:data:`fpm_drake.fpm.safety.STATUS_NAMES`) and the factor applied to the
-command."""
+SAFETY_STATUS = commands.SafetyStatus._fields
 SafetyStatus = namedview("SafetyStatus", SAFETY_STATUS)
 
-ACTUATOR_STATUS = ("failed_wheel", "response")
-"""The IK's held ``actuator_status``: the wheel found seized (1–4, 0 none) and
-the response (0 none, 2 stopped)."""
+ACTUATOR_STATUS = commands.ActuatorStatus._fields
 ActuatorStatus = namedview("ActuatorStatus", ACTUATOR_STATUS)
 
 CLOSEST = ("clearance", "u_x", "u_y")
@@ -77,13 +64,7 @@ world [m] and the unit vector (world frame) from the robot toward the nearest
 geometry."""
 Closest = namedview("Closest", CLOSEST)
 
-ALIGNMENT_STATUS = ("aligning", "side", "narrow_direction", "target_heading", "entry_x",
-                    "entry_y")
-"""The rotational controller's passage alignment (:mod:`fpm_drake.fpm.passage`):
-1 while aligning, the committed side (+1 counter-clockwise, −1, 0), the
-narrow outline's best direction and the aligned target heading, world frame
-[rad] (NaN when there is none), and where the robot was when the mode began
-[m]."""
+ALIGNMENT_STATUS = commands.AlignmentStatus._fields
 AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
 
 GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties", "news")

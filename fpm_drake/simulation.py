@@ -25,11 +25,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from fpm_drake.controllers import PMF_OUTPUTS, FpmController, GoalSequencer, goal_reached
+from fpm_drake.controllers import FpmController, GoalSequencer
 from fpm_drake.export import RunResult, save_run, scenario_hash, scenario_yaml
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import plans_headings
 from fpm_drake.fpm.planar_scene import vectors_to_world
+from fpm_drake.fpm.step import PMF_OUTPUTS, goal_reached
 from fpm_drake.output.run_folder import RUN, check_file_target, check_target, is_own_replay
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -195,8 +196,8 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         look_at_scene(meshcat, scenario)
         visualizer = add_meshcat_visualization(
             builder, world_system.GetOutputPort("query_object"), state,
-            robot.controller.translational_command_output,
-            robot.controller.rotational_command_output, params.capsule, meshcat)
+            robot.controller.GetOutputPort("translational_command"),
+            robot.controller.GetOutputPort("rotational_command"), params.capsule, meshcat)
 
     # Export the ports.
     builder.ExportOutput(state, "robot_state")
@@ -205,7 +206,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
         builder.ExportOutput(robot.goal.count_output, "waypoints_reached")
     builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
     builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
-    builder.ExportOutput(robot.controller.wheel_speeds_output, "wheel_speeds")
+    builder.ExportOutput(robot.controller.GetOutputPort("wheel_speeds"), "wheel_speeds")
     builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
     for other in world.robots[1:]:
         name = other.setup.name
@@ -227,13 +228,13 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
         "robot_state": world_system.GetOutputPort("robot_state"),
         "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
         "clearance": world_system.GetOutputPort("robot_clearance"),
-        "translational_command": robot.controller.translational_command_output,
-        "rotational_command": robot.controller.rotational_command_output,
-        "saturation_scale": robot.controller.saturation_scale_output,
-        "translational_safety": robot.controller.translational_safety_output,
-        "rotational_safety": robot.controller.rotational_safety_output,
-        "actuator_status": robot.controller.actuator_status_output,
-        "alignment": robot.controller.alignment_output,
+        "translational_command": robot.controller.GetOutputPort("translational_command"),
+        "rotational_command": robot.controller.GetOutputPort("rotational_command"),
+        "saturation_scale": robot.controller.GetOutputPort("saturation_scale"),
+        "translational_safety": robot.controller.GetOutputPort("translational_safety"),
+        "rotational_safety": robot.controller.GetOutputPort("rotational_safety"),
+        "actuator_status": robot.controller.GetOutputPort("actuator_status"),
+        "alignment": robot.controller.GetOutputPort("alignment"),
     }
     if robot.guidance is not None:
         sources["carrot"] = robot.guidance.carrot_output
@@ -249,7 +250,7 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
             world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
     if log_pmfs:
         for name in PMF_CHANNELS:
-            loggers[name] = LogVectorOutput(getattr(robot.controller, f"{name}_output"),
+            loggers[name] = LogVectorOutput(robot.controller.GetOutputPort(name),
                                             builder, params.control_period)
     for system_name, logger in loggers.items():
         logger.set_name(f"log_{system_name}")
@@ -300,7 +301,7 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
                         controller.admissible_headings_input)
     builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
                     controller.measured_input)
-    builder.Connect(controller.wheel_speeds_output,
+    builder.Connect(controller.GetOutputPort("wheel_speeds"),
                     world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
 
     # Add the tracker of moving obstacles (ours): the controller and the map

@@ -9,7 +9,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from fpm_drake.export import load_npz_trajectory, load_run, write_run
-from fpm_drake.fpm.decision import decide_in_scene
+from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import load_named_scenario
 from fpm_drake.simulation import make_closed_loop, simulate
@@ -67,8 +67,8 @@ def test_first_control_step_agrees_with_decide(name):
     simulator.Initialize()  # the controllers' initialization event decides at t = 0
     context = simulator.get_context()
     controller_context = loop.controller.GetMyContextFromRoot(context)
-    translational = loop.controller.translational_command_output.Eval(controller_context)
-    rotational = loop.controller.rotational_command_output.Eval(controller_context)
+    translational = loop.controller.GetOutputPort("translational_command").Eval(controller_context)
+    rotational = loop.controller.GetOutputPort("rotational_command").Eval(controller_context)
     params = scenario.fpm_params(robot_capsule(scenario.robot))
     expected = decide_in_scene(params, scenario.world.planar_scene(0.0),
                                scenario.robot.start.as_array(), scenario.goal.as_array()).summary()

@@ -278,11 +278,11 @@ def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan()
     from pydrake.systems.analysis import Simulator
 
     from fpm_drake.controllers import FpmController
-    from fpm_drake.fpm.decision import decide_in_scene
     from fpm_drake.fpm.directions import direction_grid
     from fpm_drake.fpm.heading_plan import HEADING_BINS
     from fpm_drake.fpm.parameters import OmniWheelParams, TrackingParams, TranslationalParams
     from fpm_drake.fpm.planar_scene import PlanarScene, detect_obstacles, range_scan
+    from fpm_drake.fpm.step import decide_in_scene
     from fpm_drake.signals import RotationalCommand
 
     params = FpmParams(capsule=FITTED, tracking=TrackingParams(enabled=False),
@@ -309,7 +309,7 @@ def test_the_controller_keeps_alignment_where_the_plan_admits_it_else_the_plan()
         controller.admissible_headings_input.FixValue(context, np.full(HEADING_BINS,
                                                                        admissible))
         Simulator(controller, context).Initialize()  # the initialization event decides
-        command = RotationalCommand(controller.rotational_command_output.Eval(context))
+        command = RotationalCommand(controller.GetOutputPort("rotational_command").Eval(context))
         return float(command.desired_heading)
 
     planned = wrap_angle(aligned + 1.0)  # some other heading

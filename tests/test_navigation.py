@@ -10,7 +10,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance, swept_clearance
-from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.parameters import FpmParams, PassageParams, TranslationalParams
 from fpm_drake.fpm.planar_scene import PlanarScene
@@ -31,6 +30,7 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
     update_evidence,
 )
+from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.fpm.translational import (
     final_approach,
     recede_direction,

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.directions import ccw_to_paper_cw
 from fpm_drake.fpm.parameters import FpmParams, method_params
 from fpm_drake.fpm.planar_scene import PlanarScene
+from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import load_named_scenario
 

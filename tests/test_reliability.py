@@ -12,7 +12,6 @@ import pytest
 
 from fpm_drake import campaign
 from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.decision import decide_in_scene
 from fpm_drake.fpm.parameters import FpmParams, SafetyParams
 from fpm_drake.fpm.safety import (
     OK,
@@ -25,6 +24,7 @@ from fpm_drake.fpm.safety import (
     sensor_fault,
     translation_scale,
 )
+from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.scenario import load_named_scenario, load_scenario
 from fpm_drake.simulation import simulate
 from fpm_drake.world import check_free_space
@@ -402,10 +402,14 @@ def test_the_controller_holds_the_robot_on_a_non_finite_pose_or_goal(bad):
     controller.goal_input.FixValue(context, goal)
     controller.measured_input.FixValue(context, np.zeros(4))
     Simulator(controller, context).Initialize()  # the initialization event decides
-    np.testing.assert_array_equal(controller.translational_command_output.Eval(context)[:2], 0.0)
-    np.testing.assert_array_equal(controller.rotational_command_output.Eval(context)[:1], 0.0)
-    np.testing.assert_array_equal(controller.wheel_speeds_output.Eval(context), 0.0)
-    for port in (controller.translational_safety_output, controller.rotational_safety_output):
+    def output(name):
+        return controller.GetOutputPort(name).Eval(context)
+
+    np.testing.assert_array_equal(output("translational_command")[:2], 0.0)
+    np.testing.assert_array_equal(output("rotational_command")[:1], 0.0)
+    np.testing.assert_array_equal(output("wheel_speeds"), 0.0)
+    for port in (controller.GetOutputPort("translational_safety"),
+                 controller.GetOutputPort("rotational_safety")):
         assert port.Eval(context)[0] == STOPPED_INVALID_INPUT
 
 

@@ -232,8 +232,8 @@ def test_an_evading_robot_steps_out_of_a_movers_path_rather_than_run_ahead_of_it
     room all round: judged over the move alone, backing along the mover's path
     (at -112.5°) kept it farthest; judged with the robot standing after the
     move, it steps out of the path along its narrow axis."""
-    from fpm_drake.controllers import EVASION_DIRECTIONS
     from fpm_drake.fpm.capsule import Capsule
+    from fpm_drake.fpm.step import EVASION_DIRECTIONS
     from fpm_drake.fpm.tracking import evasive_direction
 
     params = TrackingParams()

@@ -1,7 +1,11 @@
-"""One full FPM decision: translation (eqs. 4–15) and rotation (eqs. 16–20).
+"""The FPM decision: translation (eqs. 4–15), passage alignment (ours) and
+rotation (eqs. 16–20), from robot-frame observations.
 
-This composes :mod:`fpm_drake.fpm.translational` and :mod:`fpm_drake.fpm.rotational`
-for one control step; the Drake controllers call the two halves separately.
+:func:`decide` composes :mod:`fpm_drake.fpm.translational`,
+:mod:`fpm_drake.fpm.passage` and :mod:`fpm_drake.fpm.rotational`; the robot's
+whole step (:func:`fpm_drake.fpm.step.control_step`: the held state, movers,
+the governor, eq. 23) makes the same decision through the same functions, and
+:func:`fpm_drake.fpm.step.decide_in_scene` runs that step in a planar scene.
 """
 
 from __future__ import annotations
@@ -11,15 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpm_drake.fpm.directions import ccw_to_paper_cw, direction_grid, wrap_angle
+from fpm_drake.fpm.directions import ccw_to_paper_cw
 from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.passage import AlignmentDecision, AlignmentState, align, applies
 from fpm_drake.fpm.planar_scene import (
     DetectedObstacles,
-    PlanarScene,
-    detect_obstacles,
-    range_scan,
-    world_to_robot,
 )
 from fpm_drake.fpm.rotational import RotationalDecision, desired_heading, rotational_decision
 from fpm_drake.fpm.translational import TranslationalDecision, translational_decision
@@ -28,11 +28,15 @@ from fpm_drake.fpm.validation import ParameterError
 
 @dataclass
 class FpmDecision:
-    """The outcome of one FPM step, in the robot frame."""
+    """The outcome of one FPM decision, in the robot frame; ``memory``, where
+    it was made by the robot's step, the step's
+    :class:`~fpm_drake.fpm.step.ControllerMemory` (its commands after the
+    governor and eq. 23)."""
 
     translational: TranslationalDecision
     rotational: RotationalDecision
     alignment: AlignmentDecision
+    memory: object = None
 
     @property
     def twist_R(self) -> np.ndarray:
@@ -53,6 +57,11 @@ class FpmDecision:
             "omega": r.omega,
             "v_x": float(self.twist_R[0]),
             "v_y": float(self.twist_R[1]),
+            **({} if self.memory is None else {
+                "command_twist": [float(v) for v in self.memory.twist],
+                "wheel_speeds": [float(v) for v in self.memory.wheel_speeds],
+                "translational_status": int(self.memory.translational_safety[0]),
+                "rotational_status": int(self.memory.rotational_safety[0])}),
         }
 
 
@@ -98,16 +107,3 @@ def passage_alignment(params: FpmParams, obstacles: DetectedObstacles, p_RG,
     return align(params, obstacles.p_RQ, obstacles.radii, p_RG, usual,
                  float(np.max(translational.mu_mix)), state, translational.mu_goal,
                  translational.mu_obstacle_narrow)
-
-
-def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W) -> FpmDecision:
-    """One decision for a robot at ``X_WR = (x, y, θ)`` in a planar scene, with
-    the goal ``goal_W = (x, y, θ)``: senses like the Drake sensors, then
-    :func:`decide`."""
-    directions = direction_grid(params.num_directions)
-    a = params.translational.sensing_range
-    scan = range_scan(scene, X_WR, directions, a)
-    obstacles = detect_obstacles(scene, X_WR, a, scan, directions)
-    p_RG = world_to_robot(np.asarray(goal_W[:2], dtype=float), X_WR)
-    goal_heading_R = float(wrap_angle(goal_W[2] - X_WR[2]))
-    return decide(params, obstacles, scan.ranges, p_RG, goal_heading_R)

@@ -1,0 +1,86 @@
+"""The robot's control step as a pure function, without Drake: what it
+commands from a fresh memory, how it holds the robot on bad input, the
+seized-wheel check over steps, and that the memory it returns is the next
+step's."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fpm_drake.fpm.commands import ActuatorStatus, SafetyStatus, TranslationalCommand
+from fpm_drake.fpm.kinematics import wheel_jacobian
+from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
+from fpm_drake.fpm.planar_scene import PlanarScene, detect_obstacles, range_scan
+from fpm_drake.fpm.safety import OK, STOPPED_INVALID_INPUT
+from fpm_drake.fpm.step import STOPPED, ControllerMemory, Observation, control_step
+
+pytestmark = pytest.mark.fast
+
+PARAMS = FpmParams()
+WHEELS = OmniWheelParams()
+
+
+def observe(scene, X_WR, goal, t=0.0, measured=None, robot_state=None):
+    """What the sensors would give (the planar-scene twins of the Drake sensors)."""
+    directions = np.linspace(-math.pi, math.pi, PARAMS.num_directions, endpoint=False)
+    a = PARAMS.translational.sensing_range
+    scan = range_scan(scene, X_WR, directions, a)
+    scan.stamp = t
+    state = np.concatenate([X_WR, np.zeros(3)]) if robot_state is None else robot_state
+    return Observation(time=t, robot_state=state, goal=np.asarray(goal, dtype=float),
+                       scan=scan, obstacles=detect_obstacles(scene, X_WR, a, scan, directions),
+                       measured_wheel_speeds=np.zeros(4) if measured is None else measured)
+
+
+def test_an_open_world_drives_toward_the_goal_through_eq_23():
+    memory = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
+                          observe(PlanarScene(), np.zeros(3), (3.0, 1.0, 0.0)))
+    command = TranslationalCommand(*memory.translational_command)
+    assert math.atan2(command.v_y, command.v_x) == pytest.approx(math.atan2(1.0, 3.0), abs=0.02)
+    assert math.hypot(command.v_x, command.v_y) > 0.4
+    assert SafetyStatus(*memory.translational_safety).status == OK
+    J = wheel_jacobian(WHEELS.gradient_angle, WHEELS.half_diagonal)
+    np.testing.assert_allclose(memory.wheel_speeds, J @ memory.twist, atol=1e-12)
+    assert np.abs(memory.wheel_speeds).max() <= WHEELS.max_wheel_speed + 1e-12
+
+
+def test_a_non_finite_pose_holds_the_robot_and_keeps_its_direction():
+    first = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
+                         observe(PlanarScene(), np.zeros(3), (3.0, 0.0, 0.0)))
+    bad = observe(PlanarScene(), np.zeros(3), (3.0, 0.0, 0.0), t=0.05,
+                  robot_state=np.array([math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]))
+    held = control_step(PARAMS, WHEELS, first, bad)
+    assert SafetyStatus(*held.translational_safety).status == STOPPED_INVALID_INPUT
+    np.testing.assert_array_equal(held.twist, 0.0)
+    np.testing.assert_array_equal(held.wheel_speeds, 0.0)
+    assert TranslationalCommand(*held.translational_command).direction == \
+        TranslationalCommand(*first.translational_command).direction
+
+
+def test_a_wheel_that_stands_at_two_steps_while_driven_stops_the_robot():
+    memory = ControllerMemory.initial(PARAMS.num_directions)
+    goal, period = (5.0, 0.0, 0.0), PARAMS.control_period
+    statuses = []
+    for k in range(4):
+        measured = memory.wheel_speeds.copy()
+        measured[2] = 0.0  # wheel 3 is seized
+        memory = control_step(PARAMS, WHEELS, memory,
+                              observe(PlanarScene(), np.zeros(3), goal, t=k * period,
+                                      measured=measured))
+        statuses.append(ActuatorStatus(*memory.actuator_status))
+    assert statuses[0].response == 0 and statuses[-1].failed_wheel == 3
+    assert statuses[-1].response == STOPPED
+    np.testing.assert_array_equal(memory.wheel_speeds, 0.0)  # nothing to evade: it stands
+
+
+def test_the_step_is_a_function_of_its_inputs():
+    scene = PlanarScene([[2.0, 0.3, 0.3], [2.0, -1.2, 0.3]])
+    observation = observe(scene, np.array([0.0, 0.0, 0.2]), (4.0, 0.0, 0.0))
+    start = ControllerMemory.initial(PARAMS.num_directions, keep_pmfs=True)
+    a = control_step(PARAMS, WHEELS, start, observation)
+    b = control_step(PARAMS, WHEELS, start, observation)
+    for name, vector in a.vectors().items():
+        np.testing.assert_array_equal(vector, b.vectors()[name])
+    assert a.translational_mu_mix is not None and a.translational_mu_mix.min() < 1.0
+    np.testing.assert_array_equal(start.translational_mu_mix, 1.0)  # the input is not changed
