@@ -24,6 +24,7 @@ Families (:data:`FAMILIES`):
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -45,6 +46,14 @@ from fpm_drake.scenario import (
     SimulationSpec,
     WallSpec,
     WorldSpec,
+)
+from fpm_drake.se2_feasibility import (
+    BODY_HALF_EXTENTS,
+    PATH_STEP,
+    body_clearance,
+    body_reach,
+    densify,
+    path_clearance,
 )
 
 KEEP_FREE_RADIUS = 1.2
@@ -575,6 +584,812 @@ def mixed_world(seed: int = 0, density: float = 0.06, movers: int = 3, walls: in
     return scenario.validate()
 
 
+# --- SE(2) benchmark worlds (issue 30) ---------------------------------------
+#
+# Worlds where the position and the heading must be planned together, each
+# feasible for the true body (the 0.4 x 1.0 m chassis, se2_feasibility's
+# BODY_HALF_EXTENTS) keeping d_s by construction: every builder makes its
+# world together with a *witness*, a pose path from the start to the goal
+# (straight moves, turns in place where a wider spot leaves room), and the
+# world is accepted only when se2_feasibility.path_clearance certifies that
+# the witness keeps d_s + WITNESS_SLACK all along. Built in a canonical frame,
+# then turned as a whole (a rigid motion keeps every clearance).
+
+WITNESS_SLACK = 0.01
+"""[m] the witness of an SE(2) world keeps at least d_s plus this all along
+(certified), so that a sampling planner checking at a finite resolution
+finds the way too."""
+WALL_THICKNESS = 0.1
+"""[m] the walls of the SE(2) worlds."""
+
+
+def _safety_distance() -> float:
+    return float(ControllerParams().translational.safety_distance)
+
+
+def _turn_radius() -> float:
+    """[m] the radius of the disc the body needs free to turn in place keeping
+    d_s + WITNESS_SLACK (its half-diagonal plus both)."""
+    return body_reach() + _safety_distance() + WITNESS_SLACK
+
+
+def _wrap(angle: float) -> float:
+    return float(math.remainder(angle, 2.0 * math.pi))
+
+
+def _unit(angle: float) -> np.ndarray:
+    return np.array([math.cos(angle), math.sin(angle)])
+
+
+def walls_around(polygon, thickness: float = WALL_THICKNESS, prefix: str = "wall") -> list:
+    """Walls enclosing the free region ``polygon`` ((k, 2) vertices, counter-
+    clockwise, simple): one wall per edge, on its outer side, its inner face
+    on the edge; at a convex corner of the region each wall runs on past the
+    corner far enough to close it."""
+    polygon = np.asarray(polygon, dtype=float)
+    k = len(polygon)
+    walls = []
+    for i in range(k):
+        a, b = polygon[i], polygon[(i + 1) % k]
+        length = float(np.hypot(*(b - a)))
+        if length < 1e-9:
+            continue
+        d = (b - a) / length
+        outward = np.array([d[1], -d[0]])  # the region lies to the left
+
+        def overshoot(corner, incoming, outgoing):
+            turn = incoming[0] * outgoing[1] - incoming[1] * outgoing[0]
+            if turn <= 1e-12:  # reflex or straight: the faces meet from inside
+                return 0.0
+            interior = math.pi - math.atan2(turn, float(incoming @ outgoing))
+            return thickness / math.tan(0.5 * interior)
+
+        before = polygon[i - 1]
+        after = polygon[(i + 2) % k]
+        d_before = (a - before) / max(float(np.hypot(*(a - before))), 1e-12)
+        d_after = (after - b) / max(float(np.hypot(*(after - b))), 1e-12)
+        start = a - overshoot(a, d_before, d) * d + 0.5 * thickness * outward
+        end = b + overshoot(b, d, d_after) * d + 0.5 * thickness * outward
+        walls.append(WallSpec(name=f"{prefix}_{len(walls)}", start=start.tolist(),
+                              end=end.tolist(), thickness=thickness))
+    return walls
+
+
+def _miter(point, d_in, d_out, offset: float) -> np.ndarray:
+    """The corner of the line ``offset`` to the left of a polyline at ``point``,
+    where it turns from direction ``d_in`` to ``d_out``."""
+    n_in, n_out = np.array([-d_in[1], d_in[0]]), np.array([-d_out[1], d_out[0]])
+    return point + offset * (n_in + n_out) / (1.0 + float(n_in @ n_out))
+
+
+def corridor_sides(centreline, width: float, rooms=None) -> tuple[list, list]:
+    """The outline of a corridor of clear ``width`` along ``centreline`` ((n, 2),
+    its bends turning by less than π/2... 3π/4): (its right side from the first
+    point to the last, its left side from the last back to the first), so
+    that ``right + left`` is the corridor's counter-clockwise outline, closed
+    at both ends. ``rooms`` maps a bend's index to (depth, length): the outer
+    side is pushed out by ``depth`` over ``length`` either side of the bend's
+    outer corner (a wider spot to turn in)."""
+    points = np.asarray(centreline, dtype=float)
+    rooms = rooms or {}
+    half = 0.5 * width
+    directions = np.diff(points, axis=0)
+    directions /= np.hypot(directions[:, 0], directions[:, 1])[:, None]
+    sides = {}
+    for side in (-1.0, 1.0):  # right, left
+        normal0 = np.array([-directions[0][1], directions[0][0]])
+        line = [points[0] + side * half * normal0]
+        for i in range(1, len(points) - 1):
+            d_in, d_out = directions[i - 1], directions[i]
+            turn = d_in[0] * d_out[1] - d_in[1] * d_out[0]
+            corner = _miter(points[i], d_in, d_out, side * half)
+            outer = (turn > 0.0) == (side < 0.0)
+            if i in rooms and outer:
+                depth, length = rooms[i]
+                n_in = side * np.array([-d_in[1], d_in[0]])
+                n_out = side * np.array([-d_out[1], d_out[0]])
+                pushed = _miter(points[i], d_in, d_out, side * (half + depth))
+                line += [corner - length * d_in, corner - length * d_in + depth * n_in, pushed,
+                         corner + length * d_out + depth * n_out, corner + length * d_out]
+            else:
+                line.append(corner)
+        normal1 = np.array([-directions[-1][1], directions[-1][0]])
+        line.append(points[-1] + side * half * normal1)
+        sides[side] = line
+    return sides[-1.0], sides[1.0][::-1]
+
+
+def _witness_clearance(world: WorldSpec, witness) -> float:
+    """The certified least clearance [m] of the body along the witness."""
+    return path_clearance(world.planar_scene(0.0, moving=False), witness).certified
+
+
+def _keeps(world: WorldSpec, *paths) -> bool:
+    needed = _safety_distance() + WITNESS_SLACK
+    return all(_witness_clearance(world, path) >= needed for path in paths)
+
+
+def _across(direction) -> float:
+    """The heading at which the body's long side (its y axis) lies along
+    ``direction`` (a vector or an angle): the body moves sideways along it."""
+    angle = direction if np.isscalar(direction) else math.atan2(direction[1], direction[0])
+    return _wrap(angle + 0.5 * math.pi)
+
+
+def _nearest_equivalent(heading: float, reference: float) -> float:
+    """Of ``heading`` and ``heading + π`` (the same footprint), the one nearer
+    ``reference``, written as reference + the turn to it."""
+    turn = min((_wrap(heading - reference), _wrap(heading + math.pi - reference)), key=abs)
+    return reference + turn
+
+
+@functools.lru_cache(maxsize=64)
+def _bend_room(width: float, turn: float) -> tuple[float, float, float]:
+    """(depth, length, distance): the least push-out ``depth`` of a bend's
+    outer side (over ``length`` either side of its corner) for which the body,
+    coming sideways along a corridor of clear ``width`` and turning by
+    ``turn`` [rad] into the next leg, can turn in place — by a full half turn
+    — at the point ``distance`` out along the bend's outer bisector, keeping
+    d_s + WITNESS_SLACK; by search, checked with path_clearance."""
+    radius = _turn_radius()
+    length = 2.0 * radius
+    d_in, d_out = np.array([1.0, 0.0]), _unit(turn)
+    centreline = np.array([-4.0 * d_in, [0.0, 0.0], 4.0 * d_out])
+    bisector = -(np.array([-d_in[1], d_in[0]]) + np.array([-d_out[1], d_out[0]]))
+    bisector /= np.hypot(*bisector)  # toward the outer side (turning left)
+    h_in, h_out = _across(d_in), _across(d_out)
+    for depth in np.arange(0.0, 2.0, 0.05):
+        right, left = corridor_sides(centreline, width, {1: (depth, length)} if depth else None)
+        world = WorldSpec(walls=walls_around(right + left))
+        for distance in np.arange(0.0, 2.5, 0.05):
+            spot = distance * bisector
+            foot_in, foot_out = (spot @ d_in) * d_in, (spot @ d_out) * d_out
+            arrive = [(*(-2.8 * d_in), h_in), (*foot_in, h_in), (*spot, h_in),
+                      (*spot, h_in + math.pi)]
+            leave = [(*spot, h_out), (*foot_out, h_out), (*(2.8 * d_out), h_out)]
+            if _keeps(world, arrive, leave):
+                return float(depth), float(length), float(distance)
+    raise ScenarioError(f"no turning room found for a {width:.2f} m corridor turning by "
+                        f"{math.degrees(turn):.0f}°")
+
+
+def _turning_spot(points, i: int, width: float) -> tuple[np.ndarray, tuple]:
+    """(the turning spot, the room (depth, length)) at bend ``i`` of a centreline."""
+    d_in = points[i] - points[i - 1]
+    d_out = points[i + 1] - points[i]
+    d_in, d_out = d_in / np.hypot(*d_in), d_out / np.hypot(*d_out)
+    cross = d_in[0] * d_out[1] - d_in[1] * d_out[0]
+    turn = math.atan2(abs(cross), float(d_in @ d_out))
+    depth, length, distance = _bend_room(round(float(width), 4), round(turn, 6))
+    bisector = -(np.array([-d_in[1], d_in[0]]) + np.array([-d_out[1], d_out[0]]))
+    bisector /= np.hypot(*bisector)
+    if cross < 0.0:  # turning right: the outer side is the left
+        bisector = -bisector
+    return points[i] + distance * bisector, (depth, length)
+
+
+def _corridor_witness(points, spots, start_heading: float, headings) -> list:
+    """Poses along a corridor's centreline ``points`` sideways, turning in place
+    at each bend's spot to the next leg's heading (``headings[i]`` for the leg
+    after bend i+1, of the two equivalent the nearer one unless given
+    exactly); ends at the last point."""
+    poses = [(*points[0], start_heading)]
+    heading = start_heading
+    for i, spot in enumerate(spots, start=1):
+        d_in = (points[i] - points[i - 1]) / np.hypot(*(points[i] - points[i - 1]))
+        d_out = (points[i + 1] - points[i]) / np.hypot(*(points[i + 1] - points[i]))
+        foot_in = points[i] + ((spot - points[i]) @ d_in) * d_in
+        foot_out = points[i] + ((spot - points[i]) @ d_out) * d_out
+        poses += [(*foot_in, heading), (*spot, heading)]
+        target = headings[i - 1]
+        heading = heading + _wrap(target - heading)
+        poses += [(*spot, heading), (*foot_out, heading)]
+    poses.append((*points[-1], heading))
+    return poses
+
+
+def _rigid(scenario: Scenario, witness, angle: float, offset=(0.0, 0.0)):
+    """The scenario and its witness turned by ``angle`` about the origin, then
+    moved by ``offset``."""
+    c, s = math.cos(angle), math.sin(angle)
+    rotation = np.array([[c, -s], [s, c]])
+    moved = _mapped(scenario, rotation, np.asarray(offset, dtype=float), angle, False)
+    witness = np.asarray(witness, dtype=float)
+    placed = np.column_stack([witness[:, :2] @ rotation.T + offset, witness[:, 2] + angle])
+    return moved, placed
+
+
+def _mapped(scenario: Scenario, linear: np.ndarray, offset: np.ndarray, turn: float,
+            reflect: bool) -> Scenario:
+    """The scenario under the map p → linear·p + offset of the plane: a rotation
+    by ``turn`` (headings + turn) or, with ``reflect``, the reflection y → −y
+    (headings and yaws negated, left and right swapped)."""
+    def point(p):
+        return (linear @ np.asarray(p, dtype=float) + offset).tolist()
+
+    def heading(theta):
+        return _wrap(-theta) if reflect else _wrap(theta + turn)
+
+    def pose(p):
+        x, y = point((p.x, p.y))
+        return Pose2d(x, y, heading(p.theta))
+
+    def goal(g):
+        x, y = point((g.x, g.y))
+        return dataclasses.replace(g, x=x, y=y, theta=heading(g.theta))
+
+    def side(arm):
+        return {"left": "right", "right": "left"}.get(arm, arm) if reflect else arm
+
+    def capsule(c):
+        if c is None or not reflect:
+            return c
+        return dataclasses.replace(c, left=c.right, right=c.left)
+
+    world = scenario.world
+    mapped_world = WorldSpec(
+        cylinders=[dataclasses.replace(c, **dict(zip("xy", point((c.x, c.y)))))
+                   for c in world.cylinders],
+        boxes=[dataclasses.replace(b, **dict(zip("xy", point((b.x, b.y)))), yaw=heading(b.yaw))
+               for b in world.boxes],
+        walls=[dataclasses.replace(w, start=point(w.start), end=point(w.end))
+               for w in world.walls],
+        moving_cylinders=[dataclasses.replace(
+            m, start=point(m.start), velocity=(linear @ np.asarray(m.velocity, float)).tolist(),
+            waypoints=[point(p) for p in m.waypoints]) for m in world.moving_cylinders])
+    robot = dataclasses.replace(scenario.robot, start=pose(scenario.robot.start),
+                                arm=side(scenario.robot.arm),
+                                capsule=capsule(scenario.robot.capsule))
+    others = [dataclasses.replace(o, start=pose(o.start), goal=goal(o.goal), arm=side(o.arm),
+                                  capsule=capsule(o.capsule)) for o in scenario.other_robots]
+    patrol = [[*point(w[:2]), heading(w[2])] for w in scenario.patrol]
+    return dataclasses.replace(scenario, robot=robot, goal=goal(scenario.goal),
+                               world=mapped_world, other_robots=others, patrol=patrol)
+
+
+MIRROR_SUFFIX = "_mirror"
+"""Added to (or taken from) a scenario's name by :func:`mirrored`."""
+
+
+def mirrored(scenario: Scenario) -> Scenario:
+    """The scenario reflected in the x axis (y → −y): obstacles, starts, goals,
+    movers' paths and velocities, patrol; headings and box yaws negated; an
+    arm and an asymmetric capsule change sides. Its own inverse: the name
+    gains MIRROR_SUFFIX, or loses it if it has it, so mirrored(mirrored(s))
+    is s. Mirrored twins measure symmetry (issue 30: the same outcome and
+    times within 10 %); the sensor noise is not mirrored (same seed)."""
+    reflected = _mapped(scenario, np.diag([1.0, -1.0]), np.zeros(2), 0.0, True)
+    name = scenario.name
+    name = name[:-len(MIRROR_SUFFIX)] if name.endswith(MIRROR_SUFFIX) else name + MIRROR_SUFFIX
+    note = " (mirrored)"
+    description = scenario.description
+    description = (description[:-len(note)] if description.endswith(note)
+                   else description + note)
+    return dataclasses.replace(reflected, name=name, description=description).validate()
+
+
+SE2_BUILDERS = {}
+"""SE(2) family name → its builder, returning (scenario, witness poses (n, 3))."""
+
+
+def _se2_family(builder):
+    """Registers an SE(2) family: the builder returns (scenario, witness); the
+    family function (same signature) returns the scenario alone."""
+    name = builder.__name__.lstrip("_")
+    SE2_BUILDERS[name] = builder
+
+    @functools.wraps(builder)
+    def family(*args, **kwargs):
+        return builder(*args, **kwargs)[0]
+
+    family.__name__ = name
+    family.__qualname__ = name
+    return family
+
+
+def generate_with_witness(family: str, **params) -> tuple[Scenario, np.ndarray]:
+    """An SE(2) family's scenario and its witness: a pose path (n, 3) from the
+    start to the goal pose, linear in (x, y, θ) between poses, along which the
+    true body keeps d_s + WITNESS_SLACK (certified by
+    :func:`fpm_drake.se2_feasibility.path_clearance`)."""
+    require_choice("family", family, tuple(SE2_BUILDERS))
+    generate(family, **params)  # the parameters checked as generate checks them
+    scenario, witness = SE2_BUILDERS[family](**params)
+    return scenario, np.asarray(witness, dtype=float)
+
+
+def _finished(scenario: Scenario, witness, orientation: float):
+    """The accepted canonical scenario and witness turned by ``orientation``,
+    checked again, validated."""
+    scenario, witness = _rigid(scenario, witness, orientation)
+    if not _keeps(scenario.world, witness):
+        raise ScenarioError(f"{scenario.name}: the witness does not keep d_s once turned")
+    return scenario.validate(), witness
+
+
+def _accepted(build, rng, tries: int, what: str):
+    """The first (scenario, witness) of ``build(rng)`` whose witness keeps d_s +
+    WITNESS_SLACK (``build`` returns None for a draw it rejects itself)."""
+    for _ in range(tries):
+        made = build(rng)
+        if made is None:
+            continue
+        scenario, witness = made
+        if _keeps(scenario.world, witness):
+            return scenario, np.asarray(witness, dtype=float)
+    raise ScenarioError(f"{what}: no draw in {tries} kept d_s along its witness")
+
+
+@_se2_family
+def bend(width: float = 1.2, angle: float = math.pi / 2, shape: str = "L", seed: int = 0,
+          method: str = "capsule", mode: str = "kinematic", duration: float = 120.0):
+    """A closed corridor of clear ``width`` [m] with one bend (``shape`` L) or
+    two opposite ones (Z), ``angle`` [rad] between the legs at each bend
+    (π/2: a right angle; 3π/4: a 135° bend, turning by 45°). The body fits a
+    leg only sideways (0.4 m + 2 d_s across); at each bend the outer side is
+    pushed out just enough (:func:`_bend_room`) for it to turn in place at
+    the bend's spot — from 1.1 to 1.4 m no plain bend lets the body turn
+    keeping d_s (se2_feasibility's lattice: a plain right-angle bend needs
+    about 1.4 m). The seed draws the legs (3–5 m; the middle one of a Z
+    2.5–4 m), the way each bend turns (a Z's two opposite), which of the two
+    sideways headings start and goal take, and the orientation of the whole
+    world."""
+    require_range("width", width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
+    require_range("angle", angle, low=math.pi / 2, high=3 * math.pi / 4 + 1e-9)
+    require_choice("shape", shape, ("L", "Z"))
+    rng = _rng(seed)
+    turn = math.pi - float(angle)
+    side = float(rng.choice([-1.0, 1.0]))
+    first, last = rng.uniform(3.0, 5.0, 2)
+    points = [np.zeros(2), np.array([first, 0.0])]
+    direction = side * turn
+    if shape == "Z":
+        points.append(points[-1] + rng.uniform(2.5, 4.0) * _unit(direction))
+        direction = 0.0
+    points.append(points[-1] + last * _unit(direction))
+    points = np.array(points)
+    spots, rooms = [], {}
+    for i in range(1, len(points) - 1):
+        spot, room = _turning_spot(points, i, width)
+        spots.append(spot)
+        rooms[i] = room
+    # Start and goal 1 m in from the closed ends.
+    ends = np.array(points, dtype=float)
+    ends[0] += (points[1] - points[0]) / np.hypot(*(points[1] - points[0]))
+    ends[-1] -= (points[-1] - points[-2]) / np.hypot(*(points[-1] - points[-2]))
+    right, left = corridor_sides(points, width, rooms)
+    world = WorldSpec(walls=walls_around(right + left))
+    start_heading = _across(points[1] - points[0]) + float(rng.choice([0.0, math.pi]))
+    leg_headings = []
+    heading = start_heading
+    for i in range(1, len(points) - 1):
+        heading = _nearest_equivalent(_across(points[i + 1] - points[i]), heading)
+        leg_headings.append(heading)
+    goal_heading = _wrap(leg_headings[-1] + float(rng.choice([0.0, math.pi])))
+    leg_headings[-1] = goal_heading
+    witness = _corridor_witness(ends, spots, start_heading, leg_headings)
+    orientation = float(rng.uniform(-math.pi, math.pi))
+    scenario = _scenario(
+        f"bend_{shape}_w{width:.2f}_a{math.degrees(angle):.0f}_s{seed}",
+        f"closed {shape} corridor {width:.2f} m wide, {math.degrees(angle):.0f}° bends",
+        witness[0], witness[-1], world, method, mode, duration)
+    return _finished(scenario, witness, orientation)
+
+
+@functools.lru_cache(maxsize=64)
+def _door_niche(door_width: float, corridor_width: float) -> tuple[float, float]:
+    """(depth, x) for :func:`door_then_turn`'s canonical layout: the least depth
+    of a niche in the back wall, opposite the door, for which the body,
+    through the door sideways, can turn in place by a quarter turn either
+    way at (x, 0) keeping d_s + WITNESS_SLACK (0 where none is needed); by
+    search, checked with path_clearance."""
+    radius = _turn_radius()
+    t = WALL_THICKNESS
+    for depth in np.arange(0.0, 2.0, 0.05):
+        world = WorldSpec(walls=walls_around(_door_corridor_polygon(
+            door_width, corridor_width, float(depth), 4.0, 3.0, 4.0)))
+        for x in np.arange(t, t + corridor_width + depth, 0.02):
+            arrive = [(-1.5, 0.0, 0.5 * math.pi), (x, 0.0, 0.5 * math.pi),
+                      (x, 0.0, 0.0), (x, 0.0, math.pi)]
+            middle = t + 0.5 * corridor_width
+            leave = [(x, 0.0, 0.0), (middle, 0.0, 0.0), (middle, 2.5, 0.0)]
+            if _keeps(world, arrive, leave):
+                return float(depth), float(x)
+    raise ScenarioError(f"door_then_turn: no niche lets the body turn behind a "
+                        f"{door_width:.2f} m door into a {corridor_width:.2f} m corridor "
+                        f"(turning radius {radius:.2f} m)")
+
+
+def _door_corridor_polygon(door_width, corridor_width, niche_depth, length, room_depth,
+                           room_half) -> np.ndarray:
+    """The free region of :func:`door_then_turn` in its canonical frame: a room
+    x ∈ [−room_depth, 0], |y| ≤ room_half; the door, |y| ≤ door_width/2
+    through the wall x ∈ [0, t]; the corridor x ∈ [t, t + corridor_width]
+    from below the door to y = length, with a niche of ``niche_depth`` in its
+    back wall opposite the door."""
+    t = WALL_THICKNESS
+    half_door = 0.5 * door_width
+    niche_half = _turn_radius() + 0.3
+    low = -(max(half_door, niche_half if niche_depth > 0 else 0.0) + 0.6)
+    back = t + corridor_width
+    points = [(-room_depth, -room_half), (0.0, -room_half), (0.0, -half_door),
+              (t, -half_door), (t, low), (back, low)]
+    if niche_depth > 0:
+        points += [(back, -niche_half), (back + niche_depth, -niche_half),
+                   (back + niche_depth, niche_half), (back, niche_half)]
+    points += [(back, length), (t, length), (t, half_door), (0.0, half_door),
+               (0.0, room_half), (-room_depth, room_half)]
+    return np.array(points)
+
+
+@_se2_family
+def door_then_turn(door_width: float = 1.2, corridor_width: float = 1.3, seed: int = 0,
+                    method: str = "capsule", mode: str = "kinematic",
+                    duration: float = 120.0):
+    """A door of clear ``door_width`` [m] in the wall of a room, and right
+    behind it, ``corridor_width`` [m] (clear) from that wall, a wall along
+    which a closed sideways corridor leads to the goal, 4–7 m along. The
+    body takes the door sideways and the corridor sideways the other way: it
+    must turn a quarter turn between the two, in the door's mouth; where the
+    corridor leaves it no room (the exact check of :func:`_door_niche`), a
+    niche in the back wall opposite the door gives it just enough. The seed
+    draws the room's size, the start pose (any heading), the goal's
+    distance and heading (either sideways one), which way the corridor
+    leads, and the orientation of the whole world."""
+    require_range("door_width", door_width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
+    require_range("corridor_width", corridor_width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
+    rng = _rng(seed)
+    depth, turn_x = _door_niche(round(float(door_width), 4), round(float(corridor_width), 4))
+    room_depth, room_half = rng.uniform(3.5, 5.0), rng.uniform(2.5, 3.5)
+    goal_y = rng.uniform(4.0, 7.0)
+    length = goal_y + 1.0
+    polygon = _door_corridor_polygon(door_width, corridor_width, depth, length, room_depth,
+                                     room_half)
+    world = WorldSpec(walls=walls_around(polygon))
+    middle = WALL_THICKNESS + 0.5 * corridor_width
+
+    def build(rng):
+        start = (rng.uniform(-room_depth + 1.0, -1.2), rng.uniform(-room_half + 1.0,
+                                                                    room_half - 1.0),
+                 rng.uniform(-math.pi, math.pi))
+        door_heading = _nearest_equivalent(0.5 * math.pi, start[2])
+        goal_heading = float(rng.choice([0.0, math.pi]))
+        turned = door_heading + _wrap(goal_heading - door_heading)
+        witness = [start, (-1.2, 0.0, door_heading), (turn_x, 0.0, door_heading),
+                   (turn_x, 0.0, turned), (middle, 0.0, turned), (middle, goal_y, turned)]
+        scenario = _scenario(
+            f"door_then_turn_d{door_width:.2f}_c{corridor_width:.2f}_s{seed}",
+            f"a {door_width:.2f} m door, then a {corridor_width:.2f} m sideways corridor"
+            + (f" (a {depth:.2f} m niche to turn in)" if depth else ""),
+            start, (middle, goal_y, goal_heading), world, method, mode, duration)
+        return scenario, witness
+
+    scenario, witness = _accepted(build, rng, 50, "door_then_turn")
+    if rng.random() < 0.5:  # the corridor leads the other way
+        scenario = _mapped(scenario, np.diag([1.0, -1.0]), np.zeros(2), 0.0, True)
+        witness = witness * np.array([1.0, -1.0, -1.0])
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
+
+
+HALF_TURN_KINDS = ("dead_end", "L", "pocket")
+
+
+@_se2_family
+def half_turn_goal(kind: str = "dead_end", width: float = 1.2, seed: int = 0,
+                    method: str = "capsule", mode: str = "kinematic",
+                    duration: float = 120.0):
+    """The goal stands in a narrow place (clear ``width`` [m], where the body
+    fits only sideways and cannot turn) facing the way that needs a half
+    turn from the way the robot would come in: ``kind`` dead_end (a closed
+    corridor 4–6 m long off a room), L (the same with a right-angle bend,
+    its turning room as :func:`bend`'s) or pocket (an alcove 1.3–1.8 m deep
+    in a room's wall). The turn fits only in the wider spots on the way (the
+    room, the bend's room). The seed draws the sizes, whether the robot
+    starts in the room (any heading; the goal then faces the way farther from
+    its nearest sideways heading) or, for dead_end and L, in the corridor
+    itself facing away from the goal's heading (it must go back out to turn),
+    and the orientation of the whole world."""
+    require_choice("kind", kind, HALF_TURN_KINDS)
+    require_range("width", width, low=1.0 + 2 * WITNESS_SLACK, high=1.6)
+    rng = _rng(seed)
+    room_depth, room_half = rng.uniform(3.5, 5.0), rng.uniform(2.5, 3.5)
+    mouth_y = 0.0
+    if kind == "pocket":
+        mouth_y = rng.uniform(-room_half + 1.0, room_half - 1.0)
+        points = np.array([[0.0, mouth_y], [rng.uniform(1.3, 1.8), mouth_y]])
+    elif kind == "dead_end":
+        points = np.array([[0.0, 0.0], [rng.uniform(4.0, 6.0), 0.0]])
+    else:
+        first, second = rng.uniform(3.0, 4.0), rng.uniform(3.0, 4.0)
+        side = float(rng.choice([-1.0, 1.0]))
+        points = np.array([[0.0, 0.0], [first, 0.0], [first, side * second]])
+    spots, rooms = [], {}
+    for i in range(1, len(points) - 1):
+        spot, room = _turning_spot(points, i, width)
+        spots.append(spot)
+        rooms[i] = room
+    right, left = corridor_sides(points, width, rooms)
+    polygon = ([(-room_depth, -room_half), (0.0, -room_half)] + [tuple(p) for p in right]
+               + [tuple(p) for p in left] + [(0.0, room_half), (-room_depth, room_half)])
+    world = WorldSpec(walls=walls_around(np.array(polygon)))
+    reach = _safety_distance() + WITNESS_SLACK + BODY_HALF_EXTENTS[1] + 0.05
+    last = (points[-1] - points[-2]) / np.hypot(*(points[-1] - points[-2]))
+    goal_xy = points[-1] - reach * last
+    lane = np.array(points, dtype=float)
+    lane[-1] = goal_xy
+    mouth = np.array([-1.3, mouth_y])  # in the room, in front of the corridor
+    turn_spot = np.array([-_turn_radius() - 0.05, mouth_y])
+    in_corridor = kind != "pocket" and rng.random() < 0.5
+
+    def legs(entering_heading):
+        """The sideways headings along the lane, turning the short way at bends."""
+        headings, heading = [], entering_heading
+        for i in range(1, len(lane) - 1):
+            heading = _nearest_equivalent(_across(lane[i + 1] - lane[i]), heading)
+            headings.append(heading)
+        return headings
+
+    def build(rng):
+        if in_corridor:
+            # Facing away from the goal's heading, somewhere along the corridor
+            # short of the goal: it must go back out to turn.
+            along = rng.uniform(1.2, 2.5)
+            entering = _across(lane[1] - lane[0]) + float(rng.choice([0.0, math.pi]))
+            headings = legs(entering)
+            natural = headings[-1] if headings else entering
+            goal_heading = _wrap(natural + math.pi)
+            if len(lane) == 2:
+                start_xy = lane[-1] - along * last
+                start = (*start_xy, entering)
+                back = [start, (*turn_spot, entering)]
+            else:
+                start_xy = lane[-2] + rng.uniform(0.35, 0.6) * (goal_xy - lane[-2])
+                start = (*start_xy, natural)
+                # Back to the bend's room, a half turn there, back in.
+                spot = spots[-1]
+                foot = lane[-2] + ((spot - lane[-2]) @ last) * last
+                back = [start, (*foot, natural), (*spot, natural),
+                        (*spot, natural + math.pi), (*foot, natural + math.pi),
+                        (*goal_xy, natural + math.pi)]
+                scenario = _scenario(
+                    f"half_turn_goal_{kind}_w{width:.2f}_s{seed}",
+                    f"{kind} {width:.2f} m wide, the goal a half turn away, starting inside",
+                    start, (*goal_xy, goal_heading), world, method, mode, duration)
+                return scenario, back
+            turned = entering + math.pi
+            witness = back + [(*turn_spot, turned)]
+            witness += [(*p, turned) for p in lane[1:]]
+        else:
+            start = (rng.uniform(-room_depth + 1.0, -1.5),
+                     rng.uniform(-room_half + 1.0, room_half - 1.0),
+                     rng.uniform(-math.pi, math.pi))
+            natural_in = _nearest_equivalent(_across(lane[1] - lane[0]), start[2])
+            headings = legs(natural_in)
+            natural = headings[-1] if headings else natural_in
+            goal_heading = _wrap(natural + math.pi)
+            entering = natural_in + math.pi  # so that the goal comes the short way
+            if len(lane) > 2:
+                entering = natural_in  # the half turn is made in the bend's room
+                headings[-1] = natural + math.pi
+            witness = [start, (*mouth, entering)]
+            witness += _corridor_witness(lane, spots, entering, headings)
+        scenario = _scenario(
+            f"half_turn_goal_{kind}_w{width:.2f}_s{seed}",
+            f"{kind} {width:.2f} m wide, the goal a half turn away"
+            + (", starting inside" if in_corridor else ""),
+            start, (*goal_xy, goal_heading), world, method, mode, duration)
+        return scenario, witness
+
+    scenario, witness = _accepted(build, rng, 50, f"half_turn_goal {kind}")
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
+
+
+FURNITURE = {
+    # kind: (share, (length range), (width range)) [m]; columns: radius range.
+    "column": (0.25, (0.1, 0.3), None),
+    "chair": (0.25, (0.4, 0.5), (0.4, 0.5)),
+    "table": (0.25, (0.8, 1.6), (0.6, 0.9)),
+    "shelf": (0.25, (0.8, 2.0), (0.3, 0.45)),
+}
+"""The furniture of :func:`furniture`: how often each kind is drawn and its sizes."""
+
+
+def _draw_furniture(rng, name: str):
+    """One piece of furniture at the origin: a CylinderSpec or a BoxSpec."""
+    kinds = list(FURNITURE)
+    kind = kinds[rng.choice(len(kinds), p=[FURNITURE[k][0] for k in kinds])]
+    _, first, second = FURNITURE[kind]
+    if second is None:
+        return CylinderSpec(name=f"{name}_{kind}", radius=float(rng.uniform(*first)))
+    return BoxSpec(name=f"{name}_{kind}", length=float(rng.uniform(*first)),
+                   width=float(rng.uniform(*second)), yaw=float(rng.uniform(-math.pi, math.pi)))
+
+
+def _clutter(rng, world: WorldSpec, witness, count: int, region, prefix: str,
+             near_share: float = 0.5, attempts: int = 60) -> WorldSpec:
+    """``world`` with up to ``count`` pieces of furniture inside ``region``
+    ((x0, y0), (x1, y1)), none within d_s + WITNESS_SLACK (and half a witness
+    sample step) of the body anywhere along the witness, none overlapping
+    another or the walls. A ``near_share`` of the draws is placed near the
+    witness's way (tight spots), the rest anywhere in the region."""
+    needed = _safety_distance() + WITNESS_SLACK + 0.5 * PATH_STEP
+    samples = densify(witness)
+    (x0, y0), (x1, y1) = region
+    placed = WorldSpec(walls=list(world.walls), cylinders=list(world.cylinders),
+                       boxes=list(world.boxes))
+    scene = placed.planar_scene(0.0, moving=False)
+    for _ in range(attempts * count):
+        if len(placed.cylinders) + len(placed.boxes) - len(world.cylinders) - len(world.boxes) \
+                >= count:
+            break
+        piece = _draw_furniture(rng, f"{prefix}_{len(placed.cylinders) + len(placed.boxes)}")
+        if rng.random() < near_share:
+            anchor = samples[rng.integers(len(samples)), :2]
+            x, y = anchor + rng.uniform(-1.5, 1.5, 2)
+        else:
+            x, y = rng.uniform(x0, x1), rng.uniform(y0, y1)
+        piece = dataclasses.replace(piece, x=float(x), y=float(y))
+        single = WorldSpec(cylinders=[piece] if isinstance(piece, CylinderSpec) else [],
+                           boxes=[piece] if isinstance(piece, BoxSpec) else [])
+        outline = single.planar_scene(0.0).extent()
+        if (outline[0] < (x0, y0)).any() or (outline[1] > (x1, y1)).any():
+            continue
+        if body_clearance(single.planar_scene(0.0), samples).min() < needed:
+            continue
+        if _touches(scene, single.planar_scene(0.0)):
+            continue
+        placed.cylinders += single.cylinders
+        placed.boxes += single.boxes
+        scene = placed.planar_scene(0.0, moving=False)
+    return placed
+
+
+def _touches(scene, piece, gap: float = 0.05) -> bool:
+    """Does the one obstacle of the scene ``piece`` come within ``gap`` [m] of an
+    obstacle of ``scene`` (exact: a column is a point body, a box a
+    rectangular one, :func:`~fpm_drake.se2_feasibility.body_clearance`)?"""
+    if len(piece.circles):
+        x, y, r = piece.circles[0]
+        return bool(body_clearance(scene, np.array([x, y, 0.0]), (0.0, 0.0)) - r < gap)
+    x, y, yaw, hx, hy = piece.boxes[0]
+    return bool(body_clearance(scene, np.array([x, y, yaw]), (hx, hy)) < gap)
+
+
+def _room_walls(x0, y0, x1, y1, prefix="room") -> list:
+    return walls_around(np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)]), prefix=prefix)
+
+
+def _rotating_witness(points, headings) -> list:
+    """Poses at ``points`` with ``headings``, turning while moving between them."""
+    return [(float(p[0]), float(p[1]), float(h)) for p, h in zip(points, headings)]
+
+
+@_se2_family
+def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float = 9.0,
+               method: str = "capsule", mode: str = "kinematic", duration: float = 150.0):
+    """A closed room ``length`` × ``width`` [m] furnished with ``count`` (30–80)
+    pieces of random yaw: columns (r 0.1–0.3 m), chairs (0.4–0.5 m), tables
+    (0.8–1.6 × 0.6–0.9 m) and shelves (0.8–2.0 × 0.3–0.45 m). The start is
+    near one end, the goal near the other, both at any heading; the witness
+    runs through two random waypoints, turning while it moves, and no piece
+    comes within d_s + WITNESS_SLACK of the body along it — half of them are
+    drawn near its way, so the way has tight spots. Fewer pieces where the
+    room is full (the description says how many)."""
+    require_range("count", count, low=0, high=200)
+    require_range("length", length, low=6.0, high=40.0)
+    require_range("width", width, low=4.0, high=40.0)
+    rng = _rng(seed)
+    walls = _room_walls(0.0, 0.0, length, width)
+
+    def build(rng):
+        xs = [rng.uniform(1.0, 2.0), rng.uniform(0.3, 0.45) * length,
+              rng.uniform(0.55, 0.7) * length, length - rng.uniform(1.0, 2.0)]
+        points = [(x, rng.uniform(1.2, width - 1.2)) for x in xs]
+        headings = np.cumsum([rng.uniform(-math.pi, math.pi)]
+                             + list(rng.uniform(-math.pi / 2, math.pi / 2, 3)))
+        witness = _rotating_witness(points, headings)
+        if not _keeps(WorldSpec(walls=walls), witness):
+            return None
+        world = _clutter(rng, WorldSpec(walls=walls), witness, int(count),
+                         ((0.0, 0.0), (length, width)), "piece")
+        placed = len(world.cylinders) + len(world.boxes)
+        scenario = _scenario(f"furniture_n{int(count)}_s{seed}",
+                             f"a {length:g} × {width:g} m room with {placed} pieces of "
+                             "furniture", witness[0], witness[-1], world, method, mode,
+                             duration)
+        return scenario, witness
+
+    return _accepted(build, rng, 50, "furniture")
+
+
+def _wall_with_doors(start, end, doors, thickness, prefix) -> list:
+    """A straight wall from ``start`` to ``end`` with door gaps ``doors``:
+    (centre distance from start, clear width) each."""
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    length = float(np.hypot(*(end - start)))
+    unit = (end - start) / length
+    cuts = sorted((c - 0.5 * w, c + 0.5 * w) for c, w in doors)
+    pieces, at = [], 0.0
+    for a, b in cuts + [(length, length)]:
+        if a - at > 1e-6:
+            pieces.append((at, a))
+        at = b
+    return [WallSpec(name=f"{prefix}_{i}", start=(start + a * unit).tolist(),
+                     end=(start + b * unit).tolist(), thickness=thickness)
+            for i, (a, b) in enumerate(pieces)]
+
+
+@_se2_family
+def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.4,
+                     clutter: int = 12, seed: int = 0, method: str = "capsule",
+                     mode: str = "kinematic", duration: float = 150.0):
+    """A room between an entrance hall and an exit hall, joined to them by
+    ``doors`` (≥ 2) doors of clear width in [door_min, door_max] [m] — at
+    least one in each of its two walls, the rest in either — with ``clutter``
+    pieces of furniture inside (as :func:`furniture`'s). The robot starts in
+    the entrance hall and its goal is in the exit hall, both at any heading;
+    the witness takes a random door in, crosses the room turning while it
+    moves, takes a random door out; no piece comes within d_s +
+    WITNESS_SLACK of the body along it. The seed draws the room's size (6–8
+    m square), the doors and the orientation of the whole world."""
+    require_range("doors", doors, low=2, high=8)
+    require_range("door_min", door_min, low=1.0 + 2 * WITNESS_SLACK, high=door_max)
+    require_range("door_max", door_max, low=door_min, high=3.0)
+    require_range("clutter", clutter, low=0, high=60)
+    rng = _rng(seed)
+    t = WALL_THICKNESS
+    hall = 3.0
+    room_x, height = rng.uniform(6.0, 8.0), rng.uniform(6.0, 8.0)
+    entry_x, exit_x = hall, hall + t + room_x  # the walls' near faces
+    total = exit_x + t + hall
+    sides = [0, 1] + list(rng.integers(0, 2, int(doors) - 2))
+    placed = {0: [], 1: []}
+    for side in sides:
+        for _ in range(200):
+            w = float(rng.uniform(door_min, door_max))
+            c = float(rng.uniform(0.9 + 0.5 * w, height - 0.9 - 0.5 * w))
+            if all(abs(c - c2) > 0.5 * (w + w2) + 0.8 for c2, w2 in placed[side]):
+                placed[side].append((c, w))
+                break
+    walls = _room_walls(0.0, 0.0, total, height, prefix="outer")
+    for side, x in ((0, entry_x), (1, exit_x)):
+        walls += _wall_with_doors((x + 0.5 * t, 0.0), (x + 0.5 * t, height), placed[side], t,
+                                  prefix=f"wall_{side}")
+
+    def build(rng):
+        (c_in, _), (c_out, _) = (placed[s][rng.integers(len(placed[s]))] for s in (0, 1))
+        start = (rng.uniform(0.9, hall - 0.9), rng.uniform(1.0, height - 1.0),
+                 rng.uniform(-math.pi, math.pi))
+        goal = (total - rng.uniform(0.9, hall - 0.9), rng.uniform(1.0, height - 1.0),
+                rng.uniform(-math.pi, math.pi))
+        door_in = _nearest_equivalent(0.5 * math.pi, start[2])
+        door_out = _nearest_equivalent(0.5 * math.pi, door_in + rng.uniform(-2.0, 2.0))
+        middle = (entry_x + t + 0.5 * room_x + rng.uniform(-1.0, 1.0),
+                  rng.uniform(1.5, height - 1.5))
+        mid_heading = door_in + rng.uniform(-math.pi / 2, math.pi / 2)
+        witness = [start, (entry_x - 1.0, c_in, door_in), (entry_x + t + 1.0, c_in, door_in),
+                   (*middle, mid_heading),
+                   (exit_x - 1.0, c_out, door_out), (exit_x + t + 1.0, c_out, door_out),
+                   (goal[0], goal[1], door_out + _wrap(goal[2] - door_out))]
+        base = WorldSpec(walls=walls)
+        if not _keeps(base, witness):
+            return None
+        world = _clutter(rng, base, witness, int(clutter),
+                         ((entry_x + t, 0.0), (exit_x, height)), "clutter")
+        n_doors = sum(len(v) for v in placed.values())
+        scenario = _scenario(
+            f"multi_door_room_n{int(doors)}_s{seed}",
+            f"a {room_x:.1f} × {height:.1f} m room with {n_doors} doors and "
+            f"{len(world.cylinders) + len(world.boxes)} pieces of clutter", start, goal, world,
+            method, mode, duration)
+        return scenario, witness
+
+    scenario, witness = _accepted(build, rng, 50, "multi_door_room")
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
+
+
+
+
 FAMILIES = {
     "gap": gap,
     "four_column_gap": four_column_gap,
@@ -586,6 +1401,11 @@ FAMILIES = {
     "doorway": doorway,
     "office_floor": office_floor,
     "dense_clutter": dense_clutter,
+    "bend": bend,
+    "door_then_turn": door_then_turn,
+    "half_turn_goal": half_turn_goal,
+    "furniture": furniture,
+    "multi_door_room": multi_door_room,
 }
 
 

@@ -20,6 +20,11 @@ PARAMS = {
     "doorway": {"width": 1.2, "offset": 1.5, "approach_angle": 0.5},
     "office_floor": {"rooms_x": 3, "rooms_y": 2},
     "dense_clutter": {"density": 0.2},
+    "bend": {"width": 1.2, "shape": "Z"},
+    "door_then_turn": {"door_width": 1.2, "corridor_width": 1.3},
+    "half_turn_goal": {"kind": "L", "width": 1.2},
+    "furniture": {"count": 30},
+    "multi_door_room": {"doors": 3},
 }
 
 
