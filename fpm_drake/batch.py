@@ -34,7 +34,14 @@ from tqdm import tqdm
 from fpm_drake.export import load_run, read_summary, scenario_hash, write_run
 from fpm_drake.fpm.parameters import METHODS
 from fpm_drake.fpm.validation import ParameterError, require_choice, shown
-from fpm_drake.generators import FAMILIES, gap_opening, generate, passed_through, with_method
+from fpm_drake.generators import (
+    FAMILIES,
+    gap_opening,
+    generate,
+    mirrored,
+    passed_through,
+    with_method,
+)
 from fpm_drake.interrupt import Interrupted, children_ignore_interrupt
 from fpm_drake.metrics import wilson_interval
 from fpm_drake.output import atomic
@@ -66,7 +73,8 @@ TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
                  "controller_step_ms_max", "control_step_ms_median", "control_step_ms_max")
 """Summary fields that measure this machine, not the run: they differ between
 otherwise identical runs."""
-RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "outcome", "success",
+RESULT_COLUMNS = ("run_id", "family", "method", "seed", "parameters", "mirrored", "outcome",
+                  "success",
                   "passed_gap",
                   "collided", "stuck", "timeout", "time_to_goal_s", "sim_time_s",
                   "path_length_m", "min_clearance_m", "time_below_safety_distance_share",
@@ -90,6 +98,9 @@ class SuiteEntry:
     options: dict[str, str] = field(default_factory=dict)
     # The seeds to run (integers >= 0).
     seeds: list[int] = field(default_factory=lambda: [0])
+    # Also run every world mirrored (y -> -y, fpm_drake.generators.mirrored;
+    # its name gains _mirror): twins that measure the method's symmetry.
+    mirror_twins: bool = False
 
 
 @dataclass
@@ -122,6 +133,7 @@ class RunTask:
     parameters: dict
     scenario_yaml: str
     run_dir: str
+    mirrored: bool = False
 
     def scenario(self):
         """The run's scenario, loaded from its YAML text."""
@@ -241,12 +253,15 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
                 except (ParameterError, TypeError) as error:
                     raise ScenarioError(f"entries[{i}] ({entry.family}, seed {seed}, "
                                         f"{parameters}): {error}") from None
-                for method in suite.methods:
-                    run_id = f"{base.name}__{method}"
-                    tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
-                                         yaml_dump_typed(with_method(base, method)),
-                                         str(folder_inside(out_dir / "runs", run_id,
-                                                           "run id"))))
+                twins = [(base, False)] + ([(mirrored(base), True)] if entry.mirror_twins
+                                           else [])
+                for world, is_mirror in twins:
+                    for method in suite.methods:
+                        run_id = f"{world.name}__{method}"
+                        tasks.append(RunTask(run_id, entry.family, method, int(seed), parameters,
+                                             yaml_dump_typed(with_method(world, method)),
+                                             str(folder_inside(out_dir / "runs", run_id,
+                                                               "run id")), is_mirror))
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):
         duplicated = sorted({i for i in ids if ids.count(i) > 1})
@@ -256,12 +271,15 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
 
 def _row(task: RunTask, summary: dict, trajectory: dict) -> dict:
     row = {"run_id": task.run_id, "family": task.family, "method": task.method,
-           "seed": task.seed, "parameters": json.dumps(task.parameters, sort_keys=True)}
+           "seed": task.seed, "parameters": json.dumps(task.parameters, sort_keys=True),
+           "mirrored": task.mirrored}
     opening = gap_opening(task.family, task.parameters)
     if opening is None or len(trajectory["x"]) < 2:
         row["passed_gap"] = None
     else:
         line_x, centre, half = opening
+        if task.mirrored:  # the gap line x = const is its own mirror; its centre is not
+            centre = -centre
         row["passed_gap"] = passed_through(trajectory["x"], trajectory["y"], line_x, half,
                                            centre)
     for column in RESULT_COLUMNS:

@@ -322,7 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Runs every scenario of a suite (resumable), writes results.csv (a row "
                     "per run), aggregates.csv, each run's folder, and the gap-width sweep.")
     batch.add_argument("suite", help="suite file or built-in name (smoke, paper, gap_sweep, "
-                                     "random, moving, junctions)")
+                                     "random, moving, junctions, se2)")
     batch.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     batch.add_argument("--scheduler", help="Dask scheduler address, or 'local' for a "
                                            "LocalCluster on loopback (default: a process pool)")

@@ -664,7 +664,7 @@ def _miter(point, d_in, d_out, offset: float) -> np.ndarray:
 
 def corridor_sides(centreline, width: float, rooms=None) -> tuple[list, list]:
     """The outline of a corridor of clear ``width`` along ``centreline`` ((n, 2),
-    its bends turning by less than π/2... 3π/4): (its right side from the first
+    its bends turning by at most 2π/3): (its right side from the first
     point to the last, its left side from the last back to the first), so
     that ``right + left`` is the corridor's counter-clockwise outline, closed
     at both ends. ``rooms`` maps a bend's index to (depth, length): the outer
@@ -935,7 +935,7 @@ def bend(width: float = 1.2, angle: float = math.pi / 2, shape: str = "L", seed:
     sideways headings start and goal take, and the orientation of the whole
     world."""
     require_range("width", width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
-    require_range("angle", angle, low=math.pi / 2, high=3 * math.pi / 4 + 1e-9)
+    require_range("angle", angle, low=math.pi / 3, high=5 * math.pi / 6)
     require_choice("shape", shape, ("L", "Z"))
     rng = _rng(seed)
     turn = math.pi - float(angle)
