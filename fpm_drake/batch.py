@@ -209,11 +209,11 @@ def check_suite(suite: Suite) -> None:
 
 
 def suite_size(suite: Suite) -> int:
-    """The number of runs of a suite: per entry, the grid's points × seeds,
-    times the methods."""
+    """The number of runs of a suite: per entry, the grid's points × seeds
+    (twice that with mirror_twins), times the methods."""
     return len(suite.methods) * sum(
         math.prod(len(values) for values in entry.grid.values()) * len(entry.seeds)
-        for entry in suite.entries)
+        * (2 if entry.mirror_twins else 1) for entry in suite.entries)
 
 
 def _typed(family: str, parameters: dict) -> dict:

@@ -18,7 +18,15 @@ Families (:data:`FAMILIES`):
 - ``dense_clutter``: a closed room packed with columns, every gap ≥ ``min_gap``
   (the turned capsule's) and, by the planner's check, no way through for the
   circle;
-- ``mixed_world``: the safety campaign's worlds.
+- ``mixed_world``: the safety campaign's worlds;
+- the SE(2) worlds, where position and heading must be planned together,
+  each feasible for the true 0.4 × 1.0 m body keeping d_s (a certified
+  witness path, :func:`generate_with_witness`) and each with a ``mirror``
+  option (y → −y): ``bend`` (closed L and Z corridors), ``door_then_turn``
+  (a door, then at once a sideways corridor), ``half_turn_goal`` (a goal a
+  half turn away in a narrow place: dead end, L, pocket), ``furniture``
+  (columns and boxes of random yaw in a room) and ``multi_door_room`` (a
+  room with several doors and clutter).
 """
 
 from __future__ import annotations
@@ -31,7 +39,7 @@ import numpy as np
 
 from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS, ControllerParams
 from fpm_drake.fpm.planner import shortest_path
-from fpm_drake.fpm.validation import require_choice, require_range, shown
+from fpm_drake.fpm.validation import Bounds, require_choice, require_range, shown
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import (
     BoxSpec,
@@ -50,6 +58,7 @@ from fpm_drake.scenario import (
 from fpm_drake.se2_feasibility import (
     BODY_HALF_EXTENTS,
     PATH_STEP,
+    SAFETY_DISTANCE,
     body_clearance,
     body_reach,
     densify,
@@ -601,9 +610,50 @@ WITNESS_SLACK = 0.01
 finds the way too."""
 WALL_THICKNESS = 0.1
 """[m] the walls of the SE(2) worlds."""
+NARROWEST_PASSAGE = 2.0 * (BODY_HALF_EXTENTS[0] + SAFETY_DISTANCE + WITNESS_SLACK)
+"""[m] the narrowest clear width an SE(2) world's passage may have: the body's
+depth (0.4 m) plus d_s and WITNESS_SLACK on both sides (it fits sideways)."""
+HALF_TURN_KINDS = ("dead_end", "L", "pocket")
+"""The narrow places of :func:`half_turn_goal`."""
+_FLAG = Bounds(choices=(True, False))
+
+SE2_BOUNDS = {
+    "bend": {"width": Bounds(low=NARROWEST_PASSAGE, high=3.0),
+             "angle": Bounds(low=math.pi / 3, high=5 * math.pi / 6),
+             "shape": Bounds(choices=("L", "Z")), "mirror": _FLAG},
+    "door_then_turn": {"door_width": Bounds(low=NARROWEST_PASSAGE, high=3.0),
+                       "corridor_width": Bounds(low=NARROWEST_PASSAGE, high=3.0),
+                       "mirror": _FLAG},
+    "half_turn_goal": {"kind": Bounds(choices=HALF_TURN_KINDS),
+                       "width": Bounds(low=NARROWEST_PASSAGE, high=1.6), "mirror": _FLAG},
+    "furniture": {"count": Bounds(integer=True, low=0, high=200),
+                  "length": Bounds(low=6.0, high=40.0), "width": Bounds(low=4.0, high=40.0),
+                  "mirror": _FLAG},
+    "multi_door_room": {"doors": Bounds(integer=True, low=2, high=8),
+                        "door_min": Bounds(low=NARROWEST_PASSAGE, high="door_max"),
+                        "door_max": Bounds(low="door_min", high=3.0),
+                        "clutter": Bounds(integer=True, low=0, high=60), "mirror": _FLAG},
+}
+"""SE(2) family → parameter → its :class:`~fpm_drake.fpm.validation.Bounds`
+(a range end given as a name is that sibling parameter's value): the one
+source of the families' checks (:func:`check_se2_parameters`)."""
+
+
+def check_se2_parameters(family: str, **values) -> None:
+    """Raises ParameterError (one line: ``family.key``, the allowed values and
+    the value got) unless every value is within its SE2_BOUNDS."""
+    bounds = SE2_BOUNDS[family]
+
+    def end(value):
+        return values[value] if isinstance(value, str) else value
+
+    for key, value in values.items():
+        bounds[key].check(f"{family}.{key}", value, end(bounds[key].low),
+                          end(bounds[key].high))
 
 
 def _safety_distance() -> float:
+    """[m] the controller's default d_s (SAFETY_DISTANCE, checked by the tests)."""
     return float(ControllerParams().translational.safety_distance)
 
 
@@ -893,17 +943,27 @@ def generate_with_witness(family: str, **params) -> tuple[Scenario, np.ndarray]:
     true body keeps d_s + WITNESS_SLACK (certified by
     :func:`fpm_drake.se2_feasibility.path_clearance`)."""
     require_choice("family", family, tuple(SE2_BUILDERS))
-    generate(family, **params)  # the parameters checked as generate checks them
+    _require_known(family, params)
     scenario, witness = SE2_BUILDERS[family](**params)
     return scenario, np.asarray(witness, dtype=float)
 
 
-def _finished(scenario: Scenario, witness, orientation: float):
-    """The accepted canonical scenario and witness turned by ``orientation``,
-    checked again, validated."""
-    scenario, witness = _rigid(scenario, witness, orientation)
+def mirrored_poses(poses) -> np.ndarray:
+    """Poses (n, 3) reflected as :func:`mirrored` reflects a scenario: y and θ negated."""
+    return np.asarray(poses, dtype=float) * np.array([1.0, -1.0, -1.0])
+
+
+def _finished(scenario: Scenario, witness, orientation: float, mirror: bool):
+    """The accepted canonical scenario and witness turned by ``orientation``
+    (none for 0), then with ``mirror`` reflected (:func:`mirrored`), checked
+    again, validated."""
+    if orientation:
+        scenario, witness = _rigid(scenario, witness, orientation)
+    witness = np.asarray(witness, dtype=float)
+    if mirror:
+        scenario, witness = mirrored(scenario), mirrored_poses(witness)
     if not _keeps(scenario.world, witness):
-        raise ScenarioError(f"{scenario.name}: the witness does not keep d_s once turned")
+        raise ScenarioError(f"{scenario.name}: the witness does not keep d_s once placed")
     return scenario.validate(), witness
 
 
@@ -922,7 +982,8 @@ def _accepted(build, rng, tries: int, what: str):
 
 @_se2_family
 def bend(width: float = 1.2, angle: float = math.pi / 2, shape: str = "L", seed: int = 0,
-          method: str = "capsule", mode: str = "kinematic", duration: float = 120.0):
+         mirror: bool = False, method: str = "capsule", mode: str = "kinematic",
+         duration: float = 120.0):
     """A closed corridor of clear ``width`` [m] with one bend (``shape`` L) or
     two opposite ones (Z), ``angle`` [rad] between the legs at each bend
     (π/2: a right angle; 3π/4: a 135° bend, turning by 45°). The body fits a
@@ -933,10 +994,8 @@ def bend(width: float = 1.2, angle: float = math.pi / 2, shape: str = "L", seed:
     about 1.4 m). The seed draws the legs (3–5 m; the middle one of a Z
     2.5–4 m), the way each bend turns (a Z's two opposite), which of the two
     sideways headings start and goal take, and the orientation of the whole
-    world."""
-    require_range("width", width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
-    require_range("angle", angle, low=math.pi / 3, high=5 * math.pi / 6)
-    require_choice("shape", shape, ("L", "Z"))
+    world; ``mirror`` reflects it (y → −y, :func:`mirrored`)."""
+    check_se2_parameters("bend", width=width, angle=angle, shape=shape, mirror=mirror)
     rng = _rng(seed)
     turn = math.pi - float(angle)
     side = float(rng.choice([-1.0, 1.0]))
@@ -973,7 +1032,7 @@ def bend(width: float = 1.2, angle: float = math.pi / 2, shape: str = "L", seed:
         f"bend_{shape}_w{width:.2f}_a{math.degrees(angle):.0f}_s{seed}",
         f"closed {shape} corridor {width:.2f} m wide, {math.degrees(angle):.0f}° bends",
         witness[0], witness[-1], world, method, mode, duration)
-    return _finished(scenario, witness, orientation)
+    return _finished(scenario, witness, orientation, mirror)
 
 
 @functools.lru_cache(maxsize=64)
@@ -1024,8 +1083,8 @@ def _door_corridor_polygon(door_width, corridor_width, niche_depth, length, room
 
 @_se2_family
 def door_then_turn(door_width: float = 1.2, corridor_width: float = 1.3, seed: int = 0,
-                    method: str = "capsule", mode: str = "kinematic",
-                    duration: float = 120.0):
+                   mirror: bool = False, method: str = "capsule", mode: str = "kinematic",
+                   duration: float = 120.0):
     """A door of clear ``door_width`` [m] in the wall of a room, and right
     behind it, ``corridor_width`` [m] (clear) from that wall, a wall along
     which a closed sideways corridor leads to the goal, 4–7 m along. The
@@ -1035,9 +1094,10 @@ def door_then_turn(door_width: float = 1.2, corridor_width: float = 1.3, seed: i
     niche in the back wall opposite the door gives it just enough. The seed
     draws the room's size, the start pose (any heading), the goal's
     distance and heading (either sideways one), which way the corridor
-    leads, and the orientation of the whole world."""
-    require_range("door_width", door_width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
-    require_range("corridor_width", corridor_width, low=1.0 + 2 * WITNESS_SLACK, high=3.0)
+    leads, and the orientation of the whole world; ``mirror`` reflects it
+    (y → −y, :func:`mirrored`)."""
+    check_se2_parameters("door_then_turn", door_width=door_width,
+                         corridor_width=corridor_width, mirror=mirror)
     rng = _rng(seed)
     depth, turn_x = _door_niche(round(float(door_width), 4), round(float(corridor_width), 4))
     room_depth, room_half = rng.uniform(3.5, 5.0), rng.uniform(2.5, 3.5)
@@ -1067,17 +1127,14 @@ def door_then_turn(door_width: float = 1.2, corridor_width: float = 1.3, seed: i
     scenario, witness = _accepted(build, rng, 50, "door_then_turn")
     if rng.random() < 0.5:  # the corridor leads the other way
         scenario = _mapped(scenario, np.diag([1.0, -1.0]), np.zeros(2), 0.0, True)
-        witness = witness * np.array([1.0, -1.0, -1.0])
-    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
-
-
-HALF_TURN_KINDS = ("dead_end", "L", "pocket")
+        witness = mirrored_poses(witness)
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)), mirror)
 
 
 @_se2_family
 def half_turn_goal(kind: str = "dead_end", width: float = 1.2, seed: int = 0,
-                    method: str = "capsule", mode: str = "kinematic",
-                    duration: float = 120.0):
+                   mirror: bool = False, method: str = "capsule", mode: str = "kinematic",
+                   duration: float = 120.0):
     """The goal stands in a narrow place (clear ``width`` [m], where the body
     fits only sideways and cannot turn) facing the way that needs a half
     turn from the way the robot would come in: ``kind`` dead_end (a closed
@@ -1088,9 +1145,9 @@ def half_turn_goal(kind: str = "dead_end", width: float = 1.2, seed: int = 0,
     starts in the room (any heading; the goal then faces the way farther from
     its nearest sideways heading) or, for dead_end and L, in the corridor
     itself facing away from the goal's heading (it must go back out to turn),
-    and the orientation of the whole world."""
-    require_choice("kind", kind, HALF_TURN_KINDS)
-    require_range("width", width, low=1.0 + 2 * WITNESS_SLACK, high=1.6)
+    and the orientation of the whole world; ``mirror`` reflects it (y → −y,
+    :func:`mirrored`)."""
+    check_se2_parameters("half_turn_goal", kind=kind, width=width, mirror=mirror)
     rng = _rng(seed)
     room_depth, room_half = rng.uniform(3.5, 5.0), rng.uniform(2.5, 3.5)
     mouth_y = 0.0
@@ -1181,7 +1238,7 @@ def half_turn_goal(kind: str = "dead_end", width: float = 1.2, seed: int = 0,
         return scenario, witness
 
     scenario, witness = _accepted(build, rng, 50, f"half_turn_goal {kind}")
-    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)), mirror)
 
 
 FURNITURE = {
@@ -1266,7 +1323,8 @@ def _rotating_witness(points, headings) -> list:
 
 @_se2_family
 def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float = 9.0,
-               method: str = "capsule", mode: str = "kinematic", duration: float = 150.0):
+              mirror: bool = False, method: str = "capsule", mode: str = "kinematic",
+              duration: float = 150.0):
     """A closed room ``length`` × ``width`` [m] furnished with ``count`` (30–80)
     pieces of random yaw: columns (r 0.1–0.3 m), chairs (0.4–0.5 m), tables
     (0.8–1.6 × 0.6–0.9 m) and shelves (0.8–2.0 × 0.3–0.45 m). The start is
@@ -1274,10 +1332,9 @@ def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float
     runs through two random waypoints, turning while it moves, and no piece
     comes within d_s + WITNESS_SLACK of the body along it — half of them are
     drawn near its way, so the way has tight spots. Fewer pieces where the
-    room is full (the description says how many)."""
-    require_range("count", count, low=0, high=200)
-    require_range("length", length, low=6.0, high=40.0)
-    require_range("width", width, low=4.0, high=40.0)
+    room is full (the description says how many). ``mirror`` reflects the
+    world (y → −y, :func:`mirrored`)."""
+    check_se2_parameters("furniture", count=count, length=length, width=width, mirror=mirror)
     rng = _rng(seed)
     walls = _room_walls(0.0, 0.0, length, width)
 
@@ -1299,7 +1356,8 @@ def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float
                              duration)
         return scenario, witness
 
-    return _accepted(build, rng, 50, "furniture")
+    scenario, witness = _accepted(build, rng, 50, "furniture")
+    return _finished(scenario, witness, 0.0, mirror)
 
 
 def _wall_with_doors(start, end, doors, thickness, prefix) -> list:
@@ -1320,9 +1378,10 @@ def _wall_with_doors(start, end, doors, thickness, prefix) -> list:
 
 
 @_se2_family
-def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.4,
-                     clutter: int = 12, seed: int = 0, method: str = "capsule",
-                     mode: str = "kinematic", duration: float = 150.0):
+def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.2,
+                    clutter: int = 12, seed: int = 0, mirror: bool = False,
+                    method: str = "capsule", mode: str = "kinematic",
+                    duration: float = 150.0):
     """A room between an entrance hall and an exit hall, joined to them by
     ``doors`` (≥ 2) doors of clear width in [door_min, door_max] [m] — at
     least one in each of its two walls, the rest in either — with ``clutter``
@@ -1331,11 +1390,10 @@ def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.4
     the witness takes a random door in, crosses the room turning while it
     moves, takes a random door out; no piece comes within d_s +
     WITNESS_SLACK of the body along it. The seed draws the room's size (6–8
-    m square), the doors and the orientation of the whole world."""
-    require_range("doors", doors, low=2, high=8)
-    require_range("door_min", door_min, low=1.0 + 2 * WITNESS_SLACK, high=door_max)
-    require_range("door_max", door_max, low=door_min, high=3.0)
-    require_range("clutter", clutter, low=0, high=60)
+    m square), the doors and the orientation of the whole world; ``mirror``
+    reflects it (y → −y, :func:`mirrored`)."""
+    check_se2_parameters("multi_door_room", doors=doors, door_min=door_min,
+                         door_max=door_max, clutter=clutter, mirror=mirror)
     rng = _rng(seed)
     t = WALL_THICKNESS
     hall = 3.0
@@ -1385,9 +1443,7 @@ def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.4
         return scenario, witness
 
     scenario, witness = _accepted(build, rng, 50, "multi_door_room")
-    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)))
-
-
+    return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)), mirror)
 
 
 FAMILIES = {
@@ -1409,9 +1465,8 @@ FAMILIES = {
 }
 
 
-def generate(family: str, **params) -> Scenario:
-    """``FAMILIES[family](**params)``, with unknown parameters reported by name."""
-    require_choice("family", family, tuple(FAMILIES))
+def _require_known(family: str, params) -> None:
+    """Raises ScenarioError naming the parameters ``family`` does not take."""
     import inspect
 
     allowed = inspect.signature(FAMILIES[family]).parameters
@@ -1419,6 +1474,12 @@ def generate(family: str, **params) -> Scenario:
     if unknown:
         raise ScenarioError(f"{family}: unknown parameter(s) {', '.join(unknown)}; allowed: "
                             f"{', '.join(allowed)}")
+
+
+def generate(family: str, **params) -> Scenario:
+    """``FAMILIES[family](**params)``, with unknown parameters reported by name."""
+    require_choice("family", family, tuple(FAMILIES))
+    _require_known(family, params)
     return FAMILIES[family](**params)
 
 
