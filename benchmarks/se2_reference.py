@@ -345,7 +345,7 @@ def joined_rows(results_csv: Path, bounds_csv: Path, worlds_json: Path | None = 
 def summary_markdown(rows: list[dict]) -> str:
     """Per family: reached/total, median and largest time / bound, least true
     clearance (exact body, logged poses) and the simulator's least clearance;
-    then each mirrored pair side by side."""
+    then each mirrored pair side by side; then every run."""
     lines = ["| family | reached | median time / bound | max time / bound | "
              "least true clearance [m] | least min_clearance_m [m] |",
              "|---|---:|---:|---:|---:|---:|"]
@@ -372,7 +372,15 @@ def summary_markdown(rows: list[dict]) -> str:
         difference = f"{100.0 * (b - a) / a:+.0f} %" if a and b else "–"
         pairs.append(f"| {name} | {row['outcome']} | {_number(a, 1)} | {twin['outcome']} | "
                      f"{_number(b, 1)} | {difference} |")
-    return "\n".join(lines + pairs)
+    worlds = ["", "| world | outcome | time to goal [s] | bound [s] (source) | time / bound | "
+              "least true clearance [m] |", "|---|---|---:|---:|---:|---:|"]
+    for row in rows:
+        worlds.append(f"| {row['world_id']} | {row['outcome']} | "
+                      f"{_number(row.get('time_to_goal_s'), 1)} | "
+                      f"{_number(row.get('bound_time_s'), 1)} ({row.get('reference_source')}) | "
+                      f"{_number(row.get('time_over_bound'))} | "
+                      f"{_number(row.get('true_clearance_m'), 3)} |")
+    return "\n".join(lines + pairs + worlds)
 
 
 def main(argv=None) -> int:
