@@ -167,7 +167,8 @@ def plan(scene: PlanarScene, start, goal, clearance: float, time_limit: float = 
     ``time_limit`` [s]; a path found is then improved by PRM* for
     ``improve_time`` [s] and the best is shortcut. Every motion of the path
     is certified (:func:`certified_motion`), and the whole path again."""
-    base, geometric, _ = _import_ompl()
+    base, geometric, util = _import_ompl()
+    util.setLogLevel(util.LOG_ERROR)
     start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     points = np.vstack([scene.extent().reshape(-1, 2), start[None, :2], goal[None, :2]])
     low, high = points.min(axis=0) - margin, points.max(axis=0) + margin
@@ -236,7 +237,6 @@ def bound_rows(worlds: list[dict], time_limit: float, improve_time: float,
     """A bounds.csv row per world: the witness's and OMPL's certified lengths,
     the reference (the shorter) and the bound time (reference / v_max)."""
     _, _, util = _import_ompl()
-    util.setLogLevel(util.LOG_ERROR)
     util.RNG.setSeed(int(seed))  # once, before the first sample
     rows, paths = [], {}
     for world in worlds:

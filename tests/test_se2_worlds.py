@@ -330,17 +330,16 @@ def _reference_module():
 def test_ompl_reference_finds_a_certified_way_through_a_door():
     pytest.importorskip("ompl", reason="OMPL is the benchmark's optional extra: "
                                        "pip install -e '.[bench]'")
-    from fpm_drake.generators import _scenario, _wall_with_doors
+    from fpm_drake.generators import _wall_with_doors
 
     walls = walls_around(np.array([(-2.5, -1.5), (2.5, -1.5), (2.5, 1.5), (-2.5, 1.5)]))
     walls += _wall_with_doors((0.0, -1.5), (0.0, 1.5), [(1.5, 1.3)], 0.1, "divider")
-    scenario = _scenario("door", "", (-1.5, 0.0, 0.0), (1.5, 0.0, 0.0), WorldSpec(walls=walls),
-                         "capsule", "kinematic", 60.0)
-    feasible, length, poses = _reference_module().reference_bound(scenario, time_limit=20.0,
-                                                                   improve_time=1.0)
-    assert feasible
-    assert length >= 3.0 - 1e-9
-    scene = scenario.world.planar_scene(0.0)
+    scene = WorldSpec(walls=walls).planar_scene(0.0)
+    module = _reference_module()
+    poses = module.plan(scene, (-1.5, 0.0, 0.0), (1.5, 0.0, 0.0), SAFETY_DISTANCE,
+                        time_limit=20.0, improve_time=1.0)
+    assert poses is not None
+    assert module.xy_length(poses) >= 3.0 - 1e-9
     assert path_clearance(scene, poses, shortest_turn=True).certified >= SAFETY_DISTANCE
 
 
