@@ -90,13 +90,14 @@ class Footprint:
                          float(capsule.reach), h)
 
     @staticmethod
-    def of_polygon(vertices_R, spacing: float, solid: bool = False) -> Footprint:
+    def of_polygon(vertices_R, spacing: float, depth: float | None = None) -> Footprint:
         """A convex outline (vertices (M, 2) in the robot frame, any order;
         their convex hull is taken) as its boundary sampled every
-        ``spacing`` — and, if ``solid``, its inside on a square lattice of
-        that spacing. The boundary alone is enough when the clearance
-        asked for exceeds the outline's inradius (an obstacle inside the
-        outline then lies nearer than that to its boundary)."""
+        ``spacing`` and, unless ``depth`` is None, the points of a square
+        lattice of that spacing inside it at least ``depth`` from its
+        boundary (0: all of them). An obstacle inside the outline nearer
+        its boundary than the clearance asked for is found from the
+        boundary: inside points are needed only that far in."""
         hull = _convex_hull(np.asarray(vertices_R, dtype=float).reshape(-1, 2))
         h = float(spacing)
         pieces = []
@@ -104,20 +105,20 @@ class Footprint:
             count = max(1, int(math.ceil(math.hypot(*(q - p)) / h)))
             pieces.append(p + np.arange(count)[:, None] / count * (q - p))
         edges = np.roll(hull, -1, axis=0) - hull
-        if solid:
+        # The outward normals and each vertex's offset along its edge's one.
+        normal = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.hypot(*edges.T)[:, None]
+        offset = np.sum(normal * hull, axis=1)
+        if depth is not None:
             low, high = hull.min(axis=0), hull.max(axis=0)
             gx, gy = np.meshgrid(
                 np.arange(math.ceil(low[0] / h), math.floor(high[0] / h) + 1) * h,
                 np.arange(math.ceil(low[1] / h), math.floor(high[1] / h) + 1) * h)
             lattice = np.column_stack([gx.ravel(), gy.ravel()])
-            cross = (edges[None, :, 0] * (lattice[:, None, 1] - hull[None, :, 1])
-                     - edges[None, :, 1] * (lattice[:, None, 0] - hull[None, :, 0]))
-            pieces.append(lattice[np.all(cross >= -1e-12, axis=1)])
+            inside = np.min(offset[None, :] - lattice @ normal.T, axis=1)
+            pieces.append(lattice[inside >= max(float(depth), 0.0) - 1e-12])
         core = np.vstack(pieces)
         core.setflags(write=False)
-        # The distance from the centre to each edge's line (the centre inside).
-        normal = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.hypot(*edges.T)[:, None]
-        inner = float(max(0.0, np.min(-np.sum(normal * hull, axis=1))))
+        inner = float(max(0.0, np.min(offset)))
         return Footprint(core, 0.0, inner, float(np.max(np.hypot(*hull.T))), h)
 
     @property
@@ -145,15 +146,21 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
-def footprint_for(shape, resolution: float) -> Footprint:
+def footprint_for(shape, resolution: float, least: float = 0.0) -> Footprint:
     """The :class:`Footprint` of a :class:`~fpm_drake.fpm.capsule.Capsule`, of
     convex outline vertices (M, 2), or a Footprint itself, sampled every half
-    cell of a grid of ``resolution``."""
+    cell of a grid of ``resolution``, for clearances of at least ``least``
+    [m] (an outline's inside sampled from ``least`` less a sample spacing
+    deep on)."""
     if isinstance(shape, Footprint):
         return shape
+    spacing = 0.5 * resolution
     if isinstance(shape, Capsule):
-        return Footprint.of_capsule(shape, 0.5 * resolution)
-    return Footprint.of_polygon(shape, 0.5 * resolution)
+        return Footprint.of_capsule(shape, spacing)
+    outline = Footprint.of_polygon(shape, spacing)
+    depth = least - spacing
+    return outline if depth > outline.inner_radius else Footprint.of_polygon(
+        shape, spacing, depth=max(0.0, depth))
 
 
 def canonical_clearance(clearance: np.ndarray, resolution: float) -> np.ndarray:
