@@ -69,6 +69,7 @@ from fpm_drake.fpm.se2.path import (
     PosePath,
     admissible_bins,
     frozen,
+    interpolated,
     node_headings,
     resampled,
     shortcut,
@@ -342,7 +343,7 @@ def _search(problem: _Problem, mask: np.ndarray, least: float):
         return None
     moves = graph.restricted(kept)
     to_go = dijkstra(moves, directed=False, indices=goals, min_only=True)
-    start, snapped = _start_node(problem, graph, kept, to_go)
+    start, snapped = _start_node(problem, graph, footprint, kept, to_go)
     if start is None:
         return None
     nodes = walk(graph, moves, to_go, start)
@@ -445,11 +446,18 @@ def _start_candidates(problem: _Problem, graph: LatticeGraph, kept: float) -> np
     return near[graph.level[near] >= kept]
 
 
-def _start_node(problem: _Problem, graph: LatticeGraph, kept: float, to_go: np.ndarray):
+SNAP_CANDIDATES = 32
+"""Snapped starts are tried for a clear approach this many at a time,
+cheapest first."""
+
+
+def _start_node(problem: _Problem, graph: LatticeGraph, footprint: Footprint, kept: float,
+                to_go: np.ndarray):
     """(the start node, snapped) or (None, False): the robot's own node if it
     keeps ``kept`` and is joined to the goal, else the cheapest such node
-    within the snap radius (its distance and turning from the robot counted);
-    ties broken mirror-symmetrically."""
+    within the snap radius (its distance and turning from the robot counted)
+    that the robot reaches straight without coming nearer anything than it
+    stands; ties broken mirror-symmetrically."""
     bins, grid = problem.bins, problem.grid
     own_bins = bins.nearest(problem.start_theta)
     own = _own_nodes(problem, graph, problem.start_U, own_bins)
@@ -472,20 +480,47 @@ def _start_node(problem: _Problem, graph: LatticeGraph, kept: float, to_go: np.n
                                      own_bins[None, :]).min(axis=1))
     approach = (grid.resolution * distance
                 + problem.motion.turn_cost(bins, problem.footprint.reach) * turning)
-    return _least(problem, graph, near, to_go[near] + approach), True
+    robot = np.array([*problem.start_U, problem.start_theta])
+    floor = min(kept, float(centred_pose_clearance(problem.clearance, grid, robot[None, :],
+                                                   footprint)[0]))
+    ordered = _ordered(problem, graph, near, to_go[near] + approach)
+    n = len(graph.lattice.cells)
+    for chunk in range(0, len(ordered), SNAP_CANDIDATES):
+        nodes = ordered[chunk:chunk + SNAP_CANDIDATES]
+        pieces = []
+        for node in nodes:
+            k, c = divmod(int(graph.states[node]), n)
+            rows, columns = graph.lattice.rows_columns(c)
+            theta = problem.start_theta if k >= bins.count else problem.start_theta + \
+                signed_remainder(float(bins.signed(k)) * bins.step - problem.start_theta)
+            target = np.array([*cell_coordinates(grid, rows, columns), theta])
+            pieces.append(interpolated(robot, target, grid.resolution, footprint.core_reach))
+        measured = centred_pose_clearance(problem.clearance, grid, np.vstack(pieces), footprint)
+        owner = np.repeat(np.arange(len(nodes)), [len(piece) for piece in pieces])
+        worst = np.full(len(nodes), math.inf)
+        np.minimum.at(worst, owner, measured)
+        clear = np.flatnonzero(worst >= floor - 1e-9)
+        if len(clear):
+            return int(nodes[clear[0]]), True
+    return None, False
 
 
 def _least(problem: _Problem, graph: LatticeGraph, nodes: np.ndarray, values: np.ndarray) -> int:
     """The node of least value; of equal ones, the first in a mirror-equivariant
     order (by column, then by row toward the chirality's side, then by bin)."""
+    return int(_ordered(problem, graph, nodes, values)[0])
+
+
+def _ordered(problem: _Problem, graph: LatticeGraph, nodes: np.ndarray, values: np.ndarray
+             ) -> np.ndarray:
+    """``nodes`` by value, equal ones in the mirror-equivariant order of :func:`_least`."""
     n = len(graph.lattice.cells)
     k, c = np.divmod(graph.states[nodes], n)
     rows, columns = graph.lattice.rows_columns(c)
     u = cell_coordinates(problem.grid, rows, columns)
     rank = np.where(k >= problem.bins.count, -1,
                     bin_rank(problem.bins, np.minimum(k, problem.bins.count - 1), problem.sigma))
-    order = np.lexsort((rank, -problem.sigma * u[:, 1], u[:, 0], values))
-    return int(nodes[order[0]])
+    return nodes[np.lexsort((rank, -problem.sigma * u[:, 1], u[:, 0], values))]
 
 
 def _pose_path(problem: _Problem, footprint: Footprint, graph: LatticeGraph, nodes, cost,
@@ -505,9 +540,10 @@ def _pose_path(problem: _Problem, footprint: Footprint, graph: LatticeGraph, nod
         last = theta[-1]
         goal_theta = last if problem.goal_theta is None else (
             last + signed_remainder(problem.goal_theta - last))
-        goal_pose = np.array([[*problem.goal_U, goal_theta]])
-        if centred_pose_clearance(problem.clearance, grid, goal_pose, footprint)[0] >= kept:
-            poses.append(goal_pose)
+        goal_pose = np.array([*problem.goal_U, goal_theta])
+        approach = interpolated(poses[-1][-1], goal_pose, grid.resolution, footprint.core_reach)
+        if np.all(centred_pose_clearance(problem.clearance, grid, approach, footprint) >= kept):
+            poses.append(goal_pose[None, :])
             floors.append(np.array([kept]))
     poses, floors = np.vstack(poses), np.concatenate(floors)
     distinct = np.concatenate([[True], np.any(poses[1:] != poses[:-1], axis=1)])
