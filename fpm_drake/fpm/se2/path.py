@@ -32,7 +32,7 @@ class PosePath:
     Attributes:
         X_WR: (n, 3) [m, m, rad] the poses; the first is the robot's own,
             the headings unwrapped along the path (at most a heading bin
-            apart, positions at most a cell apart).
+            apart, positions at most a cell apart along x and along y).
         arc_length: (n,) [m] the path length of the positions up to each pose.
         clearance: (n,) [m] the footprint's map clearance at each pose.
         constrained: (n,) True where not every heading keeps
@@ -146,18 +146,22 @@ def node_headings(bins_of_nodes: np.ndarray, bins: HeadingBins, start_theta: flo
     return np.array(indices, dtype=np.int64), np.array(thetas)
 
 
-def interpolated(a: np.ndarray, b: np.ndarray, resolution: float, reach: float) -> np.ndarray:
+def interpolated(a: np.ndarray, b: np.ndarray, resolution: float, reach: float,
+                 bin_step: float) -> np.ndarray:
     """Poses (centred cell units, heading) from ``a`` to ``b`` straight, both
-    included: at most half a cell apart, and at most half a cell of arc for
-    the footprint's farthest point."""
-    count = max(1, int(math.ceil(max(2.0 * math.hypot(b[0] - a[0], b[1] - a[1]),
-                                     2.0 * abs(b[2] - a[2]) * reach / resolution))))
+    included: at most half a cell apart, at most half a cell of arc for the
+    footprint's farthest point, and among them every pose that
+    :func:`resampled` puts between the two (bins ``bin_step`` apart)."""
+    coarse = _segments(a, b, bin_step)
+    fine = max(1, int(math.ceil(max(2.0 * math.hypot(b[0] - a[0], b[1] - a[1]),
+                                    2.0 * abs(b[2] - a[2]) * reach / resolution))))
+    count = coarse * int(math.ceil(fine / coarse))
     t = np.arange(count + 1)[:, None] / count
     return a[None, :] + t * (b - a)[None, :]
 
 
 def shortcut(clearance: np.ndarray, grid: GridSpec, footprint: Footprint, poses: np.ndarray,
-             floors: np.ndarray, comfort: float, least: float) -> np.ndarray:
+             floors: np.ndarray, comfort: float, least: float, bin_step: float) -> np.ndarray:
     """The poses (centred cell units, heading) kept where the straight moves
     between them keep at least the clearance of the path over what they skip
     (``floors``: each pose's own; at most ``comfort``, at least ``least``).
@@ -169,7 +173,7 @@ def shortcut(clearance: np.ndarray, grid: GridSpec, footprint: Footprint, poses:
 
     def straight(i: int, j: int) -> bool:
         floor = max(min(comfort, float(np.min(floors[i:j + 1]))), least)
-        between = interpolated(poses[i], poses[j], grid.resolution, reach)[1:-1]
+        between = interpolated(poses[i], poses[j], grid.resolution, reach, bin_step)[1:-1]
         if len(between) == 0:
             return True
         return bool(np.all(centred_pose_clearance(clearance, grid, between, footprint) >= floor))
@@ -202,13 +206,19 @@ def shortcut(clearance: np.ndarray, grid: GridSpec, footprint: Footprint, poses:
     return poses[kept]
 
 
+def _segments(a: np.ndarray, b: np.ndarray, bin_step: float) -> int:
+    """How many pieces :func:`resampled` cuts the move from ``a`` to ``b`` into."""
+    return max(1, int(math.ceil(max(abs(b[0] - a[0]), abs(b[1] - a[1]),
+                                    abs(b[2] - a[2]) / bin_step) - 1e-9)))
+
+
 def resampled(poses: np.ndarray, bin_step: float) -> np.ndarray:
-    """The poses with poses between them every cell and every heading bin at
-    most (straight, position and heading together)."""
+    """The poses with poses between them at most a cell apart along x and
+    along y and a heading bin apart (straight, position and heading
+    together): a lattice move gains no pose between its ends."""
     pieces = [poses[:1]]
     for a, b in zip(poses[:-1], poses[1:]):
-        count = max(1, int(math.ceil(max(math.hypot(b[0] - a[0], b[1] - a[1]),
-                                         abs(b[2] - a[2]) / bin_step) - 1e-9)))
+        count = _segments(a, b, bin_step)
         t = np.arange(1, count + 1)[:, None] / count
         pieces.append(a[None, :] + t * (b - a)[None, :])
     return np.vstack(pieces)

@@ -494,7 +494,8 @@ def _start_node(problem: _Problem, graph: LatticeGraph, footprint: Footprint, ke
             theta = problem.start_theta if k >= bins.count else problem.start_theta + \
                 signed_remainder(float(bins.signed(k)) * bins.step - problem.start_theta)
             target = np.array([*cell_coordinates(grid, rows, columns), theta])
-            pieces.append(interpolated(robot, target, grid.resolution, footprint.core_reach))
+            pieces.append(interpolated(robot, target, grid.resolution, footprint.core_reach,
+                                       bins.step))
         measured = centred_pose_clearance(problem.clearance, grid, np.vstack(pieces), footprint)
         owner = np.repeat(np.arange(len(nodes)), [len(piece) for piece in pieces])
         worst = np.full(len(nodes), math.inf)
@@ -541,7 +542,8 @@ def _pose_path(problem: _Problem, footprint: Footprint, graph: LatticeGraph, nod
         goal_theta = last if problem.goal_theta is None else (
             last + signed_remainder(problem.goal_theta - last))
         goal_pose = np.array([*problem.goal_U, goal_theta])
-        approach = interpolated(poses[-1][-1], goal_pose, grid.resolution, footprint.core_reach)
+        approach = interpolated(poses[-1][-1], goal_pose, grid.resolution, footprint.core_reach,
+                                bins.step)
         if np.all(centred_pose_clearance(problem.clearance, grid, approach, footprint) >= kept):
             poses.append(goal_pose[None, :])
             floors.append(np.array([kept]))
@@ -550,7 +552,8 @@ def _pose_path(problem: _Problem, footprint: Footprint, graph: LatticeGraph, nod
     poses, floors = poses[distinct], floors[distinct]
     if problem.params.shortcut:
         poses = shortcut(problem.clearance, grid, footprint, poses, floors,
-                         problem.safety_distance + problem.params.comfort_margin, kept)
+                         problem.safety_distance + problem.params.comfort_margin, kept,
+                         bins.step)
     poses = resampled(poses, bins.step)
     admissible = admissible_bins(problem.clearance, grid, footprint, bins, poses, kept)
     clearance = centred_pose_clearance(problem.clearance, grid, poses, footprint)
