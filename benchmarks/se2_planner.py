@@ -10,9 +10,11 @@ the shipped body (its 1.0 m × 0.4 m rectangle) and the capsule fitted to it,
 d_s = 0.3 m: random boxes corner to corner, an office of rooms and doors, a
 long 1.2 m corridor with a bend, a half turn for a goal at the end of a dead
 end, a door with a sideways corridor right behind it, a 1.0 m bend where
-d_s must be relaxed, and a wall whose gap nothing passes. Prints a table
-(median and largest of the repeats, after one run to warm up); plain numpy
-and SciPy: no Drake.
+d_s must be relaxed, and a wall whose gap nothing passes. Prints a table:
+the median and largest wall time of the repeats (after one run to warm up)
+and the median CPU time of the process (the planner is single-threaded: on
+a shared machine the wall time grows with the load, the CPU time less);
+plain numpy and SciPy: no Drake.
 """
 
 import argparse
@@ -133,15 +135,17 @@ def measure(repeats: int) -> list[dict]:
         clearance = clearance_map(occupied, spec.resolution)
         for shape_name, shape in (("rectangle", BODY), ("capsule", CAPSULE)):
             path = plan_pose_path(clearance, spec, start, goal, shape, SAFETY)
-            times = []
+            times, cpu = [], []
             for _ in range(repeats):
-                begin = time.perf_counter()
+                begin, begin_cpu = time.perf_counter(), time.process_time()
                 path = plan_pose_path(clearance, spec, start, goal, shape, SAFETY)
                 times.append(time.perf_counter() - begin)
+                cpu.append(time.process_time() - begin_cpu)
             rows.append({
                 "world": name, "footprint": shape_name,
                 "map": f"{spec.shape[1]} x {spec.shape[0]}",
                 "median_ms": 1e3 * statistics.median(times), "max_ms": 1e3 * max(times),
+                "cpu_median_ms": 1e3 * statistics.median(cpu),
                 "length_m": None if path is None else path.length,
                 "min_clearance_m": None if path is None else float(np.min(path.clearance[1:])),
                 "relaxed": None if path is None else path.relaxed,
@@ -160,12 +164,12 @@ def main():
         return
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
           f"{args.repeats} repeats; d_s {SAFETY} m; cells {RESOLUTION} m")
-    print(f"{'world':26} {'footprint':10} {'map':9} {'median':>8} {'max':>8} {'length':>8} "
-          f"{'min clear':>9} {'relaxed':>7} {'nodes':>6}")
+    print(f"{'world':26} {'footprint':10} {'map':9} {'median':>8} {'max':>8} {'cpu':>8} "
+          f"{'length':>8} {'min clear':>9} {'relaxed':>7} {'nodes':>6}")
     for r in rows:
         found = r["length_m"] is not None
         print(f"{r['world']:26} {r['footprint']:10} {r['map']:9} {r['median_ms']:6.1f}ms "
-              f"{r['max_ms']:6.1f}ms "
+              f"{r['max_ms']:6.1f}ms {r['cpu_median_ms']:6.1f}ms "
               + (f"{r['length_m']:7.2f}m {r['min_clearance_m']:8.3f}m {str(r['relaxed']):>7} "
                  f"{r['nodes']:6d}" if found else f"{'no path':>8}"))
 

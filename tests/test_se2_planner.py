@@ -248,6 +248,7 @@ def test_a_mirrored_world_gives_the_mirrored_path(seed):
         assert len(path.X_WR) == len(twin.X_WR)
         reflected = path.X_WR * np.array([1.0, -1.0, -1.0])
         assert np.max(np.abs(reflected - twin.X_WR)[:, :2]) <= RESOLUTION
+        assert np.array_equal(reflected, twin.X_WR)  # in fact to the bit
 
 
 def test_the_same_input_gives_the_same_path():

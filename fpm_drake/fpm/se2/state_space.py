@@ -10,7 +10,7 @@ constant, so that the mirror of bin ``k`` (y → −y) is bin ``(K − k) mod K`
 bit for bit.
 
 The base is omnidirectional. Its moves on the lattice are steps at a fixed
-heading — the eight grid steps and, by default, the eight knight steps
+heading — the eight grid steps and, if asked for, the eight knight steps
 (translation in sixteen directions) — and a turn in place by one bin;
 turning while moving is the same cost as a staircase of the two (costs
 add), and the path smoothing of :mod:`.search` merges them into a turn along

@@ -5,10 +5,12 @@ bins, against the map's distance transform.
 A footprint is a *core* — sample points in the robot frame — grown by a
 radius: the capsule is its segment P_R P_L grown by Ca (the distance to the
 capsule is the distance to the segment less Ca, exactly); a convex outline
-(e.g. the true rectangle) is its boundary grown by 0 (enough when d_s less
-the slack exceeds the outline's inradius, 0.2 m for the shipped body). The map clearance of a
-pose is the least distance transform (:func:`fpm_drake.fpm.planner.clearance_map`)
-over the cells of the core's points, less the radius. The points lie at most
+(e.g. the true rectangle) is its boundary grown by 0, and its inside as deep
+as the clearance asked for needs (an obstacle nearer the boundary than that
+is found from the boundary; none for d_s less the slack on the shipped
+body, whose inradius is 0.2 m). The map clearance of a pose is the least
+distance transform (:func:`fpm_drake.fpm.planner.clearance_map`) over the
+cells of the core's points, less the radius. The points lie at most
 half a cell apart, so every cell the core crosses is read.
 
 Per heading bin the cells of the core are a fixed set of offsets from the
