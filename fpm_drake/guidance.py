@@ -18,71 +18,43 @@ the Context.
 
 from __future__ import annotations
 
-import copy
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from fpm_drake.fpm.commands import GuidanceStatus, as_vector
 from fpm_drake.fpm.directions import direction_grid, grid_unit_vectors
-from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
+from fpm_drake.fpm.guidance_step import (
+    GuidanceConfig,
+    GuidanceMemory,
+    GuidanceObservation,
+    OccupancyGrid,
+    guidance_step,
+)
+from fpm_drake.fpm.heading_plan import HEADING_BINS
 from fpm_drake.fpm.planar_scene import robot_to_world, valid_beams
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
-    Polyline,
-    carrot,
     clearance_map,
     embedded,
     grid_around,
     grid_covering,
-    plan_path,
     rasterize,
-    traversal_cost,
     update_evidence,
 )
 from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.fpm.values import SharedArrays
 from fpm_drake.sensors import declare_scan_input
-from fpm_drake.signals import GOAL, ROBOT_STATE, Goal, GuidanceStatus, RobotState, make_vector
+from fpm_drake.signals import GOAL, ROBOT_STATE
 from fpm_drake.timing import declare_step_timing
 
-PENALTY_RADIUS = 0.6
-"""[m] the radius of the cost penalty put where the robot was held."""
-PENALTY_COST = 8.0
-"""A penalised cell costs this much more per metre (finite: if there is no
-other way, the same path is taken again)."""
-AGENT_PENALTY_FACTOR = 3.0
-"""A robot held with another robot (an agent track) within AGENT_REACH of it
-penalises the place this many times as much: that way is held by something
-that may stay, and waiting for it costs both."""
-AGENT_REACH = 2.5
-"""[m] see AGENT_PENALTY_FACTOR. Such a penalty is dropped once its place,
-within the sensing range, has no other robot within this of it: the robot
-that gave way comes back once the other has gone."""
 MOVER_MARGIN = 0.3
 """[m] scan hits within a moving track's radius plus this are the mover's."""
-BLOCKED_CHECK_DISTANCE = 3.0
-"""[m] the stretch of the path ahead that is checked against the map."""
-ALL_ADMISSIBLE = np.ones(HEADING_BINS)
-ALL_ADMISSIBLE.setflags(write=False)
-
-
-@dataclass
-class OccupancyGrid:
-    """What a :class:`OccupancyMapper` outputs: the grid geometry, its occupied
-    cells, their clearance (:func:`fpm_drake.fpm.planner.clearance_map`) and a
-    version that changes with every update of the map."""
-
-    grid: GridSpec
-    occupied: np.ndarray
-    clearance: np.ndarray
-    version: int = 0
-
-
 @dataclass
 class MapMemory(SharedArrays):
     """The mapper's abstract state: the per-cell evidence, the occupied cells
@@ -252,44 +224,10 @@ class OccupancyMapper(LeafSystem):
                                        memory.version))
 
 
-@dataclass
-class GuidanceMemory(SharedArrays):
-    """The planner's abstract state.
-
-    Attributes:
-        path: the current path (its world points and their geometry), or None.
-        headings: the path's :class:`fpm_drake.fpm.heading_plan.HeadingPlan`,
-            made with it (None without a path or without a heading plan).
-        next_plan: [s] when to replan next.
-        map_version: the map version last seen (a new one triggers the
-            blocked check).
-        best_remaining: [m] the least remaining path length seen since the
-            last progress; its time ``best_time``.
-        penalties: (x, y, cost per metre, another robot was near) of the
-            places where the robot was held, or that were found blocked twice.
-        blocked_spots: (x, y) of the places where the path ahead was found
-            blocked.
-        news: [m] how much replans have added to the remaining path where
-            the robot stood (what the map showed since; negative for shorter
-            ways), beyond ±stuck_progress each; the progress reference moves
-            with it.
-        replans: how many plans were made.
-    """
-
-    path: Polyline | None = None
-    headings: HeadingPlan | None = None
-    next_plan: float = 0.0
-    map_version: int = -1
-    best_remaining: float = math.inf
-    best_time: float = 0.0
-    penalties: list = field(default_factory=list)
-    blocked_spots: list = field(default_factory=list)
-    replans: int = 0
-    news: float = 0.0
-
-
 class PathGuidance(LeafSystem):
-    """A shortest path on the occupancy map and a carrot point on it.
+    """The replan policy (:func:`fpm_drake.fpm.guidance_step.guidance_step`)
+    at the control rate: a shortest path on the occupancy map and a carrot
+    point on it.
 
     .. pydrake_system::
 
@@ -298,54 +236,31 @@ class PathGuidance(LeafSystem):
         - occupancy
         - robot_state
         - goal
-        - tracks
+        - tracks (optional)
         output_ports:
         - carrot
         - status
         - planned_heading
         - admissible_headings
 
-    At the control rate it replans (every ``replan_period``; at once when,
-    after a map update, a cell of the next BLOCKED_CHECK_DISTANCE of the path
-    has lost its clearance; and when the robot has not shortened its remaining
-    path by ``stuck_progress`` within ``stuck_time``, after penalising the
-    place where it is held — AGENT_PENALTY_FACTOR times as much with another
-    robot near, when ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`)
-    is given, and dropped again once that place, within ``sensing_range``, is
-    seen without it) and moves the carrot: the point ``lookahead``
-    along the path ahead of the robot, or the farthest point before it that
-    the robot sees in a straight line with the passable clearance (the carrot
-    does not cut a corner into a wall) — put at least the lookahead away
-    along the same bearing, since the FPM slows down near its goal (eq. 12) —
-    heading along the path; the goal
-    itself (with its heading) when the rest of the path is shorter than the
-    lookahead, and whenever there is no path (the FPM then heads for the goal
-    alone). ``carrot`` is a :data:`fpm_drake.signals.GOAL` vector, held;
-    ``status`` a :data:`fpm_drake.signals.GUIDANCE_STATUS`.
-
-    With a ``capsule`` (one with a narrow side, rotation controlled, and
-    ``guidance.heading_plan``), each plan comes with a heading plan
-    (:func:`fpm_drake.fpm.heading_plan.plan_headings`, keeping
-    ``safety_distance``), and ``planned_heading`` is the world heading its
-    policy turns the robot to where the map constrains the heading ahead
-    (:func:`fpm_drake.fpm.heading_plan.planned_heading`; up to the goal,
-    whose heading the rotational FPM takes within ``goal_snap_radius``), NaN
-    elsewhere; without, always NaN.
-    ``admissible_headings`` has 1 for each of the HEADING_BINS heading bins
-    (:func:`fpm_drake.fpm.heading_plan.heading_bin`) that the robot can turn
-    to from its own and go on from, 0 for the others (all 1 where there is no
-    planned heading).
+    The planner's :class:`~fpm_drake.fpm.guidance_step.GuidanceMemory` is an
+    abstract state, the outputs are held discrete states (sample and hold).
+    ``carrot`` is a :data:`fpm_drake.signals.GOAL` vector (the FPM's goal),
+    ``status`` a :data:`fpm_drake.signals.GUIDANCE_STATUS`; with a
+    ``capsule`` (a heading plan) ``planned_heading`` is the world heading
+    where the map constrains it ahead, else NaN, and ``admissible_headings``
+    has 1 for each of the HEADING_BINS bins the robot can turn to and go on
+    from. ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`) exists with
+    ``tracks=True``: another robot near a place where the robot is held
+    weighs that place's penalty.
     """
 
     def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W,
                  capsule=None, safety_distance: float = 0.0, tracks: bool = False,
                  sensing_range: float = math.inf):
         super().__init__()
-        self._sensing_range = sensing_range
-        self._params = guidance
-        self._cost_model = cost_model
-        self._capsule = capsule
-        self._safety_distance = safety_distance
+        self._config = GuidanceConfig(guidance, cost_model, capsule, safety_distance,
+                                      sensing_range)
         self.occupancy_input = self.DeclareAbstractInputPort(
             "occupancy", AbstractValue.Make(OccupancyGrid(GridSpec((0.0, 0.0), 1.0, (1, 1)),
                                                           np.zeros((1, 1), bool),
@@ -358,7 +273,7 @@ class PathGuidance(LeafSystem):
                                                               AbstractValue.Make(Tracks()))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(GuidanceMemory()))
         self._carrot = self.DeclareDiscreteState(np.asarray(goal_W, dtype=float))
-        self._status = self.DeclareDiscreteState(make_vector(GuidanceStatus)[:])
+        self._status = self.DeclareDiscreteState(as_vector(GuidanceStatus()))
         self._heading = self.DeclareDiscreteState(np.full(1, np.nan))
         self._admissible = self.DeclareDiscreteState(np.ones(HEADING_BINS))
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
@@ -374,178 +289,35 @@ class PathGuidance(LeafSystem):
     @property
     def heads(self) -> bool:
         """It plans headings (``planned_heading`` is not always NaN)."""
-        return self._capsule is not None
+        return self._config.capsule is not None
 
     def step_timing(self, context):
         """The :class:`fpm_drake.timing.StepTiming` of the updates made so far
         in ``context`` (this system's context)."""
         return self._timing.Eval(context)
 
-    def _cost(self, occupancy: OccupancyGrid, clearance: np.ndarray, penalties) -> np.ndarray:
-        cost = traversal_cost(clearance, self._cost_model)
-        xs, ys = occupancy.grid.centres()
-        for x, y, penalty, _ in penalties:
-            # Only the cells of the penalty's bounding box (and a cell more, for
-            # rounding at its edge) are visited.
-            reach = PENALTY_RADIUS + occupancy.grid.resolution
-            j0, j1 = np.searchsorted(xs, [x - reach, x + reach])
-            i0, i1 = np.searchsorted(ys, [y - reach, y + reach])
-            near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < PENALTY_RADIUS
-            cost[i0:i1, j0:j1] += np.where(near, penalty, 0.0)  # +inf stays +inf
-        return cost
+    def guidance_observation(self, context) -> GuidanceObservation:
+        """The step's :class:`~fpm_drake.fpm.guidance_step.GuidanceObservation`."""
+        tracks = self.tracks_input
+        return GuidanceObservation(
+            time=context.get_time(), robot_state=self.robot_state_input.Eval(context),
+            goal=self.goal_input.Eval(context), occupancy=self.occupancy_input.Eval(context),
+            tracks=tracks.Eval(context) if tracks is not None and tracks.HasValue(context)
+            else None)
 
     def _update(self, context, state):
+        observation = self.guidance_observation(context)
+        memory = context.get_abstract_state(self._memory).get_value()
         start = time.perf_counter()
-        t = context.get_time()
-        p = self._params
-        robot = RobotState(self.robot_state_input.Eval(context))
-        goal = Goal(np.array(self.goal_input.Eval(context)))
-        position = np.array([float(robot.x), float(robot.y)])
-        occupancy = self.occupancy_input.Eval(context)
-        old = context.get_abstract_state(self._memory).get_value()
-        memory = copy.copy(old)  # (a held value is never changed in place)
-        memory.penalties = list(old.penalties)
-        clearance = occupancy.clearance
-        map_changed = memory.map_version != occupancy.version
-        memory.map_version = occupancy.version
-        # Plan on the first step and every replan_period (a failed plan is
-        # retried then, not at every step), and at once when blocked.
-        replan = memory.replans == 0 or t >= memory.next_plan
-        if memory.path is not None and not replan and map_changed:
-            blocked = self._blocked(memory.path, clearance, occupancy.grid, position)
-            if blocked is not None:
-                replan = True
-                # A place found blocked again (the map flickers at a passage
-                # on the limit of what the map lets through): penalised, so
-                # that the robot does not go back and forth between two ways.
-                if any(math.dist(blocked, spot) < PENALTY_RADIUS
-                       for spot in memory.blocked_spots):
-                    memory.penalties.append((*blocked, PENALTY_COST, False))
-                memory.blocked_spots = memory.blocked_spots + [blocked]
-        point, penalised = None, False
-        if memory.path is not None and not replan:
-            point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
-            if point.remaining < memory.best_remaining - p.stuck_progress:
-                memory.best_remaining, memory.best_time = point.remaining, t
-            elif t - memory.best_time > p.stuck_time:
-                # Held in place: penalise the narrowest place the path leads
-                # through next (what the FPM would not take) and replan.
-                agent = self._agents_within(context, position)
-                memory.penalties.append((*self._narrowest_ahead(memory.path, clearance,
-                                                                occupancy.grid, position),
-                                         PENALTY_COST * (AGENT_PENALTY_FACTOR if agent else 1.0),
-                                         agent))
-                replan = penalised = True
-        if any(agent for *_, agent in memory.penalties):
-            # Places another robot held that the robot now sees free of it.
-            kept = [penalty for penalty in memory.penalties
-                    if not (penalty[3] and self._seen_free(context, position, penalty[:2]))]
-            if len(kept) < len(memory.penalties):
-                memory.penalties, replan = kept, True
-        if replan:
-            cost = self._cost(occupancy, clearance, memory.penalties)
-            # How much of the old route was left from here.
-            before = (None if old.path is None else
-                      old.path.total_length - old.path.nearest(position)[1])
-            path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
-            memory.path = None if path is None else Polyline.of(path.points)
-            memory.headings = None
-            if memory.path is not None and self._capsule is not None:
-                memory.headings = plan_headings(memory.path, clearance, occupancy.grid,
-                                                self._capsule, self._safety_distance)
-            memory.next_plan = t + p.replan_period
-            memory.replans += 1
-            point = None
-            if memory.path is not None:
-                point = self._carrot_on(memory.path, clearance, occupancy.grid, position)
-                if penalised or memory.replans == 1:  # a new route: progress anew
-                    memory.best_remaining, memory.best_time = point.remaining, t
-                elif before is not None and abs(point.remaining - before) > p.stuck_progress:
-                    # The route got longer or shorter where the robot stands
-                    # (the map showed more of a wall whose end it was heading
-                    # for, or opened a shorter way): news, neither progress nor
-                    # a lack of it. The reference moves with it, so that a map
-                    # flickering between the two neither holds off the
-                    # penalty of a robot held in place nor counts as progress.
-                    news = point.remaining - before
-                    memory.best_remaining += news
-                    memory.news += news
-        remaining = math.inf if point is None else point.remaining
-        target = np.array([goal.x, goal.y, goal.theta], dtype=float)
-        heading, admissible = math.nan, ALL_ADMISSIBLE
-        if point is not None and remaining > 0.0 and memory.headings is not None:
-            advice = planned_heading(memory.headings, memory.path.total_length - remaining,
-                                     float(robot.theta), p.lookahead)
-            if advice is not None:
-                heading, admissible = advice.heading, advice.admissible
-        if point is not None and remaining > p.lookahead:
-            # Along the same bearing at least the lookahead away: the FPM slows
-            # down within ε of its goal (eq. 12), which is right only for the
-            # real goal.
-            offset = point.point - position
-            reach = float(np.hypot(*offset))
-            stretched = position + offset * max(1.0, p.lookahead / max(reach, 1e-9))
-            target = np.array([stretched[0], stretched[1], point.heading])
-        state.get_mutable_abstract_state(self._memory).set_value(memory)
-        state.get_mutable_discrete_state(self._carrot).SetFromVector(target)
-        state.get_mutable_discrete_state(self._heading).SetFromVector([heading])
-        state.get_mutable_discrete_state(self._admissible).SetFromVector(admissible)
-        state.get_mutable_discrete_state(self._status).SetFromVector(make_vector(
-            GuidanceStatus, has_path=float(memory.path is not None),
-            remaining=remaining if math.isfinite(remaining) else -1.0,
-            replans=float(memory.replans), penalties=float(len(memory.penalties)),
-            news=memory.news)[:])
+        memory, output = guidance_step(self._config, memory, observation)
         self._timing.Eval(context).record(context, start)
+        state.get_mutable_abstract_state(self._memory).set_value(memory)
+        state.get_mutable_discrete_state(self._carrot).SetFromVector(output.carrot)
+        state.get_mutable_discrete_state(self._heading).SetFromVector([output.planned_heading])
+        state.get_mutable_discrete_state(self._admissible).SetFromVector(
+            output.admissible_headings)
+        state.get_mutable_discrete_state(self._status).SetFromVector(output.status)
         return EventStatus.Succeeded()
-
-    def _agents_within(self, context, place) -> bool:
-        """Another robot (an agent track) is within AGENT_REACH of ``place``."""
-        if self.tracks_input is None:
-            return False
-        tracks = self.tracks_input.Eval(context)
-        if not len(tracks):
-            return False
-        offset = tracks.position[tracks.agent] - np.asarray(place, dtype=float)
-        return bool((np.hypot(offset[:, 0], offset[:, 1]) < AGENT_REACH).any())
-
-    def _seen_free(self, context, position, place) -> bool:
-        """``place`` lies within the sensing range and no other robot is near it."""
-        return (math.dist(position, place) < self._sensing_range
-                and not self._agents_within(context, place))
-
-    def _carrot_on(self, path, clearance, grid: GridSpec, position):
-        return carrot(path, position, self._params.lookahead, clearance, grid,
-                      self._cost_model.sight_clearance)
-
-    @staticmethod
-    def _ahead(path, grid: GridSpec, position):
-        """(rows, columns, points) of the path's next BLOCKED_CHECK_DISTANCE
-        beyond where the robot stands."""
-        k, _ = path.nearest(position)
-        ahead = path.points[k + 1:]
-        if len(ahead) == 0:
-            ahead = path.points[-1:]
-        steps = np.hypot(*np.diff(np.vstack([position, ahead]), axis=0).T)
-        ahead = ahead[np.cumsum(steps) <= BLOCKED_CHECK_DISTANCE] if len(ahead) > 1 else ahead
-        rows, columns, inside = grid.cells(ahead)
-        return rows[inside], columns[inside], ahead[inside]
-
-    def _narrowest_ahead(self, path, clearance, grid: GridSpec, position) -> tuple:
-        """(x, y) of the least-clearance point of the path just ahead."""
-        rows, columns, points = self._ahead(path, grid, position)
-        if len(points) == 0:
-            return float(path.points[-1][0]), float(path.points[-1][1])
-        k = int(np.argmin(clearance[rows, columns]))
-        return float(points[k][0]), float(points[k][1])
-
-    def _blocked(self, path, clearance, grid: GridSpec, position):
-        """The first point of the next BLOCKED_CHECK_DISTANCE of the path that
-        lies where the map's clearance is below the passable minimum, as (x,
-        y), or None."""
-        rows, columns, points = self._ahead(path, grid, position)
-        blocked = np.flatnonzero(clearance[rows, columns] < self._cost_model.min_clearance)
-        return None if len(blocked) == 0 else (float(points[blocked[0]][0]),
-                                               float(points[blocked[0]][1]))
 
 
 KNOWN_EXTENT_PAD = 1.0

@@ -67,9 +67,5 @@ Closest = namedview("Closest", CLOSEST)
 ALIGNMENT_STATUS = commands.AlignmentStatus._fields
 AlignmentStatus = namedview("AlignmentStatus", ALIGNMENT_STATUS)
 
-GUIDANCE_STATUS = ("has_path", "remaining", "replans", "penalties", "news")
-"""The path guidance's ``status``: 1 with a path, the path length still ahead
-[m] (−1 without a path), the number of plans made and of penalised places, and
-how much replans have added to the remaining path where the robot stood [m]
-(what the map showed since: neither progress nor a lack of it)."""
+GUIDANCE_STATUS = commands.GuidanceStatus._fields
 GuidanceStatus = namedview("GuidanceStatus", GUIDANCE_STATUS)

@@ -431,9 +431,10 @@ def guidance_on(grid, goal, tracks=False):
     simulator, context, show(occupied), status())."""
     from pydrake.systems.analysis import Simulator
 
+    from fpm_drake.fpm.guidance_step import OccupancyGrid
     from fpm_drake.fpm.parameters import GuidanceParams
     from fpm_drake.fpm.planner import cost_model_for
-    from fpm_drake.guidance import OccupancyGrid, PathGuidance
+    from fpm_drake.guidance import PathGuidance
     from fpm_drake.signals import GuidanceStatus
 
     params = GuidanceParams(resolution=grid.resolution)
@@ -523,8 +524,8 @@ def test_a_place_held_by_another_robot_is_penalised_more():
     AGENT_PENALTY_FACTOR times as much when another robot (an agent track) is
     within AGENT_REACH, so that it gives way sooner, and such a penalty goes
     once the place is seen without the other robot."""
+    from fpm_drake.fpm.guidance_step import AGENT_PENALTY_FACTOR, AGENT_REACH, PENALTY_COST
     from fpm_drake.fpm.tracking import Tracks
-    from fpm_drake.guidance import AGENT_PENALTY_FACTOR, AGENT_REACH, PENALTY_COST
 
     grid = GridSpec((0.0, 0.0), 0.1, (121, 201))
     empty = np.zeros(grid.shape, dtype=bool)

@@ -108,3 +108,16 @@ class AlignmentStatus(NamedTuple):
     target_heading: float = 0.0
     entry_x: float = 0.0
     entry_y: float = 0.0
+
+
+class GuidanceStatus(NamedTuple):
+    """The path guidance's status: 1 with a path, the path length still ahead
+    [m] (−1 without a path), the number of plans made and of penalised places,
+    and how much replans have added to the remaining path where the robot
+    stood [m] (what the map showed since: neither progress nor a lack of it)."""
+
+    has_path: float = 0.0
+    remaining: float = 0.0
+    replans: float = 0.0
+    penalties: float = 0.0
+    news: float = 0.0

@@ -1,0 +1,327 @@
+"""The path guidance's replan policy (ours) as a pure function.
+
+:func:`guidance_step` is what :class:`fpm_drake.guidance.PathGuidance` does at
+each control step, over plain data: from the planner's memory
+(:class:`GuidanceMemory`) and what it observes (:class:`GuidanceObservation`:
+the map, the robot, the goal, the tracked movers), the memory after the step
+and its outputs (:class:`GuidanceOutput`). It replans every
+``replan_period``; at once when, after a map update, a cell of the next
+BLOCKED_CHECK_DISTANCE of the path has lost its clearance (a place found
+blocked twice is penalised); and when the robot has not shortened its
+remaining path by ``stuck_progress`` within ``stuck_time``, after penalising
+the place where it is held — AGENT_PENALTY_FACTOR times as much with another
+robot near, a penalty dropped again once that place, within the sensing
+range, is seen without it. The carrot is the point ``lookahead`` along the
+path (:func:`fpm_drake.fpm.planner.carrot`), put at least the lookahead away
+along its bearing, heading along the path; the goal itself when the rest of
+the path is shorter, or when there is no path. With a capsule each plan has
+a heading plan (:func:`fpm_drake.fpm.heading_plan.plan_headings`) and the
+step outputs its planned heading and admissible heading bins.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fpm_drake.fpm.capsule import Capsule
+from fpm_drake.fpm.commands import Goal, GuidanceStatus, RobotState, as_vector
+from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
+from fpm_drake.fpm.parameters import GuidanceParams
+from fpm_drake.fpm.planner import (
+    CostModel,
+    GridSpec,
+    Polyline,
+    carrot,
+    plan_path,
+    traversal_cost,
+)
+from fpm_drake.fpm.tracking import Tracks
+from fpm_drake.fpm.values import SharedArrays
+
+PENALTY_RADIUS = 0.6
+"""[m] the radius of the cost penalty put where the robot was held."""
+PENALTY_COST = 8.0
+"""A penalised cell costs this much more per metre (finite: if there is no
+other way, the same path is taken again)."""
+AGENT_PENALTY_FACTOR = 3.0
+"""A robot held with another robot (an agent track) within AGENT_REACH of it
+penalises the place this many times as much: that way is held by something
+that may stay, and waiting for it costs both."""
+AGENT_REACH = 2.5
+"""[m] see AGENT_PENALTY_FACTOR. Such a penalty is dropped once its place,
+within the sensing range, has no other robot within this of it: the robot
+that gave way comes back once the other has gone."""
+BLOCKED_CHECK_DISTANCE = 3.0
+"""[m] the stretch of the path ahead that is checked against the map."""
+ALL_ADMISSIBLE = np.ones(HEADING_BINS)
+ALL_ADMISSIBLE.setflags(write=False)
+
+
+@dataclass
+class OccupancyGrid:
+    """What a :class:`OccupancyMapper` outputs: the grid geometry, its occupied
+    cells, their clearance (:func:`fpm_drake.fpm.planner.clearance_map`) and a
+    version that changes with every update of the map."""
+
+    grid: GridSpec
+    occupied: np.ndarray
+    clearance: np.ndarray
+    version: int = 0
+
+
+@dataclass
+class GuidanceMemory(SharedArrays):
+    """The planner's abstract state.
+
+    Attributes:
+        path: the current path (its world points and their geometry), or None.
+        headings: the path's :class:`fpm_drake.fpm.heading_plan.HeadingPlan`,
+            made with it (None without a path or without a heading plan).
+        next_plan: [s] when to replan next.
+        map_version: the map version last seen (a new one triggers the
+            blocked check).
+        best_remaining: [m] the least remaining path length seen since the
+            last progress; its time ``best_time``.
+        penalties: (x, y, cost per metre, another robot was near) of the
+            places where the robot was held, or that were found blocked twice.
+        blocked_spots: (x, y) of the places where the path ahead was found
+            blocked.
+        news: [m] how much replans have added to the remaining path where
+            the robot stood (what the map showed since; negative for shorter
+            ways), beyond ±stuck_progress each; the progress reference moves
+            with it.
+        replans: how many plans were made.
+    """
+
+    path: Polyline | None = None
+    headings: HeadingPlan | None = None
+    next_plan: float = 0.0
+    map_version: int = -1
+    best_remaining: float = math.inf
+    best_time: float = 0.0
+    penalties: list = field(default_factory=list)
+    blocked_spots: list = field(default_factory=list)
+    replans: int = 0
+    news: float = 0.0
+
+@dataclass(frozen=True)
+class GuidanceConfig:
+    """What the guidance plans with.
+
+    Attributes:
+        guidance: the scenario's guidance parameters (lookahead, replan
+            period, stuck time and progress).
+        cost_model: the map's traversal cost and passable clearance.
+        capsule: the robot's capsule for the heading plan, or None (no
+            heading plan).
+        safety_distance: [m] what the heading plan keeps.
+        sensing_range: [m] within it a penalised place is seen free.
+    """
+
+    guidance: GuidanceParams
+    cost_model: CostModel
+    capsule: Capsule | None = None
+    safety_distance: float = 0.0
+    sensing_range: float = math.inf
+
+
+@dataclass(frozen=True)
+class GuidanceObservation:
+    """What the guidance observes at one step: ``time`` [s], the robot's
+    :class:`~fpm_drake.fpm.commands.RobotState` vector, the goal (a
+    :class:`~fpm_drake.fpm.commands.Goal` vector), the occupancy map and the
+    tracked movers (None without tracking)."""
+
+    time: float
+    robot_state: np.ndarray
+    goal: np.ndarray
+    occupancy: OccupancyGrid
+    tracks: Tracks | None = None
+
+
+@dataclass(frozen=True)
+class GuidanceOutput:
+    """What the guidance outputs: the carrot (a goal pose for the FPM), its
+    status (:class:`~fpm_drake.fpm.commands.GuidanceStatus` vector), the
+    planned heading [rad] (NaN: none) and, per heading bin, whether the robot
+    can turn to it and go on (1) or not (0)."""
+
+    carrot: np.ndarray
+    status: np.ndarray
+    planned_heading: float
+    admissible_headings: np.ndarray
+
+
+def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: GuidanceObservation
+                  ) -> tuple[GuidanceMemory, GuidanceOutput]:
+    """One guidance step (module docstring): the memory after it and what it
+    outputs (``old`` is not changed)."""
+    t = observation.time
+    p = config.guidance
+    tracks = observation.tracks
+    robot = RobotState(*observation.robot_state)
+    goal = Goal(*observation.goal)
+    position = np.array([float(robot.x), float(robot.y)])
+    occupancy = observation.occupancy
+    memory = copy.copy(old)  # (a held value is never changed in place)
+    memory.penalties = list(old.penalties)
+    clearance = occupancy.clearance
+    map_changed = memory.map_version != occupancy.version
+    memory.map_version = occupancy.version
+    # Plan on the first step and every replan_period (a failed plan is
+    # retried then, not at every step), and at once when blocked.
+    replan = memory.replans == 0 or t >= memory.next_plan
+    if memory.path is not None and not replan and map_changed:
+        blocked = _blocked(config, memory.path, clearance, occupancy.grid, position)
+        if blocked is not None:
+            replan = True
+            # A place found blocked again (the map flickers at a passage
+            # on the limit of what the map lets through): penalised, so
+            # that the robot does not go back and forth between two ways.
+            if any(math.dist(blocked, spot) < PENALTY_RADIUS
+                   for spot in memory.blocked_spots):
+                memory.penalties.append((*blocked, PENALTY_COST, False))
+            memory.blocked_spots = memory.blocked_spots + [blocked]
+    point, penalised = None, False
+    if memory.path is not None and not replan:
+        point = _carrot_on(config, memory.path, clearance, occupancy.grid, position)
+        if point.remaining < memory.best_remaining - p.stuck_progress:
+            memory.best_remaining, memory.best_time = point.remaining, t
+        elif t - memory.best_time > p.stuck_time:
+            # Held in place: penalise the narrowest place the path leads
+            # through next (what the FPM would not take) and replan.
+            agent = _agents_within(tracks, position)
+            memory.penalties.append((*_narrowest_ahead(memory.path, clearance,
+                                                            occupancy.grid, position),
+                                     PENALTY_COST * (AGENT_PENALTY_FACTOR if agent else 1.0),
+                                     agent))
+            replan = penalised = True
+    if any(agent for *_, agent in memory.penalties):
+        # Places another robot held that the robot now sees free of it.
+        kept = [penalty for penalty in memory.penalties
+                if not (penalty[3] and _seen_free(config, tracks, position, penalty[:2]))]
+        if len(kept) < len(memory.penalties):
+            memory.penalties, replan = kept, True
+    if replan:
+        cost = _cost(config, occupancy, clearance, memory.penalties)
+        # How much of the old route was left from here.
+        before = (None if old.path is None else
+                  old.path.total_length - old.path.nearest(position)[1])
+        path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
+        memory.path = None if path is None else Polyline.of(path.points)
+        memory.headings = None
+        if memory.path is not None and config.capsule is not None:
+            memory.headings = plan_headings(memory.path, clearance, occupancy.grid,
+                                            config.capsule, config.safety_distance)
+        memory.next_plan = t + p.replan_period
+        memory.replans += 1
+        point = None
+        if memory.path is not None:
+            point = _carrot_on(config, memory.path, clearance, occupancy.grid, position)
+            if penalised or memory.replans == 1:  # a new route: progress anew
+                memory.best_remaining, memory.best_time = point.remaining, t
+            elif before is not None and abs(point.remaining - before) > p.stuck_progress:
+                # The route got longer or shorter where the robot stands
+                # (the map showed more of a wall whose end it was heading
+                # for, or opened a shorter way): news, neither progress nor
+                # a lack of it. The reference moves with it, so that a map
+                # flickering between the two neither holds off the
+                # penalty of a robot held in place nor counts as progress.
+                news = point.remaining - before
+                memory.best_remaining += news
+                memory.news += news
+    remaining = math.inf if point is None else point.remaining
+    target = np.array([goal.x, goal.y, goal.theta], dtype=float)
+    heading, admissible = math.nan, ALL_ADMISSIBLE
+    if point is not None and remaining > 0.0 and memory.headings is not None:
+        advice = planned_heading(memory.headings, memory.path.total_length - remaining,
+                                 float(robot.theta), p.lookahead)
+        if advice is not None:
+            heading, admissible = advice.heading, advice.admissible
+    if point is not None and remaining > p.lookahead:
+        # Along the same bearing at least the lookahead away: the FPM slows
+        # down within ε of its goal (eq. 12), which is right only for the
+        # real goal.
+        offset = point.point - position
+        reach = float(np.hypot(*offset))
+        stretched = position + offset * max(1.0, p.lookahead / max(reach, 1e-9))
+        target = np.array([stretched[0], stretched[1], point.heading])
+    status = as_vector(GuidanceStatus(
+        has_path=float(memory.path is not None),
+        remaining=remaining if math.isfinite(remaining) else -1.0,
+        replans=float(memory.replans), penalties=float(len(memory.penalties)),
+        news=memory.news))
+    return memory, GuidanceOutput(carrot=target, status=status, planned_heading=heading,
+                                  admissible_headings=admissible)
+
+
+
+def _cost(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.ndarray,
+          penalties) -> np.ndarray:
+    cost = traversal_cost(clearance, config.cost_model)
+    xs, ys = occupancy.grid.centres()
+    for x, y, penalty, _ in penalties:
+        # Only the cells of the penalty's bounding box (and a cell more, for
+        # rounding at its edge) are visited.
+        reach = PENALTY_RADIUS + occupancy.grid.resolution
+        j0, j1 = np.searchsorted(xs, [x - reach, x + reach])
+        i0, i1 = np.searchsorted(ys, [y - reach, y + reach])
+        near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < PENALTY_RADIUS
+        cost[i0:i1, j0:j1] += np.where(near, penalty, 0.0)  # +inf stays +inf
+    return cost
+
+
+
+def _agents_within(tracks, place) -> bool:
+    """Another robot (an agent track) is within AGENT_REACH of ``place``."""
+    if tracks is None or not len(tracks):
+        return False
+    offset = tracks.position[tracks.agent] - np.asarray(place, dtype=float)
+    return bool((np.hypot(offset[:, 0], offset[:, 1]) < AGENT_REACH).any())
+
+
+def _seen_free(config: GuidanceConfig, tracks, position, place) -> bool:
+    """``place`` lies within the sensing range and no other robot is near it."""
+    return (math.dist(position, place) < config.sensing_range
+            and not _agents_within(tracks, place))
+
+
+def _carrot_on(config: GuidanceConfig, path, clearance, grid: GridSpec, position):
+    return carrot(path, position, config.guidance.lookahead, clearance, grid,
+                  config.cost_model.sight_clearance)
+
+
+def _ahead(path, grid: GridSpec, position):
+    """(rows, columns, points) of the path's next BLOCKED_CHECK_DISTANCE
+    beyond where the robot stands."""
+    k, _ = path.nearest(position)
+    ahead = path.points[k + 1:]
+    if len(ahead) == 0:
+        ahead = path.points[-1:]
+    steps = np.hypot(*np.diff(np.vstack([position, ahead]), axis=0).T)
+    ahead = ahead[np.cumsum(steps) <= BLOCKED_CHECK_DISTANCE] if len(ahead) > 1 else ahead
+    rows, columns, inside = grid.cells(ahead)
+    return rows[inside], columns[inside], ahead[inside]
+
+
+def _narrowest_ahead(path, clearance, grid: GridSpec, position) -> tuple:
+    """(x, y) of the least-clearance point of the path just ahead."""
+    rows, columns, points = _ahead(path, grid, position)
+    if len(points) == 0:
+        return float(path.points[-1][0]), float(path.points[-1][1])
+    k = int(np.argmin(clearance[rows, columns]))
+    return float(points[k][0]), float(points[k][1])
+
+
+def _blocked(config: GuidanceConfig, path, clearance, grid: GridSpec, position):
+    """The first point of the next BLOCKED_CHECK_DISTANCE of the path that
+    lies where the map's clearance is below the passable minimum, as (x,
+    y), or None."""
+    rows, columns, points = _ahead(path, grid, position)
+    blocked = np.flatnonzero(clearance[rows, columns] < config.cost_model.min_clearance)
+    return None if len(blocked) == 0 else (float(points[blocked[0]][0]),
+                                           float(points[blocked[0]][1]))
