@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
 from fpm_drake.fpm.validation import bounded, check_fields, require_finite, require_range
 from fpm_drake.fpm.vectors import norm, squared_norm
@@ -228,6 +229,7 @@ def capsule_outline(capsule: Capsule, num_points: int = 180) -> np.ndarray:
     return np.column_stack([length * np.cos(psi), length * np.sin(psi)])
 
 
+@kernel
 def swept_clearance(capsule: Capsule, p_RQ, radii, headings_R, direction_R: float,
                     travel: float = math.inf, exact_below: float = math.inf) -> np.ndarray:
     """The clearance between obstacles and the capsule moving straight along

@@ -105,5 +105,5 @@ def passage_alignment(params: FpmParams, obstacles: DetectedObstacles, p_RG,
     grade."""
     usual = desired_heading(p_RG, goal_heading_R, params.rotational.goal_heading_radius)
     return align(params, obstacles.p_RQ, obstacles.radii, p_RG, usual,
-                 float(np.max(translational.mu_mix)), state, translational.mu_goal,
+                 float(translational.mu_mix.max()), state, translational.mu_goal,
                  translational.mu_obstacle_narrow)

@@ -47,6 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import narrow_outline, swept_clearance
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
@@ -118,6 +119,7 @@ def applies(params: FpmParams) -> bool:
             and capsule.left + capsule.right > 0.0)
 
 
+@kernel
 def align(params: FpmParams, p_RQ, radii, p_RG, usual_heading_R: float, current_best: float,
           state: AlignmentState, mu_goal=None, mu_obstacle_narrow=None) -> AlignmentDecision:
     """One step of passage alignment (module docstring).

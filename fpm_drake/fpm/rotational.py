@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid
 from fpm_drake.fpm.directions import direction_grid, grid_index, wrap_angle
 from fpm_drake.fpm.parameters import FpmParams
@@ -202,6 +203,7 @@ class RotationalDecision:
     h: np.ndarray
 
 
+@kernel
 def rotational_decision(params: FpmParams, ranges, p_RG, goal_heading_R: float,
                         previous_target_R: float | None = None,
                         aligned_heading_R: float | None = None,

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule, capsule_contour_on_grid, capsule_signed_distance
 from fpm_drake.fpm.directions import grid_unit_vectors, neighbourhood_indices
 from fpm_drake.fpm.planar_scene import valid_beams
@@ -54,6 +55,7 @@ def sensor_fault(scan_stamp: float, valid_fraction: float, now: float, params) -
     return OK
 
 
+@kernel
 def sector_clearance(capsule: Capsule, ranges, direction: float, half_width: float
                      ) -> float | None:
     """The smallest capsule clearance (range − l(ψ)) over the valid beams
@@ -102,6 +104,7 @@ class ScanReturns:
     seeing: bool
 
 
+@kernel
 def scan_returns(capsule: Capsule, ranges) -> ScanReturns:
     """The :class:`ScanReturns` of ``ranges`` (over the direction grid) for ``capsule``."""
     ranges = np.asarray(ranges, dtype=float)
@@ -114,6 +117,7 @@ def scan_returns(capsule: Capsule, ranges) -> ScanReturns:
     return ScanReturns(points, float(capsule_signed_distance(capsule, points).min()), seeing)
 
 
+@kernel
 def motion_allowed(capsule: Capsule, ranges, params, rotation: float = 0.0,
                    translation_R=(0.0, 0.0), returns: ScanReturns | None = None) -> bool:
     """False if turning the capsule by ``rotation`` [rad] while moving it by

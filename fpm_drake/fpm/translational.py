@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import (
     Capsule,
     capsule_signed_distance,
@@ -297,6 +298,7 @@ def obstacle_pmf(directions, capsule: Capsule, p_RQ, obstacle_radii, safety_dist
                          sensing_range)[0]
 
 
+@kernel
 def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance: float,
                   sensing_range: float, travel: float = math.inf) -> np.ndarray:
     """(K, N): :func:`obstacle_pmf` for each of K capsules (e.g. the robot's
@@ -444,6 +446,7 @@ def notch_travel(translational, p_RG) -> float:
     return min(translational.travel, math.hypot(float(p_RG[0]), float(p_RG[1])))
 
 
+@kernel
 def translational_decision(params: FpmParams, p_RQ, obstacle_radii, p_RG,
                            previous_direction_R: float | None = None,
                            with_narrow_outline: bool = False,

@@ -1,0 +1,147 @@
+"""The compiled twins of the kernels (:func:`fpm_drake.fpm.backend.kernel`):
+each takes its numpy reference's arguments, hands the numbers to
+``fpm_drake.fpm._core`` and builds the reference's result from what comes
+back.
+
+The core returns ``NotImplemented`` where the inputs leave its domain
+(non-finite obstacles or goal, sizes that do not match, a grid size out of
+range); the twin then runs the reference, which gives its own answer or
+error. What is computed once per process in Python (the cached capsule
+contour and beam directions, Python's own ``math.hypot`` of the goal, which
+is not libm's, and :func:`~fpm_drake.fpm.translational.notch_travel`) is
+passed in.
+"""
+
+from __future__ import annotations
+
+import math
+
+from fpm_drake.fpm import _core, passage, rotational, safety, translational
+from fpm_drake.fpm import capsule as capsule_module
+from fpm_drake.fpm.capsule import capsule_contour_on_grid
+from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS, grid_unit_vectors
+
+_NAN = math.nan
+
+
+def _shape(c) -> tuple[float, float, float]:
+    return (c.radius, c.left, c.right)
+
+
+def translational_decision(params, p_RQ, obstacle_radii, p_RG, previous_direction_R=None,
+                           with_narrow_outline=False, for_ever=False):
+    t = params.translational
+    g_x, g_y = float(p_RG[0]), float(p_RG[1])
+    travel = math.inf if for_ever else translational.notch_travel(t, p_RG)
+    result = _core.translational_decision(
+        params.num_directions, _shape(params.capsule), p_RQ, obstacle_radii, g_x, g_y,
+        math.hypot(g_x, g_y), travel,
+        _NAN if previous_direction_R is None else previous_direction_R,
+        bool(with_narrow_outline), t.safety_distance, t.sensing_range, t.epsilon, t.eta,
+        t.v_max, t.v_min, t.hysteresis, t.approach_radius, t.recede_speed,
+        params.rotational.goal_snap_radius)
+    if result is NotImplemented:
+        return translational.translational_decision.reference(
+            params, p_RQ, obstacle_radii, p_RG, previous_direction_R, with_narrow_outline,
+            for_ever)
+    return translational.TranslationalDecision(*result)
+
+
+def obstacle_pmfs(directions, capsules, p_RQ, obstacle_radii, safety_distance, sensing_range,
+                  travel=math.inf):
+    result = _core.obstacle_pmfs(len(directions), [_shape(c) for c in capsules], p_RQ,
+                                 obstacle_radii, safety_distance, sensing_range, travel)
+    if result is NotImplemented:
+        return translational.obstacle_pmfs.reference(directions, capsules, p_RQ, obstacle_radii,
+                                                     safety_distance, sensing_range, travel)
+    return result
+
+
+def swept_clearance(capsule, p_RQ, radii, headings_R, direction_R, travel=math.inf,
+                    exact_below=math.inf):
+    result = _core.swept_clearance(_shape(capsule), p_RQ, radii, headings_R, direction_R, travel,
+                                   exact_below)
+    if result is NotImplemented:
+        return capsule_module.swept_clearance.reference(capsule, p_RQ, radii, headings_R,
+                                                        direction_R, travel, exact_below)
+    return result
+
+
+def align(params, p_RQ, radii, p_RG, usual_heading_R, current_best, state, mu_goal=None,
+          mu_obstacle_narrow=None):
+    if not passage.applies(params):  # the reference's first answer: nothing to compute
+        return passage.AlignmentDecision(None, passage.AlignmentState(), math.nan, 0.0, math.inf)
+    t, p = params.translational, params.passage
+    g_x, g_y = float(p_RG[0]), float(p_RG[1])
+    result = _core.align(
+        params.num_directions, _shape(params.capsule), p_RQ, radii, g_x, g_y,
+        math.hypot(g_x, g_y), usual_heading_R, current_best, bool(state.aligning), state.side,
+        state.narrow_direction_R, state.travelled, mu_goal, mu_obstacle_narrow,
+        t.safety_distance, t.sensing_range, t.epsilon, t.eta, p.enter_gain, p.margin,
+        p.exit_margin, p.slack, p.min_travel, p.horizon, p.num_headings)
+    if result is NotImplemented:
+        return passage.align.reference(params, p_RQ, radii, p_RG, usual_heading_R,
+                                       current_best, state, mu_goal, mu_obstacle_narrow)
+    target, aligning, side, keeps_travelled, direction, grade, now = result
+    following = passage.AlignmentState(aligning, side, direction,
+                                       state.travelled if keeps_travelled else 0.0)
+    return passage.AlignmentDecision(target, following, direction, grade, now)
+
+
+def rotational_decision(params, ranges, p_RG, goal_heading_R, previous_target_R=None,
+                        aligned_heading_R=None, turning=0.0):
+    r, t = params.rotational, params.translational
+    n = params.num_directions
+    g_x, g_y = float(p_RG[0]), float(p_RG[1])
+    result = _core.rotational_decision(
+        n, ranges, capsule_contour_on_grid(params.capsule, n), g_x, g_y, math.hypot(g_x, g_y),
+        goal_heading_R, _NAN if previous_target_R is None else previous_target_R,
+        aligned_heading_R is not None,
+        _NAN if aligned_heading_R is None else aligned_heading_R, turning,
+        t.sensing_range, params.alpha, t.epsilon, t.eta, r.enabled, r.front_back_symmetric,
+        r.window_half_width, r.omega_max, r.omega_min, r.omega_gain, r.heading_deadband,
+        r.hysteresis, r.goal_heading_radius, r.goal_snap_radius, params.control_period)
+    if result is NotImplemented:
+        return rotational.rotational_decision.reference(params, ranges, p_RG, goal_heading_R,
+                                                        previous_target_R, aligned_heading_R,
+                                                        turning)
+    return rotational.RotationalDecision(*result)
+
+
+def _grid_sized(ranges) -> bool:
+    return MIN_DIRECTIONS <= len(ranges) <= MAX_DIRECTIONS
+
+
+def sector_clearance(capsule, ranges, direction, half_width):
+    if _grid_sized(ranges):
+        result = _core.sector_clearance(ranges, capsule_contour_on_grid(capsule, len(ranges)),
+                                        direction, half_width)
+        if result is not NotImplemented:
+            return result
+    return safety.sector_clearance.reference(capsule, ranges, direction, half_width)
+
+
+def scan_returns(capsule, ranges):
+    if _grid_sized(ranges):
+        result = _core.scan_returns(_shape(capsule), ranges, grid_unit_vectors(len(ranges)))
+        if result is not NotImplemented:
+            return safety.ScanReturns(*result)
+    return safety.scan_returns.reference(capsule, ranges)
+
+
+def motion_allowed(capsule, ranges, params, rotation=0.0, translation_R=(0.0, 0.0), returns=None):
+    if rotation == 0.0 and translation_R[0] == 0.0 and translation_R[1] == 0.0:
+        return True
+    if returns is None:
+        returns = safety.scan_returns(capsule, ranges)
+    if not returns.seeing:
+        return False  # nothing valid to judge by
+    if len(returns.points) == 0:
+        return True  # nothing within range
+    result = _core.motion_allowed(_shape(capsule), returns.points, returns.clearance, len(ranges),
+                                  rotation, translation_R[0], translation_R[1],
+                                  params.stop_clearance)
+    if result is NotImplemented:
+        return safety.motion_allowed.reference(capsule, ranges, params, rotation, translation_R,
+                                               returns)
+    return result

@@ -1,0 +1,19 @@
+// The reference's module constants the kernels use; tests/test_compiled.py
+// checks each against its Python original (the module exports them).
+#pragma once
+
+#include "numpy_like.hpp"
+
+namespace fpm {
+
+constexpr double kTieTolerance = 1e-12;                     // translational.TIE_TOLERANCE
+constexpr double kArcEdgeTolerance = 1e-9;                  // translational.ARC_EDGE_TOLERANCE
+constexpr double kHysteresisWindow = 15.0 * (kPi / 180.0);  // translational.HYSTERESIS_WINDOW
+constexpr long kRecedeDirections = 72;                      // translational.RECEDE_DIRECTIONS
+constexpr double kRecedeTolerance = 0.005;                  // translational.RECEDE_TOLERANCE
+constexpr double kNarrowHysteresis = 0.2;                   // passage.NARROW_HYSTERESIS
+constexpr double kRangeUnknown = 0.0;                       // rotational.RANGE_UNKNOWN
+constexpr long kMinDirections = 36;                         // directions.MIN_DIRECTIONS
+constexpr long kMaxDirections = 3600;                       // directions.MAX_DIRECTIONS
+
+}  // namespace fpm

@@ -1,0 +1,164 @@
+// The per-step numeric kernels, in plain C++ (no Python): each one mirrors a
+// function of fpm_drake.fpm operation for operation (see numpy_like.hpp).
+// Inputs are finite where a kernel says so; the Python side falls back to the
+// numpy reference where they are not (module.cpp returns None there).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace fpm {
+
+// capsule.Capsule: Ca, CL, CR.
+struct Capsule {
+  double radius;
+  double left;
+  double right;
+  double reach() const;  // Ca + max(CL, CR)
+};
+
+// A read-only run of doubles.
+struct Values {
+  const double* data;
+  size_t size;
+  double operator[](size_t i) const { return data[i]; }
+};
+
+// Obstacles in the robot frame: centres (x, y) interleaved, and radii.
+struct Obstacles {
+  const double* xy;
+  const double* radii;
+  size_t count;
+  double x(size_t j) const { return xy[2 * j]; }
+  double y(size_t j) const { return xy[2 * j + 1]; }
+};
+
+// --- capsule.py -----------------------------------------------------------
+
+// capsule_signed_distance for one point.
+double capsule_signed_distance(const Capsule& capsule, double x, double y);
+
+// The squared distance from a point to the segment P_R P_L (what
+// capsule_signed_distance takes the root of).
+double segment_squared_distance(const Capsule& capsule, double x, double y);
+
+// swept_clearance: out has headings.size entries.
+void swept_clearance(const Capsule& capsule, const Obstacles& obstacles, Values headings,
+                     double direction, double travel, double exact_below, double* out);
+
+// --- translational.py -----------------------------------------------------
+
+// obstacle_pmfs for K capsules: out is K × N, row-major. Obstacles finite.
+void obstacle_pmfs(long num_directions, const std::vector<Capsule>& capsules,
+                   const Obstacles& obstacles, double safety_distance, double sensing_range,
+                   double travel, double* out);
+
+// goal_pmf; goal_distance is math.hypot of the goal (Python's own hypot).
+void goal_pmf(long num_directions, double g_x, double g_y, double goal_distance,
+              double epsilon, double eta, double* out);
+
+// defuzzify; previous_direction NaN for None.
+long defuzzify(const double* directions, const double* mu_mix, long n,
+               double preferred_direction, double previous_direction, double hysteresis);
+
+struct TranslationalParams {
+  double safety_distance, sensing_range, epsilon, eta, v_max, v_min, hysteresis;
+  double approach_radius, recede_speed, goal_snap_radius;
+};
+
+struct TranslationalResult {
+  double phi_out;
+  double v_out;
+  long index;
+};
+
+// translational_decision; travel is notch_travel's (or +inf for ever),
+// goal_distance math.hypot(p_RG), previous_direction NaN for None. Writes
+// μ_g^t, μ_o^t, μ_mix^t (N each) and, if mu_narrow is not null, the narrow
+// outline's μ_o^t.
+TranslationalResult translational_decision(long num_directions, const Capsule& capsule,
+                                           const Obstacles& obstacles, double g_x, double g_y,
+                                           double goal_distance, double travel,
+                                           double previous_direction,
+                                           const TranslationalParams& params, double* mu_goal,
+                                           double* mu_obstacle, double* mu_mix,
+                                           double* mu_narrow);
+
+// --- passage.py -----------------------------------------------------------
+
+struct PassageParams {
+  double safety_distance, sensing_range, epsilon, eta;
+  double enter_gain, margin, exit_margin, slack, min_travel, horizon;
+  long num_headings;
+};
+
+struct AlignmentInput {
+  bool aligning;
+  long side;
+  double narrow_direction;
+  double travelled;
+};
+
+struct AlignmentResult {
+  bool has_target;
+  double target;
+  bool aligning;  // the next state: (aligning, side, narrow_direction, travelled kept or 0)
+  long side;
+  bool keeps_travelled;
+  double narrow_direction;
+  double grade;
+  double clearance_now;
+};
+
+// align (after applies(params)); mu_goal / mu_obstacle_narrow null to compute.
+AlignmentResult align(long num_directions, const Capsule& capsule, const Obstacles& obstacles,
+                      double g_x, double g_y, double goal_distance, double usual_heading,
+                      double current_best, const AlignmentInput& state, const double* mu_goal,
+                      const double* mu_obstacle_narrow, const PassageParams& params);
+
+// --- rotational.py --------------------------------------------------------
+
+struct RotationalParams {
+  double sensing_range, alpha, epsilon, eta;
+  bool enabled, front_back_symmetric;
+  double window_half_width, omega_max, omega_min, omega_gain, heading_deadband, hysteresis;
+  double goal_heading_radius, goal_snap_radius, control_period;
+};
+
+struct RotationalResult {
+  double phi_ori, omega;
+  long index;
+  double heading;
+};
+
+// rotational_decision; contour is capsule_contour_on_grid (N values),
+// goal_distance math.hypot(p_RG); previous_target NaN for None. Writes μ_g^r,
+// μ_o^r, μ_mix^r and h (N each).
+RotationalResult rotational_decision(long num_directions, Values ranges, const double* contour,
+                                     double g_x, double g_y, double goal_distance,
+                                     double goal_heading, double previous_target,
+                                     bool has_aligned, double aligned_heading, double turning,
+                                     const RotationalParams& params, double* mu_goal,
+                                     double* mu_obstacle, double* mu_mix, double* h);
+
+// --- safety.py ------------------------------------------------------------
+
+// sector_clearance; false where it cannot see (the reference's None).
+bool sector_clearance(Values ranges, const double* contour, double direction, double half_width,
+                      double* clearance);
+
+struct ScanReturns {
+  std::vector<double> points;  // interleaved (x, y)
+  double clearance;
+  bool seeing;
+};
+
+// scan_returns; units are grid_unit_vectors (N × 2, row-major).
+ScanReturns scan_returns(const Capsule& capsule, Values ranges, const double* units);
+
+// motion_allowed after its first two checks (a motion, a scan that sees).
+bool motion_allowed(const Capsule& capsule, const double* points, size_t count, double now,
+                    long num_ranges, double rotation, double t_x, double t_y,
+                    double stop_clearance);
+
+}  // namespace fpm

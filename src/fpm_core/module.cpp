@@ -1,0 +1,241 @@
+// fpm_drake.fpm._core: the kernels of kernels.hpp for Python (pybind11).
+//
+// Each function takes the numbers its numpy reference reads, flattened, and
+// returns what the reference computes (fpm_drake/fpm/_compiled.py makes the
+// reference's objects from it), or NotImplemented where its inputs leave the
+// kernel's domain (non-finite obstacles, mismatched sizes): the caller then
+// runs the numpy reference, which gives the reference's answer or error.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstring>
+#include <tuple>
+
+#include "constants.hpp"
+#include "kernels.hpp"
+#include "numpy_like.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using CapsuleTuple = std::tuple<double, double, double>;
+
+fpm::Capsule capsule_of(const CapsuleTuple& c) {
+  return fpm::Capsule{std::get<0>(c), std::get<1>(c), std::get<2>(c)};
+}
+
+fpm::Values values_of(const Array& a) {
+  return fpm::Values{a.data(), static_cast<size_t>(a.size())};
+}
+
+py::array_t<double> to_array(const std::vector<double>& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(double));
+  return out;
+}
+
+py::object not_implemented() { return py::reinterpret_borrow<py::object>(Py_NotImplemented); }
+
+// Obstacles as the reference reshapes them ((-1, 2) and (-1,)), if they are
+// that and finite.
+bool obstacles_of(const Array& p_RQ, const Array& radii, bool require_finite,
+                  fpm::Obstacles* obstacles) {
+  const size_t size = static_cast<size_t>(p_RQ.size());
+  if (size % 2 != 0 || static_cast<size_t>(radii.size()) != size / 2) return false;
+  *obstacles = fpm::Obstacles{p_RQ.data(), radii.data(), size / 2};
+  if (require_finite &&
+      !(fpm::all_finite(p_RQ.data(), size) && fpm::all_finite(radii.data(), size / 2)))
+    return false;
+  return true;
+}
+
+bool grid_size_ok(long n) { return n >= fpm::kMinDirections && n <= fpm::kMaxDirections; }
+
+py::object translational_decision(long n, const CapsuleTuple& capsule, const Array& p_RQ,
+                                  const Array& radii, double g_x, double g_y,
+                                  double goal_distance, double travel, double previous,
+                                  bool with_narrow, double safety_distance, double sensing_range,
+                                  double epsilon, double eta, double v_max, double v_min,
+                                  double hysteresis, double approach_radius, double recede_speed,
+                                  double goal_snap_radius) {
+  fpm::Obstacles obstacles{};
+  if (!grid_size_ok(n) || !obstacles_of(p_RQ, radii, true, &obstacles) || !std::isfinite(g_x) ||
+      !std::isfinite(g_y) || std::isnan(travel))
+    return not_implemented();
+  const fpm::TranslationalParams t{safety_distance, sensing_range, epsilon,        eta,
+                                   v_max,           v_min,         hysteresis,     approach_radius,
+                                   recede_speed,    goal_snap_radius};
+  py::array_t<double> mu_goal(n), mu_obstacle(n), mu_mix(n);
+  py::object narrow = py::none();
+  double* narrow_data = nullptr;
+  if (with_narrow) {
+    py::array_t<double> mu_narrow(n);
+    narrow_data = mu_narrow.mutable_data();
+    narrow = std::move(mu_narrow);
+  }
+  const fpm::TranslationalResult r = fpm::translational_decision(
+      n, capsule_of(capsule), obstacles, g_x, g_y, goal_distance, travel, previous, t,
+      mu_goal.mutable_data(), mu_obstacle.mutable_data(), mu_mix.mutable_data(), narrow_data);
+  return py::make_tuple(r.phi_out, r.v_out, r.index, mu_goal, mu_obstacle, mu_mix, narrow);
+}
+
+py::object obstacle_pmfs(long n, const std::vector<CapsuleTuple>& capsules, const Array& p_RQ,
+                         const Array& radii, double safety_distance, double sensing_range,
+                         double travel) {
+  fpm::Obstacles obstacles{};
+  if (n < 1 || capsules.empty() || !obstacles_of(p_RQ, radii, true, &obstacles) ||
+      std::isnan(travel))
+    return not_implemented();
+  std::vector<fpm::Capsule> shapes;
+  for (const auto& c : capsules) shapes.push_back(capsule_of(c));
+  py::array_t<double> out({static_cast<py::ssize_t>(shapes.size()), static_cast<py::ssize_t>(n)});
+  double* data = out.mutable_data();
+  fpm::obstacle_pmfs(n, shapes, obstacles, safety_distance, sensing_range, travel, data);
+  return out;
+}
+
+py::object swept_clearance(const CapsuleTuple& capsule, const Array& p_RQ, const Array& radii,
+                           const Array& headings, double direction, double travel,
+                           double exact_below) {
+  fpm::Obstacles obstacles{};
+  if (!obstacles_of(p_RQ, radii, true, &obstacles) || !std::isfinite(direction) ||
+      std::isnan(travel) || std::isnan(exact_below))
+    return not_implemented();
+  py::array_t<double> out(static_cast<py::ssize_t>(headings.size()));
+  double* data = out.mutable_data();
+  fpm::swept_clearance(capsule_of(capsule), obstacles, values_of(headings), direction, travel,
+                       exact_below, data);
+  return out;
+}
+
+py::object align(long n, const CapsuleTuple& capsule, const Array& p_RQ, const Array& radii,
+                 double g_x, double g_y, double goal_distance, double usual_heading,
+                 double current_best, bool aligning, long side, double narrow_direction,
+                 double travelled, const py::object& mu_goal, const py::object& mu_narrow,
+                 double safety_distance, double sensing_range, double epsilon, double eta,
+                 double enter_gain, double margin, double exit_margin, double slack,
+                 double min_travel, double horizon, long num_headings) {
+  fpm::Obstacles obstacles{};
+  if (!grid_size_ok(n) || !obstacles_of(p_RQ, radii, false, &obstacles) || !std::isfinite(g_x) ||
+      !std::isfinite(g_y) || !std::isfinite(usual_heading) || num_headings > fpm::kMaxDirections)
+    return not_implemented();
+  // The obstacles the reference keeps (within the sensing range) must be finite.
+  for (size_t j = 0; j < obstacles.count; ++j)
+    if (std::hypot(obstacles.x(j), obstacles.y(j)) < sensing_range &&
+        !std::isfinite(obstacles.radii[j]))
+      return not_implemented();
+  Array goal, narrow;
+  const double* goal_data = nullptr;
+  const double* narrow_data = nullptr;
+  if (!mu_goal.is_none()) {
+    goal = Array::ensure(mu_goal);
+    if (!goal || goal.size() != n) return not_implemented();
+    goal_data = goal.data();
+  }
+  if (!mu_narrow.is_none()) {
+    narrow = Array::ensure(mu_narrow);
+    if (!narrow || narrow.size() != n) return not_implemented();
+    narrow_data = narrow.data();
+  }
+  const fpm::PassageParams p{safety_distance, sensing_range, epsilon, eta,     enter_gain,  margin,
+                             exit_margin,     slack,         min_travel, horizon, num_headings};
+  const fpm::AlignmentInput state{aligning, side, narrow_direction, travelled};
+  fpm::AlignmentResult r;
+  r = fpm::align(n, capsule_of(capsule), obstacles, g_x, g_y, goal_distance, usual_heading,
+                 current_best, state, goal_data, narrow_data, p);
+  py::object target = r.has_target ? py::object(py::float_(r.target)) : py::object(py::none());
+  return py::make_tuple(target, r.aligning, r.side, r.keeps_travelled, r.narrow_direction, r.grade,
+                        r.clearance_now);
+}
+
+py::object rotational_decision(long n, const Array& ranges, const Array& contour, double g_x,
+                               double g_y, double goal_distance, double goal_heading,
+                               double previous_target, bool has_aligned, double aligned_heading,
+                               double turning, double sensing_range, double alpha, double epsilon,
+                               double eta, bool enabled, bool front_back_symmetric,
+                               double window_half_width, double omega_max, double omega_min,
+                               double omega_gain, double heading_deadband, double hysteresis,
+                               double goal_heading_radius, double goal_snap_radius,
+                               double control_period) {
+  if (!grid_size_ok(n) || ranges.size() != n || contour.size() != n || !std::isfinite(g_x) ||
+      !std::isfinite(g_y) || !std::isfinite(goal_heading) ||
+      (has_aligned && !std::isfinite(aligned_heading)) || !std::isfinite(window_half_width) ||
+      window_half_width < 0.0)
+    return not_implemented();
+  const fpm::RotationalParams r{sensing_range,       alpha,          epsilon,         eta,
+                                enabled,             front_back_symmetric,
+                                window_half_width,   omega_max,      omega_min,       omega_gain,
+                                heading_deadband,    hysteresis,     goal_heading_radius,
+                                goal_snap_radius,    control_period};
+  py::array_t<double> mu_goal(n), mu_obstacle(n), mu_mix(n), h(n);
+  const fpm::RotationalResult result = fpm::rotational_decision(
+      n, values_of(ranges), contour.data(), g_x, g_y, goal_distance, goal_heading,
+      previous_target, has_aligned, aligned_heading, turning, r, mu_goal.mutable_data(),
+      mu_obstacle.mutable_data(), mu_mix.mutable_data(), h.mutable_data());
+  return py::make_tuple(result.phi_ori, result.omega, result.index, result.heading, mu_goal,
+                        mu_obstacle, mu_mix, h);
+}
+
+py::object sector_clearance(const Array& ranges, const Array& contour, double direction,
+                            double half_width) {
+  if (ranges.size() < 1 || contour.size() != ranges.size() || !std::isfinite(direction) ||
+      !std::isfinite(half_width))
+    return not_implemented();
+  double clearance = 0.0;
+  if (!fpm::sector_clearance(values_of(ranges), contour.data(), direction, half_width, &clearance))
+    return py::none();
+  return py::float_(clearance);
+}
+
+py::object scan_returns(const CapsuleTuple& capsule, const Array& ranges, const Array& units) {
+  if (units.size() != 2 * ranges.size()) return not_implemented();
+  fpm::ScanReturns r;
+  r = fpm::scan_returns(capsule_of(capsule), values_of(ranges), units.data());
+  const py::ssize_t count = static_cast<py::ssize_t>(r.points.size() / 2);
+  py::array_t<double> points({count, static_cast<py::ssize_t>(2)});
+  if (count) std::memcpy(points.mutable_data(), r.points.data(), r.points.size() * sizeof(double));
+  return py::make_tuple(points, r.clearance, r.seeing);
+}
+
+py::object motion_allowed(const CapsuleTuple& capsule, const Array& points, double now,
+                          long num_ranges, double rotation, double t_x, double t_y,
+                          double stop_clearance) {
+  if (points.size() % 2 != 0 || num_ranges < 1 || !std::isfinite(rotation) ||
+      !std::isfinite(t_x) || !std::isfinite(t_y) || !fpm::all_finite(points.data(), points.size()))
+    return not_implemented();
+  // As many samples as the reference takes: refuse what it could not hold either.
+  const double turn_steps = std::fabs(rotation) / (2.0 * fpm::kPi / static_cast<double>(num_ranges));
+  if (turn_steps > 1e7 || std::hypot(t_x, t_y) / 0.01 > 1e7) return not_implemented();
+  bool allowed;
+  allowed = fpm::motion_allowed(capsule_of(capsule), points.data(),
+                                static_cast<size_t>(points.size() / 2), now, num_ranges,
+                                rotation, t_x, t_y, stop_clearance);
+  return py::bool_(allowed);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "The compiled per-step kernels of fpm_drake.fpm (see src/fpm_core/README.md).";
+  m.attr("TIE_TOLERANCE") = fpm::kTieTolerance;
+  m.attr("ARC_EDGE_TOLERANCE") = fpm::kArcEdgeTolerance;
+  m.attr("HYSTERESIS_WINDOW") = fpm::kHysteresisWindow;
+  m.attr("RECEDE_DIRECTIONS") = fpm::kRecedeDirections;
+  m.attr("RECEDE_TOLERANCE") = fpm::kRecedeTolerance;
+  m.attr("NARROW_HYSTERESIS") = fpm::kNarrowHysteresis;
+  m.attr("RANGE_UNKNOWN") = fpm::kRangeUnknown;
+  m.attr("MIN_DIRECTIONS") = fpm::kMinDirections;
+  m.attr("MAX_DIRECTIONS") = fpm::kMaxDirections;
+  m.def("translational_decision", &translational_decision);
+  m.def("obstacle_pmfs", &obstacle_pmfs);
+  m.def("swept_clearance", &swept_clearance);
+  m.def("align", &align);
+  m.def("rotational_decision", &rotational_decision);
+  m.def("sector_clearance", &sector_clearance);
+  m.def("scan_returns", &scan_returns);
+  m.def("motion_allowed", &motion_allowed);
+}

@@ -1,0 +1,670 @@
+"""The compiled kernels (``fpm_drake.fpm._core``, src/fpm_core/) give their
+numpy reference's results bit for bit, and the backend switch is wired.
+
+Each kernel is run on random cases, degenerate ones among them (no obstacles,
+a hundred, obstacles touching or inside the capsule, coincident points, on the
+axes, at the sensing range; inf, NaN and negative ranges; a circle capsule,
+the smallest radius and asymmetric ones; odd grid sizes; the goal at the
+robot; ties in defuzzification; every state of passage alignment), and the
+twin's result must be identical to the reference's: the same types, every
+float the same bits (NaN equals NaN), none of them had by falling back to the
+reference. No tolerance is needed: numpy's float64 ufuncs call the C
+library's functions on this platform, as the kernels do
+(``test_numpy_uses_the_c_library`` names the function where a numpy differs),
+and ``math.hypot``, which differs, is computed in Python for both.
+
+``FPM_DRAKE_EQUALITY_CASES`` sets the number of cases per kernel (default
+10 000, drawn with a fixed seed). A failure names the case:
+``cases(kernel, count)[index]`` rebuilds it.
+"""
+
+import ctypes
+import ctypes.util
+import dataclasses
+import functools
+import inspect
+import math
+import os
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from fpm_drake.fpm import backend, passage, rotational, safety, translational
+from fpm_drake.fpm import capsule as capsule_module
+from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
+from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.parameters import (
+    FpmParams,
+    PassageParams,
+    RotationalParams,
+    SafetyParams,
+    TranslationalParams,
+)
+from fpm_drake.fpm.passage import AlignmentState
+
+try:
+    from fpm_drake.fpm import _compiled
+except ImportError as error:
+    _compiled, WHY_NOT = None, str(error)
+else:
+    WHY_NOT = ""
+
+pytestmark = pytest.mark.skipif(
+    _compiled is None,
+    reason=f"the compiled core is not built ({WHY_NOT}): pip install -e . with a C++ compiler")
+
+CASES = int(os.environ.get("FPM_DRAKE_EQUALITY_CASES", "10000"))
+
+
+# --- identity --------------------------------------------------------------
+
+def _bits(x: float) -> bytes:
+    return b"nan" if math.isnan(x) else struct.pack("<d", x)
+
+
+def assert_identical(expected, actual, where="result"):
+    """The same types and values, every float the same bits (NaNs equal)."""
+    assert type(actual) is type(expected), f"{where}: {type(actual)} != {type(expected)}"
+    if dataclasses.is_dataclass(expected):
+        for f in dataclasses.fields(expected):
+            assert_identical(getattr(expected, f.name), getattr(actual, f.name),
+                             f"{where}.{f.name}")
+    elif isinstance(expected, np.ndarray):
+        assert (actual.dtype, actual.shape) == (expected.dtype, expected.shape), where
+        if expected.dtype.kind == "f":
+            same = expected.view(np.uint64) == actual.view(np.uint64)
+            same |= np.isnan(expected) & np.isnan(actual)
+            bad = np.flatnonzero(~same)
+            assert not len(bad), (f"{where}: {len(bad)} of {expected.size} differ, first at "
+                                  f"{bad[0]}: {expected.flat[bad[0]]!r} != {actual.flat[bad[0]]!r}")
+        else:
+            assert np.array_equal(expected, actual), where
+    elif isinstance(expected, float):
+        assert _bits(actual) == _bits(expected), f"{where}: {actual!r} != {expected!r}"
+    elif isinstance(expected, (tuple, list)):
+        assert len(actual) == len(expected), where
+        for i, (e, a) in enumerate(zip(expected, actual)):
+            assert_identical(e, a, f"{where}[{i}]")
+    else:
+        assert actual == expected, f"{where}: {actual!r} != {expected!r}"
+
+
+def outcome(function, *args):
+    """The function's result, or the type and text of what it raised."""
+    try:
+        return function(*args)
+    except Exception as error:  # noqa: BLE001 - compared, not swallowed
+        return ("raised", type(error).__name__, str(error))
+
+
+# --- random cases ----------------------------------------------------------
+# One generator per kernel with a fixed seed; what varies per obstacle or per
+# beam is drawn for the whole batch at once (numpy arrays, sliced per case).
+# Parameter sets and capsules come from pools: building and validating an
+# FpmParams costs more than the decision it is for.
+
+SEED = 31
+
+
+def _pick(rng, options, weights=None):
+    """One of ``options`` (with ``weights``), for the pools."""
+    p = None if weights is None else np.asarray(weights, float) / np.sum(weights)
+    return options[int(rng.choice(len(options), p=p))]
+
+
+def _picks(rng, options, size, weights=None) -> list:
+    """``size`` draws from ``options`` (with ``weights``), as Python objects."""
+    p = None if weights is None else np.asarray(weights, float) / np.sum(weights)
+    return [options[i] for i in rng.choice(len(options), size=size, p=p)]
+
+
+def random_capsule(rng) -> Capsule:
+    kind = rng.integers(7)
+    if kind == 0:
+        return Capsule()  # the paper's
+    if kind == 1:
+        return Capsule.circle(float(_pick(rng, [0.3, 0.6, 0.05])))  # CL = CR = 0
+    if kind == 2:
+        return Capsule(0.25, 0.6, 0.1)  # asymmetric (an arm held out)
+    if kind == 3:
+        return Capsule(0.2, 0.0, float(rng.uniform(0.1, 0.8)))  # one-sided
+    if kind == 4:
+        # Ca = 0 is not a capsule (Capsule rejects it): the smallest radius instead.
+        return Capsule(1e-9, float(_pick(rng, [0.0, 0.3])), float(_pick(rng, [0.0, 0.3])))
+    return Capsule(float(rng.uniform(0.05, 0.5)), float(rng.uniform(0.0, 0.8)),
+                   float(rng.uniform(0.0, 0.8)))
+
+
+def random_params(rng) -> FpmParams:
+    v_max = 0.5
+    t = TranslationalParams(
+        sensing_range=_pick(rng, [4.0, 2.0, 6.0]),
+        safety_distance=_pick(rng, [0.3, 0.0, 0.1, 0.5], [4, 1, 1, 1]),
+        epsilon=_pick(rng, [1.0, 0.5, 3.0]), eta=_pick(rng, [0.2, 0.0, 0.5]),
+        v_max=v_max, v_min=_pick(rng, [0.0, 0.05], [3, 1]),
+        hysteresis=_pick(rng, [0.1, 0.0, 0.5]),
+        approach_radius=_pick(rng, [1.0, 0.0, 3.0]),
+        recede_speed=_pick(rng, [0.1, 0.0], [3, 1]),
+        travel=_pick(rng, [0.5, 0.0, 0.05, 2.0, 10.0], [4, 2, 1, 1, 1]))
+    r = RotationalParams(
+        enabled=bool(rng.random() < 0.9), alpha=_pick(rng, [0.0, 1.0, 8.0]),
+        window_half_width=_pick(rng, [math.radians(10.0), 0.0, 0.01, 0.5, math.pi / 2],
+                                [4, 1, 1, 1, 1]),
+        omega_max=1.0, omega_min=_pick(rng, [0.05, 0.0]), omega_gain=_pick(rng, [2.0, 0.5]),
+        heading_deadband=_pick(rng, [0.005, 0.0, 0.2]), hysteresis=_pick(rng, [0.2, 0.0, 1.0]),
+        goal_heading_radius=_pick(rng, [1.0, 0.3, 3.0]),
+        front_back_symmetric=bool(rng.random() < 0.7),
+        goal_snap_radius=_pick(rng, [0.3, 0.0, 1.0]))
+    p = PassageParams(
+        enabled=bool(rng.random() < 0.9), enter_gain=_pick(rng, [0.1, 0.01, 0.5]),
+        margin=_pick(rng, [0.05, 0.0, 0.2]), exit_margin=_pick(rng, [0.05, 0.0, 0.2]),
+        slack=_pick(rng, [0.1, 0.0]), min_travel=_pick(rng, [0.5, 0.0, 2.0]),
+        num_headings=_pick(rng, [36, 40, 72]), horizon=_pick(rng, [2.5, 1.0, 5.0]))
+    return FpmParams(
+        capsule=random_capsule(rng),
+        num_directions=_pick(rng, [360, 36, 90, 361, 720, 37], [6, 1, 1, 2, 1, 1]),
+        translational=t, rotational=r, passage=p,
+        control_period=_pick(rng, [0.05, 0.1]))
+
+
+@functools.cache
+def _pool(kind: str) -> tuple:
+    rng = np.random.default_rng([SEED, 1000 + len(kind)])
+    if kind == "params":
+        return tuple(random_params(rng) for _ in range(400))
+    return tuple(random_capsule(rng) for _ in range(200))
+
+
+def pooled(rng, kind: str, size: int) -> list:
+    """``size`` parameter sets (``kind`` "params") or capsules ("capsules")."""
+    pool = _pool(kind)
+    return [pool[i] for i in rng.integers(len(pool), size=size)]
+
+
+def obstacle_sets(rng, n_directions, sensing_range, counts=None) -> list:
+    """One (p_RQ (n, 2), radii (n,)) per case: circles and scan points,
+    degenerate ones too (touching or inside the capsule, on the sensing
+    range or a hair either side, a wall's returns in a row, on the grid's
+    directions, on the axes with either zero, coincident, radius 0)."""
+    size = len(n_directions)
+    if counts is None:
+        counts = np.array(_picks(rng, [0, 1, 2, 3, 6, 10, 20, 100], size,
+                                 [2, 2, 2, 2, 3, 3, 2, 1]), dtype=np.int64)
+    counts = np.asarray(counts, dtype=np.int64)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    owner = np.repeat(np.arange(size), counts)
+    total = int(ends[-1]) if size else 0
+    a = np.broadcast_to(np.asarray(sensing_range, float), size)[owner]
+    n = np.asarray(n_directions, dtype=np.int64)[owner]
+    kind = rng.integers(5, size=size)[owner]
+    u = rng.random(total)
+    distance = np.select(
+        [kind == 0, kind == 1, kind == 2],
+        [1.5 * a * u,  # anywhere, some out of range
+         1.2 * u,  # near: touching or inside the capsule
+         a + rng.choice([0.0, 1e-12, -1e-12, 1e-3, -1e-3], total)],  # on the range
+        0.3 + (a - 0.3) * u)
+    bearing = rng.uniform(-np.pi, np.pi, total)
+    snapped = rng.random(total) < 0.2  # on grid directions (the axes among them)
+    low = (-n) // 2
+    step = low + np.floor(rng.random(total) * (n // 2 - low))
+    bearing = np.where(snapped, step * (2.0 * np.pi / n), bearing)
+    p = np.column_stack([distance * np.cos(bearing), distance * np.sin(bearing)])
+    wall = (rng.random(size) < 0.2)[owner]  # a wall: its scan returns in a row
+    along = (np.arange(total) - starts[owner]) / np.maximum(counts[owner] - 1, 1)
+    p[wall, 0] = rng.uniform(-2.0, 2.0, size)[owner][wall]
+    p[wall, 1] = (4.0 * along - 2.0)[wall]
+    zeroed = (rng.random(size) < 0.2)[owner] & (rng.random(total) < 0.3)
+    axis = rng.integers(2, size=size)[owner]
+    p[zeroed, axis[zeroed]] = np.array(_picks(rng, [0.0, -0.0], size))[owner][zeroed]
+    coincident = ((rng.random(size) < 0.2) & (counts > 1))[owner] & (rng.random(total) < 0.4)
+    chosen = (starts + np.floor(rng.random(size) * counts).astype(np.int64))[owner]
+    p[coincident] = p[chosen[coincident]]
+    radii = rng.uniform(0.0, 0.5, total)
+    radii[rng.random(total) < np.array(_picks(rng, [0.0, 0.5, 1.0], size))[owner]] = 0.0
+    return [(p[s:e], radii[s:e]) for s, e in zip(starts, ends)]
+
+
+def goals(rng, n_directions) -> np.ndarray:
+    """(cases, 2) goals in the robot frame: at the robot (μ_g = 0, every
+    direction tied), within the snap or approach radius, half-way between two
+    grid directions (a tie), on an axis, anywhere."""
+    n = np.asarray(n_directions, dtype=np.int64)
+    size = len(n)
+    kind = rng.integers(7, size=size)
+    normal = rng.normal(size=(size, 2))
+    goal = normal * rng.uniform(0.5, 6.0, size)[:, None]
+    near = normal * rng.uniform(0.01, 0.5, size)[:, None]
+    between = (rng.integers(0, n) + 0.5) * (2.0 * np.pi / n) - np.pi
+    tie = rng.uniform(1.0, 8.0, size)[:, None] * np.column_stack([np.cos(between),
+                                                                   np.sin(between)])
+    on_axis = np.column_stack([_picks(rng, [3.0, -3.0, 0.0], size),
+                               _picks(rng, [0.0, 2.0, -0.0], size)])
+    goal[kind == 1], goal[kind == 2], goal[kind == 3] = \
+        near[kind == 1], tie[kind == 2], on_axis[kind == 3]
+    goal[kind == 0] = 0.0
+    return goal
+
+
+def range_sets(rng, n_directions, sensing_range=4.0) -> list:
+    """One range profile per case (N values): constant (symmetric PMFs), all
+    +inf (nothing), NaN (blackout) or 0 (touching), close, anywhere; with
+    +inf, NaN, −inf, negative and ±0 beams sprinkled in."""
+    n = np.asarray(n_directions, dtype=np.int64)
+    size, width = len(n), int(n.max())
+    a = np.broadcast_to(np.asarray(sensing_range, float), size)[:, None]
+    kind = rng.integers(7, size=size)[:, None]
+    u = rng.random((size, width))
+    ranges = np.select(
+        [kind == 0, kind == 1, kind == 2],
+        [rng.uniform(0.0, 5.0, size)[:, None],
+         np.array(_picks(rng, [np.inf, np.nan, 0.0], size))[:, None],
+         0.8 * u],
+        0.2 + (1.5 * a - 0.2) * u)
+    special = ((rng.random(size) < 0.6)[:, None]
+               & (rng.random((size, width)) < rng.uniform(0.0, 0.6, size)[:, None]))
+    values = np.array([np.inf, np.nan, -np.inf, -1.0, 0.0, -0.0])
+    ranges[special] = values[rng.integers(len(values), size=int(special.sum()))]
+    return [ranges[i, :n[i]] for i in range(size)]
+
+
+def mirrored(p, radii):
+    """The obstacles with their mirror images across the x-axis (a symmetric
+    scene: ties between ±ψ)."""
+    return np.vstack([p, p * [1.0, -1.0]]), np.concatenate([radii, radii])
+
+
+def gap_obstacles(params, goal, turn, ahead, width_share, r, extra):
+    """Two obstacles across a passage ahead that the narrow outline takes and
+    the capsule at its heading may not, and the ``extra`` ones."""
+    c = params.capsule
+    width = (2.0 * c.radius + width_share * (2.0 * c.reach + 0.4 - 2.0 * c.radius)
+             + 2.0 * params.translational.safety_distance)
+    bearing = math.atan2(goal[1], goal[0]) + turn
+    along = np.array([math.cos(bearing), math.sin(bearing)])
+    across = np.array([-along[1], along[0]])
+    p = np.array([ahead * along + (0.5 * width + r) * across,
+                  ahead * along - (0.5 * width + r) * across])
+    return np.vstack([p, extra[0]]), np.concatenate([[r, r], extra[1]])
+
+
+def _n(params) -> np.ndarray:
+    return np.array([p.num_directions for p in params])
+
+
+def _sensing(params) -> np.ndarray:
+    return np.array([p.translational.sensing_range for p in params])
+
+
+def _translational_cases(rng, count):
+    params = pooled(rng, "params", count)
+    obstacles = obstacle_sets(rng, _n(params), _sensing(params))
+    goal = goals(rng, _n(params))
+    mirror = rng.random(count) < 0.2
+    previous = _picks(rng, [None, math.nan, math.inf, "any"], count, [3, 1, 1, 5])
+    anywhere = rng.uniform(-4.0, 4.0, count).tolist()
+    narrow, for_ever = (rng.random(count) < 0.5).tolist(), (rng.random(count) < 0.2).tolist()
+    out = []
+    for i in range(count):
+        (p, radii), g = obstacles[i], goal[i]
+        if mirror[i]:
+            p, radii = mirrored(p, radii)
+            g = np.array([g[0], 0.0])
+        out.append((params[i], p, radii, g, anywhere[i] if previous[i] == "any" else previous[i],
+                    narrow[i], for_ever[i]))
+    return out
+
+
+def _obstacle_pmfs_cases(rng, count):
+    n = np.array(_picks(rng, [360, 36, 361, 720], count))
+    obstacles = obstacle_sets(rng, n, 4.0)
+    capsules = pooled(rng, "capsules", 3 * count)
+    k = rng.integers(1, 4, size=count)
+    safety = _picks(rng, [0.3, 0.0, 0.1], count)
+    sensing = _picks(rng, [4.0, 1.0], count)
+    travel = _picks(rng, [math.inf, 0.0, 0.05, 0.5, 3.0], count)
+    return [(direction_grid(int(n[i])), tuple(capsules[3 * i:3 * i + k[i]]), *obstacles[i],
+             safety[i], sensing[i], travel[i]) for i in range(count)]
+
+
+def _swept_clearance_cases(rng, count):
+    obstacles = obstacle_sets(rng, np.full(count, 360), 4.0)
+    capsules = pooled(rng, "capsules", count)
+    sizes = rng.integers(1, 41, size=count)
+    headings = rng.uniform(-4.0, 4.0, int(sizes.sum()))
+    special = rng.random(len(headings)) < 0.1
+    headings[special] = np.array(_picks(rng, [math.nan, math.pi, 0.0], int(special.sum())))
+    ends = np.cumsum(sizes)
+    direction = rng.uniform(-4.0, 4.0, count).tolist()
+    travel = _picks(rng, [math.inf, 0.0, 0.3, 2.5], count)
+    exact = _picks(rng, [math.inf, 0.31, 0.41, 0.0], count)
+    return [(capsules[i], *obstacles[i], headings[ends[i] - sizes[i]:ends[i]], direction[i],
+             travel[i], exact[i]) for i in range(count)]
+
+
+def _align_cases(rng, count):
+    params = pooled(rng, "params", count)
+    goal = goals(rng, _n(params))
+    gap = rng.random(count) < 0.6
+    extra = obstacle_sets(rng, _n(params), _sensing(params),
+                          np.where(gap, rng.integers(0, 6, size=count),
+                                   _picks(rng, [0, 1, 2, 3, 6, 10, 20, 100], count,
+                                          [2, 2, 2, 2, 3, 3, 2, 1])))
+    turn, ahead = rng.uniform(-1.2, 1.2, count), rng.uniform(0.6, 3.0, count)
+    width_share, r = rng.random(count), rng.uniform(0.0, 0.3, count)
+    best = rng.uniform(0.0, 1.0, count)
+    source = rng.integers(3, size=count)
+    usual_kind = rng.random(count) < 0.5
+    usual_any = rng.uniform(-math.pi, math.pi, count)
+    aligning = (rng.random(count) < 0.5).tolist()
+    side = _picks(rng, [0, 1, -1], count)
+    narrow_direction = np.where(rng.random(count) < 0.5, math.nan,
+                                rng.uniform(-math.pi, math.pi, count)).tolist()
+    travelled = np.array(_picks(rng, [0.0, "any", 5.0], count), dtype=object)
+    travelled[travelled == "any"] = rng.uniform(0.0, 1.0, int((travelled == "any").sum()))
+    out = []
+    for i in range(count):
+        g = goal[i]
+        if gap[i]:
+            p, radii = gap_obstacles(params[i], g, turn[i], ahead[i], width_share[i],
+                                     float(r[i]), extra[i])
+        else:
+            p, radii = extra[i]
+        mu_goal = mu_narrow = None
+        current_best = float(best[i])
+        if source[i] == 1:  # as decide hands them on
+            decision = translational.translational_decision.reference(params[i], p, radii, g,
+                                                                     None, True)
+            mu_goal, mu_narrow = decision.mu_goal, decision.mu_obstacle_narrow
+            current_best = float(decision.mu_mix.max())
+        elif source[i] == 2:  # any grades, with ties
+            size = params[i].num_directions
+            mu_goal = np.round(rng.uniform(0.0, 1.0, size), 1)
+            mu_narrow = np.round(rng.uniform(0.0, 1.0, size), 1)
+        usual = (rotational.desired_heading(g, 0.0, 1.0) if usual_kind[i]
+                 else float(usual_any[i]))
+        state = AlignmentState(aligning[i], side[i], narrow_direction[i], float(travelled[i]))
+        out.append((params[i], p, radii, g, usual, current_best, state, mu_goal, mu_narrow))
+    return out
+
+
+def _rotational_cases(rng, count):
+    params = pooled(rng, "params", count)
+    n = _n(params)
+    ranges = range_sets(rng, n, _sensing(params))
+    goal = goals(rng, n)
+    heading = rng.uniform(-4.0, 4.0, count).tolist()
+    previous = _picks(rng, [None, math.nan, "any"], count, [3, 1, 6])
+    previous_any = rng.uniform(-4.0, 4.0, count).tolist()
+    aligned = np.where(rng.random(count) < 0.25, rng.uniform(-math.pi, math.pi, count),
+                       math.nan).tolist()
+    turning = _picks(rng, [0.0, 1.0, -1.0, 0.3], count)
+    return [(params[i], ranges[i], goal[i], heading[i],
+             previous_any[i] if previous[i] == "any" else previous[i],
+             None if math.isnan(aligned[i]) else aligned[i], turning[i]) for i in range(count)]
+
+
+def _grid_sizes(rng, count):
+    return np.array(_picks(rng, [360, 36, 361], count))
+
+
+def _sector_clearance_cases(rng, count):
+    ranges = range_sets(rng, _grid_sizes(rng, count))
+    capsules = pooled(rng, "capsules", count)
+    direction = np.where(rng.random(count) < 0.7, rng.uniform(-4.0, 4.0, count),
+                         np.array(_picks(rng, [100.0, -math.pi, math.pi], count))).tolist()
+    half_width = _picks(rng, [math.pi / 3, 0.0, 0.01, 1.5, 3.0, 7.0], count)
+    return [(capsules[i], ranges[i], direction[i], half_width[i]) for i in range(count)]
+
+
+def _scan_returns_cases(rng, count):
+    ranges = range_sets(rng, _grid_sizes(rng, count))
+    capsules = pooled(rng, "capsules", count)
+    return [(capsules[i], ranges[i]) for i in range(count)]
+
+
+def _motion_allowed_cases(rng, count):
+    ranges = range_sets(rng, _grid_sizes(rng, count))
+    capsules = pooled(rng, "capsules", count)
+    scale = _picks(rng, [1.0, 0.3, 0.1], count)
+    stop = {value: SafetyParams(stop_clearance=value) for value in (0.05, 0.0, 0.2)}
+    stop_clearance = _picks(rng, [0.05, 0.0, 0.2], count)
+    rotation = np.select([rng.random(count) < 1 / 3, rng.random(count) < 0.5],
+                         [0.0, rng.uniform(-0.3, 0.3, count)],
+                         rng.uniform(-3.0, 3.0, count)).tolist()
+    translation = (rng.uniform(-0.1, 0.1, (count, 2))
+                   * np.array(_picks(rng, [0.0, 1.0, 0.1], count))[:, None]).tolist()
+    with_returns = rng.random(count) < 0.5
+    out = []
+    for i in range(count):
+        r = ranges[i] * scale[i]
+        returns = safety.scan_returns.reference(capsules[i], r) if with_returns[i] else None
+        out.append((capsules[i], r, stop[stop_clearance[i]], rotation[i], tuple(translation[i]),
+                    returns))
+    return out
+
+
+def cases(kernel: str, count: int) -> list[tuple]:
+    """``count`` random argument tuples for ``kernel`` (the same every run)."""
+    rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
+    return CASE_MAKERS[kernel](rng, count)
+
+
+REFERENCES = {
+    "translational_decision": translational.translational_decision,
+    "obstacle_pmfs": translational.obstacle_pmfs,
+    "swept_clearance": capsule_module.swept_clearance,
+    "align": passage.align,
+    "rotational_decision": rotational.rotational_decision,
+    "sector_clearance": safety.sector_clearance,
+    "scan_returns": safety.scan_returns,
+    "motion_allowed": safety.motion_allowed,
+}
+KERNELS = list(REFERENCES)
+CASE_MAKERS = {
+    "translational_decision": _translational_cases,
+    "obstacle_pmfs": _obstacle_pmfs_cases,
+    "swept_clearance": _swept_clearance_cases,
+    "align": _align_cases,
+    "rotational_decision": _rotational_cases,
+    "sector_clearance": _sector_clearance_cases,
+    "scan_returns": _scan_returns_cases,
+    "motion_allowed": _motion_allowed_cases,
+}
+
+
+def _ties(args, result):
+    return np.count_nonzero(result.mu_mix >= result.mu_mix.max() - 1e-12) > 1
+
+
+def _receded(args, result):
+    return result.v_out == args[0].translational.recede_speed > 0.0 \
+        and not result.mu_obstacle.any()
+
+
+def _approached(args, result):
+    goal = args[3]
+    return (0.0 < math.hypot(goal[0], goal[1]) <= args[0].translational.approach_radius
+            and result.phi_out == math.atan2(goal[1], goal[0]))
+
+
+def _at_the_goal(args, result):
+    return args[3][0] == 0.0 and args[3][1] == 0.0
+
+
+def _no_obstacles(args, result):
+    return len(args[1]) == 0
+
+
+def _touching(args, result):
+    return bool((capsule_signed_distance(args[0].capsule, args[1]) - args[2] <= 0.0).any())
+
+
+def _target(args, result):
+    return result.target_R is not None
+
+
+def _entered(args, result):
+    return result.state.aligning and not args[6].aligning
+
+
+def _blind(args, result):
+    return bool(np.isnan(args[1]).all())
+
+
+def _inside(args, result):
+    return bool((capsule_signed_distance(args[0], args[1]) - args[2] < 0.0).any())
+
+
+BRANCHES = {
+    # kernel: {what: (predicate of (args, reference result), least share of the cases)}
+    "translational_decision": {"ties": (_ties, 0.05), "recede": (_receded, 0.0005),
+                               "final approach": (_approached, 0.02),
+                               "goal at the robot": (_at_the_goal, 0.05),
+                               "no obstacles": (_no_obstacles, 0.05),
+                               "touching or inside": (_touching, 0.1)},
+    "obstacle_pmfs": {"no obstacles": (lambda a, r: len(a[2]) == 0, 0.05)},
+    "swept_clearance": {"inside": (_inside, 0.1)},
+    "align": {"a target": (_target, 0.03), "entered": (_entered, 0.01)},
+    "rotational_decision": {"blackout": (_blind, 0.01)},
+    "sector_clearance": {"cannot see": (lambda a, r: r is None, 0.05)},
+    "motion_allowed": {"held": (lambda a, r: r is False, 0.02)},
+}
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_the_compiled_kernel_equals_its_reference(kernel, monkeypatch):
+    reference, twin = REFERENCES[kernel].reference, getattr(_compiled, kernel)
+    branches = BRANCHES.get(kernel, {})
+    reached = dict.fromkeys(branches, 0)
+    # The twin runs the reference where its inputs leave the kernel's domain:
+    # count those, so that equality is not had by falling back.
+    fallbacks = []
+    monkeypatch.setattr(REFERENCES[kernel], "reference",
+                        lambda *args: fallbacks.append(1) or reference(*args))
+    with np.errstate(all="ignore"):
+        for index, args in enumerate(cases(kernel, CASES)):
+            expected = outcome(reference, *args)
+            try:
+                assert_identical(expected, outcome(twin, *args))
+            except AssertionError as error:
+                raise AssertionError(f"{kernel}, cases({kernel!r}, {CASES})[{index}]: "
+                                     f"{error}") from None
+            for what, (predicate, _) in branches.items():
+                reached[what] += bool(predicate(args, expected))
+    # The cases exercise what they claim to (counted on the reference).
+    short = {what: count for what, count in reached.items()
+             if count < branches[what][1] * CASES}
+    assert not short, f"{kernel}: too few cases reach {short} of {CASES}"
+    assert len(fallbacks) <= 0.01 * CASES, f"{kernel}: {len(fallbacks)} fell back to numpy"
+
+
+def test_non_finite_obstacles_fall_back_to_the_reference():
+    params = FpmParams()
+    p = np.array([[1.0, 0.2], [math.nan, 1.0], [2.0, math.inf]])
+    radii = np.array([0.1, 0.2, 0.0])
+    goal = np.array([3.0, 0.5])
+    for args in [(params, p, radii, goal), (params, p, radii, goal, 0.1, True, True)]:
+        with np.errstate(all="ignore"):
+            assert_identical(outcome(translational.translational_decision.reference, *args),
+                             outcome(_compiled.translational_decision, *args))
+    # Sizes that do not pair up, and a grid size out of range: the reference's error.
+    assert_identical(outcome(translational.obstacle_pmfs.reference, direction_grid(36),
+                             (Capsule(),), np.zeros(3), np.zeros(1), 0.3, 4.0),
+                     outcome(_compiled.obstacle_pmfs, direction_grid(36), (Capsule(),),
+                             np.zeros(3), np.zeros(1), 0.3, 4.0))
+    bad = dataclasses.replace(params)
+    bad.num_directions = 10
+    assert_identical(outcome(rotational.rotational_decision.reference, bad, np.ones(10), goal,
+                             0.0),
+                     outcome(_compiled.rotational_decision, bad, np.ones(10), goal, 0.0))
+
+
+def test_each_twin_has_its_references_signature():
+    for name, dispatched in REFERENCES.items():
+        reference, twin = dispatched.reference, getattr(_compiled, name)
+        expected = [(p.name, p.kind, p.default)
+                    for p in inspect.signature(reference).parameters.values()]
+        actual = [(p.name, p.kind, p.default)
+                  for p in inspect.signature(twin).parameters.values()]
+        assert actual == expected, name
+
+
+def test_the_cores_constants_are_the_references():
+    from fpm_drake.fpm import _core, directions
+
+    assert _core.TIE_TOLERANCE == translational.TIE_TOLERANCE
+    assert _core.ARC_EDGE_TOLERANCE == translational.ARC_EDGE_TOLERANCE
+    assert _core.HYSTERESIS_WINDOW == translational.HYSTERESIS_WINDOW
+    assert _core.RECEDE_DIRECTIONS == translational.RECEDE_DIRECTIONS
+    assert _core.RECEDE_TOLERANCE == translational.RECEDE_TOLERANCE
+    assert _core.NARROW_HYSTERESIS == passage.NARROW_HYSTERESIS
+    assert _core.RANGE_UNKNOWN == rotational.RANGE_UNKNOWN
+    assert (_core.MIN_DIRECTIONS, _core.MAX_DIRECTIONS) == (directions.MIN_DIRECTIONS,
+                                                            directions.MAX_DIRECTIONS)
+
+
+def test_numpy_uses_the_c_library():
+    # Bit-for-bit equality rests on this: numpy's float64 arctan2, arcsin,
+    # arccos, sin, cos and hypot return what the C library's functions (which
+    # the kernels call) return. A numpy with its own SIMD versions of these
+    # (SVML on AVX-512 machines) would differ in the last bit here and there.
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    rng = np.random.default_rng(7)
+    x, y, u = rng.normal(size=(3, 2000)) * [[3.0], [3.0], [0.3]]
+    u = np.clip(u, -1.0, 1.0)
+    for name, numpy_function, args in [("atan2", np.arctan2, (y, x)), ("hypot", np.hypot, (y, x)),
+                                       ("asin", np.arcsin, (u,)), ("acos", np.arccos, (u,)),
+                                       ("sin", np.sin, (x,)), ("cos", np.cos, (x,))]:
+        c_function = getattr(libm, name)
+        c_function.restype = ctypes.c_double
+        c_function.argtypes = [ctypes.c_double] * len(args)
+        expected = np.array([c_function(*map(float, values)) for values in zip(*args)])
+        assert_identical(expected, numpy_function(*args), name)
+
+
+def test_the_dispatch_runs_the_backend_chosen():
+    if backend.backend() != "compiled":
+        pytest.skip(f"this process runs {backend.describe()}")
+    dispatched = translational.translational_decision
+    assert dispatched is not dispatched.reference
+    params = FpmParams()
+    p, radii = np.array([[1.5, 0.1], [2.0, -0.6]]), np.array([0.2, 0.0])
+    # The same name runs the twin: identical to the reference, through every caller.
+    assert_identical(translational.translational_decision.reference(params, p, radii, [3.0, 0.0]),
+                     translational.translational_decision(params, p, radii, [3.0, 0.0]))
+
+
+def _backend_in_subprocess(env_value, block_core=False):
+    code = ("import sys\n"
+            + ("sys.modules['fpm_drake.fpm._core'] = None\n" if block_core else "")
+            + "from fpm_drake.fpm import backend, translational\n"
+            "print(backend.backend(), translational.translational_decision is "
+            "translational.translational_decision.reference)\n")
+    env = {k: v for k, v in os.environ.items() if k != backend.VARIABLE}
+    if env_value is not None:
+        env[backend.VARIABLE] = env_value
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+
+
+def test_the_environment_variable_chooses_the_backend():
+    numpy_run = _backend_in_subprocess("numpy")
+    assert numpy_run.stdout.split() == ["numpy", "True"] and numpy_run.stderr == ""
+    compiled_run = _backend_in_subprocess("compiled")
+    assert compiled_run.stdout.split() == ["compiled", "False"], compiled_run.stderr
+    wrong = _backend_in_subprocess("fortran")
+    assert wrong.returncode != 0 and "FPM_DRAKE_BACKEND must be one of" in wrong.stderr
+
+
+def test_without_the_core_it_runs_numpy_and_says_so_once():
+    run = _backend_in_subprocess(None, block_core=True)
+    assert run.stdout.split() == ["numpy", "True"]
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "running the numpy reference" in lines[0]
+    # Asked for explicitly, a missing core is an error, not a quiet fallback.
+    insisted = _backend_in_subprocess("compiled", block_core=True)
+    assert insisted.returncode != 0 and "FPM_DRAKE_BACKEND=compiled" in insisted.stderr
