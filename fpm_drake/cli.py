@@ -268,10 +268,29 @@ def cmd_diagram(args) -> int:
     return 0
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the package's version and the backend that runs the
+    FPM's kernels (:mod:`fpm_drake.fpm.backend`), then exit."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help=None):
+        super().__init__(option_strings, dest, nargs=0, default=default, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from fpm_drake import __version__
+        from fpm_drake.fpm import backend
+
+        print(f"fpm-drake {__version__}, backend: {backend.describe()}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fpm-drake",
         description="Fuzzy Potential Method with a capsule case for wide omnidirectional robots.")
+    parser.add_argument("--version", action=_VersionAction,
+                        help="print the version and the FPM backend (numpy or compiled; "
+                             "FPM_DRAKE_BACKEND chooses) and exit")
     commands = parser.add_subparsers(dest="command", required=True)
 
     decide = commands.add_parser(

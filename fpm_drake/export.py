@@ -111,7 +111,11 @@ REQUIRED_SUMMARY_KEYS = ("scenario", "method", "mode", "outcome", "capsule")
 
 
 def read_summary(run_dir) -> dict:
-    """summary.json of a run folder; RunFolderError if missing or not JSON."""
+    """summary.json of a run folder; RunFolderError if missing or not JSON.
+
+    A summary written before runs recorded their ``backend`` (which
+    implementation ran the FPM's kernels) reads with ``backend`` None: not
+    known."""
     path = Path(run_dir) / SUMMARY_NAME
     try:
         summary = json.loads(path.read_text())
@@ -131,6 +135,7 @@ def read_summary(run_dir) -> dict:
             for k in ("radius", "left", "right"))):
         raise RunFolderError(f"{path}: its capsule is not {{radius, left, right}} in metres "
                              f"(got {shown(capsule)})")
+    summary.setdefault("backend", None)
     return summary
 
 

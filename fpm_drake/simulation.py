@@ -27,6 +27,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from fpm_drake.controllers import FpmController, GoalSequencer
 from fpm_drake.export import RunResult, save_run, scenario_hash, scenario_yaml
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import plans_headings
 from fpm_drake.fpm.planar_scene import vectors_to_world
@@ -166,6 +167,7 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
             :mod:`fpm_drake.visualization`; the offline replay is built from
             the log after the run, :func:`fpm_drake.visualization.write_replay`).
     """
+    backend.note_fallback()
     scenario = scenario_for(scenario, method=method, mode=mode)
     builder = DiagramBuilder()
 
@@ -650,6 +652,9 @@ def run_closed_loop(loop: ClosedLoop, progress_callback=None) -> RunResult:
         "scenario_sha256": scenario_hash(scenario, text),
         "method": scenario.method,
         "mode": scenario.simulation.mode,
+        # Which implementation ran the FPM's kernels: "numpy" or "compiled"
+        # (fpm_drake.fpm.backend); the trajectory is the same either way.
+        "backend": backend.backend(),
         "outcome": monitor.outcome,
         "reached_goal": monitor.outcome == "reached_goal",
         "collided": bool(monitor.contacts),

@@ -52,7 +52,7 @@ except ImportError as error:
 else:
     WHY_NOT = ""
 
-pytestmark = pytest.mark.skipif(
+needs_core = pytest.mark.skipif(
     _compiled is None,
     reason=f"the compiled core is not built ({WHY_NOT}): pip install -e . with a C++ compiler")
 
@@ -536,6 +536,7 @@ BRANCHES = {
 }
 
 
+@needs_core
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_the_compiled_kernel_equals_its_reference(kernel, monkeypatch):
     reference, twin = REFERENCES[kernel].reference, getattr(_compiled, kernel)
@@ -563,6 +564,7 @@ def test_the_compiled_kernel_equals_its_reference(kernel, monkeypatch):
     assert len(fallbacks) <= 0.01 * CASES, f"{kernel}: {len(fallbacks)} fell back to numpy"
 
 
+@needs_core
 def test_non_finite_obstacles_fall_back_to_the_reference():
     params = FpmParams()
     p = np.array([[1.0, 0.2], [math.nan, 1.0], [2.0, math.inf]])
@@ -584,6 +586,7 @@ def test_non_finite_obstacles_fall_back_to_the_reference():
                      outcome(_compiled.rotational_decision, bad, np.ones(10), goal, 0.0))
 
 
+@needs_core
 def test_each_twin_has_its_references_signature():
     for name, dispatched in REFERENCES.items():
         reference, twin = dispatched.reference, getattr(_compiled, name)
@@ -594,6 +597,7 @@ def test_each_twin_has_its_references_signature():
         assert actual == expected, name
 
 
+@needs_core
 def test_the_cores_constants_are_the_references():
     from fpm_drake.fpm import _core, directions
 
@@ -627,6 +631,7 @@ def test_numpy_uses_the_c_library():
         assert_identical(expected, numpy_function(*args), name)
 
 
+@needs_core
 def test_the_dispatch_runs_the_backend_chosen():
     if backend.backend() != "compiled":
         pytest.skip(f"this process runs {backend.describe()}")
@@ -639,32 +644,84 @@ def test_the_dispatch_runs_the_backend_chosen():
                      translational.translational_decision(params, p, radii, [3.0, 0.0]))
 
 
-def _backend_in_subprocess(env_value, block_core=False):
+RUN_A_DECISION = """
+import sys
+import numpy as np
+from fpm_drake.fpm import backend, translational
+from fpm_drake.fpm.decision import decide
+from fpm_drake.fpm.parameters import FpmParams
+from fpm_drake.fpm.planar_scene import DetectedObstacles
+obstacles = DetectedObstacles(p_RQ=np.array([[1.5, 0.2]]), radii=np.array([0.2]), num_circles=1)
+for _ in range(3):
+    decide(FpmParams(), obstacles, np.full(360, 4.0), np.array([3.0, 0.0]), 0.0)
+print(backend.backend(),
+      translational.translational_decision is translational.translational_decision.reference,
+      sys.modules.get("fpm_drake.fpm._core") is not None)
+"""
+
+
+def _backend_in_subprocess(env_value, block_core=False, code=RUN_A_DECISION):
     code = ("import sys\n"
             + ("sys.modules['fpm_drake.fpm._core'] = None\n" if block_core else "")
-            + "from fpm_drake.fpm import backend, translational\n"
-            "print(backend.backend(), translational.translational_decision is "
-            "translational.translational_decision.reference)\n")
+            + code)
     env = {k: v for k, v in os.environ.items() if k != backend.VARIABLE}
     if env_value is not None:
         env[backend.VARIABLE] = env_value
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
 
 
-def test_the_environment_variable_chooses_the_backend():
-    numpy_run = _backend_in_subprocess("numpy")
-    assert numpy_run.stdout.split() == ["numpy", "True"] and numpy_run.stderr == ""
-    compiled_run = _backend_in_subprocess("compiled")
-    assert compiled_run.stdout.split() == ["compiled", "False"], compiled_run.stderr
+def test_numpy_chosen_runs_the_numpy_reference():
+    # The decorated names are the references and the core is never loaded.
+    run = _backend_in_subprocess("numpy")
+    assert run.stdout.split() == ["numpy", "True", "False"] and run.stderr == "", run.stderr
+    version = _backend_in_subprocess("numpy", code="from fpm_drake.cli import main\n"
+                                                   "main(['--version'])\n")
+    assert "backend: numpy (FPM_DRAKE_BACKEND=numpy)" in version.stdout, version.stderr
+
+
+@needs_core
+def test_compiled_chosen_runs_the_twins():
+    run = _backend_in_subprocess("compiled")
+    assert run.stdout.split() == ["compiled", "False", "True"] and run.stderr == "", run.stderr
+    unset = _backend_in_subprocess(None)
+    assert unset.stdout.split() == ["compiled", "False", "True"], unset.stderr
+    version = _backend_in_subprocess(None, code="from fpm_drake.cli import main\n"
+                                                "main(['--version'])\n")
+    assert "backend: compiled (_core." in version.stdout, version.stderr
+
+
+def test_a_backend_not_known_is_an_error():
     wrong = _backend_in_subprocess("fortran")
     assert wrong.returncode != 0 and "FPM_DRAKE_BACKEND must be one of" in wrong.stderr
 
 
 def test_without_the_core_it_runs_numpy_and_says_so_once():
+    # Three decisions, one line.
     run = _backend_in_subprocess(None, block_core=True)
-    assert run.stdout.split() == ["numpy", "True"]
+    assert run.stdout.split() == ["numpy", "True", "False"], run.stderr
     lines = run.stderr.strip().splitlines()
-    assert len(lines) == 1 and "running the numpy reference" in lines[0]
+    assert len(lines) == 1 and "running the numpy reference" in lines[0], run.stderr
     # Asked for explicitly, a missing core is an error, not a quiet fallback.
     insisted = _backend_in_subprocess("compiled", block_core=True)
     assert insisted.returncode != 0 and "FPM_DRAKE_BACKEND=compiled" in insisted.stderr
+
+
+def test_using_switches_the_backend_of_the_process():
+    with backend.using("numpy"):
+        assert backend.backend() == "numpy"
+    with pytest.raises(ValueError):
+        with backend.using("fortran"):
+            pass
+
+
+def test_summaries_record_the_backend_and_old_ones_still_read(tmp_path):
+    from fpm_drake.export import SUMMARY_NAME, read_summary
+    from fpm_drake.generators import generate
+    from fpm_drake.simulation import simulate
+
+    scenario = generate("doorway", seed=0)
+    scenario.simulation.duration = 0.5
+    assert simulate(scenario, log_pmfs=False).summary["backend"] == backend.backend()
+    (tmp_path / SUMMARY_NAME).write_text('{"scenario": "old", "outcome": "timeout"}')
+    assert read_summary(tmp_path) == {"scenario": "old", "outcome": "timeout", "backend": None}
+

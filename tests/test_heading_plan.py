@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import (
@@ -338,4 +339,6 @@ def test_a_wide_robot_turns_a_1_4_m_corridors_corner_from_the_corridor(monkeypat
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
     monkeypatch.setattr(passage, "leads_toward", lambda direction, goal_bearing: True)
+    # The reference's helper is patched: the reference must run.
+    monkeypatch.setattr(backend, "BACKEND", "numpy")
     assert simulate(scenario, log_pmfs=False).summary["outcome"] != "reached_goal"

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance, swept_clearance
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.parameters import FpmParams, PassageParams, TranslationalParams
@@ -169,6 +170,8 @@ def test_no_alignment_for_a_retreat(monkeypatch):
 
     assert all(target is None for target in targets())
     monkeypatch.setattr(passage, "leads_toward", lambda direction, goal_bearing: True)
+    # The reference's helper is patched: the reference must run.
+    monkeypatch.setattr(backend, "BACKEND", "numpy")
     assert any(target is not None for target in targets())
 
 

@@ -12,8 +12,12 @@ import pytest
 import fpm_drake.fpm
 
 ROOT = Path(__file__).resolve().parent.parent
+COMPILED_MODULES = {"_core", "_compiled"}
+"""The compiled core and its adapters: there only where ``pip install -e .``
+built the core (fpm_drake.fpm.backend)."""
 FPM_MODULES = sorted(f"fpm_drake.fpm.{m.name}"
-                     for m in pkgutil.iter_modules(fpm_drake.fpm.__path__))
+                     for m in pkgutil.iter_modules(fpm_drake.fpm.__path__)
+                     if m.name not in COMPILED_MODULES)
 
 
 def test_the_math_imports_without_drake_and_nothing_outside_itself():
@@ -30,6 +34,15 @@ def test_the_math_imports_without_drake_and_nothing_outside_itself():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert len(FPM_MODULES) >= 10
+
+
+def test_the_compiled_core_imports_without_drake():
+    pytest.importorskip("fpm_drake.fpm._core", reason="the compiled core is not built")
+    code = ("import sys\n"
+            "sys.modules['pydrake'] = None\n"
+            "import fpm_drake.fpm._compiled\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
 
 
 def test_the_schema_reference_is_generated_from_the_dataclasses():

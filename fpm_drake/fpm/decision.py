@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.directions import ccw_to_paper_cw
 from fpm_drake.fpm.parameters import FpmParams
 from fpm_drake.fpm.passage import AlignmentDecision, AlignmentState, align, applies
@@ -88,6 +89,7 @@ def decide(params: FpmParams, obstacles: DetectedObstacles, ranges, p_RG, goal_h
     if not (math.isfinite(p_RG[0]) and math.isfinite(p_RG[1]) and math.isfinite(goal_heading_R)):
         raise ParameterError(f"p_RG and goal_heading_R must be finite (got {p_RG!r}, "
                              f"{goal_heading_R!r})")
+    backend.note_fallback()
     translational = translational_decision(params, obstacles.p_RQ, obstacles.radii, p_RG,
                                            previous_direction_R, applies(params))
     alignment = passage_alignment(params, obstacles, p_RG, goal_heading_R, translational,

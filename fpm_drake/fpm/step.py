@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.commands import (
     ActuatorStatus,
     AlignmentStatus,
@@ -271,6 +272,7 @@ def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W,
     sensors sense it: the closed loop's step at t = 0
     (:func:`step_with_decision` from :meth:`ControllerMemory.initial`). The
     decision carries the step's commands (:attr:`FpmDecision.memory`)."""
+    backend.note_fallback()
     X_WR = np.asarray(X_WR, dtype=float)
     directions = direction_grid(params.num_directions)
     a = params.translational.sensing_range
