@@ -28,6 +28,7 @@ import os
 import struct
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -725,3 +726,23 @@ def test_summaries_record_the_backend_and_old_ones_still_read(tmp_path):
     (tmp_path / SUMMARY_NAME).write_text('{"scenario": "old", "outcome": "timeout"}')
     assert read_summary(tmp_path) == {"scenario": "old", "outcome": "timeout", "backend": None}
 
+
+@needs_core
+@pytest.mark.slow
+def test_a_closed_loop_run_is_the_same_on_both_backends():
+    # benchmarks/backend_equality.py runs fifteen scenarios so, each backend
+    # in its own process; here one short run, both in this process.
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        from backend_equality import run
+    finally:
+        sys.path.pop(0)
+    from fpm_drake.generators import generate
+
+    scenario = generate("office_floor", seed=1)
+    runs = {}
+    for name in ("numpy", "compiled"):
+        with backend.using(name):
+            runs[name] = run(scenario, duration=3.0)
+    assert (runs["numpy"]["backend"], runs["compiled"]["backend"]) == ("numpy", "compiled")
+    assert runs["numpy"]["hash"] == runs["compiled"]["hash"]
