@@ -12,10 +12,12 @@ from glob import glob
 from setuptools import setup
 
 try:
-    from pybind11.setup_helpers import Pybind11Extension
+    from pybind11.setup_helpers import ParallelCompile, Pybind11Extension
 except ImportError:  # a build without its build requirements: numpy only
     extensions = []
 else:
+    # The sources compile in parallel, one job per core (NPY_NUM_BUILD_JOBS sets it).
+    ParallelCompile("NPY_NUM_BUILD_JOBS").install()
     extensions = [Pybind11Extension(
         "fpm_drake.fpm._core",
         sorted(glob("src/fpm_core/*.cpp")),

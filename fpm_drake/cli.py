@@ -365,8 +365,8 @@ def main(argv=None) -> int:
     unwritable file, a folder in use, no Dask scheduler — is one line naming
     the file or key, exit status 2; Ctrl-C is one line, exit status 130."""
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(argv)  # --version loads the backend: a bad choice is an error
         return args.func(args)
     except (ParameterError, FileNotFoundError, RunFolderError) as error:
         print(f"fpm-drake: error: {' '.join(str(error).split())}", file=sys.stderr)

@@ -694,6 +694,11 @@ def test_compiled_chosen_runs_the_twins():
 def test_a_backend_not_known_is_an_error():
     wrong = _backend_in_subprocess("fortran")
     assert wrong.returncode != 0 and "FPM_DRAKE_BACKEND must be one of" in wrong.stderr
+    # On the command line: one line, status 2.
+    cli = _backend_in_subprocess("fortran", code="from fpm_drake.cli import main\n"
+                                                 "sys.exit(main(['--version']))\n")
+    assert cli.returncode == 2 and cli.stderr.startswith("fpm-drake: error: FPM_DRAKE_BACKEND")
+    assert len(cli.stderr.splitlines()) == 1, cli.stderr
 
 
 def test_without_the_core_it_runs_numpy_and_says_so_once():

@@ -9,7 +9,8 @@ returns the same values bit for bit (``tests/test_compiled.py``).
 
 The environment variable ``FPM_DRAKE_BACKEND`` chooses, read once at import:
 ``numpy`` runs the reference (the core is not even loaded), ``compiled`` the
-twins (an error if the core is not built), unset the twins where the core is
+twins (a :class:`~fpm_drake.fpm.validation.ParameterError` if the core is not
+built, as is any other value), unset the twins where the core is
 built and not older than its sources, else the reference. That last fallback
 is said in one line on stderr, once per process, when a run or a decision
 starts (:func:`note_fallback`) or ``fpm-drake --version`` is asked.
@@ -22,6 +23,8 @@ import functools
 import os
 import sys
 from pathlib import Path
+
+from fpm_drake.fpm.validation import ParameterError
 
 VARIABLE = "FPM_DRAKE_BACKEND"
 CHOICES = ("numpy", "compiled")
@@ -49,7 +52,7 @@ def _choose() -> tuple[str, str, bool]:
     """(backend, its description, whether the core is loaded)."""
     requested = os.environ.get(VARIABLE, "").strip().lower()
     if requested not in ("", *CHOICES):
-        raise ValueError(f"{VARIABLE} must be one of {', '.join(CHOICES)} (or unset); "
+        raise ParameterError(f"{VARIABLE} must be one of {', '.join(CHOICES)} (or unset); "
                          f"got {requested!r}")
     if requested == "numpy":
         return "numpy", f"numpy ({VARIABLE}=numpy)", False
@@ -57,7 +60,7 @@ def _choose() -> tuple[str, str, bool]:
     if core is not None:
         return "compiled", f"compiled ({Path(core.__file__).name})", True
     if requested == "compiled":
-        raise ImportError(f"{VARIABLE}=compiled, but {why_not}")
+        raise ParameterError(f"{VARIABLE}=compiled, but {why_not}")
     return "numpy", f"numpy ({why_not})", False
 
 

@@ -32,12 +32,6 @@ fpm::Values values_of(const Array& a) {
   return fpm::Values{a.data(), static_cast<size_t>(a.size())};
 }
 
-py::array_t<double> to_array(const std::vector<double>& v) {
-  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
-  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(double));
-  return out;
-}
-
 py::object not_implemented() { return py::reinterpret_borrow<py::object>(Py_NotImplemented); }
 
 // Obstacles as the reference reshapes them ((-1, 2) and (-1,)), if they are
