@@ -14,6 +14,8 @@ double segment_squared_distance(const Capsule& capsule, double x, double y) {
   return x * x + d * d;
 }
 
+// The distance to the segment P_R P_L minus Ca: negative inside the capsule
+// of eqs. (1)–(3).
 double capsule_signed_distance(const Capsule& capsule, double x, double y) {
   return std::sqrt(segment_squared_distance(capsule, x, y)) - capsule.radius;
 }

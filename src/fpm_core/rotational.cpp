@@ -78,7 +78,8 @@ long descend(const double* values, long n, long index) {
   return index;
 }
 
-// choose_orientation_index; previous_target NaN for None.
+// choose_orientation_index: φ_ori = argmin h (eq. 19) with its tie-break and
+// hysteresis; previous_target NaN for None.
 long choose_orientation_index(const double* directions, const double* h, long n,
                               double previous_target, double hysteresis) {
   long best = np_argmin(h, n);
@@ -120,7 +121,7 @@ double refine_minimum(const double* directions, const double* h, long n, long in
   return wrap_angle(directions[index] + offset * 2.0 * kPi / static_cast<double>(n));
 }
 
-// omega_command
+// omega_command: our completion of the truncated eq. (20).
 double omega_command(double phi_ori, const RotationalParams& r, double control_period) {
   const double error = std::fabs(phi_ori);
   if (!r.enabled || error <= r.heading_deadband || error == 0.0) return 0.0;
@@ -147,7 +148,8 @@ RotationalResult rotational_decision(long num_directions, Values ranges, const d
   }
   if (!has_aligned) {
     result.heading = desired_heading(g_x, g_y, goal_distance, goal_heading, r.goal_heading_radius);
-    // rotational_obstacle_pmf: sanitize_ranges, the clearance over α, front/back.
+    // rotational_obstacle_pmf: sanitize_ranges, then μ_o^r = clip(μ_e^r − μ_c^r,
+    // 0, 1) with μ_e^r = d(ψ)/α and μ_c^r = l(ψ)/α (eqs. 16–17), front/back.
     bool all_known = true;
     for (size_t k = 0; k < size; ++k) {
       mu_obstacle[k] = np_minimum(ranges[k], r.sensing_range);  // d(ψ), capped
@@ -168,7 +170,8 @@ RotationalResult rotational_decision(long num_directions, Values ranges, const d
     for (size_t k = 0; k < size; ++k) mu_obstacle[k] = 1.0;
   }
   const double closeness = py_min(1.0, goal_distance / r.epsilon);
-  // rotational_goal_pmf: triangle_pmf(ψ, heading + π, 1, η·closeness)
+  // rotational_goal_pmf: eqs. (12)–(13)'s triangle upside down,
+  // triangle_pmf(ψ, heading + π, 1, η·closeness)
   const double peak = 1.0, trough = r.eta * closeness;
   const double peak_direction = wrap_angle(result.heading + kPi);
   for (size_t k = 0; k < size; ++k) {

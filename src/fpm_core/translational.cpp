@@ -19,7 +19,11 @@ struct Arc {
   bool cut;      // the move cuts an end circle's notch short
 };
 
-// _blocked_arcs for one (capsule, obstacle) pair.
+// _blocked_arcs for one (capsule, obstacle) pair: for each end-circle centre
+// P ∈ {P_L, P_R}, the offset φ_L, φ_R of bearing(P→Q_O) from bearing(P_O→Q_O)
+// (eqs. 4–5, eq. 10's bearing) and the half-width φ'_P of eqs. (6)–(7) with
+// D = Ca + r_o + d_s (eq. 9); with a finite move the half-width of the circle
+// of radius D about the move's end where the tangent point lies beyond it.
 Arc blocked_arc(const Capsule& capsule, double x, double y, double r_squared, double D,
                 double safety_distance, double travel) {
   const double c[2] = {capsule.left, -capsule.right};
@@ -35,7 +39,7 @@ Arc blocked_arc(const Capsule& capsule, double x, double y, double r_squared, do
         far[e] ? D / np_maximum(dist[e], D)
                : np_clip((dist[e] - safety_distance) / (D - safety_distance), -1.0, 1.0);
     half_width[e] = std::asin(argument);
-    if (!far[e]) half_width[e] = kPi - half_width[e];
+    if (!far[e]) half_width[e] = kPi - half_width[e];  // eqs. (6)–(7)
   }
   Arc arc{0.0, 0.0, 0.0, false};
   if (std::isinf(travel)) {
@@ -138,7 +142,7 @@ void obstacle_pmfs(long num_directions, const std::vector<Capsule>& capsules,
     for (size_t k = 0; k < K; ++k) {
       const double d = obstacles.radii[j] + (capsules[k].radius + safety_distance);
       D[k * m + i] = d;
-      depth[k * m + i] = np_clip(
+      depth[k * m + i] = np_clip(  // eq. (8)
           (sensing_range - distance[j]) / np_maximum(sensing_range - d, 1e-12), 0.0, 1.0);
       arcs[k * m + i] = blocked_arc(capsules[k], x, y, x * x + y * y, d, safety_distance, travel);
     }
@@ -175,7 +179,7 @@ void obstacle_pmfs(long num_directions, const std::vector<Capsule>& capsules,
     }
   }
   // Grid direction k is ψ_k = −π + k·step: the arc covers first … last (mod N);
-  // max_over_arcs, then 1 − the deepest notch.
+  // max_over_arcs, then 1 − the deepest notch: the notches' min (eq. 11).
   const double scale = static_cast<double>(n_dir) / (2.0 * kPi);
   const double first_shift = kPi * scale - kArcEdgeTolerance;
   const double last_shift = kPi * scale + kArcEdgeTolerance;
@@ -201,6 +205,7 @@ void obstacle_pmfs(long num_directions, const std::vector<Capsule>& capsules,
   }
 }
 
+// μ_g^t, eqs. (12)–(13): g_a = min(1, ‖r_rg‖/ε), g_b = η·g_a, a triangle.
 void goal_pmf(long num_directions, double g_x, double g_y, double goal_distance, double epsilon,
               double eta, double* out) {
   const double g_a = py_min(1.0, goal_distance / epsilon);
@@ -214,6 +219,9 @@ void goal_pmf(long num_directions, double g_x, double g_y, double goal_distance,
   }
 }
 
+// φ_out = argmax μ_mix (eq. 15), ties within kTieTolerance to the goal's
+// bearing, then the front, then the lowest index; hysteresis around the
+// previous choice.
 long defuzzify(const double* directions, const double* mu_mix, long n, double preferred_direction,
                double previous_direction, double hysteresis) {
   long best = np_argmax(mu_mix, n);
