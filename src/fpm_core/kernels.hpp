@@ -1,7 +1,7 @@
 // The per-step numeric kernels, in plain C++ (no Python): each one mirrors a
 // function of fpm_drake.fpm operation for operation (see numpy_like.hpp).
 // Inputs are finite where a kernel says so; the Python side falls back to the
-// numpy reference where they are not (module.cpp returns None there).
+// numpy reference where they are not (module.cpp returns NotImplemented there).
 #pragma once
 
 #include <cstddef>
