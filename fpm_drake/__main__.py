@@ -3,11 +3,14 @@
 The command line's modules import Drake, which takes a moment. A Ctrl-C in that
 moment is held until the import is done (inside a compiled module's import it
 would surface as an ImportError), then it is one line and exit status 130, like
-a Ctrl-C later (:func:`fpm_drake.cli.main`).
+a Ctrl-C later (:func:`fpm_drake.cli.main`); a bad ``FPM_DRAKE_BACKEND``, read
+as the kernels load, is one line and exit status 2.
 """
 
 import signal
 import sys
+
+from fpm_drake.fpm.validation import ParameterError
 
 
 def main(argv=None) -> int:
@@ -16,6 +19,9 @@ def main(argv=None) -> int:
     previous = signal.signal(signal.SIGINT, lambda number, frame: pressed.append(number))
     try:
         from fpm_drake.cli import main as run
+    except ParameterError as error:  # e.g. FPM_DRAKE_BACKEND, read when the kernels load
+        print(f"fpm-drake: error: {error}", file=sys.stderr)
+        return 2
     finally:
         signal.signal(signal.SIGINT, previous)
     if pressed:

@@ -23,6 +23,7 @@ import ctypes.util
 import dataclasses
 import functools
 import inspect
+import json
 import math
 import os
 import struct
@@ -695,7 +696,7 @@ def test_a_backend_not_known_is_an_error():
     wrong = _backend_in_subprocess("fortran")
     assert wrong.returncode != 0 and "FPM_DRAKE_BACKEND must be one of" in wrong.stderr
     # On the command line: one line, status 2.
-    cli = _backend_in_subprocess("fortran", code="from fpm_drake.cli import main\n"
+    cli = _backend_in_subprocess("fortran", code="from fpm_drake.__main__ import main\n"
                                                  "sys.exit(main(['--version']))\n")
     assert cli.returncode == 2 and cli.stderr.startswith("fpm-drake: error: FPM_DRAKE_BACKEND")
     assert len(cli.stderr.splitlines()) == 1, cli.stderr
@@ -728,8 +729,10 @@ def test_summaries_record_the_backend_and_old_ones_still_read(tmp_path):
     scenario = generate("doorway", seed=0)
     scenario.simulation.duration = 0.5
     assert simulate(scenario, log_pmfs=False).summary["backend"] == backend.backend()
-    (tmp_path / SUMMARY_NAME).write_text('{"scenario": "old", "outcome": "timeout"}')
-    assert read_summary(tmp_path) == {"scenario": "old", "outcome": "timeout", "backend": None}
+    old = {"scenario": "old", "method": "capsule", "mode": "kinematic", "outcome": "timeout",
+           "capsule": {"radius": 0.2, "left": 0.3, "right": 0.3}}
+    (tmp_path / SUMMARY_NAME).write_text(json.dumps(old))
+    assert read_summary(tmp_path) == {**old, "backend": None}
 
 
 @needs_core
