@@ -17,6 +17,8 @@ from fpm_drake.fpm.capsule import (
 )
 from fpm_drake.fpm.directions import ccw_to_paper_contour_angle, direction_grid
 
+pytestmark = pytest.mark.fast
+
 
 def ray_exit_distance_oracle(capsule: Capsule, psi: np.ndarray) -> np.ndarray:
     """Independent ray–capsule intersection: the capsule is the union of the

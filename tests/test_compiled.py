@@ -54,6 +54,8 @@ except ImportError as error:
 else:
     WHY_NOT = ""
 
+pytestmark = pytest.mark.fast  # but the closed-loop case below, also marked slow
+
 needs_core = pytest.mark.skipif(
     _compiled is None,
     reason=f"the compiled core is not built ({WHY_NOT}): pip install -e . with a C++ compiler")

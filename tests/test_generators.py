@@ -9,6 +9,8 @@ from pydrake.common.yaml import yaml_dump_typed
 from fpm_drake.generators import FAMILIES, KEEP_FREE_RADIUS, generate
 from fpm_drake.scenario import ScenarioError
 
+pytestmark = pytest.mark.fast
+
 PARAMS = {
     "gap": {"width": 1.2, "kind": "walls", "approach_angle": 0.4},
     "four_column_gap": {"spacing": 1.5},

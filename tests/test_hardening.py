@@ -81,13 +81,14 @@ SCENARIO_CASES = [
 
 @pytest.mark.parametrize("what, text, needles", SCENARIO_CASES,
                          ids=[c[0] for c in SCENARIO_CASES])
-def test_bad_scenarios_are_one_line_and_write_nothing(tmp_path, what, text, needles):
+def test_bad_scenarios_are_one_line_and_write_nothing(tmp_path, monkeypatch, refuse, what,
+                                                      text, needles):
     (tmp_path / "s.yaml").write_text(text)
     root = tmp_path / "root"
     root.mkdir()
     before = files_under(tmp_path)
-    result = cli("simulate", tmp_path / "s.yaml", "--no-html", cwd=root)
-    assert_one_line_error(result, *needles)
+    monkeypatch.chdir(root)  # the command line in this process (a subprocess each: 45 s)
+    refuse("simulate", tmp_path / "s.yaml", "--no-html", needles=needles)
     assert files_under(tmp_path) == before  # nothing written, inside or outside
 
 

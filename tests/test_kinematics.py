@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -13,6 +14,8 @@ from fpm_drake.fpm.kinematics import (
     wheel_angles,
     wheel_positions,
 )
+
+pytestmark = pytest.mark.fast
 
 twists = st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-5, 5))
 layouts = st.tuples(st.floats(0.05, 1.5), st.floats(0.05, 1.0))

@@ -225,8 +225,13 @@ def test_ctrl_c_while_figures_are_drawn_keeps_the_earlier_figures(place, refuse)
         process = run_cli(["plot", run], place)
         time.sleep(delay)
         process.send_signal(signal.SIGINT)
-        _, err = process.communicate(timeout=60)
-        assert process.returncode in (0, 130) and "Traceback" not in err, err
+        out, err = process.communicate(timeout=60)
+        # -SIGINT: it came after the command had finished and printed its
+        # figures, while Python shut down (which restores the default handler).
+        finished = out.count(".png") == len(before)
+        assert process.returncode in (0, 130) or (
+            process.returncode == -signal.SIGINT and finished), (process.returncode, out, err)
+        assert "Traceback" not in err, err
         for name in before:  # each figure whole: the one before, or a new complete one
             data = (run / name).read_bytes()
             assert data.startswith(b"\x89PNG") and data.endswith(b"IEND\xaeB`\x82"), name

@@ -14,6 +14,8 @@ from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import load_named_scenario
 
+pytestmark = pytest.mark.fast
+
 TOLERANCE = 0.1  # rad, the tolerance on the paper's reported directions
 
 

@@ -12,6 +12,8 @@ from fpm_drake.fpm.parameters import (
     method_params,
 )
 
+pytestmark = pytest.mark.fast
+
 
 @pytest.mark.parametrize("factory, kwargs, message", [
     (TranslationalParams, {"epsilon": 0.0}, r"translational.epsilon must be > 0"),

@@ -21,6 +21,8 @@ from fpm_drake.fpm.planar_scene import (
     world_to_robot,
 )
 
+pytestmark = pytest.mark.fast
+
 GRID = direction_grid(360)
 
 

@@ -368,9 +368,11 @@ def test_a_run_that_ended_before_its_fault_is_not_a_robot_that_did_not_stop():
 
 
 def test_safety_campaign_at_ci_size():
-    rows = campaign.run_campaign(range(100, 160), workers=2)
+    # 20 of the benchmark's 500 seeds (benchmarks/safety_campaign.py), in this
+    # test worker: 14 of them have a fault, 10 a stopping one.
+    rows = campaign.run_campaign(range(100, 120), workers=1)
     result = campaign.tally(rows)
-    assert result["runs"] == 60
+    assert result["runs"] == 20
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
     # A frozen or blind sensor, a seized wheel: every robot still running when

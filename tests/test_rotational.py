@@ -20,6 +20,8 @@ from fpm_drake.fpm.rotational import (
     window_integral,
 )
 
+pytestmark = pytest.mark.fast
+
 GRID = direction_grid(360)
 PAPER = Capsule(0.3, 0.3, 0.3)
 

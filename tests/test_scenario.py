@@ -12,6 +12,8 @@ from fpm_drake.scenario import (
     load_scenario,
 )
 
+pytestmark = pytest.mark.fast
+
 MINIMAL = """
 name: tiny
 robot: {start: {x: 0.0, y: 0.0, theta: 0.0}}

@@ -11,6 +11,8 @@ from fpm_drake.fpm.capsule import fit_capsule
 from fpm_drake.fpm.planner import GridSpec, clearance_map
 from fpm_drake.fpm.se2 import PosePlannerParams, footprint_for, plan_pose_path, pose_clearance
 
+pytestmark = pytest.mark.fast
+
 RESOLUTION = 0.1
 BODY = np.array([[0.2, 0.5], [-0.2, 0.5], [-0.2, -0.5], [0.2, -0.5]])
 """The shipped body's outline in the robot frame: 0.4 m front to back, 1.0 m

@@ -40,6 +40,8 @@ from fpm_drake.se2_feasibility import (
     path_clearance,
 )
 
+pytestmark = pytest.mark.fast
+
 SE2_PARAMS = {
     "bend": [{"width": 1.1}, {"width": 1.4, "angle": 3 * math.pi / 4, "shape": "Z"}],
     "door_then_turn": [{"door_width": 1.1, "corridor_width": 1.1},

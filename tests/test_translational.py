@@ -20,6 +20,8 @@ from fpm_drake.fpm.translational import (
     translational_decision,
 )
 
+pytestmark = pytest.mark.fast
+
 GRID = direction_grid(360)
 PAPER = Capsule(0.3, 0.3, 0.3)
 
