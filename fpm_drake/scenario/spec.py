@@ -1,33 +1,26 @@
-"""Scenarios: the world, the robot, the goal, the controller and the run.
-
-A scenario is a :class:`Scenario` dataclass. Files in ``diagrams/`` are loaded
-with Drake's ``yaml_load_typed``; unknown keys are an error (reported with
-their full path), and every value is range-checked after loading.
+"""The scenario dataclasses: the world, the robot, the goal, the controller
+and the run.
 
 The schema has one source: the comment above each field of these dataclasses
 (and of the parameter dataclasses in :mod:`fpm_drake.fpm.parameters` and
-:class:`fpm_drake.fpm.capsule.Capsule`). ``docs/scenario_schema.md`` is
-generated from them (:mod:`fpm_drake.schema`; a test keeps it current).
+:class:`fpm_drake.fpm.capsule.Capsule`); ``docs/scenario_schema.md`` is
+generated from them (:mod:`fpm_drake.schema`; a test keeps it current). Each
+field's :func:`~fpm_drake.fpm.validation.bounded` metadata is its allowed range;
+:meth:`Scenario.validate` checks what one field cannot check alone.
 
 This module does not use ``from __future__ import annotations``: the YAML
 loader reads the field types at run time, and string annotations would hide
 them.
 """
 
-
 import collections
 import dataclasses
-import importlib.resources
 import math
 import re
-import types
 import typing
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-import yaml
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from fpm_drake.fpm.capsule import Capsule
@@ -47,74 +40,19 @@ from fpm_drake.fpm.validation import (
     require_range,
     shown,
 )
-
-
-class ScenarioError(ParameterError):
-    """A scenario file or value is invalid (a ``ValueError``)."""
-
-
-SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,99}")
-"""A name that becomes a folder: letters, digits and ``_ . + -``, starting with
-a letter or digit, at most 100 characters — no separator, no ``..``, never
-absolute, so the folder always lies inside the output root."""
-
-
-def require_safe_name(where: str, name) -> None:
-    """Raises ScenarioError unless ``name`` is a :data:`SAFE_NAME`."""
-    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or ".." in name:
-        raise ScenarioError(
-            f"{where} must be 1-100 characters of letters, digits and _ . + - starting with "
-            f"a letter or digit, without '..' (it names a folder; got {shown(name)})")
-
-
-def folder_inside(root, name: str, where: str = "name") -> Path:
-    """``root / name`` for a safe ``name``, checked to lie inside ``root``."""
-    require_safe_name(where, name)
-    root = Path(root)
-    folder = root / name
-    if folder.resolve().parent != root.resolve():
-        raise ScenarioError(f"{where} {name!r} would leave the output folder {root}")
-    return folder
-
-
-WORLD_LIMIT = 1e4
-"""[m] every coordinate lies within ±this (10 km): farther, the maps and the
-metrics' grids would not fit in memory."""
-SIZE_LIMIT = 1e3
-"""[m] the largest obstacle size."""
-DURATION_LIMIT = 86400.0
-"""[s] the longest run (a day of simulated time)."""
-SPEED_LIMIT = 100.0
-"""[m/s] the fastest a moving obstacle may be."""
-ANGLE_LIMIT = 100.0
-"""[rad] every angle lies within ±this (16 turns): beyond, a double has too
-few digits left for the fraction of a turn."""
-MAX_OBSTACLES = 5000
-"""The most obstacles (static and moving) a world may hold: Drake's collision
-filter makes registering them quadratic (about 15 s for 5000 here)."""
-OBSTACLE_GROUPS = ("cylinders", "boxes", "walls", "moving_cylinders")
-
-
-def require_world_size(prefix: str, counts: dict) -> None:
-    """Raises ScenarioError if the obstacle lists (group → count) hold more
-    than MAX_OBSTACLES in all."""
-    total = sum(counts.values())
-    if total > MAX_OBSTACLES:
-        listed = ", ".join(f"{count} {group}" for group, count in counts.items() if count)
-        raise ScenarioError(f"{prefix} holds {total} obstacles ({listed}); at most "
-                            f"{MAX_OBSTACLES} are accepted (a larger world takes too long "
-                            f"to build)")
-
-
-def require_coordinate(name: str, value) -> None:
-    require_range(name, value, low=-WORLD_LIMIT, high=WORLD_LIMIT)
-
-
-def _require_point(name: str, value) -> None:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {shown(value)})")
-    for axis, coordinate in zip("xy", value):
-        require_coordinate(f"{name}.{axis}", coordinate)
+from fpm_drake.scenario.limits import (
+    ANGLE_LIMIT,
+    DURATION_LIMIT,
+    OBSTACLE_GROUPS,
+    SIZE_LIMIT,
+    SPEED_LIMIT,
+    WORLD_LIMIT,
+    ScenarioError,
+    _require_point,
+    require_coordinate,
+    require_safe_name,
+    require_world_size,
+)
 
 
 @dataclass
@@ -449,8 +387,12 @@ class SensorSpec:
 
 MIN_LOG_PERIOD = 1e-3
 """[s] the shortest log period accepted."""
+
+
 MAX_LOG_SAMPLES = 1e6
 """The most log samples a run may keep (memory: every channel is kept)."""
+
+
 SIMULATION_MODES = ("plant", "kinematic")
 
 
@@ -484,8 +426,6 @@ class SimulationSpec:
         check_fields(self, prefix, root)
 
 
-
-
 def default_plant_config() -> MultibodyPlantConfig:
     """The plant settings used unless a scenario gives ``plant_config``: a
     1e-2 s discrete step, hydroelastic contact with a point-contact fallback
@@ -496,7 +436,11 @@ def default_plant_config() -> MultibodyPlantConfig:
 
 
 CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
+
+
 CONTACT_APPROXIMATIONS = ("tamsi", "sap", "similar", "lagged")
+
+
 PLANT_CONFIG_BOUNDS = {
     "time_step": Bounds(low=0.0, low_inclusive=False, high="controller.control_period"),
     "use_sampled_output_ports": Bounds(choices=(True, False)),
@@ -705,213 +649,3 @@ class Scenario:
         except ParameterError as error:
             raise ScenarioError(f"controller.{error}") from None
         return method_params(method or self.method, base)
-
-
-class StrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
-    """PyYAML's safe loader, stricter and closer to YAML 1.2 (what Drake's
-    loader reads): a key repeated in one mapping is an error (PyYAML would
-    silently keep the last value), and ``1e-3`` is a number (YAML 1.1 needs
-    ``1.0e-3``; Drake reads both). On libyaml's parser where PyYAML has it
-    (a generated scenario parses in 3 ms instead of 40)."""
-
-
-def _no_duplicate_keys(loader, node, deep=False):
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if not isinstance(key, (str, int, float, bool)) and key is not None:
-            mark = key_node.start_mark
-            raise ScenarioError(f"a key must be a word, not a {type(key).__name__} (line "
-                                f"{mark.line + 1}, column {mark.column + 1})")
-        if key in seen:
-            mark = key_node.start_mark
-            raise ScenarioError(f"key '{key}' appears twice in one mapping (line "
-                                f"{mark.line + 1}, column {mark.column + 1}); give it once")
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _no_duplicate_keys)
-StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
-
-
-def read_yaml(path=None, *, data: str | None = None, kind: str = "scenario"):
-    """(text, parsed data) of a YAML file or string, with :class:`StrictLoader`.
-    Every way a file can be unreadable — missing, a folder, not text, not
-    YAML — is a ScenarioError (or FileNotFoundError) naming it."""
-    if (path is None) == (data is None):
-        raise TypeError("pass exactly one of path or data")
-    source = str(path) if path is not None else "<string>"
-    if path is not None:
-        path = Path(path)
-        if not path.exists():
-            raise FileNotFoundError(f"{kind} file {source} does not exist")
-        if not path.is_file():
-            raise ScenarioError(f"{source}: is not a file (a {kind} is one YAML file)")
-        try:
-            data = path.read_text(encoding="utf-8")
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{source}: is not a text file (a {kind} is YAML text)") from None
-        except OSError as error:
-            raise ScenarioError(f"{source}: cannot be read ({error.strerror})") from None
-    try:
-        raw = yaml.load(data, Loader=StrictLoader)  # noqa: S506 — a SafeLoader subclass
-    except ScenarioError as error:
-        raise ScenarioError(f"{source}: {error}") from None
-    except yaml.YAMLError as error:
-        raise ScenarioError(f"{source}: not valid YAML: "
-                            f"{' '.join(str(error).split())}") from None
-    return data, raw
-
-
-def schema_fields(schema) -> dict:
-    """Field name → type of a dataclass or of a Drake serializable struct
-    (``__fields__``, e.g. MultibodyPlantConfig); empty for anything else."""
-    if dataclasses.is_dataclass(schema):
-        hints = typing.get_type_hints(schema)
-        return {f.name: hints[f.name] for f in dataclasses.fields(schema)}
-    return {f.name: f.type for f in getattr(schema, "__fields__", ())}
-
-
-def check_keys(data, schema, path: str) -> None:
-    """Rejects YAML keys the schema does not have, mappings that lack a key the
-    schema requires (``REQUIRED_KEYS``: e.g. an obstacle's position), and values
-    of the wrong kind (a word for a number, a mapping for a list), naming the
-    full path. The schema is the dataclasses themselves: nothing is listed twice."""
-    origin = typing.get_origin(schema)
-    args = typing.get_args(schema)
-    if origin is typing.Union or origin is types.UnionType:  # X | None
-        inner = [a for a in args if a is not type(None)]
-        if data is not None and len(inner) == 1:
-            check_keys(data, inner[0], path)
-        return
-    if origin is list:
-        if not isinstance(data, list):
-            raise ScenarioError(f"{path} must be a list (got {shown(data)})")
-        for i, item in enumerate(data):
-            check_keys(item, args[0], f"{path}[{i}]")
-        return
-    if origin is dict:
-        if not isinstance(data, dict):
-            raise ScenarioError(f"{path} must be a mapping (got {shown(data)})")
-        for key, item in data.items():
-            key_text = key if isinstance(key, str) and key.isprintable() else repr(key)
-            check_keys(item, args[1], f"{path}.{key_text}")
-        return
-    if schema is bool:
-        if not isinstance(data, bool):
-            raise ScenarioError(f"{path} must be true or false (got {shown(data)})")
-        return
-    if schema in (int, float):
-        kinds = (int,) if schema is int else (int, float)
-        if isinstance(data, bool) or not isinstance(data, kinds):
-            raise ScenarioError(f"{path} must be {'an integer' if schema is int else 'a number'}"
-                                f" (got {shown(data)})")
-        return
-    if schema is str:
-        if not isinstance(data, str):
-            raise ScenarioError(f"{path} must be a string (got {shown(data)})")
-        return
-    fields = schema_fields(schema)
-    if fields:
-        if not isinstance(data, dict):
-            raise ScenarioError(f"{path or 'scenario'} must be a mapping of "
-                                f"{', '.join(fields)} (got {shown(data)})")
-        for key, value in data.items():
-            key_text = key if isinstance(key, str) and key.isprintable() else repr(key)
-            where = f"{path}.{key_text}" if path else key_text
-            if key not in fields:
-                raise ScenarioError(f"unknown key '{where}'; allowed keys here: "
-                                    f"{', '.join(fields)}")
-            check_keys(value, fields[key], where)
-        for key in getattr(schema, "REQUIRED_KEYS", ()):
-            if key not in data:
-                where = f"{path}.{key}" if path else key
-                raise ScenarioError(f"missing key '{where}' (required; "
-                                    f"{schema.__name__} needs {', '.join(schema.REQUIRED_KEYS)})")
-
-
-def _check_raw_sizes(raw) -> None:
-    """Refuses a world too large to build before Drake's loader spends its
-    time on it (ten seconds for 20 000 cylinders)."""
-    world = raw.get("world") if isinstance(raw, dict) else None
-    if isinstance(world, dict):
-        require_world_size("world", {group: len(world[group]) for group in OBSTACLE_GROUPS
-                                     if isinstance(world.get(group), list)})
-
-
-def load_typed(schema, path=None, *, data: str | None = None, kind: str = "scenario",
-               precheck=None):
-    """A ``schema`` dataclass from a YAML file or string: read strictly
-    (:func:`read_yaml`), ``precheck(raw)`` if given, checked key by key
-    (:func:`check_keys`), then loaded by Drake's ``yaml_load_typed``. Errors
-    are ScenarioErrors naming the file."""
-    text, raw = read_yaml(path, data=data, kind=kind)
-    source = str(path) if path is not None else "<string>"
-    try:
-        if precheck is not None:
-            precheck(raw)
-        check_keys({} if raw is None else raw, schema, "")
-    except ScenarioError as error:
-        raise ScenarioError(f"{source}: {error}") from None
-    try:
-        return yaml_load_typed(schema=schema, data=text or "{}")
-    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
-        raise ScenarioError(f"{source}: {error}") from None
-
-
-def load_scenario(path=None, *, data: str | None = None) -> Scenario:
-    """Loads and validates a scenario from a YAML file (or a YAML string). No
-    Drake system is built (the obstacle-free poses are checked when the world
-    is: :func:`fpm_drake.world.check_free_space`).
-
-    Raises:
-        ScenarioError: unknown or repeated keys, wrong types or values out of
-            range, an unreadable file; the message names the file and field.
-        FileNotFoundError: no such file.
-    """
-    scenario = load_typed(Scenario, path, data=data, precheck=_check_raw_sizes)
-    source = str(path) if path is not None else "<string>"
-    try:
-        return scenario.validate()
-    except ParameterError as error:  # ScenarioError included
-        raise ScenarioError(f"{source}: {error}") from None
-
-
-def builtin_names(package: str) -> list[str]:
-    """The YAML files shipped in ``package`` (e.g. ``fpm_drake.diagrams``), by name."""
-    folder = importlib.resources.files(package)
-    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir()
-                  if p.name.endswith(".yaml"))
-
-
-def resolve_builtin(name_or_path: str, package: str, kind: str) -> Path:
-    """An existing file, or — for a bare name (no folder, no ``.yaml``) — the
-    built-in file of that name in ``package``. A path that does not exist is an
-    error, never silently replaced by a built-in of the same name."""
-    candidate = Path(name_or_path)
-    if candidate.exists():
-        return candidate
-    if candidate.parent == Path(".") and candidate.suffix == "":
-        resource = importlib.resources.files(package) / f"{candidate.name}.yaml"
-        if resource.is_file():
-            return Path(str(resource))
-    raise ScenarioError(f"{kind} '{name_or_path}' is neither a file nor a built-in {kind}; "
-                        f"built-in: {', '.join(builtin_names(package))}")
-
-
-def builtin_scenarios() -> list[str]:
-    """Names of the scenario files shipped in ``diagrams/``."""
-    return builtin_names("fpm_drake.diagrams")
-
-
-def scenario_path(name_or_path: str) -> Path:
-    """A scenario file: an existing path, or the name of a built-in scenario
-    (the files of ``diagrams/``, installed with the package)."""
-    return resolve_builtin(name_or_path, "fpm_drake.diagrams", "scenario")
-
-
-def load_named_scenario(name_or_path: str) -> Scenario:
-    return load_scenario(scenario_path(name_or_path))
