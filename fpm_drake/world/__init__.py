@@ -1,0 +1,48 @@
+"""The simulated world: a MultibodyPlant with the robots and the obstacles, and the
+systems that move them.
+
+- :mod:`.contact` — contact properties and colours of the obstacles;
+- :mod:`.builder` — :func:`make_world` (plant, robots, obstacles, sensors) and the free
+  space check;
+- :mod:`.drive` — the omni-wheel drive systems: wheel motors with a first-order lag and
+  faults (plant mode), the kinematic base (kinematic mode);
+- :mod:`.movers` — moving obstacles on straight lines.
+"""
+
+from fpm_drake.world.builder import (
+    FLOOR_COLOUR,
+    RobotSetup,
+    World,
+    WorldRobot,
+    check_free_space,
+    make_world,
+    robot_setups,
+)
+from fpm_drake.world.contact import (
+    FRICTION,
+    HUNT_CROSSLEY_DISSIPATION,
+    HYDROELASTIC_MODULUS,
+    MESH_RESOLUTION_HINT,
+    MOVING_COLOUR,
+    OBSTACLE_COLOUR,
+    POINT_STIFFNESS,
+    contact_properties,
+)
+from fpm_drake.world.drive import (
+    KinematicOmniBase,
+    OmniBaseDrive,
+    PositionsAssembler,
+    WheelFault,
+    add_wheel_motors,
+)
+from fpm_drake.world.movers import (
+    MovingObstacles,
+)
+
+__all__ = [
+    'FLOOR_COLOUR', 'FRICTION', 'HUNT_CROSSLEY_DISSIPATION', 'HYDROELASTIC_MODULUS',
+    'KinematicOmniBase', 'MESH_RESOLUTION_HINT', 'MOVING_COLOUR', 'MovingObstacles',
+    'OBSTACLE_COLOUR', 'OmniBaseDrive', 'POINT_STIFFNESS', 'PositionsAssembler', 'RobotSetup',
+    'WheelFault', 'World', 'WorldRobot', 'add_wheel_motors', 'check_free_space',
+    'contact_properties', 'make_world', 'robot_setups',
+]

@@ -1,0 +1,256 @@
+"""The omni-wheel drive as Drake systems: wheel motors with a first-order lag
+and a seized or free-rolling wheel (plant mode), and the kinematic base that
+integrates the commanded twist (kinematic mode)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    FramePoseVector,
+)
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.primitives import LinearSystem, Saturation
+
+from fpm_drake.fpm.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
+from fpm_drake.fpm.parameters import OmniWheelParams
+from fpm_drake.robot_model import (
+    RobotModel,
+)
+
+
+def _make_pose_vector():
+
+    return AbstractValue.Make(FramePoseVector())
+
+
+def _robot_mass_and_inertia(plant, model: RobotModel) -> tuple[float, float]:
+    """Total mass [kg] and yaw inertia about the chassis origin [kg m²]."""
+    context = plant.CreateDefaultContext()
+    bodies = [body.index() for body in model.bodies()]
+    spatial = plant.CalcSpatialInertia(context, model.chassis.body_frame(), bodies)
+    return spatial.get_mass(), spatial.CalcRotationalInertia().get_moments()[2]
+
+
+def _forward_matrix(wheels: OmniWheelParams) -> np.ndarray:
+    """The 3×4 least-squares inverse of eq. (23) (forward kinematics)."""
+    return forward_kinematics(np.eye(4), wheels.gradient_angle, wheels.half_diagonal).T
+
+
+def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_step: float):
+    """The wheel-motor model as Drake primitives: the command clamped to the
+    speed limit (``Saturation``), then an exactly discretised first-order lag
+    (a discrete ``LinearSystem``, x ← a·x + (1 − a)·u with a = e^{−Δt/τ}).
+
+    The same model as :func:`fpm_drake.fpm.kinematics.motor_response`, in C++
+    so that it costs nothing per step. Returns (input port, output port): the
+    wheel-speed command in, the motors' actual speeds out [m/s].
+    """
+    limit = np.full(4, wheels.max_wheel_speed)
+    clamp = builder.AddNamedSystem(f"{name}_motor_limits", Saturation(-limit, limit))
+    tau = drive.motor_time_constant
+    a = math.exp(-time_step / tau) if tau > 0.0 else 0.0
+    lag = builder.AddNamedSystem(f"{name}_motors", LinearSystem(
+        A=a * np.eye(4), B=(1.0 - a) * np.eye(4), C=np.eye(4), D=np.zeros((4, 4)),
+        time_period=time_step))
+    builder.Connect(clamp.get_output_port(), lag.get_input_port())
+    if drive.failed_wheel == 0:
+        return clamp.get_input_port(), lag.get_output_port()
+    fault = builder.AddNamedSystem(f"{name}_wheel_fault", WheelFault(
+        wheels, drive.failed_wheel - 1, drive.failure_time, drive.failure_mode))
+    builder.Connect(lag.get_output_port(), fault.get_input_port())
+    return clamp.get_input_port(), fault.get_output_port()
+
+
+class WheelFault(LeafSystem):
+    """An injected wheel failure between the motors and the base.
+
+    .. pydrake_system::
+
+        name: WheelFault
+        input_ports:
+        - motor_speeds
+        output_ports:
+        - wheel_speeds
+
+    From ``failure_time`` on, wheel ``failed`` (0-based) either rolls freely
+    ("free": its speed is what the other three impose,
+    :func:`fpm_drake.fpm.kinematics.passive_wheel_speed`) or is seized ("locked":
+    speed 0, and the base follows the least-squares twist of the four). The
+    output is what the wheels actually do — the base follows it and the
+    encoders report it.
+    """
+
+    def __init__(self, wheels: OmniWheelParams, failed: int, failure_time: float, mode: str):
+        super().__init__()
+        self._wheels, self._failed, self._time, self._mode = wheels, failed, failure_time, mode
+        self.DeclareVectorInputPort("motor_speeds", 4)
+        self.DeclareVectorOutputPort("wheel_speeds", 4, self._calc)
+
+    def _calc(self, context, output):
+        speeds = np.array(self.get_input_port().Eval(context))
+        if context.get_time() >= self._time:
+            speeds[self._failed] = (0.0 if self._mode == "locked" else passive_wheel_speed(
+                speeds, self._failed, self._wheels.gradient_angle, self._wheels.half_diagonal))
+        output.SetFromVector(speeds)
+
+
+class OmniBaseDrive(LeafSystem):
+    """Motor speeds → base twist → velocity-tracking force on the plant.
+
+    .. pydrake_system::
+
+        name: OmniBaseDrive
+        input_ports:
+        - wheel_speeds
+        - plant_state
+        output_ports:
+        - generalized_force
+
+    The motors' speeds give the body twist by forward kinematics (eq. 23's
+    least-squares inverse), rotated into the world; the force on the
+    PlanarJoint's generalized coordinates is ``M·((v_des − v)/τ + ω × v_des)``
+    (the second term feeds forward the turning of the desired world velocity;
+    xy force limited to ``max_force``), the yaw torque ``I/τ·(ω_des − ω)``
+    (limited to ``max_torque``); the wheel joints spin at the motor speeds.
+    With no friction on the joints the tracking error vanishes in steady state.
+
+    Inputs: ``wheel_speeds`` (4, the motors' speeds), ``plant_state``.
+    Output: ``generalized_force`` (the plant's nv).
+    """
+
+    def __init__(self, plant, model: RobotModel, wheels: OmniWheelParams, drive):
+        super().__init__()
+        self._wheels = wheels
+        self._drive = drive
+        self._nv = plant.num_velocities()
+        nx = plant.num_positions() + plant.num_velocities()
+        nq = plant.num_positions()
+        base = model.base_joint
+        self._q_theta = base.position_start() + 2
+        self._v_base = nq + base.velocity_start()
+        self._base_v_index = base.velocity_start()
+        self._wheel_v = np.array([j.velocity_start() for j in model.wheel_joints])
+        self._mass, self._inertia = _robot_mass_and_inertia(plant, model)
+        wheel_body = model.wheel_joints[0].child_body()
+        wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
+        self._wheel_gain = wheel_inertia / drive.tracking_time_constant
+        self._wheel_v_in_state = (nq + self._wheel_v).tolist()
+        self._forward_rows = _forward_matrix(wheels).tolist()
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
+        self.state_input = self.DeclareVectorInputPort("plant_state", nx)
+        self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
+                                                         self._calc_force)
+
+    def _calc_force(self, context, output):
+        # Evaluated after every plant step: plain floats rather than small
+        # numpy operations.
+        x = self.state_input.Eval(context).tolist()
+        motors = self.wheel_speeds_input.Eval(context).tolist()
+        v_x, v_y, omega = (sum(a * m for a, m in zip(row, motors)) for row in self._forward_rows)
+        theta = x[self._q_theta]
+        c, s = math.cos(theta), math.sin(theta)
+        desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
+        k = self._v_base
+        tau = self._drive.tracking_time_constant
+        # Feedback on the velocity error plus the feedforward of the desired
+        # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
+        # twist with ω ≠ 0 is tracked without lag in steady state.
+        f_x = self._mass * ((desired_x - x[k]) / tau - omega * desired_y)
+        f_y = self._mass * ((desired_y - x[k + 1]) / tau + omega * desired_x)
+        norm = math.hypot(f_x, f_y)
+        if norm > self._drive.max_force:
+            f_x, f_y = f_x * self._drive.max_force / norm, f_y * self._drive.max_force / norm
+        torque = min(max(self._inertia / tau * (omega - x[k + 2]), -self._drive.max_torque),
+                     self._drive.max_torque)
+        generalized = [0.0] * self._nv
+        base = self._base_v_index
+        generalized[base:base + 3] = (f_x, f_y, torque)
+        radius = self._wheels.wheel_radius
+        for wheel, index in enumerate(self._wheel_v.tolist()):
+            generalized[index] = self._wheel_gain * (motors[wheel] / radius
+                                                     - x[self._wheel_v_in_state[wheel]])
+        output.SetFromVector(generalized)
+
+
+class KinematicOmniBase(LeafSystem):
+    """The base without dynamics: the motors' speeds → body twist (forward
+    kinematics) → the pose, integrated exactly over each step (constant body
+    twist, :func:`fpm_drake.fpm.kinematics.integrate_body_twist`).
+
+    .. pydrake_system::
+
+        name: KinematicOmniBase
+        input_ports:
+        - wheel_speeds
+        output_ports:
+        - robot_state
+        - positions
+
+    Input: ``wheel_speeds`` (4, the motors' speeds). Outputs: ``robot_state``
+    [x, y, θ, v_x, v_y, ω] (world frame) and ``positions`` (x, y, θ and the
+    four wheel angles, for ``MultibodyPositionToGeometryPose``).
+    """
+
+    def __init__(self, wheels: OmniWheelParams, time_step: float, start):
+        super().__init__()
+        self._wheels = wheels
+        self._dt = time_step
+        self._forward = _forward_matrix(wheels)
+        initial = np.zeros(7)
+        initial[:3] = start
+        self._state = self.DeclareDiscreteState(initial)  # pose, wheel angles
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.robot_state_output = self.DeclareVectorOutputPort(
+            "robot_state", 6, self._calc_robot_state)
+        self.positions_output = self.DeclareStateOutputPort("positions", self._state)
+
+    def set_pose(self, context, pose, wheel_angles) -> None:
+        """Sets the base's state in ``context``: pose (x, y, θ), four wheel angles."""
+        context.get_mutable_discrete_state(self._state).SetFromVector(
+            np.concatenate([np.asarray(pose, float), np.asarray(wheel_angles, float)]))
+
+    def _update(self, context, discrete_state):
+        state = context.get_discrete_state(self._state).get_value()
+        motors = self.wheel_speeds_input.Eval(context)
+        new = np.empty(7)
+        new[:3] = integrate_body_twist(state[:3], self._forward @ motors, self._dt)
+        new[3:] = state[3:] + motors * (self._dt / self._wheels.wheel_radius)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+
+    def _calc_robot_state(self, context, output):
+        state = context.get_discrete_state(self._state).get_value()
+        v_x, v_y, omega = self._forward @ self.wheel_speeds_input.Eval(context)
+        c, s = math.cos(state[2]), math.sin(state[2])
+        output.SetFromVector([state[0], state[1], state[2], c * v_x - s * v_y,
+                              s * v_x + c * v_y, omega])
+
+
+class PositionsAssembler(LeafSystem):
+    """Concatenates each robot's positions into the plant's full q vector.
+
+    .. pydrake_system::
+
+        name: PositionsAssembler
+        input_ports:
+        - positions_0
+        - ...
+        output_ports:
+        - positions
+    """
+
+    def __init__(self, num_positions: int, index_sets):
+        super().__init__()
+        self._index_sets = [np.asarray(indices) for indices in index_sets]
+        self._inputs = [self.DeclareVectorInputPort(f"positions_{i}", len(indices))
+                        for i, indices in enumerate(self._index_sets)]
+        self.DeclareVectorOutputPort("positions", num_positions, self._calc)
+
+    def _calc(self, context, output):
+        q = np.zeros(output.size())
+        for port, indices in zip(self._inputs, self._index_sets):
+            q[indices] = port.Eval(context)
+        output.SetFromVector(q)
