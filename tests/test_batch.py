@@ -12,6 +12,7 @@ from fpm_drake.batch import (
     SuiteEntry,
     aggregate,
     comparable,
+    expand_suite,
     gap_sweep,
     load_suite,
     read_rows,
@@ -127,7 +128,6 @@ def test_suite_mistakes_are_named(tmp_path):
 
 
 def test_text_options_are_typed(tmp_path):
-    from fpm_drake.batch import expand_suite
 
     for flag, walls in (("false", 0), ("true", 2)):
         suite = Suite(name="opt", entries=[SuiteEntry(
@@ -138,12 +138,12 @@ def test_text_options_are_typed(tmp_path):
 
 
 def test_a_failing_run_becomes_an_error_row(tmp_path, monkeypatch):
-    import fpm_drake.batch as batch
+    import fpm_drake.batch.execution as execution
 
     def boom(*args, **kwargs):
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr(batch, "simulate", boom)
+    monkeypatch.setattr(execution, "simulate", boom)
     result = run_suite(TINY, tmp_path, progress=False, serial=True)
     assert len(result.rows) == 6 and all(r["outcome"] == "error" for r in result.rows)
     assert "solver exploded" in result.rows[0]["error"]

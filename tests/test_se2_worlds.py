@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from fpm_drake.batch import Suite, SuiteEntry, _row, expand_suite, load_suite, suite_size
+from fpm_drake.batch import Suite, SuiteEntry, expand_suite, load_suite, suite_size
+from fpm_drake.batch.execution import _row
 from fpm_drake.fpm.parameters import ControllerParams
 from fpm_drake.fpm.planar_scene import PlanarScene, convex_overlap, range_scan, robot_to_world
 from fpm_drake.fpm.validation import ParameterError

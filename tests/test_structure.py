@@ -75,7 +75,7 @@ def test_every_scenario_field_has_a_comment():
     assert not missing
 
 
-@pytest.mark.parametrize("module", ["fpm_drake/scenario/spec.py", "fpm_drake/batch.py",
+@pytest.mark.parametrize("module", ["fpm_drake/scenario/spec.py", "fpm_drake/batch/suite.py",
                                     "fpm_drake/fpm/parameters.py", "fpm_drake/fpm/capsule.py"])
 def test_yaml_loaded_modules_keep_runtime_annotations(module):
     # yaml_load_typed reads the field types at run time.
