@@ -14,9 +14,22 @@ robot near, a penalty dropped again once that place, within the sensing
 range, is seen without it. The carrot is the point ``lookahead`` along the
 path (:func:`fpm_drake.fpm.planner.carrot`), put at least the lookahead away
 along its bearing, heading along the path; the goal itself when the rest of
-the path is shorter, or when there is no path. With a capsule each plan has
-a heading plan (:func:`fpm_drake.fpm.heading_plan.plan_headings`) and the
-step outputs its planned heading and admissible heading bins.
+the path is shorter, or when there is no path.
+
+With a capsule and ``planner: se2`` the plan is a path of poses
+(:func:`fpm_drake.fpm.se2.plan_pose_path`) for the capsule keeping d_s, and
+the guidance follows it: the carrot's heading is the path's there, and
+where the path constrains the heading within the lookahead the planned
+heading is the path's at the robot's place, its admissible bins the path's
+there. The carrot goes no further than the first constrained pose whose
+heading is more than TURN_TOLERANCE off the robot's (there it carries the
+planned heading and is not stretched): the robot moves on as fast as it
+turns, and turns where the plan placed the turn. A penalised place the
+pose path leads through is avoided by the 2-D plan (and its heading plan)
+when that finds a way round it; and with no pose path the 2-D plan is
+followed. With ``planner: grid`` each plan is a 2-D path and, with a
+capsule, a heading plan (:func:`fpm_drake.fpm.heading_plan.plan_headings`);
+the step outputs its planned heading and admissible heading bins.
 """
 
 from __future__ import annotations
@@ -29,6 +42,7 @@ import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import Goal, GuidanceStatus, RobotState, as_vector
+from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
 from fpm_drake.fpm.parameters import GuidanceParams
 from fpm_drake.fpm.planner import (
@@ -39,6 +53,7 @@ from fpm_drake.fpm.planner import (
     plan_path,
     traversal_cost,
 )
+from fpm_drake.fpm.se2 import PosePath, plan_pose_path
 from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.fpm.values import SharedArrays
 
@@ -59,6 +74,10 @@ BLOCKED_CHECK_DISTANCE = 3.0
 """[m] the stretch of the path ahead that is checked against the map."""
 ALL_ADMISSIBLE = np.ones(HEADING_BINS)
 ALL_ADMISSIBLE.setflags(write=False)
+TURN_TOLERANCE = math.radians(10.0)
+"""[rad] the carrot stops at the first constrained pose of the pose path whose
+heading is further than this off the robot's (the heading plan's own
+tolerance, two of its bins)."""
 
 
 @dataclass
@@ -81,6 +100,11 @@ class GuidanceMemory(SharedArrays):
         path: the current path (its world points and their geometry), or None.
         headings: the path's :class:`fpm_drake.fpm.heading_plan.HeadingPlan`,
             made with it (None without a path or without a heading plan).
+        poses: the :class:`fpm_drake.fpm.se2.PosePath` that ``path`` holds the
+            positions of (None for a 2-D path).
+        pose_progress: [m] the path length of the robot's place on ``poses``
+            (searched for near the last one: a path that goes out to turn and
+            comes back passes the same place twice).
         next_plan: [s] when to replan next.
         map_version: the map version last seen (a new one triggers the
             blocked check).
@@ -99,6 +123,8 @@ class GuidanceMemory(SharedArrays):
 
     path: Polyline | None = None
     headings: HeadingPlan | None = None
+    poses: PosePath | None = None
+    pose_progress: float = 0.0
     next_plan: float = 0.0
     map_version: int = -1
     best_remaining: float = math.inf
@@ -211,12 +237,21 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
         # How much of the old route was left from here.
         before = (None if old.path is None else
                   old.path.total_length - old.path.nearest(position)[1])
-        path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
-        memory.path = None if path is None else Polyline.of(path.points)
-        memory.headings = None
-        if memory.path is not None and config.capsule is not None:
-            memory.headings = plan_headings(memory.path, clearance, occupancy.grid,
-                                            config.capsule, config.safety_distance)
+        memory.poses = None
+        if config.capsule is not None and p.planner == "se2":
+            memory.poses = _pose_plan(config, occupancy, clearance, robot, goal,
+                                      memory.penalties, cost)
+        if memory.poses is not None:
+            memory.path = Polyline.of(memory.poses.p_WR)
+            memory.headings = None
+            memory.pose_progress = 0.0
+        else:
+            path = plan_path(cost, occupancy.grid, position, (goal.x, goal.y))
+            memory.path = None if path is None else Polyline.of(path.points)
+            memory.headings = None
+            if memory.path is not None and config.capsule is not None:
+                memory.headings = plan_headings(memory.path, clearance, occupancy.grid,
+                                                config.capsule, config.safety_distance)
         memory.next_plan = t + p.replan_period
         memory.replans += 1
         point = None
@@ -237,12 +272,32 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     remaining = math.inf if point is None else point.remaining
     target = np.array([goal.x, goal.y, goal.theta], dtype=float)
     heading, admissible = math.nan, ALL_ADMISSIBLE
-    if point is not None and remaining > 0.0 and memory.headings is not None:
+    if point is not None and memory.poses is not None:
+        follow = _follow_poses(memory.poses, memory.path, position, float(robot.theta),
+                               p.lookahead, occupancy.grid.resolution, memory.pose_progress)
+        memory.pose_progress = follow.progress
+        heading, admissible = follow.heading, follow.admissible
+        remaining = memory.path.total_length - follow.progress
+        there = memory.path.point_at(follow.carrot)
+        if follow.held:
+            # Held before a turn or where the path turns back: the carrot
+            # there (the pose path keeps the footprint's clearance up to
+            # it), with the heading to turn to, not stretched: the robot
+            # stops there unless it has turned.
+            target = np.array([*there, heading if math.isfinite(heading)
+                               else _heading_at(memory.poses, memory.path, follow.carrot)])
+        elif remaining > p.lookahead:
+            offset = np.asarray(there) - position
+            reach = float(np.hypot(*offset))
+            stretched = position + offset * max(1.0, p.lookahead / max(reach, 1e-9))
+            target = np.array([stretched[0], stretched[1],
+                               _heading_at(memory.poses, memory.path, follow.carrot)])
+    elif point is not None and remaining > 0.0 and memory.headings is not None:
         advice = planned_heading(memory.headings, memory.path.total_length - remaining,
                                  float(robot.theta), p.lookahead)
         if advice is not None:
             heading, admissible = advice.heading, advice.admissible
-    if point is not None and remaining > p.lookahead:
+    if point is not None and memory.poses is None and remaining > p.lookahead:
         # Along the same bearing at least the lookahead away: the FPM slows
         # down within ε of its goal (eq. 12), which is right only for the
         # real goal.
@@ -290,9 +345,121 @@ def _seen_free(config: GuidanceConfig, tracks, position, place) -> bool:
             and not _agents_within(tracks, place))
 
 
-def _carrot_on(config: GuidanceConfig, path, clearance, grid: GridSpec, position):
-    return carrot(path, position, config.guidance.lookahead, clearance, grid,
-                  config.cost_model.sight_clearance)
+def _carrot_on(config: GuidanceConfig, path, clearance, grid: GridSpec, position,
+               lookahead: float | None = None):
+    return carrot(path, position, config.guidance.lookahead if lookahead is None else lookahead,
+                  clearance, grid, config.cost_model.sight_clearance)
+
+
+def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.ndarray,
+               robot: RobotState, goal: Goal, penalties, cost: np.ndarray) -> PosePath | None:
+    """The pose path from the robot's pose to the goal's, or None: none found,
+    or it leads through a penalised place that the 2-D plan on ``cost`` (the
+    penalties in it) finds a way round."""
+    poses = plan_pose_path(clearance, occupancy.grid,
+                           (float(robot.x), float(robot.y), float(robot.theta)),
+                           (float(goal.x), float(goal.y), float(goal.theta)),
+                           config.capsule, config.safety_distance)
+    if poses is None or not penalties:
+        return poses
+    through = [(x, y) for x, y, *_ in penalties if _passes(poses.p_WR, (x, y))]
+    if not through:
+        return poses
+    detour = plan_path(cost, occupancy.grid, (float(robot.x), float(robot.y)), (goal.x, goal.y))
+    if detour is None or any(_passes(detour.points, place) for place in through):
+        return poses
+    return None
+
+
+def _passes(points: np.ndarray, place) -> bool:
+    """Some of ``points`` lies within PENALTY_RADIUS of ``place``."""
+    offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
+    return bool((np.hypot(offset[:, 0], offset[:, 1]) < PENALTY_RADIUS).any())
+
+
+@dataclass(frozen=True)
+class PoseFollowing:
+    """What following a pose path gives at the robot's place: its path
+    length ``progress`` [m], the planned heading [rad, world] (NaN: the path
+    leaves the heading free over the lookahead), the admissible bins of
+    :data:`HEADING_BINS` there, the carrot's path length [m] and whether it
+    is ``held`` short of the lookahead (before a turn, or where the path
+    turns back)."""
+
+    progress: float
+    heading: float
+    admissible: np.ndarray
+    carrot: float
+    held: bool
+
+
+def _progress(path: Polyline, position, previous: float, lookahead: float,
+              resolution: float) -> float:
+    """The path length of the path point nearest ``position`` among the
+    segments from a cell before ``previous`` to ``lookahead`` beyond it."""
+    along = path.along
+    if len(path.segment) == 0:
+        return 0.0
+    k0 = max(0, int(np.searchsorted(along, previous - resolution, side="left")) - 1)
+    k1 = max(k0 + 1, min(len(path.segment), int(np.searchsorted(along, previous + lookahead,
+                                                                  side="right"))))
+    a, d = path.start[k0:k1], path.segment[k0:k1]
+    safe = path.safe[k0:k1]
+    t = np.clip(((position[0] - a[:, 0]) * d[:, 0] + (position[1] - a[:, 1]) * d[:, 1])
+                / (safe * safe), 0.0, 1.0)
+    gap = np.hypot(a[:, 0] + t * d[:, 0] - position[0], a[:, 1] + t * d[:, 1] - position[1])
+    k = int(np.argmin(gap))
+    return float(along[k0 + k] + t[k] * path.length[k0 + k])
+
+
+def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, lookahead: float,
+                  resolution: float, previous: float) -> PoseFollowing:
+    """The robot's progress, planned heading, admissible bins and carrot on
+    ``poses`` at ``position`` with heading ``theta`` (module docstring). The
+    robot's pose is the last one up to half a cell beyond its path length
+    (a turn in place where it stands counts as here)."""
+    s_here = _progress(path, position, previous, lookahead, resolution)
+    n = len(poses.X_WR)
+    along = path.along
+    i = max(0, int(np.searchsorted(along, s_here + 0.5 * resolution, side="right")) - 1)
+    end = max(int(np.searchsorted(along, s_here + lookahead, side="right")), i + 1)
+    s_carrot, held = min(s_here + lookahead, path.total_length), False
+    # Where the path turns back (a move out to turn, and back): the robot
+    # goes there first.
+    moves = path.segment[i:end - 1] if end - 1 > i else np.zeros((0, 2))
+    moving = np.flatnonzero(path.length[i:end - 1] > 1e-9) if len(moves) else np.zeros(0, int)
+    if len(moving) > 1:
+        first, second = moves[moving[:-1]], moves[moving[1:]]
+        back = np.flatnonzero(np.einsum("ij,ij->i", first, second) < 0.0)
+        if len(back):
+            cusp = float(along[i + moving[back[0] + 1]])
+            if cusp < s_carrot:
+                s_carrot, held = cusp, True
+    if not poses.constrained[i:end].any():
+        return PoseFollowing(s_here, math.nan, ALL_ADMISSIBLE, s_carrot, held)
+    heading = wrap_angle(float(poses.X_WR[min(i + 1, n - 1), 2]))
+    ahead = np.arange(i + 1, end)
+    off = np.abs(wrap_angle(poses.X_WR[ahead, 2] - theta))
+    turn = np.flatnonzero(poses.constrained[ahead] & (off > TURN_TOLERANCE))
+    if len(turn) and float(along[ahead[turn[0]]]) < s_carrot:
+        s_carrot, held = float(along[ahead[turn[0]]]), True
+    return PoseFollowing(s_here, heading, _admissible_bins(poses, i), s_carrot, held)
+
+
+def _admissible_bins(poses: PosePath, i: int) -> np.ndarray:
+    """The admissible bins of :data:`HEADING_BINS` at pose ``i``: each as its
+    nearest bin of the pose path's (no two are as near: 5° and 7.5° bins)."""
+    bins = poses.admissible.shape[1]
+    centres = np.arange(HEADING_BINS) * (2.0 * math.pi / HEADING_BINS)
+    nearest = np.rint(centres * bins / (2.0 * math.pi)).astype(np.int64) % bins
+    return poses.admissible[i, nearest].astype(float)
+
+
+def _heading_at(poses: PosePath, path: Polyline, s_value: float) -> float:
+    """[rad] the path's heading at path length ``s_value``: the last pose
+    there (after a turn in place there)."""
+    k = max(0, int(np.searchsorted(path.along, s_value, side="right")) - 1)
+    return wrap_angle(float(poses.X_WR[k, 2]))
 
 
 def _ahead(path, grid: GridSpec, position):

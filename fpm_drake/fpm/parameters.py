@@ -293,6 +293,7 @@ class TrackingParams:
 
 
 GUIDANCE_MODES = ("none", "known", "sensed")
+GUIDANCE_PLANNERS = ("se2", "grid")
 
 
 @dataclass
@@ -335,6 +336,11 @@ class GuidanceParams:
     # its own target where the plan admits it. Needs rotation control and a
     # capsule with a narrow side; independent of passage.enabled.
     heading_plan: bool = flag(True)
+    # se2 (a path of poses for the capsule, translation and rotation planned
+    # together, fpm_drake.fpm.se2; the carrot and the planned heading follow
+    # it) | grid (a 2-D path on the map and, with heading_plan, headings along
+    # it). se2 needs what the heading plan needs; without it, grid.
+    planner: str = bounded("se2", choices=GUIDANCE_PLANNERS)
 
     def __post_init__(self):
         self.validate()
