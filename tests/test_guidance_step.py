@@ -2,12 +2,15 @@
 first plan and its carrot, a robot held in place is penalised and replanned,
 no path leaves the goal as the carrot, the old memory is never changed."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import GuidanceStatus
+from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.guidance_step import (
     PENALTY_COST,
     GuidanceConfig,
@@ -16,6 +19,7 @@ from fpm_drake.fpm.guidance_step import (
     OccupancyGrid,
     guidance_step,
 )
+from fpm_drake.fpm.heading_plan import HEADING_BINS
 from fpm_drake.fpm.parameters import GuidanceParams
 from fpm_drake.fpm.planner import CostModel, GridSpec, clearance_map
 
@@ -81,3 +85,105 @@ def test_without_a_way_the_carrot_is_the_goal():
     memory, output = step(GuidanceMemory(), 0.0, (1.0, 0.0), occupied=closed)
     assert memory.path is None and GuidanceStatus(*output.status).has_path == 0.0
     np.testing.assert_array_equal(output.carrot, [12.0, 0.0, 0.0])
+
+
+# SE(2) guidance (planner: se2): a pose path for the capsule, followed.
+
+WIDE = Capsule(radius=0.2, left=0.3, right=0.3)  # the 1.0 m x 0.4 m body's capsule
+SE2_CONFIG = GuidanceConfig(GuidanceParams(planner="se2"),
+                            CostModel(min_clearance=0.45, preferred_clearance=1.0,
+                                      sight_clearance=0.5),
+                            capsule=WIDE, safety_distance=0.3)
+SE2_GRID = GridSpec((-1.0, -3.0), 0.1, (91, 111))  # 11 m by 9 m
+
+
+def se2_occupancy(free) -> OccupancyGrid:
+    occupied = ~free
+    return OccupancyGrid(SE2_GRID, occupied, clearance_map(occupied, SE2_GRID.resolution))
+
+
+def cell_centres():
+    xs = SE2_GRID.origin[0] + SE2_GRID.resolution * np.arange(SE2_GRID.shape[1])
+    ys = SE2_GRID.origin[1] + SE2_GRID.resolution * np.arange(SE2_GRID.shape[0])
+    return xs[None, :], ys[:, None]
+
+
+def l_bend():
+    """A closed corridor 1.1 m wide along x (y = 0) to x = 5, then along y
+    to y = 5: the body fits each leg only sideways."""
+    x, y = cell_centres()
+    return ((np.abs(y) < 0.55) & (x > -0.55) & (x < 5.55)) | (
+        (np.abs(x - 5.0) < 0.55) & (y > -0.55) & (y < 5.55))
+
+
+def room_and_dead_end():
+    """A 4 m by 4 m room, and off it a dead end 1.2 m wide, 4 m long."""
+    x, y = cell_centres()
+    return (((x > 0.0) & (x < 4.0) & (np.abs(y) < 2.0))
+            | ((x >= 3.9) & (x < 8.0) & (np.abs(y) < 0.6)))
+
+
+def se2_step(memory, pose, goal, free, t=0.0):
+    observation = GuidanceObservation(
+        time=t, robot_state=np.array([*pose, 0.0, 0.0, 0.0]), goal=np.asarray(goal, float),
+        occupancy=se2_occupancy(free))
+    return guidance_step(SE2_CONFIG, memory, observation)
+
+
+def along_poses(goal, free, start):
+    """(pose, output) at every fourth pose of the first plan, the robot put
+    on it (no replan: the time stands still)."""
+    memory, output = se2_step(GuidanceMemory(), start, goal, free)
+    poses = memory.poses.X_WR
+    seen = [(poses[0], output)]
+    for pose in poses[1::4]:
+        memory, output = se2_step(memory, pose, goal, free)
+        seen.append((pose, output))
+    return memory, seen
+
+
+def test_the_se2_carrot_carries_the_path_heading():
+    start, goal = (1.0, 0.0, math.pi / 2), (5.0, 4.5, 0.0)
+    memory, output = se2_step(GuidanceMemory(), start, goal, l_bend())
+    assert memory.poses is not None and memory.headings is None
+    # In the x leg the body lies along it: heading ±90°, the path's.
+    assert abs(abs(wrap_angle(output.carrot[2])) - math.pi / 2) < math.radians(10)
+    assert math.isfinite(output.planned_heading)
+    assert abs(wrap_angle(output.planned_heading - math.pi / 2)) < math.radians(10)
+    assert output.admissible_headings.shape == (HEADING_BINS,)
+
+
+def test_in_an_l_bend_the_planned_heading_turns_at_the_bend():
+    goal = (5.0, 4.5, 0.0)
+    _, seen = along_poses(goal, l_bend(), (1.0, 0.0, math.pi / 2))
+    first_leg = [out.planned_heading for pose, out in seen if pose[0] < 3.5]
+    second_leg = [out.planned_heading for pose, out in seen if pose[1] > 1.5]
+    assert first_leg and second_leg
+    # Along each leg sideways (the shortcut may start the turn early, as far
+    # as d_s allows), turned by about 90 degrees after the bend.
+    assert all(abs(math.sin(h)) > math.cos(math.radians(30)) for h in first_leg)
+    assert all(abs(math.cos(h)) > math.cos(math.radians(10)) for h in second_leg)
+
+
+def test_a_half_turn_goal_gets_its_turn_where_it_fits():
+    goal = (7.0, 0.0, -math.pi / 2)
+    memory, seen = along_poses(goal, room_and_dead_end(), (2.0, 0.0, math.pi / 2))
+    inside = [(pose, out) for pose, out in seen if pose[0] > 4.6]
+    assert inside
+    for pose, out in inside:
+        # In the dead end the path and the planned heading are the goal's.
+        assert abs(wrap_angle(pose[2] - goal[2])) < math.radians(10)
+        if math.isfinite(out.planned_heading):
+            assert abs(wrap_angle(out.planned_heading - goal[2])) < math.radians(10)
+    # The turn is made in the room.
+    turned = [pose for pose in memory.poses.X_WR if abs(wrap_angle(pose[2] - goal[2])) < 0.1]
+    assert turned[0][0] < 4.0
+
+
+def test_the_grid_planner_keeps_the_2d_path():
+    config = dataclasses.replace(SE2_CONFIG, guidance=GuidanceParams(planner="grid"))
+    observation = GuidanceObservation(
+        time=0.0, robot_state=np.array([1.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0]),
+        goal=np.array([5.0, 4.5, 0.0]), occupancy=se2_occupancy(l_bend()))
+    memory, _ = guidance_step(config, GuidanceMemory(), observation)
+    assert memory.poses is None and memory.path is not None
