@@ -13,10 +13,12 @@ import datetime
 import math
 import multiprocessing
 import platform
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from fpm_drake.generators import mixed_world
+from fpm_drake.simulation import simulate
 
 FAULTS = ("none", "none", "freeze", "blackout", "wheel_free", "wheel_seized")
 """Each run draws one of these from its seed (so two thirds of the runs have a fault)."""
@@ -65,7 +67,6 @@ def campaign_scenario(seed: int):
 
 
 def run_seed(seed: int) -> dict:
-    from fpm_drake.simulation import simulate
 
     scenario, fault = campaign_scenario(seed)
     result = simulate(scenario, log_pmfs=False)
@@ -91,7 +92,6 @@ def run_seed(seed: int) -> dict:
 def run_campaign(seeds, workers: int) -> list[dict]:
     if workers <= 1:
         return [run_seed(s) for s in seeds]
-    from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=workers,
                              mp_context=multiprocessing.get_context("spawn")) as pool:

@@ -12,6 +12,9 @@ import math
 import sys
 from pathlib import Path
 
+from tqdm import tqdm
+
+from fpm_drake import __version__
 from fpm_drake.batch import (
     aggregates_markdown,
     gap_sweep_markdown,
@@ -22,6 +25,7 @@ from fpm_drake.batch import (
 )
 from fpm_drake.diagram_picture import write_diagram_picture
 from fpm_drake.export import load_run, write_run
+from fpm_drake.fpm import backend
 from fpm_drake.fpm.safety import STATUS_NAMES
 from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.fpm.validation import ParameterError, require_range
@@ -45,7 +49,7 @@ from fpm_drake.plotting import (
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import folder_inside, load_named_scenario, load_scenario, scenario_path
 from fpm_drake.simulation import scenario_for, simulate
-from fpm_drake.visualization import write_replay
+from fpm_drake.visualization import make_meshcat, write_replay
 from fpm_drake.world import check_free_space
 
 DEFAULT_DECIDE_SCENARIO = "paper_situation_2"
@@ -106,7 +110,6 @@ def _print_summary(summary: dict, written) -> None:
 
 def _progress_bar(duration: float):
     """A tqdm bar over simulated time; it appears only for runs longer than 2 s."""
-    from tqdm import tqdm
 
     bar = tqdm(total=round(duration, 2), unit="s", unit_scale=False, delay=2.0, leave=False,
                desc="simulating", bar_format="{desc}: {percentage:3.0f}%|{bar}| "
@@ -165,7 +168,6 @@ def cmd_simulate(args) -> int:
     html_path = _replay_target(args, out_dir, scenario_file)
     meshcat = None
     if args.meshcat:
-        from fpm_drake.visualization import make_meshcat
 
         meshcat = make_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
@@ -277,8 +279,6 @@ class _VersionAction(argparse.Action):
         super().__init__(option_strings, dest, nargs=0, default=default, help=help)
 
     def __call__(self, parser, namespace, values, option_string=None):
-        from fpm_drake import __version__
-        from fpm_drake.fpm import backend
 
         print(f"fpm-drake {__version__}, backend: {backend.describe()}")
         parser.exit()

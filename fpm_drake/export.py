@@ -21,10 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
 
 from fpm_drake.fpm.validation import shown
 from fpm_drake.output import atomic
 from fpm_drake.output.run_folder import RUN, OwnedFolder, RunFolderError
+from fpm_drake.scenario import load_scenario
 
 
 @dataclass
@@ -58,7 +60,6 @@ SCENARIO_NAME = "scenario.yaml"
 
 def scenario_yaml(scenario) -> str:
     """The scenario as Drake writes it (``yaml_dump_typed``)."""
-    from pydrake.common.yaml import yaml_dump_typed
 
     return yaml_dump_typed(scenario)
 
@@ -176,7 +177,6 @@ def load_run(run_dir) -> RunResult:
     summary = read_summary(run)
     scenario = None
     if (run / SCENARIO_NAME).exists():
-        from fpm_drake.scenario import load_scenario
 
         scenario = load_scenario(run / SCENARIO_NAME)
     return RunResult(summary, trajectory, pmfs, scenario)

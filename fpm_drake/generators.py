@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 
 import numpy as np
@@ -1467,7 +1468,6 @@ FAMILIES = {
 
 def _require_known(family: str, params) -> None:
     """Raises ScenarioError naming the parameters ``family`` does not take."""
-    import inspect
 
     allowed = inspect.signature(FAMILIES[family]).parameters
     unknown = sorted(set(params) - set(allowed))

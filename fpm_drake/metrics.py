@@ -15,6 +15,7 @@ import numpy as np
 
 from fpm_drake.fpm import planner
 from fpm_drake.fpm.planar_scene import PlanarScene
+from fpm_drake.fpm.safety import STOPPED_BLACKOUT, STOPPED_STALE
 
 GRID_RESOLUTION = 0.1
 """[m] cell size of the shortest-path grid."""
@@ -122,7 +123,6 @@ def run_metrics(summary: dict, trajectory: dict, scenario, step_durations, body_
 def fault_metrics(trajectory) -> dict:
     """What the safety layer did: how long the governor held the robot still
     for a sensor fault, and whether (and when) a seized wheel stopped it."""
-    from fpm_drake.fpm.safety import STOPPED_BLACKOUT, STOPPED_STALE
 
     t = np.asarray(trajectory["t"])
     dt = np.diff(t, append=t[-1]) if len(t) else t

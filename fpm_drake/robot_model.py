@@ -15,6 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import Box, Cylinder, SceneGraph, Sphere
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import PlanarJoint
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contains, capsule_signed_distance, fit_capsule
 from fpm_drake.fpm.parameters import OmniWheelParams
@@ -36,7 +41,6 @@ class CapsuleDoesNotContainBody(ParameterError):
 
 def make_parser(plant, scene_graph=None):
     """A Drake Parser that knows the ``fpm_drake`` model package."""
-    from pydrake.multibody.parsing import Parser
 
     parser = Parser(plant, scene_graph) if scene_graph is not None else Parser(plant)
     parser.package_map().AddPackageXml(str(MODELS_DIR / "package.xml"))
@@ -84,8 +88,6 @@ def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=No
         arm: "none", "left" or "right".
         name: the model instance name (must be unique in the plant).
     """
-    from pydrake.math import RigidTransform, RollPitchYaw
-    from pydrake.multibody.tree import PlanarJoint
 
     parser = make_parser(plant, scene_graph)
     parser.SetAutoRenaming(True)
@@ -112,7 +114,6 @@ def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=No
 
 def _shape_vertices(shape) -> np.ndarray:
     """Vertices (k, 3) in the geometry frame whose hull contains ``shape``."""
-    from pydrake.geometry import Box, Cylinder, Sphere
 
     if isinstance(shape, Box):
         half = 0.5 * np.asarray(shape.size())
@@ -204,7 +205,6 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
     the mean distance of the wheel centres from the chassis origin; the wheel
     radius is that of the wheel's cylinder visual.
     """
-    from pydrake.geometry import Cylinder
 
     context = plant.CreateDefaultContext()
     frame_R = robot.chassis.body_frame()
@@ -228,8 +228,6 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
 @functools.lru_cache(maxsize=8)
 def _model_geometry(arm: str) -> tuple:
     """(footprint vertices, outlines) of the shipped model with ``arm``."""
-    from pydrake.geometry import SceneGraph
-    from pydrake.multibody.plant import MultibodyPlant
 
     plant = MultibodyPlant(0.0)
     scene_graph = SceneGraph()

@@ -23,6 +23,10 @@ import types
 import typing
 from pathlib import Path
 
+from fpm_drake.batch import Suite
+from fpm_drake.fpm.validation import field_bounds
+from fpm_drake.scenario import PLANT_CONFIG_BOUNDS, Scenario
+
 REFERENCE = Path(__file__).resolve().parent.parent / "docs" / "scenario_schema.md"
 DRAKE_STRUCT_DOCS = {
     "MultibodyPlantConfig": "https://drake.mit.edu/doxygen_cxx/"
@@ -62,8 +66,6 @@ def _fields(schema, default=None) -> list:
 def _bounds(schema) -> dict:
     """Field name → Bounds: the dataclass's own, or those the scenario
     declares for a Drake struct."""
-    from fpm_drake.fpm.validation import field_bounds
-    from fpm_drake.scenario import PLANT_CONFIG_BOUNDS
 
     if dataclasses.is_dataclass(schema):
         return field_bounds(schema)
@@ -158,8 +160,6 @@ def _section(path: str, schema, sections: list, default=None) -> None:
 
 def render_reference() -> str:
     """The whole reference (Markdown)."""
-    from fpm_drake.batch import Suite
-    from fpm_drake.scenario import Scenario
 
     sections = [
         "# Scenario and suite schema\n\n"

@@ -110,3 +110,68 @@ def test_every_leaf_system_documents_its_ports():
                                                          port.get_name())
             checked += 1
     assert checked >= 10
+
+
+def _module_imports():
+    """Module name → the fpm_drake modules its top level imports (ast, no import)."""
+    import ast
+
+    graph = {}
+    for path in sorted((ROOT / "fpm_drake").rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        targets = set()
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.ImportFrom) and node.module and \
+                    node.module.startswith("fpm_drake"):
+                targets.add(node.module)
+            elif isinstance(node, ast.Import):
+                targets.update(a.name for a in node.names if a.name.startswith("fpm_drake"))
+        graph[name] = targets
+    return graph
+
+
+@pytest.mark.fast
+def test_the_package_has_no_import_cycle():
+    graph = _module_imports()
+    state, cycle = {}, []
+
+    def visit(module, stack):
+        state[module] = "open"
+        for target in sorted(graph.get(module, ())):
+            if state.get(target) == "open":
+                cycle.append(stack + [module, target])
+            elif target in graph and target not in state:
+                visit(target, stack + [module])
+        state[module] = "done"
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [])
+    # A package's __init__ importing its own submodules is no cycle.
+    real = [c for c in cycle if not c[-1].startswith(c[-2] + ".")
+            and not c[-2].startswith(c[-1] + ".")]
+    assert not real, real[:3]
+
+
+@pytest.mark.fast
+def test_imports_are_at_the_top_but_for_optional_ones():
+    import ast
+
+    optional = {"dask.distributed", "fpm_drake.fpm._core", "fpm_drake.fpm._compiled",
+                "matplotlib", "matplotlib.pyplot", "matplotlib.patches",
+                "matplotlib.collections", "concurrent.futures", "fpm_drake.cli"}
+    local = []
+    for path in sorted((ROOT / "fpm_drake").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for inner in ast.walk(node):
+                    if isinstance(inner, ast.ImportFrom):
+                        names = [f"{inner.module}.{a.name}" if f"{inner.module}.{a.name}"
+                                 in optional else inner.module or "" for a in inner.names]
+                    elif isinstance(inner, ast.Import):
+                        names = [a.name for a in inner.names]
+                    else:
+                        continue
+                    local += [f"{path.name}: {n}" for n in names if n not in optional]
+    assert not local, local

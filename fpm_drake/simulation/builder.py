@@ -12,9 +12,12 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from fpm_drake.controllers import FpmController, GoalSequencer
 from fpm_drake.fpm import backend
 from fpm_drake.fpm.heading_plan import plans_headings
+from fpm_drake.fpm.parameters import FpmParams, GuidanceParams
+from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.planner import cost_model_for
 from fpm_drake.fpm.step import PMF_OUTPUTS
 from fpm_drake.guidance import OccupancyMapper, PathGuidance, guidance_grid, known_grid, known_map
+from fpm_drake.scenario import DriveSpec, GoalSpec
 from fpm_drake.sensors import ObstacleTracker
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
@@ -147,14 +150,16 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
 
     # Add each robot's FPM controllers, wheel kinematics and goal.
     params = scenario.fpm_params(world.robots[0].capsule)
-    robot = add_fpm_controllers(builder, world_system, world.robots[0], "", params,
-                                scenario, scenario.goal, scenario.robot.drive, scenario.patrol,
-                                publish_pmfs=log_pmfs)
+    robot = add_fpm_controllers(
+        builder=builder, world_system=world_system, robot=world.robots[0],
+        config=NavigationConfig.of(scenario, params, scenario.goal, scenario.robot.drive,
+                                   scenario.patrol, publish_pmfs=log_pmfs))
     for other, spec in zip(world.robots[1:], scenario.other_robots):
-        name = other.setup.name
-        add_fpm_controllers(builder, world_system, other, f"{name}_",
-                            scenario.fpm_params(other.capsule, spec.method), scenario,
-                            spec.goal, spec.drive)
+        add_fpm_controllers(
+            builder=builder, world_system=world_system, robot=other,
+            prefix=f"{other.setup.name}_",
+            config=NavigationConfig.of(scenario, scenario.fpm_params(other.capsule, spec.method),
+                                       spec.goal, spec.drive))
 
     # Add the loggers.
     state = world_system.GetOutputPort("robot_state")
@@ -228,14 +233,47 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
     return loggers
 
 
-def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scenario,
-                        goal_spec, drive, patrol=(), publish_pmfs: bool = False
-                        ) -> RobotControllers:
-    """The FPM controller, the goal source and, unless
-    ``controller.guidance.mode`` is none, the path guidance of one robot
-    (a :class:`fpm_drake.world.WorldRobot`), connected to the world's ports
-    ``<robot name>_…``; systems named ``<prefix>…``. The goal source is a
-    constant, or a :class:`GoalSequencer` for a patrol."""
+@dataclass(frozen=True)
+class NavigationConfig:
+    """What one robot's navigation is built from.
+
+    Attributes:
+        params: its FPM parameters (with its capsule).
+        guidance: the path guidance's parameters (``mode: none``: no guidance).
+        goal: its goal.
+        motor_time_constant: [s] its drive's first-order lag τ.
+        patrol: waypoints (x, y, θ) after the goal, visited round and round.
+        known_scene: the static obstacles, for ``guidance.mode: known``.
+        publish_pmfs: the controller outputs its PMFs (for the decision figure).
+    """
+
+    params: FpmParams
+    guidance: GuidanceParams
+    goal: GoalSpec
+    motor_time_constant: float = 0.0
+    patrol: tuple = ()
+    known_scene: PlanarScene | None = None
+    publish_pmfs: bool = False
+
+    @classmethod
+    def of(cls, scenario, params: FpmParams, goal: GoalSpec, drive: DriveSpec, patrol=(),
+           publish_pmfs: bool = False) -> NavigationConfig:
+        """A robot's configuration in ``scenario``."""
+        guidance = scenario.controller.guidance
+        known = (scenario.world.planar_scene(0.0, moving=False) if guidance.mode == "known"
+                 else None)
+        return cls(params, guidance, goal, drive.motor_time_constant, tuple(patrol), known,
+                   publish_pmfs)
+
+
+def add_fpm_controllers(*, builder, world_system, robot, config: NavigationConfig,
+                        prefix: str = "") -> RobotControllers:
+    """The FPM controller, the goal source and, unless ``config.guidance.mode``
+    is none, the path guidance of one robot (a :class:`fpm_drake.world.WorldRobot`),
+    connected to the world's ports ``<robot name>_…``; systems named
+    ``<prefix>…``. The goal source is a constant, or a :class:`GoalSequencer`
+    for a patrol."""
+    params, goal_spec, patrol = config.params, config.goal, config.patrol
     robot_name = robot.setup.name
     state = world_system.GetOutputPort(f"{robot_name}_state")
     scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
@@ -254,13 +292,13 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
         goal_output = goal.get_output_port()
 
     # Add the path guidance: its carrot is the FPM's goal.
-    mapper, guidance, fpm_goal = _add_guidance(builder, robot, prefix, params, scenario,
-                                               goal_spec, patrol, scan, state, goal_output)
+    mapper, guidance, fpm_goal = _add_guidance(builder, robot, prefix, config, scan, state,
+                                               goal_output)
 
     # Add the FPM controller (both halves, the governor, eq. 23).
     heading_plan = guidance is not None and guidance.heads
     controller = builder.AddNamedSystem(f"{prefix}fpm_controller", FpmController(
-        params, robot.wheels, drive.motor_time_constant, publish_pmfs=publish_pmfs,
+        params, robot.wheels, config.motor_time_constant, publish_pmfs=config.publish_pmfs,
         planned_heading=heading_plan))
     builder.Connect(scan, controller.scan_input)
     builder.Connect(obstacles, controller.obstacles_input)
@@ -294,20 +332,21 @@ def add_fpm_controllers(builder, world_system, robot, prefix: str, params, scena
     return RobotControllers(goal, goal_output, controller, mapper, guidance, tracker)
 
 
-def _add_guidance(builder, robot, prefix: str, params, scenario, goal_spec, patrol, scan,
-                  state, goal_output):
+def _add_guidance(builder, robot, prefix: str, config: NavigationConfig, scan, state,
+                  goal_output):
     """(mapper, guidance, the FPM's goal port): the :class:`OccupancyMapper` and
     :class:`PathGuidance` of one robot, or (None, None, the goal) without
     guidance (``controller.guidance.mode: none``, or a method without rotation
     control, whose circle cannot use what the planner's narrow inflation opens)."""
-    guidance_params = scenario.controller.guidance
+    params, goal_spec, guidance_params = config.params, config.goal, config.guidance
     if guidance_params.mode == "none":
         return None, None, goal_output
 
-    waypoints = [robot.setup.start[:2], goal_spec.as_array()[:2]] + [w[:2] for w in patrol]
+    waypoints = ([robot.setup.start[:2], goal_spec.as_array()[:2]]
+                 + [w[:2] for w in config.patrol])
     known = guidance_params.mode == "known"
     grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
-    static = scenario.world.planar_scene(0.0, moving=False) if known else None
+    static = config.known_scene
     if known:
         # A known map covers the static obstacles too (a sensed map grows as the
         # robot sees them): the way may leave the start and goal's surroundings.
