@@ -48,7 +48,7 @@ from fpm_drake.plotting import (
 )
 from fpm_drake.robot_model import robot_capsule
 from fpm_drake.scenario import folder_inside, load_named_scenario, load_scenario, scenario_path
-from fpm_drake.simulation import scenario_for, simulate
+from fpm_drake.simulation import make_closed_loop, run_closed_loop, scenario_for
 from fpm_drake.visualization import make_meshcat, write_replay
 from fpm_drake.world import check_free_space
 
@@ -161,16 +161,16 @@ def cmd_simulate(args) -> int:
     _finite("--duration", args.duration)
     scenario = scenario_for(scenario, method=args.method, mode=args.mode,
                             duration=args.duration)
-    check_free_space(scenario)
     out_dir = _named_path("--out", args.out) or folder_inside("out", scenario.name)
     protected = [scenario_file.resolve().parent]
     check_target(out_dir, RUN, protected=protected)
     html_path = _replay_target(args, out_dir, scenario_file)
     meshcat = None
     if args.meshcat:
-
         meshcat = make_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    # Building the loop checks that every robot starts in free space.
+    loop = make_closed_loop(scenario, meshcat=meshcat)
     with deferred_interrupt() as interrupt, \
             OwnedFolder(out_dir, RUN, protected=protected) as folder:
         bar, update = _progress_bar(scenario.simulation.duration)
@@ -179,7 +179,7 @@ def cmd_simulate(args) -> int:
                 update(t, duration)
                 interrupt.check()
 
-            result = simulate(scenario, progress_callback=progress, meshcat=meshcat)
+            result = run_closed_loop(loop, progress_callback=progress)
         finally:
             bar.close()
         interrupt.check()

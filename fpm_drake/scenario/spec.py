@@ -567,7 +567,11 @@ class Scenario:
 
     def replaced(self, method: str | None = None, mode: str | None = None,
                  duration: float | None = None) -> "Scenario":
-        """A validated copy with the method, simulation mode or duration replaced."""
+        """A validated copy with the method, simulation mode or duration
+        replaced; the scenario itself (validated when it was loaded) where
+        nothing is replaced."""
+        if method is None and mode is None and duration is None:
+            return self
         simulation = self.simulation
         if mode is not None or duration is not None:
             simulation = dataclasses.replace(simulation, mode=mode or simulation.mode,
