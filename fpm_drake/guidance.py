@@ -89,7 +89,7 @@ class OccupancyMapper(LeafSystem):
         name: OccupancyMapper
         input_ports:
         - range_scan
-        - tracks
+        - tracks (optional)
         output_ports:
         - occupancy
 

@@ -195,8 +195,7 @@ def _slab_distance(o_x, o_y, b_x, b_y, h_x, h_y):
 WINDOWED_BOXES = 20
 """From this many rectangles in range, :func:`range_scan` casts each one only
 against the beams it can hit (:func:`_ray_boxes_windowed`); below, against
-all beams at once. Measured crossover (2026-12-18): 40 rectangles 918 → 481
-µs for 6 m walls, 904 → 313 µs for furniture; at 10, 188 against 295."""
+all beams at once: the measured crossover of the two (docs/design.md §6.2)."""
 
 ON_OUTLINE = 1e-6
 """[m] an origin this near a rectangle counts as on it (:func:`_ray_boxes_windowed`)."""

@@ -167,8 +167,8 @@ def _greedy_matches(predicted, centres, gate) -> tuple[list, list]:
     and so on (ties to the lower track, then detection). Returns the matched
     track and detection indices, in matching order.
 
-    (The candidate pairs sorted once, then one pass in Python: repeated
-    arg-mins over the whole distance matrix cost ~10 µs a match.)"""
+    (The candidate pairs sorted once, then one pass in Python: cheaper than
+    repeated arg-mins over the whole distance matrix.)"""
     d_x = predicted[:, 0, None] - centres[None, :, 0]
     d_y = predicted[:, 1, None] - centres[None, :, 1]
     distance = np.hypot(d_x, d_y)

@@ -1,10 +1,10 @@
 """Lengths of planar vectors on arrays, the fast way.
 
 ``np.hypot`` guards against overflow and underflow of ``x² + y²``, which
-distances in metres never come near; with the pinned numpy it costs about
-27 ns per element on this project's machines, ``np.sqrt(x*x + y*y)`` about
-4 ns (SIMD): measured 43 µs against 7 µs for 1600 elements, the size of a
-swept-clearance call (docs/design.md §6.9). The two agree within an ulp.
+distances in metres never come near, and it is not vectorised with the
+pinned numpy; ``np.sqrt(x*x + y*y)`` is (SIMD), several times cheaper per
+element (docs/design.md §6.9 has the measurement). The two agree within an
+ulp.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ class StrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     loader reads): a key repeated in one mapping is an error (PyYAML would
     silently keep the last value), and ``1e-3`` is a number (YAML 1.1 needs
     ``1.0e-3``; Drake reads both). On libyaml's parser where PyYAML has it
-    (a generated scenario parses in 3 ms instead of 40)."""
+    (an order of magnitude faster than the pure-Python one)."""
 
 
 def _no_duplicate_keys(loader, node, deep=False):

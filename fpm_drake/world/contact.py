@@ -44,8 +44,8 @@ MOVING_COLOUR = Rgba(0.9, 0.55, 0.15, 1.0)
 
 def contact_properties(hydroelastic: bool = True) -> ProximityProperties:
     """Contact material of the obstacles. Without ``hydroelastic`` (kinematic
-    mode: nothing is in contact dynamics) no pressure-field mesh is built,
-    which costs ~2 ms per obstacle."""
+    mode: nothing is in contact dynamics) no pressure-field mesh is built, a
+    large part of building a world of many obstacles (docs/design.md §6.2)."""
     properties = ProximityProperties()
     AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=POINT_STIFFNESS,
                        friction=FRICTION, properties=properties)
