@@ -46,6 +46,9 @@ from fpm_drake.fpm.parameters import (
     TranslationalParams,
 )
 from fpm_drake.fpm.passage import AlignmentState
+from fpm_drake.fpm.planner import path_following
+from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
+from fpm_drake.fpm.planner.path_following import Polyline
 
 try:
     from fpm_drake.fpm import _compiled
@@ -452,6 +455,66 @@ def _motion_allowed_cases(rng, count):
     return out
 
 
+@functools.cache
+def _maps() -> tuple:
+    """(GridSpec, clearance map) pairs: random occupied cells, none, a wall
+    with a door; 5, 10 and 20 cm cells."""
+    rng = np.random.default_rng([SEED, 2000])
+    maps = []
+    for index in range(24):
+        resolution = (0.05, 0.1, 0.2)[index % 3]
+        grid = GridSpec((float(rng.uniform(-6.0, -3.0)), float(rng.uniform(-6.0, -3.0))),
+                        resolution, (int(10.0 / resolution), int(12.0 / resolution)))
+        occupied = rng.random(grid.shape) < (0.0, 0.002, 0.01, 0.03)[index % 4]
+        if index % 5 == 0:  # a wall across, with a door
+            column = grid.shape[1] // 2
+            occupied[:, column] = True
+            occupied[grid.shape[0] // 2:grid.shape[0] // 2 + int(0.8 / resolution), column] = False
+        maps.append((grid, clearance_map(occupied, resolution)))
+    return tuple(maps)
+
+
+def _carrot_cases(rng, count):
+    maps = _maps()
+    out = []
+    for _ in range(count):
+        points = np.cumsum(rng.normal(0.0, _pick(rng, [0.3, 0.05, 1.0]), (int(_pick(
+            rng, [2, 3, 5, 12, 40, 1], [2, 2, 3, 3, 1, 1])), 2)), axis=0)
+        if rng.random() < 0.3:  # repeated points: zero-length segments
+            points = np.repeat(points, rng.integers(1, 3, len(points)), axis=0)
+        if rng.random() < 0.1:  # along an axis, on whole cells
+            points[:, 1] = 0.0
+            points[:, 0] = np.round(points[:, 0], 1)
+        kind = rng.integers(4)
+        if kind == 0:  # on a path point
+            position = points[rng.integers(len(points))].copy()
+        elif kind == 1:  # beside the path
+            position = points[rng.integers(len(points))] + rng.normal(0.0, 0.3, 2)
+        elif kind == 2:  # far off
+            position = rng.uniform(-8.0, 8.0, 2)
+        else:  # past an end
+            position = points[-1] + rng.normal(0.0, 0.05, 2)
+        lookahead = _pick(rng, [1.5, 0.5, 3.0, 0.05, 0.0, -0.3], [4, 2, 1, 1, 1, 1])
+        sighted = rng.random()
+        grid, clearance = maps[rng.integers(len(maps))]
+        if rng.random() < 0.3:  # round the wall's door: a sight that cuts the corner
+            grid, clearance = maps[5 * rng.integers(5)]
+            door = grid.point(grid.shape[0] // 2, grid.shape[1] // 2) + (0.0, 0.4)
+            points = door + np.array([[-2.0, -1.5], [-0.4, 0.0], [0.4, 0.0], [2.0, 1.5]])
+            points += rng.normal(0.0, 0.1, points.shape)
+            position = points[0] + rng.uniform(0.0, 1.0) * (points[1] - points[0])
+            sighted = 0.0
+        if sighted < 0.7:
+            args = (clearance, grid, _pick(rng, [0.3, 0.0, 0.6, 1.0]))
+        elif sighted < 0.8:
+            args = (None, grid, 0.3)  # a grid, no map: the grid's steps
+        else:
+            args = (None, None, 0.0)  # the path's own steps
+        path = Polyline.of(points) if rng.random() < 0.8 else points
+        out.append((path, position, lookahead, *args))
+    return out
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -467,6 +530,7 @@ REFERENCES = {
     "sector_clearance": safety.sector_clearance,
     "scan_returns": safety.scan_returns,
     "motion_allowed": safety.motion_allowed,
+    "carrot": path_following.carrot,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -478,6 +542,7 @@ CASE_MAKERS = {
     "sector_clearance": _sector_clearance_cases,
     "scan_returns": _scan_returns_cases,
     "motion_allowed": _motion_allowed_cases,
+    "carrot": _carrot_cases,
 }
 
 
@@ -524,6 +589,22 @@ def _inside(args, result):
     return bool((capsule_signed_distance(args[0], args[1]) - args[2] < 0.0).any())
 
 
+_CARROT = path_following.carrot.reference  # (the test counts the calls of .reference)
+
+
+def _held_back(args, result):
+    # The line of sight (the map) chose another carrot than the lookahead's.
+    if args[3] is None:
+        return False
+    unsighted = _CARROT(*args[:3], None, args[4])
+    return not np.array_equal(unsighted.point, result.point)
+
+
+def _zero_length(args, result):
+    points = args[0].points if isinstance(args[0], Polyline) else args[0]
+    return bool((np.diff(points, axis=0) == 0.0).all(axis=1).any())
+
+
 BRANCHES = {
     # kernel: {what: (predicate of (args, reference result), least share of the cases)}
     "translational_decision": {"ties": (_ties, 0.05), "recede": (_receded, 0.0005),
@@ -537,6 +618,10 @@ BRANCHES = {
     "rotational_decision": {"blackout": (_blind, 0.01)},
     "sector_clearance": {"cannot see": (lambda a, r: r is None, 0.05)},
     "motion_allowed": {"held": (lambda a, r: r is False, 0.02)},
+    "carrot": {"sighted": (lambda a, r: a[3] is not None, 0.5),
+               "held back by the map": (_held_back, 0.05),
+               "at the end": (lambda a, r: r.remaining == 0.0, 0.02),
+               "a zero-length segment": (_zero_length, 0.1)},
 }
 
 

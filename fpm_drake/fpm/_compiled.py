@@ -16,10 +16,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from fpm_drake.fpm import _core, passage, rotational, safety, translational
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import capsule_contour_on_grid
 from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS, grid_unit_vectors
+from fpm_drake.fpm.planner import path_following
 
 _NAN = math.nan
 
@@ -145,3 +148,28 @@ def motion_allowed(capsule, ranges, params, rotation=0.0, translation_R=(0.0, 0.
         return safety.motion_allowed.reference(capsule, ranges, params, rotation, translation_R,
                                                returns)
     return result
+
+
+def carrot(path, position_W, lookahead, clearance=None, grid=None, min_clearance=0.0):
+    line = path if isinstance(path, path_following.Polyline) else path_following.Polyline.of(path)
+    if len(line.points) == 1:  # the reference's first answer: nothing to compute
+        return path_following.Carrot(line.points[0].copy(), 0.0, 0.0, 0)
+    step = grid.resolution if grid is not None else max(float(np.median(line.safe)), 1e-3)
+    sighted = (clearance is not None and grid is not None and isinstance(clearance, np.ndarray)
+               and clearance.dtype == np.float64)
+    result = NotImplemented
+    if sighted or clearance is None or grid is None:
+        origin, rows, columns = ((grid.origin, *grid.shape) if sighted else ((0.0, 0.0), 0, 0))
+        result = _core.carrot(
+            line.start, line.segment, line.length, line.safe, line.along,
+            float(position_W[0]), float(position_W[1]), float(lookahead), float(step),
+            clearance if sighted else None, float(origin[0]), float(origin[1]),
+            float(grid.resolution) if sighted else 0.0, int(rows), int(columns),
+            float(min_clearance))
+    if result is NotImplemented:
+        return path_following.carrot.reference(path, position_W, lookahead, clearance, grid,
+                                               min_clearance)
+    x, y, ahead_x, ahead_y, m, remaining, k = result
+    if math.hypot(ahead_x, ahead_y) <= 1e-9:
+        ahead_x, ahead_y = (float(v) for v in line.segment[m])
+    return path_following.Carrot(np.array([x, y]), math.atan2(ahead_y, ahead_x), remaining, k)

@@ -161,4 +161,41 @@ bool motion_allowed(const Capsule& capsule, const double* points, size_t count, 
                     long num_ranges, double rotation, double t_x, double t_y,
                     double stop_clearance);
 
+// --- planner/path_following.py --------------------------------------------
+
+// A Polyline's per-segment geometry: ``segments`` segments, their first
+// points and vectors (x, y interleaved), lengths and safe lengths, and the
+// path length up to each of the segments + 1 points.
+struct Polyline {
+  const double* start;
+  const double* segment;
+  const double* length;
+  const double* safe;
+  Values along;
+  size_t segments;
+};
+
+// A grid-shaped map of values (GridSpec and its array, row-major).
+struct GridMap {
+  double origin_x, origin_y, resolution;
+  long rows, columns;
+  const double* values;
+  // GridSpec.sample at one point: the value of the cell holding it, +inf outside.
+  double sample(double x, double y) const;
+};
+
+struct CarrotResult {
+  double x, y;              // the carrot
+  double ahead_x, ahead_y;  // from it to the point a lookahead further on
+  long segment;             // the path segment it lies on
+  double remaining;
+  long index;               // the segment of the path point nearest the robot
+};
+
+// carrot for a path of at least one segment; ``step`` the candidates'
+// spacing, ``map`` the clearance map (null: none). The heading (atan2 of
+// ahead, or of the segment where ahead is ~0) is the caller's.
+CarrotResult carrot(const Polyline& line, double p_x, double p_y, double lookahead, double step,
+                    const GridMap* map, double min_clearance);
+
 }  // namespace fpm

@@ -211,6 +211,43 @@ py::object motion_allowed(const CapsuleTuple& capsule, const Array& points, doub
   return py::bool_(allowed);
 }
 
+// The carrot's candidates and the samples of each line of sight: more than
+// this many, the reference runs (it would need that much memory too).
+constexpr double kMaxSamples = 1e6;
+
+py::object carrot(const Array& start, const Array& segment, const Array& length,
+                  const Array& safe, const Array& along, double p_x, double p_y,
+                  double lookahead, double step, const py::object& clearance, double origin_x,
+                  double origin_y, double resolution, long rows, long columns,
+                  double min_clearance) {
+  const py::ssize_t segments = length.size();
+  if (segments < 1 || start.size() != 2 * segments || segment.size() != 2 * segments ||
+      safe.size() != segments || along.size() != segments + 1 || !std::isfinite(p_x) ||
+      !std::isfinite(p_y) || !std::isfinite(lookahead) || !(step > 0.0) ||
+      !(std::fabs(lookahead / step) <= kMaxSamples) ||
+      !fpm::all_finite(start.data(), start.size()) ||
+      !fpm::all_finite(segment.data(), segment.size()) ||
+      !fpm::all_finite(length.data(), length.size()) ||
+      !fpm::all_finite(safe.data(), safe.size()) || !fpm::all_finite(along.data(), along.size()))
+    return not_implemented();
+  Array values;
+  fpm::GridMap map{origin_x, origin_y, resolution, rows, columns, nullptr};
+  if (!clearance.is_none()) {
+    values = Array::ensure(clearance);
+    if (!values || values.ndim() != 2 || values.shape(0) != rows || values.shape(1) != columns ||
+        !(resolution > 0.0) || !(std::fabs(lookahead / resolution) * std::fabs(lookahead / step)
+                                 <= kMaxSamples) ||
+        !std::isfinite(origin_x) || !std::isfinite(origin_y))
+      return not_implemented();
+    map.values = values.data();
+  }
+  const fpm::Polyline line{start.data(), segment.data(), length.data(), safe.data(),
+                           values_of(along), static_cast<size_t>(segments)};
+  const fpm::CarrotResult r = fpm::carrot(line, p_x, p_y, lookahead, step,
+                                          map.values == nullptr ? nullptr : &map, min_clearance);
+  return py::make_tuple(r.x, r.y, r.ahead_x, r.ahead_y, r.segment, r.remaining, r.index);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -232,4 +269,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("sector_clearance", &sector_clearance);
   m.def("scan_returns", &scan_returns);
   m.def("motion_allowed", &motion_allowed);
+  m.def("carrot", &carrot);
 }

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.planner.grid import GridSpec
 
 
@@ -104,6 +105,7 @@ class Polyline:
         return self.start[m] + u[:, None] * self.segment[m], m
 
 
+@kernel
 def carrot(path, position_W, lookahead: float, clearance: np.ndarray | None = None,
            grid: GridSpec | None = None, min_clearance: float = 0.0) -> Carrot:
     """The carrot on ``path`` (a :class:`Polyline` or its (M, 2) points): the
