@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpm_drake.fpm import backend, passage, rotational, safety, translational
+from fpm_drake.fpm import backend, passage, rotational, safety, tracking, translational
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
@@ -43,12 +43,14 @@ from fpm_drake.fpm.parameters import (
     PassageParams,
     RotationalParams,
     SafetyParams,
+    TrackingParams,
     TranslationalParams,
 )
 from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planner import path_following
 from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
+from fpm_drake.fpm.tracking import Tracks
 
 try:
     from fpm_drake.fpm import _compiled
@@ -515,6 +517,42 @@ def _carrot_cases(rng, count):
     return out
 
 
+def _tracking_params(rng) -> list:
+    return [TrackingParams(gate=_pick(rng, [0.5, 0.1, 1.0]), max_speed=_pick(rng, [3.0, 0.5]),
+                           alpha=_pick(rng, [0.3, 1.0, 0.05]), beta=_pick(rng, [0.05, 1.0]),
+                           forget_after=_pick(rng, [0.6, 0.05, 2.0])) for _ in range(20)]
+
+
+def _update_tracks_cases(rng, count):
+    pool = _tracking_params(rng)
+    out = []
+    for _ in range(count):
+        n = int(_pick(rng, [0, 1, 3, 8, 15]))
+        last_seen = 10.0 - rng.choice([0.0, 0.05, 0.1, 0.5, 1.0], n)
+        tracks = Tracks(np.arange(n) * 2 + 3, rng.uniform(-5.0, 5.0, (n, 2)),
+                        rng.normal(0.0, 0.5, (n, 2)) * (rng.random((n, 1)) < 0.7),
+                        rng.uniform(0.0, 0.6, n), last_seen, rng.integers(1, 8, n),
+                        2 * n + 3, rng.random(n) < 0.3,
+                        _pick(rng, [None, 10.0, 9.95]))  # None: the latest last_seen
+        t = tracks.stamp + _pick(rng, [0.05, 0.0, 0.1, 1.0, 5.0], [5, 1, 1, 1, 1])
+        # Detections: of tracks (where coasted to, with noise), new ones, a
+        # coincident pair, NaN.
+        seen = tracks.position[rng.random(n) < 0.7] + (t - tracks.stamp) * 0.0
+        m_new = int(_pick(rng, [0, 1, 3]))
+        centres = np.vstack([seen + rng.normal(0.0, _pick(rng, [0.05, 0.3, 0.0]), seen.shape),
+                             rng.uniform(-5.0, 5.0, (m_new, 2))])
+        if len(centres) > 1 and rng.random() < 0.2:
+            centres[1] = centres[0]
+        if len(centres) and rng.random() < 0.05:
+            centres[0, rng.integers(2)] = math.nan
+        order = rng.permutation(len(centres))
+        centres = centres[order]
+        radii = rng.uniform(0.0, 0.6, len(centres))
+        agent = None if rng.random() < 0.5 else rng.random(len(centres)) < 0.3
+        out.append((tracks, centres, radii, t, pool[rng.integers(len(pool))], agent))
+    return out
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -531,6 +569,7 @@ REFERENCES = {
     "scan_returns": safety.scan_returns,
     "motion_allowed": safety.motion_allowed,
     "carrot": path_following.carrot,
+    "update_tracks": tracking.update_tracks,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -543,6 +582,7 @@ CASE_MAKERS = {
     "scan_returns": _scan_returns_cases,
     "motion_allowed": _motion_allowed_cases,
     "carrot": _carrot_cases,
+    "update_tracks": _update_tracks_cases,
 }
 
 
@@ -605,6 +645,12 @@ def _zero_length(args, result):
     return bool((np.diff(points, axis=0) == 0.0).all(axis=1).any())
 
 
+def _matched(args, result):
+    # A track detected again: its hits counted up.
+    before = dict(zip(args[0].ids.tolist(), args[0].hits.tolist()))
+    return any(before.get(i, h) < h for i, h in zip(result.ids.tolist(), result.hits.tolist()))
+
+
 BRANCHES = {
     # kernel: {what: (predicate of (args, reference result), least share of the cases)}
     "translational_decision": {"ties": (_ties, 0.05), "recede": (_receded, 0.0005),
@@ -622,6 +668,11 @@ BRANCHES = {
                "held back by the map": (_held_back, 0.05),
                "at the end": (lambda a, r: r.remaining == 0.0, 0.02),
                "a zero-length segment": (_zero_length, 0.1)},
+    "update_tracks": {"matched": (_matched, 0.3),
+                      "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
+                      "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),
+                      "static": (lambda a, r: r.next_id == a[0].next_id and len(r) == len(a[0])
+                                 and len(r) > 0, 0.05)},
 }
 
 

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from fpm_drake.fpm import _core, passage, rotational, safety, translational
+from fpm_drake.fpm import _core, passage, rotational, safety, tracking, translational
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import capsule_contour_on_grid
 from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS, grid_unit_vectors
@@ -173,3 +173,20 @@ def carrot(path, position_W, lookahead, clearance=None, grid=None, min_clearance
     if math.hypot(ahead_x, ahead_y) <= 1e-9:
         ahead_x, ahead_y = (float(v) for v in line.segment[m])
     return path_following.Carrot(np.array([x, y]), math.atan2(ahead_y, ahead_x), remaining, k)
+
+
+def update_tracks(tracks, centres, radii, t, params, agent=None):
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    agent = (np.zeros(len(centres), dtype=bool) if agent is None
+             else np.asarray(agent, dtype=bool).reshape(-1))
+    result = NotImplemented
+    if (tracks.ids.dtype == tracks.hits.dtype == np.int64 and tracks.agent.dtype == np.bool_
+            and len(radii) == len(centres) == len(agent)):
+        result = _core.update_tracks(
+            tracks.ids, tracks.position, tracks.velocity, tracks.radius, tracks.last_seen,
+            tracks.hits, tracks.agent, tracks.next_id, tracks.stamp, centres, radii, agent,
+            t, params.gate, params.max_speed, params.alpha, params.beta, params.forget_after)
+    if result is NotImplemented:
+        return tracking.update_tracks.reference(tracks, centres, radii, t, params, agent)
+    return tracking.Tracks(*result, t)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.planar_scene import (
     robot_to_world,
@@ -184,6 +185,7 @@ def _greedy_matches(predicted, centres, gate) -> tuple[list, list]:
     return matched_track, matched_detection
 
 
+@kernel
 def update_tracks(tracks: Tracks, centres, radii, t: float, params, agent=None) -> Tracks:
     """One step of the tracker: predict every track to ``t``, match detections
     to the nearest predicted tracks within the gate (greedy, nearest first),

@@ -198,4 +198,38 @@ struct CarrotResult {
 CarrotResult carrot(const Polyline& line, double p_x, double p_y, double lookahead, double step,
                     const GridMap* map, double min_clearance);
 
+// --- tracking.py ----------------------------------------------------------
+
+// Tracks: ``count`` rows (positions and velocities x, y interleaved).
+struct TrackTable {
+  const long long* ids;
+  const double* position;
+  const double* velocity;
+  const double* radius;
+  const double* last_seen;
+  const long long* hits;
+  const bool* agent;
+  size_t count;
+  long long next_id;
+  double stamp;
+};
+
+struct TrackerParams {
+  double gate, max_speed, alpha, beta, forget_after;
+};
+
+// The Tracks after update_tracks (their stamp is t).
+struct TrackUpdate {
+  std::vector<long long> ids;
+  std::vector<double> position, velocity, radius, last_seen;
+  std::vector<long long> hits;
+  std::vector<bool> agent;
+  long long next_id;
+};
+
+// update_tracks: ``detections`` centres (x, y interleaved), radii and agent flags.
+TrackUpdate update_tracks(const TrackTable& tracks, const double* centres, const double* radii,
+                          const bool* agent, size_t detections, double t,
+                          const TrackerParams& params);
+
 }  // namespace fpm

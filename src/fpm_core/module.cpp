@@ -248,6 +248,43 @@ py::object carrot(const Array& start, const Array& segment, const Array& length,
   return py::make_tuple(r.x, r.y, r.ahead_x, r.ahead_y, r.segment, r.remaining, r.index);
 }
 
+using Integers = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+
+template <typename T>
+py::array_t<T> array_of(const std::vector<T>& values, py::ssize_t columns = 1) {
+  const py::ssize_t rows = static_cast<py::ssize_t>(values.size()) / columns;
+  py::array_t<T> out = columns == 1 ? py::array_t<T>(rows) : py::array_t<T>({rows, columns});
+  if (!values.empty()) std::memcpy(out.mutable_data(), values.data(), values.size() * sizeof(T));
+  return out;
+}
+
+py::object update_tracks(const Integers& ids, const Array& position, const Array& velocity,
+                         const Array& radius, const Array& last_seen, const Integers& hits,
+                         const Flags& agent, long long next_id, double stamp,
+                         const Array& centres, const Array& radii, const Flags& detected_agent,
+                         double t, double gate, double max_speed, double alpha, double beta,
+                         double forget_after) {
+  const py::ssize_t n = ids.size(), m = radii.size();
+  if (position.size() != 2 * n || velocity.size() != 2 * n || radius.size() != n ||
+      last_seen.size() != n || hits.size() != n || agent.size() != n ||
+      centres.size() != 2 * m || detected_agent.size() != m)
+    return not_implemented();
+  const fpm::TrackTable tracks{ids.data(),       position.data(), velocity.data(),
+                               radius.data(),    last_seen.data(), hits.data(),
+                               agent.data(),     static_cast<size_t>(n), next_id, stamp};
+  const fpm::TrackerParams params{gate, max_speed, alpha, beta, forget_after};
+  const fpm::TrackUpdate r = fpm::update_tracks(tracks, centres.data(), radii.data(),
+                                                detected_agent.data(), static_cast<size_t>(m), t,
+                                                params);
+  py::array_t<bool> is_agent(static_cast<py::ssize_t>(r.agent.size()));
+  bool* flags = is_agent.mutable_data();
+  for (size_t i = 0; i < r.agent.size(); ++i) flags[i] = r.agent[i];
+  return py::make_tuple(array_of(r.ids), array_of(r.position, 2), array_of(r.velocity, 2),
+                        array_of(r.radius), array_of(r.last_seen), array_of(r.hits), r.next_id,
+                        is_agent);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -270,4 +307,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("scan_returns", &scan_returns);
   m.def("motion_allowed", &motion_allowed);
   m.def("carrot", &carrot);
+  m.def("update_tracks", &update_tracks);
 }
