@@ -629,15 +629,17 @@ def _inside(args, result):
     return bool((capsule_signed_distance(args[0], args[1]) - args[2] < 0.0).any())
 
 
-_CARROT = path_following.carrot.reference  # (the test counts the calls of .reference)
-
-
 def _held_back(args, result):
-    # The line of sight (the map) chose another carrot than the lookahead's.
-    if args[3] is None:
+    # The line of sight (the map) chose another carrot than the lookahead's
+    # (where carrot puts it without a map: Polyline.at's arithmetic).
+    path, position, lookahead, clearance = args[:4]
+    if clearance is None:
         return False
-    unsighted = _CARROT(*args[:3], None, args[4])
-    return not np.array_equal(unsighted.point, result.point)
+    line = path if isinstance(path, Polyline) else Polyline.of(path)
+    if len(line.points) == 1:
+        return False
+    s_here = line.nearest(np.array([float(position[0]), float(position[1])]))[1]
+    return line.point_at(min(s_here + lookahead, line.total_length)) != tuple(result.point)
 
 
 def _zero_length(args, result):
