@@ -146,8 +146,9 @@ def test_the_se2_carrot_carries_the_path_heading():
     start, goal = (1.0, 0.0, math.pi / 2), (5.0, 4.5, 0.0)
     memory, output = se2_step(GuidanceMemory(), start, goal, l_bend())
     assert memory.poses is not None and memory.headings is None
-    # In the x leg the body lies along it: heading ±90°, the path's.
-    assert abs(abs(wrap_angle(output.carrot[2])) - math.pi / 2) < math.radians(10)
+    # In the x leg the body lies along it: heading ±90°, the path's (the
+    # carrot's, a lookahead on, as far into the early turn as d_s allows).
+    assert abs(abs(wrap_angle(output.carrot[2])) - math.pi / 2) < math.radians(30)
     assert math.isfinite(output.planned_heading)
     assert abs(wrap_angle(output.planned_heading - math.pi / 2)) < math.radians(10)
     assert output.admissible_headings.shape == (HEADING_BINS,)
@@ -187,3 +188,71 @@ def test_the_grid_planner_keeps_the_2d_path():
         goal=np.array([5.0, 4.5, 0.0]), occupancy=se2_occupancy(l_bend()))
     memory, _ = guidance_step(config, GuidanceMemory(), observation)
     assert memory.poses is None and memory.path is not None
+
+
+# Mirror symmetry: a world mirrored y → −y gives the mirrored following.
+
+MIRROR_GRID = GridSpec((-1.0, -5.5), 0.1, (111, 111))  # rows mirror about y = 0
+MIRROR = np.array([1.0, -1.0, -1.0])
+
+
+def mirror_cells():
+    xs, ys = MIRROR_GRID.centres()
+    return xs[None, :], ys[:, None]
+
+
+def mirror_worlds():
+    """(free cells, start, goal): an L bend, a half-turn goal in a dead end,
+    and a room with boxes in it."""
+    x, y = mirror_cells()
+    bend = (((np.abs(y) < 0.55) & (x > -0.55) & (x < 5.55))
+            | ((np.abs(x - 5.0) < 0.55) & (y > -0.55) & (y < 5.05)))
+    dead_end = (((x > 0.0) & (x < 4.0) & (np.abs(y) < 2.0))
+                | ((x >= 3.9) & (x < 8.0) & (np.abs(y) < 0.6)))
+    room = (x > -0.5) & (x < 9.0) & (np.abs(y + 0.5) < 3.5)
+    for cx, cy, hx, hy in ((2.5, 0.6, 0.4, 0.9), (5.0, -1.5, 0.6, 0.5), (6.5, 0.8, 0.3, 1.0)):
+        room &= ~((np.abs(x - cx) <= hx) & (np.abs(y - cy) <= hy))
+    return [(bend, (1.0, 0.0, math.pi / 2), (5.0, 4.5, 0.0)),
+            (dead_end, (2.0, 0.0, math.pi / 2), (7.0, 0.0, -math.pi / 2)),
+            (room, (0.5, -1.0, 0.3), (8.3, 1.5, 2.0))]
+
+
+def mirror_step(memory, pose, goal, free):
+    observation = GuidanceObservation(
+        time=0.0, robot_state=np.array([*pose, 0.0, 0.0, 0.0]), goal=np.asarray(goal, float),
+        occupancy=OccupancyGrid(MIRROR_GRID, ~free, clearance_map(~free, 0.1)))
+    return guidance_step(SE2_CONFIG, memory, observation)
+
+
+def mirrored_bins(admissible):
+    """Per heading bin (k·2π/HEADING_BINS), the mirrored bin's value."""
+    return admissible[(-np.arange(HEADING_BINS)) % HEADING_BINS]
+
+
+@pytest.mark.parametrize("world", range(3))
+def test_a_mirrored_world_gives_the_mirrored_carrot_and_heading(world):
+    free, start, goal = mirror_worlds()[world]
+    twin_free, twin_start, twin_goal = free[::-1].copy(), np.multiply(start, MIRROR), \
+        np.multiply(goal, MIRROR)
+    memory, _ = mirror_step(GuidanceMemory(), start, goal, free)
+    twin, _ = mirror_step(GuidanceMemory(), twin_start, twin_goal, twin_free)
+    assert memory.poses is not None and twin.poses is not None
+    np.testing.assert_array_equal(memory.poses.X_WR * MIRROR, twin.poses.X_WR)
+    held = 0
+    for pose in memory.poses.X_WR:
+        # The robot on each pose of the plan, and a little off it (turned
+        # by a bin, and aside), as it would be when following.
+        for offset in ((0.0, 0.0, 0.0), (0.04, 0.05, 0.13), (-0.03, -0.06, -0.2)):
+            here = pose + np.array(offset)
+            memory, output = mirror_step(memory, here, goal, free)
+            twin, twin_output = mirror_step(twin, here * MIRROR, twin_goal, twin_free)
+            assert memory.pose_progress == twin.pose_progress
+            np.testing.assert_allclose(output.carrot * MIRROR, twin_output.carrot, atol=1e-9)
+            assert (math.isnan(output.planned_heading)
+                    == math.isnan(twin_output.planned_heading))
+            if math.isfinite(output.planned_heading):
+                assert abs(output.planned_heading + twin_output.planned_heading) <= 1e-9
+            np.testing.assert_array_equal(mirrored_bins(output.admissible_headings),
+                                          twin_output.admissible_headings)
+            held += int(math.hypot(*(output.carrot[:2] - here[:2])) < PARAMS.lookahead - 1e-6)
+    assert held  # the carrot was held (a turn, or the goal) somewhere on the way

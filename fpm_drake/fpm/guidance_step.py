@@ -21,10 +21,13 @@ With a capsule and ``planner: se2`` the plan is a path of poses
 the guidance follows it: the carrot's heading is the path's there, and
 where the path constrains the heading within the lookahead the planned
 heading is the path's at the robot's place, its admissible bins the path's
-there. The carrot goes no further than the first constrained pose whose
-heading is more than TURN_TOLERANCE off the robot's (there it carries the
-planned heading and is not stretched): the robot moves on as fast as it
-turns, and turns where the plan placed the turn. A penalised place the
+there. The carrot goes no further than the first pose where the plan's
+heading binds — the robot's own heading is not admissible there and the
+path's is more than TURN_TOLERANCE off it — (there it carries the path's
+heading and is not stretched): the robot moves on as fast as it turns, and
+turns where the plan placed the turn, but is not held where its heading
+would pass. Angles are wrapped oddly, so that a mirrored world gives the
+mirrored carrot and headings. A penalised place the
 pose path leads through is avoided by the 2-D plan (and its heading plan)
 when that finds a way round it; and with no pose path the 2-D plan is
 followed. With ``planner: grid`` each plan is a 2-D path and, with a
@@ -42,7 +45,6 @@ import numpy as np
 
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import Goal, GuidanceStatus, RobotState, as_vector
-from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
 from fpm_drake.fpm.parameters import GuidanceParams
 from fpm_drake.fpm.planner import (
@@ -75,9 +77,9 @@ BLOCKED_CHECK_DISTANCE = 3.0
 ALL_ADMISSIBLE = np.ones(HEADING_BINS)
 ALL_ADMISSIBLE.setflags(write=False)
 TURN_TOLERANCE = math.radians(10.0)
-"""[rad] the carrot stops at the first constrained pose of the pose path whose
-heading is further than this off the robot's (the heading plan's own
-tolerance, two of its bins)."""
+"""[rad] the carrot stops at the first pose of the pose path where the robot's
+heading is not admissible and the path's is further than this off it (the
+heading plan's own tolerance, two of its bins)."""
 
 
 @dataclass
@@ -415,9 +417,15 @@ def _progress(path: Polyline, position, previous: float, lookahead: float,
 def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, lookahead: float,
                   resolution: float, previous: float) -> PoseFollowing:
     """The robot's progress, planned heading, admissible bins and carrot on
-    ``poses`` at ``position`` with heading ``theta`` (module docstring). The
-    robot's pose is the last one up to half a cell beyond its path length
-    (a turn in place where it stands counts as here)."""
+    ``poses`` at ``position`` with heading ``theta`` (module docstring).
+
+    The robot's pose is the last one up to half a cell beyond its path
+    length (a turn in place where it stands counts as here). The carrot is
+    held at the first pose ahead where the plan's heading binds: the robot's
+    own heading (every pose-path bin within a bin of it) is not admissible
+    there and the path's heading is more than TURN_TOLERANCE off it. Angles
+    are wrapped oddly (:func:`_odd_wrap`): a mirrored pose path gives the
+    mirrored output."""
     s_here = _progress(path, position, previous, lookahead, resolution)
     n = len(poses.X_WR)
     along = path.along
@@ -437,13 +445,32 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
                 s_carrot, held = cusp, True
     if not poses.constrained[i:end].any():
         return PoseFollowing(s_here, math.nan, ALL_ADMISSIBLE, s_carrot, held)
-    heading = wrap_angle(float(poses.X_WR[min(i + 1, n - 1), 2]))
+    heading = _odd_wrap(float(poses.X_WR[min(i + 1, n - 1), 2]))
     ahead = np.arange(i + 1, end)
-    off = np.abs(wrap_angle(poses.X_WR[ahead, 2] - theta))
-    turn = np.flatnonzero(poses.constrained[ahead] & (off > TURN_TOLERANCE))
+    off = np.abs(_odd_wrap(poses.X_WR[ahead, 2] - theta))
+    own = _own_bins(poses, theta)
+    binds = poses.constrained[ahead] & ~poses.admissible[ahead][:, own].all(axis=1)
+    turn = np.flatnonzero(binds & (off > TURN_TOLERANCE))
     if len(turn) and float(along[ahead[turn[0]]]) < s_carrot:
         s_carrot, held = float(along[ahead[turn[0]]]), True
     return PoseFollowing(s_here, heading, _admissible_bins(poses, i), s_carrot, held)
+
+
+def _own_bins(poses: PosePath, theta: float) -> np.ndarray:
+    """The bins of the pose path within one bin of heading ``theta`` (two or
+    three of them: a mirrored heading gets the mirrored bins)."""
+    step = 2.0 * math.pi / len(poses.bin_headings)
+    return np.flatnonzero(np.abs(_odd_wrap(poses.bin_headings - theta)) <= step * (1.0 + 1e-9))
+
+
+def _odd_wrap(angle):
+    """``angle`` (rad, scalar or array) wrapped to [−π, π], exactly odd: the
+    mirror of an angle wraps to the negated result (unlike
+    :func:`~fpm_drake.fpm.directions.wrap_angle`, which maps −π to π)."""
+    if isinstance(angle, float):
+        return math.remainder(angle, 2.0 * math.pi)
+    angle = np.asarray(angle, dtype=float)
+    return angle - (2.0 * math.pi) * np.rint(angle / (2.0 * math.pi))
 
 
 def _admissible_bins(poses: PosePath, i: int) -> np.ndarray:
@@ -459,7 +486,7 @@ def _heading_at(poses: PosePath, path: Polyline, s_value: float) -> float:
     """[rad] the path's heading at path length ``s_value``: the last pose
     there (after a turn in place there)."""
     k = max(0, int(np.searchsorted(path.along, s_value, side="right")) - 1)
-    return wrap_angle(float(poses.X_WR[k, 2]))
+    return _odd_wrap(float(poses.X_WR[k, 2]))
 
 
 def _ahead(path, grid: GridSpec, position):
