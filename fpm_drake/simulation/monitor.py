@@ -4,6 +4,7 @@ something, or none makes progress (stuck)."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
@@ -38,6 +39,34 @@ CONTACT_SPEED_THRESHOLD = 0.02
 HEADING_PROGRESS_WEIGHT = 0.5
 """[m/rad]: the stuck detector's progress measure is the distance to the goal
 plus this times the heading error, so turning on the spot at the goal counts."""
+
+
+@dataclass(frozen=True)
+class ProgressReference:
+    """What the stuck check keeps of the guidance's plans: the plan last seen
+    (``plan``: its count and whether it had a path; None before the first),
+    the distance to the goal measured then, and ``offset``, what the jumps
+    of that distance at new plans add up to."""
+
+    plan: tuple | None = None
+    distance: float = 0.0
+    offset: float = 0.0
+
+
+def progress_along_plans(reference: ProgressReference, distance: float, plan: tuple
+                         ) -> tuple[ProgressReference, float]:
+    """(the reference after this check, the progress measure): ``distance``
+    less the jumps it made at new plans.
+
+    A new plan (a replan, a penalty, a path found or lost) is neither
+    progress nor a lack of it: the measure goes on from where the old plan
+    left it, so it never restarts, and a robot held in place is stuck
+    whatever the guidance replans or penalises meanwhile; moving along a
+    plan (a detour round a wall too) is progress."""
+    offset = reference.offset
+    if reference.plan is not None and plan != reference.plan:
+        offset += distance - reference.distance
+    return ProgressReference(plan, distance, offset), distance - offset
 
 
 def closing_speed_bound(loop: ClosedLoop) -> float:
@@ -96,7 +125,7 @@ class RunMonitor:
         self.min_clearance = math.inf
         self._best_progress = math.inf
         self._best_time = 0.0
-        self._penalties = 0.0
+        self._reference = ProgressReference()  # the guidance's plans, for the measure
         # Contact is checked after every step; goal and progress at the
         # control rate (they change no faster).
         self._check_period = loop.params.control_period
@@ -150,23 +179,19 @@ class RunMonitor:
 
     def progress_measure(self, state, root_context=None) -> float:
         """Distance to the goal — along the planned path when there is one (a
-        detour round a wall is progress; what replans added to the path where
-        the robot stood, ``news``, is left out) — plus HEADING_PROGRESS_WEIGHT
-        times the heading error for a method that controls the heading."""
+        detour round a wall is progress), its jumps at new plans left out
+        (:func:`progress_along_plans`) — plus HEADING_PROGRESS_WEIGHT times
+        the heading error for a method that controls the heading."""
         distance = math.hypot(self._goal[0] - state[0], self._goal[1] - state[1])
         guidance = self._loop.guidance
         if guidance is not None and root_context is not None and not self._patrol:
             status = GuidanceStatus(guidance.status_output.Eval(
                 guidance.GetMyContextFromRoot(root_context)))
-            if status.penalties != self._penalties:
-                # The planner gave up a route (it penalised where the robot was
-                # held): progress is measured anew along the new one.
-                self._penalties = float(status.penalties)
-                self._best_progress = math.inf
-            if status.has_path and status.remaining >= 0.0:
-                # Along the path, less what replans added to it where the robot
-                # stood (the map's news is neither progress nor a lack of it).
-                distance = float(status.remaining) - float(status.news)
+            along = bool(status.has_path and status.remaining >= 0.0)
+            if along:
+                distance = float(status.remaining)
+            self._reference, distance = progress_along_plans(
+                self._reference, distance, (float(status.replans), along))
         if not self._controls_heading:
             return distance
         return distance + HEADING_PROGRESS_WEIGHT * abs(wrap_angle(self._goal[2] - state[2]))
