@@ -340,9 +340,9 @@ class GuidanceParams:
     # together, fpm_drake.fpm.se2; the carrot and the planned heading follow
     # it) | grid (a 2-D path on the map and, with heading_plan, headings along
     # it). se2 needs what the heading plan needs; without it, grid. The
-    # default is grid until se2 is as good everywhere: se2 reaches 35 of the
-    # 38 SE(2) worlds (grid 20) but not yet dense clutter within 30 s, and
-    # mirrored twins still differ (benchmarks/results/se2_guidance.md).
+    # default is grid until se2 is as good everywhere: se2 reaches 36 of the
+    # 38 SE(2) worlds (grid 20) but is slower in furniture, rooms with two
+    # doors and dense clutter (benchmarks/results/se2_guidance.md).
     planner: str = bounded("grid", choices=GUIDANCE_PLANNERS)
 
     def __post_init__(self):
