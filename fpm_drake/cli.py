@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -46,7 +47,7 @@ from fpm_drake.plotting import (
     pyplot,
     write_figures,
 )
-from fpm_drake.robot_model import robot_capsule
+from fpm_drake.robot_model import model_wheels, robot_capsule
 from fpm_drake.scenario import folder_inside, load_named_scenario, load_scenario, scenario_path
 from fpm_drake.simulation import make_closed_loop, run_closed_loop, scenario_for
 from fpm_drake.visualization import make_meshcat, write_replay
@@ -76,8 +77,11 @@ def cmd_decide(args) -> int:
     scenario = load_named_scenario(args.scenario)
     check_free_space(scenario)
     params = scenario.fpm_params(robot_capsule(scenario.robot))
+    drive = scenario.robot.drive
     decision = decide_in_scene(params, scenario.world.planar_scene(0.0),
-                               scenario.robot.start.as_array(), scenario.goal.as_array())
+                               scenario.robot.start.as_array(), scenario.goal.as_array(),
+                               model_wheels(scenario.robot.arm, drive.max_wheel_speed),
+                               drive.motor_time_constant)
     summary = {"scenario": scenario.name, "method": scenario.method, **decision.summary()}
     if args.json:
         print(json.dumps(summary))
@@ -169,33 +173,36 @@ def cmd_simulate(args) -> int:
     if args.meshcat:
         meshcat = make_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
-    # Building the loop checks that every robot starts in free space.
-    loop = make_closed_loop(scenario, meshcat=meshcat)
-    with deferred_interrupt() as interrupt, \
-            OwnedFolder(out_dir, RUN, protected=protected) as folder:
-        bar, update = _progress_bar(scenario.simulation.duration)
-        try:
-            def progress(t, duration):
-                update(t, duration)
-                interrupt.check()
-
-            result = run_closed_loop(loop, progress_callback=progress)
-        finally:
-            bar.close()
+    with deferred_interrupt() as interrupt:
+        # Building the loop checks that every robot starts in free space; a
+        # Ctrl-C while it builds is taken once it is built.
+        loop = make_closed_loop(scenario, meshcat=meshcat)
         interrupt.check()
-        with folder.staged() as staging:
-            write_run(result, staging)
-            if not args.no_html and html_path is None:
-                write_replay(result, staging / "replay.html", interrupt.check)
-            if args.plot:
-                write_figures(result, staging)
-            names = sorted(p.name for p in staging.iterdir())
-        written = [out_dir / name for name in names]
-        if html_path is not None:
-            kept = f"the run was written to {out_dir}; the replay {html_path} was not"
-            interrupt.check(kept)
-            written.append(write_replay(result, html_path, lambda: interrupt.check(kept)))
-        interrupt.check(f"the run was written to {out_dir}")
+        with OwnedFolder(out_dir, RUN, protected=protected) as folder:
+            bar, update = _progress_bar(scenario.simulation.duration)
+            try:
+                def progress(t, duration):
+                    update(t, duration)
+                    interrupt.check()
+
+                result = run_closed_loop(loop, progress_callback=progress)
+            finally:
+                bar.close()
+            interrupt.check()
+            with folder.staged() as staging:
+                write_run(result, staging)
+                if not args.no_html and html_path is None:
+                    write_replay(result, staging / "replay.html", interrupt.check)
+                if args.plot:
+                    write_figures(result, staging)
+                names = sorted(p.name for p in staging.iterdir())
+            written = [out_dir / name for name in names]
+            if html_path is not None:
+                kept = f"the run was written to {out_dir}; the replay {html_path} was not"
+                interrupt.check(kept)
+                _replay_target(args, out_dir, scenario_file)  # again: the run took a while
+                written.append(write_replay(result, html_path, lambda: interrupt.check(kept)))
+            interrupt.check(f"the run was written to {out_dir}")
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
@@ -230,15 +237,16 @@ def cmd_plot(args) -> int:
         names = figure_names(result) + ([COMPARISON_PNG] if other is not None else [])
         for name in names:
             folder.may_write(name)
+        # Listed before they are written: a figure finished before a Ctrl-C
+        # stays the tool's own.
+        folder.add(*names)
         written = write_figures(result, run_dir, every=every, t=args.time,
                                 between=interrupt.check)
-        folder.add(*(path.name for path in written))
         if other is not None:
             interrupt.check(f"{', '.join(p.name for p in written)} were written")
             figure = comparison_figure(other, result, every=every)
             written.append(save_figure(figure, run_dir / COMPARISON_PNG, dpi=110))
             pyplot().close(figure)
-            folder.add(COMPARISON_PNG)
         interrupt.check(f"{', '.join(p.name for p in written)} were written")
     for path in written:
         print(path)
@@ -249,8 +257,10 @@ def cmd_batch(args) -> int:
     suite = load_suite(args.suite)
     if args.mode:
         suite = suite_with(suite, mode=args.mode)
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
+    most = 4 * (os.cpu_count() or 1)
+    if args.workers is not None and not 1 <= args.workers <= most:
+        raise ParameterError(f"--workers must be >= 1 and <= {most} (4 per core; got "
+                             f"{args.workers})")
     out_dir = _named_path("--out", args.out) or folder_inside(Path("out") / "batch", suite.name)
     result = run_suite(suite, out_dir, workers=args.workers, scheduler=args.scheduler,
                        protected=[suite_path(args.suite).resolve().parent])

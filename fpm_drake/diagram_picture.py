@@ -75,9 +75,15 @@ def write_diagram_picture(scenario, out_stem) -> list[Path]:
     written = [dot_path]
     dot = shutil.which("dot")
     if dot is not None:
-        rendered = subprocess.run([dot, "-Tsvg", str(dot_path)], check=True,
-                                  capture_output=True).stdout
-        written.append(atomic.write_bytes(svg_path, rendered))
+        rendered = subprocess.run([dot, "-Tsvg", str(dot_path)], capture_output=True)
+        if rendered.returncode != 0:
+            if svg_path.exists():  # it would show another diagram
+                svg_path.unlink()
+            why = rendered.stderr.decode(errors="replace").strip().splitlines()
+            raise RunFolderError(f"{dot} failed on {dot_path} (status {rendered.returncode}"
+                                 f"{': ' + why[0] if why else ''}); {dot_path.name} is written,"
+                                 f" no {svg_path.name}")
+        written.append(atomic.write_bytes(svg_path, rendered.stdout))
     else:
         if svg_path.exists():
             svg_path.unlink()

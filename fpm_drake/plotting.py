@@ -1,7 +1,7 @@
 """Figures of a run, like the paper's: the trajectory (Figs. 13–14), the PMFs of
 one control step (Figs. 7, 9, 12), and time series.
 
-Every function takes a :class:`fpm_drake.simulation.RunResult` — from
+Every function takes a :class:`fpm_drake.export.RunResult` — from
 :func:`fpm_drake.simulation.simulate` or read back by
 :func:`fpm_drake.export.load_run` — and returns a matplotlib Figure; nothing
 is re-simulated. :func:`write_figures` writes the PNGs of a run folder.

@@ -9,6 +9,7 @@ the capsule is fitted to are read back from the parsed model.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -227,7 +228,8 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
 
 @functools.lru_cache(maxsize=8)
 def _model_geometry(arm: str) -> tuple:
-    """(footprint vertices, outlines) of the shipped model with ``arm``."""
+    """(footprint vertices, outlines, wheel layout at a unit wheel speed limit)
+    of the shipped model with ``arm``."""
 
     plant = MultibodyPlant(0.0)
     scene_graph = SceneGraph()
@@ -236,7 +238,8 @@ def _model_geometry(arm: str) -> tuple:
     plant.Finalize()
     footprint = robot_footprint(plant, robot, scene_graph)
     footprint.setflags(write=False)
-    return footprint, tuple(robot_outlines(plant, robot, scene_graph))
+    return (footprint, tuple(robot_outlines(plant, robot, scene_graph)),
+            wheel_layout(plant, robot, scene_graph, 1.0))
 
 
 def model_footprint(arm: str = "none") -> np.ndarray:
@@ -248,6 +251,12 @@ def body_half_depth(arm: str = "none") -> float:
     """Half the shipped model's narrowest extent [m]: the largest |x| of its
     footprint (the robot is narrowest front to back)."""
     return float(np.max(np.abs(model_footprint(arm)[:, 0])))
+
+
+def model_wheels(arm: str = "none", max_wheel_speed: float = 1.0) -> OmniWheelParams:
+    """The shipped model's wheel layout (:func:`wheel_layout`) with the drive's
+    wheel speed limit [m/s], as the closed loop's controller has it."""
+    return dataclasses.replace(_model_geometry(arm)[2], max_wheel_speed=max_wheel_speed)
 
 
 def model_outlines(arm: str = "none") -> list[np.ndarray]:

@@ -1,5 +1,6 @@
 """The closed loop: paper §4.2 reproduced, agreement with `decide`, export."""
 
+import dataclasses
 import filecmp
 import json
 import math
@@ -10,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 
 from fpm_drake.export import load_npz_trajectory, load_run, write_run
 from fpm_drake.fpm.step import decide_in_scene
-from fpm_drake.robot_model import robot_capsule
+from fpm_drake.robot_model import model_wheels, robot_capsule
 from fpm_drake.scenario import load_named_scenario
 from fpm_drake.simulation import make_closed_loop, simulate
 
@@ -59,23 +60,37 @@ def test_method_two_passes_the_gap_turning_and_reaches_the_goal(method_two):
     assert summary["time_to_goal_s"] < 60.0
 
 
-@pytest.mark.parametrize("name", ["paper_situation_1", "paper_situation_2"])
-def test_first_control_step_agrees_with_decide(name):
+@pytest.mark.parametrize("name, wheel_limit", [("paper_situation_1", None),
+                                               ("paper_situation_2", None),
+                                               ("paper_situation_2", 0.3)])
+def test_first_control_step_agrees_with_decide(name, wheel_limit):
     scenario = load_named_scenario(name)
+    if wheel_limit is not None:  # saturated: eq. 23's limit scales the whole twist
+        drive = dataclasses.replace(scenario.robot.drive, max_wheel_speed=wheel_limit)
+        scenario = dataclasses.replace(
+            scenario, robot=dataclasses.replace(scenario.robot, drive=drive)).validate()
     loop = make_closed_loop(scenario, mode="kinematic")
     simulator = Simulator(loop.diagram)
     simulator.Initialize()  # the controllers' initialization event decides at t = 0
     context = simulator.get_context()
     controller_context = loop.controller.GetMyContextFromRoot(context)
-    translational = loop.controller.GetOutputPort("translational_command").Eval(controller_context)
-    rotational = loop.controller.GetOutputPort("rotational_command").Eval(controller_context)
+
+    def output(port):
+        return loop.controller.GetOutputPort(port).Eval(controller_context)
+
     params = scenario.fpm_params(robot_capsule(scenario.robot))
+    drive = scenario.robot.drive
     expected = decide_in_scene(params, scenario.world.planar_scene(0.0),
-                               scenario.robot.start.as_array(), scenario.goal.as_array()).summary()
-    assert translational[2] == pytest.approx(expected["phi_out"], abs=1e-9)
-    assert translational[3] == pytest.approx(expected["v_out"], abs=1e-9)
-    assert rotational[1] == pytest.approx(expected["phi_ori"], abs=1e-9)
-    assert rotational[0] == pytest.approx(expected["omega"], abs=1e-9)
+                               scenario.robot.start.as_array(), scenario.goal.as_array(),
+                               model_wheels(scenario.robot.arm, drive.max_wheel_speed),
+                               drive.motor_time_constant).summary()
+    assert output("translational_command")[2] == pytest.approx(expected["phi_out"], abs=1e-9)
+    assert output("translational_command")[3] == pytest.approx(expected["v_out"], abs=1e-9)
+    assert output("rotational_command")[1] == pytest.approx(expected["phi_ori"], abs=1e-9)
+    assert output("rotational_command")[0] == pytest.approx(expected["omega"], abs=1e-9)
+    np.testing.assert_allclose(output("twist"), expected["command_twist"], atol=1e-9)
+    np.testing.assert_allclose(output("wheel_speeds"), expected["wheel_speeds"], atol=1e-9)
+    assert np.abs(expected["wheel_speeds"]).max() <= drive.max_wheel_speed + 1e-12
 
 
 def test_same_scenario_twice_gives_an_identical_csv(tmp_path):

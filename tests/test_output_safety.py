@@ -10,6 +10,7 @@ import contextlib
 import io
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -268,8 +269,9 @@ def test_ownership_of_folders(tmp_path):
     assert ownership(empty, RUN).files == []
     legacy = tmp_path / "legacy"  # a run folder of an earlier version
     legacy.mkdir()
-    for name in ("summary.json", "trajectory.csv", "replay.html"):
-        (legacy / name).write_text("{}")
+    for name in ("trajectory.csv", "replay.html"):
+        (legacy / name).write_text("x")
+    (legacy / "summary.json").write_text('{"scenario": "s", "outcome": "timeout"}')
     assert sorted(ownership(legacy, RUN).files) == ["replay.html", "summary.json",
                                                     "trajectory.csv"]
     (legacy / "thesis.txt").write_text("x")
@@ -318,20 +320,61 @@ entries:
 """
 
 
-def test_ctrl_c_during_a_dask_batch_is_one_line_and_keeps_finished_runs(place):
-    pytest.importorskip("dask.distributed")
+@pytest.mark.parametrize("scheduler", [[], ["--scheduler", "local"]], ids=["pool", "dask"])
+def test_ctrl_c_during_a_batch_stops_it_in_one_line_and_keeps_finished_runs(place, scheduler):
+    if scheduler:
+        pytest.importorskip("dask.distributed")
     (place / "suite.yaml").write_text(GAP_SUITE)
-    process = run_cli(["batch", "suite.yaml", "--scheduler", "local", "--workers", "2",
-                       "--out", "o"], place)
+    process = subprocess.Popen(  # its own process group: Ctrl-C at a terminal reaches all
+        [sys.executable, "-m", "fpm_drake", "batch", "suite.yaml", *scheduler, "--workers",
+         "2", "--out", "o"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=place, start_new_session=True)
     wait_for(lambda: len(list((place / "o" / "runs").glob("*/summary.json"))) >= 1,
              timeout=120)
-    process.send_signal(signal.SIGINT)
+    os.killpg(process.pid, signal.SIGINT)
+    start = time.monotonic()
     _, err = process.communicate(timeout=120)
     lines = [line for line in err.splitlines() if line.startswith("fpm-drake")]
     assert process.returncode == 130 and "Traceback" not in err, err
-    assert len(lines) == 1 and "runs are finished in" in lines[0], err
+    assert time.monotonic() - start < 15.0  # stopped, not run to the end
     finished = [run for run in (place / "o" / "runs").iterdir() if is_complete_run(run)]
+    assert len(lines) == 1 and f"{len(finished)} of 16 runs are finished in" in lines[0], err
     assert finished and not list(place.rglob(".fpm-*.tmp"))
+
+
+def test_an_earlier_versions_run_folder_is_still_the_tools(place, refuse):
+    assert cli.main(["simulate", "s.yaml", "--out", "run", "--no-html"]) == 0
+    shutil.rmtree(place / "run" / MARKER)  # as an earlier version left it
+    assert cli.main(["plot", "run"]) == 0
+    assert cli.main(["simulate", "s.yaml", "--out", "run", "--no-html"]) == 0
+    (place / "mine").mkdir()
+    (place / "mine" / "summary.json").write_text('{"my": "notes"}')  # a user's, by name
+    refuse("simulate", "s.yaml", "--out", "mine", needles=["summary.json"])
+
+
+def test_a_linked_marker_and_a_killed_writers_temporary(place, refuse, tmp_path):
+    victim = tmp_path / "victim"
+    (victim / "staging").mkdir(parents=True)
+    (victim / "staging" / "keep.txt").write_text("mine")
+    (place / "x").mkdir()
+    (place / "x" / MARKER).symlink_to(victim)
+    refuse("simulate", "s.yaml", "--out", "x", needles=[MARKER])
+    assert (victim / "staging" / "keep.txt").read_text() == "mine"
+    assert sorted(p.name for p in victim.iterdir()) == ["staging"]
+    assert cli.main(["simulate", "s.yaml", "--out", "run", "--no-html"]) == 0
+    (place / "run" / ".fpm-killed.tmp").write_text("half a figure")  # a SIGKILLed write
+    assert cli.main(["plot", "run"]) == 0
+    assert not (place / "run" / ".fpm-killed.tmp").exists()
+
+
+def test_ctrl_c_in_the_first_plot_keeps_the_folder_the_tools(place):
+    assert cli.main(["simulate", "s.yaml", "--out", "run", "--no-html"]) == 0  # no figures
+    process = run_cli(["plot", "run"], place)
+    wait_for(lambda: (place / "run" / "trajectory.png").exists(), timeout=120)
+    process.send_signal(signal.SIGINT)
+    process.communicate(timeout=60)
+    assert cli.main(["plot", "run"]) == 0  # not "holds files fpm-drake did not write"
+    assert cli.main(["simulate", "s.yaml", "--out", "run", "--no-html"]) == 0
 
 
 # --- a fuzz of the command line -------------------------------------------------

@@ -4,6 +4,7 @@ written; and the schema reference shows every range the loader enforces."""
 
 import dataclasses
 import json
+import os
 import sys
 
 import pytest
@@ -145,3 +146,23 @@ def test_the_schema_reference_shows_every_range():
     plant_time_step = next(line for line in text.splitlines()
                            if line.startswith("| `time_step` |"))
     assert "| 0.01 |" in plant_time_step, plant_time_step  # MultibodyPlantConfig's own
+
+
+@pytest.mark.fast
+def test_too_many_workers_are_refused(work, refuse):
+    (work / "s.yaml").write_text(SUITE.format(family="gap", params="params: {width: 1.5}"))
+    refuse("batch", "s.yaml", "--workers", "100000", "--out", "o",
+           needles=["--workers", "per core"])
+    assert sorted(p.name for p in work.iterdir()) == ["s.yaml"]
+
+
+def test_a_failing_graphviz_is_one_line_and_leaves_no_stale_picture(work, refuse,
+                                                                     monkeypatch):
+    fake = work / "bin"
+    fake.mkdir()
+    (fake / "dot").write_text("#!/bin/sh\necho 'syntax error in line 1' >&2\nexit 1\n")
+    (fake / "dot").chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake}:{os.environ['PATH']}")
+    refuse("diagram", "paper_gap_method_2", "--out", "d/loop",
+           needles=["dot failed", "syntax error", "loop.dot is written"])
+    assert sorted(p.name for p in (work / "d").iterdir()) == ["loop.dot"]

@@ -90,16 +90,26 @@ def _finished_row(task: RunTask) -> dict | None:
 
 
 def _execute_pool(tasks, workers: int, on_done):
+    """Runs the tasks on a pool of ``workers`` processes. The workers ignore
+    SIGINT (a Ctrl-C at the terminal reaches the whole process group): this
+    process takes it, cancels what has not started and stops the workers,
+    whose half-done runs leave their folders as they were (a run is moved in
+    from its staging folder only when complete)."""
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    futures = {}
     try:
-        futures = {pool.submit(run_task, task): task for task in tasks}
+        with children_ignore_interrupt():
+            futures = {pool.submit(run_task, task): task for task in tasks}
         for future in as_completed(futures):
             on_done(future.result())
     except BaseException:
-        # Ctrl-C (or any error): drop what has not started; the workers'
-        # half-done runs leave their folders as they were (a run is moved in
-        # from its staging folder only when complete).
+        for future in futures:
+            future.cancel()
+        # The executor has no public way to stop a running task (Python 3.14
+        # adds terminate_workers): its worker processes are stopped directly.
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
@@ -249,7 +259,8 @@ def _run_suite(suite: Suite, folder: OwnedFolder, workers: int, scheduler, progr
             else:
                 _execute_pool(todo, workers, on_done)
     except KeyboardInterrupt:
-        raise Interrupted(f"{len(rows)} of {len(tasks)} runs are finished in {runs}; the "
+        finished = sum(is_complete_run(task.run_dir) for task in tasks)
+        raise Interrupted(f"{finished} of {len(tasks)} runs are finished in {runs}; the "
                           f"same command goes on from there") from None
     finally:
         if bar is not None:

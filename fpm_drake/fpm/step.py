@@ -266,12 +266,15 @@ def step_with_decision(params: FpmParams, wheels: OmniWheelParams, memory: Contr
 
 
 def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W,
-                    wheels: OmniWheelParams | None = None) -> FpmDecision:
+                    wheels: OmniWheelParams | None = None,
+                    motor_time_constant: float = 0.0) -> FpmDecision:
     """The first control step of a robot standing at ``X_WR = (x, y, θ)`` in
     a planar scene with the goal ``goal_W = (x, y, θ)``, sensed as the Drake
     sensors sense it: the closed loop's step at t = 0
-    (:func:`step_with_decision` from :meth:`ControllerMemory.initial`). The
-    decision carries the step's commands (:attr:`FpmDecision.memory`)."""
+    (:func:`step_with_decision` from :meth:`ControllerMemory.initial`) for a
+    robot with these ``wheels`` (default: :class:`OmniWheelParams`' values) and
+    drive lag. The decision carries the step's commands
+    (:attr:`FpmDecision.memory`)."""
     backend.note_fallback()
     X_WR = np.asarray(X_WR, dtype=float)
     directions = direction_grid(params.num_directions)
@@ -284,7 +287,7 @@ def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W,
         measured_wheel_speeds=np.zeros(len(WheelSpeeds._fields)))
     memory, decision = step_with_decision(params, wheels or OmniWheelParams(),
                                           ControllerMemory.initial(params.num_directions),
-                                          observation)
+                                          observation, motor_time_constant)
     if decision is None:
         raise ParameterError(f"the pose {tuple(X_WR)} and the goal {tuple(goal_W)} must be "
                              f"finite")

@@ -96,8 +96,15 @@ def write_manifest(folder, manifest: Manifest) -> None:
                                   "complete": manifest.complete}, indent=1) + "\n")
 
 
+def _is_temporary(name: str) -> bool:
+    """A temporary file of an atomic write (:mod:`~fpm_drake.output.atomic`),
+    left behind by a process that was killed while it wrote."""
+    return name.startswith(atomic.TEMPORARY_PREFIX) and name.endswith(atomic.TEMPORARY_SUFFIX)
+
+
 def _entries(folder: Path) -> list[str]:
-    return sorted(name for name in os.listdir(folder) if name != MARKER)
+    return sorted(name for name in os.listdir(folder)
+                  if name != MARKER and not _is_temporary(name))
 
 
 def _legacy_manifest(folder: Path, kind: str, entries: list[str]) -> Manifest | None:
@@ -105,9 +112,16 @@ def _legacy_manifest(folder: Path, kind: str, entries: list[str]) -> Manifest | 
     names that version wrote, and its summary or results table."""
     names, evidence = (RUN_FILES, "summary.json") if kind == RUN else (SUITE_FILES,
                                                                        "results.csv")
-    if evidence in entries and set(entries) <= set(names):
-        return Manifest(kind, entries, complete=True)
-    return None
+    if evidence not in entries or not set(entries) <= set(names):
+        return None
+    if kind == RUN:  # the names alone could be anyone's: the summary must be ours
+        try:
+            summary = json.loads((folder / evidence).read_text())
+        except (OSError, UnicodeDecodeError, ValueError):
+            return None
+        if not (isinstance(summary, dict) and {"scenario", "outcome"} <= set(summary)):
+            return None
+    return Manifest(kind, entries, complete=True)
 
 
 def _shown(folder: Path, names) -> str:
@@ -116,14 +130,20 @@ def _shown(folder: Path, names) -> str:
     return ", ".join(str(folder / name) for name in names[:SHOWN]) + more
 
 
-def ownership(folder, kind: str) -> Manifest | str:
+def ownership(folder, kind: str, marker_just_made: bool = False) -> Manifest | str:
     """The manifest of an existing folder the tool may write a ``kind`` into
-    (an empty folder gets a fresh one), or a sentence saying why not."""
+    (an empty folder gets a fresh one), or a sentence saying why not
+    (``marker_just_made``: the caller made the folder's marker a moment ago,
+    under its lock, so an earlier version's folder is judged by its files)."""
     folder = Path(folder)
+    if (folder / MARKER).is_symlink() or (
+            os.path.lexists(folder / MARKER) and not (folder / MARKER).is_dir()):
+        return f"{folder}: its {MARKER} is not a folder of its own (a link or a file); " \
+               f"choose another folder"
     entries = _entries(folder)
     nested = [name for name in entries if (folder / name / MARKER).is_dir()]
     manifest = read_manifest(folder)
-    if manifest is None and (folder / MARKER).exists() and entries:
+    if manifest is None and (folder / MARKER).exists() and entries and not marker_just_made:
         return f"{folder}: its {MARKER}/{MANIFEST} is missing or damaged, so it is not known " \
                f"which files fpm-drake wrote there; choose another folder"
     if manifest is None:
@@ -239,15 +259,21 @@ class OwnedFolder:
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             self._created = missing[::-1]
+            if self.marker.is_symlink():
+                raise RunFolderError(f"{self.folder}: its {MARKER} is a link; choose another "
+                                     f"folder")
             self._marker_created = not self.marker.exists()
             self.marker.mkdir(exist_ok=True)
             self._take_lock()
-            verdict = ownership(self.folder, self.kind)
+            verdict = ownership(self.folder, self.kind, marker_just_made=self._marker_created)
             if isinstance(verdict, str):
                 raise RunFolderError(verdict)
             self.manifest = verdict
             if read_manifest(self.folder) is None:
                 write_manifest(self.folder, self.manifest)
+            for name in os.listdir(self.folder):  # under the lock: no writer is alive
+                if _is_temporary(name) and (self.folder / name).is_file():
+                    (self.folder / name).unlink()
         except RunFolderError:
             self._release(keep=False)
             raise
