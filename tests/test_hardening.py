@@ -3,7 +3,9 @@ every expected failure is one line naming the key or file, exit status 2
 (130 for Ctrl-C), no traceback, nothing written outside the output folder,
 earlier results intact; and a fuzz test of the scenario loader."""
 
+import contextlib
 import copy
+import io
 import json
 import math
 import os
@@ -18,6 +20,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from fpm_drake.__main__ import main
 from fpm_drake.fpm.validation import ParameterError
 from fpm_drake.scenario import builtin_scenarios, load_scenario, scenario_path
 from fpm_drake.world import check_free_space
@@ -25,9 +28,22 @@ from fpm_drake.world import check_free_space
 BASE = "goal: {x: 3.0, y: 0.0}\nsimulation: {mode: kinematic, duration: 2.0}\n"
 
 
-def cli(*args, cwd=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "fpm_drake.cli", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, cwd=cwd)
+def cli(*args, cwd=None):
+    """``fpm-drake *args`` in this process, in ``cwd``, its output captured (a
+    subprocess each would import Drake again: 2 s a call)."""
+    out, err = io.StringIO(), io.StringIO()
+    previous = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as exit:  # argparse
+                code = exit.code
+    finally:
+        os.chdir(previous)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 def files_under(folder: Path) -> set:
@@ -276,7 +292,7 @@ def test_ctrl_c_keeps_no_half_written_run(tmp_path):
         if (run / "summary.json").exists():  # a folder with a summary holds a whole run
             assert json.loads((run / "summary.json").read_text())["outcome"]
             assert {p.name for p in run.iterdir()} >= {"trajectory.csv", "trajectory.npz"}
-    again = cli("batch", suite, "--out", out, "--workers", "2", timeout=600)
+    again = cli("batch", suite, "--out", out, "--workers", "2")
     assert again.returncode == 0 and "6 runs" in again.stdout
 
 

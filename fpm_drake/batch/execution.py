@@ -6,7 +6,7 @@ import json
 import logging
 import multiprocessing
 import re
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +24,9 @@ from fpm_drake.interrupt import Interrupted, children_ignore_interrupt
 from fpm_drake.output import atomic
 from fpm_drake.output.atomic import save_figure
 from fpm_drake.output.run_folder import (
+    MARKER,
     RUN,
+    STAGING,
     SUITE,
     OwnedFolder,
     RunFolderError,
@@ -92,27 +94,22 @@ def _finished_row(task: RunTask) -> dict | None:
 def _execute_pool(tasks, workers: int, on_done):
     """Runs the tasks on a pool of ``workers`` processes. The workers ignore
     SIGINT (a Ctrl-C at the terminal reaches the whole process group): this
-    process takes it, cancels what has not started and stops the workers,
-    whose half-done runs leave their folders as they were (a run is moved in
-    from its staging folder only when complete)."""
+    process takes it and terminates the pool; the workers' half-done runs
+    leave their folders as they were (a run is moved in from its staging
+    folder only when complete)."""
     context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
-    futures = {}
+    with children_ignore_interrupt():
+        pool = context.Pool(workers)
     try:
-        with children_ignore_interrupt():
-            futures = {pool.submit(run_task, task): task for task in tasks}
-        for future in as_completed(futures):
-            on_done(future.result())
+        for row in pool.imap_unordered(run_task, tasks):
+            on_done(row)
     except BaseException:
-        for future in futures:
-            future.cancel()
-        # The executor has no public way to stop a running task (Python 3.14
-        # adds terminate_workers): its worker processes are stopped directly.
-        for process in list(getattr(pool, "_processes", {}).values()):
-            process.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.terminate()
         raise
-    pool.shutdown(wait=True)
+    else:
+        pool.close()
+    finally:
+        pool.join()
 
 
 SCHEDULER_TIMEOUT = 5.0
@@ -259,6 +256,10 @@ def _run_suite(suite: Suite, folder: OwnedFolder, workers: int, scheduler, progr
             else:
                 _execute_pool(todo, workers, on_done)
     except KeyboardInterrupt:
+        # A worker stopped while it wrote leaves its run's staging folder;
+        # the suite's lock is held, so no one else writes in these folders.
+        for task in todo:
+            shutil.rmtree(Path(task.run_dir) / MARKER / STAGING, ignore_errors=True)
         finished = sum(is_complete_run(task.run_dir) for task in tasks)
         raise Interrupted(f"{finished} of {len(tasks)} runs are finished in {runs}; the "
                           f"same command goes on from there") from None
