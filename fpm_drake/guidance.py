@@ -158,7 +158,7 @@ class OccupancyMapper(LeafSystem):
         start = time.perf_counter()
         memory = context.get_abstract_state(self._memory).get_value()
         movers = None
-        if self.tracks_input is not None:
+        if self.tracks_input is not None and self.tracks_input.HasValue(context):
             tracks = self.tracks_input.Eval(context)
             transient = tracks.transient(self._tracking)
             movers = (tracks.position[transient], tracks.radius[transient] + MOVER_MARGIN)

@@ -8,7 +8,7 @@ from fpm_drake.fpm.validation import (
 )
 from fpm_drake.scenario.limits import ScenarioError
 from fpm_drake.scenario.spec import Scenario
-from fpm_drake.scenario.typed_yaml import _check_raw_sizes, load_typed
+from fpm_drake.scenario.typed_yaml import check_raw_sizes, load_typed
 
 
 def load_scenario(path=None, *, data: str | None = None) -> Scenario:
@@ -21,7 +21,7 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
             range, an unreadable file; the message names the file and field.
         FileNotFoundError: no such file.
     """
-    scenario = load_typed(Scenario, path, data=data, precheck=_check_raw_sizes)
+    scenario = load_typed(Scenario, path, data=data, precheck=check_raw_sizes)
     source = str(path) if path is not None else "<string>"
     try:
         return scenario.validate()

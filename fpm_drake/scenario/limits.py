@@ -83,7 +83,9 @@ def require_coordinate(name: str, value) -> None:
     require_range(name, value, low=-WORLD_LIMIT, high=WORLD_LIMIT)
 
 
-def _require_point(name: str, value) -> None:
+def require_point(name: str, value) -> None:
+    """Raises ScenarioError unless ``value`` is a point [x, y] inside the world
+    limits."""
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ScenarioError(f"{name} must be a list [x, y] of two numbers (got {shown(value)})")
     for axis, coordinate in zip("xy", value):

@@ -48,8 +48,8 @@ from fpm_drake.scenario.limits import (
     SPEED_LIMIT,
     WORLD_LIMIT,
     ScenarioError,
-    _require_point,
     require_coordinate,
+    require_point,
     require_safe_name,
     require_world_size,
 )
@@ -137,8 +137,8 @@ class WallSpec:
     height: float = bounded(1.0, low=0.0, low_inclusive=False, high=SIZE_LIMIT)
 
     def validate(self, prefix: str) -> None:
-        _require_point(f"{prefix}.start", self.start)
-        _require_point(f"{prefix}.end", self.end)
+        require_point(f"{prefix}.start", self.start)
+        require_point(f"{prefix}.end", self.end)
         if math.dist(self.start, self.end) <= 0.0:
             raise ScenarioError(f"{prefix}: start and end must differ (a wall of length > 0)")
         check_fields(self, prefix)
@@ -177,7 +177,7 @@ class MovingCylinderSpec:
 
     def validate(self, prefix: str) -> None:
         check_fields(self, prefix)
-        _require_point(f"{prefix}.start", self.start)
+        require_point(f"{prefix}.start", self.start)
         if not isinstance(self.velocity, (list, tuple)) or len(self.velocity) != 2:
             raise ScenarioError(f"{prefix}.velocity must be a list [vx, vy] of two numbers "
                                 f"(got {shown(self.velocity)})")
@@ -185,7 +185,7 @@ class MovingCylinderSpec:
             require_range(f"{prefix}.velocity.{axis}", value, low=-SPEED_LIMIT,
                           high=SPEED_LIMIT)
         for i, point in enumerate(self.waypoints):
-            _require_point(f"{prefix}.waypoints[{i}]", point)
+            require_point(f"{prefix}.waypoints[{i}]", point)
 
     def position(self, t) -> np.ndarray:
         """Centre [x, y] at time(s) ``t`` [s]; shape (..., 2)."""

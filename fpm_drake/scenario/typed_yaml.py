@@ -146,9 +146,9 @@ def check_keys(data, schema, path: str) -> None:
                                     f"{schema.__name__} needs {', '.join(schema.REQUIRED_KEYS)})")
 
 
-def _check_raw_sizes(raw) -> None:
-    """Refuses a world too large to build before Drake's loader spends its
-    time on it (ten seconds for 20 000 cylinders)."""
+def check_raw_sizes(raw) -> None:
+    """Refuses a world too large to build before Drake's typed loader spends
+    its time on it."""
     world = raw.get("world") if isinstance(raw, dict) else None
     if isinstance(world, dict):
         require_world_size("world", {group: len(world[group]) for group in OBSTACLE_GROUPS

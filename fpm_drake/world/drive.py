@@ -21,8 +21,8 @@ from fpm_drake.robot_model import (
 )
 
 
-def _make_pose_vector():
-
+def make_pose_vector():
+    """A model value for a ``FramePoseVector`` output port."""
     return AbstractValue.Make(FramePoseVector())
 
 

@@ -16,7 +16,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from fpm_drake.world.contact import MOVING_COLOUR, contact_properties
-from fpm_drake.world.drive import _make_pose_vector
+from fpm_drake.world.drive import make_pose_vector
 
 
 class MovingObstacles(LeafSystem):
@@ -57,7 +57,7 @@ class MovingObstacles(LeafSystem):
                                                                   instance))
             self.frame_ids.append(frame_id)
         self.geometry_pose_output = self.DeclareAbstractOutputPort(
-            "geometry_pose", lambda: _make_pose_vector(), self._calc_poses)
+            "geometry_pose", lambda: make_pose_vector(), self._calc_poses)
         self.positions_output = self.DeclareVectorOutputPort(
             "positions", 2 * len(self._specs), self._calc_positions)
 
