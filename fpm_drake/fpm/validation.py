@@ -65,15 +65,6 @@ def require_choice(name: str, value, choices) -> None:
         )
 
 
-def require_integer(name: str, value, low: int | None = None, high: int | None = None) -> None:
-    """Raises ParameterError unless ``value`` is an integer in [low, high]."""
-    allowed = _format_range(low, high, True, True)
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{name} must be an integer {allowed} (got {shown(value)})")
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ParameterError(f"{name} must be an integer {allowed} (got {shown(value)})")
-
-
 BOUNDS = "bounds"
 """The dataclass field metadata key of a field's :class:`Bounds`."""
 

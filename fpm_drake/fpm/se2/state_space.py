@@ -133,17 +133,6 @@ class MotionModel:
         """[m] the base cost of a turn by one bin for a footprint of ``reach``."""
         return self.turn_weight * reach * bins.step
 
-    def lower_bound(self, grid: GridSpec, bins: HeadingBins, reach: float, cell_a, bin_a,
-                    cell_b, bin_b) -> np.ndarray:
-        """A lower bound of the lattice cost between states (a) and (b) (cells
-        as (row, column) arrays, broadcast): the octile distance plus the
-        turning between the bins, each at the least clearance factor 1."""
-        di = np.abs(np.asarray(cell_a[0]) - np.asarray(cell_b[0]))
-        dj = np.abs(np.asarray(cell_a[1]) - np.asarray(cell_b[1]))
-        octile = (np.maximum(di, dj) + (math.sqrt(2.0) - 1.0) * np.minimum(di, dj))
-        return (grid.resolution * octile
-                + self.turn_cost(bins, reach) * bins.distance(bin_a, bin_b))
-
 
 def grid_centre(grid: GridSpec) -> tuple[float, float]:
     """(x, y) [m] the centre of the grid's cell centres."""
@@ -241,10 +230,3 @@ class Lattice:
             inside = (i >= 0) & (i < self.grid.shape[0]) & (j >= 0) & (j < self.grid.shape[1])
             table[m, inside] = self.local[i[inside] * self.grid.shape[1] + j[inside]]
         return table
-
-    def poses(self, s) -> np.ndarray:
-        """(…, 3) the world poses (x, y, θ) of states ``s``."""
-        k, c = self.split(s)
-        rows, columns = self.rows_columns(c)
-        xy = world(self.grid, cell_coordinates(self.grid, rows, columns))
-        return np.concatenate([xy, (self.bins.signed(k) * self.bins.step)[..., None]], axis=-1)
