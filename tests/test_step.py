@@ -11,9 +11,9 @@ import pytest
 from fpm_drake.fpm.commands import ActuatorStatus, SafetyStatus, TranslationalCommand
 from fpm_drake.fpm.kinematics import wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
-from fpm_drake.fpm.planar_scene import PlanarScene, detect_obstacles, range_scan
+from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.safety import OK, STOPPED_INVALID_INPUT
-from fpm_drake.fpm.step import STOPPED, ControllerMemory, Observation, control_step
+from fpm_drake.fpm.step import STOPPED, ControllerMemory, control_step, observe_scene
 
 pytestmark = pytest.mark.fast
 
@@ -23,14 +23,7 @@ WHEELS = OmniWheelParams()
 
 def observe(scene, X_WR, goal, t=0.0, measured=None, robot_state=None):
     """What the sensors would give (the planar-scene twins of the Drake sensors)."""
-    directions = np.linspace(-math.pi, math.pi, PARAMS.num_directions, endpoint=False)
-    a = PARAMS.translational.sensing_range
-    scan = range_scan(scene, X_WR, directions, a)
-    scan.stamp = t
-    state = np.concatenate([X_WR, np.zeros(3)]) if robot_state is None else robot_state
-    return Observation(time=t, robot_state=state, goal=np.asarray(goal, dtype=float),
-                       scan=scan, obstacles=detect_obstacles(scene, X_WR, a, scan, directions),
-                       measured_wheel_speeds=np.zeros(4) if measured is None else measured)
+    return observe_scene(PARAMS, scene, X_WR, goal, t, robot_state, measured)
 
 
 def test_an_open_world_drives_toward_the_goal_through_eq_23():

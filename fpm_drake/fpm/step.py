@@ -265,6 +265,29 @@ def step_with_decision(params: FpmParams, wheels: OmniWheelParams, memory: Contr
     return dataclasses.replace(memory, **kept), decision
 
 
+def observe_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W, time: float = 0.0,
+                  robot_state=None, measured_wheel_speeds=None) -> Observation:
+    """What the Drake sensors would give a robot at ``X_WR = (x, y, θ)`` in a
+    planar scene at ``time``: the scan and the detected circles
+    (:func:`~fpm_drake.fpm.planar_scene.range_scan`,
+    :func:`~fpm_drake.fpm.planar_scene.detect_obstacles`), the robot standing
+    unless ``robot_state`` is given, the wheels still unless measured."""
+    X_WR = np.asarray(X_WR, dtype=float)
+    directions = direction_grid(params.num_directions)
+    a = params.translational.sensing_range
+    scan = range_scan(scene, X_WR, directions, a)
+    scan.stamp = time
+    return Observation(
+        time=time,
+        robot_state=(np.concatenate([X_WR[:3], np.zeros(3)]) if robot_state is None
+                     else np.asarray(robot_state, dtype=float)),
+        goal=np.asarray(goal_W, dtype=float), scan=scan,
+        obstacles=detect_obstacles(scene, X_WR, a, scan, directions),
+        measured_wheel_speeds=(np.zeros(len(WheelSpeeds._fields))
+                               if measured_wheel_speeds is None
+                               else np.asarray(measured_wheel_speeds, dtype=float)))
+
+
 def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W,
                     wheels: OmniWheelParams | None = None,
                     motor_time_constant: float = 0.0) -> FpmDecision:
@@ -277,14 +300,7 @@ def decide_in_scene(params: FpmParams, scene: PlanarScene, X_WR, goal_W,
     (:attr:`FpmDecision.memory`)."""
     backend.note_fallback()
     X_WR = np.asarray(X_WR, dtype=float)
-    directions = direction_grid(params.num_directions)
-    a = params.translational.sensing_range
-    scan = range_scan(scene, X_WR, directions, a)
-    observation = Observation(
-        time=0.0, robot_state=np.concatenate([X_WR[:3], np.zeros(3)]),
-        goal=np.asarray(goal_W, dtype=float), scan=scan,
-        obstacles=detect_obstacles(scene, X_WR, a, scan, directions),
-        measured_wheel_speeds=np.zeros(len(WheelSpeeds._fields)))
+    observation = observe_scene(params, scene, X_WR, goal_W)
     memory, decision = step_with_decision(params, wheels or OmniWheelParams(),
                                           ControllerMemory.initial(params.num_directions),
                                           observation, motor_time_constant)
