@@ -45,6 +45,7 @@ from fpm_drake.batch import (  # noqa: E402
     load_suite,
     run_suite,
 )
+from fpm_drake.fpm import backend  # noqa: E402
 
 
 def machine() -> str:
@@ -66,7 +67,7 @@ def machine() -> str:
         drake_version = version("drake")
     return (f"{os.cpu_count()} × {cpu}, {platform.system()} {platform.machine()}, "
             f"Python {platform.python_version()}, numpy {numpy.__version__}, "
-            f"drake {drake_version}")
+            f"drake {drake_version}, FPM backend {backend.backend()}")
 
 
 def header(title: str, command: str) -> str:
@@ -346,8 +347,8 @@ def section_control_step(quick: bool) -> str:
               f"{repeats} runs each.\n\n"
             + "\n".join(lines)
             + f"\n\nTarget median ≤ 1 ms including guidance (issue 12) — worst here "
-              f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}). Where the time goes and "
-              "why there is no compiled path: docs/design.md §6.8.\n")
+              f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}). Where the time goes: "
+              "docs/design.md §6.8; the compiled core: §6.10.\n")
 
 
 SECTIONS = {

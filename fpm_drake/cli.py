@@ -130,11 +130,11 @@ def _finite(name: str, value, low: float = 0.0) -> None:
         raise ParameterError(f"{name} must be a finite number > {low:g} (got {value})")
 
 
-def _named_path(option: str, text: str | None, default=None) -> Path | None:
-    """``text`` as a path, or ``default`` when the option was not given; an
-    empty value is refused (``Path("")`` would be the working directory)."""
+def _named_path(option: str, text: str | None) -> Path | None:
+    """``text`` as a path, or None when the option was not given; an empty
+    value is refused (``Path("")`` would be the working directory)."""
     if text is None:
-        return default
+        return None
     if not text.strip():
         raise ParameterError(f"{option} is empty; give a path")
     return Path(text)
