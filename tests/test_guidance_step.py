@@ -166,6 +166,30 @@ def test_in_an_l_bend_the_planned_heading_turns_at_the_bend():
     assert all(abs(math.cos(h)) > math.cos(math.radians(10)) for h in second_leg)
 
 
+def test_the_admissible_headings_hold_from_the_robot_to_the_carrot():
+    """A heading the step calls admissible keeps d_s at every pose from the
+    robot's to the carrot's, so that passage alignment, which keeps its own
+    target only where the plan admits it, cannot hold the robot short of a
+    turn the plan placed ahead (the corridor mouth of a half-turn goal)."""
+    goal = (7.0, 0.0, -math.pi / 2)
+    memory, seen = along_poses(goal, room_and_dead_end(), (2.0, 0.0, math.pi / 2))
+    poses = memory.poses
+    bins = poses.admissible.shape[1]
+    nearest = np.rint(np.arange(HEADING_BINS) * bins / HEADING_BINS).astype(int) % bins
+    narrowed = 0
+    for k, (pose, out) in enumerate(seen):
+        here = 0 if k == 0 else 1 + 4 * (k - 1)
+        gaps = np.hypot(*(poses.X_WR[here:, :2] - out.carrot[:2]).T)
+        j = here + int(gaps.argmin())
+        carrot_s = poses.arc_length[j] - gaps.min()  # the carrot's path length, or less
+        upto = here + int(np.count_nonzero(poses.arc_length[here:] <= carrot_s + 1e-9))
+        allowed = np.flatnonzero(out.admissible_headings)
+        stretch = poses.admissible[here:max(upto, here + 1)][:, nearest[allowed]]
+        assert stretch.all(), f"pose {here}: a heading admitted here is not up to the carrot"
+        narrowed += int(len(allowed) < poses.admissible[here, nearest].sum())
+    assert narrowed > 0  # the stretch ahead narrowed the pose's own set somewhere
+
+
 def test_a_half_turn_goal_gets_its_turn_where_it_fits():
     goal = (7.0, 0.0, -math.pi / 2)
     memory, seen = along_poses(goal, room_and_dead_end(), (2.0, 0.0, math.pi / 2))

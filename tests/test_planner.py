@@ -221,3 +221,22 @@ def test_a_known_map_covers_the_static_obstacles_where_the_cells_allow():
     assert known_grid(grid, inside, GuidanceParams()) == grid
     assert known_grid(grid, PlanarScene(), GuidanceParams()) == grid
     assert known_grid(grid, wall_far_east, GuidanceParams(max_cells=grid.size)) == grid
+
+
+@pytest.mark.parametrize("points", [[(0.3, 1.7), (6.1, -2.25)], [(-4.0, 0.4), (2.0, 3.0), (1.0, -0.7)]])
+def test_a_mirrored_set_of_points_gets_the_mirrored_cells(points):
+    """The sensed map's grid is centred on the points' box, so a world
+    mirrored y -> -y (or x -> -x) is rasterised with the mirrored cells."""
+    grid = grid_around(points, 1.3, 0.1, 10**6)
+    xs, ys = grid.centres()
+    lower = np.min(points, axis=0) - 1.3
+    upper = np.max(points, axis=0) + 1.3
+    assert xs[0] <= lower[0] and ys[0] <= lower[1] and xs[-1] >= upper[0] and ys[-1] >= upper[1]
+    for flip in (np.array([1.0, -1.0]), np.array([-1.0, 1.0])):
+        mirror = grid_around(np.asarray(points) * flip, 1.3, 0.1, 10**6)
+        assert mirror.shape == grid.shape
+        mirror_xs, mirror_ys = mirror.centres()
+        expected_xs = xs if flip[0] > 0 else -xs[::-1]
+        expected_ys = ys if flip[1] > 0 else -ys[::-1]
+        assert np.allclose(mirror_xs, expected_xs, atol=1e-12)
+        assert np.allclose(mirror_ys, expected_ys, atol=1e-12)

@@ -20,8 +20,10 @@ With a capsule and ``planner: se2`` the plan is a path of poses
 (:func:`fpm_drake.fpm.se2.plan_pose_path`) for the capsule keeping d_s, and
 the guidance follows it: the carrot's heading is the path's there, and
 where the path constrains the heading within the lookahead the planned
-heading is the path's at the robot's place, its admissible bins the path's
-there. The carrot goes no further than the first pose where the plan's
+heading is the path's at the robot's place, its admissible bins those the
+path admits at every pose from the robot's up to the carrot (passage
+alignment keeps its own target only where it admits it: it cannot hold the
+robot short of a turn the plan placed ahead). The carrot goes no further than the first pose where the plan's
 heading binds — the robot's own heading is not admissible there and the
 path's is more than TURN_TOLERANCE off it — (there it carries the path's
 heading and is not stretched): the robot moves on as fast as it turns, and
@@ -453,7 +455,12 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
     turn = np.flatnonzero(binds & (off > TURN_TOLERANCE))
     if len(turn) and float(along[ahead[turn[0]]]) < s_carrot:
         s_carrot, held = float(along[ahead[turn[0]]]), True
-    return PoseFollowing(s_here, heading, _admissible_bins(poses, i), s_carrot, held)
+    # A heading is admissible if the plan admits it from here up to the
+    # carrot: passage alignment keeps its own target only where it would not
+    # stop the robot short of the turn the plan placed ahead.
+    last = max(i + 1, int(np.searchsorted(along, s_carrot, side="right")))
+    return PoseFollowing(s_here, heading, _admissible_bins(poses, slice(i, min(last, n))),
+                         s_carrot, held)
 
 
 def _own_bins(poses: PosePath, theta: float) -> np.ndarray:
@@ -473,13 +480,14 @@ def _odd_wrap(angle):
     return angle - (2.0 * math.pi) * np.rint(angle / (2.0 * math.pi))
 
 
-def _admissible_bins(poses: PosePath, i: int) -> np.ndarray:
-    """The admissible bins of :data:`HEADING_BINS` at pose ``i``: each as its
-    nearest bin of the pose path's (no two are as near: 5° and 7.5° bins)."""
+def _admissible_bins(poses: PosePath, stretch: slice) -> np.ndarray:
+    """The bins of :data:`HEADING_BINS` admissible at every pose of
+    ``stretch``: each as its nearest bin of the pose path's (no two are as
+    near: 5° and 7.5° bins)."""
     bins = poses.admissible.shape[1]
     centres = np.arange(HEADING_BINS) * (2.0 * math.pi / HEADING_BINS)
     nearest = np.rint(centres * bins / (2.0 * math.pi)).astype(np.int64) % bins
-    return poses.admissible[i, nearest].astype(float)
+    return poses.admissible[stretch][:, nearest].all(axis=0).astype(float)
 
 
 def _heading_at(poses: PosePath, path: Polyline, s_value: float) -> float:

@@ -339,11 +339,11 @@ class GuidanceParams:
     # se2 (a path of poses for the capsule, translation and rotation planned
     # together, fpm_drake.fpm.se2; the carrot and the planned heading follow
     # it) | grid (a 2-D path on the map and, with heading_plan, headings along
-    # it). se2 needs what the heading plan needs; without it, grid. The
-    # default is grid until se2 is as good everywhere: se2 reaches 36 of the
-    # 38 SE(2) worlds (grid 20) but is slower in furniture, rooms with two
-    # doors and dense clutter (benchmarks/results/se2_guidance.md).
-    planner: str = bounded("grid", choices=GUIDANCE_PLANNERS)
+    # it). se2 needs what the heading plan needs; without it, grid. se2
+    # reaches 36 of the 38 SE(2) worlds (grid 20) and every world of the
+    # random suite (as grid); it is slower where grid already gets through
+    # (office floors, dense clutter; BENCHMARKS.md).
+    planner: str = bounded("se2", choices=GUIDANCE_PLANNERS)
 
     def __post_init__(self):
         self.validate()

@@ -105,14 +105,21 @@ class GridSpec:
 def grid_around(points_W, margin: float, resolution: float, max_cells: int) -> GridSpec:
     """A grid covering ``points_W`` (e.g. start, goal, waypoints) with ``margin``
     all round, at ``resolution`` or coarser so that it has at most
-    ``max_cells`` cells."""
+    ``max_cells`` cells.
+
+    The cells are centred on the middle of the points' bounding box, so a
+    mirrored set of points (y -> -y, x -> -x) gets the mirrored cell centres and
+    a mirrored world is rasterised the same way, cell for cell."""
     points = np.asarray(points_W, dtype=float).reshape(-1, 2)
     lower = points.min(axis=0) - margin
     upper = points.max(axis=0) + margin
     extent = upper - lower
     resolution = max(float(resolution), math.sqrt(float(np.prod(extent)) / max_cells))
     shape = tuple(int(math.ceil(e / resolution)) + 1 for e in extent[::-1])
-    return GridSpec((float(lower[0]), float(lower[1])), resolution, shape)
+    centre = 0.5 * (lower + upper)
+    spans = (np.array(shape[::-1]) - 1) * resolution
+    origin = centre - 0.5 * spans
+    return GridSpec((float(origin[0]), float(origin[1])), resolution, shape)
 
 
 def grid_covering(grid: GridSpec, lower, upper, max_cells: int):
