@@ -177,7 +177,7 @@ def test_the_admissible_headings_hold_from_the_robot_to_the_carrot():
     bins = poses.admissible.shape[1]
     nearest = np.rint(np.arange(HEADING_BINS) * bins / HEADING_BINS).astype(int) % bins
     narrowed = 0
-    for k, (pose, out) in enumerate(seen):
+    for k, (_, out) in enumerate(seen):
         here = 0 if k == 0 else 1 + 4 * (k - 1)
         gaps = np.hypot(*(poses.X_WR[here:, :2] - out.carrot[:2]).T)
         j = here + int(gaps.argmin())

@@ -223,7 +223,8 @@ def test_a_known_map_covers_the_static_obstacles_where_the_cells_allow():
     assert known_grid(grid, wall_far_east, GuidanceParams(max_cells=grid.size)) == grid
 
 
-@pytest.mark.parametrize("points", [[(0.3, 1.7), (6.1, -2.25)], [(-4.0, 0.4), (2.0, 3.0), (1.0, -0.7)]])
+@pytest.mark.parametrize("points", [[(0.3, 1.7), (6.1, -2.25)],
+                                    [(-4.0, 0.4), (2.0, 3.0), (1.0, -0.7)]])
 def test_a_mirrored_set_of_points_gets_the_mirrored_cells(points):
     """The sensed map's grid is centred on the points' box, so a world
     mirrored y -> -y (or x -> -x) is rasterised with the mirrored cells."""

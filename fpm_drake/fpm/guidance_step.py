@@ -18,18 +18,18 @@ the path is shorter, or when there is no path.
 
 With a capsule and ``planner: se2`` the plan is a path of poses
 (:func:`fpm_drake.fpm.se2.plan_pose_path`) for the capsule keeping d_s, and
-the guidance follows it: the carrot's heading is the path's there, and
-where the path constrains the heading within the lookahead the planned
-heading is the path's at the robot's place, its admissible bins those the
-path admits at every pose from the robot's up to the carrot (passage
-alignment keeps its own target only where it admits it: it cannot hold the
-robot short of a turn the plan placed ahead). The carrot goes no further than the first pose where the plan's
-heading binds — the robot's own heading is not admissible there and the
-path's is more than TURN_TOLERANCE off it — (there it carries the path's
-heading and is not stretched): the robot moves on as fast as it turns, and
-turns where the plan placed the turn, but is not held where its heading
-would pass. Angles are wrapped oddly, so that a mirrored world gives the
-mirrored carrot and headings. A penalised place the
+the guidance follows it: the carrot's heading is the path's there, and where
+the path constrains the heading within the lookahead the planned heading is
+the path's at the robot's place, its admissible bins those the path admits
+at every pose from the robot's up to the carrot (passage alignment keeps its
+own target only where it admits it: it cannot hold the robot short of a turn
+the plan placed ahead). The carrot goes no further than the first pose where
+the plan's heading binds — the robot's own heading is not admissible there
+and the path's is more than TURN_TOLERANCE off it — (there it carries the
+path's heading and is not stretched): the robot moves on as fast as it
+turns, and turns where the plan placed the turn, but is not held where its
+heading would pass. Angles are wrapped oddly, so that a mirrored world gives
+the mirrored carrot and headings. A penalised place the
 pose path leads through is avoided by the 2-D plan (and its heading plan)
 when that finds a way round it; and with no pose path the 2-D plan is
 followed. With ``planner: grid`` each plan is a 2-D path and, with a
