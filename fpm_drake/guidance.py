@@ -98,7 +98,9 @@ class OccupancyMapper(LeafSystem):
     (:func:`fpm_drake.fpm.planner.update_evidence`); otherwise it is the fixed
     ``prior`` (the scenario's static obstacles). With ``tracks`` (moving
     obstacles tracked, when ``tracking.enabled``), hits on a track not known
-    to stand still (moving, or just come into range) mark nothing: another
+    to stand still (moving, or just come into range) mark nothing, and
+    neither do the scan's hits on another robot (``hit_movable``) from the
+    first scan that sees it, before the tracker has a track of it: another
     robot coming down a corridor does not close it on the map.
     ``occupancy`` is an :class:`OccupancyGrid`: the prior or'ed with the
     cells whose evidence is positive.
@@ -174,7 +176,8 @@ class OccupancyMapper(LeafSystem):
             memory = MapMemory(embedded(memory.evidence, grid.shape, offset, 0), None, None,
                                memory.version, grid, prior)
         evidence = update_evidence(memory.evidence, grid, scan.X_WR, scan.ranges,
-                                   self._directions, self._max_range, movers)
+                                   self._directions, self._max_range, movers,
+                                   scan.hit_movable if self.tracks_input is not None else None)
         # The clearance (a distance transform of the whole grid) anew only when
         # a cell changed between free and occupied. The version counts every
         # update: the planner checks the path ahead after each (the robot has

@@ -87,6 +87,28 @@ def test_without_a_way_the_carrot_is_the_goal():
     np.testing.assert_array_equal(output.carrot, [12.0, 0.0, 0.0])
 
 
+def test_held_by_another_robot_the_penalty_closes_the_way_it_holds():
+    """Held with another robot near, the penalty is put on that robot, as
+    wide as the capsule needs to pass it: a corridor too narrow for both is
+    closed, not a spot beside the other robot."""
+    from fpm_drake.fpm.guidance_step import AGENT_PENALTY_FACTOR, PENALTY_RADIUS, _held_penalty
+    from fpm_drake.fpm.planner import Polyline
+    from fpm_drake.fpm.tracking import Tracks
+
+    grid = occupancy(np.zeros(GRID.shape, dtype=bool))
+    path = Polyline.of(np.array([[0.0, 0.0], [6.0, 0.0]]))
+    config = dataclasses.replace(CONFIG, capsule=Capsule(0.2, 0.3, 0.3), safety_distance=0.3)
+    alone = _held_penalty(config, path, grid.clearance, GRID, (1.0, 0.0), Tracks())
+    assert alone[3] is False and alone[4] == PENALTY_RADIUS
+    other = Tracks(ids=np.array([0]), position=np.array([[2.0, 0.1]]),
+                   velocity=np.zeros((1, 2)), radius=np.array([0.5]), last_seen=np.zeros(1),
+                   hits=np.array([3]), agent=np.array([True]))
+    held = _held_penalty(config, path, grid.clearance, GRID, (1.0, 0.0), other)
+    assert held[:2] == (2.0, 0.1) and held[3] is True
+    assert held[2] == PENALTY_COST * AGENT_PENALTY_FACTOR
+    assert held[4] == pytest.approx(0.5 + 0.2 + 0.3)
+
+
 # SE(2) guidance (planner: se2): a pose path for the capsule, followed.
 
 WIDE = Capsule(radius=0.2, left=0.3, right=0.3)  # the 1.0 m x 0.4 m body's capsule

@@ -188,6 +188,26 @@ def test_the_sensed_map_keeps_static_obstacles_and_clears_passing_ones():
     assert np.array_equal(fortran, fresh) and fresh[grid.cell((2.0, 0.0))] == EVIDENCE_HIT
 
 
+def test_a_hit_on_another_robot_marks_nothing_from_the_first_scan():
+    """A beam the scan flags as hitting a movable body (another robot) marks
+    no cell, before any track of it exists, and still clears its way."""
+    grid = GridSpec((-5.0, -5.0), 0.1, (101, 101))
+    directions = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    ranges = np.full(360, 4.0)
+    ranges[178:183] = 2.0  # a robot 2 m ahead
+    ranges[90] = 3.0  # a wall behind-left
+    movable = np.zeros(360, dtype=bool)
+    movable[178:183] = True
+    evidence = update_evidence(np.zeros(grid.shape, np.int16), grid, (0, 0, 0), ranges,
+                               directions, 4.0, movable=movable)
+    assert evidence[grid.cell((2.0, 0.0))] == 0  # the robot: nothing
+    assert evidence[grid.cell((1.0, 0.0))] < 0  # its way is cleared
+    wall = update_evidence(np.zeros(grid.shape, np.int16), grid, (0, 0, 0), ranges,
+                           directions, 4.0)
+    changed = evidence != wall
+    assert changed.any() and np.all(wall[changed] == EVIDENCE_HIT)  # only the robot's hits
+
+
 def test_a_grid_grown_to_cover_a_box_keeps_its_cells_where_they_were():
     grid = GridSpec((-1.0, 2.0), 0.1, (21, 31))  # x in [-1, 2], y in [2, 4]
     assert grid_covering(grid, (-0.5, 2.5), (1.5, 3.5), 10**6) is None  # covered already

@@ -114,8 +114,9 @@ class GuidanceMemory(SharedArrays):
             blocked check).
         best_remaining: [m] the least remaining path length seen since the
             last progress; its time ``best_time``.
-        penalties: (x, y, cost per metre, another robot was near) of the
-            places where the robot was held, or that were found blocked twice.
+        penalties: (x, y, cost per metre, another robot was near, radius
+            [m]) of the places where the robot was held, or that were found
+            blocked twice.
         blocked_spots: (x, y) of the places where the path ahead was found
             blocked.
         news: [m] how much replans have added to the remaining path where
@@ -214,7 +215,7 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
             # that the robot does not go back and forth between two ways.
             if any(math.dist(blocked, spot) < PENALTY_RADIUS
                    for spot in memory.blocked_spots):
-                memory.penalties.append((*blocked, PENALTY_COST, False))
+                memory.penalties.append((*blocked, PENALTY_COST, False, PENALTY_RADIUS))
             memory.blocked_spots = memory.blocked_spots + [blocked]
     point, penalised = None, False
     if memory.path is not None and not replan:
@@ -224,13 +225,10 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
         elif t - memory.best_time > p.stuck_time:
             # Held in place: penalise the narrowest place the path leads
             # through next (what the FPM would not take) and replan.
-            agent = _agents_within(tracks, position)
-            memory.penalties.append((*_narrowest_ahead(memory.path, clearance,
-                                                            occupancy.grid, position),
-                                     PENALTY_COST * (AGENT_PENALTY_FACTOR if agent else 1.0),
-                                     agent))
+            memory.penalties.append(_held_penalty(config, memory.path, clearance,
+                                                  occupancy.grid, position, tracks))
             replan = penalised = True
-    if any(agent for *_, agent in memory.penalties):
+    if any(penalty[3] for penalty in memory.penalties):
         # Places another robot held that the robot now sees free of it.
         kept = [penalty for penalty in memory.penalties
                 if not (penalty[3] and _seen_free(config, tracks, position, penalty[:2]))]
@@ -323,13 +321,13 @@ def _cost(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.ndarra
           penalties) -> np.ndarray:
     cost = traversal_cost(clearance, config.cost_model)
     xs, ys = occupancy.grid.centres()
-    for x, y, penalty, _ in penalties:
+    for x, y, penalty, _, radius in penalties:
         # Only the cells of the penalty's bounding box (and a cell more, for
         # rounding at its edge) are visited.
-        reach = PENALTY_RADIUS + occupancy.grid.resolution
+        reach = radius + occupancy.grid.resolution
         j0, j1 = np.searchsorted(xs, [x - reach, x + reach])
         i0, i1 = np.searchsorted(ys, [y - reach, y + reach])
-        near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < PENALTY_RADIUS
+        near = np.hypot(xs[None, j0:j1] - x, ys[i0:i1, None] - y) < radius
         cost[i0:i1, j0:j1] += np.where(near, penalty, 0.0)  # +inf stays +inf
     return cost
 
@@ -366,19 +364,42 @@ def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.n
                            config.capsule, config.safety_distance)
     if poses is None or not penalties:
         return poses
-    through = [(x, y) for x, y, *_ in penalties if _passes(poses.p_WR, (x, y))]
+    through = [(x, y, radius) for x, y, _, _, radius in penalties
+               if _passes(poses.p_WR, (x, y), radius)]
     if not through:
         return poses
     detour = plan_path(cost, occupancy.grid, (float(robot.x), float(robot.y)), (goal.x, goal.y))
-    if detour is None or any(_passes(detour.points, place) for place in through):
+    if detour is None or any(_passes(detour.points, (x, y), radius) for x, y, radius in through):
         return poses
     return None
 
 
-def _passes(points: np.ndarray, place) -> bool:
-    """Some of ``points`` lies within PENALTY_RADIUS of ``place``."""
+def _passes(points: np.ndarray, place, radius: float) -> bool:
+    """Some of ``points`` lies within ``radius`` of ``place``."""
     offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
-    return bool((np.hypot(offset[:, 0], offset[:, 1]) < PENALTY_RADIUS).any())
+    return bool((np.hypot(offset[:, 0], offset[:, 1]) < radius).any())
+
+
+def _held_penalty(config: GuidanceConfig, path, clearance, grid: GridSpec, position,
+                  tracks) -> tuple:
+    """The penalty for a robot held in place: at the narrowest place the path
+    leads through next (what the FPM would not take), PENALTY_RADIUS round;
+    with another robot within AGENT_REACH, AGENT_PENALTY_FACTOR times as
+    costly and at the nearest such robot, round it as far as the robot's
+    body needs to pass it (its radius, the capsule's and d_s): in a corridor
+    too narrow for both, the way it holds is closed, not a spot beside it."""
+    place = _narrowest_ahead(path, clearance, grid, position)
+    if not _agents_within(tracks, position):
+        return (*place, PENALTY_COST, False, PENALTY_RADIUS)
+    agents = np.flatnonzero(tracks.agent)
+    gaps = np.hypot(*(tracks.position[agents] - np.asarray(position, dtype=float)).T)
+    k = agents[int(np.argmin(gaps))]
+    radius = PENALTY_RADIUS
+    if config.capsule is not None:
+        radius = max(radius, float(tracks.radius[k]) + config.capsule.radius
+                     + config.safety_distance)
+    return (float(tracks.position[k][0]), float(tracks.position[k][1]),
+            PENALTY_COST * AGENT_PENALTY_FACTOR, True, radius)
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ moving one is cleared after a few scans see through where it was."""
 
 
 def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directions_R,
-                    max_range: float, movers=None) -> np.ndarray:
+                    max_range: float, movers=None, movable=None) -> np.ndarray:
     """The evidence grid after one range scan from pose ``X_WR``: the end cell
     of every valid beam that hit something (a range short of max_range by
     more than half a cell: a beam that returned nothing reads max_range)
@@ -29,7 +29,9 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     EVIDENCE_MISS. Invalid beams (NaN, negative) change nothing. Hits on
     ``movers`` — (centres (m, 2), reach (m,)), e.g. the tracked moving
     obstacles grown by a margin — mark nothing, and what the movers left
-    before they were tracked is cleared: the map is of what stays."""
+    before they were tracked is cleared: the map is of what stays. So do the
+    beams ``movable`` flags (``RangeScan.hit_movable``: another robot), from
+    the first scan that sees it, before any track of it exists."""
     ranges = np.asarray(ranges, dtype=float)
     valid = np.isfinite(ranges) & (ranges >= 0.0)
     ranges = np.where(valid, np.minimum(ranges, max_range), 0.0)
@@ -45,6 +47,8 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     free = grid.flat_cells_xy(fx[before], fy[before])
     new = evidence.astype(np.int16, order="C", copy=True)  # (ravel below is a view)
     hit = valid & (ranges < max_range - 0.5 * step)
+    if movable is not None:
+        hit &= ~np.asarray(movable, dtype=bool)
     hx, hy = x + u_x[hit] * ranges[hit], y + u_y[hit] * ranges[hit]
     if movers is not None and len(movers[0]):
         centres, reach = np.asarray(movers[0], float), np.asarray(movers[1], float)
