@@ -98,8 +98,7 @@ world:
     builder = DiagramBuilder()
     system = builder.AddSystem(world.diagram)
     wheels = world.robots[0].wheels
-    command = inverse_kinematics(np.array([0.3, 0.1, 0.2]), wheels.gradient_angle,
-                                 wheels.half_diagonal)
+    command = inverse_kinematics(np.array([0.3, 0.1, 0.2]), wheels.jacobian)
     source = builder.AddSystem(ConstantVectorSource(command))
     builder.Connect(source.get_output_port(), system.GetInputPort("robot_wheel_speed_command"))
     simulator = Simulator(builder.Build())

@@ -5,8 +5,8 @@
 Sections: the decision cost against obstacles × directions; sensing and plant
 stepping; one replan of the path guidance and a control step in closed loop;
 the closed loop's real-time factor (plant and kinematic modes); batch
-throughput against worker count (process pool and Dask); the gap-width sweep;
-the random suite; moving obstacles and other robots; junction meetings over
+throughput against worker count (process pool and Dask); the gap-width sweep,
+and per robot model; the random suite; moving obstacles and other robots; junction meetings over
 12 seeds; the safety campaign; and
 the long run (``--only NAME,…`` reruns those sections and keeps the others
 from ``--out``). ``--quick`` runs fewer repeats and seeds (for a check that
@@ -14,6 +14,7 @@ the script works, not for the record).
 """
 
 import argparse
+import dataclasses
 import datetime
 import json
 import os
@@ -244,9 +245,8 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
                    by_parameters: bool = False) -> str:
     suite = load_suite(name)
     if quick:
-        suite.entries = [type(e)(family=e.family, params=e.params,
-                                 grid={k: v[:2] for k, v in e.grid.items()},
-                                 options=e.options, seeds=e.seeds[:1]) for e in suite.entries]
+        suite.entries = [dataclasses.replace(e, grid={k: v[:2] for k, v in e.grid.items()},
+                                             seeds=e.seeds[:1]) for e in suite.entries]
     out = ROOT / "out" / "benchmarks" / name
     shutil.rmtree(out, ignore_errors=True)  # measure this code: no resumed runs
     result = run_suite(suite, out, progress=False)
@@ -268,6 +268,11 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
                  + ", ".join(f"{method} {ms:.2f} ms" for method, ms in steps.items())
                  + " (issue 12 target ≤ 1 ms).\n")
     sweep = gap_sweep(result.rows)
+    if sweep and name == "gap_sweep_models":
+        text += ("\nThe narrowest gap each model passes *through*, every width from it on "
+                 "(the path crosses the gap line inside the opening, no collision), beside "
+                 "what it must pass: its own least extent + 2 d_s + 5 %.\n\n"
+                 + models_markdown(sweep) + "\n\n" + gap_sweep_markdown(sweep) + "\n")
     if sweep and name == "gap_sweep":
         from fpm_drake.plotting import gap_sweep_figure, pyplot
 
@@ -278,6 +283,27 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
                  "the opening, no collision); plot: `benchmarks/gap_sweep.png`.\n\n"
                  + gap_sweep_markdown(sweep) + "\n")
     return text + extra
+
+
+def models_markdown(sweep) -> str:
+    """Per robot model (the sweep's ``[model]`` label): the width every wider
+    gap was passed from, per gap kind, and the width it must pass from."""
+    kinds = sorted({s["kind"].split(" [")[0] for s in sweep})
+    models = {}
+    for s in sweep:
+        kind, _, model = s["kind"].partition(" [")
+        entry = models.setdefault(model.rstrip("]") or "wide_robot", {"limit": s["body_limit_m"]})
+        entry[kind] = s["passes_all_from_m"]
+    lines = ["| model | depth [m] | must pass from [m] | " + " | ".join(
+                 f"{k}: passes from [m]" for k in kinds) + " | all met |",
+             "|---|---:|---:|" + "---:|" * len(kinds) + "---|"]
+    for model, entry in models.items():
+        required = round((entry["limit"] + 2 * 0.3) * 1.05, 3)
+        cells = [entry.get(k) for k in kinds]
+        met = all(c is not None and c <= required + 1e-9 for c in cells)
+        lines.append(f"| {model} | {entry['limit']:.2f} | {required:.2f} | " + " | ".join(
+            "none" if c is None else f"{c:.2f}" for c in cells) + f" | {'yes' if met else 'no'} |")
+    return "\n".join(lines)
 
 
 def section_safety(quick: bool) -> str:
@@ -360,6 +386,9 @@ SECTIONS = {
     "throughput": ("Batch throughput", section_throughput),
     "gap_sweep": ("Gap-width sweep",
                   lambda quick: _suite_section("gap_sweep", quick, "Gap-width sweep")),
+    "gap_sweep_models": ("Gap-width sweep per robot model",
+                         lambda quick: _suite_section("gap_sweep_models", quick,
+                                                      "Gap-width sweep per robot model")),
     "random": ("Random suite", lambda quick: _suite_section("random", quick, "Random suite")),
     "moving": ("Moving obstacles and other robots",
                lambda quick: _suite_section("moving", quick,

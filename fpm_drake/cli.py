@@ -80,7 +80,8 @@ def cmd_decide(args) -> int:
     drive = scenario.robot.drive
     decision = decide_in_scene(params, scenario.world.planar_scene(0.0),
                                scenario.robot.start.as_array(), scenario.goal.as_array(),
-                               model_wheels(scenario.robot.arm, drive.max_wheel_speed),
+                               model_wheels(scenario.robot.arm, drive.max_wheel_speed,
+                                            scenario.robot.model),
                                drive.motor_time_constant)
     summary = {"scenario": scenario.name, "method": scenario.method, **decision.summary()}
     if args.json:

@@ -27,7 +27,7 @@ from fpm_drake.fpm.step import (
 )
 from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.sensors import declare_obstacles_input, declare_scan_input
-from fpm_drake.signals import GOAL, ROBOT_STATE, WHEEL_SPEEDS
+from fpm_drake.signals import GOAL, ROBOT_STATE
 from fpm_drake.timing import declare_step_timing
 
 
@@ -134,7 +134,7 @@ class FpmController(LeafSystem):
         self.robot_state_input = self.DeclareVectorInputPort("robot_state", len(ROBOT_STATE))
         self.goal_input = self.DeclareVectorInputPort("goal", len(GOAL))
         self.measured_input = self.DeclareVectorInputPort("measured_wheel_speeds",
-                                                          len(WHEEL_SPEEDS))
+                                                          wheels.num_wheels)
         self.tracks_input = None
         if params.tracking.enabled:
             self.tracks_input = self.DeclareAbstractInputPort("tracks",
@@ -144,7 +144,8 @@ class FpmController(LeafSystem):
             self.planned_heading_input = self.DeclareVectorInputPort("planned_heading", 1)
             self.admissible_headings_input = self.DeclareVectorInputPort("admissible_headings",
                                                                          HEADING_BINS)
-        initial = ControllerMemory.initial(n, keep_pmfs=publish_pmfs)
+        initial = ControllerMemory.initial(n, keep_pmfs=publish_pmfs,
+                                           num_wheels=wheels.num_wheels)
         self._state = {name: self.DeclareDiscreteState(value)
                        for name, value in initial.vectors().items()}
         self._timing = declare_step_timing(self)

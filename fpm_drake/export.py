@@ -2,13 +2,13 @@
 ``scenario.yaml`` (the scenario as run).
 
 ``trajectory.csv`` has a header row and one row per log sample, world frame:
-``t, x, y, theta, vx, vy, omega`` (pose and twist), the four actual wheel
-speeds, the clearance, the FPM commands (``cmd_vx, cmd_vy`` robot frame,
-``phi_out``, ``v_out``, ``cmd_omega``, ``phi_ori``, ``target_heading``,
-``desired_heading``), the IK's saturation scale and, if any, the moving
-obstacles' positions. Numbers are written with 17 significant digits, so the
-CSV reads back bit for bit. ``trajectory.npz`` holds the same columns and,
-when logged, every PMF per control step (``pmf_t`` and ``(steps, N)`` arrays).
+``t, x, y, theta, vx, vy, omega`` (pose and twist), the actual wheel speeds
+(``wheel_1`` … ``wheel_n``, the model's order), the clearance, the FPM commands
+(``cmd_vx, cmd_vy`` robot frame, ``phi_out``, ``v_out``, ``cmd_omega``,
+``phi_ori``, ``target_heading``, ``desired_heading``), the IK's saturation scale
+and, if any, the moving obstacles' positions. Numbers are written with 17
+significant digits, so the CSV reads back bit for bit. ``trajectory.npz`` holds
+the same columns and, when logged, every PMF per control step (``pmf_t`` and ``(steps, N)`` arrays).
 """
 
 from __future__ import annotations

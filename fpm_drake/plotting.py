@@ -18,7 +18,7 @@ from fpm_drake.fpm.capsule import Capsule, capsule_outline
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.planar_scene import robot_to_world
 from fpm_drake.output.atomic import save_figure
-from fpm_drake.robot_model import body_half_depth, model_outlines
+from fpm_drake.robot_model import model_outlines
 
 TRAJECTORY_PNG = "trajectory.png"
 DECISION_PNG = "decision.png"
@@ -85,7 +85,7 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
     ax.add_collection(path)
     capsule = Capsule(**result.summary["capsule"])
     outline = capsule_outline(capsule)
-    footprints = model_outlines(scenario.robot.arm)
+    footprints = model_outlines(scenario.robot.arm, scenario.robot.model)
     norm = path.norm
     norm.autoscale(trajectory["t"])
     colours = path.get_cmap()
@@ -93,7 +93,7 @@ def draw_trajectory(ax, result, every: float = 1.0, colour_map: str = "viridis")
     # The other robots (paper Fig. 1): dashed paths, their footprints at the
     # same instants in the same time colours, so who was where when reads
     # off the colour.
-    others = [(f"{name}_", model_outlines(o.arm), o, name)
+    others = [(f"{name}_", model_outlines(o.arm, o.model), o, name)
               for name, o in zip(scenario.robot_names()[1:], scenario.other_robots)
               if f"{name}_x" in trajectory]
     for prefix, _, other, name in others:
@@ -217,8 +217,10 @@ def time_series_figure(result):
     axes[3].plot(tr["t"], tr["clearance"], label="body ↔ world")
     axes[3].axhline(0.0, color="tab:red", lw=0.8)
     axes[3].set_ylabel("clearance [m]")
-    for i in range(1, 5):
+    i = 1
+    while f"wheel_{i}" in tr:
         axes[4].plot(tr["t"], tr[f"wheel_{i}"], label=f"wheel {i}")
+        i += 1
     axes[4].set_ylabel("wheel speed [m/s]")
     axes[4].set_xlabel("t [s]")
     for ax in axes:
@@ -266,8 +268,8 @@ def gap_sweep_figure(sweep):
         passed = [1.0 if ok else 0.0 for _, ok in s["points"]]
         ax.step(widths, np.asarray(passed) + 0.03 * i, where="mid",
                 label=f"{s['family']} ({s['kind']}), {s['method']}")
-    depth = 2.0 * body_half_depth("none")
-    ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.1f} m")
+    for depth in sorted({s["body_limit_m"] for s in sweep}):
+        ax.axvline(depth, color="k", ls=":", label=f"body depth {depth:.2f} m")
     ax.set_xlabel("gap width (clear, surface to surface) [m]")
     ax.set_ylabel("passed through (1) / not (0)")
     ax.set_yticks([0, 1])

@@ -1,10 +1,22 @@
-"""The wide omni-wheel robot model: loading it, and what is read back from it.
+"""A holonomic robot model: loading it, and what is read back from it.
 
-The model files live in ``fpm_drake/models`` (a ROS-style package named
-``fpm_drake``, see its ``package.xml``) and are loaded through Drake's parser;
-nothing is fetched from the network. Geometry is written down once, in the
-SDFormat files: the wheel layout (δ, R, wheel radius) and the footprint that
-the capsule is fitted to are read back from the parsed model.
+A model is a URDF or SDFormat file, or a ``package://`` URL (Drake's
+``PackageMap``): the shipped ones live in ``fpm_drake/models`` (a ROS-style
+package named ``fpm_drake``, see its ``package.xml``); nothing is fetched from
+the network. Geometry is written down once, in the model file: the wheel
+layout (:func:`wheel_layout`) and the footprint that the capsule is fitted to
+are read back from the parsed model.
+
+The model's convention (docs/robots.md):
+
+- the chassis is the model's root link; its frame is the robot frame R
+  (x forward, y left, origin on the floor under the centre);
+- a wheel is a revolute (or continuous) joint whose name contains ``wheel``,
+  its child link carrying a Cylinder (visual or collision) of the wheel's
+  radius; the wheels' order is the model's joint order;
+- a wheel whose joint name contains ``mecanum`` has rollers at 45° to its
+  axle, mounted the standard way (the roller axle's line passes farthest
+  from the centre); any other wheel is an omni wheel (rollers at 90°).
 """
 
 from __future__ import annotations
@@ -13,7 +25,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 import numpy as np
 from pydrake.geometry import Box, Cylinder, SceneGraph, Sphere
@@ -23,17 +35,20 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import PlanarJoint
 
 from fpm_drake.fpm.capsule import Capsule, capsule_contains, capsule_signed_distance, fit_capsule
-from fpm_drake.fpm.parameters import OmniWheelParams
+from fpm_drake.fpm.kinematics import wheel_jacobian, wheel_rows
+from fpm_drake.fpm.parameters import OmniWheelParams, WheelLayout
 from fpm_drake.fpm.validation import ParameterError, shown
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 ROBOT_URL = "package://fpm_drake/wide_robot.urdf"
 ARM_URL = "package://fpm_drake/arm.urdf"
-WHEEL_NAMES = ("front_right", "front_left", "back_left", "back_right")
-"""Wheel order of eq. (23): rows 1–4."""
 SHOULDER_Y = 0.45
 SHOULDER_Z = 0.35
 CIRCLE_SEGMENTS = 32
+PAPER_LAYOUT_TOLERANCE = 1e-5
+"""How closely a model's wheel rows must match eq. (23) to be read as the
+paper's layout: a URDF writes its angles to about six digits (the shipped
+robot's rows are 2.5e-7 off the closed form)."""
 
 
 class CapsuleDoesNotContainBody(ParameterError):
@@ -56,9 +71,12 @@ class RobotModel:
         instance: the robot's model instance.
         arm_instance: the arm's model instance, or None.
         chassis: the chassis body (its frame is the robot frame R).
-        wheel_joints: the four wheel RevoluteJoints in eq. (23)'s order.
+        wheel_joints: the wheel RevoluteJoints in the model's order (for the
+            shipped robot eq. (23)'s).
         base_joint: the PlanarJoint world → chassis.
         arm: "none", "left" or "right".
+        source: the model's URL or file (or, for a model the caller loaded,
+            its instance name), for messages.
     """
 
     instance: object
@@ -67,6 +85,7 @@ class RobotModel:
     wheel_joints: list
     base_joint: object
     arm: str
+    source: str = ROBOT_URL
 
     def bodies(self) -> list:
         bodies = [self.chassis] + [joint.child_body() for joint in self.wheel_joints]
@@ -80,22 +99,27 @@ class RobotModel:
         return [g for body in self.bodies() for g in plant.GetCollisionGeometriesForBody(body)]
 
 
-def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=None
-                   ) -> RobotModel:
-    """Adds the wide robot (and optionally its arm) to an unfinalized plant.
+def add_robot(plant, model: str = ROBOT_URL, arm: str = "none", name: str = "robot",
+              scene_graph=None) -> RobotModel:
+    """Adds a robot model (and optionally the arm) to an unfinalized plant.
 
     Args:
         plant: a MultibodyPlant, not yet finalized.
-        arm: "none", "left" or "right".
+        model: a ``package://`` URL or a URDF/SDFormat file path.
+        arm: "none", "left" or "right": the shipped arm, welded to the
+            chassis's side near its top.
         name: the model instance name (must be unique in the plant).
+
+    Raises:
+        ParameterError: the model cannot be read, or it has no chassis and
+            wheels by the module's convention (the message names the file).
     """
 
     parser = make_parser(plant, scene_graph)
     parser.SetAutoRenaming(True)
-    (instance,) = parser.AddModels(url=ROBOT_URL)
+    instance = _parse_model(parser, model)
     plant.RenameModelInstance(instance, name)
-    chassis = plant.GetBodyByName("chassis", instance)
-    wheel_joints = [plant.GetJointByName(f"wheel_{w}_joint", instance) for w in WHEEL_NAMES]
+    chassis, wheel_joints = chassis_and_wheels(plant, instance, model)
     arm_instance = None
     if arm != "none":
         if arm not in ("left", "right"):
@@ -103,14 +127,99 @@ def add_wide_robot(plant, arm: str = "none", name: str = "robot", scene_graph=No
         (arm_instance,) = parser.AddModels(url=ARM_URL)
         plant.RenameModelInstance(arm_instance, f"{name}_arm")
         side = 1.0 if arm == "left" else -1.0
+        shoulder_y, shoulder_z = _shoulder(plant, scene_graph, chassis)
         X_CA = RigidTransform(RollPitchYaw(0.0, 0.0, 0.0 if side > 0 else math.pi),
-                              [0.0, side * SHOULDER_Y, SHOULDER_Z])
+                              [0.0, side * shoulder_y, shoulder_z])
         plant.WeldFrames(chassis.body_frame(),
                          plant.GetFrameByName("arm_root", arm_instance), X_CA)
     # The chassis rides a PlanarJoint (x, y, yaw) named "<name>_base".
     base_joint = plant.AddJoint(PlanarJoint(f"{name}_base", plant.world_frame(),
                                             chassis.body_frame(), damping=[0.0, 0.0, 0.0]))
-    return RobotModel(instance, arm_instance, chassis, wheel_joints, base_joint, arm)
+    return RobotModel(instance, arm_instance, chassis, wheel_joints, base_joint, arm, model)
+
+
+def _named(model: str) -> str:
+    """A model's URL or file for a message: whole up to 60 characters, else
+    its last folder and file name (the file is what the reader needs)."""
+    if len(model) <= 60:
+        return repr(model)
+    return repr(".../" + "/".join(PurePosixPath(model).parts[-2:]))
+
+
+def _parse_model(parser, model: str):
+    """The one model instance of ``model`` (URL or file), or ParameterError."""
+    where = f"robot.model {_named(model)}"
+    try:
+        if "://" in model:
+            if not model.startswith(("package://fpm_drake/", "file://")):
+                parser.package_map().PopulateFromRosPackagePath()
+            instances = parser.AddModels(url=model)
+        else:
+            path = Path(model)
+            if not path.is_file():
+                raise ParameterError(f"{where}: no such file")
+            if path.suffix.lower() not in (".urdf", ".sdf"):
+                raise ParameterError(f"{where}: must be a .urdf or .sdf file")
+            _add_enclosing_package(parser.package_map(), path.resolve())
+            instances = parser.AddModels(file_name=str(path.resolve()))
+    except (RuntimeError, OSError) as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise ParameterError(f"{where}: cannot be read: {first[:200]}") from None
+    if len(instances) != 1:
+        raise ParameterError(f"{where}: must hold one model (it holds {len(instances)})")
+    return instances[0]
+
+
+def _add_enclosing_package(package_map, model_file: Path) -> None:
+    """Adds the nearest package.xml in the model file's folder or up to three
+    folders above it, so that the model's own package:// URLs resolve."""
+    for folder in list(model_file.parents)[:4]:
+        manifest = folder / "package.xml"
+        if manifest.is_file():
+            try:
+                package_map.AddPackageXml(str(manifest))
+            except RuntimeError:  # a package of that name is known already
+                pass
+            return
+
+
+def chassis_and_wheels(plant, instance, model: str):
+    """The chassis (the root link: no joint of the model is its parent) and
+    the wheel joints, by the module's convention (``model`` names the model
+    in messages)."""
+    where = f"robot.model {_named(model)}"
+    bodies = set(plant.GetBodyIndices(instance))
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
+    joints = [joint for joint in joints if joint.parent_body().index() in bodies]
+    children = {joint.child_body().index() for joint in joints}
+    roots = [plant.get_body(b) for b in plant.GetBodyIndices(instance) if b not in children]
+    if len(roots) != 1:
+        raise ParameterError(f"{where}: needs one root link, the chassis (it has {len(roots)})")
+    wheels = [joint for joint in joints
+              if "wheel" in joint.name().lower() and joint.type_name() == "revolute"]
+    if len(wheels) < 3:
+        raise ParameterError(f"{where}: needs at least three wheels - revolute joints whose "
+                             f"name contains 'wheel' (it has {len(wheels)})")
+    for joint in wheels:
+        if joint.parent_body().index() != roots[0].index():
+            raise ParameterError(f"{where}: wheel joint '{joint.name()}' must join the "
+                                 f"chassis '{roots[0].name()}' to its wheel")
+    return roots[0], wheels
+
+
+def _shoulder(plant, scene_graph, chassis) -> tuple[float, float]:
+    """(y, z) [m] of the arm's shoulder: 5 cm in from the chassis's side and
+    below its top (its collision geometry's extent)."""
+    if scene_graph is None:
+        return SHOULDER_Y, SHOULDER_Z
+    inspector = scene_graph.model_inspector()
+    points = [inspector.GetPoseInFrame(g).multiply(_shape_vertices(inspector.GetShape(g)).T).T
+              for g in plant.GetCollisionGeometriesForBody(chassis)]
+    if not points:
+        return SHOULDER_Y, SHOULDER_Z
+    points = np.vstack(points)
+    return (round(float(np.max(np.abs(points[:, 1]))) - 0.05, 6),
+            round(float(np.max(points[:, 2])) - 0.05, 6))
 
 
 def _shape_vertices(shape) -> np.ndarray:
@@ -198,43 +307,103 @@ def robot_footprint(plant, robot: RobotModel, scene_graph) -> np.ndarray:
     return robot_collision_vertices(plant, robot, scene_graph)[:, :2]
 
 
-def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float
-                 ) -> OmniWheelParams:
-    """δ, R and the wheel radius read back from the parsed model.
+def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float):
+    """The wheel layout read back from the parsed model: eq. (23)'s δ and R
+    where the wheels are the paper's (:class:`OmniWheelParams`), any other
+    holonomic layout as its Jacobian (:class:`WheelLayout`).
 
-    Wheel 2 (front-left) sits at β = π/2 − δ (eq. 23), so δ = π/2 − β_2; R is
-    the mean distance of the wheel centres from the chassis origin; the wheel
-    radius is that of the wheel's cylinder visual.
+    Each wheel's floor contact p_i is its link's origin, its axle a_i the
+    joint's axis (both in frame R, projected on the floor), its rollers by
+    the module's convention (omni, or mecanum at 45° mounted the standard
+    way); :func:`fpm_drake.fpm.kinematics.wheel_rows` gives the Jacobian.
+    Four omni wheels on a circle, axles radial, at β = ±(π/2 − δ), π ± (π/2 −
+    δ) (wheel 2 sits at β = π/2 − δ) are eq. (23)'s layout, kept in its
+    closed form. A layout that cannot move in every direction and turn (the
+    Jacobian's rank below 3) is not holonomic: ParameterError.
     """
-
     context = plant.CreateDefaultContext()
     frame_R = robot.chassis.body_frame()
-    centres = np.array([
-        plant.CalcRelativeTransform(context, frame_R, j.child_body().body_frame()).translation()
-        for j in robot.wheel_joints])[:, :2]
-    radius = float(np.mean(np.hypot(centres[:, 0], centres[:, 1])))
-    gradient = math.pi / 2 - math.atan2(centres[1, 1], centres[1, 0])
+    positions, axles, rollers = [], [], []
+    for joint in robot.wheel_joints:
+        X_RW = plant.CalcRelativeTransform(context, frame_R, joint.child_body().body_frame())
+        R_RF = plant.CalcRelativeTransform(context, frame_R, joint.frame_on_parent()).rotation()
+        axle = R_RF.multiply(np.asarray(joint.revolute_axis(), float))[:2]
+        positions.append(X_RW.translation()[:2])
+        axles.append(axle)
+        rollers.append(_roller_angle(joint, X_RW.translation()[:2], axle))
+    positions, axles = np.array(positions), np.array(axles)
+    where = (f"robot.model {_named(robot.source)}: its wheels "
+             f"({', '.join(j.name() for j in robot.wheel_joints)})")
+    if np.any(np.hypot(axles[:, 0], axles[:, 1]) < 0.5):
+        raise ParameterError(f"{where}: every wheel's axle must lie in the floor plane")
+    rows = wheel_rows(positions, axles, rollers)
+    if np.linalg.matrix_rank(rows, tol=1e-6) < 3:
+        raise ParameterError(f"{where}: the layout is not holonomic (it cannot translate in "
+                             f"every direction and turn)")
+    wheel_radius = _wheel_radius(plant, scene_graph, robot.wheel_joints[0])
+    paper = _paper_layout(positions, rows)
+    if paper is not None:
+        gradient, radius = paper
+        return OmniWheelParams(gradient_angle=gradient, half_diagonal=radius,
+                               wheel_radius=wheel_radius, max_wheel_speed=max_wheel_speed)
+    return WheelLayout(rows=tuple(tuple(float(v) for v in row) for row in rows),
+                       wheel_radius=wheel_radius, max_wheel_speed=max_wheel_speed)
+
+
+def _roller_angle(joint, p_RW, axle) -> float:
+    """γ [rad] between the wheel's rollers and its axle: π/2 (omni), or for a
+    ``mecanum`` joint ±π/4, the sign for which the roller axle's line passes
+    farthest from the centre (|p × l| largest: the standard mounting, which
+    turns a square base; the other cannot)."""
+    if "mecanum" not in joint.name().lower():
+        return math.pi / 2
+    a = np.asarray(axle, float) / math.hypot(*axle)
+    d = np.array([-a[1], a[0]])
+
+    def moment(gamma):
+        l_dir = math.cos(gamma) * a + math.sin(gamma) * d
+        return abs(p_RW[0] * l_dir[1] - p_RW[1] * l_dir[0])
+
+    return max((math.pi / 4, -math.pi / 4), key=moment)
+
+
+def _paper_layout(positions, rows):
+    """(δ, R) if the rows are eq. (23)'s for wheel 2 at β = π/2 − δ and R the
+    wheels' mean distance from the centre, to PAPER_LAYOUT_TOLERANCE, else None."""
+    if len(rows) != 4:
+        return None
+    radius = float(np.mean(np.hypot(positions[:, 0], positions[:, 1])))
+    gradient = math.pi / 2 - math.atan2(positions[1, 1], positions[1, 0])
+    if not 0.0 < gradient < math.pi / 2:
+        return None
+    if not np.allclose(rows, wheel_jacobian(gradient, radius), atol=PAPER_LAYOUT_TOLERANCE,
+                       rtol=0.0):
+        return None
+    return gradient, radius
+
+
+def _wheel_radius(plant, scene_graph, joint) -> float:
+    """[m] the radius of the wheel link's Cylinder (visual or collision)."""
     inspector = scene_graph.model_inspector()
-    wheel_radius = None
-    for geometry_id in plant.GetVisualGeometriesForBody(robot.wheel_joints[0].child_body()):
+    body = joint.child_body()
+    for geometry_id in (list(plant.GetVisualGeometriesForBody(body))
+                        + list(plant.GetCollisionGeometriesForBody(body))):
         shape = inspector.GetShape(geometry_id)
         if isinstance(shape, Cylinder):
-            wheel_radius = shape.radius()
-    if wheel_radius is None:
-        raise ParameterError("the wheel bodies need a Cylinder visual (the wheel radius)")
-    return OmniWheelParams(gradient_angle=gradient, half_diagonal=radius,
-                           wheel_radius=wheel_radius, max_wheel_speed=max_wheel_speed)
+            return shape.radius()
+    raise ParameterError(f"wheel link '{body.name()}' needs a Cylinder visual or collision "
+                         f"geometry (the wheel radius)")
 
 
-@functools.lru_cache(maxsize=8)
-def _model_geometry(arm: str) -> tuple:
+@functools.lru_cache(maxsize=16)
+def _model_geometry(arm: str, model: str = ROBOT_URL) -> tuple:
     """(footprint vertices, outlines, wheel layout at a unit wheel speed limit)
-    of the shipped model with ``arm``."""
+    of ``model`` with ``arm``."""
 
     plant = MultibodyPlant(0.0)
     scene_graph = SceneGraph()
     plant.RegisterAsSourceForSceneGraph(scene_graph)
-    robot = add_wide_robot(plant, arm=arm)
+    robot = add_robot(plant, model=model, arm=arm, scene_graph=scene_graph)
     plant.Finalize()
     footprint = robot_footprint(plant, robot, scene_graph)
     footprint.setflags(write=False)
@@ -242,26 +411,27 @@ def _model_geometry(arm: str) -> tuple:
             wheel_layout(plant, robot, scene_graph, 1.0))
 
 
-def model_footprint(arm: str = "none") -> np.ndarray:
-    """The footprint vertices (M, 2) of the shipped model with ``arm``."""
-    return _model_geometry(arm)[0]
+def model_footprint(arm: str = "none", model: str = ROBOT_URL) -> np.ndarray:
+    """The footprint vertices (M, 2) of ``model`` (default: the shipped wide
+    robot) with ``arm``."""
+    return _model_geometry(arm, model)[0]
 
 
-def body_half_depth(arm: str = "none") -> float:
-    """Half the shipped model's narrowest extent [m]: the largest |x| of its
-    footprint (the robot is narrowest front to back)."""
-    return float(np.max(np.abs(model_footprint(arm)[:, 0])))
+def body_half_depth(arm: str = "none", model: str = ROBOT_URL) -> float:
+    """Half the model's narrowest extent [m]: the largest |x| of its
+    footprint (a wide robot is narrowest front to back)."""
+    return float(np.max(np.abs(model_footprint(arm, model)[:, 0])))
 
 
-def model_wheels(arm: str = "none", max_wheel_speed: float = 1.0) -> OmniWheelParams:
-    """The shipped model's wheel layout (:func:`wheel_layout`) with the drive's
-    wheel speed limit [m/s], as the closed loop's controller has it."""
-    return dataclasses.replace(_model_geometry(arm)[2], max_wheel_speed=max_wheel_speed)
+def model_wheels(arm: str = "none", max_wheel_speed: float = 1.0, model: str = ROBOT_URL):
+    """The model's wheel layout (:func:`wheel_layout`) with the drive's wheel
+    speed limit [m/s], as the closed loop's controller has it."""
+    return dataclasses.replace(_model_geometry(arm, model)[2], max_wheel_speed=max_wheel_speed)
 
 
-def model_outlines(arm: str = "none") -> list[np.ndarray]:
-    """The floor outlines of the shipped model's collision geometry (frame R)."""
-    return list(_model_geometry(arm)[1])
+def model_outlines(arm: str = "none", model: str = ROBOT_URL) -> list[np.ndarray]:
+    """The floor outlines of the model's collision geometry (frame R)."""
+    return list(_model_geometry(arm, model)[1])
 
 
 def check_capsule_contains_body(capsule: Capsule, footprint, where: str = "robot.capsule"
@@ -292,5 +462,5 @@ def capsule_for(footprint, capsule: Capsule | None, where: str = "robot.capsule"
 
 def robot_capsule(robot_spec) -> Capsule:
     """The controller's capsule for a :class:`fpm_drake.scenario.RobotSpec`
-    (:func:`capsule_for` the shipped model's collision geometry)."""
-    return capsule_for(model_footprint(robot_spec.arm), robot_spec.capsule)
+    (:func:`capsule_for` its model's collision geometry)."""
+    return capsule_for(model_footprint(robot_spec.arm, robot_spec.model), robot_spec.capsule)

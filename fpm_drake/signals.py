@@ -43,6 +43,12 @@ Goal = namedview("Goal", GOAL)
 WHEEL_SPEEDS = commands.WheelSpeeds._fields
 WheelSpeeds = namedview("WheelSpeeds", WHEEL_SPEEDS)
 
+
+def wheel_speed_names(num_wheels: int) -> tuple:
+    """The wheel-speed fields of a robot with ``num_wheels`` wheels (the
+    paper's four: :data:`WHEEL_SPEEDS`), in its model's wheel order."""
+    return tuple(f"wheel_{i + 1}" for i in range(num_wheels))
+
 TWIST = commands.Twist._fields
 Twist = namedview("Twist", TWIST)
 

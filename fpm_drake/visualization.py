@@ -164,8 +164,8 @@ def write_replay(result, html_path, between=None) -> Path:
     add_overlay(meshcat, Capsule(**result.summary["capsule"]))
     t = np.asarray(tr["t"])
     wheels = world.robots[0].wheels
-    speeds = np.column_stack([tr[f"wheel_{i}"] for i in range(1, 5)])
-    angles = np.vstack([np.zeros(4), np.cumsum(0.5 * (speeds[1:] + speeds[:-1])
+    speeds = np.column_stack([tr[f"wheel_{i + 1}"] for i in range(wheels.num_wheels)])
+    angles = np.vstack([np.zeros(wheels.num_wheels), np.cumsum(0.5 * (speeds[1:] + speeds[:-1])
                                                * np.diff(t)[:, None], axis=0)])
     angles /= wheels.wheel_radius
     step = max(1, int(round(1.0 / (REPLAY_RATE * max(np.median(np.diff(t)), 1e-9)))))
@@ -182,7 +182,7 @@ def write_replay(result, html_path, between=None) -> Path:
             pose = [tr[f"{prefix}x"][k], tr[f"{prefix}y"][k], tr[f"{prefix}theta"][k]]
             base = world.diagram.GetSubsystemByName(f"{name}_base")
             base.set_pose(base.GetMyMutableContextFromRoot(context), pose,
-                          angles[k] if name == "robot" else np.zeros(4))
+                          angles[k] if name == "robot" else np.zeros(robot.wheels.num_wheels))
         visualizer.ForcedPublish(visualizer_context)
         draw_overlay(meshcat, float(tr["x"][k]), float(tr["y"][k]), float(tr["theta"][k]),
                      float(tr["cmd_phi_out"][k]), float(tr["cmd_v_out"][k]),

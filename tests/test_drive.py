@@ -40,8 +40,7 @@ def body_twist(state):
 def test_commanded_twists_are_tracked(twist, mode):
     scenario_wheels = make_world(load_scenario(data="name: t").replaced(mode=mode)).robots[
         0].wheels
-    command = inverse_kinematics(np.array(twist), scenario_wheels.gradient_angle,
-                                 scenario_wheels.half_diagonal)
+    command = inverse_kinematics(np.array(twist), scenario_wheels.jacobian)
     _, world_system, context = drive(command, mode=mode)
     achieved = body_twist(world_system.GetOutputPort("robot_state").Eval(context))
     error = np.linalg.norm(achieved - np.array(twist))
@@ -53,8 +52,7 @@ def test_commanded_twists_are_tracked(twist, mode):
 def test_saturation_keeps_the_twist_direction():
     wheels = make_world(load_scenario(data="name: t")).robots[0].wheels
     requested = np.array([1.5, 1.0, 2.0])  # far beyond the 1 m/s wheel limit
-    scaled, speeds, scale = saturate_twist(requested, wheels.gradient_angle, wheels.half_diagonal,
-                                           wheels.max_wheel_speed)
+    scaled, speeds, scale = saturate_twist(requested, wheels.jacobian, wheels.max_wheel_speed)
     assert scale > 1.5
     _, world_system, context = drive(speeds)
     achieved = body_twist(world_system.GetOutputPort("robot_state").Eval(context))
@@ -67,8 +65,7 @@ def test_saturation_keeps_the_twist_direction():
 
 def test_body_pushed_into_a_wall_stops_without_tunnelling():
     wheels = make_world(load_scenario(data="name: t")).robots[0].wheels
-    command = inverse_kinematics(np.array([0.5, 0.0, 0.0]), wheels.gradient_angle,
-                                 wheels.half_diagonal)
+    command = inverse_kinematics(np.array([0.5, 0.0, 0.0]), wheels.jacobian)
     # A 0.1 m wall whose near face is at x = 1.0; the chassis front is at x + 0.2.
     _, world_system, context = drive(
         command, "{walls: [{start: [1.05, -3], end: [1.05, 3], thickness: 0.1}]}",

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from fpm_drake.fpm.commands import ActuatorStatus, SafetyStatus, TranslationalCommand
-from fpm_drake.fpm.kinematics import wheel_jacobian
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.safety import OK, STOPPED_INVALID_INPUT
@@ -33,7 +32,7 @@ def test_an_open_world_drives_toward_the_goal_through_eq_23():
     assert math.atan2(command.v_y, command.v_x) == pytest.approx(math.atan2(1.0, 3.0), abs=0.02)
     assert math.hypot(command.v_x, command.v_y) > 0.4
     assert SafetyStatus(*memory.translational_safety).status == OK
-    J = wheel_jacobian(WHEELS.gradient_angle, WHEELS.half_diagonal)
+    J = WHEELS.jacobian
     np.testing.assert_allclose(memory.wheel_speeds, J @ memory.twist, atol=1e-12)
     assert np.abs(memory.wheel_speeds).max() <= WHEELS.max_wheel_speed + 1e-12
 

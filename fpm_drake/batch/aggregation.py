@@ -4,9 +4,10 @@ Wilson interval), medians, and the gap sweep's narrowest opening passed."""
 import json
 import math
 import statistics
+from pathlib import PurePosixPath
 
 from fpm_drake.metrics import wilson_interval
-from fpm_drake.robot_model import body_half_depth
+from fpm_drake.robot_model import ROBOT_URL, body_half_depth
 
 TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
                  "controller_step_ms_max", "control_step_ms_median", "control_step_ms_max")
@@ -42,9 +43,9 @@ def aggregate(rows, by_parameters: bool = False) -> list[dict]:
     and method."""
     groups = {}
     for row in rows:
-        family = row["family"]
+        family = row["family"] + _robot_label(json.loads(row["parameters"]))
         if by_parameters:
-            family = f"{family} {row['parameters']}"
+            family = f"{row['family']} {row['parameters']}"
         groups.setdefault((family, row["method"]), []).append(row)
     aggregates = []
     for (family, method), members in sorted(groups.items()):
@@ -92,6 +93,13 @@ def aggregates_markdown(aggregates) -> str:
 SWEEP_PARAMETER = {"gap": "width", "doorway": "width", "four_column_gap": "spacing"}
 
 
+def _robot_label(parameters: dict) -> str:
+    """`` [model]`` for a run of a suite entry's own robot model (its
+    ``robot``, :class:`fpm_drake.batch.SuiteEntry`), else empty."""
+    model = parameters.get("robot")
+    return "" if not model else f" [{PurePosixPath(model.split('://')[-1]).stem}]"
+
+
 def gap_sweep(rows) -> list[dict]:
     """The narrowest gap each method passes through, per gap family (and kind).
 
@@ -113,12 +121,13 @@ def gap_sweep(rows) -> list[dict]:
         angle = float(parameters.get("approach_angle", 0.0))
         if angle:
             kind += f", {math.degrees(angle):.0f}°"
-        key = (family, kind, row["method"])
+        key = (family, kind + _robot_label(parameters), row["method"],
+               parameters.get("robot", ROBOT_URL))
         table.setdefault(key, []).append((float(parameters[SWEEP_PARAMETER[family]]),
                                           _flag(row["passed_gap"]) and not _flag(
                                               row["collided"])))
     results = []
-    for (family, kind, method), points in sorted(table.items()):
+    for (family, kind, method, model), points in sorted(table.items()):
         widths = sorted({w for w, _ in points})
         passed = {w: all(ok for v, ok in points if v == w) for w in widths}
         narrowest = min((w for w in widths if passed[w]), default=None)
@@ -130,7 +139,7 @@ def gap_sweep(rows) -> list[dict]:
         results.append({"family": family, "kind": kind, "method": method,
                         "widths_tried": len(widths), "narrowest_passed_m": narrowest,
                         "passes_all_from_m": from_all,
-                        "body_limit_m": 2.0 * body_half_depth("none"),
+                        "body_limit_m": 2.0 * body_half_depth("none", model),
                         "points": [(w, passed[w]) for w in widths]})
     return results
 

@@ -9,8 +9,9 @@ import dataclasses
 import inspect
 import itertools
 import math
+import re
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 from pydrake.common.yaml import yaml_dump_typed
 
@@ -22,6 +23,7 @@ from fpm_drake.generators import (
     mirrored,
     with_method,
 )
+from fpm_drake.robot_model import model_outlines
 from fpm_drake.scenario import (
     SIMULATION_MODES,
     ScenarioError,
@@ -54,6 +56,10 @@ class SuiteEntry:
     # Also run every world mirrored (y -> -y, fpm_drake.generators.mirrored;
     # its name gains _mirror): twins that measure the method's symmetry.
     mirror_twins: bool = False
+    # The robot model of these worlds (robot.model: a package:// URL or a
+    # URDF/SDFormat file); empty: the generator's, the shipped wide robot.
+    # Each world's name gains the model file's stem.
+    robot: str = ""
 
 
 @dataclass
@@ -151,6 +157,11 @@ def check_suite(suite: Suite) -> None:
             if not math.isfinite(value):
                 raise ScenarioError(f"entries[{i}] ({entry.family}).{key} must be a finite "
                                     f"number (got {shown(value)})")
+        if entry.robot:
+            try:
+                model_outlines("none", entry.robot)
+            except ParameterError as error:
+                raise ScenarioError(f"entries[{i}].robot: {error}") from None
         for group in ("params", "grid", "options"):
             for key in sorted(RESERVED_PARAMETERS & set(getattr(entry, group))):
                 raise ScenarioError(f"entries[{i}].{group}.{key}: the suite sets this "
@@ -206,6 +217,9 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
                 except (ParameterError, TypeError) as error:
                     raise ScenarioError(f"entries[{i}] ({entry.family}, seed {seed}, "
                                         f"{parameters}): {error}") from None
+                if entry.robot:
+                    base = with_robot_model(base, entry.robot)
+                    parameters = {**parameters, "robot": entry.robot}
                 twins = [(base, False)] + ([(mirrored(base), True)] if entry.mirror_twins
                                            else [])
                 for world, is_mirror in twins:
@@ -220,6 +234,14 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
         duplicated = sorted({i for i in ids if ids.count(i) > 1})
         raise ScenarioError(f"suite {suite.name}: runs repeat: {', '.join(duplicated[:5])}")
     return tasks
+
+
+def with_robot_model(scenario, model: str):
+    """``scenario`` driving the robot ``model``, its name suffixed by the
+    model file's stem (a different robot, another world to the batch)."""
+    stem = re.sub(r"[^A-Za-z0-9_]+", "_", PurePosixPath(model.split("://")[-1]).stem)
+    robot = dataclasses.replace(scenario.robot, model=model)
+    return dataclasses.replace(scenario, robot=robot, name=f"{scenario.name}_{stem}").validate()
 
 
 def suite_with(suite: Suite, **changes) -> Suite:

@@ -1,4 +1,6 @@
-"""Omni-wheel kinematics (paper §3.6, eqs. 21–23).
+"""Wheel kinematics: eq. (23) of the paper (§3.6, eqs. 21–23) for its four
+omni wheels, and the same rows for any layout of omni and mecanum wheels
+(:func:`wheel_rows`).
 
 A body twist ``V_R = (v_x, v_y, ω)`` is expressed in the robot frame R
 (x front, y left; v in m/s, ω in rad/s). Wheel speeds are surface speeds
@@ -40,28 +42,87 @@ def wheel_jacobian(gradient_angle: float, half_diagonal: float) -> np.ndarray:
     return jacobian
 
 
-@functools.lru_cache(maxsize=64)
-def _wheel_jacobian_pinv(gradient_angle: float, half_diagonal: float) -> np.ndarray:
-    pinv = np.linalg.pinv(wheel_jacobian(gradient_angle, half_diagonal))
-    pinv.setflags(write=False)
+def wheel_rows(positions_R, axles_R, roller_angles) -> np.ndarray:
+    """The (n, 3) wheel Jacobian of any holonomic layout of omni and mecanum
+    wheels (read-only): row i maps a body twist to wheel i's surface speed.
+
+    Wheel i touches the floor at p_i (``positions_R``, (n, 2) [m], frame R)
+    and its axle points along a_i (``axles_R``, (n, 2), unit). A positive
+    wheel speed drives its contact point along d_i = ẑ × a_i. Its rollers'
+    axles make the angle γ_i (``roller_angles`` [rad]) with the wheel's axle:
+    π/2 for an omni wheel (rollers along d_i), ±π/4 for a mecanum wheel. A
+    roller rolls freely across its own axle l_i = cos γ_i·a_i + sin γ_i·d_i but
+    cannot slip along it, so the contact point's velocity v + ω × p_i and the
+    wheel's own d_i·u_i agree along l_i:
+    ``u_i = (l_i·v + ω (p_i × l_i)) / (l_i·d_i)``. For omni wheels at
+    β_i = δ ∓ π/2, π/2 ± δ this is eq. (23)'s matrix."""
+    p = np.asarray(positions_R, dtype=float).reshape(-1, 2)
+    a = np.asarray(axles_R, dtype=float).reshape(-1, 2)
+    a = a / np.hypot(a[:, 0], a[:, 1])[:, None]
+    d = np.stack([-a[:, 1], a[:, 0]], axis=1)  # ẑ × a
+    gamma = np.asarray(roller_angles, dtype=float).reshape(-1)
+    l_dir = np.cos(gamma)[:, None] * a + np.sin(gamma)[:, None] * d
+    along = np.sin(gamma)  # l·d
+    rows = np.column_stack([l_dir[:, 0], l_dir[:, 1],
+                            p[:, 0] * l_dir[:, 1] - p[:, 1] * l_dir[:, 0]]) / along[:, None]
+    rows.setflags(write=False)
+    return rows
+
+
+_PSEUDO_INVERSES: dict = {}
+
+
+def _pseudo_inverse(jacobian: np.ndarray) -> np.ndarray:
+    """The cached least-squares inverse (3, n) of a wheel Jacobian (read-only)."""
+    key = (jacobian.shape, jacobian.tobytes())
+    pinv = _PSEUDO_INVERSES.get(key)
+    if pinv is None:
+        pinv = np.linalg.pinv(jacobian)
+        pinv.setflags(write=False)
+        if len(_PSEUDO_INVERSES) < 64:
+            _PSEUDO_INVERSES[key] = pinv
     return pinv
 
 
-def inverse_kinematics(twist_R, gradient_angle: float, half_diagonal: float) -> np.ndarray:
-    """Eq. (23): wheel speeds (…, 4) [m/s] for body twists (…, 3)."""
-    J = wheel_jacobian(float(gradient_angle), float(half_diagonal))
-    return np.asarray(twist_R, dtype=float) @ J.T
+def inverse_kinematics(twist_R, jacobian) -> np.ndarray:
+    """Wheel speeds (…, n) [m/s] for body twists (…, 3): eq. (23) with its
+    matrix, or any layout's (:func:`wheel_rows`)."""
+    return np.asarray(twist_R, dtype=float) @ np.asarray(jacobian).T
 
 
-def forward_kinematics(wheel_speeds, gradient_angle: float, half_diagonal: float) -> np.ndarray:
-    """Least-squares inverse of eq. (23): body twists (…, 3) from wheel speeds (…, 4).
+def forward_kinematics(wheel_speeds, jacobian) -> np.ndarray:
+    """Least-squares inverse of :func:`inverse_kinematics`: body twists (…, 3)
+    from wheel speeds (…, n).
 
-    For four wheels the system is over-determined; the pseudo-inverse gives the
-    twist that best explains the measured speeds (exact when they are
-    consistent, e.g. produced by :func:`inverse_kinematics`).
+    For more than three wheels the system is over-determined; the
+    pseudo-inverse gives the twist that best explains the measured speeds
+    (exact when they are consistent, e.g. produced by
+    :func:`inverse_kinematics`).
     """
-    J_pinv = _wheel_jacobian_pinv(float(gradient_angle), float(half_diagonal))
+    J_pinv = _pseudo_inverse(np.asarray(jacobian, dtype=float))
     return np.asarray(wheel_speeds, dtype=float) @ J_pinv.T
+
+
+def max_body_speed(jacobian, max_wheel_speed: float) -> float:
+    """[m/s] the fastest translation the wheels allow in any direction: the
+    farthest vertex of the polygon ``|J_i[:2]·v| ≤ max_wheel_speed``."""
+    rows = np.asarray(jacobian, dtype=float)[:, :2]
+    best = 0.0
+    for i in range(len(rows)):
+        for j in range(i + 1, len(rows)):
+            matrix = np.array([rows[i], rows[j]])
+            if abs(np.linalg.det(matrix)) < 1e-12:
+                continue
+            for signs in ((1, 1), (1, -1)):
+                v = np.linalg.solve(matrix, max_wheel_speed * np.array(signs, float))
+                if np.all(np.abs(rows @ v) <= max_wheel_speed * (1 + 1e-9)):
+                    best = max(best, float(np.hypot(*v)))
+    return best
+
+
+def max_turn_rate(jacobian, max_wheel_speed: float) -> float:
+    """[rad/s] the fastest turn in place the wheels allow."""
+    return max_wheel_speed / float(np.max(np.abs(np.asarray(jacobian, dtype=float)[:, 2])))
 
 
 def saturation_scale(wheel_speeds, max_wheel_speed: float):
@@ -70,8 +131,7 @@ def saturation_scale(wheel_speeds, max_wheel_speed: float):
     return np.maximum(peak / max_wheel_speed, 1.0)
 
 
-def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
-                   max_wheel_speed: float, active=None):
+def saturate_twist(twist_R, jacobian, max_wheel_speed: float, active=None):
     """Scales the whole twist so that no wheel exceeds ``max_wheel_speed``.
 
     Clipping wheels one by one would change the direction of motion; scaling
@@ -81,10 +141,10 @@ def saturate_twist(twist_R, gradient_angle: float, half_diagonal: float,
 
     Returns:
         (twist_R, wheel_speeds, scale): the scaled twist (…, 3), its wheel
-        speeds (…, 4) and the factor (≥ 1) it was divided by.
+        speeds (…, n) and the factor (≥ 1) it was divided by.
     """
     twist_R = np.asarray(twist_R, dtype=float)
-    speeds = inverse_kinematics(twist_R, gradient_angle, half_diagonal)
+    speeds = inverse_kinematics(twist_R, jacobian)
     scale = saturation_scale(speeds if active is None else speeds[..., active], max_wheel_speed)
     scale_b = np.asarray(scale)[..., None]
     return twist_R / scale_b, speeds / scale_b, scale
@@ -123,12 +183,15 @@ def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:
     return np.array([x + c * d_x - s * d_y, y + s * d_x + c * d_y, theta + dtheta])
 
 
-def passive_wheel_speed(wheel_speeds, failed: int, gradient_angle: float,
-                        half_diagonal: float) -> float:
+def passive_wheel_speed(wheel_speeds, failed: int, jacobian) -> float:
     """The speed of an unpowered (free-rolling) wheel ``failed`` (0-based): the
-    twist that the other three wheels impose (eq. 23's three rows, solved
-    exactly), projected on the failed wheel's drive direction."""
-    J = wheel_jacobian(float(gradient_angle), float(half_diagonal))
-    active = [i for i in range(4) if i != failed]
-    twist = np.linalg.solve(J[active], np.asarray(wheel_speeds, dtype=float)[active])
+    twist that the other wheels impose (their rows, solved in the least-squares
+    sense, exactly for three), projected on the failed wheel's row."""
+    J = np.asarray(jacobian, dtype=float)
+    active = [i for i in range(len(J)) if i != failed]
+    speeds = np.asarray(wheel_speeds, dtype=float)[active]
+    if len(active) == 3:
+        twist = np.linalg.solve(J[active], speeds)
+    else:
+        twist = np.linalg.lstsq(J[active], speeds, rcond=None)[0]
     return float(J[failed] @ twist)

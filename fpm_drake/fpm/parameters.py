@@ -14,11 +14,15 @@ YAML loader reads the dataclasses' field types at run time.
 
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS
+from fpm_drake.fpm.kinematics import max_body_speed, max_turn_rate, wheel_jacobian
 from fpm_drake.fpm.validation import bounded, check_fields, flag, require_choice
 
 MIN_CONTROL_PERIOD = 1e-3
@@ -158,6 +162,61 @@ class OmniWheelParams:
 
     def validate(self, prefix: str = "wheels") -> None:
         check_fields(self, prefix)
+
+    @property
+    def jacobian(self):
+        """Eq. (23)'s 4 × 3 matrix (read-only)."""
+        return wheel_jacobian(self.gradient_angle, self.half_diagonal)
+
+    @property
+    def num_wheels(self) -> int:
+        return 4
+
+    def max_body_speed(self) -> float:
+        """[m/s] the fastest translation eq. (23) allows: v_max / min(sin δ, cos δ)."""
+        return self.max_wheel_speed / min(math.sin(self.gradient_angle),
+                                          math.cos(self.gradient_angle))
+
+    def max_turn_rate(self) -> float:
+        """[rad/s] the fastest turn in place: v_max / R."""
+        return self.max_wheel_speed / self.half_diagonal
+
+
+@dataclass(frozen=True)
+class WheelLayout:
+    """Any holonomic wheel layout: three or more omni or mecanum wheels, as
+    their Jacobian (:func:`fpm_drake.fpm.kinematics.wheel_rows`), read from a
+    robot model (:func:`fpm_drake.robot_model.wheel_layout`).
+
+    Attributes:
+        rows: (n, 3) the Jacobian's rows: wheel i's surface speed per unit
+            of body twist (v_x, v_y, ω), in the model's wheel order.
+        wheel_radius: [m], converts surface speed to joint speed.
+        max_wheel_speed: [m/s] surface speed limit of each wheel.
+    """
+
+    rows: tuple
+    wheel_radius: float
+    max_wheel_speed: float
+
+    @functools.cached_property
+    def jacobian(self):
+        """The (n, 3) Jacobian as a read-only array."""
+        matrix = np.array(self.rows, dtype=float)
+        matrix.setflags(write=False)
+        return matrix
+
+    @property
+    def num_wheels(self) -> int:
+        return len(self.rows)
+
+    def max_body_speed(self) -> float:
+        """[m/s] the fastest translation the wheels allow (any direction)."""
+        return max_body_speed(self.jacobian, self.max_wheel_speed)
+
+    def max_turn_rate(self) -> float:
+        """[rad/s] the fastest turn in place."""
+        return max_turn_rate(self.jacobian, self.max_wheel_speed)
 
 
 @dataclass

@@ -58,7 +58,7 @@ from fpm_drake.fpm.commands import (
 from fpm_drake.fpm.decision import FpmDecision, passage_alignment
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.heading_plan import heading_bin
-from fpm_drake.fpm.kinematics import motor_response, saturate_twist, wheel_jacobian
+from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
 from fpm_drake.fpm.planar_scene import (
@@ -209,10 +209,11 @@ class ControllerMemory:
     rotational_h: np.ndarray | None = None
 
     @classmethod
-    def initial(cls, num_directions: int, keep_pmfs: bool = False) -> ControllerMemory:
+    def initial(cls, num_directions: int, keep_pmfs: bool = False,
+                num_wheels: int = len(WheelSpeeds._fields)) -> ControllerMemory:
         """Before the first step: no direction or target (NaN), status OK,
-        wheels still, PMFs of grade 1."""
-        wheels = np.zeros(len(WheelSpeeds._fields))
+        ``num_wheels`` wheels still, PMFs of grade 1."""
+        wheels = np.zeros(num_wheels)
         pmfs = {name: np.ones(num_directions) for name in PMF_OUTPUTS} if keep_pmfs else {}
         return cls(
             translational_command=as_vector(TranslationalCommand(direction=math.nan)),
@@ -562,8 +563,9 @@ def _roller_directions(wheels: OmniWheelParams, wheel: int) -> np.ndarray:
 
 
 def _wheel_row(wheels: OmniWheelParams, wheel: int) -> np.ndarray:
-    """Eq. (23)'s row of ``wheel`` (0–3): its speed per unit of twist."""
-    return wheel_jacobian(wheels.gradient_angle, wheels.half_diagonal)[wheel]
+    """The Jacobian's row of ``wheel`` (eq. 23's for the paper's layout): its
+    speed per unit of twist."""
+    return wheels.jacobian[wheel]
 
 
 def _turn_toward_mover(params: FpmParams, tracks, robot_state, omega: float, v_x: float,
@@ -712,10 +714,9 @@ def _wheel_step(params: FpmParams, wheels: OmniWheelParams, tau: float,
             move = np.array([translational.v_x, translational.v_y, 0.0])
             if abs(float(_wheel_row(wheels, failed - 1) @ move)) <= 1e-9:  # wheel kept still
                 twist = move
-    active = None if failed == 0 else [i for i in range(4) if i != failed - 1]
-    w = wheels
-    twist, speeds, scale = saturate_twist(twist, w.gradient_angle, w.half_diagonal,
-                                          w.max_wheel_speed, active)
+    active = None if failed == 0 else [i for i in range(wheels.num_wheels) if i != failed - 1]
+    twist, speeds, scale = saturate_twist(twist, wheels.jacobian, wheels.max_wheel_speed,
+                                          active)
     return {"wheel_speeds": speeds, "twist": twist, "saturation_scale": [float(scale)],
             "actuator_status": as_vector(ActuatorStatus(failed_wheel=failed, response=response)),
             "suspect_counts": suspects, "last_command": speeds,

@@ -23,10 +23,20 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
     """
     scenario = load_typed(Scenario, path, data=data, precheck=check_raw_sizes)
     source = str(path) if path is not None else "<string>"
+    if path is not None:
+        _resolve_model_files(scenario, Path(path).parent)
     try:
         return scenario.validate()
     except ParameterError as error:  # ScenarioError included
         raise ScenarioError(f"{source}: {error}") from None
+
+
+def _resolve_model_files(scenario: Scenario, folder: Path) -> None:
+    """Makes each robot's ``model`` file, if relative, relative to ``folder``
+    (the scenario file's): URLs and absolute paths stay as they are."""
+    for spec in [scenario.robot, *scenario.other_robots]:
+        if "://" not in spec.model and not Path(spec.model).is_absolute():
+            spec.model = str((folder / spec.model).resolve())
 
 
 def builtin_names(package: str) -> list[str]:

@@ -247,6 +247,10 @@ class WorldSpec:
 
 
 ARM_SIDES = ("none", "left", "right")
+ROBOT_MODEL_URL = "package://fpm_drake/wide_robot.urdf"
+MAX_WHEELS = 12
+"""The most wheels a robot.drive.failed_wheel can name."""
+"""The shipped wide robot (:data:`fpm_drake.robot_model.ROBOT_URL`)."""
 
 
 @dataclass
@@ -265,9 +269,11 @@ class DriveSpec:
     max_force: float = bounded(400.0, low=0.0, low_inclusive=False)
     # [N m] limit of the yaw torque.
     max_torque: float = bounded(100.0, low=0.0, low_inclusive=False)
-    # Inject a wheel failure: 1-4 in eq. (23)'s order (front-right, front-left,
-    # back-left, back-right); 0 for none.
-    failed_wheel: int = bounded(0, integer=True, low=0, high=4)
+    # Inject a wheel failure: 1-n in the model's wheel order (the shipped
+    # robot's is eq. (23)'s: front-right, front-left, back-left, back-right);
+    # 0 for none. At most the model's number of wheels (checked when the
+    # world is built).
+    failed_wheel: int = bounded(0, integer=True, low=0, high=MAX_WHEELS)
     # [s] when the wheel fails.
     failure_time: float = bounded(0.0, low=0.0, high=DURATION_LIMIT)
     # free (the motor stops driving, the wheel rolls freely) | locked (it seizes).
@@ -291,6 +297,14 @@ class RobotSpec:
     # none | left | right: an arm held out to that side (paper Fig. 1), which
     # makes the body, and its capsule, asymmetric.
     arm: str = bounded("none", choices=ARM_SIDES)
+    # The robot's model: a URDF or SDFormat file (relative to the scenario
+    # file) or a package:// URL (Drake's PackageMap; ROS_PACKAGE_PATH is read
+    # for other packages than fpm_drake). Its wheels, capsule, footprint and
+    # mass are read from it (docs/robots.md: the convention). Shipped:
+    # package://fpm_drake/wide_robot.urdf (1.0 x 0.4 m, four omni wheels),
+    # mecanum_cart.urdf (1.4 x 0.6 m, four mecanum wheels),
+    # three_omni_base.urdf (0.9 x 0.45 m, three omni wheels).
+    model: str = ROBOT_MODEL_URL
     # Wheel-speed limit, motor lag, base tracking and injected wheel faults.
     drive: DriveSpec = field(default_factory=DriveSpec)
 
@@ -347,6 +361,8 @@ class OtherRobotSpec:
     arm: str = bounded("none", choices=ARM_SIDES)
     # As for the main robot: null fits it to the model.
     capsule: Capsule | None = None
+    # As for the main robot: its own model (a robot of another size).
+    model: str = ROBOT_MODEL_URL
     # As for the main robot.
     drive: DriveSpec = field(default_factory=DriveSpec)
 
@@ -595,16 +611,17 @@ class Scenario:
             spec, path = world.walls[j], f"world.walls[{j}]"
         return f"{path}{f' ({spec.name})' if spec.name else ''}"
 
-    def robot_poses(self) -> list[tuple[str, np.ndarray, str]]:
-        """Every pose a robot must be able to stand at: (where, pose, arm) for
-        the start and goal of each robot and the patrol waypoints."""
-        poses = [("robot.start", self.robot.start.as_array(), self.robot.arm),
-                 ("goal", self.goal.as_array(), self.robot.arm)]
-        poses += [(f"patrol[{i}]", np.asarray(w, dtype=float), self.robot.arm)
+    def robot_poses(self) -> list[tuple[str, np.ndarray, object]]:
+        """Every pose a robot must be able to stand at: (where, pose, the
+        robot's spec) for the start and goal of each robot and the patrol
+        waypoints."""
+        poses = [("robot.start", self.robot.start.as_array(), self.robot),
+                 ("goal", self.goal.as_array(), self.robot)]
+        poses += [(f"patrol[{i}]", np.asarray(w, dtype=float), self.robot)
                   for i, w in enumerate(self.patrol)]
         for i, other in enumerate(self.other_robots):
-            poses += [(f"other_robots[{i}].start", other.start.as_array(), other.arm),
-                      (f"other_robots[{i}].goal", other.goal.as_array(), other.arm)]
+            poses += [(f"other_robots[{i}].start", other.start.as_array(), other),
+                      (f"other_robots[{i}].goal", other.goal.as_array(), other)]
         return poses
 
     def check_free_space(self, outlines) -> None:
@@ -613,14 +630,16 @@ class Scenario:
         robots' bodies overlap at their starts.
 
         Args:
-            outlines: ``outlines(arm)`` → the body's convex floor outlines in
-                the robot frame (:func:`fpm_drake.robot_model.model_outlines`).
+            outlines: ``outlines(arm, model)`` → the body's convex floor
+                outlines in the robot frame
+                (:func:`fpm_drake.robot_model.model_outlines`).
         """
         scene_at_start = self.world.planar_scene(0.0)
         static = self.world.planar_scene(0.0, moving=False)
         placed = []
-        for where, pose, arm in self.robot_poses():
-            polygons = [robot_to_world(outline, pose) for outline in outlines(arm)]
+        for where, pose, spec in self.robot_poses():
+            polygons = [robot_to_world(outline, pose)
+                        for outline in outlines(spec.arm, spec.model)]
             starting = where.endswith("start")
             hits = overlapping_obstacles(scene_at_start if starting else static, polygons)
             if hits:

@@ -29,6 +29,7 @@ from fpm_drake.signals import (
     SAFETY_STATUS,
     TRANSLATIONAL_COMMAND,
     WHEEL_SPEEDS,
+    wheel_speed_names,
 )
 from fpm_drake.visualization import add_meshcat_visualization, look_at_scene
 from fpm_drake.world import make_world
@@ -97,10 +98,12 @@ Wheel speeds are the motors' actual surface speeds [m/s], eq. (23) order."""
 PMF_CHANNELS = PMF_OUTPUTS
 
 
-def log_columns(channel: str) -> list[str]:
+def log_columns(channel: str, num_wheels: int = len(WHEEL_SPEEDS)) -> list[str]:
     """The trajectory columns of a :data:`LOG_CHANNELS` or
-    :data:`GUIDANCE_CHANNELS` channel."""
+    :data:`GUIDANCE_CHANNELS` channel (``wheel_speeds``: one per wheel)."""
     prefix, fields = {**LOG_CHANNELS, **GUIDANCE_CHANNELS}[channel]
+    if channel == "wheel_speeds":
+        fields = wheel_speed_names(num_wheels)
     return [prefix + name for name in fields]
 
 
@@ -151,12 +154,13 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     # Add each robot's FPM controllers, wheel kinematics and goal.
     params = scenario.fpm_params(world.robots[0].capsule)
     robot = add_fpm_controllers(
-        builder=builder, world_system=world_system, robot=world.robots[0],
+        builder=builder, ports=RobotPorts.of_world(world_system, "robot"), robot=world.robots[0],
         config=NavigationConfig.of(scenario, params, scenario.goal, scenario.robot.drive,
                                    scenario.patrol, publish_pmfs=log_pmfs))
     for other, spec in zip(world.robots[1:], scenario.other_robots):
         add_fpm_controllers(
-            builder=builder, world_system=world_system, robot=other,
+            builder=builder, ports=RobotPorts.of_world(world_system, other.setup.name),
+            robot=other,
             prefix=f"{other.setup.name}_",
             config=NavigationConfig.of(scenario, scenario.fpm_params(other.capsule, spec.method),
                                        spec.goal, spec.drive))
@@ -266,18 +270,42 @@ class NavigationConfig:
                    publish_pmfs)
 
 
-def add_fpm_controllers(*, builder, world_system, robot, config: NavigationConfig,
+@dataclass(frozen=True)
+class RobotPorts:
+    """The ports one robot's navigation reads and drives.
+
+    Attributes:
+        state: the base state [x, y, θ, ẋ, ẏ, θ̇] (world frame; signals.ROBOT_STATE).
+        range_scan: the :class:`fpm_drake.fpm.planar_scene.RangeScan` output.
+        obstacles: the detected obstacles output.
+        wheel_speeds: the measured wheel speeds (one per wheel) output.
+        wheel_speed_command: the wheel-speed command input.
+    """
+
+    state: object
+    range_scan: object
+    obstacles: object
+    wheel_speeds: object
+    wheel_speed_command: object
+
+    @classmethod
+    def of_world(cls, world_system, robot_name: str) -> RobotPorts:
+        """A world diagram's ports ``<robot_name>_…`` (:func:`fpm_drake.world.make_world`)."""
+        return cls(world_system.GetOutputPort(f"{robot_name}_state"),
+                   world_system.GetOutputPort(f"{robot_name}_range_scan"),
+                   world_system.GetOutputPort(f"{robot_name}_obstacles"),
+                   world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
+                   world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
+
+
+def add_fpm_controllers(*, builder, ports: RobotPorts, robot, config: NavigationConfig,
                         prefix: str = "") -> RobotControllers:
     """The FPM controller, the goal source and, unless ``config.guidance.mode``
     is none, the path guidance of one robot (a :class:`fpm_drake.world.WorldRobot`),
-    connected to the world's ports ``<robot name>_…``; systems named
-    ``<prefix>…``. The goal source is a constant, or a :class:`GoalSequencer`
-    for a patrol."""
+    connected to its ``ports``; systems named ``<prefix>…``. The goal source
+    is a constant, or a :class:`GoalSequencer` for a patrol."""
     params, goal_spec, patrol = config.params, config.goal, config.patrol
-    robot_name = robot.setup.name
-    state = world_system.GetOutputPort(f"{robot_name}_state")
-    scan = world_system.GetOutputPort(f"{robot_name}_range_scan")
-    obstacles = world_system.GetOutputPort(f"{robot_name}_obstacles")
+    state, scan, obstacles = ports.state, ports.range_scan, ports.obstacles
 
     # Add the goal source.
     if patrol:
@@ -308,10 +336,8 @@ def add_fpm_controllers(*, builder, world_system, robot, config: NavigationConfi
         builder.Connect(guidance.planned_heading_output, controller.planned_heading_input)
         builder.Connect(guidance.admissible_headings_output,
                         controller.admissible_headings_input)
-    builder.Connect(world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
-                    controller.measured_input)
-    builder.Connect(controller.GetOutputPort("wheel_speeds"),
-                    world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
+    builder.Connect(ports.wheel_speeds, controller.measured_input)
+    builder.Connect(controller.GetOutputPort("wheel_speeds"), ports.wheel_speed_command)
 
     # Add the tracker of moving obstacles (ours): the controller and the map
     # read its tracks.

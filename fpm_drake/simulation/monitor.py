@@ -12,7 +12,6 @@ from pydrake.systems.framework import EventStatus
 from fpm_drake.fpm.directions import wrap_angle
 from fpm_drake.fpm.planar_scene import vectors_to_world
 from fpm_drake.fpm.step import goal_reached
-from fpm_drake.robot_model import model_footprint
 from fpm_drake.signals import (
     Closest,
     GuidanceStatus,
@@ -71,17 +70,15 @@ def progress_along_plans(reference: ProgressReference, distance: float, plan: tu
 
 def closing_speed_bound(loop: ClosedLoop) -> float:
     """[m/s] an upper bound on how fast any point of the robot's body and any
-    obstacle can approach each other: the wheels' speed limit over the
-    smaller of sin δ and cos δ (the fastest body speed eq. 23 allows), plus the
-    fastest spin times the body's reach, plus the fastest other robot (the
+    obstacle can approach each other: the fastest body speed the wheels allow
+    (for eq. 23, v_max over the smaller of sin δ and cos δ), plus the fastest
+    spin times the body's reach, plus the fastest other robot (the
     same bound with its own wheels) or moving obstacle."""
 
     def fastest_point(robot) -> float:
         wheels = robot.wheels
-        body = wheels.max_wheel_speed / min(math.sin(wheels.gradient_angle),
-                                            math.cos(wheels.gradient_angle))
-        reach = float(np.max(np.hypot(*model_footprint(robot.setup.arm).T)))
-        return body + wheels.max_wheel_speed / wheels.half_diagonal * reach
+        reach = float(np.max(np.hypot(*robot.footprint.T)))
+        return wheels.max_body_speed() + wheels.max_turn_rate() * reach
 
     robots = loop.world.robots
     movers = [max(math.hypot(*m.velocity), m.speed if m.waypoints else 0.0)

@@ -38,7 +38,7 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
     trajectory = {"t": times}
     for name in [*LOG_CHANNELS, *(c for c in GUIDANCE_CHANNELS if c in logs)]:
         data = logs[name].data()
-        for row, column in enumerate(log_columns(name)):
+        for row, column in enumerate(log_columns(name, num_wheels=data.shape[0])):
             trajectory[column] = data[row]
     for name in logs:
         if name.endswith("_state") and name != "robot_state":
@@ -187,7 +187,7 @@ def _metrics(loop: ClosedLoop, summary: dict, trajectory: dict, root_context) ->
         controller, [None if system is None else timing(system)
                      for system in (loop.tracker, loop.guidance, loop.mapper)],
         loop.scenario.controller.control_period)
-    half_depth = body_half_depth(loop.scenario.robot.arm)
+    half_depth = body_half_depth(loop.scenario.robot.arm, loop.scenario.robot.model)
     return run_metrics(summary, trajectory, loop.scenario, controller.durations, half_depth,
                        others)
 

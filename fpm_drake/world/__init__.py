@@ -14,9 +14,12 @@ from fpm_drake.world.builder import (
     RobotSetup,
     World,
     WorldRobot,
+    add_plant_drive,
+    add_robot_sensors,
     check_free_space,
     make_world,
     robot_setups,
+    world_robot,
 )
 from fpm_drake.world.contact import (
     FRICTION,
@@ -43,6 +46,7 @@ __all__ = [
     'FLOOR_COLOUR', 'FRICTION', 'HUNT_CROSSLEY_DISSIPATION', 'HYDROELASTIC_MODULUS',
     'KinematicOmniBase', 'MESH_RESOLUTION_HINT', 'MOVING_COLOUR', 'MovingObstacles',
     'OBSTACLE_COLOUR', 'OmniBaseDrive', 'POINT_STIFFNESS', 'PositionsAssembler', 'RobotSetup',
-    'WheelFault', 'World', 'WorldRobot', 'add_wheel_motors', 'check_free_space',
-    'contact_properties', 'make_world', 'robot_setups',
+    'WheelFault', 'World', 'WorldRobot', 'add_plant_drive', 'add_robot_sensors',
+    'add_wheel_motors', 'check_free_space', 'contact_properties', 'make_world', 'robot_setups',
+    'world_robot',
 ]

@@ -27,10 +27,12 @@ from tqdm import tqdm
 
 from fpm_drake import interrupt
 from fpm_drake.fpm.capsule import Capsule
-from fpm_drake.fpm.parameters import OmniWheelParams
+from fpm_drake.fpm.parameters import OmniWheelParams, WheelLayout
+from fpm_drake.fpm.validation import ParameterError
 from fpm_drake.robot_model import (
+    ROBOT_URL,
     RobotModel,
-    add_wide_robot,
+    add_robot,
     capsule_for,
     model_outlines,
     robot_collision_vertices,
@@ -58,6 +60,7 @@ class RobotSetup:
         arm: "none", "left" or "right".
         capsule: the controller's capsule, or None to fit it to the model.
         drive: a :class:`fpm_drake.scenario.DriveSpec`.
+        model: the robot model's URL or file (:func:`fpm_drake.robot_model.add_robot`).
     """
 
     name: str
@@ -65,6 +68,7 @@ class RobotSetup:
     arm: str
     capsule: Capsule | None
     drive: object
+    model: str = ROBOT_URL
 
 
 @dataclass
@@ -96,8 +100,9 @@ class WorldRobot:
     setup: RobotSetup
     model: RobotModel
     capsule: Capsule
-    wheels: OmniWheelParams
+    wheels: OmniWheelParams | WheelLayout
     geometry_ids: list
+    footprint: np.ndarray
 
 
 FLOOR_COLOUR = Rgba(0.97, 0.97, 0.95, 1.0)
@@ -131,10 +136,11 @@ def _register_static_obstacles(plant, world_spec, hydroelastic: bool) -> None:
 def robot_setups(scenario) -> list[RobotSetup]:
     """The scenario's robots: the main one ("robot") and the others."""
     spec = scenario.robot
-    setups = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive)]
+    setups = [RobotSetup("robot", spec.start.as_array(), spec.arm, spec.capsule, spec.drive,
+                         spec.model)]
     for name, other in zip(scenario.robot_names()[1:], scenario.other_robots):
         setups.append(RobotSetup(name, other.start.as_array(), other.arm, other.capsule,
-                                 other.drive))
+                                 other.drive, other.model))
     return setups
 
 
@@ -166,7 +172,7 @@ def make_world(scenario) -> World:
     models = [_add_robot(plant, scene_graph, setup) for setup in setups]
     _register_static_obstacles(plant, scenario.world, hydroelastic=mode == "plant")
     plant.Finalize()
-    robots = [_world_robot(plant, scene_graph, setup, model)
+    robots = [world_robot(plant, scene_graph, setup, model)
               for setup, model in zip(setups, models)]
 
     # Add the moving obstacles.
@@ -178,8 +184,10 @@ def make_world(scenario) -> World:
 
     # Add each robot's sensors.
     for i, robot in enumerate(robots):
-        sensors = _add_sensors(builder, plant, scene_graph, robot, scenario, i,
-                               moving.geometry_ids)
+        sensors = add_robot_sensors(builder, plant, scene_graph, robot, scenario.sensors,
+                                    scenario.controller.num_directions,
+                                    scenario.controller.translational.sensing_range,
+                                    scenario.sensors.seed + i, moving.geometry_ids)
         name = robot.setup.name
 
         # Export the robot's ports.
@@ -219,19 +227,24 @@ def _add_plant(builder, scenario):
 
 def _add_robot(plant, scene_graph, setup: RobotSetup) -> RobotModel:
     """The wide robot model at its start pose (the PlanarJoint's default)."""
-    model = add_wide_robot(plant, arm=setup.arm, name=setup.name, scene_graph=scene_graph)
+    model = add_robot(plant, model=setup.model, arm=setup.arm, name=setup.name,
+                      scene_graph=scene_graph)
     model.base_joint.set_default_translation(setup.start[:2])
     model.base_joint.set_default_rotation(float(setup.start[2]))
     return model
 
 
-def _world_robot(plant, scene_graph, setup: RobotSetup, model: RobotModel) -> WorldRobot:
-    """The robot's capsule (given and checked, or fitted), wheel layout and
-    collision geometry, read back from the finalized plant."""
-    capsule = capsule_for(robot_footprint(plant, model, scene_graph), setup.capsule,
-                          where=f"{setup.name}.capsule")
+def world_robot(plant, scene_graph, setup: RobotSetup, model: RobotModel) -> WorldRobot:
+    """The robot's capsule (given and checked, or fitted), wheel layout,
+    footprint and collision geometry, read back from the finalized plant."""
+    footprint = robot_footprint(plant, model, scene_graph)
+    capsule = capsule_for(footprint, setup.capsule, where=f"{setup.name}.capsule")
     wheels = wheel_layout(plant, model, scene_graph, setup.drive.max_wheel_speed)
-    return WorldRobot(setup, model, capsule, wheels, model.collision_geometries())
+    if setup.drive.failed_wheel > wheels.num_wheels:
+        raise ParameterError(f"{setup.name}.drive.failed_wheel must be in [0, "
+                             f"{wheels.num_wheels}]: the model has {wheels.num_wheels} wheels "
+                             f"(got {setup.drive.failed_wheel})")
+    return WorldRobot(setup, model, capsule, wheels, model.collision_geometries(), footprint)
 
 
 def _add_moving_obstacles(builder, scene_graph, plant, world_spec) -> MovingObstacles:
@@ -265,15 +278,9 @@ def _add_bases(builder, plant, scene_graph, robots, mode: str, time_step: float)
         command_port, wheel_port = add_wheel_motors(builder, name, robot.wheels,
                                                     robot.setup.drive, time_step)
         if mode == "plant":
-            drive = builder.AddNamedSystem(f"{name}_drive", OmniBaseDrive(
-                plant, robot.model, robot.wheels, robot.setup.drive))
-            builder.Connect(plant.get_state_output_port(), drive.state_input)
-            builder.Connect(wheel_port, drive.wheel_speeds_input)
-            forces.append(drive.force_output)
-            selector = builder.AddNamedSystem(f"{name}_state_estimator", MatrixGain(
-                _base_state_selector(plant, robot.model)))
-            builder.Connect(plant.get_state_output_port(), selector.get_input_port())
-            state_ports.append(selector.get_output_port())
+            force_port, state_port = add_plant_drive(builder, plant, robot, wheel_port)
+            forces.append(force_port)
+            state_ports.append(state_port)
         else:
             base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
                 robot.wheels, time_step, robot.setup.start))
@@ -287,6 +294,23 @@ def _add_bases(builder, plant, scene_graph, robots, mode: str, time_step: float)
     else:
         _connect_kinematic_poses(builder, plant, scene_graph, robots, positions)
     return state_ports, wheel_ports, command_ports
+
+
+def add_plant_drive(builder, plant, robot: WorldRobot, wheel_port):
+    """A robot's base in a stepped plant: an :class:`OmniBaseDrive` that turns
+    the motors' speeds (``wheel_port``) into the force on its PlanarJoint,
+    and the base state [x, y, θ, ẋ, ẏ, θ̇] picked from the plant's. Returns
+    (the drive's generalized-force output, the base-state output); systems
+    named ``<robot name>_drive``, ``<robot name>_state_estimator``."""
+    name = robot.setup.name
+    drive = builder.AddNamedSystem(f"{name}_drive", OmniBaseDrive(
+        plant, robot.model, robot.wheels, robot.setup.drive))
+    builder.Connect(plant.get_state_output_port(), drive.state_input)
+    builder.Connect(wheel_port, drive.wheel_speeds_input)
+    selector = builder.AddNamedSystem(f"{name}_state_estimator", MatrixGain(
+        _base_state_selector(plant, robot.model)))
+    builder.Connect(plant.get_state_output_port(), selector.get_input_port())
+    return drive.force_output, selector.get_output_port()
 
 
 def _connect_forces(builder, plant, forces) -> None:
@@ -320,26 +344,26 @@ def _connect_kinematic_poses(builder, plant, scene_graph, robots, positions) -> 
         builder.Connect(port, assembler.get_input_port(i))
 
 
-def _add_sensors(builder, plant, scene_graph, robot: WorldRobot, scenario, index: int,
-                 moving_geometry_ids) -> dict:
-    """The robot's range sensor, obstacle detector and clearance monitor, all
-    reading SceneGraph's query object. Returns their outputs by port name."""
+def add_robot_sensors(builder, plant, scene_graph, robot: WorldRobot, sensors, num_beams: int,
+                      sensing_range: float, seed: int, moving_geometry_ids=()) -> dict:
+    """A robot's range sensor, obstacle detector and clearance monitor, all
+    reading SceneGraph's query object (``sensors``: a
+    :class:`fpm_drake.scenario.SensorSpec`; the noise seeded by ``seed``).
+    Returns their outputs by port name: ranges, range_scan, obstacles,
+    clearance, closest; systems named ``<robot name>_range_sensor`` and so on."""
     name = robot.setup.name
-    sensors = scenario.sensors
-    num_beams = scenario.controller.num_directions
-    sensing_range = scenario.controller.translational.sensing_range
     frame_id = plant.GetBodyFrameIdOrThrow(robot.model.chassis.index())
     heights = robot_collision_vertices(plant, robot.model, scene_graph)[:, 2]
     reader = SceneReader(scene_graph.model_inspector(), robot.geometry_ids,
                          (heights.min(), heights.max()))
     ranges = builder.AddNamedSystem(f"{name}_range_sensor", RangeSensor(
         reader, frame_id, num_beams, sensing_range, sensors.range_noise_std,
-        sensors.dropout_probability, sensors.seed + index, sensors.freeze_at,
+        sensors.dropout_probability, seed, sensors.freeze_at,
         sensors.blackout_at))
     detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
         reader, frame_id, num_beams, sensing_range, sensors.freeze_at))
     clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
-        robot.geometry_ids, moving_geometry_ids, sensors.clearance_max_distance))
+        robot.geometry_ids, list(moving_geometry_ids), sensors.clearance_max_distance))
     for system in (ranges, detector, clearance):
         builder.Connect(scene_graph.get_query_output_port(), system.query_object_input)
     builder.Connect(ranges.scan_output, detector.scan_input)

@@ -1,4 +1,4 @@
-"""The omni-wheel drive as Drake systems: wheel motors with a first-order lag
+"""The wheel drive as Drake systems: wheel motors with a first-order lag
 and a seized or free-rolling wheel (plant mode), and the kinematic base that
 integrates the commanded twist (kinematic mode)."""
 
@@ -35,8 +35,8 @@ def _robot_mass_and_inertia(plant, model: RobotModel) -> tuple[float, float]:
 
 
 def _forward_matrix(wheels: OmniWheelParams) -> np.ndarray:
-    """The 3×4 least-squares inverse of eq. (23) (forward kinematics)."""
-    return forward_kinematics(np.eye(4), wheels.gradient_angle, wheels.half_diagonal).T
+    """The 3 × n least-squares inverse of the wheel Jacobian (forward kinematics)."""
+    return forward_kinematics(np.eye(wheels.num_wheels), wheels.jacobian).T
 
 
 def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_step: float):
@@ -48,12 +48,13 @@ def add_wheel_motors(builder, name: str, wheels: OmniWheelParams, drive, time_st
     so that it costs nothing per step. Returns (input port, output port): the
     wheel-speed command in, the motors' actual speeds out [m/s].
     """
-    limit = np.full(4, wheels.max_wheel_speed)
+    n = wheels.num_wheels
+    limit = np.full(n, wheels.max_wheel_speed)
     clamp = builder.AddNamedSystem(f"{name}_motor_limits", Saturation(-limit, limit))
     tau = drive.motor_time_constant
     a = math.exp(-time_step / tau) if tau > 0.0 else 0.0
     lag = builder.AddNamedSystem(f"{name}_motors", LinearSystem(
-        A=a * np.eye(4), B=(1.0 - a) * np.eye(4), C=np.eye(4), D=np.zeros((4, 4)),
+        A=a * np.eye(n), B=(1.0 - a) * np.eye(n), C=np.eye(n), D=np.zeros((n, n)),
         time_period=time_step))
     builder.Connect(clamp.get_output_port(), lag.get_input_port())
     if drive.failed_wheel == 0:
@@ -86,14 +87,14 @@ class WheelFault(LeafSystem):
     def __init__(self, wheels: OmniWheelParams, failed: int, failure_time: float, mode: str):
         super().__init__()
         self._wheels, self._failed, self._time, self._mode = wheels, failed, failure_time, mode
-        self.DeclareVectorInputPort("motor_speeds", 4)
-        self.DeclareVectorOutputPort("wheel_speeds", 4, self._calc)
+        self.DeclareVectorInputPort("motor_speeds", wheels.num_wheels)
+        self.DeclareVectorOutputPort("wheel_speeds", wheels.num_wheels, self._calc)
 
     def _calc(self, context, output):
         speeds = np.array(self.get_input_port().Eval(context))
         if context.get_time() >= self._time:
             speeds[self._failed] = (0.0 if self._mode == "locked" else passive_wheel_speed(
-                speeds, self._failed, self._wheels.gradient_angle, self._wheels.half_diagonal))
+                speeds, self._failed, self._wheels.jacobian))
         output.SetFromVector(speeds)
 
 
@@ -117,7 +118,7 @@ class OmniBaseDrive(LeafSystem):
     (limited to ``max_torque``); the wheel joints spin at the motor speeds.
     With no friction on the joints the tracking error vanishes in steady state.
 
-    Inputs: ``wheel_speeds`` (4, the motors' speeds), ``plant_state``.
+    Inputs: ``wheel_speeds`` (n, the motors' speeds), ``plant_state``.
     Output: ``generalized_force`` (the plant's nv).
     """
 
@@ -139,7 +140,7 @@ class OmniBaseDrive(LeafSystem):
         self._wheel_gain = wheel_inertia / drive.tracking_time_constant
         self._wheel_v_in_state = (nq + self._wheel_v).tolist()
         self._forward_rows = _forward_matrix(wheels).tolist()
-        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", wheels.num_wheels)
         self.state_input = self.DeclareVectorInputPort("plant_state", nx)
         self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
                                                          self._calc_force)
@@ -189,9 +190,9 @@ class KinematicOmniBase(LeafSystem):
         - robot_state
         - positions
 
-    Input: ``wheel_speeds`` (4, the motors' speeds). Outputs: ``robot_state``
+    Input: ``wheel_speeds`` (n, the motors' speeds). Outputs: ``robot_state``
     [x, y, θ, v_x, v_y, ω] (world frame) and ``positions`` (x, y, θ and the
-    four wheel angles, for ``MultibodyPositionToGeometryPose``).
+    n wheel angles, for ``MultibodyPositionToGeometryPose``).
     """
 
     def __init__(self, wheels: OmniWheelParams, time_step: float, start):
@@ -199,24 +200,24 @@ class KinematicOmniBase(LeafSystem):
         self._wheels = wheels
         self._dt = time_step
         self._forward = _forward_matrix(wheels)
-        initial = np.zeros(7)
+        initial = np.zeros(3 + wheels.num_wheels)
         initial[:3] = start
         self._state = self.DeclareDiscreteState(initial)  # pose, wheel angles
-        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", 4)
+        self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", wheels.num_wheels)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.robot_state_output = self.DeclareVectorOutputPort(
             "robot_state", 6, self._calc_robot_state)
         self.positions_output = self.DeclareStateOutputPort("positions", self._state)
 
     def set_pose(self, context, pose, wheel_angles) -> None:
-        """Sets the base's state in ``context``: pose (x, y, θ), four wheel angles."""
+        """Sets the base's state in ``context``: pose (x, y, θ), the wheel angles."""
         context.get_mutable_discrete_state(self._state).SetFromVector(
             np.concatenate([np.asarray(pose, float), np.asarray(wheel_angles, float)]))
 
     def _update(self, context, discrete_state):
         state = context.get_discrete_state(self._state).get_value()
         motors = self.wheel_speeds_input.Eval(context)
-        new = np.empty(7)
+        new = np.empty(len(state))
         new[:3] = integrate_body_twist(state[:3], self._forward @ motors, self._dt)
         new[3:] = state[3:] + motors * (self._dt / self._wheels.wheel_radius)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)

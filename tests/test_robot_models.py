@@ -1,0 +1,208 @@
+"""Robot models other than the shipped wide robot (issue 32): wheels, capsule
+and footprint read from a URDF, refusals, a user's own model driving through
+a gap, the navigation builder in a diagram built by hand."""
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+from pydrake.geometry import Box
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from pydrake.multibody.tree import PlanarJoint
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from fpm_drake.cli import main as cli_main
+from fpm_drake.fpm.capsule import capsule_contains
+from fpm_drake.fpm.parameters import OmniWheelParams, WheelLayout
+from fpm_drake.navigation import FpmNavigationConfig, add_fpm_navigation
+from fpm_drake.robot_model import body_half_depth, model_footprint, model_wheels, robot_capsule
+from fpm_drake.scenario import GoalSpec, RobotSpec, load_named_scenario, load_scenario
+from fpm_drake.simulation import simulate
+
+CART = "package://fpm_drake/mecanum_cart.urdf"
+KIWI = "package://fpm_drake/three_omni_base.urdf"
+WIDE = "package://fpm_drake/wide_robot.urdf"
+
+
+def wheel_link(name, x, y, yaw, radius=0.05, joint_name=None):
+    """A URDF wheel link and its continuous joint on ``base_link``, the axle
+    along the joint frame's z, turned to ``yaw`` in the floor plane."""
+    return f"""
+  <link name="{name}">
+    <inertial><mass value="0.5"/><inertia ixx="0.0004" iyy="0.0004" izz="0.0006"
+      ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><cylinder radius="{radius}" length="0.04"/></geometry></visual>
+  </link>
+  <joint name="{joint_name or name + '_joint'}" type="continuous">
+    <parent link="base_link"/><child link="{name}"/>
+    <origin xyz="{x} {y} {radius}" rpy="0 1.5707963267948966 {yaw}"/>
+    <axis xyz="0 0 1"/>
+  </joint>"""
+
+
+def user_urdf(wheels: str, depth=0.5, width=1.2) -> str:
+    return textwrap.dedent(f"""\
+        <?xml version="1.0"?>
+        <robot name="user_base">
+          <link name="base_link">
+            <inertial><origin xyz="0 0 0.25"/><mass value="20"/>
+              <inertia ixx="2.5" iyy="0.6" izz="2.8" ixy="0" ixz="0" iyz="0"/></inertial>
+            <collision><origin xyz="0 0 0.25"/>
+              <geometry><box size="{depth} {width} 0.3"/></geometry></collision>
+          </link>""") + wheels + "\n</robot>\n"
+
+
+def plus_wheels(half_depth=0.15, half_width=0.5) -> str:
+    """Four omni wheels in a "+" (front, left, back, right), axles radial: not
+    eq. (23)'s X."""
+    return "".join(wheel_link(n, x, y, math.atan2(y, x)) for n, (x, y) in [
+        ("wheel_front", (half_depth, 0.0)), ("wheel_left", (0.0, half_width)),
+        ("wheel_back", (-half_depth, 0.0)), ("wheel_right", (0.0, -half_width))])
+
+
+@pytest.mark.fast
+def test_the_shipped_models_give_their_wheel_rows():
+    wide = model_wheels(model=WIDE)
+    assert isinstance(wide, OmniWheelParams)  # the paper's layout, eq. (23)'s closed form
+    assert wide.gradient_angle == pytest.approx(math.pi / 8, abs=1e-6)
+    assert wide.half_diagonal == pytest.approx(0.38, abs=1e-6)
+    cart = model_wheels(model=CART)
+    assert isinstance(cart, WheelLayout) and cart.num_wheels == 4
+    k = 0.2 + 0.55  # the textbook mecanum rows, FL, FR, RL, RR
+    np.testing.assert_allclose(cart.jacobian, [[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]],
+                               atol=1e-6)
+    assert cart.wheel_radius == pytest.approx(0.08)
+    kiwi = model_wheels(model=KIWI)
+    assert kiwi.num_wheels == 3
+    beta = np.array([0.0, 2 * math.pi / 3, -2 * math.pi / 3])
+    np.testing.assert_allclose(kiwi.jacobian, np.column_stack(
+        [-np.sin(beta), np.cos(beta), np.full(3, 0.21)]), atol=1e-6)
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("model, depth", [(WIDE, 0.4), (CART, 0.6), (KIWI, 0.45)])
+def test_each_model_gets_a_capsule_that_contains_it(model, depth):
+    capsule = robot_capsule(RobotSpec(model=model))
+    assert capsule_contains(capsule, model_footprint("none", model), tolerance=1e-9)
+    assert 2 * body_half_depth("none", model) == pytest.approx(depth)
+    assert capsule.radius >= depth / 2 - 1e-9  # the narrow side is the capsule's radius
+
+
+def refused(tmp_path, capsys, model_text: str | None, model_name="robot.urdf") -> str:
+    """The one error line of ``simulate`` on a scenario whose robot.model is
+    ``model_text`` written to ``model_name`` (None: not written)."""
+    if model_text is not None:
+        (tmp_path / model_name).write_text(model_text)
+    (tmp_path / "scenario.yaml").write_text(
+        f"name: own\nrobot: {{model: {model_name}}}\ngoal: {{x: 3.0, y: 0.0}}\n")
+    status = cli_main(["simulate", str(tmp_path / "scenario.yaml"), "--out",
+                       str(tmp_path / "out"), "--no-html"])
+    assert status == 2
+    lines = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
+    assert len(lines) == 1 and not (tmp_path / "out").exists()
+    return lines[0]
+
+
+@pytest.mark.fast
+def test_a_model_that_is_missing_unreadable_or_not_holonomic_is_refused(tmp_path, capsys):
+    assert "no such file" in refused(tmp_path, capsys, None)
+    assert "cannot be read" in refused(tmp_path, capsys, "<robot name='x'><link name='a'/>")
+    assert "at least three wheels" in refused(tmp_path, capsys, user_urdf(""))
+    parallel = "".join(wheel_link(f"wheel_{i}", x, y, math.pi / 2) for i, (x, y) in
+                       enumerate([(0.2, 0.4), (0.2, -0.4), (-0.2, 0.4), (-0.2, -0.4)]))
+    line = refused(tmp_path, capsys, user_urdf(parallel))  # a skid-steer: axles all along y
+    assert "not holonomic" in line and "robot.urdf" in line
+
+
+def test_a_three_wheel_base_and_a_mecanum_cart_pass_their_shipped_scenarios():
+    for name in ("three_omni_gap", "mecanum_cart_doorway"):
+        scenario = load_named_scenario(name).replaced(mode="kinematic")
+        result = simulate(scenario, log_pmfs=False)
+        assert result.summary["outcome"] == "reached_goal", name
+        assert result.summary["min_clearance_m"] >= 0.15, name
+        wheel_columns = [c for c in result.trajectory if c.startswith("wheel_")]
+        assert len(wheel_columns) == (3 if name == "three_omni_gap" else 4)
+
+
+def test_a_users_own_urdf_drives_through_a_gap(tmp_path):
+    """A model written here (not shipped), four omni wheels in a "+", 1.2 m
+    wide and 0.5 m deep, through a 1.25 m door it fits only turned."""
+    (tmp_path / "models").mkdir()
+    (tmp_path / "models" / "user_base.urdf").write_text(user_urdf(plus_wheels()))
+    (tmp_path / "door.yaml").write_text(textwrap.dedent("""\
+        name: user_door
+        robot: {model: models/user_base.urdf, start: {x: -3.0, y: -0.4, theta: 0.0}}
+        goal: {x: 3.0, y: 0.3, theta: 0.0}
+        world:
+          walls:
+            - {start: [0.0, -6.0], end: [0.0, -0.625]}
+            - {start: [0.0, 0.625], end: [0.0, 6.0]}
+        simulation: {mode: kinematic, duration: 60.0}
+        """))
+    scenario = load_scenario(tmp_path / "door.yaml")
+    assert scenario.robot.model == str(tmp_path / "models" / "user_base.urdf")
+    result = simulate(scenario, log_pmfs=False)
+    assert result.summary["outcome"] == "reached_goal"
+    assert result.summary["path_length_m"] < 8.0  # through the door, not round a wall
+    assert result.summary["min_clearance_m"] >= 0.15
+    # It turned side-on to pass: the 1.2 m body cannot cross the 1.25 m door square-on.
+    x, theta = np.asarray(result.trajectory["x"]), np.asarray(result.trajectory["theta"])
+    at_door = np.abs(x) < 0.1
+    assert at_door.any() and np.all(np.abs(np.cos(theta[at_door])) < 0.5)
+
+
+def test_add_fpm_navigation_drives_a_robot_in_a_diagram_built_by_hand(tmp_path):
+    """The builder in a plant of our own: a user URDF on a PlanarJoint, a wall
+    with a 1.25 m gap, Drake's Simulator; it passes the gap keeping d_s/2."""
+    model = tmp_path / "user_base.urdf"
+    model.write_text(user_urdf(plus_wheels()))
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=0.01, discrete_contact_approximation="lagged"), builder)
+    (robot,) = Parser(plant).AddModels(str(model))
+    base = plant.AddJoint(PlanarJoint("planar", plant.world_frame(),
+                                      plant.GetBodyByName("base_link").body_frame()))
+    base.set_default_translation([-2.5, 0.3])
+    for side in (1.0, -1.0):
+        X_WG = RigidTransform([0.0, side * (0.625 + 4.0), 0.5])
+        plant.RegisterCollisionGeometry(plant.world_body(), X_WG, Box(0.1, 8.0, 1.0),
+                                        f"wall{side:+.0f}", CoulombFriction(0.5, 0.5))
+    plant.Finalize()
+    navigation = add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                                    model_instance=robot,
+                                    config=FpmNavigationConfig(goal=GoalSpec(x=2.5, y=0.0)))
+    builder.ExportOutput(navigation.ports.state, "state")
+    builder.ExportOutput(navigation.clearance_output, "clearance")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_context()
+    closest, crossed_inside = math.inf, False
+    x_before = -2.5
+    while context.get_time() < 40.0:
+        simulator.AdvanceTo(context.get_time() + 0.1)
+        x, y = diagram.GetOutputPort("state").Eval(context)[:2]
+        closest = min(closest, diagram.GetOutputPort("clearance").Eval(context)[0])
+        if x_before < 0.0 <= x:
+            crossed_inside = abs(y) < 0.625
+        x_before = x
+        if math.hypot(x - 2.5, y) < 0.1:
+            break
+    assert navigation.robot.wheels.num_wheels == 4
+    assert isinstance(navigation.robot.wheels, WheelLayout)
+    assert crossed_inside and math.hypot(x - 2.5, y) < 0.1
+    assert closest >= 0.15
+
+
+def test_robots_of_different_sizes_meet_in_a_corridor():
+    """The 1.4 m cart and the 1.0 m robot, each on its own model, meet head
+    on and both reach their goals without contact."""
+    scenario = load_named_scenario("cart_meets_robot").replaced(mode="kinematic")
+    result = simulate(scenario, log_pmfs=False)
+    summary = result.summary
+    assert summary["capsule"]["left"] > 0.55  # the cart's capsule, not the wide robot's
+    assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
+    assert all(t is not None for t in summary["other_robots_time_to_goal_s"].values())
