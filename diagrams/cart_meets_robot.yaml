@@ -1,11 +1,15 @@
 # Robots of different sizes in one world: the 1.4 m mecanum cart meets the
 # 1.0 m wide robot head on in a 2.6 m corridor. Each has its own model (its
-# capsule, wheels and mass), tracks the other from its scans (the other's
-# true extent, as the scan sees it) and keeps right. The full capability.
+# capsule, wheels and mass) and tracks the other from its scans (the other's
+# true extent, as the scan sees it). Held by the oncoming robot, the cart
+# gives way: it backs out and goes round the corridor outside while the
+# robot passes (kinematic: the robot arrives at 32 s, the cart at 79 s; no
+# contact). The full capability.
 name: cart_meets_robot
 description: >-
   The 1.4 m mecanum cart and the 1.0 m wide robot meet head on in a 2.6 m
-  corridor; each tracks the other and keeps right; both reach their goals.
+  corridor; the cart gives way and goes round; both reach their goals, no
+  contact.
 method: capsule
 robot:
   model: package://fpm_drake/mecanum_cart.urdf

@@ -83,6 +83,7 @@ def test_resume_skips_finished_runs(serial_run, tmp_path):
     assert [comparable(r) for r in again.rows] == [comparable(r) for r in serial_run.rows]
 
 
+@pytest.mark.slow
 def test_process_pool_gives_the_serial_results(serial_run, tmp_path):
     pooled = run_suite(TINY, tmp_path / "pool", workers=2, progress=False)
     assert pooled.executed == 6
@@ -93,6 +94,7 @@ def test_process_pool_gives_the_serial_results(serial_run, tmp_path):
         assert filecmp.cmp(serial_run.out_dir / name, pooled.out_dir / name, shallow=False)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_serial_results(serial_run, tmp_path):
     pytest.importorskip("dask.distributed", reason="dask[distributed] not installed")
     clustered = run_suite(TINY, tmp_path / "dask", workers=2, scheduler="local", progress=False)

@@ -268,6 +268,7 @@ def interrupt_after(args, tmp_path, wait_for, timeout=120):
     return process.returncode, err
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_no_half_written_run(tmp_path):
     long_run = tmp_path / "long.yaml"
     long_run.write_text("name: long\ngoal: {x: 40.0, y: 0.0}\n"

@@ -61,12 +61,14 @@ def wall_points(scene, spacing: float = 0.01) -> np.ndarray:
 
 
 def walled_scenario(name: str, start: str, goal: str, simulation: str, walls,
-                    controller: str = "{translational: {travel: 0.0}}"):
+                    controller: str = ("{translational: {travel: 0.0}, "
+                                       "guidance: {planner: grid}}")):
     """A scenario of 0.1 m thick walls ``(name, (x, y), (x, y))``; ``start``,
     ``goal``, ``simulation`` and ``controller`` are YAML flow mappings. By
-    default the notches are eq. (6)'s, for a move for ever: these corridors
-    test the heading plan and passage alignment, which finite-move notches
-    (``translational.travel``) make less needed round a corner."""
+    default the guidance is the 2-D plan with its heading plan (what these
+    tests are of) and the notches are eq. (6)'s, for a move for ever: these
+    corridors test the heading plan and passage alignment, which finite-move
+    notches (``translational.travel``) make less needed round a corner."""
     from fpm_drake.scenario import load_scenario
 
     text = "\n".join(

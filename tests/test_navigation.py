@@ -497,6 +497,7 @@ name: ledge
 robot: {start: {x: -1.0, y: 0.0, theta: 0.0}}
 goal: {x: 6.0, y: 0.0, theta: 0.0}
 simulation: {duration: 75.0}
+controller: {guidance: {planner: grid}}
 world:
   boxes:
   - {name: block, x: 2.5, y: -0.6, length: 3.0, width: 4.8}
@@ -514,7 +515,8 @@ def test_a_passage_entered_round_a_corner_is_taken_with_notches_for_a_finite_mov
     it round the block's corner, and the straight line to the carrot, for
     ever, meets the far wall: with eq. (6)'s notches every way in was notched
     and the robot hovered at the mouth until the timeout. With notches for a
-    0.5 m move (``translational.travel``) it goes through."""
+    0.5 m move (``translational.travel``) it goes through. The test is of
+    the 2-D plan's carrot (with the SE(2) plan's it goes through either way)."""
     scenario = load_scenario(data=LEDGE)
     summary = simulate(scenario, log_pmfs=False).summary
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0

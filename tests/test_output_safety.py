@@ -320,6 +320,7 @@ entries:
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheduler", [[], ["--scheduler", "local"]], ids=["pool", "dask"])
 def test_ctrl_c_during_a_batch_stops_it_in_one_line_and_keeps_finished_runs(place, scheduler):
     if scheduler:

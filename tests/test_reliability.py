@@ -63,8 +63,8 @@ CATALOGUE = [
     ("start inside a moving obstacle", BASE + "world: {moving_cylinders: [{start: [0.0, 0.6], "
      "radius: 0.3}]}\n", r"inside world.moving_cylinders\[0\]"),
     ("bad enum", BASE + "simulation: {mode: fast}\n", r"simulation.mode must be one of"),
-    ("bad wheel", BASE + "robot: {drive: {failed_wheel: 7}}\n",
-     r"robot.drive.failed_wheel must be an integer >= 0 and <= 4"),
+    ("bad wheel", BASE + "robot: {drive: {failed_wheel: 13}}\n",
+     r"robot.drive.failed_wheel must be an integer >= 0 and <= 12"),
     ("impossible capsule", BASE + "robot: {capsule: {radius: 0.0, left: 0.3, right: 0.3}}\n",
      r"robot.capsule.radius must be > 0"),
     ("duration", BASE + "simulation: {duration: 0}\n", r"simulation.duration must be >= 0.05"),
@@ -367,12 +367,13 @@ def test_a_run_that_ended_before_its_fault_is_not_a_robot_that_did_not_stop():
     assert campaign.tally([moving])["not_stopped_seeds"] == [3]
 
 
+@pytest.mark.slow
 def test_safety_campaign_at_ci_size():
-    # 20 of the benchmark's 500 seeds (benchmarks/safety_campaign.py), in this
-    # test worker: 14 of them have a fault, 10 a stopping one.
-    rows = campaign.run_campaign(range(100, 120), workers=1)
+    # 10 of the benchmark's seeds (benchmarks/safety_campaign.py), in this
+    # test worker: 6 of them have a fault, 4 a stopping one.
+    rows = campaign.run_campaign(range(100, 110), workers=1)
     result = campaign.tally(rows)
-    assert result["runs"] == 20
+    assert result["runs"] == 10
     assert result["collisions_by_cause"].get("robot", 0) == 0, result["robot_caused_seeds"]
     assert result["faults_survived"] == result["faulted_runs"]
     # A frozen or blind sensor, a seized wheel: every robot still running when

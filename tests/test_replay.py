@@ -62,6 +62,7 @@ def screenshot(driver) -> np.ndarray:
                       dtype=float)
 
 
+@pytest.mark.slow
 def test_replay_renders_and_plays_offline(replay, browser):
     browser.get(replay.as_uri())
     deadline = time.time() + 20

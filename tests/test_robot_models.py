@@ -116,6 +116,12 @@ def test_a_model_that_is_missing_unreadable_or_not_holonomic_is_refused(tmp_path
                        enumerate([(0.2, 0.4), (0.2, -0.4), (-0.2, 0.4), (-0.2, -0.4)]))
     line = refused(tmp_path, capsys, user_urdf(parallel))  # a skid-steer: axles all along y
     assert "not holonomic" in line and "robot.urdf" in line
+    (tmp_path / "scenario.yaml").write_text(  # a fourth wheel the three-wheel base lacks
+        f"name: own\nrobot: {{model: '{KIWI}', drive: {{failed_wheel: 4}}}}\n"
+        "goal: {x: 3.0, y: 0.0}\n")
+    assert cli_main(["simulate", str(tmp_path / "scenario.yaml"), "--out",
+                     str(tmp_path / "out"), "--no-html"]) == 2
+    assert "failed_wheel must be in [0, 3]" in capsys.readouterr().err
 
 
 def test_a_three_wheel_base_and_a_mecanum_cart_pass_their_shipped_scenarios():
@@ -197,6 +203,7 @@ def test_add_fpm_navigation_drives_a_robot_in_a_diagram_built_by_hand(tmp_path):
     assert closest >= 0.15
 
 
+@pytest.mark.slow
 def test_robots_of_different_sizes_meet_in_a_corridor():
     """The 1.4 m cart and the 1.0 m robot, each on its own model, meet head
     on and both reach their goals without contact."""

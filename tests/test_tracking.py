@@ -310,7 +310,7 @@ def test_two_robots_make_room_for_each_other_in_a_2_m_corridor(seed):
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 
-@pytest.mark.parametrize("width", [2.0, 1.6])
+@pytest.mark.parametrize("width", [2.0, pytest.param(1.6, marks=pytest.mark.slow)])
 def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
     """Corridors meeting at 90° (generators.junction, seed 0): the other robot
     comes out of the side corridor and turns toward the robot's start while
