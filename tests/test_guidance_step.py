@@ -109,6 +109,20 @@ def test_held_by_another_robot_the_penalty_closes_the_way_it_holds():
     assert held[4] == pytest.approx(0.5 + 0.2 + 0.3)
 
 
+def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
+    """A robot held inside the disc of a penalty round another robot leaves
+    it on any way: only a way that comes back into the disc passes it."""
+    from fpm_drake.fpm.guidance_step import _passes
+
+    place, radius = (0.7, 0.0), 1.0
+    away = np.array([[0.0, 0.0], [-0.5, 0.0], [-1.0, 0.5], [-2.0, 1.5]])
+    assert not _passes(away, place, radius)
+    through = np.vstack([away[:2], [[-0.5, 1.2], [0.7, 0.5], [2.0, 0.0]]])
+    assert _passes(through, place, radius)
+    assert _passes(np.array([[3.0, 0.0], [0.8, 0.1]]), place, radius)  # from outside
+    assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius)  # never leaves
+
+
 # SE(2) guidance (planner: se2): a pose path for the capsule, followed.
 
 WIDE = Capsule(radius=0.2, left=0.3, right=0.3)  # the 1.0 m x 0.4 m body's capsule

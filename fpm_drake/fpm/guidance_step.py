@@ -375,9 +375,14 @@ def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.n
 
 
 def _passes(points: np.ndarray, place, radius: float) -> bool:
-    """Some of ``points`` lies within ``radius`` of ``place``."""
+    """Some of ``points`` lies within ``radius`` of ``place``, past the
+    leading stretch that starts inside that disc (a robot held inside a
+    penalty round another robot leaves it on any way: only coming back
+    into it counts)."""
     offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
-    return bool((np.hypot(offset[:, 0], offset[:, 1]) < radius).any())
+    inside = np.hypot(offset[:, 0], offset[:, 1]) < radius
+    outside = np.flatnonzero(~inside)
+    return bool(len(outside) and inside[outside[0]:].any())
 
 
 def _held_penalty(config: GuidanceConfig, path, clearance, grid: GridSpec, position,
