@@ -115,8 +115,20 @@ def add_fpm_navigation(*, builder, plant, scene_graph, model_instance,
     """
     if not plant.is_finalized():
         raise ParameterError("add_fpm_navigation: finalize the plant first")
+    if not plant.geometry_source_is_registered():
+        raise ParameterError("add_fpm_navigation: the plant is not registered with a "
+                             "SceneGraph (use AddMultibodyPlant)")
+    force_input = plant.get_applied_generalized_force_input_port()
+    if connect_force and builder.IsConnectedOrExported(force_input):
+        raise ParameterError("add_fpm_navigation: the plant's applied generalized force input "
+                             "is connected already (a second robot?): pass "
+                             "connect_force=False and add the forces (FpmNavigation.force_output)")
     require_choice("method", config.method, ("capsule", "circle"))
     model = _robot_model(plant, model_instance)
+    if not plant.GetCollisionGeometriesForBody(model.chassis):
+        raise ParameterError(f"model '{plant.GetModelInstanceName(model_instance)}': its chassis "
+                             f"'{model.chassis.name()}' has no collision geometry (the capsule "
+                             f"and the sensors' own body are fitted to it)")
     start = plant.CreateDefaultContext()
     pose = [*model.base_joint.get_translation(start), model.base_joint.get_rotation(start)]
     # The model is the caller's, already in the plant: no file to name.
@@ -132,7 +144,7 @@ def add_fpm_navigation(*, builder, plant, scene_graph, model_instance,
                                                 config.drive, time_step)
     force_port, state_port = add_plant_drive(builder, plant, robot, wheel_port)
     if connect_force:
-        builder.Connect(force_port, plant.get_applied_generalized_force_input_port())
+        builder.Connect(force_port, force_input)
 
     # Add the sensors.
     sensors = add_robot_sensors(builder, plant, scene_graph, robot, config.sensors,
@@ -153,7 +165,7 @@ def _robot_model(plant, model_instance) -> RobotModel:
     """The handles of a robot model already in ``plant``: chassis, wheels and
     the PlanarJoint that carries the chassis."""
     name = plant.GetModelInstanceName(model_instance)
-    chassis, wheels = chassis_and_wheels(plant, model_instance, name)
+    chassis, wheels = chassis_and_wheels(plant, model_instance, name, free=False)
     planar = [plant.get_joint(j) for j in plant.GetJointIndices()
               if plant.get_joint(j).type_name() == "planar"
               and plant.get_joint(j).child_body().index() == chassis.index()]

@@ -88,10 +88,18 @@ class RobotModel:
     source: str = ROBOT_URL
 
     def bodies(self) -> list:
+        """Every body of the model (the chassis first, then the wheels and
+        any other link: a bumper or sensor on a fixed joint) and the arm's."""
+        plant = self.chassis.GetParentPlant()
         bodies = [self.chassis] + [joint.child_body() for joint in self.wheel_joints]
-        if self.arm_instance is not None:
-            plant = self.chassis.GetParentPlant()
-            bodies += [plant.get_body(i) for i in plant.GetBodyIndices(self.arm_instance)]
+        listed = {body.index() for body in bodies}
+        for instance in (self.instance, self.arm_instance):
+            if instance is None:
+                continue
+            for index in plant.GetBodyIndices(instance):
+                if index not in listed:
+                    bodies.append(plant.get_body(index))
+                    listed.add(index)
         return bodies
 
     def collision_geometries(self) -> list:
@@ -156,6 +164,9 @@ def _parse_model(parser, model: str):
             instances = parser.AddModels(url=model)
         else:
             path = Path(model)
+            if path.is_dir():
+                raise ParameterError(f"{where}: is a folder; name the model's .urdf or .sdf "
+                                     f"file")
             if not path.is_file():
                 raise ParameterError(f"{where}: no such file")
             if path.suffix.lower() not in (".urdf", ".sdf"):
@@ -183,10 +194,11 @@ def _add_enclosing_package(package_map, model_file: Path) -> None:
             return
 
 
-def chassis_and_wheels(plant, instance, model: str):
+def chassis_and_wheels(plant, instance, model: str, free: bool = True):
     """The chassis (the root link: no joint of the model is its parent) and
     the wheel joints, by the module's convention (``model`` names the model
-    in messages)."""
+    in messages). With ``free`` nothing may join the chassis to the world
+    yet (fpm_drake adds its PlanarJoint)."""
     where = f"robot.model {_named(model)}"
     bodies = set(plant.GetBodyIndices(instance))
     joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
@@ -195,6 +207,12 @@ def chassis_and_wheels(plant, instance, model: str):
     roots = [plant.get_body(b) for b in plant.GetBodyIndices(instance) if b not in children]
     if len(roots) != 1:
         raise ParameterError(f"{where}: needs one root link, the chassis (it has {len(roots)})")
+    outside = [plant.get_joint(j) for j in plant.GetJointIndices(instance)
+               if plant.get_joint(j).child_body().index() == roots[0].index()]
+    if free and outside:
+        raise ParameterError(f"{where}: its chassis '{roots[0].name()}' is joined to "
+                             f"'{outside[0].parent_body().name()}' by '{outside[0].name()}'; "
+                             f"it must be free (fpm_drake adds its PlanarJoint)")
     wheels = [joint for joint in joints
               if "wheel" in joint.name().lower() and joint.type_name() == "revolute"]
     if len(wheels) < 3:
@@ -328,19 +346,25 @@ def wheel_layout(plant, robot: RobotModel, scene_graph, max_wheel_speed: float):
         X_RW = plant.CalcRelativeTransform(context, frame_R, joint.child_body().body_frame())
         R_RF = plant.CalcRelativeTransform(context, frame_R, joint.frame_on_parent()).rotation()
         axle = R_RF.multiply(np.asarray(joint.revolute_axis(), float))[:2]
+        if math.hypot(*axle) < 0.5:
+            raise ParameterError(f"robot.model {_named(robot.source)}: wheel joint "
+                                 f"'{joint.name()}': its axle must lie in the floor plane")
         positions.append(X_RW.translation()[:2])
         axles.append(axle)
         rollers.append(_roller_angle(joint, X_RW.translation()[:2], axle))
     positions, axles = np.array(positions), np.array(axles)
     where = (f"robot.model {_named(robot.source)}: its wheels "
              f"({', '.join(j.name() for j in robot.wheel_joints)})")
-    if np.any(np.hypot(axles[:, 0], axles[:, 1]) < 0.5):
-        raise ParameterError(f"{where}: every wheel's axle must lie in the floor plane")
     rows = wheel_rows(positions, axles, rollers)
     if np.linalg.matrix_rank(rows, tol=1e-6) < 3:
         raise ParameterError(f"{where}: the layout is not holonomic (it cannot translate in "
                              f"every direction and turn)")
-    wheel_radius = _wheel_radius(plant, scene_graph, robot.wheel_joints[0])
+    radii = [_wheel_radius(plant, scene_graph, joint, robot.source)
+             for joint in robot.wheel_joints]
+    if max(radii) - min(radii) > 1e-6:
+        raise ParameterError(f"{where}: the wheels' radii differ ({min(radii):g} to "
+                             f"{max(radii):g} m); they must be equal")
+    wheel_radius = radii[0]
     paper = _paper_layout(positions, rows)
     if paper is not None:
         gradient, radius = paper
@@ -382,7 +406,7 @@ def _paper_layout(positions, rows):
     return gradient, radius
 
 
-def _wheel_radius(plant, scene_graph, joint) -> float:
+def _wheel_radius(plant, scene_graph, joint, source: str) -> float:
     """[m] the radius of the wheel link's Cylinder (visual or collision)."""
     inspector = scene_graph.model_inspector()
     body = joint.child_body()
@@ -391,14 +415,14 @@ def _wheel_radius(plant, scene_graph, joint) -> float:
         shape = inspector.GetShape(geometry_id)
         if isinstance(shape, Cylinder):
             return shape.radius()
-    raise ParameterError(f"wheel link '{body.name()}' needs a Cylinder visual or collision "
-                         f"geometry (the wheel radius)")
+    raise ParameterError(f"robot.model {_named(source)}: wheel link '{body.name()}' needs a "
+                         f"Cylinder visual or collision geometry (the wheel radius)")
 
 
 @functools.lru_cache(maxsize=16)
-def _model_geometry(arm: str, model: str = ROBOT_URL) -> tuple:
+def _model_geometry(arm: str, model: str, key: str) -> tuple:
     """(footprint vertices, outlines, wheel layout at a unit wheel speed limit)
-    of ``model`` with ``arm``."""
+    of ``model`` with ``arm`` (``key``: :func:`_model_key`, for the cache)."""
 
     plant = MultibodyPlant(0.0)
     scene_graph = SceneGraph()
@@ -411,10 +435,26 @@ def _model_geometry(arm: str, model: str = ROBOT_URL) -> tuple:
             wheel_layout(plant, robot, scene_graph, 1.0))
 
 
+def _model_key(model: str) -> str:
+    """The cache key of a model: a URL as it is, a file by its resolved path
+    and modification time (an edited file is read again)."""
+    if "://" in model:
+        return model
+    path = Path(model).resolve()
+    try:
+        return f"{path}@{path.stat().st_mtime_ns}"
+    except OSError:
+        return str(path)
+
+
+def _geometry(arm: str, model: str) -> tuple:
+    return _model_geometry(arm, model, _model_key(model))
+
+
 def model_footprint(arm: str = "none", model: str = ROBOT_URL) -> np.ndarray:
     """The footprint vertices (M, 2) of ``model`` (default: the shipped wide
     robot) with ``arm``."""
-    return _model_geometry(arm, model)[0]
+    return _geometry(arm, model)[0]
 
 
 def body_half_depth(arm: str = "none", model: str = ROBOT_URL) -> float:
@@ -426,12 +466,12 @@ def body_half_depth(arm: str = "none", model: str = ROBOT_URL) -> float:
 def model_wheels(arm: str = "none", max_wheel_speed: float = 1.0, model: str = ROBOT_URL):
     """The model's wheel layout (:func:`wheel_layout`) with the drive's wheel
     speed limit [m/s], as the closed loop's controller has it."""
-    return dataclasses.replace(_model_geometry(arm, model)[2], max_wheel_speed=max_wheel_speed)
+    return dataclasses.replace(_geometry(arm, model)[2], max_wheel_speed=max_wheel_speed)
 
 
 def model_outlines(arm: str = "none", model: str = ROBOT_URL) -> list[np.ndarray]:
     """The floor outlines of the model's collision geometry (frame R)."""
-    return list(_model_geometry(arm, model)[1])
+    return list(_geometry(arm, model)[1])
 
 
 def check_capsule_contains_body(capsule: Capsule, footprint, where: str = "robot.capsule"

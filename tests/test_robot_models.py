@@ -2,6 +2,7 @@
 and footprint read from a URDF, refusals, a user's own model driving through
 a gap, the navigation builder in a diagram built by hand."""
 
+import dataclasses
 import math
 import textwrap
 
@@ -122,6 +123,82 @@ def test_a_model_that_is_missing_unreadable_or_not_holonomic_is_refused(tmp_path
     assert cli_main(["simulate", str(tmp_path / "scenario.yaml"), "--out",
                      str(tmp_path / "out"), "--no-html"]) == 2
     assert "failed_wheel must be in [0, 3]" in capsys.readouterr().err
+
+
+@pytest.mark.fast
+def test_every_link_of_the_model_counts_for_its_footprint(tmp_path):
+    """A bumper on a fixed joint is part of the body: the footprint, the
+    capsule and the robot's own geometry (which the sensors leave out)."""
+    bumper = """
+  <link name="bumper"><collision><origin xyz="0 0 0.2"/>
+    <geometry><box size="0.1 0.8 0.1"/></geometry></collision></link>
+  <joint name="bumper_mount" type="fixed"><parent link="base_link"/><child link="bumper"/>
+    <origin xyz="0.3 0 0"/></joint>"""
+    model = tmp_path / "bumped.urdf"
+    model.write_text(user_urdf(plus_wheels() + bumper))
+    footprint = model_footprint("none", str(model))
+    assert footprint[:, 0].max() == pytest.approx(0.35)  # the bumper's front, not 0.25
+    assert capsule_contains(robot_capsule(RobotSpec(model=str(model))), footprint,
+                            tolerance=1e-9)
+
+
+@pytest.mark.fast
+def test_models_that_break_the_convention_are_refused_naming_the_file(tmp_path, capsys):
+    welded = user_urdf(plus_wheels()).replace(
+        "</robot>", '<link name="world"/><joint name="fix" type="fixed">'
+        '<parent link="world"/><child link="base_link"/></joint></robot>')
+    assert "must be free" in refused(tmp_path, capsys, welded)
+    uneven = plus_wheels().replace('radius="0.05" length', 'radius="0.07" length', 1)
+    assert "radii differ" in refused(tmp_path, capsys, user_urdf(uneven))
+    (tmp_path / "folder.urdf").mkdir()
+    assert "is a folder" in refused(tmp_path, capsys, None, "folder.urdf")
+
+
+@pytest.mark.fast
+def test_a_suite_entrys_robot_file_is_relative_to_the_suite(tmp_path):
+    from fpm_drake.batch import expand_suite, load_suite
+
+    (tmp_path / "models").mkdir()
+    (tmp_path / "models" / "base.urdf").write_text(user_urdf(plus_wheels()))
+    (tmp_path / "suite.yaml").write_text(textwrap.dedent("""\
+        name: own
+        methods: [capsule]
+        entries:
+          - family: gap
+            params: {width: 1.3}
+            robot: models/base.urdf
+        """))
+    suite = load_suite(str(tmp_path / "suite.yaml"))
+    assert suite.entries[0].robot == str(tmp_path / "models" / "base.urdf")
+    (task,) = expand_suite(suite, tmp_path / "out")
+    assert task.scenario().robot.model == str(tmp_path / "models" / "base.urdf")
+    assert task.run_id.endswith("_base__capsule")
+
+
+@pytest.mark.fast
+def test_a_second_robot_on_one_force_input_is_refused_in_one_line(tmp_path):
+    from fpm_drake.fpm.validation import ParameterError
+
+    model = tmp_path / "user_base.urdf"
+    model.write_text(user_urdf(plus_wheels()))
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.01), builder)
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    robots = [parser.AddModels(str(model))[0] for _ in range(2)]
+    for i, robot in enumerate(robots):
+        chassis = plant.GetBodyByName("base_link", robot)
+        joint = plant.AddJoint(PlanarJoint(f"planar_{i}", plant.world_frame(),
+                                           chassis.body_frame()))
+        joint.set_default_translation([0.0, 2.0 * i])
+    plant.Finalize()
+    config = FpmNavigationConfig(goal=GoalSpec(x=3.0, y=0.0))
+    add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                       model_instance=robots[0], config=config)
+    with pytest.raises(ParameterError, match="connect_force=False"):
+        add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                           model_instance=robots[1],
+                           config=dataclasses.replace(config, name="second"))
 
 
 def test_a_three_wheel_base_and_a_mecanum_cart_pass_their_shipped_scenarios():

@@ -57,7 +57,8 @@ class SuiteEntry:
     # its name gains _mirror): twins that measure the method's symmetry.
     mirror_twins: bool = False
     # The robot model of these worlds (robot.model: a package:// URL or a
-    # URDF/SDFormat file); empty: the generator's, the shipped wide robot.
+    # URDF/SDFormat file, relative to the suite file); empty: the
+    # generator's, the shipped wide robot.
     # Each world's name gains the model file's stem.
     robot: str = ""
 
@@ -108,6 +109,9 @@ def load_suite(name_or_path: str) -> Suite:
     """A suite from a YAML file or a built-in name (``fpm_drake/suites``)."""
     path = suite_path(name_or_path)
     suite = load_typed(Suite, path, kind="suite")
+    for entry in suite.entries:  # a model file relative to the suite file
+        if entry.robot and "://" not in entry.robot and not Path(entry.robot).is_absolute():
+            entry.robot = str((Path(path).parent / entry.robot).resolve())
     try:
         check_suite(suite)
     except ParameterError as error:

@@ -248,9 +248,9 @@ class WorldSpec:
 
 ARM_SIDES = ("none", "left", "right")
 ROBOT_MODEL_URL = "package://fpm_drake/wide_robot.urdf"
+"""The shipped wide robot (:data:`fpm_drake.robot_model.ROBOT_URL`)."""
 MAX_WHEELS = 12
 """The most wheels a robot.drive.failed_wheel can name."""
-"""The shipped wide robot (:data:`fpm_drake.robot_model.ROBOT_URL`)."""
 
 
 @dataclass

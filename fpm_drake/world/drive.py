@@ -77,9 +77,9 @@ class WheelFault(LeafSystem):
         - wheel_speeds
 
     From ``failure_time`` on, wheel ``failed`` (0-based) either rolls freely
-    ("free": its speed is what the other three impose,
+    ("free": its speed is what the other wheels impose,
     :func:`fpm_drake.fpm.kinematics.passive_wheel_speed`) or is seized ("locked":
-    speed 0, and the base follows the least-squares twist of the four). The
+    speed 0, and the base follows the least-squares twist of all the wheels). The
     output is what the wheels actually do — the base follows it and the
     encoders report it.
     """
