@@ -116,11 +116,14 @@ def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
 
     place, radius = (0.7, 0.0), 1.0
     away = np.array([[0.0, 0.0], [-0.5, 0.0], [-1.0, 0.5], [-2.0, 1.5]])
-    assert not _passes(away, place, radius)
+    assert not _passes(away, place, radius, leaving=True)
     through = np.vstack([away[:2], [[-0.5, 1.2], [0.7, 0.5], [2.0, 0.0]]])
-    assert _passes(through, place, radius)
-    assert _passes(np.array([[3.0, 0.0], [0.8, 0.1]]), place, radius)  # from outside
-    assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius)  # never leaves
+    assert _passes(through, place, radius, leaving=True)
+    assert _passes(np.array([[3.0, 0.0], [0.8, 0.1]]), place, radius, leaving=True)
+    assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius, leaving=True)
+    # A robot held alone stands at the narrow place it is penalised for:
+    # any way from it passes that place.
+    assert _passes(away, place, radius)
 
 
 # SE(2) guidance (planner: se2): a pose path for the capsule, followed.

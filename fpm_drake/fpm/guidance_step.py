@@ -364,23 +364,26 @@ def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.n
                            config.capsule, config.safety_distance)
     if poses is None or not penalties:
         return poses
-    through = [(x, y, radius) for x, y, _, _, radius in penalties
-               if _passes(poses.p_WR, (x, y), radius)]
+    through = [(x, y, radius, agent) for x, y, _, agent, radius in penalties
+               if _passes(poses.p_WR, (x, y), radius, agent)]
     if not through:
         return poses
     detour = plan_path(cost, occupancy.grid, (float(robot.x), float(robot.y)), (goal.x, goal.y))
-    if detour is None or any(_passes(detour.points, (x, y), radius) for x, y, radius in through):
+    if detour is None or any(_passes(detour.points, (x, y), radius, agent)
+                             for x, y, radius, agent in through):
         return poses
     return None
 
 
-def _passes(points: np.ndarray, place, radius: float) -> bool:
-    """Some of ``points`` lies within ``radius`` of ``place``, past the
-    leading stretch that starts inside that disc (a robot held inside a
-    penalty round another robot leaves it on any way: only coming back
-    into it counts)."""
+def _passes(points: np.ndarray, place, radius: float, leaving: bool = False) -> bool:
+    """Some of ``points`` lies within ``radius`` of ``place``; with
+    ``leaving`` (a penalty round another robot, which the robot held by it
+    stands inside and leaves on any way) only past the leading stretch that
+    starts inside the disc: only coming back into it counts."""
     offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
     inside = np.hypot(offset[:, 0], offset[:, 1]) < radius
+    if not leaving:
+        return bool(inside.any())
     outside = np.flatnonzero(~inside)
     return bool(len(outside) and inside[outside[0]:].any())
 
