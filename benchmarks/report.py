@@ -334,9 +334,9 @@ def section_se2(quick: bool) -> str:
         <= 0.1 * float(a["time_to_goal_s"]))]
     targets = (
         f"\nTargets (issue 30): reached {len(reached)}/{len(rows)} "
-        f"({len(reached) / len(rows):.0%}; target ≥ 95 %); median time / bound "
+        f"({len(reached) / len(rows):.1%}; target ≥ 95 %); median time / bound "
         f"{statistics.median(ratios):.2f} (target ≤ 1.5); reached runs keeping ≥ 0.15 m true "
-        f"clearance {len(kept)}/{len(reached)} ({len(kept) / max(len(reached), 1):.0%}; "
+        f"clearance {len(kept)}/{len(reached)} ({len(kept) / max(len(reached), 1):.1%}; "
         f"target ≥ 90 %); mirrored twins with the same outcome and times within 10 % "
         f"{len(same)}/{len(twins)}. Bounds: `{SE2_BOUNDS.relative_to(ROOT)}` (OMPL "
         "RRT-Connect then PRM*, the true body keeping d_s; the shorter of its path and the "
