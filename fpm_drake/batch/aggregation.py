@@ -4,10 +4,10 @@ Wilson interval), medians, and the gap sweep's narrowest opening passed."""
 import json
 import math
 import statistics
-from pathlib import PurePosixPath
 
 from fpm_drake.metrics import wilson_interval
 from fpm_drake.robot_model import ROBOT_URL, body_half_depth
+from fpm_drake.scenario import model_stem
 
 TIMING_FIELDS = ("wall_time_s", "real_time_factor", "controller_step_ms_median",
                  "controller_step_ms_max", "control_step_ms_median", "control_step_ms_max")
@@ -97,7 +97,7 @@ def _robot_label(parameters: dict) -> str:
     """`` [model]`` for a run of a suite entry's own robot model (its
     ``robot``, :class:`fpm_drake.batch.SuiteEntry`), else empty."""
     model = parameters.get("robot")
-    return "" if not model else f" [{PurePosixPath(model.split('://')[-1]).stem}]"
+    return "" if not model else f" [{model_stem(model)}]"
 
 
 def gap_sweep(rows) -> list[dict]:

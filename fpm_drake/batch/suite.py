@@ -9,9 +9,8 @@ import dataclasses
 import inspect
 import itertools
 import math
-import re
 from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
@@ -30,6 +29,8 @@ from fpm_drake.scenario import (
     folder_inside,
     load_scenario,
     load_typed,
+    model_relative_to,
+    model_stem,
     require_safe_name,
     resolve_builtin,
 )
@@ -110,8 +111,8 @@ def load_suite(name_or_path: str) -> Suite:
     path = suite_path(name_or_path)
     suite = load_typed(Suite, path, kind="suite")
     for entry in suite.entries:  # a model file relative to the suite file
-        if entry.robot and "://" not in entry.robot and not Path(entry.robot).is_absolute():
-            entry.robot = str((Path(path).parent / entry.robot).resolve())
+        if entry.robot:
+            entry.robot = model_relative_to(entry.robot, Path(path).parent)
     try:
         check_suite(suite)
     except ParameterError as error:
@@ -243,9 +244,9 @@ def expand_suite(suite: Suite, out_dir) -> list[RunTask]:
 def with_robot_model(scenario, model: str):
     """``scenario`` driving the robot ``model``, its name suffixed by the
     model file's stem (a different robot, another world to the batch)."""
-    stem = re.sub(r"[^A-Za-z0-9_]+", "_", PurePosixPath(model.split("://")[-1]).stem)
     robot = dataclasses.replace(scenario.robot, model=model)
-    return dataclasses.replace(scenario, robot=robot, name=f"{scenario.name}_{stem}").validate()
+    return dataclasses.replace(scenario, robot=robot,
+                               name=f"{scenario.name}_{model_stem(model)}").validate()
 
 
 def suite_with(suite: Suite, **changes) -> Suite:

@@ -13,6 +13,8 @@ from fpm_drake.scenario.files import (
     builtin_scenarios,
     load_named_scenario,
     load_scenario,
+    model_relative_to,
+    model_stem,
     resolve_builtin,
     scenario_path,
 )
@@ -70,7 +72,8 @@ __all__ = [
     'SIMULATION_MODES', 'SIZE_LIMIT', 'SPEED_LIMIT', 'Scenario', 'ScenarioError', 'SensorSpec',
     'SimulationSpec', 'StrictLoader', 'WORLD_LIMIT', 'WallSpec', 'WorldSpec', 'builtin_names',
     'builtin_scenarios', 'check_keys', 'default_plant_config', 'folder_inside',
-    'load_named_scenario', 'load_scenario', 'load_typed', 'read_yaml', 'require_coordinate',
+    'load_named_scenario', 'load_scenario', 'load_typed', 'model_relative_to', 'model_stem',
+    'read_yaml', 'require_coordinate',
     'require_safe_name', 'require_world_size', 'resolve_builtin', 'scenario_path',
     'schema_fields',
 ]

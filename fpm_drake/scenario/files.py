@@ -1,7 +1,8 @@
 """Scenario files: loading one, and the built-in scenarios shipped in ``diagrams/``."""
 
 import importlib.resources
-from pathlib import Path
+import re
+from pathlib import Path, PurePosixPath
 
 from fpm_drake.fpm.validation import (
     ParameterError,
@@ -31,12 +32,26 @@ def load_scenario(path=None, *, data: str | None = None) -> Scenario:
         raise ScenarioError(f"{source}: {error}") from None
 
 
+def model_relative_to(model: str, folder) -> str:
+    """A robot model named in a file of ``folder`` (a scenario's or a
+    suite's): a relative file path made relative to that folder; a URL
+    (``package://``) or an absolute path as it is."""
+    if "://" in model or Path(model).is_absolute():
+        return model
+    return str((Path(folder) / model).resolve())
+
+
+def model_stem(model: str) -> str:
+    """A robot model's file stem as a name part: ``mecanum_cart`` for
+    ``package://fpm_drake/mecanum_cart.urdf`` (letters, digits and _ only)."""
+    return re.sub(r"[^A-Za-z0-9_]+", "_", PurePosixPath(model.split("://")[-1]).stem)
+
+
 def _resolve_model_files(scenario: Scenario, folder: Path) -> None:
     """Makes each robot's ``model`` file, if relative, relative to ``folder``
-    (the scenario file's): URLs and absolute paths stay as they are."""
+    (the scenario file's, :func:`model_relative_to`)."""
     for spec in [scenario.robot, *scenario.other_robots]:
-        if "://" not in spec.model and not Path(spec.model).is_absolute():
-            spec.model = str((folder / spec.model).resolve())
+        spec.model = model_relative_to(spec.model, folder)
 
 
 def builtin_names(package: str) -> list[str]:

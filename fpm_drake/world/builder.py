@@ -208,7 +208,7 @@ def make_world(scenario) -> World:
 
 def check_free_space(scenario) -> None:
     """Raises ScenarioError if a start or goal pose puts a robot's body (the
-    shipped model's collision geometry) inside an obstacle at t = 0."""
+    model's collision geometry) inside an obstacle at t = 0."""
     scenario.check_free_space(model_outlines)
 
 
