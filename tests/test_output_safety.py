@@ -330,15 +330,16 @@ def test_ctrl_c_during_a_batch_stops_it_in_one_line_and_keeps_finished_runs(plac
         [sys.executable, "-m", "fpm_drake", "batch", "suite.yaml", *scheduler, "--workers",
          "2", "--out", "o"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         cwd=place, start_new_session=True)
-    wait_for(lambda: len(list((place / "o" / "runs").glob("*/summary.json"))) >= 1,
-             timeout=120)
+    runs = place / "o" / "runs"
+    wait_for(lambda: runs.is_dir() and any(is_complete_run(run) for run in runs.iterdir()),
+             timeout=120)  # a finished run, not one whose summary is written first
     os.killpg(process.pid, signal.SIGINT)
     start = time.monotonic()
     _, err = process.communicate(timeout=120)
     lines = [line for line in err.splitlines() if line.startswith("fpm-drake")]
     assert process.returncode == 130 and "Traceback" not in err, err
     assert time.monotonic() - start < 15.0  # stopped, not run to the end
-    finished = [run for run in (place / "o" / "runs").iterdir() if is_complete_run(run)]
+    finished = [run for run in runs.iterdir() if is_complete_run(run)]
     assert len(lines) == 1 and f"{len(finished)} of 16 runs are finished in" in lines[0], err
     assert finished and not list(place.rglob(".fpm-*.tmp"))
 
