@@ -271,7 +271,8 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
     if sweep and name == "gap_sweep_models":
         text += ("\nThe narrowest gap each model passes *through*, every width from it on "
                  "(the path crosses the gap line inside the opening, no collision), beside "
-                 "what it must pass: its own least extent + 2 d_s + 5 %.\n\n"
+                 "what it must pass: its own least extent + 2 d_s + 5 % (met: every width tried from "
+                 "it on was passed through).\n\n"
                  + models_markdown(sweep) + "\n\n" + gap_sweep_markdown(sweep) + "\n")
     if sweep and name == "gap_sweep":
         from fpm_drake.plotting import gap_sweep_figure, pyplot
@@ -292,16 +293,20 @@ def models_markdown(sweep) -> str:
     models = {}
     for s in sweep:
         kind, _, model = s["kind"].partition(" [")
-        entry = models.setdefault(model.rstrip("]") or "wide_robot", {"limit": s["body_limit_m"]})
+        entry = models.setdefault(model.rstrip("]") or "wide_robot",
+                                  {"limit": s["body_limit_m"], "points": []})
         entry[kind] = s["passes_all_from_m"]
+        entry["points"] += s["points"]
     lines = ["| model | depth [m] | must pass from [m] | " + " | ".join(
                  f"{k}: passes from [m]" for k in kinds) + " | all met |",
              "|---|---:|---:|" + "---:|" * len(kinds) + "---|"]
     for model, entry in models.items():
-        required = round((entry["limit"] + 2 * 0.3) * 1.05, 3)
+        required = (entry["limit"] + 2 * 0.3) * 1.05
+        # Met: every width tried from the required one on was passed through.
+        due = [ok for width, ok in entry["points"] if width >= required - 1e-9]
+        met = bool(due) and all(due) and all(entry.get(k) is not None for k in kinds)
         cells = [entry.get(k) for k in kinds]
-        met = all(c is not None and c <= required + 1e-9 for c in cells)
-        lines.append(f"| {model} | {entry['limit']:.2f} | {required:.2f} | " + " | ".join(
+        lines.append(f"| {model} | {entry['limit']:.2f} | {required:.3f} | " + " | ".join(
             "none" if c is None else f"{c:.2f}" for c in cells) + f" | {'yes' if met else 'no'} |")
     return "\n".join(lines)
 

@@ -18,8 +18,8 @@ from fpm_drake.output import atomic
 from fpm_drake.output.run_folder import RunFolderError, check_file_target
 from fpm_drake.simulation import make_closed_loop
 
-DIAGRAM_DEPTH = 2
-"""Subsystems shown: the closed loop and the inside of the world diagram."""
+DIAGRAM_DEPTH = 1
+"""Subsystems shown: the closed loop's systems (it is flat)."""
 DIAGRAM_MARK = "// written by fpm-drake diagram"
 """The first line of every ``.dot`` file the tool writes."""
 LOOP_LABEL = "name=closed_loop"

@@ -89,17 +89,22 @@ class RobotModel:
 
     def bodies(self) -> list:
         """Every body of the model (the chassis first, then the wheels and
-        any other link: a bumper or sensor on a fixed joint) and the arm's."""
+        any other link: a bumper or sensor on a fixed joint) and the arm's;
+        in a finalized plant every body the base joint carries, whatever
+        model instance it belongs to (an arm the caller welded on)."""
         plant = self.chassis.GetParentPlant()
         bodies = [self.chassis] + [joint.child_body() for joint in self.wheel_joints]
         listed = {body.index() for body in bodies}
-        for instance in (self.instance, self.arm_instance):
-            if instance is None:
-                continue
-            for index in plant.GetBodyIndices(instance):
-                if index not in listed:
-                    bodies.append(plant.get_body(index))
-                    listed.add(index)
+        if plant.is_finalized():
+            carried = plant.GetBodiesKinematicallyAffectedBy([self.base_joint.index()])
+            indices = sorted(carried, key=int)
+        else:
+            indices = [index for instance in (self.instance, self.arm_instance)
+                       if instance is not None for index in plant.GetBodyIndices(instance)]
+        for index in indices:
+            if index not in listed:
+                bodies.append(plant.get_body(index))
+                listed.add(index)
         return bodies
 
     def collision_geometries(self) -> list:

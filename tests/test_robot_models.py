@@ -195,7 +195,7 @@ def test_a_second_robot_on_one_force_input_is_refused_in_one_line(tmp_path):
     config = FpmNavigationConfig(goal=GoalSpec(x=3.0, y=0.0))
     add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
                        model_instance=robots[0], config=config)
-    with pytest.raises(ParameterError, match="connect_force=False"):
+    with pytest.raises(ParameterError, match="connect_base=False"):
         add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
                            model_instance=robots[1],
                            config=dataclasses.replace(config, name="second"))
@@ -290,3 +290,106 @@ def test_robots_of_different_sizes_meet_in_a_corridor():
     assert summary["capsule"]["left"] > 0.55  # the cart's capsule, not the wide robot's
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
     assert all(t is not None for t in summary["other_robots_time_to_goal_s"].values())
+
+
+def test_two_kinematic_robots_in_a_plant_built_by_hand_reach_their_goals(tmp_path):
+    """base: kinematic — a plant registered with SceneGraph but never stepped,
+    two user robots connected together (connect_fpm_navigations); each drives
+    to its own goal, and the two bases pose their own geometry."""
+    from pydrake.geometry import SceneGraph
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from fpm_drake.navigation import connect_fpm_navigations
+
+    model = tmp_path / "user_base.urdf"
+    model.write_text(user_urdf(plus_wheels()))
+    builder = DiagramBuilder()
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    plant = MultibodyPlant(0.0)
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    robots = [parser.AddModels(str(model))[0] for _ in range(2)]
+    for i, robot in enumerate(robots):
+        joint = plant.AddJoint(PlanarJoint(f"planar_{i}", plant.world_frame(),
+                                           plant.GetBodyByName("base_link", robot).body_frame()))
+        joint.set_default_translation([0.0, 3.0 * i])
+    plant.Finalize()
+    goals = [GoalSpec(x=2.0, y=0.0, theta=0.5), GoalSpec(x=-2.0, y=3.0, theta=-0.5)]
+    navigations = [add_fpm_navigation(
+        builder=builder, plant=plant, scene_graph=scene_graph, model_instance=robot,
+        config=FpmNavigationConfig(goal=goal, name=f"base_{i}", base="kinematic"),
+        connect_base=False) for i, (robot, goal) in enumerate(zip(robots, goals))]
+    connect_fpm_navigations(builder=builder, plant=plant, scene_graph=scene_graph,
+                            navigations=navigations)
+    for i, navigation in enumerate(navigations):
+        builder.ExportOutput(navigation.ports.state, f"state_{i}")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(20.0)
+    context = simulator.get_context()
+    for i, goal in enumerate(goals):
+        x, y, theta = diagram.GetOutputPort(f"state_{i}").Eval(context)[:3]
+        assert math.hypot(x - goal.x, y - goal.y) < 0.1 and abs(theta - goal.theta) < 0.1
+    # The geometry went with the bases: SceneGraph sees each chassis at its pose.
+    sg_context = scene_graph.GetMyContextFromRoot(context)
+    for robot, goal in zip(robots, goals):
+        frame = plant.GetBodyFrameIdOrThrow(plant.GetBodyByName("base_link", robot).index())
+        pose = scene_graph.get_query_output_port().Eval(sg_context).GetPoseInWorld(frame)
+        assert np.allclose(pose.translation()[:2], [goal.x, goal.y], atol=0.1)
+
+
+@pytest.mark.fast
+def test_a_kinematic_base_on_a_stepped_plant_and_mixed_bases_are_refused(tmp_path):
+    from fpm_drake.fpm.validation import ParameterError
+    from fpm_drake.navigation import connect_fpm_navigations
+
+    model = tmp_path / "user_base.urdf"
+    model.write_text(user_urdf(plus_wheels()))
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.01), builder)
+    (robot,) = Parser(plant).AddModels(str(model))
+    plant.AddJoint(PlanarJoint("planar", plant.world_frame(),
+                               plant.GetBodyByName("base_link").body_frame()))
+    plant.Finalize()
+    config = FpmNavigationConfig(goal=GoalSpec(x=3.0), base="kinematic")
+    with pytest.raises(ParameterError, match="base 'kinematic' poses a plant that is not "
+                                             "stepped"):
+        add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                           model_instance=robot, config=config)
+    with pytest.raises(ParameterError, match="base must be one of"):
+        add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                           model_instance=robot,
+                           config=dataclasses.replace(config, base="wheels"))
+    plant_base = add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                                    model_instance=robot,
+                                    config=dataclasses.replace(config, base="plant"),
+                                    connect_base=False)
+    kinematic = dataclasses.replace(plant_base, base="kinematic")
+    with pytest.raises(ParameterError, match="share one base kind"):
+        connect_fpm_navigations(builder=builder, plant=plant, scene_graph=scene_graph,
+                                navigations=[plant_base, kinematic])
+
+
+@pytest.mark.fast
+def test_make_closed_loop_builds_every_robot_with_add_fpm_navigation(monkeypatch):
+    """The scenario's closed loop is the component's: one add_fpm_navigation
+    per robot, whose controller is the loop's, in plant and kinematic mode."""
+    from fpm_drake.simulation import builder as loop_builder
+
+    calls = []
+
+    def recording(**kwargs):
+        navigation = add_fpm_navigation(**kwargs)
+        calls.append((kwargs["config"].name, kwargs["config"].base, navigation))
+        return navigation
+
+    monkeypatch.setattr(loop_builder, "add_fpm_navigation", recording)
+    scenario = load_named_scenario("cart_meets_robot")
+    for mode in ("kinematic", "plant"):
+        calls.clear()
+        loop = loop_builder.make_closed_loop(scenario.replaced(mode=mode), log_pmfs=False)
+        assert [(name, base) for name, base, _ in calls] == [
+            (name, mode) for name in scenario.robot_names()]
+        assert loop.controller is calls[0][2].controllers.controller
+        assert [r.capsule for r in loop.world.robots] == [n.robot.capsule for *_, n in calls]

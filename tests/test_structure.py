@@ -94,7 +94,7 @@ def test_every_leaf_system_documents_its_ports():
     checked = 0
     for mode in ("plant", "kinematic"):
         loop = make_closed_loop(scenario.replaced(mode=mode))
-        systems = list(loop.diagram.GetSystems()) + list(loop.world.diagram.GetSystems())
+        systems = list(loop.diagram.GetSystems())
         for system in systems:
             if not isinstance(system, LeafSystem) or not type(system).__module__.startswith(
                     "fpm_drake"):

@@ -12,10 +12,9 @@ from fpm_drake.simulation.builder import (
     LOG_CHANNELS,
     PMF_CHANNELS,
     ClosedLoop,
-    RobotControllers,
-    add_fpm_controllers,
     log_columns,
     make_closed_loop,
+    navigation_config,
     scenario_for,
 )
 from fpm_drake.simulation.monitor import (
@@ -37,8 +36,8 @@ from fpm_drake.simulation.results import (
 
 __all__ = [
     'CONTACT_SPEED_THRESHOLD', 'ClosedLoop', 'EXACT_CLEARANCE', 'GUIDANCE_CHANNELS',
-    'HEADING_PROGRESS_WEIGHT', 'LOG_CHANNELS', 'OUTCOMES', 'PMF_CHANNELS', 'RobotControllers',
-    'RunMonitor', 'add_fpm_controllers', 'closing_speed_bound', 'goal_errors', 'log_columns',
-    'make_closed_loop', 'path_length', 'run_closed_loop', 'scenario_controls_heading',
+    'HEADING_PROGRESS_WEIGHT', 'LOG_CHANNELS', 'OUTCOMES', 'PMF_CHANNELS', 'RunMonitor',
+    'closing_speed_bound', 'goal_errors', 'log_columns', 'make_closed_loop',
+    'navigation_config', 'path_length', 'run_closed_loop', 'scenario_controls_heading',
     'scenario_for', 'simulate', 'updates_at_control_steps',
 ]

@@ -1,24 +1,23 @@
-"""The closed-loop Diagram of a scenario: the world, each robot's sensors,
-controllers and guidance, and the trajectory loggers."""
+"""The closed-loop Diagram of a scenario: the world, each robot's navigation
+(:func:`fpm_drake.navigation.add_fpm_navigation`: hardware, controllers,
+guidance), and the trajectory loggers."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
-import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput
 
-from fpm_drake.controllers import FpmController, GoalSequencer
+from fpm_drake.controllers import FpmController
 from fpm_drake.fpm import backend
-from fpm_drake.fpm.heading_plan import plans_headings
-from fpm_drake.fpm.parameters import FpmParams, GuidanceParams
-from fpm_drake.fpm.planar_scene import PlanarScene
-from fpm_drake.fpm.planner import cost_model_for
 from fpm_drake.fpm.step import PMF_OUTPUTS
-from fpm_drake.guidance import OccupancyMapper, PathGuidance, guidance_grid, known_grid, known_map
-from fpm_drake.scenario import DriveSpec, GoalSpec
-from fpm_drake.sensors import ObstacleTracker
+from fpm_drake.navigation import (
+    FpmNavigationConfig,
+    add_fpm_navigation,
+    connect_fpm_navigations,
+)
 from fpm_drake.signals import (
     ACTUATOR_STATUS,
     ALIGNMENT_STATUS,
@@ -32,7 +31,7 @@ from fpm_drake.signals import (
     wheel_speed_names,
 )
 from fpm_drake.visualization import add_meshcat_visualization, look_at_scene
-from fpm_drake.world import make_world
+from fpm_drake.world import add_world
 
 
 @dataclass
@@ -114,21 +113,6 @@ def scenario_for(scenario, method: str | None = None, mode: str | None = None,
     return scenario.replaced(method=method, mode=mode, duration=duration)
 
 
-@dataclass
-class RobotControllers:
-    """One robot's controller systems (see :func:`add_fpm_controllers`): the
-    goal source and its ``goal`` output (the real goal), the FPM controller,
-    and — with path guidance — the mapper and the planner whose carrot is the
-    controller's goal."""
-
-    goal: object
-    goal_output: object
-    controller: FpmController
-    mapper: object = None
-    guidance: object = None
-    tracker: object = None
-
-
 def make_closed_loop(scenario, method: str | None = None, mode: str | None = None,
                      log_pmfs: bool = True, meshcat=None) -> ClosedLoop:
     """Builds the closed loop for ``scenario`` as a Diagram named ``closed_loop``.
@@ -147,67 +131,83 @@ def make_closed_loop(scenario, method: str | None = None, mode: str | None = Non
     scenario = scenario_for(scenario, method=method, mode=mode)
     builder = DiagramBuilder()
 
-    # Add the world: plant, scene graph, obstacles, drives and sensors.
-    world = make_world(scenario)
-    world_system = builder.AddNamedSystem("world", world.diagram)
+    # Add the world: plant, scene graph, the robots' models, the obstacles.
+    world = add_world(builder, scenario)
 
-    # Add each robot's FPM controllers, wheel kinematics and goal.
-    params = scenario.fpm_params(world.robots[0].capsule)
-    robot = add_fpm_controllers(
-        builder=builder, ports=RobotPorts.of_world(world_system, "robot"), robot=world.robots[0],
-        config=NavigationConfig.of(scenario, params, scenario.goal, scenario.robot.drive,
-                                   scenario.patrol, publish_pmfs=log_pmfs))
-    for other, spec in zip(world.robots[1:], scenario.other_robots):
-        add_fpm_controllers(
-            builder=builder, ports=RobotPorts.of_world(world_system, other.setup.name),
-            robot=other,
-            prefix=f"{other.setup.name}_",
-            config=NavigationConfig.of(scenario, scenario.fpm_params(other.capsule, spec.method),
-                                       spec.goal, spec.drive))
+    # Add each robot's navigation: hardware, FPM controllers, guidance, goal.
+    navigations = [add_fpm_navigation(
+        builder=builder, plant=world.plant, scene_graph=world.scene_graph,
+        model_instance=robot.model.instance,
+        config=navigation_config(scenario, i, publish_pmfs=log_pmfs and i == 0),
+        connect_base=False) for i, robot in enumerate(world.robots)]
+    connect_fpm_navigations(builder=builder, plant=world.plant, scene_graph=world.scene_graph,
+                            navigations=navigations)
+    main = navigations[0]
+    robot, params = main.controllers, main.params
 
     # Add the loggers.
-    state = world_system.GetOutputPort("robot_state")
-    loggers = _add_loggers(builder, world, world_system, robot, scenario, params, log_pmfs)
+    loggers = _add_loggers(builder, world, navigations, scenario, log_pmfs)
 
     # Add the visualization.
+    query_object = world.scene_graph.get_query_output_port()
     visualizer = None
     if meshcat is not None:
 
         look_at_scene(meshcat, scenario)
         visualizer = add_meshcat_visualization(
-            builder, world_system.GetOutputPort("query_object"), state,
+            builder, query_object, main.ports.state,
             robot.controller.GetOutputPort("translational_command"),
             robot.controller.GetOutputPort("rotational_command"), params.capsule, meshcat)
 
     # Export the ports.
-    builder.ExportOutput(state, "robot_state")
+    builder.ExportOutput(main.ports.state, "robot_state")
     builder.ExportOutput(robot.goal_output, "goal")
     if scenario.patrol:
         builder.ExportOutput(robot.goal.count_output, "waypoints_reached")
-    builder.ExportOutput(world_system.GetOutputPort("robot_clearance"), "robot_clearance")
-    builder.ExportOutput(world_system.GetOutputPort("robot_closest"), "robot_closest")
+    builder.ExportOutput(main.sensors["clearance"], "robot_clearance")
+    builder.ExportOutput(main.sensors["closest"], "robot_closest")
     builder.ExportOutput(robot.controller.GetOutputPort("wheel_speeds"), "wheel_speeds")
-    builder.ExportOutput(world_system.GetOutputPort("query_object"), "query_object")
-    for other in world.robots[1:]:
-        name = other.setup.name
-        builder.ExportOutput(world_system.GetOutputPort(f"{name}_state"), f"{name}_state")
-        builder.ExportOutput(world_system.GetOutputPort(f"{name}_clearance"),
-                             f"{name}_clearance")
+    builder.ExportOutput(query_object, "query_object")
+    for other in navigations[1:]:
+        name = other.robot.setup.name
+        builder.ExportOutput(other.ports.state, f"{name}_state")
+        builder.ExportOutput(other.sensors["clearance"], f"{name}_clearance")
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     return ClosedLoop(diagram, world, robot.controller, robot.guidance, loggers, scenario,
                       params, visualizer, robot.mapper, robot.tracker)
 
 
-def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario, params,
-                 log_pmfs: bool) -> dict:
+def navigation_config(scenario, index: int, publish_pmfs: bool = False) -> FpmNavigationConfig:
+    """The :class:`fpm_drake.navigation.FpmNavigationConfig` of robot
+    ``index`` of ``scenario`` (0: the main robot, then ``other_robots``); its
+    sensor noise is seeded by ``sensors.seed + index``."""
+    spec = scenario.robot if index == 0 else scenario.other_robots[index - 1]
+    method = scenario.method if index == 0 else (spec.method or scenario.method)
+    guidance = scenario.controller.guidance
+    known = (scenario.world.planar_scene(0.0, moving=False) if guidance.mode == "known"
+             else None)
+    return FpmNavigationConfig(
+        goal=scenario.goal if index == 0 else spec.goal, controller=scenario.controller,
+        method=method, capsule=spec.capsule,
+        sensors=dataclasses.replace(scenario.sensors, seed=scenario.sensors.seed + index),
+        drive=spec.drive, name=scenario.robot_names()[index], known_scene=known,
+        patrol=tuple(scenario.patrol) if index == 0 else (),
+        base=scenario.simulation.mode,
+        kinematic_time_step=scenario.simulation.kinematic_time_step,
+        publish_pmfs=publish_pmfs)
+
+
+def _add_loggers(builder, world, navigations, scenario, log_pmfs: bool) -> dict:
     """Loggers of :data:`LOG_CHANNELS` (the main robot), the other robots'
     states, the moving obstacles and, with ``log_pmfs``, every PMF."""
     period = scenario.simulation.log_period
+    main = navigations[0]
+    robot, params = main.controllers, main.params
     sources = {
-        "robot_state": world_system.GetOutputPort("robot_state"),
-        "wheel_speeds": world_system.GetOutputPort("robot_wheel_speeds"),
-        "clearance": world_system.GetOutputPort("robot_clearance"),
+        "robot_state": main.ports.state,
+        "wheel_speeds": main.ports.wheel_speeds,
+        "clearance": main.sensors["clearance"],
         "translational_command": robot.controller.GetOutputPort("translational_command"),
         "rotational_command": robot.controller.GetOutputPort("rotational_command"),
         "saturation_scale": robot.controller.GetOutputPort("saturation_scale"),
@@ -221,13 +221,12 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
         sources["guidance"] = robot.guidance.status_output
     loggers = {name: LogVectorOutput(port, builder, publish_period=period)
                for name, port in sources.items()}
-    for other in world.robots[1:]:
-        name = other.setup.name
-        loggers[f"{name}_state"] = LogVectorOutput(world_system.GetOutputPort(f"{name}_state"),
-                                                   builder, period)
-    if world.diagram.HasOutputPort("moving_obstacle_positions"):
+    for other in navigations[1:]:
+        name = other.robot.setup.name
+        loggers[f"{name}_state"] = LogVectorOutput(other.ports.state, builder, period)
+    if world.moving_obstacles.geometry_ids:
         loggers["moving_obstacles"] = LogVectorOutput(
-            world_system.GetOutputPort("moving_obstacle_positions"), builder, period)
+            world.moving_obstacles.positions_output, builder, period)
     if log_pmfs:
         for name in PMF_CHANNELS:
             loggers[name] = LogVectorOutput(robot.controller.GetOutputPort(name),
@@ -235,164 +234,3 @@ def _add_loggers(builder, world, world_system, robot: RobotControllers, scenario
     for system_name, logger in loggers.items():
         logger.set_name(f"log_{system_name}")
     return loggers
-
-
-@dataclass(frozen=True)
-class NavigationConfig:
-    """What one robot's navigation is built from.
-
-    Attributes:
-        params: its FPM parameters (with its capsule).
-        guidance: the path guidance's parameters (``mode: none``: no guidance).
-        goal: its goal.
-        motor_time_constant: [s] its drive's first-order lag τ.
-        patrol: waypoints (x, y, θ) after the goal, visited round and round.
-        known_scene: the static obstacles, for ``guidance.mode: known``.
-        publish_pmfs: the controller outputs its PMFs (for the decision figure).
-    """
-
-    params: FpmParams
-    guidance: GuidanceParams
-    goal: GoalSpec
-    motor_time_constant: float = 0.0
-    patrol: tuple = ()
-    known_scene: PlanarScene | None = None
-    publish_pmfs: bool = False
-
-    @classmethod
-    def of(cls, scenario, params: FpmParams, goal: GoalSpec, drive: DriveSpec, patrol=(),
-           publish_pmfs: bool = False) -> NavigationConfig:
-        """A robot's configuration in ``scenario``."""
-        guidance = scenario.controller.guidance
-        known = (scenario.world.planar_scene(0.0, moving=False) if guidance.mode == "known"
-                 else None)
-        return cls(params, guidance, goal, drive.motor_time_constant, tuple(patrol), known,
-                   publish_pmfs)
-
-
-@dataclass(frozen=True)
-class RobotPorts:
-    """The ports one robot's navigation reads and drives.
-
-    Attributes:
-        state: the base state [x, y, θ, ẋ, ẏ, θ̇] (world frame; signals.ROBOT_STATE).
-        range_scan: the :class:`fpm_drake.fpm.planar_scene.RangeScan` output.
-        obstacles: the detected obstacles output.
-        wheel_speeds: the measured wheel speeds (one per wheel) output.
-        wheel_speed_command: the wheel-speed command input.
-    """
-
-    state: object
-    range_scan: object
-    obstacles: object
-    wheel_speeds: object
-    wheel_speed_command: object
-
-    @classmethod
-    def of_world(cls, world_system, robot_name: str) -> RobotPorts:
-        """A world diagram's ports ``<robot_name>_…`` (:func:`fpm_drake.world.make_world`)."""
-        return cls(world_system.GetOutputPort(f"{robot_name}_state"),
-                   world_system.GetOutputPort(f"{robot_name}_range_scan"),
-                   world_system.GetOutputPort(f"{robot_name}_obstacles"),
-                   world_system.GetOutputPort(f"{robot_name}_wheel_speeds"),
-                   world_system.GetInputPort(f"{robot_name}_wheel_speed_command"))
-
-
-def add_fpm_controllers(*, builder, ports: RobotPorts, robot, config: NavigationConfig,
-                        prefix: str = "") -> RobotControllers:
-    """The FPM controller, the goal source and, unless ``config.guidance.mode``
-    is none, the path guidance of one robot (a :class:`fpm_drake.world.WorldRobot`),
-    connected to its ``ports``; systems named ``<prefix>…``. The goal source
-    is a constant, or a :class:`GoalSequencer` for a patrol."""
-    params, goal_spec, patrol = config.params, config.goal, config.patrol
-    state, scan, obstacles = ports.state, ports.range_scan, ports.obstacles
-
-    # Add the goal source.
-    if patrol:
-        goal = builder.AddNamedSystem(f"{prefix}goal", GoalSequencer(
-            [goal_spec.as_array(), *patrol], goal_spec.position_tolerance,
-            goal_spec.heading_tolerance, params.rotational.enabled, params.control_period))
-        builder.Connect(state, goal.robot_state_input)
-        goal_output = goal.goal_output
-    else:
-        goal = builder.AddNamedSystem(f"{prefix}goal",
-                                      ConstantVectorSource(goal_spec.as_array()))
-        goal_output = goal.get_output_port()
-
-    # Add the path guidance: its carrot is the FPM's goal.
-    mapper, guidance, fpm_goal = _add_guidance(builder, robot, prefix, config, scan, state,
-                                               goal_output)
-
-    # Add the FPM controller (both halves, the governor, eq. 23).
-    heading_plan = guidance is not None and guidance.heads
-    controller = builder.AddNamedSystem(f"{prefix}fpm_controller", FpmController(
-        params, robot.wheels, config.motor_time_constant, publish_pmfs=config.publish_pmfs,
-        planned_heading=heading_plan))
-    builder.Connect(scan, controller.scan_input)
-    builder.Connect(obstacles, controller.obstacles_input)
-    builder.Connect(state, controller.robot_state_input)
-    builder.Connect(fpm_goal, controller.goal_input)
-    if heading_plan:
-        builder.Connect(guidance.planned_heading_output, controller.planned_heading_input)
-        builder.Connect(guidance.admissible_headings_output,
-                        controller.admissible_headings_input)
-    builder.Connect(ports.wheel_speeds, controller.measured_input)
-    builder.Connect(controller.GetOutputPort("wheel_speeds"), ports.wheel_speed_command)
-
-    # Add the tracker of moving obstacles (ours): the controller and the map
-    # read its tracks.
-    tracker = None
-    if params.tracking.enabled:
-
-        tracker = builder.AddNamedSystem(f"{prefix}obstacle_tracker", ObstacleTracker(
-            params.tracking, params.num_directions, params.translational.sensing_range,
-            params.control_period,
-            params.safety.min_valid_fraction if params.safety.enabled else 0.0))
-        builder.Connect(obstacles, tracker.obstacles_input)
-        builder.Connect(scan, tracker.scan_input)
-        builder.Connect(tracker.tracks_output, controller.tracks_input)
-        if mapper is not None and mapper.tracks_input is not None:
-            builder.Connect(tracker.tracks_output, mapper.tracks_input)
-        if guidance is not None and guidance.tracks_input is not None:
-            builder.Connect(tracker.tracks_output, guidance.tracks_input)
-    return RobotControllers(goal, goal_output, controller, mapper, guidance, tracker)
-
-
-def _add_guidance(builder, robot, prefix: str, config: NavigationConfig, scan, state,
-                  goal_output):
-    """(mapper, guidance, the FPM's goal port): the :class:`OccupancyMapper` and
-    :class:`PathGuidance` of one robot, or (None, None, the goal) without
-    guidance (``controller.guidance.mode: none``, or a method without rotation
-    control, whose circle cannot use what the planner's narrow inflation opens)."""
-    params, goal_spec, guidance_params = config.params, config.goal, config.guidance
-    if guidance_params.mode == "none":
-        return None, None, goal_output
-
-    waypoints = ([robot.setup.start[:2], goal_spec.as_array()[:2]]
-                 + [w[:2] for w in config.patrol])
-    known = guidance_params.mode == "known"
-    grid = guidance_grid(np.asarray(waypoints, dtype=float), guidance_params)
-    static = config.known_scene
-    if known:
-        # A known map covers the static obstacles too (a sensed map grows as the
-        # robot sees them): the way may leave the start and goal's surroundings.
-        grid = known_grid(grid, static, guidance_params)
-    prior = known_map(static, grid) if known else None
-    translational = params.translational
-    mapper = builder.AddNamedSystem(f"{prefix}occupancy_mapper", OccupancyMapper(
-        grid, prior, sensed=not known, period=guidance_params.map_period,
-        num_beams=params.num_directions, max_range=translational.sensing_range,
-        tracking=params.tracking, guidance=guidance_params))
-    heading_capsule = params.capsule if (guidance_params.heading_plan
-                                         and plans_headings(params)) else None
-    planner = builder.AddNamedSystem(f"{prefix}path_guidance", PathGuidance(
-        guidance_params, cost_model_for(params.capsule, translational.safety_distance,
-                                        guidance_params),
-        params.control_period, goal_spec.as_array(), heading_capsule,
-        translational.safety_distance, tracks=params.tracking.enabled,
-        sensing_range=translational.sensing_range))
-    builder.Connect(scan, mapper.scan_input)
-    builder.Connect(mapper.occupancy_output, planner.occupancy_input)
-    builder.Connect(state, planner.robot_state_input)
-    builder.Connect(goal_output, planner.goal_input)
-    return mapper, planner, planner.carrot_output

@@ -2,8 +2,9 @@
 systems that move them.
 
 - :mod:`.contact` — contact properties and colours of the obstacles;
-- :mod:`.builder` — :func:`make_world` (plant, robots, obstacles, sensors) and the free
-  space check;
+- :mod:`.builder` — :func:`add_world` (plant, robots, obstacles), :func:`add_robot_hardware`
+  (a robot's motors, base and sensors), :func:`make_world` (both, as one Diagram) and the
+  free space check;
 - :mod:`.drive` — the omni-wheel drive systems: wheel motors with a first-order lag and
   faults (plant mode), the kinematic base (kinematic mode);
 - :mod:`.movers` — moving obstacles on straight lines.
@@ -11,12 +12,16 @@ systems that move them.
 
 from fpm_drake.world.builder import (
     FLOOR_COLOUR,
+    RobotHardware,
     RobotSetup,
     World,
     WorldRobot,
     add_plant_drive,
+    add_robot_hardware,
     add_robot_sensors,
+    add_world,
     check_free_space,
+    connect_bases,
     make_world,
     robot_setups,
     world_robot,
@@ -45,8 +50,8 @@ from fpm_drake.world.movers import (
 __all__ = [
     'FLOOR_COLOUR', 'FRICTION', 'HUNT_CROSSLEY_DISSIPATION', 'HYDROELASTIC_MODULUS',
     'KinematicOmniBase', 'MESH_RESOLUTION_HINT', 'MOVING_COLOUR', 'MovingObstacles',
-    'OBSTACLE_COLOUR', 'OmniBaseDrive', 'POINT_STIFFNESS', 'PositionsAssembler', 'RobotSetup',
-    'WheelFault', 'World', 'WorldRobot', 'add_plant_drive', 'add_robot_sensors',
-    'add_wheel_motors', 'check_free_space', 'contact_properties', 'make_world', 'robot_setups',
-    'world_robot',
+    'OBSTACLE_COLOUR', 'OmniBaseDrive', 'POINT_STIFFNESS', 'PositionsAssembler', 'RobotHardware',
+    'RobotSetup', 'WheelFault', 'World', 'WorldRobot', 'add_plant_drive', 'add_robot_hardware',
+    'add_robot_sensors', 'add_wheel_motors', 'add_world', 'check_free_space', 'connect_bases',
+    'contact_properties', 'make_world', 'robot_setups', 'world_robot',
 ]

@@ -4,6 +4,7 @@ SceneGraph, the sensors; and the check that every robot starts in free space."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,7 @@ from pydrake.geometry import (
     Cylinder,
     GeometrySet,
     Rgba,
+    Role,
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RotationMatrix
@@ -76,7 +78,8 @@ class World:
     """A built world.
 
     Attributes:
-        diagram: the Diagram named ``world`` (ports: see the module docstring).
+        diagram: the Diagram named ``world`` (:func:`make_world`; None for a
+            world added to a caller's builder, :func:`add_world`).
         plant: its MultibodyPlant (in kinematic mode a plant that only holds
             the model and poses its geometry; it is not stepped).
         scene_graph: its SceneGraph.
@@ -145,10 +148,15 @@ def robot_setups(scenario) -> list[RobotSetup]:
 
 
 def make_world(scenario) -> World:
-    """Builds the world of ``scenario`` as a Diagram named ``world``.
+    """Builds the world of ``scenario`` as a Diagram named ``world``: what
+    :func:`add_world` adds, and each robot's hardware (:func:`add_robot_hardware`).
 
     The scenario's ``simulation.mode`` decides how the bases move: ``plant``
     (a MultibodyPlant configured by ``plant_config``) or ``kinematic``.
+    Ports, per robot ``<name>``: input ``<name>_wheel_speed_command``;
+    outputs ``<name>_state``, ``<name>_wheel_speeds`` and the sensors'
+    (``<name>_range_scan``, ``<name>_obstacles``, ``<name>_clearance``, …);
+    and ``query_object``, ``moving_obstacle_positions`` (with movers).
 
     Args:
         scenario: a :class:`fpm_drake.scenario.Scenario`; its start and goal
@@ -159,10 +167,50 @@ def make_world(scenario) -> World:
         :class:`WorldRobot` per robot (capsule, wheel layout and geometry, for
         the controllers).
     """
+    builder = DiagramBuilder()
+    world = add_world(builder, scenario)
+
+    # Add each robot's wheel motors, base and sensors.
+    hardware = [add_robot_hardware(builder, world, robot, scenario.sensors,
+                                   scenario.controller.num_directions,
+                                   scenario.controller.translational.sensing_range,
+                                   scenario.sensors.seed + i, scenario.time_step())
+                for i, robot in enumerate(world.robots)]
+    connect_bases(builder, world, [h.base_output for h in hardware])
+
+    # Export each robot's ports.
+    for robot, ports in zip(world.robots, hardware):
+        name = robot.setup.name
+        builder.ExportInput(ports.wheel_speed_command, f"{name}_wheel_speed_command")
+        builder.ExportOutput(ports.state, f"{name}_state")
+        builder.ExportOutput(ports.wheel_speeds, f"{name}_wheel_speeds")
+        for port_name, port in ports.sensors.items():
+            builder.ExportOutput(port, f"{name}_{port_name}")
+
+    # Export the world's ports.
+    builder.ExportOutput(world.scene_graph.get_query_output_port(), "query_object")
+    if world.moving_obstacles.geometry_ids:
+        builder.ExportOutput(world.moving_obstacles.positions_output,
+                             "moving_obstacle_positions")
+    diagram = builder.Build()
+    diagram.set_name("world")
+    return dataclasses.replace(world, diagram=diagram)
+
+
+def add_world(builder, scenario) -> World:
+    """Adds the world of ``scenario`` to ``builder``: the MultibodyPlant and
+    SceneGraph, the robots' models at their start poses, the static obstacles
+    (the plant is finalized then) and the moving ones.
+
+    No robot hardware yet: add each robot's with :func:`add_robot_hardware`
+    (or its whole navigation, :func:`fpm_drake.navigation.add_fpm_navigation`),
+    then :func:`connect_bases`. The returned :class:`World` has no diagram.
+
+    Raises:
+        ScenarioError: a start or goal pose is not free (:func:`check_free_space`).
+    """
     check_free_space(scenario)
     mode = scenario.simulation.mode
-    time_step = scenario.time_step()
-    builder = DiagramBuilder()
 
     # Add the plant and the scene graph.
     plant, scene_graph = _add_plant(builder, scenario)
@@ -177,33 +225,65 @@ def make_world(scenario) -> World:
 
     # Add the moving obstacles.
     moving = _add_moving_obstacles(builder, scene_graph, plant, scenario.world)
+    return World(None, plant, scene_graph, robots, moving, mode)
 
-    # Add each robot's wheel motors and base.
-    state_ports, wheel_ports, command_ports = _add_bases(builder, plant, scene_graph, robots,
-                                                        mode, time_step)
 
-    # Add each robot's sensors.
-    for i, robot in enumerate(robots):
-        sensors = add_robot_sensors(builder, plant, scene_graph, robot, scenario.sensors,
-                                    scenario.controller.num_directions,
-                                    scenario.controller.translational.sensing_range,
-                                    scenario.sensors.seed + i, moving.geometry_ids)
-        name = robot.setup.name
+@dataclass
+class RobotHardware:
+    """One robot's simulated hardware in a builder (:func:`add_robot_hardware`).
 
-        # Export the robot's ports.
-        builder.ExportInput(command_ports[i], f"{name}_wheel_speed_command")
-        builder.ExportOutput(state_ports[i], f"{name}_state")
-        builder.ExportOutput(wheel_ports[i], f"{name}_wheel_speeds")
-        for port_name, port in sensors.items():
-            builder.ExportOutput(port, f"{name}_{port_name}")
+    Attributes:
+        wheel_speed_command: the wheel-speed command input [m/s], one per wheel.
+        wheel_speeds: the motors' actual speeds output [m/s].
+        state: the base state [x, y, θ, ẋ, ẏ, θ̇] output (world frame).
+        base_output: in plant mode the drive's generalized force on the plant;
+            in kinematic mode the base's positions (x, y, θ, wheel angles).
+        sensors: the sensors' outputs by name (:func:`add_robot_sensors`).
+    """
 
-    # Export the world's ports.
-    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
-    if moving.geometry_ids:
-        builder.ExportOutput(moving.positions_output, "moving_obstacle_positions")
-    diagram = builder.Build()
-    diagram.set_name("world")
-    return World(diagram, plant, scene_graph, robots, moving, mode)
+    wheel_speed_command: object
+    wheel_speeds: object
+    state: object
+    base_output: object
+    sensors: dict
+
+
+def add_robot_hardware(builder, world: World, robot: WorldRobot, sensors, num_beams: int,
+                       sensing_range: float, seed: int, time_step: float) -> RobotHardware:
+    """Adds one robot's wheel motors, base and sensors to ``builder``.
+
+    In plant mode (``world.mode``) the base is an :class:`OmniBaseDrive`
+    force on the plant and the state is picked from the plant's; in kinematic
+    mode it is a :class:`KinematicOmniBase` stepped every ``time_step``.
+    Connect the bases' outputs of all robots with :func:`connect_bases`.
+    """
+    plant, name = world.plant, robot.setup.name
+    command_port, wheel_port = add_wheel_motors(builder, name, robot.wheels, robot.setup.drive,
+                                                time_step)
+    if world.mode == "plant":
+        base_output, state_port = add_plant_drive(builder, plant, robot, wheel_port)
+    else:
+        base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
+            robot.wheels, time_step, robot.setup.start))
+        builder.Connect(wheel_port, base.wheel_speeds_input)
+        base_output, state_port = base.positions_output, base.robot_state_output
+    ports = add_robot_sensors(builder, plant, world.scene_graph, robot, sensors, num_beams,
+                              sensing_range, seed)
+    return RobotHardware(command_port, wheel_port, state_port, base_output, ports)
+
+
+def connect_bases(builder, world: World, base_outputs) -> None:
+    """Connects every robot's base to the plant: in plant mode the drives'
+    generalized forces (summed for several robots) into its applied-force
+    input; in kinematic mode the bases' positions (assembled into the plant's
+    q for several robots) posed in SceneGraph through
+    ``MultibodyPositionToGeometryPose``. ``base_outputs``: one
+    :attr:`RobotHardware.base_output` per robot of ``world.robots``."""
+    if world.mode == "plant":
+        _connect_forces(builder, world.plant, base_outputs)
+    else:
+        _connect_kinematic_poses(builder, world.plant, world.scene_graph, world.robots,
+                                 base_outputs)
 
 
 def check_free_space(scenario) -> None:
@@ -266,36 +346,6 @@ def _add_moving_obstacles(builder, scene_graph, plant, world_spec) -> MovingObst
     return moving
 
 
-def _add_bases(builder, plant, scene_graph, robots, mode: str, time_step: float):
-    """Each robot's wheel motors and base: in plant mode an
-    :class:`OmniBaseDrive` force on the plant and the base state picked from
-    the plant's; in kinematic mode a :class:`KinematicOmniBase` whose pose goes
-    to SceneGraph through ``MultibodyPositionToGeometryPose``. Returns the
-    state, wheel-speed and wheel-command ports, one per robot."""
-    state_ports, wheel_ports, command_ports, forces, positions = [], [], [], [], []
-    for robot in robots:
-        name = robot.setup.name
-        command_port, wheel_port = add_wheel_motors(builder, name, robot.wheels,
-                                                    robot.setup.drive, time_step)
-        if mode == "plant":
-            force_port, state_port = add_plant_drive(builder, plant, robot, wheel_port)
-            forces.append(force_port)
-            state_ports.append(state_port)
-        else:
-            base = builder.AddNamedSystem(f"{name}_base", KinematicOmniBase(
-                robot.wheels, time_step, robot.setup.start))
-            builder.Connect(wheel_port, base.wheel_speeds_input)
-            positions.append(base.positions_output)
-            state_ports.append(base.robot_state_output)
-        wheel_ports.append(wheel_port)
-        command_ports.append(command_port)
-    if mode == "plant":
-        _connect_forces(builder, plant, forces)
-    else:
-        _connect_kinematic_poses(builder, plant, scene_graph, robots, positions)
-    return state_ports, wheel_ports, command_ports
-
-
 def add_plant_drive(builder, plant, robot: WorldRobot, wheel_port):
     """A robot's base in a stepped plant: an :class:`OmniBaseDrive` that turns
     the motors' speeds (``wheel_port``) into the force on its PlanarJoint,
@@ -345,7 +395,7 @@ def _connect_kinematic_poses(builder, plant, scene_graph, robots, positions) -> 
 
 
 def add_robot_sensors(builder, plant, scene_graph, robot: WorldRobot, sensors, num_beams: int,
-                      sensing_range: float, seed: int, moving_geometry_ids=()) -> dict:
+                      sensing_range: float, seed: int) -> dict:
     """A robot's range sensor, obstacle detector and clearance monitor, all
     reading SceneGraph's query object (``sensors``: a
     :class:`fpm_drake.scenario.SensorSpec`; the noise seeded by ``seed``).
@@ -363,13 +413,28 @@ def add_robot_sensors(builder, plant, scene_graph, robot: WorldRobot, sensors, n
     detector = builder.AddNamedSystem(f"{name}_obstacle_detector", ObstacleDetector(
         reader, frame_id, num_beams, sensing_range, sensors.freeze_at))
     clearance = builder.AddNamedSystem(f"{name}_clearance_monitor", ClearanceMonitor(
-        robot.geometry_ids, list(moving_geometry_ids), sensors.clearance_max_distance))
+        robot.geometry_ids, _filtered_from_robot(plant, scene_graph, robot),
+        sensors.clearance_max_distance))
     for system in (ranges, detector, clearance):
         builder.Connect(scene_graph.get_query_output_port(), system.query_object_input)
     builder.Connect(ranges.scan_output, detector.scan_input)
     return {"ranges": ranges.ranges_output, "range_scan": ranges.scan_output,
             "obstacles": detector.obstacles_output, "clearance": clearance.clearance_output,
             "closest": clearance.closest_output}
+
+
+def _filtered_from_robot(plant, scene_graph, robot: WorldRobot) -> list:
+    """Proximity geometry of other sources than ``plant`` (moving obstacles)
+    whose contact with the robot is filtered out, in the order it was
+    registered: the clearance monitor still measures its distance."""
+    inspector = scene_graph.model_inspector()
+    source = plant.get_source_id()
+    robot_ids = robot.geometry_ids
+    others = [g for g in inspector.GetAllGeometryIds(Role.kProximity)
+              if not inspector.BelongsToSource(g, source)]
+    filtered = [g for g in others
+                if any(inspector.CollisionFiltered(r, g) for r in robot_ids)]
+    return sorted(filtered, key=lambda g: g.get_value())
 
 
 def _position_indices(plant, model: RobotModel) -> np.ndarray:
