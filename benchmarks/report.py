@@ -271,8 +271,8 @@ def _suite_section(name: str, quick: bool, title: str, extra: str = "",
     if sweep and name == "gap_sweep_models":
         text += ("\nThe narrowest gap each model passes *through*, every width from it on "
                  "(the path crosses the gap line inside the opening, no collision), beside "
-                 "what it must pass: its own least extent + 2 d_s + 5 % (met: every width tried from "
-                 "it on was passed through).\n\n"
+                 "what it must pass: its own least extent + 2 d_s + 5 % (met: every width "
+                 "tried from it on was passed through).\n\n"
                  + models_markdown(sweep) + "\n\n" + gap_sweep_markdown(sweep) + "\n")
     if sweep and name == "gap_sweep":
         from fpm_drake.plotting import gap_sweep_figure, pyplot

@@ -112,8 +112,9 @@ class FpmController(LeafSystem):
         - rotational_h (optional)
 
     The step's :class:`~fpm_drake.fpm.step.ControllerMemory` is the discrete
-    state; every output is one of its vectors, held between steps (sample and
-    hold, no direct feedthrough), and an initialization event decides at t = 0.
+    state (one vector, each field a slice); every output is one of its fields,
+    held between steps (sample and hold, no direct feedthrough), and an
+    initialization event decides at t = 0.
     ``tracks`` exists with ``tracking.enabled``, ``planned_heading`` and
     ``admissible_headings`` with ``planned_heading`` (the path guidance's
     heading plan), the PMF outputs (:data:`~fpm_drake.fpm.step.PMF_OUTPUTS`,
@@ -146,14 +147,22 @@ class FpmController(LeafSystem):
                                                                          HEADING_BINS)
         initial = ControllerMemory.initial(n, keep_pmfs=publish_pmfs,
                                            num_wheels=wheels.num_wheels)
-        self._state = {name: self.DeclareDiscreteState(value)
-                       for name, value in initial.vectors().items()}
+        # The memory is one discrete state vector, each field a slice of it:
+        # one read and one write per step, whatever the number of fields.
+        vectors = initial.vectors()
+        ends = np.cumsum([len(value) for value in vectors.values()])
+        self._layout = {name: slice(int(end) - len(value), int(end))
+                        for (name, value), end in zip(vectors.items(), ends)}
+        self._memory = self.DeclareDiscreteState(np.concatenate(list(vectors.values())))
         self._timing = declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        for name in initial.vectors():
+        held = {self.discrete_state_ticket(self._memory)}
+        for name, part in self._layout.items():
             if name not in MEMORY_ONLY:
-                self.DeclareStateOutputPort(name, self._state[name])
+                self.DeclareVectorOutputPort(name, part.stop - part.start,
+                                             self._held_output(part),
+                                             prerequisites_of_calc=held)
 
     @property
     def params(self) -> FpmParams:
@@ -185,15 +194,19 @@ class FpmController(LeafSystem):
 
     def memory(self, context) -> ControllerMemory:
         """The held :class:`~fpm_drake.fpm.step.ControllerMemory`."""
-        return ControllerMemory(**{
-            name: np.array(context.get_discrete_state(index).get_value())
-            for name, index in self._state.items()})
+        held = np.array(context.get_discrete_state(self._memory).get_value())
+        return ControllerMemory(**{name: held[part] for name, part in self._layout.items()})
+
+    def _held_output(self, part: slice):
+        def calc(context, output):
+            output.SetFromVector(context.get_discrete_state(self._memory).get_value()[part])
+        return calc
 
     def _update(self, context, discrete_state):
         observation, memory = self.observation(context), self.memory(context)
         start = time.perf_counter()
         memory = control_step(self._params, self._wheels, memory, observation, self._tau)
         self._timing.Eval(context).record(context, start)
-        for name, value in memory.vectors().items():
-            discrete_state.get_mutable_vector(self._state[name]).SetFromVector(value)
+        discrete_state.get_mutable_vector(self._memory).SetFromVector(
+            np.concatenate(list(memory.vectors().values())))
         return EventStatus.Succeeded()

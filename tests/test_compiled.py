@@ -34,7 +34,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpm_drake.fpm import backend, passage, rotational, safety, tracking, translational
+from fpm_drake.fpm import (
+    backend,
+    passage,
+    planar_scene,
+    rotational,
+    safety,
+    tracking,
+    translational,
+)
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
@@ -553,6 +561,57 @@ def _update_tracks_cases(rng, count):
     return out
 
 
+def _scenes(rng, count) -> list:
+    """Planar scenes with 0-40 circles and 0-40 rectangles (both sides of the
+    windowed casts' 20), some movable, some axis-aligned (rays parallel to a
+    slab), and a pose: free, inside a shape, or on a rectangle's outline."""
+    out = []
+    for _ in range(count):
+        n_c = int(_pick(rng, [0, 1, 4, 12, 25, 40], [2, 2, 3, 2, 1, 1]))
+        n_b = int(_pick(rng, [0, 1, 3, 8, 22, 40], [2, 2, 3, 2, 1, 1]))
+        circles = np.column_stack([rng.uniform(-6.0, 6.0, (n_c, 2)),
+                                   rng.uniform(0.05, 0.8, n_c)])
+        yaw = np.where(rng.random(n_b) < 0.3, _picks(rng, [0.0, math.pi / 2, -math.pi], n_b),
+                       rng.uniform(-math.pi, math.pi, n_b))
+        boxes = np.column_stack([rng.uniform(-6.0, 6.0, (n_b, 2)), yaw,
+                                 rng.uniform(0.02, 2.0, (n_b, 2))])
+        scene = planar_scene.PlanarScene(circles, boxes, rng.random(n_b) < 0.4)
+        where = rng.random()
+        X_WR = np.array([*rng.uniform(-4.0, 4.0, 2), rng.uniform(-7.0, 7.0)])
+        if where < 0.1 and n_c:  # inside a circle
+            X_WR[:2] = circles[0, :2] + 0.5 * circles[0, 2] * rng.uniform(-1.0, 1.0, 2)
+        elif where < 0.2 and n_b:  # inside a rectangle, or on its outline
+            box = boxes[0]
+            local = box[3:] * (np.sign(rng.uniform(-1, 1, 2)) if rng.random() < 0.5
+                               else rng.uniform(-1.0, 1.0, 2))
+            c, s = math.cos(box[2]), math.sin(box[2])
+            X_WR[:2] = box[:2] + [c * local[0] - s * local[1], s * local[0] + c * local[1]]
+        elif where < 0.25:
+            X_WR[2] = _pick(rng, [0.0, math.pi / 2, math.pi, -math.pi / 4])
+        max_range = float(_pick(rng, [4.0, 1.0, 10.0, 0.3]))
+        out.append((scene, X_WR, max_range))
+    return out
+
+
+def _range_scan_cases(rng, count):
+    sizes = _grid_sizes(rng, count)
+    return [(scene, X_WR, direction_grid(int(n)), max_range)
+            for (scene, X_WR, max_range), n in zip(_scenes(rng, count), sizes)]
+
+
+def _detect_obstacles_cases(rng, count):
+    out = []
+    for scene, X_WR, directions, max_range in _range_scan_cases(rng, count):
+        scan = planar_scene.range_scan.reference(scene, X_WR, directions, max_range)
+        if rng.random() < 0.2:  # dropped beams: NaN ranges, no hit there
+            dropped = rng.random(len(scan.ranges)) < 0.3
+            scan = planar_scene.RangeScan(np.where(dropped, math.nan, scan.ranges),
+                                          scan.hit_box & ~dropped, scan.X_WR, 1.5)
+        sensing_range = float(_pick(rng, [max_range, 4.0, 0.5]))
+        out.append((scene, X_WR, sensing_range, scan, directions))
+    return out
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -570,6 +629,8 @@ REFERENCES = {
     "motion_allowed": safety.motion_allowed,
     "carrot": path_following.carrot,
     "update_tracks": tracking.update_tracks,
+    "range_scan": planar_scene.range_scan,
+    "detect_obstacles": planar_scene.detect_obstacles,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -583,6 +644,8 @@ CASE_MAKERS = {
     "motion_allowed": _motion_allowed_cases,
     "carrot": _carrot_cases,
     "update_tracks": _update_tracks_cases,
+    "range_scan": _range_scan_cases,
+    "detect_obstacles": _detect_obstacles_cases,
 }
 
 
@@ -670,6 +733,15 @@ BRANCHES = {
                "held back by the map": (_held_back, 0.05),
                "at the end": (lambda a, r: r.remaining == 0.0, 0.02),
                "a zero-length segment": (_zero_length, 0.1)},
+    "range_scan": {"a rectangle hit": (lambda a, r: bool(r.hit_box.any()), 0.3),
+                   "a movable one hit": (lambda a, r: bool(r.hit_movable.any()), 0.1),
+                   "inside a shape": (lambda a, r: bool((r.ranges == 0.0).all()), 0.05),
+                   "windowed": (lambda a, r: len(a[0].circles) >= 20
+                                or len(a[0].boxes) >= 20, 0.1)},
+    "detect_obstacles": {"circles": (lambda a, r: r.num_circles > 0, 0.3),
+                         "scan points": (lambda a, r: len(r.radii) > r.num_circles, 0.3),
+                         "dropped beams": (lambda a, r: bool(np.isnan(a[3].ranges).any()),
+                                           0.1)},
     "update_tracks": {"matched": (_matched, 0.3),
                       "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
                       "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),

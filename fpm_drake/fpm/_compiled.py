@@ -18,10 +18,23 @@ import math
 
 import numpy as np
 
-from fpm_drake.fpm import _core, passage, rotational, safety, tracking, translational
+from fpm_drake.fpm import (
+    _core,
+    passage,
+    planar_scene,
+    rotational,
+    safety,
+    tracking,
+    translational,
+)
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import capsule_contour_on_grid
-from fpm_drake.fpm.directions import MAX_DIRECTIONS, MIN_DIRECTIONS, grid_unit_vectors
+from fpm_drake.fpm.directions import (
+    MAX_DIRECTIONS,
+    MIN_DIRECTIONS,
+    grid_cos_sin,
+    grid_unit_vectors,
+)
 from fpm_drake.fpm.planner import path_following
 
 _NAN = math.nan
@@ -190,3 +203,33 @@ def update_tracks(tracks, centres, radii, t, params, agent=None):
     if result is NotImplemented:
         return tracking.update_tracks.reference(tracks, centres, radii, t, params, agent)
     return tracking.Tracks(*result, t)
+
+
+def range_scan(scene, X_WR, directions_R, max_range):
+    directions_R = np.asarray(directions_R, dtype=float)
+    result = NotImplemented
+    if planar_scene._is_grid(directions_R):
+        x, y, theta = (float(v) for v in X_WR)
+        cos_R, sin_R = grid_cos_sin(len(directions_R))
+        result = _core.range_scan(scene.circles, scene.boxes, scene.movable_boxes, x, y, theta,
+                                  cos_R, sin_R, float(max_range))
+    if result is NotImplemented:
+        return planar_scene.range_scan.reference(scene, X_WR, directions_R, max_range)
+    ranges, hit_box, hit_movable = result
+    return planar_scene.RangeScan(ranges, hit_box, np.array([x, y, theta]),
+                                  hit_movable=hit_movable)
+
+
+def detect_obstacles(scene, X_WR, sensing_range, scan, directions_R):
+    directions_R = np.asarray(directions_R)
+    result = NotImplemented
+    if planar_scene._is_grid(directions_R):
+        x, y, theta = (float(v) for v in X_WR)
+        cos_R, sin_R = grid_cos_sin(len(directions_R))
+        result = _core.detect_obstacles(scene.circles, x, y, theta, float(sensing_range),
+                                        scan.ranges, scan.hit_box, cos_R, sin_R)
+    if result is NotImplemented:
+        return planar_scene.detect_obstacles.reference(scene, X_WR, sensing_range, scan,
+                                                       directions_R)
+    p_RQ, radii, num_circles = result
+    return planar_scene.DetectedObstacles(p_RQ, radii, int(num_circles), stamp=scan.stamp)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.directions import (
     MIN_DIRECTIONS,
     direction_grid,
@@ -279,6 +280,7 @@ class RangeScan:
         return float(np.count_nonzero(valid_beams(self.ranges)) / len(self.ranges))
 
 
+@kernel
 def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> RangeScan:
     """Casts one ray per robot-frame direction from the robot centre.
 
@@ -419,6 +421,7 @@ def vectors_to_world(vectors_R, theta: float) -> np.ndarray:
     return robot_to_world(vectors_R, (0.0, 0.0, theta))
 
 
+@kernel
 def detect_obstacles(scene: PlanarScene, X_WR, sensing_range: float, scan: RangeScan,
                      directions_R) -> DetectedObstacles:
     """Circles whose centre lies within ``sensing_range`` (eq. 8) as circles;

@@ -232,4 +232,27 @@ TrackUpdate update_tracks(const TrackTable& tracks, const double* centres, const
                           const bool* agent, size_t detections, double t,
                           const TrackerParams& params);
 
+// --- planar_scene.py ------------------------------------------------------
+
+// A planar scene: circles (x, y, r) and rectangles (x, y, yaw, h_x, h_y),
+// row-major, and which rectangles are movable. Finite.
+struct Scene {
+  const double* circles;
+  size_t num_circles;
+  const double* boxes;
+  size_t num_boxes;
+  const bool* movable;
+};
+
+// range_scan over the direction grid (its cos, sin); out: N each.
+void range_scan(const Scene& scene, double x, double y, double theta, Values cos_R, Values sin_R,
+                double max_range, double* ranges, bool* hit_box, bool* hit_movable);
+
+// detect_obstacles over the direction grid: the circles in range, then the
+// scan's hits on rectangles (radius 0); returns how many are circles.
+size_t detect_obstacles(const double* circles, size_t num_circles, double x, double y,
+                        double theta, double sensing_range, Values ranges, const bool* hit_box,
+                        Values cos_R, Values sin_R, std::vector<double>* p_RQ,
+                        std::vector<double>* radii);
+
 }  // namespace fpm

@@ -285,6 +285,54 @@ py::object update_tracks(const Integers& ids, const Array& position, const Array
                         is_agent);
 }
 
+
+using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+
+// range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
+// that is not finite or not shaped (n, 3), (m, 5), (m,).
+py::object range_scan(const Array& circles, const Array& boxes, const Flags& movable, double x,
+                      double y, double theta, const Array& cos_R, const Array& sin_R,
+                      double max_range) {
+  const size_t num_circles = static_cast<size_t>(circles.size()) / 3;
+  const size_t num_boxes = static_cast<size_t>(boxes.size()) / 5;
+  const size_t n = static_cast<size_t>(cos_R.size());
+  if (circles.size() % 3 != 0 || boxes.size() % 5 != 0 ||
+      static_cast<size_t>(movable.size()) != num_boxes ||
+      static_cast<size_t>(sin_R.size()) != n || n == 0 ||
+      !fpm::all_finite(circles.data(), circles.size()) ||
+      !fpm::all_finite(boxes.data(), boxes.size()) || !std::isfinite(x) || !std::isfinite(y) ||
+      !std::isfinite(theta) || std::isnan(max_range))
+    return not_implemented();
+  const fpm::Scene scene{circles.data(), num_circles, boxes.data(), num_boxes, movable.data()};
+  py::array_t<double> ranges(n);
+  py::array_t<bool> hit_box(n), hit_movable(n);
+  fpm::range_scan(scene, x, y, theta, values_of(cos_R), values_of(sin_R), max_range,
+                  ranges.mutable_data(), hit_box.mutable_data(), hit_movable.mutable_data());
+  return py::make_tuple(ranges, hit_box, hit_movable);
+}
+
+// detect_obstacles: (p_RQ (k, 2), radii (k,), number of circles), or
+// NotImplemented for circles not finite or sizes that do not match.
+py::object detect_obstacles(const Array& circles, double x, double y, double theta,
+                            double sensing_range, const Array& ranges, const Flags& hit_box,
+                            const Array& cos_R, const Array& sin_R) {
+  const size_t n = static_cast<size_t>(ranges.size());
+  if (circles.size() % 3 != 0 || static_cast<size_t>(hit_box.size()) != n ||
+      static_cast<size_t>(cos_R.size()) != n || static_cast<size_t>(sin_R.size()) != n ||
+      !fpm::all_finite(circles.data(), circles.size()) || !std::isfinite(x) ||
+      !std::isfinite(y) || !std::isfinite(theta))
+    return not_implemented();
+  std::vector<double> p_RQ, radii;
+  const size_t in_range = fpm::detect_obstacles(
+      circles.data(), static_cast<size_t>(circles.size()) / 3, x, y, theta, sensing_range,
+      values_of(ranges), hit_box.data(), values_of(cos_R), values_of(sin_R), &p_RQ, &radii);
+  py::array_t<double> points({static_cast<py::ssize_t>(radii.size()), py::ssize_t{2}});
+  std::memcpy(points.mutable_data(), p_RQ.data(), p_RQ.size() * sizeof(double));
+  py::array_t<double> radii_out(static_cast<py::ssize_t>(radii.size()));
+  std::memcpy(radii_out.mutable_data(), radii.data(), radii.size() * sizeof(double));
+  return py::make_tuple(points, radii_out, in_range);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -308,4 +356,6 @@ PYBIND11_MODULE(_core, m) {
   m.def("motion_allowed", &motion_allowed);
   m.def("carrot", &carrot);
   m.def("update_tracks", &update_tracks);
+  m.def("range_scan", &range_scan);
+  m.def("detect_obstacles", &detect_obstacles);
 }
