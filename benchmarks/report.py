@@ -93,7 +93,9 @@ def section_decision(quick: bool) -> str:
             + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles (issue 14: ≤ 50 µs in pure "
               f"numpy) — {at[(360, 10)]:.0f} µs "
               f"({'met' if at[(360, 10)] <= 50 else 'NOT met'}); ≤ 300 µs with 100 — "
-              f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}). "
+              f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}); "
+              f"issue 31: ≤ 30 µs compiled with 10 — {at[(360, 10)]:.0f} µs "
+              f"({'met' if at[(360, 10)] <= 30 else 'NOT met'}). "
               "The obstacle-dependent part is at most linear in obstacles × directions: "
               "notches are combined by a dense mask up to 20 obstacles and a backwards sparse "
               "table (O(N log N + n)) above; most of the time is the fixed numpy call "
@@ -201,7 +203,10 @@ def section_closed_loop(quick: bool) -> str:
               f"decisions, the safety governor, the IK, the base, the monitor and the loggers "
               f"— {step_ms:.2f} ms each; 200× would need {needed_ms:.2f} ms); what "
               "`fpm-drake simulate` prints within 15 % of the benchmark — "
-              f"{min(ratios):.2f} of it at worst ({'met' if within else 'NOT met'}).\n")
+              f"{min(ratios):.2f} of it at worst ({'met' if within else 'NOT met'}). "
+              f"Issue 31 (compiled): kinematic ≥ 150× — {kinematic:.0f}× "
+              f"({'met' if kinematic >= 150 else 'NOT met'}); plant ≥ 60× — {plant:.0f}× "
+              f"({'met' if plant >= 60 else 'NOT met'}).\n")
 
 
 def throughput_suite(runs: int) -> Suite:
@@ -236,7 +241,8 @@ def section_throughput(quick: bool) -> str:
               "passage alignment, tracking): a run costs two to three times the wall of "
               "the paper-pinned one (section 'Closed loop').\n\nTarget (issue 14) ≥ 300 runs "
               f"per minute per core — {pool_one:.0f} with one worker "
-              f"({'met' if pool_one >= 300 else 'NOT met'}). Two workers on this 2-core machine: "
+              f"({'met' if pool_one >= 300 else 'NOT met'}; issue 31: ≥ 150 — "
+              f"{'met' if pool_one >= 150 else 'NOT met'}). Two workers on this 2-core machine: "
               f"{pool_two / pool_one:.2f}× one worker (near-linear means ≈ 2×; the rest is "
               "worker start-up and the shared machine).\n")
 
@@ -417,7 +423,8 @@ def section_control_step(quick: bool) -> str:
               f"{repeats} runs each.\n\n"
             + "\n".join(lines)
             + f"\n\nTarget median ≤ 1 ms including guidance (issue 12) — worst here "
-              f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}). Where the time goes: "
+              f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}); issue 31: ≤ 0.5 ms "
+              f"({'met' if worst <= 0.5 else 'NOT met'}). Where the time goes: "
               "docs/design.md §6.8; the compiled core: §6.10.\n")
 
 
