@@ -175,23 +175,30 @@ def test_a_suite_entrys_robot_file_is_relative_to_the_suite(tmp_path):
     assert task.run_id.endswith("_base__capsule")
 
 
+def add_user_robots(plant, folder, count: int, spacing: float = 0.0) -> list:
+    """``count`` copies of a user URDF written into ``folder`` (four omni
+    wheels in a "+"), each on a PlanarJoint ``spacing`` apart along y; the
+    plant finalized."""
+    model = folder / "user_base.urdf"
+    model.write_text(user_urdf(plus_wheels()))
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    robots = [parser.AddModels(str(model))[0] for _ in range(count)]
+    for i, robot in enumerate(robots):
+        joint = plant.AddJoint(PlanarJoint(f"planar_{i}", plant.world_frame(),
+                                           plant.GetBodyByName("base_link", robot).body_frame()))
+        joint.set_default_translation([0.0, spacing * i])
+    plant.Finalize()
+    return robots
+
+
 @pytest.mark.fast
 def test_a_second_robot_on_one_force_input_is_refused_in_one_line(tmp_path):
     from fpm_drake.fpm.validation import ParameterError
 
-    model = tmp_path / "user_base.urdf"
-    model.write_text(user_urdf(plus_wheels()))
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.01), builder)
-    parser = Parser(plant)
-    parser.SetAutoRenaming(True)
-    robots = [parser.AddModels(str(model))[0] for _ in range(2)]
-    for i, robot in enumerate(robots):
-        chassis = plant.GetBodyByName("base_link", robot)
-        joint = plant.AddJoint(PlanarJoint(f"planar_{i}", plant.world_frame(),
-                                           chassis.body_frame()))
-        joint.set_default_translation([0.0, 2.0 * i])
-    plant.Finalize()
+    robots = add_user_robots(plant, tmp_path, count=2, spacing=2.0)
     config = FpmNavigationConfig(goal=GoalSpec(x=3.0, y=0.0))
     add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
                        model_instance=robots[0], config=config)
@@ -301,20 +308,11 @@ def test_two_kinematic_robots_in_a_plant_built_by_hand_reach_their_goals(tmp_pat
 
     from fpm_drake.navigation import connect_fpm_navigations
 
-    model = tmp_path / "user_base.urdf"
-    model.write_text(user_urdf(plus_wheels()))
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     plant = MultibodyPlant(0.0)
     plant.RegisterAsSourceForSceneGraph(scene_graph)
-    parser = Parser(plant)
-    parser.SetAutoRenaming(True)
-    robots = [parser.AddModels(str(model))[0] for _ in range(2)]
-    for i, robot in enumerate(robots):
-        joint = plant.AddJoint(PlanarJoint(f"planar_{i}", plant.world_frame(),
-                                           plant.GetBodyByName("base_link", robot).body_frame()))
-        joint.set_default_translation([0.0, 3.0 * i])
-    plant.Finalize()
+    robots = add_user_robots(plant, tmp_path, count=2, spacing=3.0)
     goals = [GoalSpec(x=2.0, y=0.0, theta=0.5), GoalSpec(x=-2.0, y=3.0, theta=-0.5)]
     navigations = [add_fpm_navigation(
         builder=builder, plant=plant, scene_graph=scene_graph, model_instance=robot,
@@ -344,14 +342,9 @@ def test_a_kinematic_base_on_a_stepped_plant_and_mixed_bases_are_refused(tmp_pat
     from fpm_drake.fpm.validation import ParameterError
     from fpm_drake.navigation import connect_fpm_navigations
 
-    model = tmp_path / "user_base.urdf"
-    model.write_text(user_urdf(plus_wheels()))
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.01), builder)
-    (robot,) = Parser(plant).AddModels(str(model))
-    plant.AddJoint(PlanarJoint("planar", plant.world_frame(),
-                               plant.GetBodyByName("base_link").body_frame()))
-    plant.Finalize()
+    (robot,) = add_user_robots(plant, tmp_path, count=1)
     config = FpmNavigationConfig(goal=GoalSpec(x=3.0), base="kinematic")
     with pytest.raises(ParameterError, match="base 'kinematic' poses a plant that is not "
                                              "stepped"):
