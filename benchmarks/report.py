@@ -312,7 +312,8 @@ def models_markdown(sweep) -> str:
         due = [ok for width, ok in entry["points"] if width >= required - 1e-9]
         met = bool(due) and all(due) and all(entry.get(k) is not None for k in kinds)
         cells = [entry.get(k) for k in kinds]
-        lines.append(f"| {model} | {entry['limit']:.2f} | {required:.3f} | " + " | ".join(
+        shown_required = f"{required:.4f}".rstrip("0").rstrip(".")
+        lines.append(f"| {model} | {entry['limit']:.2f} | {shown_required} | " + " | ".join(
             "none" if c is None else f"{c:.2f}" for c in cells) + f" | {'yes' if met else 'no'} |")
     return "\n".join(lines)
 

@@ -1,7 +1,8 @@
 """The robot's controller and its goal sequencer as Drake LeafSystems.
 
 Both are periodic discrete-update systems (sample and hold at the control
-period, no direct feedthrough) whose outputs are state output ports. The
+period, no direct feedthrough) whose outputs read only their discrete
+state (the controller's: slices of its one memory vector). The
 controller is a thin adapter: it reads its ports into an
 :class:`~fpm_drake.fpm.step.Observation`, calls
 :func:`~fpm_drake.fpm.step.control_step` and writes the

@@ -86,7 +86,8 @@ def test_diagram_command_writes_graphviz(tmp_path):
     result = run_cli("diagram", "--out", str(tmp_path / "loop"))
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "loop.dot").read_text()
-    for name in ("fpm_controller", "path_guidance", "occupancy_mapper", "robot_range_sensor"):
+    for name in ("robot_fpm_controller", "robot_path_guidance", "robot_occupancy_mapper",
+                 "robot_range_sensor", "robot_motors"):
         assert name in text
 
 

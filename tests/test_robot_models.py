@@ -386,3 +386,109 @@ def test_make_closed_loop_builds_every_robot_with_add_fpm_navigation(monkeypatch
             (name, mode) for name in scenario.robot_names()]
         assert loop.controller is calls[0][2].controllers.controller
         assert [r.capsule for r in loop.world.robots] == [n.robot.capsule for *_, n in calls]
+
+
+@pytest.mark.fast
+def test_wiring_mistakes_in_a_plant_built_by_hand_are_refused_in_one_line(tmp_path):
+    """A second kinematic robot connected on its own, a navigation connected
+    twice, the same instance twice, nothing to connect, a kinematic step
+    longer than the control period, a known map without its scene."""
+    from pydrake.geometry import SceneGraph
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from fpm_drake.fpm.parameters import ControllerParams, GuidanceParams
+    from fpm_drake.fpm.validation import ParameterError
+    from fpm_drake.navigation import connect_fpm_navigations
+
+    builder = DiagramBuilder()
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    plant = MultibodyPlant(0.0)
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    robots = add_user_robots(plant, tmp_path, count=2, spacing=3.0)
+    config = FpmNavigationConfig(goal=GoalSpec(x=3.0), base="kinematic")
+
+    def add(robot, name, **kwargs):
+        return add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                                  model_instance=robot,
+                                  config=dataclasses.replace(config, name=name, **kwargs),
+                                  **({} if "connect_base" not in kwargs
+                                     else {"connect_base": kwargs.pop("connect_base")}))
+
+    with pytest.raises(ParameterError, match=r"kinematic_time_step must be <= "
+                                             r"controller.control_period"):
+        add(robots[0], "slow", kinematic_time_step=0.1)
+    known = ControllerParams(guidance=GuidanceParams(mode="known"))
+    with pytest.raises(ParameterError, match="guidance.mode 'known' needs known_scene"):
+        add(robots[0], "blind_map", controller=known)
+    with pytest.raises(ParameterError, match="no navigation to connect"):
+        connect_fpm_navigations(builder=builder, plant=plant, scene_graph=scene_graph,
+                                navigations=[])
+    first = add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                               model_instance=robots[0], config=config, connect_base=False)
+    with pytest.raises(ParameterError, match="given twice"):
+        connect_fpm_navigations(builder=builder, plant=plant, scene_graph=scene_graph,
+                                navigations=[first, first])
+    add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                       model_instance=robots[1],
+                       config=dataclasses.replace(config, name="second"))  # connected alone
+    with pytest.raises(ParameterError, match="geometry pose input in SceneGraph is connected "
+                                             "already"):
+        add_fpm_navigation(builder=builder, plant=plant, scene_graph=scene_graph,
+                           model_instance=robots[0],
+                           config=dataclasses.replace(config, name="third"))
+    with pytest.raises(ParameterError, match="add every robot with connect_base=False"):
+        connect_fpm_navigations(builder=builder, plant=plant, scene_graph=scene_graph,
+                                navigations=[first])
+
+
+def test_a_kinematic_robot_beside_a_free_crate_and_with_an_arm_of_its_own(tmp_path):
+    """What the base joint carries is the robot's body, whatever its model
+    instance (a bar welded on, sticking out sideways: the capsule grows to
+    contain it); a free body no robot owns keeps its default pose while the
+    kinematic base moves."""
+    from pydrake.geometry import SceneGraph
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import SpatialInertia, UnitInertia
+
+    def build(with_bar: bool):
+        builder = DiagramBuilder()
+        scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+        plant = MultibodyPlant(0.0)
+        plant.RegisterAsSourceForSceneGraph(scene_graph)
+        model = tmp_path / "user_base.urdf"
+        model.write_text(user_urdf(plus_wheels()))
+        (robot,) = Parser(plant).AddModels(str(model))
+        plant.AddJoint(PlanarJoint("planar", plant.world_frame(),
+                                   plant.GetBodyByName("base_link", robot).body_frame()))
+        inertia = SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidBox(0.1, 0.1, 0.1))
+        if with_bar:  # in a model instance of its own, welded onto the chassis
+            tool = plant.AddModelInstance("tool")
+            bar = plant.AddRigidBody("bar", tool, inertia)
+            plant.RegisterCollisionGeometry(bar, RigidTransform(), Box(0.1, 0.4, 0.1), "bar",
+                                            CoulombFriction(0.5, 0.5))
+            plant.WeldFrames(plant.GetBodyByName("base_link", robot).body_frame(),
+                             bar.body_frame(), RigidTransform([0.0, 0.75, 0.1]))
+        crate = plant.AddRigidBody("crate", plant.AddModelInstance("crate"), inertia)
+        plant.RegisterCollisionGeometry(crate, RigidTransform(), Box(0.3, 0.3, 0.3), "crate",
+                                        CoulombFriction(0.5, 0.5))
+        plant.SetDefaultFloatingBaseBodyPose(crate, RigidTransform([0.0, 3.0, 0.15]))
+        plant.Finalize()
+        navigation = add_fpm_navigation(
+            builder=builder, plant=plant, scene_graph=scene_graph, model_instance=robot,
+            config=FpmNavigationConfig(goal=GoalSpec(x=1.0), base="kinematic"))
+        return builder, plant, scene_graph, crate, navigation
+
+    *_, bare = build(with_bar=False)
+    builder, plant, scene_graph, crate, armed = build(with_bar=True)
+    assert armed.robot.footprint[:, 1].max() >= 0.75 + 0.2 - 1e-9
+    assert bare.robot.capsule.reach < 0.8 <= 0.95 - 1e-6 <= armed.robot.capsule.reach
+    builder.ExportOutput(armed.ports.state, "state")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(1.0)
+    context = simulator.get_context()
+    assert diagram.GetOutputPort("state").Eval(context)[0] > 0.05  # the base moved
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+    crate_frame = plant.GetBodyFrameIdOrThrow(crate.index())
+    assert np.allclose(query.GetPoseInWorld(crate_frame).translation(), [0.0, 3.0, 0.15])

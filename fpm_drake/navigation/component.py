@@ -92,7 +92,7 @@ class FpmNavigation:
             capsule, the wheel layout, the footprint).
         params: the FPM parameters the controller runs with.
         controllers: the goal source, FPM controller, mapper, guidance and
-            tracker (:class:`fpm_drake.simulation.RobotControllers`).
+            tracker (:class:`fpm_drake.navigation.RobotControllers`).
         ports: the robot's state, scan, obstacles, wheel speeds and command.
         base_output: with a plant base the drive's generalized force on the
             plant, with a kinematic one the base's positions (x, y, θ, wheel
@@ -140,7 +140,16 @@ def add_fpm_navigation(*, builder, plant, scene_graph, model_instance,
     require_choice("method", config.method, ("capsule", "circle"))
     require_range("kinematic_time_step", config.kinematic_time_step, 0.0, 1.0,
                   low_inclusive=False)
-    _check_plant(builder, plant, config.base, connect_base)
+    _check_plant(builder, plant, scene_graph, config.base, connect_base)
+    step = plant.time_step() if config.base == "plant" else config.kinematic_time_step
+    period = config.controller.control_period
+    if step > period:
+        key = "the plant's time_step" if config.base == "plant" else "kinematic_time_step"
+        raise ParameterError(f"add_fpm_navigation: {key} must be <= controller.control_period "
+                             f"= {period:g} s (got {step:g})")
+    if config.controller.guidance.mode == "known" and config.known_scene is None:
+        raise ParameterError("add_fpm_navigation: guidance.mode 'known' needs known_scene (the "
+                             "static obstacles as a PlanarScene); or use mode 'sensed'")
     model = _robot_model(plant, model_instance)
     if not plant.GetCollisionGeometriesForBody(model.chassis):
         raise ParameterError(f"model '{plant.GetModelInstanceName(model_instance)}': its chassis "
@@ -155,10 +164,9 @@ def add_fpm_navigation(*, builder, plant, scene_graph, model_instance,
     world = World(None, plant, scene_graph, [robot], None, config.base)
 
     # Add the wheel interface (motors, base) and the sensors.
-    time_step = plant.time_step() if config.base == "plant" else config.kinematic_time_step
     hardware = add_robot_hardware(builder, world, robot, config.sensors,
                                   params.num_directions, params.translational.sensing_range,
-                                  config.sensors.seed, time_step)
+                                  config.sensors.seed, step)
     if connect_base:
         connect_bases(builder, world, [hardware.base_output])
 
@@ -183,18 +191,44 @@ def connect_fpm_navigations(*, builder, plant, scene_graph, navigations) -> None
     SceneGraph (:func:`fpm_drake.world.connect_bases`).
 
     Raises:
-        ParameterError: the navigations mix plant and kinematic bases.
+        ParameterError: no navigation, the navigations mix plant and
+            kinematic bases, one model instance comes twice, or the plant's
+            force input (pose input) is connected already (a navigation added
+            with ``connect_base=True``).
     """
+    navigations = list(navigations)
+    if not navigations:
+        raise ParameterError("connect_fpm_navigations: no navigation to connect")
     bases = sorted({navigation.base for navigation in navigations})
     if len(bases) != 1:
         raise ParameterError(f"connect_fpm_navigations: the robots of one plant share one base "
-                             f"kind (got {', '.join(bases) or 'no robot'})")
+                             f"kind (got {', '.join(bases)})")
+    instances = [navigation.robot.model.instance for navigation in navigations]
+    if len(set(instances)) != len(instances):
+        raise ParameterError("connect_fpm_navigations: a model instance is given twice")
+    if builder.IsConnectedOrExported(_base_input(plant, scene_graph, bases[0])):
+        raise ParameterError("connect_fpm_navigations: the plant's "
+                             f"{_BASE_INPUT[bases[0]]} is connected already: add every robot "
+                             "with connect_base=False")
     world = World(None, plant, scene_graph, [navigation.robot for navigation in navigations],
                   None, bases[0])
     connect_bases(builder, world, [navigation.base_output for navigation in navigations])
 
 
-def _check_plant(builder, plant, base: str, connect_base: bool) -> None:
+_BASE_INPUT = {"plant": "applied generalized force input",
+               "kinematic": "geometry pose input in SceneGraph"}
+"""What a robot's base drives in the plant, by base kind."""
+
+
+def _base_input(plant, scene_graph, base: str):
+    """The input port a ``base`` base connects to: the plant's applied
+    generalized force, or SceneGraph's pose input of the plant's geometry."""
+    if base == "plant":
+        return plant.get_applied_generalized_force_input_port()
+    return scene_graph.get_source_pose_port(plant.get_source_id())
+
+
+def _check_plant(builder, plant, scene_graph, base: str, connect_base: bool) -> None:
     """Raises ParameterError where ``plant`` cannot carry a ``base`` base."""
     if not plant.is_finalized():
         raise ParameterError("add_fpm_navigation: finalize the plant first")
@@ -207,16 +241,15 @@ def _check_plant(builder, plant, base: str, connect_base: bool) -> None:
         if not stepped or plant.time_step() <= 0.0:
             raise ParameterError("add_fpm_navigation: base 'plant' needs a discrete plant "
                                  "(time_step > 0) in the builder (AddMultibodyPlant)")
-        force_input = plant.get_applied_generalized_force_input_port()
-        if connect_base and builder.IsConnectedOrExported(force_input):
-            raise ParameterError(
-                "add_fpm_navigation: the plant's applied generalized force input is connected "
-                "already (a second robot?): pass connect_base=False and connect all robots "
-                "with connect_fpm_navigations")
     elif stepped:
         raise ParameterError("add_fpm_navigation: base 'kinematic' poses a plant that is not "
                              "stepped: register the plant with SceneGraph without adding it "
                              "to the builder, or use base 'plant'")
+    if connect_base and builder.IsConnectedOrExported(_base_input(plant, scene_graph, base)):
+        raise ParameterError(
+            f"add_fpm_navigation: the plant's {_BASE_INPUT[base]} is connected already (a "
+            "second robot?): pass connect_base=False and connect all robots with "
+            "connect_fpm_navigations")
 
 
 def _robot_model(plant, model_instance) -> RobotModel:

@@ -388,7 +388,7 @@ def _connect_kinematic_poses(builder, plant, scene_graph, robots, positions) -> 
         builder.Connect(positions[0], to_pose.get_input_port())
         return
     assembler = builder.AddNamedSystem("positions_assembler", PositionsAssembler(
-        plant.num_positions(), index_sets))
+        plant.GetDefaultPositions(), index_sets))
     builder.Connect(assembler.get_output_port(), to_pose.get_input_port())
     for i, port in enumerate(positions):
         builder.Connect(port, assembler.get_input_port(i))
@@ -426,7 +426,8 @@ def add_robot_sensors(builder, plant, scene_graph, robot: WorldRobot, sensors, n
 def _filtered_from_robot(plant, scene_graph, robot: WorldRobot) -> list:
     """Proximity geometry of other sources than ``plant`` (moving obstacles)
     whose contact with the robot is filtered out, in the order it was
-    registered: the clearance monitor still measures its distance."""
+    registered: the clearance monitor still measures its distance. Only
+    geometry registered (and filtered) before the sensors are added counts."""
     inspector = scene_graph.model_inspector()
     source = plant.get_source_id()
     robot_ids = robot.geometry_ids

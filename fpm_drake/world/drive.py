@@ -231,7 +231,9 @@ class KinematicOmniBase(LeafSystem):
 
 
 class PositionsAssembler(LeafSystem):
-    """Concatenates each robot's positions into the plant's full q vector.
+    """Writes each robot's positions into the plant's full q vector; every
+    other position (a free body, a joint no robot owns) stays at the plant's
+    default.
 
     .. pydrake_system::
 
@@ -243,15 +245,16 @@ class PositionsAssembler(LeafSystem):
         - positions
     """
 
-    def __init__(self, num_positions: int, index_sets):
+    def __init__(self, default_positions, index_sets):
         super().__init__()
+        self._default = np.array(default_positions, dtype=float)
         self._index_sets = [np.asarray(indices) for indices in index_sets]
         self._inputs = [self.DeclareVectorInputPort(f"positions_{i}", len(indices))
                         for i, indices in enumerate(self._index_sets)]
-        self.DeclareVectorOutputPort("positions", num_positions, self._calc)
+        self.DeclareVectorOutputPort("positions", len(self._default), self._calc)
 
     def _calc(self, context, output):
-        q = np.zeros(output.size())
+        q = self._default.copy()
         for port, indices in zip(self._inputs, self._index_sets):
             q[indices] = port.Eval(context)
         output.SetFromVector(q)
