@@ -3,6 +3,7 @@ something, or none makes progress (stuck)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -68,6 +69,40 @@ def progress_along_plans(reference: ProgressReference, distance: float, plan: tu
     return ProgressReference(plan, distance, offset), distance - offset
 
 
+@dataclass(frozen=True)
+class ProgressRecord:
+    """The stuck check's last progress: the best measure, when it was made
+    and the robot's pose (x, y, θ) then (None before the first)."""
+
+    best: float = math.inf
+    time: float = 0.0
+    pose: tuple | None = None
+
+
+def record_progress(record: ProgressRecord, t: float, measure: float, pose, step: float,
+                    heading_weight: float | None) -> ProgressRecord:
+    """The record after a check at time ``t``: new progress where the
+    ``measure`` fell ``step`` below the best *and* the robot stands ``step``
+    from where it last made progress (its distance plus ``heading_weight``
+    times its turn; the turn not counted for None).
+
+    The second condition is what keeps a robot rocking in place stuck: the
+    measure's offsets at new plans (:func:`progress_along_plans`) take in
+    the robot's own motion between two checks, so replans that come as it
+    backs off ratchet the measure down while it goes nowhere. Without
+    guidance the measure cannot fall by more than that motion (the same
+    weight), so there the condition changes nothing."""
+    x, y, theta = (float(v) for v in pose[:3])
+    moved = math.inf
+    if record.pose is not None:
+        moved = math.hypot(x - record.pose[0], y - record.pose[1])
+        if heading_weight is not None:
+            moved += heading_weight * abs(wrap_angle(theta - record.pose[2]))
+    if measure < record.best - step and moved >= step:
+        return ProgressRecord(measure, t, (x, y, theta))
+    return record
+
+
 def closing_speed_bound(loop: ClosedLoop) -> float:
     """[m/s] an upper bound on how fast any point of the robot's body and any
     obstacle can approach each other: the fastest body speed the wheels allow
@@ -120,8 +155,7 @@ class RunMonitor:
         self._stop_on_contact = simulation.stop_on_contact
         self.time_to_goal = None
         self.min_clearance = math.inf
-        self._best_progress = math.inf
-        self._best_time = 0.0
+        self._progress = ProgressRecord()
         self._reference = ProgressReference()  # the guidance's plans, for the measure
         # Contact is checked after every step; goal and progress at the
         # control rate (they change no faster).
@@ -224,19 +258,20 @@ class RunMonitor:
             goal = self._goal_port.Eval(root_context)
             if not np.array_equal(goal, self._goal):  # the next waypoint: progress anew
                 self._goal = np.array(goal)
-                self._best_progress, self._best_time = math.inf, t
+                self._progress = ProgressRecord(time=t)
         elif goal_reached(state, self._goal, self._position_tolerance, self._heading_tolerance,
                           self._controls_heading):
             self.time_to_goal = t if self.time_to_goal is None else self.time_to_goal
             if others_there:
                 self.outcome = "reached_goal"
                 return EventStatus.ReachedTermination(system, f"goal reached at t = {t:.2f} s")
-            self._best_time = t  # at its goal, waiting for the others: not stuck
+            # At its goal, waiting for the others: not stuck.
+            self._progress = dataclasses.replace(self._progress, time=t)
             return EventStatus.Succeeded()
-        progress = self.progress_measure(state, root_context)
-        if progress < self._best_progress - self._stuck_progress:
-            self._best_progress, self._best_time = progress, t
-        elif self._stuck_time > 0.0 and t - self._best_time > self._stuck_time:
+        self._progress = record_progress(
+            self._progress, t, self.progress_measure(state, root_context), state,
+            self._stuck_progress, HEADING_PROGRESS_WEIGHT if self._controls_heading else None)
+        if self._stuck_time > 0.0 and t - self._progress.time > self._stuck_time:
             self.outcome = "stuck"
             return EventStatus.ReachedTermination(system, f"no progress for {self._stuck_time} s")
         return EventStatus.Succeeded()
