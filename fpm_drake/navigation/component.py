@@ -155,8 +155,7 @@ def add_fpm_navigation(*, builder, plant, scene_graph, model_instance,
         raise ParameterError(f"model '{plant.GetModelInstanceName(model_instance)}': its chassis "
                              f"'{model.chassis.name()}' has no collision geometry (the capsule "
                              f"and the sensors' own body are fitted to it)")
-    start = plant.CreateDefaultContext()
-    pose = [*model.base_joint.get_translation(start), model.base_joint.get_rotation(start)]
+    pose = [*model.base_joint.get_default_translation(), model.base_joint.get_default_rotation()]
     # The model is the caller's, already in the plant: no file to name.
     setup = RobotSetup(config.name, pose, "none", config.capsule, config.drive, model="")
     robot = world_robot(plant, scene_graph, setup, model)
@@ -235,8 +234,7 @@ def _check_plant(builder, plant, scene_graph, base: str, connect_base: bool) -> 
     if not plant.geometry_source_is_registered():
         raise ParameterError("add_fpm_navigation: the plant is not registered with a "
                              "SceneGraph (use AddMultibodyPlant)")
-    stepped = any(system.get_name() == plant.get_name() and system is plant
-                  for system in builder.GetSystems())
+    stepped = any(system is plant for system in builder.GetSystems())
     if base == "plant":
         if not stepped or plant.time_step() <= 0.0:
             raise ParameterError("add_fpm_navigation: base 'plant' needs a discrete plant "

@@ -58,13 +58,11 @@ void range_scan(const Scene& scene, double x, double y, double theta, Values cos
   // Rectangles in range: the nearest along each beam, and the first of them
   // at that distance (np.argmin's choice; 0 for a miss).
   std::vector<double> to_boxes(n, kInf);
-  std::vector<long> nearest(n, -1);
-  bool any_box = false;
+  std::vector<long> nearest(n, -1);  // -1: no rectangle in range
   for (size_t j = 0; j < scene.num_boxes; ++j) {
     const double* box = scene.boxes + 5 * j;
     if (!(std::hypot(box[0] - x, box[1] - y) < max_range + std::hypot(box[3], box[4])))
       continue;
-    any_box = true;
     const double cb = std::cos(box[2]), sb = std::sin(box[2]);
     const double d_x = x - box[0], d_y = y - box[1];
     const double o_x = cb * d_x + sb * d_y, o_y = cb * d_y - sb * d_x;
@@ -81,8 +79,7 @@ void range_scan(const Scene& scene, double x, double y, double theta, Values cos
   for (size_t k = 0; k < n; ++k) {
     ranges[k] = np_minimum(np_minimum(to_circles[k], to_boxes[k]), max_range);
     hit_box[k] = to_boxes[k] <= to_circles[k] && to_boxes[k] < max_range;
-    const long owner = nearest[k];
-    hit_movable[k] = any_box && hit_box[k] && scene.movable[owner < 0 ? 0 : owner];
+    hit_movable[k] = hit_box[k] && nearest[k] >= 0 && scene.movable[nearest[k]];
   }
 }
 
