@@ -94,6 +94,7 @@ class FpmController(LeafSystem):
         - tracks (optional)
         - planned_heading (optional)
         - admissible_headings (optional)
+        - planned_clearance (optional)
         output_ports:
         - translational_command
         - rotational_command
@@ -116,10 +117,12 @@ class FpmController(LeafSystem):
     state (one vector, each field a slice); every output is one of its fields,
     held between steps (sample and hold, no direct feedthrough), and an
     initialization event decides at t = 0.
-    ``tracks`` exists with ``tracking.enabled``, ``planned_heading`` and
-    ``admissible_headings`` with ``planned_heading`` (the path guidance's
-    heading plan), the PMF outputs (:data:`~fpm_drake.fpm.step.PMF_OUTPUTS`,
-    grade 1 until the first step) with ``publish_pmfs``. The vectors are the
+    ``tracks`` exists with ``tracking.enabled``, ``planned_heading``,
+    ``admissible_headings`` and ``planned_clearance`` with
+    ``planned_heading`` (the path guidance's heading plan; an unconnected
+    ``planned_clearance`` leaves d_s as it is), the PMF outputs
+    (:data:`~fpm_drake.fpm.step.PMF_OUTPUTS`, grade 1 until the first step)
+    with ``publish_pmfs``. The vectors are the
     named vectors of :mod:`fpm_drake.signals`.
     """
 
@@ -142,10 +145,12 @@ class FpmController(LeafSystem):
             self.tracks_input = self.DeclareAbstractInputPort("tracks",
                                                               AbstractValue.Make(Tracks()))
         self.planned_heading_input = self.admissible_headings_input = None
+        self.planned_clearance_input = None
         if planned_heading:
             self.planned_heading_input = self.DeclareVectorInputPort("planned_heading", 1)
             self.admissible_headings_input = self.DeclareVectorInputPort("admissible_headings",
                                                                          HEADING_BINS)
+            self.planned_clearance_input = self.DeclareVectorInputPort("planned_clearance", 1)
         initial = ControllerMemory.initial(n, keep_pmfs=publish_pmfs,
                                            num_wheels=wheels.num_wheels)
         # The memory is one discrete state vector, each field a slice of it:
@@ -191,7 +196,9 @@ class FpmController(LeafSystem):
             planned_heading=(float(self.planned_heading_input.Eval(context)[0]) if planned
                              else None),
             admissible_headings=(self.admissible_headings_input.Eval(context) if planned
-                                 else None))
+                                 else None),
+            planned_clearance=(float(self.planned_clearance_input.Eval(context)[0])
+                               if optional(self.planned_clearance_input) else None))
 
     def memory(self, context) -> ControllerMemory:
         """The held :class:`~fpm_drake.fpm.step.ControllerMemory`."""

@@ -245,6 +245,7 @@ class PathGuidance(LeafSystem):
         - status
         - planned_heading
         - admissible_headings
+        - planned_clearance
 
     The planner's :class:`~fpm_drake.fpm.guidance_step.GuidanceMemory` is an
     abstract state, the outputs are held discrete states (sample and hold).
@@ -253,7 +254,10 @@ class PathGuidance(LeafSystem):
     ``capsule`` (a heading plan) ``planned_heading`` is the world heading
     where the map constrains it ahead, else NaN, and ``admissible_headings``
     has 1 for each of the HEADING_BINS bins the robot can turn to and go on
-    from. ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`) exists with
+    from; ``planned_clearance`` is the least map clearance [m] of a pose
+    path's footprint from the robot up to the carrot (NaN: no pose path),
+    what the controller's notches keep where it is less than d_s.
+    ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`) exists with
     ``tracks=True``: another robot near a place where the robot is held
     weighs that place's penalty.
     """
@@ -279,6 +283,7 @@ class PathGuidance(LeafSystem):
         self._status = self.DeclareDiscreteState(as_vector(GuidanceStatus()))
         self._heading = self.DeclareDiscreteState(np.full(1, np.nan))
         self._admissible = self.DeclareDiscreteState(np.ones(HEADING_BINS))
+        self._clearance = self.DeclareDiscreteState(np.full(1, np.nan))
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.carrot_output = self.DeclareStateOutputPort("carrot", self._carrot)
@@ -287,6 +292,8 @@ class PathGuidance(LeafSystem):
                                                                   self._heading)
         self.admissible_headings_output = self.DeclareStateOutputPort("admissible_headings",
                                                                       self._admissible)
+        self.planned_clearance_output = self.DeclareStateOutputPort("planned_clearance",
+                                                                    self._clearance)
         self._timing = declare_step_timing(self)
 
     @property
@@ -319,6 +326,8 @@ class PathGuidance(LeafSystem):
         state.get_mutable_discrete_state(self._heading).SetFromVector([output.planned_heading])
         state.get_mutable_discrete_state(self._admissible).SetFromVector(
             output.admissible_headings)
+        state.get_mutable_discrete_state(self._clearance).SetFromVector(
+            [output.planned_clearance])
         state.get_mutable_discrete_state(self._status).SetFromVector(output.status)
         return EventStatus.Succeeded()
 

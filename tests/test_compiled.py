@@ -164,6 +164,7 @@ def random_params(rng) -> FpmParams:
         v_max=v_max, v_min=_pick(rng, [0.0, 0.05], [3, 1]),
         hysteresis=_pick(rng, [0.1, 0.0, 0.5]),
         approach_radius=_pick(rng, [1.0, 0.0, 3.0]),
+        approach_deceleration=_pick(rng, [0.5, 0.0, 2.0]),
         recede_speed=_pick(rng, [0.1, 0.0], [3, 1]),
         travel=_pick(rng, [0.5, 0.0, 0.05, 2.0, 10.0], [4, 2, 1, 1, 1]))
     r = RotationalParams(

@@ -17,11 +17,12 @@ from fpm_drake.fpm.guidance_step import (
     GuidanceMemory,
     GuidanceObservation,
     OccupancyGrid,
+    _progress,
     guidance_step,
 )
 from fpm_drake.fpm.heading_plan import HEADING_BINS
 from fpm_drake.fpm.parameters import GuidanceParams
-from fpm_drake.fpm.planner import CostModel, GridSpec, clearance_map
+from fpm_drake.fpm.planner import CostModel, GridSpec, Polyline, clearance_map
 
 pytestmark = pytest.mark.fast
 
@@ -319,3 +320,73 @@ def test_a_mirrored_world_gives_the_mirrored_carrot_and_heading(world):
                                           twin_output.admissible_headings)
             held += int(math.hypot(*(output.carrot[:2] - here[:2])) < PARAMS.lookahead - 1e-6)
     assert held  # the carrot was held (a turn, or the goal) somewhere on the way
+
+
+def test_the_planned_clearance_is_what_the_pose_path_keeps_up_to_the_carrot():
+    """Round the bend of the 1.1 m corridor the capsule keeps less than d_s:
+    the step reports the least clearance of the path's poses from the
+    robot's up to the carrot, what the controller's notches then keep
+    (fpm.step.notch_safety_distance)."""
+    goal = (5.0, 4.5, 0.0)
+    memory, seen = along_poses(goal, l_bend(), (1.0, 0.0, math.pi / 2))
+    poses = memory.poses
+    for k, (_, out) in enumerate(seen):
+        here = 0 if k == 0 else 1 + 4 * (k - 1)
+        assert math.isfinite(out.planned_clearance)
+        assert poses.clearance[here:].min() - 1e-12 <= out.planned_clearance
+        assert out.planned_clearance <= poses.clearance[max(here, 1):].max() + 1e-12
+    reported = [out.planned_clearance for _, out in seen]
+    # Round the bend less than d_s, never less than the path keeps.
+    assert min(reported) < SE2_CONFIG.safety_distance - 0.05
+    assert min(reported) >= poses.kept_clearance - 1e-12
+
+
+def test_without_a_pose_path_there_is_no_planned_clearance():
+    config = dataclasses.replace(SE2_CONFIG, guidance=GuidanceParams(planner="grid"))
+    observation = GuidanceObservation(
+        time=0.0, robot_state=np.array([1.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0]),
+        goal=np.array([5.0, 4.5, 0.0]), occupancy=se2_occupancy(l_bend()))
+    _, output = guidance_step(config, GuidanceMemory(), observation)
+    assert math.isnan(output.planned_clearance)
+
+
+def test_a_wall_seen_across_the_pose_path_replans_at_once():
+    """A first plan on a map of unknown (free) cells turns the body where the
+    walls seen next leave no room: the next map update that takes the
+    planned footprint's clearance replans before the replan period."""
+    x, y = cell_centres()
+    everything = np.ones(SE2_GRID.shape, bool)
+    start, goal = (1.0, 0.0, 0.0), (4.0, 0.0, math.pi / 2)
+    memory, first = se2_step(GuidanceMemory(), start, goal, everything)
+    assert GuidanceStatus(*first.status).replans == 1
+
+    def seen(free, version, t):
+        occupied = ~free
+        observation = GuidanceObservation(
+            time=t, robot_state=np.array([*start, 0.0, 0.0, 0.0]), goal=np.asarray(goal, float),
+            occupancy=OccupancyGrid(SE2_GRID, occupied,
+                                    clearance_map(occupied, SE2_GRID.resolution), version))
+        return guidance_step(SE2_CONFIG, memory, observation)
+
+    # Walls far from the path: no replan before the period.
+    far = everything & (y < 2.5)
+    _, output = seen(far, 1, 0.2)
+    assert GuidanceStatus(*output.status).replans == 1
+    # A corridor 1.1 m wide round the path: the planned turn does not fit.
+    corridor = everything & (np.abs(y) < 0.55)
+    _, output = seen(corridor, 2, 0.2)
+    assert GuidanceStatus(*output.status).replans == 2
+    # The same map seen again (no new version): nothing to check.
+    _, output = seen(corridor, 0, 0.2)
+    assert GuidanceStatus(*output.status).replans == 1
+
+
+def test_a_path_out_and_back_is_followed_out_first():
+    """A path that goes out to where a turn fits and comes back passes the
+    robot's place again: the robot's place on it stays on the way out
+    until it has come to where the path turns back."""
+    path = Polyline.of(np.array([[0.0, 0.0], [0.6, 0.0], [0.0, 0.004], [-1.0, 0.004]]))
+    here = (0.0, 0.003)  # nearer the way back (1 mm) than the way out (3 mm)
+    assert _progress(path, here, 0.0, 1.5, 0.1) == pytest.approx(0.0, abs=1e-9)
+    # At the turn back the search goes on: the way back is found.
+    assert _progress(path, (0.3, 0.002), 0.6, 1.5, 0.1) > 0.6

@@ -21,6 +21,7 @@ from fpm_drake.fpm.planner import (
 )
 from fpm_drake.fpm.step import decide_in_scene
 from fpm_drake.fpm.translational import (
+    approach_speed,
     final_approach,
     recede_direction,
     translational_decision,
@@ -396,6 +397,36 @@ def wall_across(x: float) -> np.ndarray:
     return np.column_stack([np.full(201, x), np.linspace(-2.0, 2.0, 201)])
 
 
+def test_the_final_approach_brakes_to_a_stop_at_the_goal_without_creeping():
+    """With a deceleration the approach moves at √(2·a·d) (at most v_max), no
+    slower than eq. (15)'s speed for the goal's grade; without one, at
+    eq. (15)'s. Stepped at the control period, it arrives within the goal's
+    5 cm from 1 m in about the time of the braking profile, where eq. (15)'s
+    linear slow-down takes ε/v_max·ln(20)."""
+    t = PARAMS.translational
+    paper = dataclasses.replace(t, approach_deceleration=0.0)
+    for d in (0.01, 0.1, 0.3, 1.0):
+        grade = min(1.0, d / t.epsilon) * (t.v_max - t.v_min) + t.v_min
+        assert approach_speed(paper, d) == pytest.approx(grade)
+        assert approach_speed(t, d) == pytest.approx(
+            max(grade, min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * d))))
+        assert grade <= approach_speed(t, d) <= t.v_max
+
+    def time_to_arrive(params):
+        d, time = 1.0, 0.0
+        while d > 0.05:
+            d -= approach_speed(params, d) * PARAMS.control_period
+            time += PARAMS.control_period
+        return time, d
+
+    braking, left = time_to_arrive(t)
+    assert left >= -1e-3  # no overshoot worth a step
+    assert braking < 1.0 / t.v_max + t.v_max / t.approach_deceleration
+    creeping, _ = time_to_arrive(paper)
+    assert creeping > t.epsilon / t.v_max * math.log(20.0) - PARAMS.control_period
+    assert creeping > 2.0 * braking
+
+
 def test_the_final_approach_comes_as_near_as_a_goal_set_near_a_wall():
     """A goal 0.9 m ahead whose capsule stands 0.19 m (< d_s) from a wall
     beyond it: the approach is made (the goal chose that clearance); not
@@ -479,15 +510,22 @@ world:
   walls:        # 0.15 m in front of the body, the way round past its end
     - {start: [0.4, -3.0], end: [0.4, 1.0]}
 simulation: {mode: kinematic, duration: 30.0}
-controller: {translational: {recede_speed: %s}}
+controller:
+  translational: {recede_speed: %s}
+  guidance: {plan_clearance_margin: %s}
 """
 
 
 def test_a_robot_started_against_a_wall_backs_off_and_goes_round_it():
-    result = simulate(load_scenario(data=FACING_WALL % 0.1), log_pmfs=False)
-    assert result.summary["outcome"] == "reached_goal"
-    assert not result.summary["collided"]
-    stood = simulate(load_scenario(data=FACING_WALL % 0.0), log_pmfs=False)
+    """Nearer than d_s to a wall every notch of eq. (7) blocks: recede backs
+    the robot off, and so do notches that keep the pose path's clearance
+    (the path leaves from the nearest pose that keeps it); with neither it
+    stands."""
+    for recede, margin in ((0.1, -1.0), (0.0, 0.05)):
+        result = simulate(load_scenario(data=FACING_WALL % (recede, margin)), log_pmfs=False)
+        assert result.summary["outcome"] == "reached_goal"
+        assert not result.summary["collided"]
+    stood = simulate(load_scenario(data=FACING_WALL % (0.0, -1.0)), log_pmfs=False)
     assert stood.summary["outcome"] != "reached_goal"
     assert np.ptp(stood.trajectory["x"]) < 0.05
 

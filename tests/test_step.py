@@ -3,16 +3,24 @@ commands from a fresh memory, how it holds the robot on bad input, the
 seized-wheel check over steps, and that the memory it returns is the next
 step's."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import ActuatorStatus, SafetyStatus, TranslationalCommand
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.safety import OK, STOPPED_INVALID_INPUT
-from fpm_drake.fpm.step import STOPPED, ControllerMemory, control_step, observe_scene
+from fpm_drake.fpm.step import (
+    STOPPED,
+    ControllerMemory,
+    control_step,
+    notch_safety_distance,
+    observe_scene,
+)
 
 pytestmark = pytest.mark.fast
 
@@ -76,3 +84,42 @@ def test_the_step_is_a_function_of_its_inputs():
         np.testing.assert_array_equal(vector, b.vectors()[name])
     assert a.translational_mu_mix is not None and a.translational_mu_mix.min() < 1.0
     np.testing.assert_array_equal(start.translational_mu_mix, 1.0)  # the input is not changed
+
+
+def test_the_notches_keep_what_the_pose_path_keeps_where_that_is_less_than_d_s():
+    d_s = PARAMS.translational.safety_distance
+    margin = PARAMS.guidance.plan_clearance_margin
+    assert notch_safety_distance(PARAMS, None) == d_s  # no pose path followed
+    assert notch_safety_distance(PARAMS, math.nan) == d_s
+    assert notch_safety_distance(PARAMS, 1.0) == d_s  # roomy: d_s
+    assert notch_safety_distance(PARAMS, 0.25) == pytest.approx(0.25 - margin)
+    assert notch_safety_distance(PARAMS, 0.0) == pytest.approx(0.5 * d_s)  # the floor
+    off = dataclasses.replace(PARAMS, guidance=dataclasses.replace(
+        PARAMS.guidance, plan_clearance_margin=-1.0))
+    assert notch_safety_distance(off, 0.25) == d_s
+
+
+def corridor(width: float) -> PlanarScene:
+    """Two walls along y, ``width`` apart, round the robot at the origin."""
+    half = 0.5 * width + 0.05
+    return PlanarScene(boxes=[[half, 2.0, 0.0, 0.05, 6.0], [-half, 2.0, 0.0, 0.05, 6.0]])
+
+
+def test_a_corridor_the_plan_passes_with_less_than_d_s_is_not_notched_shut():
+    """The 1.0 m x 0.4 m body's capsule in a 1.1 m corridor, off its middle
+    by 6 cm, keeps less than d_s to the nearer wall: every notch of eq. (7)
+    blocks the way along the corridor and the robot moves away from the wall
+    only. With the pose path's clearance the way along it is open."""
+    params = dataclasses.replace(PARAMS, capsule=Capsule(0.22, 0.3, 0.3))
+    X_WR, goal = np.array([0.06, 0.0, 0.0]), (0.06, 3.0, 0.0)
+    seen = observe_scene(params, corridor(1.1), X_WR, goal)
+
+    def along(planned_clearance):
+        observation = dataclasses.replace(seen, planned_clearance=planned_clearance)
+        memory = control_step(params, WHEELS, ControllerMemory.initial(params.num_directions),
+                              observation)
+        command = TranslationalCommand(*memory.translational_command)
+        return command.v_y
+
+    assert along(None) < 0.2
+    assert along(0.25) > 0.4

@@ -57,7 +57,7 @@ from fpm_drake.fpm.planner import (
     plan_path,
     traversal_cost,
 )
-from fpm_drake.fpm.se2 import PosePath, plan_pose_path
+from fpm_drake.fpm.se2 import PosePath, footprint_for, plan_pose_path, pose_clearance
 from fpm_drake.fpm.tracking import Tracks
 from fpm_drake.fpm.values import SharedArrays
 
@@ -178,13 +178,16 @@ class GuidanceObservation:
 class GuidanceOutput:
     """What the guidance outputs: the carrot (a goal pose for the FPM), its
     status (:class:`~fpm_drake.fpm.commands.GuidanceStatus` vector), the
-    planned heading [rad] (NaN: none) and, per heading bin, whether the robot
-    can turn to it and go on (1) or not (0)."""
+    planned heading [rad] (NaN: none), per heading bin whether the robot
+    can turn to it and go on (1) or not (0), and the least map clearance
+    [m] of the pose path's footprint from the robot's place up to the
+    carrot (NaN: no pose path)."""
 
     carrot: np.ndarray
     status: np.ndarray
     planned_heading: float
     admissible_headings: np.ndarray
+    planned_clearance: float = math.nan
 
 
 def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: GuidanceObservation
@@ -206,6 +209,12 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     # Plan on the first step and every replan_period (a failed plan is
     # retried then, not at every step), and at once when blocked.
     replan = memory.replans == 0 or t >= memory.next_plan
+    if memory.poses is not None and not replan and map_changed:
+        # The map shows the pose path's footprint losing the clearance it
+        # was planned with (a wall seen only now, where the first plan on a
+        # map of unknown cells turns the body): replan at once.
+        replan = _poses_blocked(config, memory.poses, memory.path, clearance, occupancy.grid,
+                                memory.pose_progress)
     if memory.path is not None and not replan and map_changed:
         blocked = _blocked(config, memory.path, clearance, occupancy.grid, position)
         if blocked is not None:
@@ -273,12 +282,12 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
                 memory.news += news
     remaining = math.inf if point is None else point.remaining
     target = np.array([goal.x, goal.y, goal.theta], dtype=float)
-    heading, admissible = math.nan, ALL_ADMISSIBLE
+    heading, admissible, kept = math.nan, ALL_ADMISSIBLE, math.nan
     if point is not None and memory.poses is not None:
         follow = _follow_poses(memory.poses, memory.path, position, float(robot.theta),
                                p.lookahead, occupancy.grid.resolution, memory.pose_progress)
         memory.pose_progress = follow.progress
-        heading, admissible = follow.heading, follow.admissible
+        heading, admissible, kept = follow.heading, follow.admissible, follow.clearance
         remaining = memory.path.total_length - follow.progress
         there = memory.path.point_at(follow.carrot)
         if follow.held:
@@ -313,7 +322,7 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
         replans=float(memory.replans), penalties=float(len(memory.penalties)),
         news=memory.news))
     return memory, GuidanceOutput(carrot=target, status=status, planned_heading=heading,
-                                  admissible_headings=admissible)
+                                  admissible_headings=admissible, planned_clearance=kept)
 
 
 
@@ -417,13 +426,15 @@ class PoseFollowing:
     leaves the heading free over the lookahead), the admissible bins of
     :data:`HEADING_BINS` there, the carrot's path length [m] and whether it
     is ``held`` short of the lookahead (before a turn, or where the path
-    turns back)."""
+    turns back), and the least map clearance [m] of the path's poses from
+    the robot's up to the carrot."""
 
     progress: float
     heading: float
     admissible: np.ndarray
     carrot: float
     held: bool
+    clearance: float = math.nan
 
 
 def _progress(path: Polyline, position, previous: float, lookahead: float,
@@ -436,6 +447,13 @@ def _progress(path: Polyline, position, previous: float, lookahead: float,
     k0 = max(0, int(np.searchsorted(along, previous - resolution, side="left")) - 1)
     k1 = max(k0 + 1, min(len(path.segment), int(np.searchsorted(along, previous + lookahead,
                                                                   side="right"))))
+    # A path that goes out to turn and comes back passes its own earlier
+    # places: the search ends where it turns back more than a cell ahead
+    # (a robot that has come there searches on).
+    backs = _turn_backs(path, k0, k1)
+    backs = backs[along[backs] > previous + resolution]
+    if len(backs):
+        k1 = max(k0 + 1, int(backs[0]))
     a, d = path.start[k0:k1], path.segment[k0:k1]
     safe = path.safe[k0:k1]
     t = np.clip(((position[0] - a[:, 0]) * d[:, 0] + (position[1] - a[:, 1]) * d[:, 1])
@@ -465,17 +483,14 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
     s_carrot, held = min(s_here + lookahead, path.total_length), False
     # Where the path turns back (a move out to turn, and back): the robot
     # goes there first.
-    moves = path.segment[i:end - 1] if end - 1 > i else np.zeros((0, 2))
-    moving = np.flatnonzero(path.length[i:end - 1] > 1e-9) if len(moves) else np.zeros(0, int)
-    if len(moving) > 1:
-        first, second = moves[moving[:-1]], moves[moving[1:]]
-        back = np.flatnonzero(np.einsum("ij,ij->i", first, second) < 0.0)
-        if len(back):
-            cusp = float(along[i + moving[back[0] + 1]])
-            if cusp < s_carrot:
-                s_carrot, held = cusp, True
+    backs = _turn_backs(path, i, end - 1)
+    if len(backs):
+        cusp = float(along[backs[0]])
+        if cusp < s_carrot:
+            s_carrot, held = cusp, True
     if not poses.constrained[i:end].any():
-        return PoseFollowing(s_here, math.nan, ALL_ADMISSIBLE, s_carrot, held)
+        return PoseFollowing(s_here, math.nan, ALL_ADMISSIBLE, s_carrot, held,
+                             _least_clearance(poses, along, i, s_carrot))
     heading = _odd_wrap(float(poses.X_WR[min(i + 1, n - 1), 2]))
     ahead = np.arange(i + 1, end)
     off = np.abs(_odd_wrap(poses.X_WR[ahead, 2] - theta))
@@ -489,7 +504,31 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
     # stop the robot short of the turn the plan placed ahead.
     last = max(i + 1, int(np.searchsorted(along, s_carrot, side="right")))
     return PoseFollowing(s_here, heading, _admissible_bins(poses, slice(i, min(last, n))),
-                         s_carrot, held)
+                         s_carrot, held, _least_clearance(poses, along, i, s_carrot))
+
+
+def _least_clearance(poses: PosePath, along: np.ndarray, first: int, s_carrot: float) -> float:
+    """[m] the least map clearance of ``poses`` from index ``first`` (the
+    robot's) up to path length ``s_carrot``; a snapped start's own pose,
+    which keeps less than the path, is left out."""
+    first = max(first, 1) if poses.start_snapped else first
+    last = max(first + 1, int(np.searchsorted(along, s_carrot, side="right")))
+    stretch = poses.clearance[first:min(last, len(poses.clearance))]
+    return float(stretch.min()) if len(stretch) else math.nan
+
+
+def _turn_backs(path: Polyline, start: int, stop: int) -> np.ndarray:
+    """The segments of ``path`` among ``start`` … ``stop − 1`` that go back
+    from the move before them (the path turns back where each begins),
+    in order; segments of no length are passed over."""
+    if stop - start < 2:
+        return np.zeros(0, dtype=np.int64)
+    moving = start + np.flatnonzero(path.length[start:stop] > 1e-9)
+    if len(moving) < 2:
+        return np.zeros(0, dtype=np.int64)
+    moves = path.segment[moving]
+    back = np.einsum("ij,ij->i", moves[:-1], moves[1:]) < 0.0
+    return moving[1:][back]
 
 
 def _own_bins(poses: PosePath, theta: float) -> np.ndarray:
@@ -546,6 +585,27 @@ def _narrowest_ahead(path, clearance, grid: GridSpec, position) -> tuple:
         return float(path.points[-1][0]), float(path.points[-1][1])
     k = int(np.argmin(clearance[rows, columns]))
     return float(points[k][0]), float(points[k][1])
+
+
+def _poses_blocked(config: GuidanceConfig, poses: PosePath, path: Polyline, clearance,
+                   grid: GridSpec, progress: float) -> bool:
+    """Some pose of the next BLOCKED_CHECK_DISTANCE of the pose path beyond
+    the robot's place (path length ``progress``) that kept the path's
+    clearance when it was planned has lost more than half a cell of it on
+    the map ``clearance`` and keeps less than the path now."""
+    along = path.along
+    first = max(0, int(np.searchsorted(along, progress, side="right")) - 1)
+    last = int(np.searchsorted(along, progress + BLOCKED_CHECK_DISTANCE, side="right"))
+    ahead = np.arange(first, min(max(last, first + 1), len(poses.X_WR)))
+    planned = poses.clearance[ahead]
+    kept = poses.kept_clearance
+    ahead, planned = ahead[planned >= kept], planned[planned >= kept]
+    if not len(ahead):
+        return False
+    now = pose_clearance(clearance, grid, poses.X_WR[ahead],
+                         footprint_for(config.capsule, grid.resolution))
+    slack = 0.5 * grid.resolution
+    return bool(((now < kept - slack) & (now < planned - slack)).any())
 
 
 def _blocked(config: GuidanceConfig, path, clearance, grid: GridSpec, position):

@@ -66,6 +66,12 @@ class TranslationalParams:
     # within epsilon of the goal its triangle is shallow and loses to them);
     # 0: off (the paper).
     approach_radius: float = bounded(1.0, low=0.0)
+    # [m/s^2] the final approach's braking (ours): it moves at
+    # sqrt(2 * this * distance) (at most v_max) where that is faster than eq.
+    # (15)'s speed for the goal's own grade, which falls with the distance and
+    # lets the robot creep the last half metre for seconds; it still stops at
+    # the goal. 0: eq. (15)'s speed (the grade's slow-down within epsilon).
+    approach_deceleration: float = bounded(0.5, low=0.0)
     # [m/s] recede (ours): where the capsule stands nearer than d_s to
     # something and its notches (eqs. 4–11) leave no direction at all — near
     # a dense run of returns (a wall) eq. (7) blocks every direction but the
@@ -403,6 +409,13 @@ class GuidanceParams:
     # random suite (as grid); it is slower where grid already gets through
     # (office floors, dense clutter; BENCHMARKS.md).
     planner: str = bounded("se2", choices=GUIDANCE_PLANNERS)
+    # [m] where the pose path (planner: se2) keeps less than d_s from the
+    # robot up to the carrot, the translational notches (eqs. 4-11) keep what
+    # the path keeps less this (its map's accuracy), at least d_s/2: a
+    # passage the plan takes with less than d_s no longer notches the way
+    # through it (fpm_drake.fpm.step.notch_safety_distance); negative: off,
+    # d_s everywhere.
+    plan_clearance_margin: float = bounded(0.05, low=-1.0)
 
     def __post_init__(self):
         self.validate()

@@ -147,6 +147,9 @@ class Observation:
             none now), or None without a heading plan.
         admissible_headings: per heading bin, whether the plan admits it
             (with ``planned_heading``).
+        planned_clearance: [m] the least map clearance of the pose path's
+            footprint up to the carrot (NaN: no pose path), or None without
+            one (:func:`notch_safety_distance`).
     """
 
     time: float
@@ -158,6 +161,49 @@ class Observation:
     tracks: Tracks | None = None
     planned_heading: float | None = None
     admissible_headings: np.ndarray | None = None
+    planned_clearance: float | None = None
+
+
+PLAN_CLEARANCE_FLOOR = 0.5
+"""The notches keep at least this share of d_s, whatever the plan keeps."""
+
+
+def notch_safety_distance(params: FpmParams, planned_clearance: float | None) -> float:
+    """[m] the d_s the translational notches keep (eqs. 4–11; ours).
+
+    d_s itself, except where the pose path the robot follows keeps less up
+    to the carrot (``planned_clearance``, its map clearance): there what
+    the path keeps less ``guidance.plan_clearance_margin``, at least
+    PLAN_CLEARANCE_FLOOR·d_s. In a passage the plan takes with less than
+    d_s — a corridor barely wider than the body, a bend the body turns in —
+    every notch of eq. (7) blocks the way along it while the capsule is
+    nearer than d_s to both walls, and the robot rocks or stands; the
+    governor's stop distance stays the last line.
+    """
+    d_s = params.translational.safety_distance
+    margin = params.guidance.plan_clearance_margin
+    if planned_clearance is None or not math.isfinite(planned_clearance) or margin < 0.0:
+        return d_s
+    return min(d_s, max(PLAN_CLEARANCE_FLOOR * d_s, planned_clearance - margin))
+
+
+_WITH_SAFETY_DISTANCE: dict = {}
+
+
+def _with_safety_distance(params: FpmParams, safety_distance: float) -> FpmParams:
+    """``params`` with the translational d_s replaced (made once per value:
+    a replaced FpmParams validates every field)."""
+    if safety_distance == params.translational.safety_distance:
+        return params
+    key = (id(params), safety_distance)
+    held = _WITH_SAFETY_DISTANCE.get(key)
+    if held is None or held[0] is not params:
+        if len(_WITH_SAFETY_DISTANCE) > 1024:
+            _WITH_SAFETY_DISTANCE.clear()
+        held = (params, dataclasses.replace(params, translational=dataclasses.replace(
+            params.translational, safety_distance=safety_distance)))
+        _WITH_SAFETY_DISTANCE[key] = held
+    return held[1]
 
 
 @dataclass(frozen=True)
@@ -377,7 +423,9 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     # Something in sight moves: every notch is for ever (eq. 6).
     for_ever = tracks is not None and movers_in_sight(tracks, robot_state, p.tracking,
                                                       p.translational.sensing_range)
-    translational = translational_decision(p, seen.p_RQ, seen.radii, p_RG,
+    # The notches keep d_s, or what the pose path keeps where that is less.
+    p_notch = _with_safety_distance(p, notch_safety_distance(p, observation.planned_clearance))
+    translational = translational_decision(p_notch, seen.p_RQ, seen.radii, p_RG,
                                            _in_robot_frame(held_t.direction, theta),
                                            applies(p), for_ever)
     direction, v_x, v_y = translational.phi_out, *translational.velocity_R

@@ -552,8 +552,8 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
     already, or the clearance it has standing at the goal, which a goal set
     near a wall chooses — (:func:`fpm_drake.fpm.capsule.swept_clearance` over
     the goal's distance; the last only toward the obstacles the capsule at the
-    goal is nearer than d_s to), the robot heads straight for the goal at eq.
-    (15)'s speed for the goal's own grade g_a. The notches of eqs. (4)–(11) stay as they are
+    goal is nearer than d_s to), the robot heads straight for the goal at
+    :func:`approach_speed`. The notches of eqs. (4)–(11) stay as they are
     elsewhere; here they would hold the robot off a goal in a room, where
     every direction has a wall within the sensing range and the goal triangle,
     shallow so near the goal, loses to them.
@@ -590,5 +590,17 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
         if (rest < min(t.safety_distance, now) - 1e-9
                 or near < min(t.safety_distance, now, there) - 1e-9):
             return None
+    return approach_speed(t, distance)
+
+
+def approach_speed(t, distance: float) -> float:
+    """[m/s] the final approach's speed ``distance`` [m] from the goal: eq.
+    (15)'s for the goal's own grade g_a (eq. 12), or, with an
+    ``approach_deceleration`` a, the braking speed √(2·a·distance) (at most
+    v_max) where that is faster: the robot still stops at the goal, but does
+    not creep toward it."""
     g_a, _ = goal_heights(distance, t.epsilon, t.eta)
-    return g_a * (t.v_max - t.v_min) + t.v_min
+    speed = g_a * (t.v_max - t.v_min) + t.v_min
+    if t.approach_deceleration > 0.0:
+        speed = max(speed, min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * distance)))
+    return speed

@@ -120,6 +120,7 @@ def add_fpm_controllers(*, builder, ports: RobotPorts, robot, config: Navigation
         builder.Connect(guidance.planned_heading_output, controller.planned_heading_input)
         builder.Connect(guidance.admissible_headings_output,
                         controller.admissible_headings_input)
+        builder.Connect(guidance.planned_clearance_output, controller.planned_clearance_input)
     builder.Connect(ports.wheel_speeds, controller.measured_input)
     builder.Connect(controller.GetOutputPort("wheel_speeds"), ports.wheel_speed_command)
 

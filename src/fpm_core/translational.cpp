@@ -372,8 +372,12 @@ bool final_approach(const Capsule& capsule, const Obstacles& obstacles, double g
         near < py_min(py_min(t.safety_distance, now), there) - 1e-9)
       return false;
   }
+  // approach_speed
   const double g_a = py_min(1.0, distance / t.epsilon);
-  *speed = g_a * (t.v_max - t.v_min) + t.v_min;
+  double v = g_a * (t.v_max - t.v_min) + t.v_min;
+  if (t.approach_deceleration > 0.0)
+    v = py_max(v, py_min(t.v_max, std::sqrt(2.0 * t.approach_deceleration * distance)));
+  *speed = v;
   return true;
 }
 
