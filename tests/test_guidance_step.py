@@ -17,6 +17,7 @@ from fpm_drake.fpm.guidance_step import (
     GuidanceMemory,
     GuidanceObservation,
     OccupancyGrid,
+    _blocked,
     _progress,
     guidance_step,
 )
@@ -318,6 +319,8 @@ def test_a_mirrored_world_gives_the_mirrored_carrot_and_heading(world):
                 assert abs(output.planned_heading + twin_output.planned_heading) <= 1e-9
             np.testing.assert_array_equal(mirrored_bins(output.admissible_headings),
                                           twin_output.admissible_headings)
+            np.testing.assert_array_equal(output.planned_clearance,
+                                          twin_output.planned_clearance)
             held += int(math.hypot(*(output.carrot[:2] - here[:2])) < PARAMS.lookahead - 1e-6)
     assert held  # the carrot was held (a turn, or the goal) somewhere on the way
 
@@ -334,7 +337,8 @@ def test_the_planned_clearance_is_what_the_pose_path_keeps_up_to_the_carrot():
         here = 0 if k == 0 else 1 + 4 * (k - 1)
         assert math.isfinite(out.planned_clearance)
         assert poses.clearance[here:].min() - 1e-12 <= out.planned_clearance
-        assert out.planned_clearance <= poses.clearance[max(here, 1):].max() + 1e-12
+        # Some pose from the robot's on keeps just that.
+        assert np.isin(out.planned_clearance, poses.clearance[max(here - 4, 0):])
     reported = [out.planned_clearance for _, out in seen]
     # Round the bend less than d_s, never less than the path keeps.
     assert min(reported) < SE2_CONFIG.safety_distance - 0.05
@@ -372,8 +376,12 @@ def test_a_wall_seen_across_the_pose_path_replans_at_once():
     far = everything & (y < 2.5)
     _, output = seen(far, 1, 0.2)
     assert GuidanceStatus(*output.status).replans == 1
-    # A corridor 1.1 m wide round the path: the planned turn does not fit.
+    # A corridor 1.1 m wide round the path: the planned turn does not fit,
+    # though the path's centre line keeps its 2-D clearance.
     corridor = everything & (np.abs(y) < 0.55)
+    occupied = ~corridor
+    assert _blocked(SE2_CONFIG, memory.path, clearance_map(occupied, SE2_GRID.resolution),
+                    SE2_GRID, np.array(start[:2])) is None
     _, output = seen(corridor, 2, 0.2)
     assert GuidanceStatus(*output.status).replans == 2
     # The same map seen again (no new version): nothing to check.

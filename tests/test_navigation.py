@@ -398,33 +398,36 @@ def wall_across(x: float) -> np.ndarray:
 
 
 def test_the_final_approach_brakes_to_a_stop_at_the_goal_without_creeping():
-    """With a deceleration the approach moves at √(2·a·d) (at most v_max), no
-    slower than eq. (15)'s speed for the goal's grade; without one, at
-    eq. (15)'s. Stepped at the control period, it arrives within the goal's
-    5 cm from 1 m in about the time of the braking profile, where eq. (15)'s
-    linear slow-down takes ε/v_max·ln(20)."""
-    t = PARAMS.translational
+    """With a deceleration the approach moves at √(2·a·d) (at most v_max and
+    the distance in one step), no slower than eq. (15)'s speed for the
+    goal's grade; without one, at eq. (15)'s. Stepped at the control period,
+    it arrives within the goal's 5 cm from 1 m in about the time of the
+    braking profile, where eq. (15)'s linear slow-down takes ε/v_max·ln(20),
+    and its last step ends at the goal, not about it."""
+    t, period = PARAMS.translational, PARAMS.control_period
     paper = dataclasses.replace(t, approach_deceleration=0.0)
-    for d in (0.01, 0.1, 0.3, 1.0):
+    for d in (0.001, 0.01, 0.1, 0.3, 1.0):
         grade = min(1.0, d / t.epsilon) * (t.v_max - t.v_min) + t.v_min
-        assert approach_speed(paper, d) == pytest.approx(grade)
-        assert approach_speed(t, d) == pytest.approx(
-            max(grade, min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * d))))
-        assert grade <= approach_speed(t, d) <= t.v_max
+        assert approach_speed(paper, d, period) == pytest.approx(grade)
+        braking = min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * d), d / period)
+        assert approach_speed(t, d, period) == pytest.approx(max(grade, braking))
+        assert grade <= approach_speed(t, d, period) <= t.v_max
+        assert approach_speed(t, d, period) * period <= d + 1e-15
 
-    def time_to_arrive(params):
+    def time_to_arrive(params, until=0.05):
         d, time = 1.0, 0.0
-        while d > 0.05:
-            d -= approach_speed(params, d) * PARAMS.control_period
-            time += PARAMS.control_period
+        while d > until:
+            d -= approach_speed(params, d, period) * period
+            time += period
         return time, d
 
-    braking, left = time_to_arrive(t)
-    assert left >= -1e-3  # no overshoot worth a step
+    braking, _ = time_to_arrive(t)
     assert braking < 1.0 / t.v_max + t.v_max / t.approach_deceleration
     creeping, _ = time_to_arrive(paper)
-    assert creeping > t.epsilon / t.v_max * math.log(20.0) - PARAMS.control_period
+    assert creeping > t.epsilon / t.v_max * math.log(20.0) - period
     assert creeping > 2.0 * braking
+    steps, left = time_to_arrive(t, until=1e-9)  # it comes to the goal itself
+    assert abs(left) < 1e-9 and steps < braking + 1.0
 
 
 def test_the_final_approach_comes_as_near_as_a_goal_set_near_a_wall():

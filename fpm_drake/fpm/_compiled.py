@@ -55,7 +55,8 @@ def translational_decision(params, p_RQ, obstacle_radii, p_RG, previous_directio
         _NAN if previous_direction_R is None else previous_direction_R,
         bool(with_narrow_outline), t.safety_distance, t.sensing_range, t.epsilon, t.eta,
         t.v_max, t.v_min, t.hysteresis, t.approach_radius, t.recede_speed,
-        params.rotational.goal_snap_radius, t.approach_deceleration)
+        params.rotational.goal_snap_radius, t.approach_deceleration,
+        params.control_period)
     if result is NotImplemented:
         return translational.translational_decision.reference(
             params, p_RQ, obstacle_radii, p_RG, previous_direction_R, with_narrow_outline,

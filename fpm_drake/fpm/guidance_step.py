@@ -209,12 +209,6 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     # Plan on the first step and every replan_period (a failed plan is
     # retried then, not at every step), and at once when blocked.
     replan = memory.replans == 0 or t >= memory.next_plan
-    if memory.poses is not None and not replan and map_changed:
-        # The map shows the pose path's footprint losing the clearance it
-        # was planned with (a wall seen only now, where the first plan on a
-        # map of unknown cells turns the body): replan at once.
-        replan = _poses_blocked(config, memory.poses, memory.path, clearance, occupancy.grid,
-                                memory.pose_progress)
     if memory.path is not None and not replan and map_changed:
         blocked = _blocked(config, memory.path, clearance, occupancy.grid, position)
         if blocked is not None:
@@ -226,6 +220,13 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
                    for spot in memory.blocked_spots):
                 memory.penalties.append((*blocked, PENALTY_COST, False, PENALTY_RADIUS))
             memory.blocked_spots = memory.blocked_spots + [blocked]
+        elif memory.poses is not None:
+            # The path's centre line is open, but the map shows the pose
+            # path's footprint losing the clearance it was planned with (a
+            # wall seen only now, where the first plan on a map of unknown
+            # cells turns the body): replan at once.
+            replan = _poses_blocked(config, memory.poses, memory.path, clearance,
+                                    occupancy.grid, memory.pose_progress)
     point, penalised = None, False
     if memory.path is not None and not replan:
         point = _carrot_on(config, memory.path, clearance, occupancy.grid, position)
@@ -508,9 +509,11 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
 
 
 def _least_clearance(poses: PosePath, along: np.ndarray, first: int, s_carrot: float) -> float:
-    """[m] the least map clearance of ``poses`` from index ``first`` (the
-    robot's) up to path length ``s_carrot``; a snapped start's own pose,
-    which keeps less than the path, is left out."""
+    """[m] the least map clearance of ``poses`` from the first pose at the
+    path length of index ``first`` (the robot's place: a turn in place
+    there counts) up to path length ``s_carrot``; a snapped start's own
+    pose, which keeps less than the path, is left out."""
+    first = int(np.searchsorted(along, along[first], side="left"))
     first = max(first, 1) if poses.start_snapped else first
     last = max(first + 1, int(np.searchsorted(along, s_carrot, side="right")))
     stretch = poses.clearance[first:min(last, len(poses.clearance))]
@@ -594,7 +597,9 @@ def _poses_blocked(config: GuidanceConfig, poses: PosePath, path: Polyline, clea
     clearance when it was planned has lost more than half a cell of it on
     the map ``clearance`` and keeps less than the path now."""
     along = path.along
+    # From the first pose at the robot's place (a turn in place there too).
     first = max(0, int(np.searchsorted(along, progress, side="right")) - 1)
+    first = int(np.searchsorted(along, along[first], side="left"))
     last = int(np.searchsorted(along, progress + BLOCKED_CHECK_DISTANCE, side="right"))
     ahead = np.arange(first, min(max(last, first + 1), len(poses.X_WR)))
     planned = poses.clearance[ahead]

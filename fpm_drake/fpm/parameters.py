@@ -60,8 +60,8 @@ class TranslationalParams:
     hysteresis: float = bounded(0.1, low=0.0, high=1.0)
     # [m] final approach (ours): within this goal distance, when the capsule
     # can move straight to the goal keeping d_s (or what it keeps already, or
-    # what it keeps standing at a goal set near a wall), it does, at eq.
-    # (15)'s speed for the goal's own grade — walls the move does not come
+    # what it keeps standing at a goal set near a wall), it does, braking
+    # (approach_deceleration) — walls the move does not come
     # near no longer hold it off (in a room every direction has a notch, and
     # within epsilon of the goal its triangle is shallow and loses to them);
     # 0: off (the paper).

@@ -423,8 +423,10 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     # Something in sight moves: every notch is for ever (eq. 6).
     for_ever = tracks is not None and movers_in_sight(tracks, robot_state, p.tracking,
                                                       p.translational.sensing_range)
-    # The notches keep d_s, or what the pose path keeps where that is less.
-    p_notch = _with_safety_distance(p, notch_safety_distance(p, observation.planned_clearance))
+    # The notches keep d_s, or what the pose path keeps where that is less
+    # (not while a mover is in sight: the map does not show it).
+    p_notch = p if for_ever else _with_safety_distance(
+        p, notch_safety_distance(p, observation.planned_clearance))
     translational = translational_decision(p_notch, seen.p_RQ, seen.radii, p_RG,
                                            _in_robot_frame(held_t.direction, theta),
                                            applies(p), for_ever)

@@ -590,17 +590,20 @@ def final_approach(params: FpmParams, p_RQ, obstacle_radii, p_RG) -> float | Non
         if (rest < min(t.safety_distance, now) - 1e-9
                 or near < min(t.safety_distance, now, there) - 1e-9):
             return None
-    return approach_speed(t, distance)
+    return approach_speed(t, distance, params.control_period)
 
 
-def approach_speed(t, distance: float) -> float:
+def approach_speed(t, distance: float, control_period: float) -> float:
     """[m/s] the final approach's speed ``distance`` [m] from the goal: eq.
     (15)'s for the goal's own grade g_a (eq. 12), or, with an
     ``approach_deceleration`` a, the braking speed √(2·a·distance) (at most
-    v_max) where that is faster: the robot still stops at the goal, but does
-    not creep toward it."""
+    v_max, and at most the distance in one ``control_period``: the last step
+    ends at the goal instead of about it) where that is faster: the robot
+    still stops at the goal, but does not creep toward it."""
     g_a, _ = goal_heights(distance, t.epsilon, t.eta)
     speed = g_a * (t.v_max - t.v_min) + t.v_min
     if t.approach_deceleration > 0.0:
-        speed = max(speed, min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * distance)))
+        braking = min(t.v_max, math.sqrt(2.0 * t.approach_deceleration * distance),
+                      distance / control_period)
+        speed = max(speed, braking)
     return speed

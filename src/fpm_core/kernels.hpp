@@ -63,7 +63,7 @@ long defuzzify(const double* directions, const double* mu_mix, long n,
 
 struct TranslationalParams {
   double safety_distance, sensing_range, epsilon, eta, v_max, v_min, hysteresis;
-  double approach_radius, recede_speed, goal_snap_radius, approach_deceleration;
+  double approach_radius, recede_speed, goal_snap_radius, approach_deceleration, control_period;
 };
 
 struct TranslationalResult {

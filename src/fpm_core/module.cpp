@@ -55,14 +55,16 @@ py::object translational_decision(long n, const CapsuleTuple& capsule, const Arr
                                   bool with_narrow, double safety_distance, double sensing_range,
                                   double epsilon, double eta, double v_max, double v_min,
                                   double hysteresis, double approach_radius, double recede_speed,
-                                  double goal_snap_radius, double approach_deceleration) {
+                                  double goal_snap_radius, double approach_deceleration,
+                                  double control_period) {
   fpm::Obstacles obstacles{};
   if (!grid_size_ok(n) || !obstacles_of(p_RQ, radii, true, &obstacles) || !std::isfinite(g_x) ||
       !std::isfinite(g_y) || std::isnan(travel))
     return not_implemented();
   const fpm::TranslationalParams t{safety_distance, sensing_range, epsilon,        eta,
                                    v_max,           v_min,         hysteresis,     approach_radius,
-                                   recede_speed,    goal_snap_radius, approach_deceleration};
+                                   recede_speed,    goal_snap_radius, approach_deceleration,
+                                   control_period};
   py::array_t<double> mu_goal(n), mu_obstacle(n), mu_mix(n);
   py::object narrow = py::none();
   double* narrow_data = nullptr;

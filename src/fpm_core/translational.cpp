@@ -375,8 +375,12 @@ bool final_approach(const Capsule& capsule, const Obstacles& obstacles, double g
   // approach_speed
   const double g_a = py_min(1.0, distance / t.epsilon);
   double v = g_a * (t.v_max - t.v_min) + t.v_min;
-  if (t.approach_deceleration > 0.0)
-    v = py_max(v, py_min(t.v_max, std::sqrt(2.0 * t.approach_deceleration * distance)));
+  if (t.approach_deceleration > 0.0) {
+    const double braking =
+        py_min(py_min(t.v_max, std::sqrt(2.0 * t.approach_deceleration * distance)),
+               distance / t.control_period);
+    v = py_max(v, braking);
+  }
   *speed = v;
   return true;
 }
