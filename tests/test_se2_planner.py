@@ -3,11 +3,12 @@ own footprint that place turns where they fit, checked against exact
 geometry. Pure numpy: small maps built cell by cell."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fpm_drake.fpm.capsule import fit_capsule
+from fpm_drake.fpm.capsule import Capsule, fit_capsule
 from fpm_drake.fpm.planner import GridSpec, clearance_map
 from fpm_drake.fpm.se2 import PosePlannerParams, footprint_for, plan_pose_path, pose_clearance
 
@@ -292,3 +293,25 @@ def test_the_footprint_check_agrees_with_exact_geometry_within_a_cell():
         assert np.all(np.abs(measured - exact) <= RESOLUTION)
         assert np.all(measured <= exact + 0.5 * math.sqrt(2) * RESOLUTION + 1e-9)
         assert np.ptp(exact) > 1.0  # the poses span near and far
+
+
+def test_a_robot_cut_off_on_the_lattice_snaps_to_a_state_joined_to_the_goal():
+    """The map of a 1.1 m Z bend (135°) after the first scan, the robot in
+    its corridor lying along it, between two heading bins
+    (tests/data/z_bend_first_scan.npz, recorded from the se2 suite's
+    bend_Z_w1.10_a135 world): the robot's own lattice state keeps d_s less
+    the slack (0.240 m, 0.229 needed), but the lattice's steps from it do
+    not; the path leaves from a snapped state that the robot reaches
+    straight, half a cell nearer at most."""
+    data = np.load(Path(__file__).parent / "data" / "z_bend_first_scan.npz")
+    occupied = np.unpackbits(data["occupied"])[:int(np.prod(data["shape"]))].reshape(
+        data["shape"]).astype(bool)
+    grid = GridSpec(tuple(data["origin"]), float(data["resolution"]), tuple(data["shape"]))
+    capsule = Capsule(*data["capsule"])
+    clearance = clearance_map(occupied, grid.resolution)
+    path = plan_pose_path(clearance, grid, data["start"], data["goal"], capsule, SAFETY)
+    assert path is not None and path.start_snapped and not path.relaxed
+    robot = pose_clearance(clearance, grid, data["start"][None, :],
+                           footprint_for(capsule, grid.resolution))[0]
+    # The approach from the robot's pose comes at most half a cell nearer.
+    assert path.clearance.min() >= robot - 0.5 * grid.resolution - 1e-9

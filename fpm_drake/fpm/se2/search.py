@@ -457,16 +457,17 @@ def _start_node(problem: _Problem, graph: LatticeGraph, footprint: Footprint, ke
     keeps ``kept`` and is joined to the goal, else the cheapest such node
     within the snap radius (its distance and turning from the robot counted)
     that the robot reaches straight without coming nearer anything than it
-    stands; ties broken mirror-symmetrically."""
+    stands; ties broken mirror-symmetrically. An own node cut off from the
+    goal (in a corridor met at an angle between two heading bins the
+    lattice's steps may not keep the clearance where the robot's straight
+    move does) snaps too."""
     bins, grid = problem.bins, problem.grid
     own_bins = bins.nearest(problem.start_theta)
     own = _own_nodes(problem, graph, problem.start_U, own_bins)
     own = own[own >= 0]
     own = own[graph.level[own] >= kept]
-    if len(own):
-        joined = own[np.isfinite(to_go[own])]
-        if len(joined) == 0:
-            return None, False  # the robot keeps the clearance but cannot go on from here
+    joined = own[np.isfinite(to_go[own])]
+    if len(joined):
         return _least(problem, graph, joined, to_go[joined]), False
     near, distance = _nodes_near(problem, graph, problem.start_U,
                                  problem.params.start_snap_radius)
@@ -481,8 +482,12 @@ def _start_node(problem: _Problem, graph: LatticeGraph, footprint: Footprint, ke
     approach = (grid.resolution * distance
                 + problem.motion.turn_cost(bins, problem.footprint.reach) * turning)
     robot = np.array([*problem.start_U, problem.start_theta])
-    floor = min(kept, float(centred_pose_clearance(problem.clearance, grid, robot[None, :],
-                                                   footprint)[0]))
+    # The move onto the lattice may come up to half a cell nearer than the
+    # robot stands (its pose is off the cells' centres and bins), but not
+    # nearer than a relaxed path may unless the robot stands nearer already.
+    stands = min(kept, float(centred_pose_clearance(problem.clearance, grid, robot[None, :],
+                                                    footprint)[0]))
+    floor = max(min(stands, problem.least), stands - 0.5 * grid.resolution)
     ordered = _ordered(problem, graph, near, to_go[near] + approach)
     n = len(graph.lattice.cells)
     for chunk in range(0, len(ordered), SNAP_CANDIDATES):
