@@ -246,13 +246,14 @@ def test_a_half_turn_goal_gets_its_turn_where_it_fits():
     assert turned[0][0] < 4.0
 
 
-def test_the_grid_planner_keeps_the_2d_path():
+def test_the_grid_planner_keeps_the_2d_path_and_gives_no_planned_clearance():
     config = dataclasses.replace(SE2_CONFIG, guidance=GuidanceParams(planner="grid"))
     observation = GuidanceObservation(
         time=0.0, robot_state=np.array([1.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0]),
         goal=np.array([5.0, 4.5, 0.0]), occupancy=se2_occupancy(l_bend()))
-    memory, _ = guidance_step(config, GuidanceMemory(), observation)
+    memory, output = guidance_step(config, GuidanceMemory(), observation)
     assert memory.poses is None and memory.path is not None
+    assert math.isnan(output.planned_clearance)  # the notches keep d_s
 
 
 # Mirror symmetry: a world mirrored y → −y gives the mirrored following.
@@ -343,15 +344,6 @@ def test_the_planned_clearance_is_what_the_pose_path_keeps_up_to_the_carrot():
     # Round the bend less than d_s, never less than the path keeps.
     assert min(reported) < SE2_CONFIG.safety_distance - 0.05
     assert min(reported) >= poses.kept_clearance - 1e-12
-
-
-def test_without_a_pose_path_there_is_no_planned_clearance():
-    config = dataclasses.replace(SE2_CONFIG, guidance=GuidanceParams(planner="grid"))
-    observation = GuidanceObservation(
-        time=0.0, robot_state=np.array([1.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0]),
-        goal=np.array([5.0, 4.5, 0.0]), occupancy=se2_occupancy(l_bend()))
-    _, output = guidance_step(config, GuidanceMemory(), observation)
-    assert math.isnan(output.planned_clearance)
 
 
 def test_a_wall_seen_across_the_pose_path_replans_at_once():
