@@ -3,7 +3,7 @@
 # capsule, wheels and mass) and tracks the other from its scans (the other's
 # true extent, as the scan sees it). Held by the oncoming robot, the cart
 # gives way: it backs out and goes round the corridor outside while the
-# robot passes (kinematic: the robot arrives at 32 s, the cart at 79 s; no
+# robot passes (kinematic: the robot arrives at 30.5 s, the cart at 74.5 s; no
 # contact). The full capability.
 name: cart_meets_robot
 description: >-

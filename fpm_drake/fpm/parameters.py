@@ -405,9 +405,9 @@ class GuidanceParams:
     # together, fpm_drake.fpm.se2; the carrot and the planned heading follow
     # it) | grid (a 2-D path on the map and, with heading_plan, headings along
     # it). se2 needs what the heading plan needs; without it, grid. se2
-    # reaches 36 of the 38 SE(2) worlds (grid 20) and every world of the
-    # random suite (as grid); it is slower where grid already gets through
-    # (office floors, dense clutter; BENCHMARKS.md).
+    # reaches the 38 SE(2) worlds (grid 20) and every world of the random
+    # suite (as grid); it is slower where grid already gets through (office
+    # floors, dense clutter; BENCHMARKS.md).
     planner: str = bounded("se2", choices=GUIDANCE_PLANNERS)
     # [m] where the pose path (planner: se2) keeps less than d_s from the
     # robot up to the carrot, the translational notches (eqs. 4-11) keep what
