@@ -40,6 +40,7 @@ the step outputs its planned heading and admissible heading bins.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -608,9 +609,20 @@ def _poses_blocked(config: GuidanceConfig, poses: PosePath, path: Polyline, clea
     if not len(ahead):
         return False
     now = pose_clearance(clearance, grid, poses.X_WR[ahead],
-                         footprint_for(config.capsule, grid.resolution))
+                         _footprint(config.capsule, grid.resolution))
     slack = 0.5 * grid.resolution
     return bool(((now < kept - slack) & (now < planned - slack)).any())
+
+
+@functools.lru_cache(maxsize=16)
+def _capsule_footprint(radius: float, left: float, right: float, resolution: float):
+    return footprint_for(Capsule(radius, left, right), resolution)
+
+
+def _footprint(capsule: Capsule, resolution: float):
+    """The pose planner's :class:`~fpm_drake.fpm.se2.Footprint` of ``capsule``
+    at ``resolution`` (made once per capsule and grid)."""
+    return _capsule_footprint(capsule.radius, capsule.left, capsule.right, resolution)
 
 
 def _blocked(config: GuidanceConfig, path, clearance, grid: GridSpec, position):

@@ -36,6 +36,7 @@ With a NaN or infinite pose or goal the robot is held (STOPPED_INVALID_INPUT).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -187,23 +188,18 @@ def notch_safety_distance(params: FpmParams, planned_clearance: float | None) ->
     return min(d_s, max(PLAN_CLEARANCE_FLOOR * d_s, planned_clearance - margin))
 
 
-_WITH_SAFETY_DISTANCE: dict = {}
-
-
 def _with_safety_distance(params: FpmParams, safety_distance: float) -> FpmParams:
-    """``params`` with the translational d_s replaced (made once per value:
-    a replaced FpmParams validates every field)."""
+    """``params`` with the translational d_s replaced by ``safety_distance``
+    (between d_s/2 and d_s: valid as ``params`` is). Shallow copies, not
+    :func:`dataclasses.replace`, which validates every field again (150 µs,
+    at every step where the plan's clearance changes)."""
     if safety_distance == params.translational.safety_distance:
         return params
-    key = (id(params), safety_distance)
-    held = _WITH_SAFETY_DISTANCE.get(key)
-    if held is None or held[0] is not params:
-        if len(_WITH_SAFETY_DISTANCE) > 1024:
-            _WITH_SAFETY_DISTANCE.clear()
-        held = (params, dataclasses.replace(params, translational=dataclasses.replace(
-            params.translational, safety_distance=safety_distance)))
-        _WITH_SAFETY_DISTANCE[key] = held
-    return held[1]
+    translational = copy.copy(params.translational)
+    translational.safety_distance = safety_distance
+    replaced = copy.copy(params)
+    replaced.translational = translational
+    return replaced
 
 
 @dataclass(frozen=True)
