@@ -113,7 +113,8 @@ def test_held_by_another_robot_the_penalty_closes_the_way_it_holds():
 
 def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
     """A robot held inside the disc of a penalty round another robot leaves
-    it on any way: only a way that comes back into the disc passes it."""
+    it on any way but through the other robot: a way that goes on toward it
+    or comes back into the disc passes it."""
     from fpm_drake.fpm.guidance_step import _passes
 
     place, radius = (0.7, 0.0), 1.0
@@ -123,6 +124,9 @@ def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
     assert _passes(through, place, radius, leaving=True)
     assert _passes(np.array([[3.0, 0.0], [0.8, 0.1]]), place, radius, leaving=True)
     assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius, leaving=True)
+    # Straight on through the other robot from inside its disc.
+    assert _passes(np.array([[0.0, 0.0], [0.4, 0.0], [0.7, 0.0], [1.2, 0.0]]), place, radius,
+                   leaving=True)
     # A robot held alone stands at the narrow place it is penalised for:
     # any way from it passes that place.
     assert _passes(away, place, radius)

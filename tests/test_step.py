@@ -123,3 +123,70 @@ def test_a_corridor_the_plan_passes_with_less_than_d_s_is_not_notched_shut():
 
     assert along(None) < 0.2
     assert along(0.25) > 0.4
+
+
+def _robot_met(position, velocity=(0.0, 0.0), radius=0.5):
+    """An agent track (another robot), confirmed, at ``position`` (world)."""
+    from fpm_drake.fpm.tracking import Tracks
+
+    hits = PARAMS.tracking.confirm_hits
+    return Tracks(np.array([0]), np.array([position], dtype=float),
+                  np.array([velocity], dtype=float), np.array([radius]), np.array([0.0]),
+                  np.array([hits]), 1, np.array([True]))
+
+
+def test_a_robot_met_that_only_side_on_can_be_passed_shares_d_s():
+    """Another robot met on the way, or beside the robot being passed, that
+    the capsule could not pass broadside keeping d_s: the robot passes
+    side-on. One far enough across the way, behind, or going away is not
+    passed so."""
+    from fpm_drake.fpm.step import _passing
+
+    X_WR, p_RG = (0.0, 0.0, 0.0), np.array([5.0, 0.0])
+    assert _passing(PARAMS, _robot_met((3.0, 0.4)), X_WR, p_RG)
+    assert _passing(PARAMS, _robot_met((0.2, 0.7)), X_WR, p_RG)  # beside
+    assert not _passing(PARAMS, _robot_met((3.0, 2.5)), X_WR, p_RG)  # far across
+    assert not _passing(PARAMS, _robot_met((-2.0, 0.4)), X_WR, p_RG)  # behind
+    assert not _passing(PARAMS, _robot_met((3.0, 0.4), velocity=(0.5, 0.0)), X_WR, p_RG)
+    assert not _passing(PARAMS, None, X_WR, p_RG)
+
+
+def test_a_robot_met_in_a_corridor_turns_side_on_to_pass_it():
+    """Broadside (its long axis across the way) in a 1.6 m corridor with
+    another robot coming down it: the robot turns its long axis along the
+    corridor, the smaller way round. Alone it keeps its heading."""
+    from fpm_drake.fpm.commands import RotationalCommand
+
+    X_WR, goal = np.array([0.0, 0.0, 0.4]), (0.0, 6.0, 0.4)
+    seen = observe_scene(PARAMS, corridor(1.6), X_WR, goal)
+
+    def turn(tracks):
+        observation = dataclasses.replace(seen, tracks=tracks)
+        memory = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
+                              observation)
+        return RotationalCommand(*memory.rotational_command)
+
+    alone, met = turn(None), turn(_robot_met((0.1, 3.0), velocity=(0.0, -0.4)))
+    # The way is along +y; side-on is θ = 0 (or π): from 0.4 the turn is −0.4.
+    assert met.target_heading == pytest.approx(0.0, abs=0.05)
+    assert met.omega < 0.0
+    assert abs(alone.target_heading - 0.0) > 0.2
+
+
+def test_passing_another_robot_the_notches_keep_the_shared_d_s():
+    """Side-on on the right of a 1.6 m corridor, d_s from its wall, another
+    robot in sight: every notch is for ever (eq. 6), and keeping d_s they
+    hold the robot (it only edges off the wall). Beside a robot it is
+    passing, the notches keep the shared d_s and the way along is open."""
+    X_WR, goal = np.array([0.3, 0.0, 0.0]), (0.3, 6.0, 0.0)
+    seen = observe_scene(PARAMS, corridor(1.6), X_WR, goal)
+
+    def along(tracks):
+        observation = dataclasses.replace(seen, tracks=tracks)
+        memory = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
+                              observation)
+        return TranslationalCommand(*memory.translational_command).v_y
+
+    far_across = _robot_met((-2.3, 0.3), velocity=(0.0, -0.4))
+    assert along(far_across) < 0.1
+    assert along(_robot_met((-0.3, 0.3), velocity=(0.0, -0.4))) > 0.4

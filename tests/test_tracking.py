@@ -310,11 +310,27 @@ def test_two_robots_make_room_for_each_other_in_a_2_m_corridor(seed):
     assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
 
 
-@pytest.mark.parametrize("width", [2.0, pytest.param(1.6, marks=[
-    pytest.mark.slow,
-    pytest.mark.xfail(reason="junction meetings in 1.6 m corridors regressed to 42/48 on "
-                             "2026-12-23 (README Known limitations, history.md 15b): "
-                             "the two robots may stand facing each other", strict=False)])])
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 3])
+def test_two_robots_pass_side_on_in_a_1_6_m_corridor(seed):
+    """A 1.6 m corridor (generators.corridor): broadside neither robot can
+    pass the other keeping d_s, side-on both can keeping d_s/2 (2 × 0.4 m
+    of bodies and three gaps of 0.27 m). Each turns side-on, steps right
+    and passes inside the corridor with the shared d_s; before, they stood
+    apart until one backed out (0 of 4 seeds in the moving suite)."""
+    from fpm_drake.generators import corridor
+    from fpm_drake.simulation import simulate
+
+    result = simulate(corridor(width=1.6, seed=seed), log_pmfs=False)
+    summary, trajectory = result.summary, result.trajectory
+    assert summary["success"] and summary["contacts"] == 0
+    assert summary["other_robots_time_to_goal_s"]["oncoming"] < 40.0
+    assert summary["min_clearance_m"] > 0.1
+    assert np.abs(trajectory["y"]).max() < 0.8 and np.abs(trajectory["oncoming_y"]).max() < 0.8
+    assert trajectory["x"].min() > -0.5 and trajectory["oncoming_x"].max() < 10.5
+
+
+@pytest.mark.parametrize("width", [2.0, pytest.param(1.6, marks=pytest.mark.slow)])
 def test_two_robots_meeting_at_a_junction_both_arrive_untouched(width):
     """Corridors meeting at 90° (generators.junction, seed 0): the other robot
     comes out of the side corridor and turns toward the robot's start while

@@ -389,13 +389,19 @@ def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.n
 def _passes(points: np.ndarray, place, radius: float, leaving: bool = False) -> bool:
     """Some of ``points`` lies within ``radius`` of ``place``; with
     ``leaving`` (a penalty round another robot, which the robot held by it
-    stands inside and leaves on any way) only past the leading stretch that
-    starts inside the disc: only coming back into it counts."""
+    stands inside and leaves on any way) only a way that goes on toward the
+    other robot — within half the distance it starts at — or comes back
+    into the disc once out of it passes: a way straight through the other
+    robot does not leave it."""
     offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
-    inside = np.hypot(offset[:, 0], offset[:, 1]) < radius
+    distance = np.hypot(offset[:, 0], offset[:, 1])
+    inside = distance < radius
     if not leaving:
         return bool(inside.any())
     outside = np.flatnonzero(~inside)
+    leading = distance[:outside[0]] if len(outside) else distance
+    if len(leading) and leading.min() < 0.5 * leading[0]:
+        return True
     return bool(len(outside) and inside[outside[0]:].any())
 
 

@@ -336,6 +336,11 @@ class TrackingParams:
     # [m] a robot met too close across the way to pass is made room for: the
     # robot steps to its right until this much beyond d_s is left there.
     room_margin: float = bounded(0.05, low=0.0)
+    # Passing another robot it could not pass broadside, the robot turns its
+    # long axis along the way, and its notches and its step aside keep this
+    # share of d_s (two wide robots side-on pass in a corridor four times
+    # their depth; 1 keeps d_s).
+    passing_share: float = bounded(0.5, low=0.0, high=1.0, low_inclusive=False)
     # [s] the robot evades a mover predicted to come within evade_margin of the
     # capsule within this time (a last resort: the notches act earlier).
     evade_horizon: float = bounded(1.5, low=0.0, low_inclusive=False)

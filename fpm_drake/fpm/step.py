@@ -404,11 +404,14 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
                                      obstacles.num_circles, obstacles.stamp)
     p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
     p_RG_rotation = p_RG
+    # Another robot met that the robot passes only side-on: d_s is shared.
+    passing = _passing(p, tracks, robot_state, p_RG)
+    keep = p.translational.safety_distance * (p.tracking.passing_share if passing else 1.0)
     if tracks is not None:
         # Keep right, where there is room on the right (pressed against a
         # wall, the shifted target only holds the robot there).
         shift = passing_offset(tracks, robot_state, p_RG, p.tracking)
-        if shift.any() and _room_on_the_right(p, scan, p_RG)[1] >= MAKE_ROOM_MIN:
+        if shift.any() and _room_on_the_right(p, scan, p_RG, keep)[1] >= MAKE_ROOM_MIN:
             p_RG = p_RG + shift
     now = observation.time
     fault = sensor_fault(scan.stamp, scan.valid_fraction, now, p.safety) \
@@ -421,8 +424,11 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
                                                       p.translational.sensing_range)
     # The notches keep d_s, or what the pose path keeps where that is less
     # (not while a mover is in sight: the map does not show it).
+    # Passing another robot side-on, they keep the shared d_s.
     p_notch = p if for_ever else _with_safety_distance(
         p, notch_safety_distance(p, observation.planned_clearance))
+    if passing:
+        p_notch = _with_safety_distance(p, min(keep, p_notch.translational.safety_distance))
     translational = translational_decision(p_notch, seen.p_RQ, seen.radii, p_RG,
                                            _in_robot_frame(held_t.direction, theta),
                                            applies(p), for_ever)
@@ -463,7 +469,7 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
             # but not a turn that sweeps the capsule toward the mover.
             boxed_in, risk = True, evasion[1]
         elif seized is None:
-            aside = _room_step(p, tracks, robot_state, scan, p_RG_rotation)
+            aside = _room_step(p, tracks, robot_state, scan, p_RG_rotation, keep)
             if aside is not None:
                 direction, speed = aside
                 v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
@@ -554,6 +560,12 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
                 target_R is None or not observation.admissible_headings[
                     heading_bin(theta + target_R)]):
             target_R = planned_R
+    if passing:
+        # Side-on to the way, where the plan admits that heading.
+        side_on = _side_on(p_RG_rotation)
+        if (observation.admissible_headings is None
+                or observation.admissible_headings[heading_bin(theta + side_on)]):
+            target_R = side_on
     rotational = rotational_decision(p, scan.ranges, p_RG_rotation, goal_heading_R,
                                      _in_robot_frame(held_r.target_heading, theta),
                                      target_R, float(held_r.omega))
@@ -682,11 +694,12 @@ def _slide(params: FpmParams, ranges, direction: float, speed: float, coast_R, r
     return None
 
 
-def _room_step(params: FpmParams, tracks, robot_state, scan, p_RG) -> tuple[float, float] | None:
+def _room_step(params: FpmParams, tracks, robot_state, scan, p_RG, keep: float
+               ) -> tuple[float, float] | None:
     """(direction, speed), robot frame: the step aside to the right of the
     way to ``p_RG`` when another robot is met too close across the way to
     pass (:func:`fpm_drake.fpm.tracking.room_to_pass`) and there is room
-    on the right (the capsule's clearance there beyond d_s and
+    on the right (the capsule's clearance there beyond ``keep`` [m] and
     ``room_margin``, :func:`fpm_drake.fpm.safety.sector_clearance`); else
     None. Both robots keep right: each makes half the room."""
     p = params
@@ -694,16 +707,44 @@ def _room_step(params: FpmParams, tracks, robot_state, scan, p_RG) -> tuple[floa
     d_s = p.translational.safety_distance
     if met is None or room_to_pass(p.capsule, met, p_RG, d_s) <= 0.0:
         return None
-    right, room = _room_on_the_right(p, scan, p_RG)
+    right, room = _room_on_the_right(p, scan, p_RG, keep)
     if room < MAKE_ROOM_MIN:
         return None
     return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
 
-def _room_on_the_right(params: FpmParams, scan, p_RG) -> tuple[float, float]:
+def _passing(params: FpmParams, tracks, robot_state, p_RG) -> bool:
+    """Another robot is met on the way to ``p_RG`` or is being passed
+    (:func:`fpm_drake.fpm.tracking.met_agent`, beside it within the
+    capsule's reach) that the robot could not pass broadside — its long
+    axis across the way — keeping d_s (:func:`fpm_drake.fpm.tracking.room_to_pass`
+    at that heading)."""
+    if tracks is None:
+        return False
+    p = params
+    met = met_agent(tracks, robot_state, p_RG, p.tracking, beside=p.capsule.reach)
+    if met is None:
+        return False
+    position, radius = met
+    to_target = max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
+    lateral = abs(p_RG[0] * position[1] - p_RG[1] * position[0]) / to_target
+    broadside = p.capsule.radius + max(p.capsule.left, p.capsule.right)
+    return broadside + radius + p.translational.safety_distance - lateral > 0.0
+
+
+def _side_on(p_RG) -> float:
+    """The smaller turn (robot frame) that brings the capsule's long axis
+    along the way to ``p_RG``: its least extent across the way
+    (:func:`fpm_drake.fpm.tracking.room_to_pass`)."""
+    way = math.atan2(p_RG[1], p_RG[0])
+    first, second = wrap_angle(way - 0.5 * math.pi), wrap_angle(way + 0.5 * math.pi)
+    return first if abs(first) <= abs(second) else second
+
+
+def _room_on_the_right(params: FpmParams, scan, p_RG, keep: float) -> tuple[float, float]:
     """(the direction at right angles to the right of the way to ``p_RG``,
-    robot frame; how far [m] the robot can step that way keeping d_s and
-    ``room_margin``: the capsule's sector clearance there
+    robot frame; how far [m] the robot can step that way keeping ``keep``
+    [m] and ``room_margin``: the capsule's sector clearance there
     (:func:`fpm_drake.fpm.safety.sector_clearance`) less both, −inf where
     it cannot see)."""
     p = params
@@ -711,7 +752,7 @@ def _room_on_the_right(params: FpmParams, scan, p_RG) -> tuple[float, float]:
     free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
     if free is None:
         return right, -math.inf
-    return right, free - p.translational.safety_distance - p.tracking.room_margin
+    return right, free - keep - p.tracking.room_margin
 
 
 def _wheel_step(params: FpmParams, wheels: OmniWheelParams, tau: float,

@@ -341,11 +341,14 @@ def predicted_obstacles(tracks: Tracks, X_WR, v_robot_W, params, capsule_reach: 
     return future, tracks.radius[moving]
 
 
-def met_agent(tracks: Tracks, X_WR, p_RG, params) -> tuple[np.ndarray, float] | None:
+def met_agent(tracks: Tracks, X_WR, p_RG, params, beside: float = 0.0
+              ) -> tuple[np.ndarray, float] | None:
     """The nearest other robot met on the way to the target ``p_RG`` (robot
     frame): an agent track, confirmed, standing or moving but not moving away,
     within ``meet_distance`` and ``head_on_angle`` of the direction to the
-    target — as (its position, robot frame; its radius); None if none is met."""
+    target, or beside the robot: along the way no further back than
+    ``beside`` [m] plus its radius (a robot being passed) — as (its
+    position, robot frame; its radius); None if none is met."""
     p_RG = np.asarray(p_RG, dtype=float)
     to_target = float(np.hypot(p_RG[0], p_RG[1]))
     met = tracks.agent & (tracks.hits >= params.confirm_hits)
@@ -356,12 +359,14 @@ def met_agent(tracks: Tracks, X_WR, p_RG, params) -> tuple[np.ndarray, float] | 
     distance = np.hypot(p_R[:, 0], p_R[:, 1])
     along = p_R @ (p_RG / to_target)
     receding = np.sum(v_R * p_R, axis=1) / np.maximum(distance, 1e-9) > params.moving_speed
-    ahead = ((distance < params.meet_distance)
-             & (along > math.cos(params.head_on_angle) * distance) & ~receding)
+    radius = tracks.radius[met]
+    ahead = ((distance < params.meet_distance) & ~receding
+             & ((along > math.cos(params.head_on_angle) * distance)
+                | ((beside > 0.0) & (along > -(beside + radius)))))
     if not ahead.any():
         return None
     k = int(np.flatnonzero(ahead)[np.argmin(distance[ahead])])
-    return p_R[k], float(tracks.radius[met][k])
+    return p_R[k], float(radius[k])
 
 
 def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
