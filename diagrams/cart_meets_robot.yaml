@@ -1,14 +1,14 @@
 # Robots of different sizes in one world: the 1.4 m mecanum cart meets the
 # 1.0 m wide robot head on in a 2.6 m corridor. Each has its own model (its
 # capsule, wheels and mass) and tracks the other from its scans (the other's
-# true extent, as the scan sees it). Held by the oncoming robot, the cart
-# gives way: it backs out and goes round the corridor outside while the
-# robot passes (kinematic: the robot arrives at 30.5 s, the cart at 74.5 s; no
-# contact). The full capability.
+# true extent, as the scan sees it). Neither can pass the other broadside:
+# each turns side-on and keeps right, and they pass inside the corridor (the
+# robot at its goal at 21.6 s, the cart at 26.4 s; no contact). The full
+# capability.
 name: cart_meets_robot
 description: >-
   The 1.4 m mecanum cart and the 1.0 m wide robot meet head on in a 2.6 m
-  corridor; the cart gives way and goes round; both reach their goals, no
+  corridor and pass each other inside it, side-on; both reach their goals, no
   contact.
 method: capsule
 robot:

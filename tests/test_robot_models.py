@@ -290,13 +290,21 @@ def test_add_fpm_navigation_drives_a_robot_in_a_diagram_built_by_hand(tmp_path):
 @pytest.mark.slow
 def test_robots_of_different_sizes_meet_in_a_corridor():
     """The 1.4 m cart and the 1.0 m robot, each on its own model, meet head
-    on and both reach their goals without contact."""
+    on in a 2.6 m corridor and both reach their goals without contact,
+    passing each other inside it (0.6 + 0.4 m of bodies side-on and three
+    d_s fit): before the robots passed side-on sharing d_s, the cart backed
+    out and went round outside (74.5 s)."""
     scenario = load_named_scenario("cart_meets_robot").replaced(mode="kinematic")
     result = simulate(scenario, log_pmfs=False)
-    summary = result.summary
+    summary, trajectory = result.summary, result.trajectory
     assert summary["capsule"]["left"] > 0.55  # the cart's capsule, not the wide robot's
     assert summary["outcome"] == "reached_goal" and summary["contacts"] == 0
     assert all(t is not None for t in summary["other_robots_time_to_goal_s"].values())
+    half_width = scenario.world.walls[0].start[1]
+    for name in ("y", "wide_robot_y"):
+        assert np.abs(trajectory[name]).max() < half_width
+    assert trajectory["x"].min() > -0.5 and trajectory["wide_robot_x"].max() < 10.5
+    assert summary["time_to_goal_s"] < 40.0
 
 
 def test_two_kinematic_robots_in_a_plant_built_by_hand_reach_their_goals(tmp_path):
