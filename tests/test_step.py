@@ -105,6 +105,13 @@ def corridor(width: float) -> PlanarScene:
     return PlanarScene(boxes=[[half, 2.0, 0.0, 0.05, 6.0], [-half, 2.0, 0.0, 0.05, 6.0]])
 
 
+def one_step(params, seen, **changes) -> ControllerMemory:
+    """The memory after one control step from rest on the observation
+    ``seen`` with ``changes`` made to it."""
+    return control_step(params, WHEELS, ControllerMemory.initial(params.num_directions),
+                        dataclasses.replace(seen, **changes))
+
+
 def test_a_corridor_the_plan_passes_with_less_than_d_s_is_not_notched_shut():
     """The 1.0 m x 0.4 m body's capsule in a 1.1 m corridor, off its middle
     by 6 cm, keeps less than d_s to the nearer wall: every notch of eq. (7)
@@ -115,11 +122,8 @@ def test_a_corridor_the_plan_passes_with_less_than_d_s_is_not_notched_shut():
     seen = observe_scene(params, corridor(1.1), X_WR, goal)
 
     def along(planned_clearance):
-        observation = dataclasses.replace(seen, planned_clearance=planned_clearance)
-        memory = control_step(params, WHEELS, ControllerMemory.initial(params.num_directions),
-                              observation)
-        command = TranslationalCommand(*memory.translational_command)
-        return command.v_y
+        memory = one_step(params, seen, planned_clearance=planned_clearance)
+        return TranslationalCommand(*memory.translational_command).v_y
 
     assert along(None) < 0.2
     assert along(0.25) > 0.4
@@ -161,10 +165,7 @@ def test_a_robot_met_in_a_corridor_turns_side_on_to_pass_it():
     seen = observe_scene(PARAMS, corridor(1.6), X_WR, goal)
 
     def turn(tracks):
-        observation = dataclasses.replace(seen, tracks=tracks)
-        memory = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
-                              observation)
-        return RotationalCommand(*memory.rotational_command)
+        return RotationalCommand(*one_step(PARAMS, seen, tracks=tracks).rotational_command)
 
     alone, met = turn(None), turn(_robot_met((0.1, 3.0), velocity=(0.0, -0.4)))
     # The way is along +y; side-on is θ = 0 (or π): from 0.4 the turn is −0.4.
@@ -182,9 +183,7 @@ def test_passing_another_robot_the_notches_keep_the_shared_d_s():
     seen = observe_scene(PARAMS, corridor(1.6), X_WR, goal)
 
     def along(tracks):
-        observation = dataclasses.replace(seen, tracks=tracks)
-        memory = control_step(PARAMS, WHEELS, ControllerMemory.initial(PARAMS.num_directions),
-                              observation)
+        memory = one_step(PARAMS, seen, tracks=tracks)
         return TranslationalCommand(*memory.translational_command).v_y
 
     far_across = _robot_met((-2.3, 0.3), velocity=(0.0, -0.4))
