@@ -113,8 +113,9 @@ def test_held_by_another_robot_the_penalty_closes_the_way_it_holds():
 
 def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
     """A robot held inside the disc of a penalty round another robot leaves
-    it on any way but through the other robot: a way that goes on toward it
-    or comes back into the disc passes it."""
+    it on any way but past the other robot: a way that comes nearer it than
+    the robot stands, by more than a cell, or comes back into the disc
+    passes it."""
     from fpm_drake.fpm.guidance_step import _passes
 
     place, radius = (0.7, 0.0), 1.0
@@ -123,10 +124,12 @@ def test_a_way_out_of_a_penalty_the_robot_is_held_in_does_not_pass_it():
     through = np.vstack([away[:2], [[-0.5, 1.2], [0.7, 0.5], [2.0, 0.0]]])
     assert _passes(through, place, radius, leaving=True)
     assert _passes(np.array([[3.0, 0.0], [0.8, 0.1]]), place, radius, leaving=True)
-    assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius, leaving=True)
-    # Straight on through the other robot from inside its disc.
+    assert not _passes(np.array([[0.5, 0.0], [0.6, 0.1]]), place, radius, True, 0.1)
+    # Straight on through the other robot, or on past it, from inside its disc.
     assert _passes(np.array([[0.0, 0.0], [0.4, 0.0], [0.7, 0.0], [1.2, 0.0]]), place, radius,
-                   leaving=True)
+                   True, 0.1)
+    past = np.array([[-0.35, -0.2], [0.0, 0.5], [0.7, 0.6], [1.5, 0.6]])  # 1.05 m, then 0.6 m
+    assert _passes(past, place, 1.2, True, 0.1)
     # A robot held alone stands at the narrow place it is penalised for:
     # any way from it passes that place.
     assert _passes(away, place, radius)

@@ -129,30 +129,55 @@ def test_a_corridor_the_plan_passes_with_less_than_d_s_is_not_notched_shut():
     assert along(0.25) > 0.4
 
 
-def _robot_met(position, velocity=(0.0, 0.0), radius=0.5):
-    """An agent track (another robot), confirmed, at ``position`` (world)."""
+def _robot_met(position, velocity=(0.0, 0.0), radius=0.3, agent=True):
+    """A track, confirmed, at ``position`` (world): another robot (an agent
+    track), or with ``agent`` False a mover."""
     from fpm_drake.fpm.tracking import Tracks
 
     hits = PARAMS.tracking.confirm_hits
     return Tracks(np.array([0]), np.array([position], dtype=float),
                   np.array([velocity], dtype=float), np.array([radius]), np.array([0.0]),
-                  np.array([hits]), 1, np.array([True]))
+                  np.array([hits]), 1, np.array([agent]))
 
 
-def test_a_robot_met_that_only_side_on_can_be_passed_shares_d_s():
-    """Another robot met on the way, or beside the robot being passed, that
-    the capsule could not pass broadside keeping d_s: the robot passes
-    side-on. One far enough across the way, behind, or going away is not
-    passed so."""
-    from fpm_drake.fpm.step import _passing
+def _both(*tracks):
+    """The tracks of :func:`_robot_met` as one set."""
+    from fpm_drake.fpm.tracking import Tracks
 
-    X_WR, p_RG = (0.0, 0.0, 0.0), np.array([5.0, 0.0])
-    assert _passing(PARAMS, _robot_met((3.0, 0.4)), X_WR, p_RG)
-    assert _passing(PARAMS, _robot_met((0.2, 0.7)), X_WR, p_RG)  # beside
-    assert not _passing(PARAMS, _robot_met((3.0, 2.5)), X_WR, p_RG)  # far across
-    assert not _passing(PARAMS, _robot_met((-2.0, 0.4)), X_WR, p_RG)  # behind
-    assert not _passing(PARAMS, _robot_met((3.0, 0.4), velocity=(0.5, 0.0)), X_WR, p_RG)
-    assert not _passing(PARAMS, None, X_WR, p_RG)
+    return Tracks(np.arange(len(tracks)), np.vstack([t.position for t in tracks]),
+                  np.vstack([t.velocity for t in tracks]),
+                  np.concatenate([t.radius for t in tracks]), np.zeros(len(tracks)),
+                  np.concatenate([t.hits for t in tracks]), len(tracks),
+                  np.concatenate([t.agent for t in tracks]))
+
+
+def test_the_d_s_shared_passing_is_what_both_robots_can_keep():
+    """Side-on on the right of a corridor, another robot (radius 0.3 m) met
+    ahead or beside: the largest d for which the room across the way holds
+    three gaps of d, never less than passing_share·d_s; none where d_s
+    itself fits, for a robot following behind, or while a mover is in sight."""
+    from fpm_drake.fpm.step import _passing_safety_distance, goal_in_robot_frame
+
+    X_WR, goal = np.array([0.3, 0.0, 0.0]), (0.3, 6.0, 0.0)
+    ahead = _robot_met((-0.35, 2.0), velocity=(0.0, -0.4))
+    beside = _robot_met((-0.35, 0.3), velocity=(0.0, -0.4))
+    follower = _robot_met((0.3, -1.0), velocity=(0.0, 0.3))
+    mover = _robot_met((0.0, 3.0), velocity=(0.5, 0.0), agent=False)
+    d_s = PARAMS.translational.safety_distance
+
+    def shared(width, tracks):
+        seen = observe_scene(PARAMS, corridor(width), X_WR, goal)
+        p_RG, _ = goal_in_robot_frame(seen.robot_state, seen.goal)
+        return _passing_safety_distance(PARAMS, tracks, seen.robot_state, seen.scan, p_RG)
+
+    floor = PARAMS.tracking.passing_share * d_s
+    assert shared(1.6, ahead) == pytest.approx(floor)
+    assert shared(1.6, beside) == pytest.approx(floor)
+    assert floor < shared(2.0, ahead) < d_s
+    assert shared(2.6, ahead) is None  # d_s fits
+    assert shared(1.6, follower) is None
+    assert shared(1.6, _both(ahead, mover)) is None
+    assert shared(1.6, None) is None
 
 
 def test_a_robot_met_in_a_corridor_turns_side_on_to_pass_it():
@@ -188,4 +213,4 @@ def test_passing_another_robot_the_notches_keep_the_shared_d_s():
 
     far_across = _robot_met((-2.3, 0.3), velocity=(0.0, -0.4))
     assert along(far_across) < 0.1
-    assert along(_robot_met((-0.3, 0.3), velocity=(0.0, -0.4))) > 0.4
+    assert along(_robot_met((-0.35, 0.3), velocity=(0.0, -0.4))) > 0.4

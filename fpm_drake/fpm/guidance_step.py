@@ -375,24 +375,26 @@ def _pose_plan(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.n
                            config.capsule, config.safety_distance)
     if poses is None or not penalties:
         return poses
+    cell = occupancy.grid.resolution
     through = [(x, y, radius, agent) for x, y, _, agent, radius in penalties
-               if _passes(poses.p_WR, (x, y), radius, agent)]
+               if _passes(poses.p_WR, (x, y), radius, agent, cell)]
     if not through:
         return poses
     detour = plan_path(cost, occupancy.grid, (float(robot.x), float(robot.y)), (goal.x, goal.y))
-    if detour is None or any(_passes(detour.points, (x, y), radius, agent)
+    if detour is None or any(_passes(detour.points, (x, y), radius, agent, cell)
                              for x, y, radius, agent in through):
         return poses
     return None
 
 
-def _passes(points: np.ndarray, place, radius: float, leaving: bool = False) -> bool:
+def _passes(points: np.ndarray, place, radius: float, leaving: bool = False,
+            tolerance: float = 0.0) -> bool:
     """Some of ``points`` lies within ``radius`` of ``place``; with
     ``leaving`` (a penalty round another robot, which the robot held by it
-    stands inside and leaves on any way) only a way that goes on toward the
-    other robot — within half the distance it starts at — or comes back
-    into the disc once out of it passes: a way straight through the other
-    robot does not leave it."""
+    stands inside and leaves on any way) only a way that comes nearer the
+    other robot than it starts, by more than ``tolerance`` [m], or comes
+    back into the disc once out of it passes: a way on past the other robot
+    does not leave it."""
     offset = np.asarray(points, dtype=float)[:, :2] - np.asarray(place, dtype=float)
     distance = np.hypot(offset[:, 0], offset[:, 1])
     inside = distance < radius
@@ -400,7 +402,7 @@ def _passes(points: np.ndarray, place, radius: float, leaving: bool = False) -> 
         return bool(inside.any())
     outside = np.flatnonzero(~inside)
     leading = distance[:outside[0]] if len(outside) else distance
-    if len(leading) and leading.min() < 0.5 * leading[0]:
+    if len(leading) and leading.min() < leading[0] - tolerance:
         return True
     return bool(len(outside) and inside[outside[0]:].any())
 

@@ -190,7 +190,7 @@ def notch_safety_distance(params: FpmParams, planned_clearance: float | None) ->
 
 def _with_safety_distance(params: FpmParams, safety_distance: float) -> FpmParams:
     """``params`` with the translational d_s replaced by ``safety_distance``
-    (between d_s/2 and d_s: valid as ``params`` is). Shallow copies, not
+    (positive and at most d_s: valid as ``params`` is). Shallow copies, not
     :func:`dataclasses.replace`, which validates every field again (150 µs,
     at every step where the plan's clearance changes)."""
     if safety_distance == params.translational.safety_distance:
@@ -404,9 +404,11 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
                                      obstacles.num_circles, obstacles.stamp)
     p_RG, goal_heading_R = goal_in_robot_frame(robot_state, goal)
     p_RG_rotation = p_RG
-    # Another robot met that the robot passes only side-on: d_s is shared.
-    passing = _passing(p, tracks, robot_state, p_RG)
-    keep = p.translational.safety_distance * (p.tracking.passing_share if passing else 1.0)
+    # Another robot met that the robot passes only side-on and with less
+    # than d_s: the d_s both can keep (None: not so).
+    shared = _passing_safety_distance(p, tracks, robot_state, scan, p_RG)
+    passing = shared is not None
+    keep = shared if passing else p.translational.safety_distance
     if tracks is not None:
         # Keep right, where there is room on the right (pressed against a
         # wall, the shifted target only holds the robot there).
@@ -424,7 +426,7 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
                                                       p.translational.sensing_range)
     # The notches keep d_s, or what the pose path keeps where that is less
     # (not while a mover is in sight: the map does not show it).
-    # Passing another robot side-on, they keep the shared d_s.
+    # Passing another robot side-on, the notches keep the shared d_s.
     p_notch = p if for_ever else _with_safety_distance(
         p, notch_safety_distance(p, observation.planned_clearance))
     if passing:
@@ -713,23 +715,48 @@ def _room_step(params: FpmParams, tracks, robot_state, scan, p_RG, keep: float
     return right, min(p.translational.v_max, room / MAKE_ROOM_TIME)
 
 
-def _passing(params: FpmParams, tracks, robot_state, p_RG) -> bool:
-    """Another robot is met on the way to ``p_RG`` or is being passed
-    (:func:`fpm_drake.fpm.tracking.met_agent`, beside it within the
-    capsule's reach) that the robot could not pass broadside — its long
-    axis across the way — keeping d_s (:func:`fpm_drake.fpm.tracking.room_to_pass`
-    at that heading)."""
+def _passing_safety_distance(params: FpmParams, tracks, robot_state, scan, p_RG
+                             ) -> float | None:
+    """[m] the d_s kept while passing another robot side-on, or None.
+
+    Another robot met on the way to ``p_RG`` or being passed beside it
+    (:func:`fpm_drake.fpm.tracking.met_agent`) that the capsule could not
+    pass broadside keeping d_s (:func:`fpm_drake.fpm.tracking.room_to_pass`
+    with the long axis across the way) is passed side-on, each robot
+    stepping to its right. The d_s then kept is the largest d for which the
+    room across the way holds three gaps of d (wall, the two robots, wall):
+    the room on the robot's right side-on (its sector clearance, less
+    ``room_margin``), the same taken for the other, and the gap between
+    them now — at least ``passing_share``·d_s. None where d_s itself fits,
+    or while a mover (not another robot) is in sight: its notch keeps d_s."""
     if tracks is None:
-        return False
-    p = params
-    met = met_agent(tracks, robot_state, p_RG, p.tracking, beside=p.capsule.reach)
+        return None
+    p, capsule = params, params.capsule
+    d_s = p.translational.safety_distance
+    met = met_agent(tracks, robot_state, p_RG, p.tracking, beside=capsule.reach)
     if met is None:
-        return False
+        return None
     position, radius = met
-    to_target = max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
-    lateral = abs(p_RG[0] * position[1] - p_RG[1] * position[0]) / to_target
-    broadside = p.capsule.radius + max(p.capsule.left, p.capsule.right)
-    return broadside + radius + p.translational.safety_distance - lateral > 0.0
+    u = np.asarray(p_RG, dtype=float) / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
+    lateral = abs(u[0] * position[1] - u[1] * position[0])
+    long_side = max(capsule.left, capsule.right)
+    if capsule.radius + long_side + radius + d_s - lateral <= 0.0:
+        return None  # passed broadside
+    movers = tracks.movers(p.tracking)
+    if movers.any():
+        offset = tracks.position[movers] - np.asarray(robot_state[:2], dtype=float)
+        if (np.hypot(offset[:, 0], offset[:, 1]) < p.translational.sensing_range).any():
+            return None
+    right = wrap_angle(math.atan2(u[1], u[0]) - 0.5 * math.pi)
+    free = sector_clearance(capsule, scan.ranges, right, p.safety.sector_half_width)
+    if free is None:
+        return None
+    # Side-on the capsule's near side is long_side·|u_x| further from the wall.
+    room = free + long_side * abs(u[0]) - p.tracking.room_margin
+    shared = (2.0 * room + lateral - capsule.radius - radius) / 3.0
+    if shared >= d_s:
+        return None
+    return max(shared, p.tracking.passing_share * d_s)
 
 
 def _side_on(p_RG) -> float:

@@ -347,8 +347,9 @@ def met_agent(tracks: Tracks, X_WR, p_RG, params, beside: float = 0.0
     frame): an agent track, confirmed, standing or moving but not moving away,
     within ``meet_distance`` and ``head_on_angle`` of the direction to the
     target, or beside the robot: along the way no further back than
-    ``beside`` [m] plus its radius (a robot being passed) — as (its
-    position, robot frame; its radius); None if none is met."""
+    ``beside`` [m] plus its radius and not going the robot's way (a robot
+    being passed, not one following) — as (its position, robot frame; its
+    radius); None if none is met."""
     p_RG = np.asarray(p_RG, dtype=float)
     to_target = float(np.hypot(p_RG[0], p_RG[1]))
     met = tracks.agent & (tracks.hits >= params.confirm_hits)
@@ -360,9 +361,10 @@ def met_agent(tracks: Tracks, X_WR, p_RG, params, beside: float = 0.0
     along = p_R @ (p_RG / to_target)
     receding = np.sum(v_R * p_R, axis=1) / np.maximum(distance, 1e-9) > params.moving_speed
     radius = tracks.radius[met]
+    following = v_R @ (p_RG / to_target) > params.moving_speed
     ahead = ((distance < params.meet_distance) & ~receding
              & ((along > math.cos(params.head_on_angle) * distance)
-                | ((beside > 0.0) & (along > -(beside + radius)))))
+                | ((beside > 0.0) & (along > -(beside + radius)) & ~following)))
     if not ahead.any():
         return None
     k = int(np.flatnonzero(ahead)[np.argmin(distance[ahead])])
