@@ -397,3 +397,26 @@ def test_a_path_out_and_back_is_followed_out_first():
     assert _progress(path, here, 0.0, 1.5, 0.1) == pytest.approx(0.0, abs=1e-9)
     # At the turn back the search goes on: the way back is found.
     assert _progress(path, (0.3, 0.002), 0.6, 1.5, 0.1) > 0.6
+
+
+def test_a_periodic_replan_keeps_the_pose_path_unless_it_finds_a_shorter_way():
+    """From a pose in the middle of a turn the search may place the turn the
+    other way round: a periodic replan keeps the pose path being followed
+    unless the new one is shorter by what counts as progress. A way the map
+    opens is taken."""
+    x, y = cell_centres()
+    start, goal = (1.0, 0.0, 0.0), (6.0, 0.0, 0.0)
+    long_wall = ~((np.abs(x - 3.0) < 0.15) & (y < 2.0))
+    memory, _ = se2_step(GuidanceMemory(), start, goal, long_wall)
+    poses = memory.poses
+    pose = poses.X_WR[len(poses.X_WR) // 4]
+    memory, _ = se2_step(memory, pose, goal, long_wall, t=0.05)  # follows it there
+    period = SE2_CONFIG.guidance.replan_period
+    kept, output = se2_step(memory, pose, goal, long_wall, t=period)
+    assert GuidanceStatus(*output.status).replans == 2
+    assert kept.poses is poses
+    # The wall seen shorter: the straight way is shorter by far.
+    short_wall = ~((np.abs(x - 3.0) < 0.15) & (y < -1.5))
+    opened, output = se2_step(memory, pose, goal, short_wall, t=period)
+    assert opened.poses is not poses
+    assert opened.poses.arc_length[-1] < poses.arc_length[-1] - 1.0

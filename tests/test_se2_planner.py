@@ -170,6 +170,37 @@ def test_a_half_turn_for_the_goal_is_made_where_it_fits():
     off_sideways = np.abs(np.abs(np.sin(theta)) - 1.0) > 0.05
     assert off_sideways.any()
     assert np.all(x[off_sideways] < -0.3)  # in the room or at its door
+    # Facing the way it started fits everywhere in the corridor, but from
+    # there the goal's heading cannot be reached: it does not lead on along
+    # the way back in, so the follower holds the heading there.
+    back_in = np.flatnonzero((np.arange(len(x)) > np.argmin(x)) & (x > 0.5))
+    wrong_way = np.abs(path.bin_headings - math.pi / 2) < 1e-9
+    assert len(back_in) and path.constrained[back_in].all()
+    assert path.admissible[back_in][:, wrong_way].all()
+    assert not path.leads_on[back_in][:, wrong_way].any()
+
+
+def test_a_heading_is_admissible_only_if_the_path_can_be_followed_from_it():
+    """Backwards from the last pose: a run of admissible bins counts where it
+    meets, within a bin, what counts at the next pose; the path's own bins
+    always count; with a free goal heading every admissible bin at the end."""
+    from fpm_drake.fpm.se2.path import reachable_bins
+    from fpm_drake.fpm.se2.state_space import HeadingBins
+
+    bins = HeadingBins(8)  # bin k heads (k - 4)·45°
+    runs = np.array([0, 1, 1, 0, 0, 1, 1, 0], dtype=bool)  # two runs: −135…−90°, 45…90°
+    admissible = np.vstack([np.ones(8, dtype=bool), runs, runs])
+    headings = np.full(3, math.radians(90.0))  # bin 6
+    result = reachable_bins(admissible, headings, bins, goal_free=False)
+    np.testing.assert_array_equal(result[2], [0, 0, 0, 0, 0, 1, 1, 0])
+    np.testing.assert_array_equal(result[1], [0, 0, 0, 0, 0, 1, 1, 0])
+    assert result[0].all()  # a turn in place fits there
+    free = reachable_bins(admissible, headings, bins, goal_free=True)
+    np.testing.assert_array_equal(free[1], runs)
+    # The mirrored path (headings negated, bins reflected) gives the mirror.
+    mirror = (8 - np.arange(8)) % 8  # the bin of the negated heading
+    mirrored = reachable_bins(admissible[:, mirror], -headings, bins, goal_free=False)
+    np.testing.assert_array_equal(mirrored, result[:, mirror])
 
 
 def test_a_gap_shorter_than_the_body_is_passed_sideways():

@@ -125,6 +125,8 @@ class GuidanceMemory(SharedArrays):
             ways), beyond ±stuck_progress each; the progress reference moves
             with it.
         replans: how many plans were made.
+        planned_from: the robot's pose (x, y, θ) at the last plan (None
+            before the first).
     """
 
     path: Polyline | None = None
@@ -139,6 +141,7 @@ class GuidanceMemory(SharedArrays):
     blocked_spots: list = field(default_factory=list)
     replans: int = 0
     news: float = 0.0
+    planned_from: tuple | None = None
 
 @dataclass(frozen=True)
 class GuidanceConfig:
@@ -210,6 +213,8 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     # Plan on the first step and every replan_period (a failed plan is
     # retried then, not at every step), and at once when blocked.
     replan = memory.replans == 0 or t >= memory.next_plan
+    # Only a periodic replan may keep the pose path it had.
+    periodic = replan and memory.replans > 0
     if memory.path is not None and not replan and map_changed:
         blocked = _blocked(config, memory.path, clearance, occupancy.grid, position)
         if blocked is not None:
@@ -239,22 +244,38 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
             memory.penalties.append(_held_penalty(config, memory.path, clearance,
                                                   occupancy.grid, position, tracks))
             replan = penalised = True
+            periodic = False
     if any(penalty[3] for penalty in memory.penalties):
         # Places another robot held that the robot now sees free of it.
         kept = [penalty for penalty in memory.penalties
                 if not (penalty[3] and _seen_free(config, tracks, position, penalty[:2]))]
         if len(kept) < len(memory.penalties):
-            memory.penalties, replan = kept, True
+            memory.penalties, replan, periodic = kept, True, False
     if replan:
         cost = _cost(config, occupancy, clearance, memory.penalties)
         # How much of the old route was left from here.
         before = (None if old.path is None else
                   old.path.total_length - old.path.nearest(position)[1])
+        # (Not with another robot in sight: a meeting changes the way.)
+        kept_poses = (old.poses if periodic and not (tracks is not None and tracks.agent.any())
+                      and _moved_since_plan(config, old, robot, occupancy.grid.resolution)
+                      else None)
         memory.poses = None
         if config.capsule is not None and p.planner == "se2":
             memory.poses = _pose_plan(config, occupancy, clearance, robot, goal,
                                       memory.penalties, cost)
-        if memory.poses is not None:
+        if (kept_poses is not None and memory.poses is not None
+                and memory.poses.arc_length[-1]
+                > old.path.total_length - old.pose_progress - p.stuck_progress):
+            # A periodic replan that finds no way shorter by what counts as
+            # progress keeps the pose path the robot follows: from a pose in
+            # the middle of a turn the search may place the turn the other
+            # way round, and the robot would turn back and forth. (A robot
+            # that has not moved since the last plan takes the new one.)
+            memory.poses = kept_poses
+            memory.path, memory.headings = old.path, old.headings
+            memory.pose_progress = old.pose_progress
+        elif memory.poses is not None:
             memory.path = Polyline.of(memory.poses.p_WR)
             memory.headings = None
             memory.pose_progress = 0.0
@@ -267,6 +288,7 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
                                                 config.capsule, config.safety_distance)
         memory.next_plan = t + p.replan_period
         memory.replans += 1
+        memory.planned_from = (float(robot.x), float(robot.y), float(robot.theta))
         point = None
         if memory.path is not None:
             point = _carrot_on(config, memory.path, clearance, occupancy.grid, position)
@@ -326,6 +348,18 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     return memory, GuidanceOutput(carrot=target, status=status, planned_heading=heading,
                                   admissible_headings=admissible, planned_clearance=kept)
 
+
+
+def _moved_since_plan(config: GuidanceConfig, memory: GuidanceMemory, robot: RobotState,
+                      resolution: float) -> bool:
+    """The robot has moved a map cell (``resolution`` [m]) since the last
+    plan: its position, or the capsule's farthest point in the turn."""
+    if memory.planned_from is None or config.capsule is None:
+        return False
+    x, y, theta = memory.planned_from
+    turned = abs(math.remainder(float(robot.theta) - theta, 2.0 * math.pi))
+    moved = math.hypot(float(robot.x) - x, float(robot.y) - y) + config.capsule.reach * turned
+    return moved >= resolution
 
 
 def _cost(config: GuidanceConfig, occupancy: OccupancyGrid, clearance: np.ndarray,
@@ -505,15 +539,22 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
     ahead = np.arange(i + 1, end)
     off = np.abs(_odd_wrap(poses.X_WR[ahead, 2] - theta))
     own = _own_bins(poses, theta)
-    binds = poses.constrained[ahead] & ~poses.admissible[ahead][:, own].all(axis=1)
+    # A heading binds where it fits but leads nowhere too: facing the wrong
+    # way along a corridor too narrow to turn in fits at every pose of it.
+    leads_on = poses.admissible if poses.leads_on is None else poses.leads_on
+    binds = poses.constrained[ahead] & ~leads_on[ahead][:, own].all(axis=1)
     turn = np.flatnonzero(binds & (off > TURN_TOLERANCE))
+    table = poses.admissible
     if len(turn) and float(along[ahead[turn[0]]]) < s_carrot:
         s_carrot, held = float(along[ahead[turn[0]]]), True
+        # Held for a turn: only the headings that lead on are admitted, so
+        # that passage alignment cannot take the robot on the wrong way.
+        table = leads_on & poses.admissible
     # A heading is admissible if the plan admits it from here up to the
     # carrot: passage alignment keeps its own target only where it would not
     # stop the robot short of the turn the plan placed ahead.
     last = max(i + 1, int(np.searchsorted(along, s_carrot, side="right")))
-    return PoseFollowing(s_here, heading, _admissible_bins(poses, slice(i, min(last, n))),
+    return PoseFollowing(s_here, heading, _admissible_bins(table, slice(i, min(last, n))),
                          s_carrot, held, _least_clearance(poses, along, i, s_carrot))
 
 
@@ -560,14 +601,14 @@ def _odd_wrap(angle):
     return angle - (2.0 * math.pi) * np.rint(angle / (2.0 * math.pi))
 
 
-def _admissible_bins(poses: PosePath, stretch: slice) -> np.ndarray:
+def _admissible_bins(table: np.ndarray, stretch: slice) -> np.ndarray:
     """The bins of :data:`HEADING_BINS` admissible at every pose of
-    ``stretch``: each as its nearest bin of the pose path's (no two are as
-    near: 5° and 7.5° bins)."""
-    bins = poses.admissible.shape[1]
+    ``stretch`` by ``table`` (n, K): each as its nearest bin of the pose
+    path's (no two are as near: 5° and 7.5° bins)."""
+    bins = table.shape[1]
     centres = np.arange(HEADING_BINS) * (2.0 * math.pi / HEADING_BINS)
     nearest = np.rint(centres * bins / (2.0 * math.pi)).astype(np.int64) % bins
-    return poses.admissible[stretch][:, nearest].all(axis=0).astype(float)
+    return table[stretch][:, nearest].all(axis=0).astype(float)
 
 
 def _heading_at(poses: PosePath, path: Polyline, s_value: float) -> float:

@@ -35,11 +35,11 @@ class PosePath:
             apart, positions at most a cell apart along x and along y).
         arc_length: (n,) [m] the path length of the positions up to each pose.
         clearance: (n,) [m] the footprint's map clearance at each pose.
-        constrained: (n,) True where not every heading keeps
-            ``kept_clearance`` at that position: the follower must track the
-            heading there.
+        constrained: (n,) True where not every heading bin is admissible
+            there: the follower must track the heading there.
         admissible: (n, K) the heading bins that keep ``kept_clearance`` at
-            each position.
+            each position and from which the rest of the path can be
+            followed (:func:`reachable_bins`).
         bin_headings: (K,) [rad] the heading of each bin.
         kept_clearance: [m] the clearance every pose but a snapped start
             keeps: d_s less the grid slack, or less when ``relaxed``.
@@ -68,6 +68,7 @@ class PosePath:
     cost: float
     nodes: int
     attempt: int
+    leads_on: np.ndarray | None = None
 
     @property
     def p_WR(self) -> np.ndarray:
@@ -246,6 +247,57 @@ def admissible_bins(clearance: np.ndarray, grid: GridSpec, footprint: Footprint,
     result = np.repeat(inside[:, None], bins.count, axis=1)
     for flat in flats:
         result &= (fields.clearance[:, lattice.local[flat]] >= least).T
+    return result
+
+
+def reachable_bins(admissible: np.ndarray, headings: np.ndarray, bins: HeadingBins,
+                   goal_free: bool) -> np.ndarray:
+    """(n, K) the bins of ``admissible`` (n, K) from which the rest of the
+    path can be followed: at each pose, turning in place through admissible
+    bins only, then to the next pose within a bin, and so on to the last
+    pose at its own heading (any admissible heading with ``goal_free``).
+    The path's own heading bins (``headings`` (n,) [rad]) always are.
+
+    A heading that fits where the robot is may lead nowhere: in a corridor
+    too narrow for a turn, facing the wrong way along it fits at every pose,
+    and the half turn the goal needs fits only beyond the corridor's end.
+    Found backwards from the last pose over the circular runs of admissible
+    bins at each pose (:func:`_runs`)."""
+    n, count = admissible.shape
+    own = np.zeros((n, count), dtype=bool)
+    for i, heading in enumerate(headings):
+        own[i, bins.nearest(heading)] = True
+    runs = _runs(admissible)
+    result = np.zeros((n, count), dtype=bool)
+    present = np.zeros(count // 2 + 2, dtype=bool)
+    k = np.arange(count)
+    before, after = (k - 1) % count, (k + 1) % count
+
+    def meeting(i: int, target: np.ndarray) -> np.ndarray:
+        present[:] = False
+        present[runs[i][target]] = True
+        present[0] = False  # not admissible
+        return present[runs[i]]
+
+    result[-1] = admissible[-1] if goal_free else meeting(n - 1, own[-1])
+    result[-1] |= own[-1]
+    for i in range(n - 2, -1, -1):
+        reach = result[i + 1]
+        result[i] = meeting(i, reach | reach[before] | reach[after]) | own[i]
+    return result
+
+
+def _runs(rows: np.ndarray) -> np.ndarray:
+    """(n, K) for each row of ``rows`` (n, K) the label (1, 2, …) of the
+    circular run of True bins each bin belongs to; 0 for False."""
+    n, count = rows.shape
+    shift = np.argmin(rows, axis=1)  # a False bin (0 for a row all True): no run wraps
+    index = (np.arange(count)[None, :] + shift[:, None]) % count
+    rolled = np.take_along_axis(rows, index, axis=1)
+    starts = rolled & ~np.concatenate([np.zeros((n, 1), dtype=bool), rolled[:, :-1]], axis=1)
+    labels = np.cumsum(starts, axis=1) * rolled
+    result = np.empty_like(labels)
+    np.put_along_axis(result, index, labels, axis=1)
     return result
 
 

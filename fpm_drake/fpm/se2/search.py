@@ -71,6 +71,7 @@ from fpm_drake.fpm.se2.path import (
     frozen,
     interpolated,
     node_headings,
+    reachable_bins,
     resampled,
     shortcut,
     signed_remainder,
@@ -561,12 +562,13 @@ def _pose_path(problem: _Problem, footprint: Footprint, graph: LatticeGraph, nod
                          bins.step)
     poses = resampled(poses, bins.step)
     admissible = admissible_bins(problem.clearance, grid, footprint, bins, poses, kept)
+    leads_on = reachable_bins(admissible, poses[:, 2], bins, problem.goal_theta is None)
     clearance = centred_pose_clearance(problem.clearance, grid, poses, footprint)
     X_WR = to_world(grid, poses)
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(X_WR[:, :2], axis=0).T))])
     constrained = ~admissible.all(axis=1)
     bin_headings = bins.angles()
-    frozen(X_WR, arc, clearance, constrained, admissible, bin_headings)
+    frozen(X_WR, arc, clearance, constrained, admissible, bin_headings, leads_on)
     return PosePath(X_WR, arc, clearance, constrained, admissible, bin_headings, float(kept),
                     bool(kept < problem.need), bool(snapped), bool(goal_snapped), cost,
-                    len(graph.states), attempt)
+                    len(graph.states), attempt, leads_on)
