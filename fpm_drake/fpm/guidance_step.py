@@ -541,15 +541,14 @@ def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, looka
     own = _own_bins(poses, theta)
     # A heading binds where it fits but leads nowhere too: facing the wrong
     # way along a corridor too narrow to turn in fits at every pose of it.
-    leads_on = poses.admissible if poses.leads_on is None else poses.leads_on
-    binds = poses.constrained[ahead] & ~leads_on[ahead][:, own].all(axis=1)
+    binds = poses.constrained[ahead] & ~poses.leads_on[ahead][:, own].all(axis=1)
     turn = np.flatnonzero(binds & (off > TURN_TOLERANCE))
     table = poses.admissible
     if len(turn) and float(along[ahead[turn[0]]]) < s_carrot:
         s_carrot, held = float(along[ahead[turn[0]]]), True
         # Held for a turn: only the headings that lead on are admitted, so
         # that passage alignment cannot take the robot on the wrong way.
-        table = leads_on & poses.admissible
+        table = poses.leads_on & poses.admissible
     # A heading is admissible if the plan admits it from here up to the
     # carrot: passage alignment keeps its own target only where it would not
     # stop the robot short of the turn the plan placed ahead.

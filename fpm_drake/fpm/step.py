@@ -92,6 +92,7 @@ from fpm_drake.fpm.tracking import (
     Tracks,
     coast,
     evasive_direction,
+    lateral_distance,
     met_agent,
     movers_in_sight,
     passing_offset,
@@ -736,24 +737,18 @@ def _passing_safety_distance(params: FpmParams, tracks, robot_state, scan, p_RG
     met = met_agent(tracks, robot_state, p_RG, p.tracking, beside=capsule.reach)
     if met is None:
         return None
-    position, radius = met
-    u = np.asarray(p_RG, dtype=float) / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
-    lateral = abs(u[0] * position[1] - u[1] * position[0])
-    long_side = max(capsule.left, capsule.right)
-    if capsule.radius + long_side + radius + d_s - lateral <= 0.0:
+    if room_to_pass(capsule, met, p_RG, d_s, broadside=True) <= 0.0:
         return None  # passed broadside
-    movers = tracks.movers(p.tracking)
-    if movers.any():
-        offset = tracks.position[movers] - np.asarray(robot_state[:2], dtype=float)
-        if (np.hypot(offset[:, 0], offset[:, 1]) < p.translational.sensing_range).any():
-            return None
-    right = wrap_angle(math.atan2(u[1], u[0]) - 0.5 * math.pi)
-    free = sector_clearance(capsule, scan.ranges, right, p.safety.sector_half_width)
+    if movers_in_sight(tracks, robot_state, p.tracking, p.translational.sensing_range,
+                       robots=False):
+        return None
+    _, free = _free_on_the_right(p, scan, p_RG)
     if free is None:
         return None
-    # Side-on the capsule's near side is long_side·|u_x| further from the wall.
-    room = free + long_side * abs(u[0]) - p.tracking.room_margin
-    shared = (2.0 * room + lateral - capsule.radius - radius) / 3.0
+    # Side-on the capsule's near side is max(CL, CR)·|u_x| further from the wall.
+    across = abs(p_RG[0]) / math.hypot(p_RG[0], p_RG[1])
+    room = free + max(capsule.left, capsule.right) * across - p.tracking.room_margin
+    shared = (2.0 * room + lateral_distance(met, p_RG) - capsule.radius - met[1]) / 3.0
     if shared >= d_s:
         return None
     return max(shared, p.tracking.passing_share * d_s)
@@ -774,12 +769,19 @@ def _room_on_the_right(params: FpmParams, scan, p_RG, keep: float) -> tuple[floa
     [m] and ``room_margin``: the capsule's sector clearance there
     (:func:`fpm_drake.fpm.safety.sector_clearance`) less both, −inf where
     it cannot see)."""
-    p = params
-    right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
-    free = sector_clearance(p.capsule, scan.ranges, right, p.safety.sector_half_width)
+    right, free = _free_on_the_right(params, scan, p_RG)
     if free is None:
         return right, -math.inf
-    return right, free - keep - p.tracking.room_margin
+    return right, free - keep - params.tracking.room_margin
+
+
+def _free_on_the_right(params: FpmParams, scan, p_RG) -> tuple[float, float | None]:
+    """(the direction at right angles to the right of the way to ``p_RG``,
+    robot frame; the capsule's sector clearance [m] that way,
+    :func:`fpm_drake.fpm.safety.sector_clearance`, None where it cannot see)."""
+    right = wrap_angle(math.atan2(p_RG[1], p_RG[0]) - 0.5 * math.pi)
+    return right, sector_clearance(params.capsule, scan.ranges, right,
+                                   params.safety.sector_half_width)
 
 
 def _wheel_step(params: FpmParams, wheels: OmniWheelParams, tau: float,

@@ -266,14 +266,16 @@ def detections_in_world(obstacles, scan, directions_R, max_range: float, params
             np.concatenate([np.zeros(circles, dtype=bool), np.ones(len(blob_radii), dtype=bool)]))
 
 
-def movers_in_sight(tracks: Tracks, X_WR, params, sensing_range: float) -> bool:
+def movers_in_sight(tracks: Tracks, X_WR, params, sensing_range: float,
+                    robots: bool = True) -> bool:
     """A track that moves or is another robot lies within ``sensing_range``
     of the robot at ``X_WR``: the scene is not static, and the FPM's notches
     stay those of eq. (6), for ever (``translational.travel`` assumes that
-    what lies beyond the move stays where it is)."""
+    what lies beyond the move stays where it is). Without ``robots``, only
+    a mover that is not another robot counts."""
     if not len(tracks):
         return False
-    moving = tracks.agent | tracks.moving(params)
+    moving = tracks.agent | tracks.moving(params) if robots else tracks.movers(params)
     if not moving.any():
         return False
     offset = tracks.position[moving] - np.asarray(X_WR[:2], dtype=float)
@@ -388,19 +390,27 @@ def passing_offset(tracks: Tracks, X_WR, p_RG, params) -> np.ndarray:
     return min(params.pass_offset, 0.5 * to_target) * np.array([u[1], -u[0]])
 
 
-def room_to_pass(capsule: Capsule, met, p_RG, safety_distance: float) -> float:
+def lateral_distance(met, p_RG) -> float:
+    """[m] how far across the way to ``p_RG`` (robot frame) the robot met
+    (``met`` of :func:`met_agent`) stands from the robot."""
+    position, _ = met
+    u = np.asarray(p_RG, dtype=float) / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
+    return abs(u[0] * position[1] - u[1] * position[0])
+
+
+def room_to_pass(capsule: Capsule, met, p_RG, safety_distance: float,
+                 broadside: bool = False) -> float:
     """How much further apart, across the way to ``p_RG``, the robot and the
     robot it meets (``met`` of :func:`met_agent`) must be to pass each other
     with ``safety_distance`` [m] between them, the robot at its current
-    heading: the capsule's half-extent across the way (Ca + max(CL, CR)·|cos ψ|
-    for the way's direction ψ, robot frame), the other's radius and d_s, less
-    their lateral distance now; ≤ 0 when they can pass."""
-    p_RG = np.asarray(p_RG, dtype=float)
-    u = p_RG / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
-    position, radius = met
-    lateral = abs(u[0] * position[1] - u[1] * position[0])
-    half_extent = capsule.radius + max(capsule.left, capsule.right) * abs(u[0])
-    return half_extent + radius + safety_distance - lateral
+    heading (with ``broadside``: its long axis across the way): the
+    capsule's half-extent across the way (Ca + max(CL, CR)·|cos ψ| for the
+    way's direction ψ, robot frame; broadside Ca + max(CL, CR)), the
+    other's radius and d_s, less their lateral distance now; ≤ 0 when they
+    can pass."""
+    across = 1.0 if broadside else abs(p_RG[0]) / max(math.hypot(p_RG[0], p_RG[1]), 1e-12)
+    half_extent = capsule.radius + max(capsule.left, capsule.right) * across
+    return half_extent + met[1] + safety_distance - lateral_distance(met, p_RG)
 
 
 def strike_risk(capsule: Capsule, tracks: Tracks, X_WR, v_robot_W, params,

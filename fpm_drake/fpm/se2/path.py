@@ -38,8 +38,7 @@ class PosePath:
         constrained: (n,) True where not every heading bin is admissible
             there: the follower must track the heading there.
         admissible: (n, K) the heading bins that keep ``kept_clearance`` at
-            each position and from which the rest of the path can be
-            followed (:func:`reachable_bins`).
+            each position.
         bin_headings: (K,) [rad] the heading of each bin.
         kept_clearance: [m] the clearance every pose but a snapped start
             keeps: d_s less the grid slack, or less when ``relaxed``.
@@ -53,6 +52,8 @@ class PosePath:
         nodes: the number of nodes of the lattice graph that found it.
         attempt: the corridor that found it (0 the first; len(corridors):
             every cell joined to the start).
+        leads_on: (n, K) the admissible bins from which the rest of the path
+            can be followed (:func:`reachable_bins`).
     """
 
     X_WR: np.ndarray
@@ -68,7 +69,7 @@ class PosePath:
     cost: float
     nodes: int
     attempt: int
-    leads_on: np.ndarray | None = None
+    leads_on: np.ndarray
 
     @property
     def p_WR(self) -> np.ndarray:
