@@ -318,23 +318,27 @@ def models_markdown(sweep) -> str:
     return "\n".join(lines)
 
 
-SE2_BOUNDS = ROOT / "benchmarks" / "results" / "se2_bounds.csv"
-"""OMPL's bound per SE(2) world (``se2_reference.py bounds``; OMPL is not a
-runtime dependency, so the bounds are kept as data and rerun by hand)."""
+def bounds_file(suite: str) -> Path:
+    """OMPL's bound per world of an SE(2) suite (``se2_reference.py bounds``;
+    OMPL is not a runtime dependency, so the bounds are kept as data,
+    ``benchmarks/results/<suite>_bounds.csv``, and rerun by hand)."""
+    return ROOT / "benchmarks" / "results" / f"{suite}_bounds.csv"
 
 
-def section_se2(quick: bool) -> str:
-    """The SE(2) suite beside an SE(2) planner's bound for each world, and
-    the issue's targets: reached share, time / bound, true clearance, twins."""
+def section_se2(quick: bool, suite: str = "se2",
+                title: str = "SE(2) worlds against an SE(2) planner's bound") -> str:
+    """An SE(2) suite beside an SE(2) planner's bound for each world, and
+    issue 30's targets: reached share, time / bound, true clearance, twins."""
     import statistics
 
     import se2_reference
 
-    text = _suite_section("se2", quick, "SE(2) worlds against an SE(2) planner's bound")
-    out = ROOT / "out" / "benchmarks" / "se2"
+    text = _suite_section(suite, quick, title)
+    out = ROOT / "out" / "benchmarks" / suite
     worlds = out / "worlds.json"
-    worlds.write_text(json.dumps(se2_reference.world_records("se2")))
-    rows = se2_reference.joined_rows(out / "results.csv", SE2_BOUNDS, worlds)
+    worlds.write_text(json.dumps(se2_reference.world_records(suite)))
+    bounds = bounds_file(suite)
+    rows = se2_reference.joined_rows(out / "results.csv", bounds, worlds)
     reached = [r for r in rows if r["success"] == "True"]
     ratios = [r["time_over_bound"] for r in reached if "time_over_bound" in r]
     kept = [r for r in reached if (r.get("true_clearance_m") or 0.0) >= 0.15]
@@ -344,13 +348,14 @@ def section_se2(quick: bool) -> str:
     same = [a for a, b in twins if a["outcome"] == b["outcome"] and (
         not a["time_to_goal_s"] or abs(float(b["time_to_goal_s"]) - float(a["time_to_goal_s"]))
         <= 0.1 * float(a["time_to_goal_s"]))]
+    median_ratio = f"{statistics.median(ratios):.2f}" if ratios else "none"
     targets = (
         f"\nTargets (issue 30): reached {len(reached)}/{len(rows)} "
         f"({len(reached) / len(rows):.1%}; target ≥ 95 %); median time / bound "
-        f"{statistics.median(ratios):.2f} (target ≤ 1.5); reached runs keeping ≥ 0.15 m true "
+        f"{median_ratio} (target ≤ 1.5); reached runs keeping ≥ 0.15 m true "
         f"clearance {len(kept)}/{len(reached)} ({len(kept) / max(len(reached), 1):.1%}; "
         f"target ≥ 90 %); mirrored twins with the same outcome and times within 10 % "
-        f"{len(same)}/{len(twins)}. Bounds: `{SE2_BOUNDS.relative_to(ROOT)}` (OMPL "
+        f"{len(same)}/{len(twins)}. Bounds: `{bounds.relative_to(ROOT)}` (OMPL "
         "RRT-Connect then PRM*, the true body keeping d_s; the shorter of its path and the "
         "generator's certified witness, over v_max; `python benchmarks/se2_reference.py`). "
         "True clearance: the exact body at the logged poses.\n\n")
@@ -442,6 +447,11 @@ SECTIONS = {
                          lambda quick: _suite_section("gap_sweep_models", quick,
                                                       "Gap-width sweep per robot model")),
     "se2": ("SE(2) worlds against an SE(2) planner's bound", section_se2),
+    "se2_fresh": ("SE(2) worlds on fresh seeds",
+                  lambda quick: section_se2(quick, "se2_fresh", "SE(2) worlds on fresh seeds")),
+    "barn": ("BARN-like worlds against an SE(2) planner's bound",
+             lambda quick: section_se2(quick, "barn",
+                                       "BARN-like worlds against an SE(2) planner's bound")),
     "random": ("Random suite", lambda quick: _suite_section("random", quick, "Random suite")),
     "moving": ("Moving obstacles and other robots",
                lambda quick: _suite_section("moving", quick,

@@ -48,7 +48,13 @@ from fpm_drake.plotting import (
     write_figures,
 )
 from fpm_drake.robot_model import model_wheels, robot_capsule
-from fpm_drake.scenario import folder_inside, load_named_scenario, load_scenario, scenario_path
+from fpm_drake.scenario import (
+    builtin_names,
+    folder_inside,
+    load_named_scenario,
+    load_scenario,
+    scenario_path,
+)
 from fpm_drake.simulation import make_closed_loop, run_closed_loop, scenario_for
 from fpm_drake.visualization import make_meshcat, write_replay
 from fpm_drake.world import check_free_space
@@ -351,8 +357,8 @@ def build_parser() -> argparse.ArgumentParser:
         "batch", help="run a suite of scenarios on a process pool or a Dask cluster",
         description="Runs every scenario of a suite (resumable), writes results.csv (a row "
                     "per run), aggregates.csv, each run's folder, and the gap-width sweep.")
-    batch.add_argument("suite", help="suite file or built-in name (smoke, paper, gap_sweep, "
-                                     "random, moving, junctions, se2)")
+    batch.add_argument("suite", help="suite file or built-in name ("
+                                     + ", ".join(builtin_names("fpm_drake.suites")) + ")")
     batch.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     batch.add_argument("--scheduler", help="Dask scheduler address, or 'local' for a "
                                            "LocalCluster on loopback (default: a process pool)")

@@ -26,7 +26,8 @@ Families (:data:`FAMILIES`):
   (a door, then at once a sideways corridor), ``half_turn_goal`` (a goal a
   half turn away in a narrow place: dead end, L, pocket), ``furniture``
   (columns and boxes of random yaw in a room) and ``multi_door_room`` (a
-  room with several doors and clutter).
+  room with several doors and clutter), and ``barn`` (BARN's cellular-
+  automaton clutter, scaled ×2).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import math
 import numpy as np
 
 from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS, ControllerParams
+from fpm_drake.fpm.planar_scene import PlanarScene
 from fpm_drake.fpm.planner import shortest_path
 from fpm_drake.fpm.validation import Bounds, require_choice, require_range, shown
 from fpm_drake.robot_model import robot_capsule
@@ -63,6 +65,7 @@ from fpm_drake.se2_feasibility import (
     body_clearance,
     body_reach,
     densify,
+    obstacle_clearances,
     path_clearance,
 )
 
@@ -634,6 +637,9 @@ SE2_BOUNDS = {
                         "door_min": Bounds(low=NARROWEST_PASSAGE, high="door_max"),
                         "door_max": Bounds(low="door_min", high=3.0),
                         "clutter": Bounds(integer=True, low=0, high=60), "mirror": _FLAG},
+    "barn": {"fill": Bounds(low=0.1, high=0.4), "smoothing": Bounds(integer=True, low=0, high=6),
+             "columns": Bounds(integer=True, low=20, high=120),
+             "rows": Bounds(integer=True, low=14, high=120), "mirror": _FLAG},
 }
 """SE(2) family → parameter → its :class:`~fpm_drake.fpm.validation.Bounds`
 (a range end given as a name is that sibling parameter's value): the one
@@ -1322,6 +1328,19 @@ def _rotating_witness(points, headings) -> list:
     return [(float(p[0]), float(p[1]), float(h)) for p, h in zip(points, headings)]
 
 
+def _room_witness(rng, length: float, width: float) -> list:
+    """A witness across a ``length`` × ``width`` room from near its x = 0 end
+    to near its far end through two random waypoints, at a random start
+    heading, turning up to a quarter turn either way while moving to each next
+    pose."""
+    xs = [rng.uniform(1.0, 2.0), rng.uniform(0.3, 0.45) * length,
+          rng.uniform(0.55, 0.7) * length, length - rng.uniform(1.0, 2.0)]
+    points = [(x, rng.uniform(1.2, width - 1.2)) for x in xs]
+    headings = np.cumsum([rng.uniform(-math.pi, math.pi)]
+                         + list(rng.uniform(-math.pi / 2, math.pi / 2, 3)))
+    return _rotating_witness(points, headings)
+
+
 @_se2_family
 def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float = 9.0,
               mirror: bool = False, method: str = "capsule", mode: str = "kinematic",
@@ -1340,12 +1359,7 @@ def furniture(count: int = 50, seed: int = 0, length: float = 12.0, width: float
     walls = _room_walls(0.0, 0.0, length, width)
 
     def build(rng):
-        xs = [rng.uniform(1.0, 2.0), rng.uniform(0.3, 0.45) * length,
-              rng.uniform(0.55, 0.7) * length, length - rng.uniform(1.0, 2.0)]
-        points = [(x, rng.uniform(1.2, width - 1.2)) for x in xs]
-        headings = np.cumsum([rng.uniform(-math.pi, math.pi)]
-                             + list(rng.uniform(-math.pi / 2, math.pi / 2, 3)))
-        witness = _rotating_witness(points, headings)
+        witness = _room_witness(rng, length, width)
         if not _keeps(WorldSpec(walls=walls), witness):
             return None
         world = _clutter(rng, WorldSpec(walls=walls), witness, int(count),
@@ -1447,6 +1461,87 @@ def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.2
     return _finished(scenario, witness, float(rng.uniform(-math.pi, math.pi)), mirror)
 
 
+BARN_CELL = 0.3
+"""[m] a :func:`barn` world's cell: BARN's 0.15 m scaled ×2 for a body twice
+the Jackal's width."""
+
+
+def _cellular_automaton(rng, shape, fill: float, smoothing: int) -> np.ndarray:
+    """BARN's obstacle grid: cells filled at random with probability ``fill``,
+    then ``smoothing`` rounds of its cellular automaton (a cell is filled next
+    round where ≥ 5 of its 8 neighbours are, emptied where ≤ 1 is, and left as
+    it is otherwise; outside the grid counts as empty)."""
+    from scipy.ndimage import convolve
+
+    filled = rng.random(shape) < fill
+    kernel = np.ones((3, 3), dtype=int)
+    kernel[1, 1] = 0
+    for _ in range(int(smoothing)):
+        neighbours = convolve(filled.astype(int), kernel, mode="constant", cval=0)
+        filled = (neighbours >= 5) | (filled & (neighbours > 1))
+    return filled
+
+
+def _row_boxes(filled: np.ndarray, cell: float, prefix: str) -> list:
+    """The filled cells of a grid (rows along y, columns along x; cell (i, j)
+    spans x ∈ [j·cell, (j+1)·cell], y ∈ [i·cell, (i+1)·cell]) as one box per
+    horizontal run."""
+    boxes = []
+    for i, row in enumerate(filled):
+        padded = np.concatenate(([False], row, [False]))
+        edges = np.flatnonzero(padded[1:] != padded[:-1])
+        for a, b in zip(edges[::2], edges[1::2]):
+            boxes.append(BoxSpec(name=f"{prefix}_{len(boxes)}", x=0.5 * (a + b) * cell,
+                                 y=(i + 0.5) * cell, length=(b - a) * cell, width=cell))
+    return boxes
+
+
+@_se2_family
+def barn(fill: float = 0.25, smoothing: int = 3, columns: int = 40, rows: int = 24,
+         seed: int = 0, mirror: bool = False, method: str = "capsule",
+         mode: str = "kinematic", duration: float = 150.0):
+    """A BARN-like world (the Benchmark Autonomous Robot Navigation worlds of
+    Perille et al., 2020): a closed room of ``columns`` × ``rows`` cells of
+    BARN_CELL [m] filled by BARN's cellular automaton (:func:`_cellular_automaton`,
+    initial ``fill`` 0.1–0.4, ``smoothing`` rounds), scaled ×2 from BARN's
+    0.15 m cells for a body twice the Jackal's width. The start is near one
+    end, the goal near the other, both at any heading; the witness
+    (:func:`_room_witness`) runs through two random waypoints, turning while it
+    moves, and every cell within d_s + WITNESS_SLACK of the body along it is
+    emptied (BARN keeps the worlds a path check passes; here the witness
+    certifies one). ``mirror`` reflects the world (y → −y, :func:`mirrored`)."""
+    check_se2_parameters("barn", fill=fill, smoothing=smoothing, columns=columns, rows=rows,
+                         mirror=mirror)
+    rng = _rng(seed)
+    length, width = columns * BARN_CELL, rows * BARN_CELL
+    walls = _room_walls(0.0, 0.0, length, width)
+    step = 5.0 * PATH_STEP
+    needed = _safety_distance() + WITNESS_SLACK + 0.5 * step
+
+    def build(rng):
+        witness = _room_witness(rng, length, width)
+        if not _keeps(WorldSpec(walls=walls), witness):
+            return None
+        filled = _cellular_automaton(rng, (int(rows), int(columns)), fill, smoothing)
+        cells = np.argwhere(filled)
+        centres = (cells[:, ::-1] + 0.5) * BARN_CELL
+        boxes = np.column_stack([centres, np.zeros(len(cells)),
+                                 np.full((len(cells), 2), 0.5 * BARN_CELL)])
+        scene = PlanarScene(boxes=boxes)
+        near = (obstacle_clearances(scene, densify(witness, step)) < needed).any(axis=0)
+        filled[tuple(cells[near].T)] = False
+        world = WorldSpec(walls=walls, boxes=_row_boxes(filled, BARN_CELL, "cell"))
+        scenario = _scenario(f"barn_f{fill:.2f}_k{int(smoothing)}_s{seed}",
+                             f"a {length:g} × {width:g} m room of {int(filled.sum())} filled "
+                             f"{BARN_CELL:g} m cells (BARN's automaton, fill {fill:g}, "
+                             f"{int(smoothing)} rounds)", witness[0], witness[-1], world,
+                             method, mode, duration)
+        return scenario, witness
+
+    scenario, witness = _accepted(build, rng, 50, "barn")
+    return _finished(scenario, witness, 0.0, mirror)
+
+
 FAMILIES = {
     "gap": gap,
     "four_column_gap": four_column_gap,
@@ -1463,6 +1558,7 @@ FAMILIES = {
     "half_turn_goal": half_turn_goal,
     "furniture": furniture,
     "multi_door_room": multi_door_room,
+    "barn": barn,
 }
 
 

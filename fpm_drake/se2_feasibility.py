@@ -104,28 +104,37 @@ def _rectangle_rectangle(x, y, theta, hx, hy, boxes):
     return np.where(separation < 0.0, separation, nearest)
 
 
+def obstacle_clearances(scene: PlanarScene, poses, half_extents=BODY_HALF_EXTENTS
+                        ) -> np.ndarray:
+    """The signed clearance [m] of the rectangular body at each pose to each
+    obstacle of ``scene``: (n, circles + boxes), the circles' columns first.
+
+    ``poses`` is (n, 3) ``[x, y, θ]``; the body is the rectangle |x| ≤
+    half_extents[0], |y| ≤ half_extents[1] of the robot frame. Exact: the
+    Euclidean distance between the body and the obstacle where they are apart,
+    ≤ 0 where they touch or overlap.
+    """
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    hx, hy = (float(v) for v in half_extents)
+    x, y, theta = poses[:, 0], poses[:, 1], poses[:, 2]
+    parts = [np.empty((len(poses), 0))]
+    if len(scene.circles):
+        parts.append(_rectangle_circle(x, y, theta, hx, hy, scene.circles))
+    if len(scene.boxes):
+        parts.append(_rectangle_rectangle(x, y, theta, hx, hy, scene.boxes))
+    return np.concatenate(parts, axis=1)
+
+
 def body_clearance(scene: PlanarScene, poses, half_extents=BODY_HALF_EXTENTS) -> np.ndarray:
     """The signed clearance [m] of the rectangular body at each pose to the
-    nearest obstacle of ``scene``.
-
-    ``poses`` is (n, 3) ``[x, y, θ]`` (or one pose); the body is the rectangle
-    |x| ≤ half_extents[0], |y| ≤ half_extents[1] of the robot frame. Exact:
-    the Euclidean distance between the body and the obstacle where they are
-    apart, ≤ 0 where they touch or overlap; inf with no obstacle. Returns
-    (n,) (a float for one pose).
+    nearest obstacle of ``scene`` (:func:`obstacle_clearances`' least); inf
+    with no obstacle. ``poses`` is (n, 3) or one pose; returns (n,) (a float
+    for one pose).
     """
     poses = np.asarray(poses, dtype=float)
     single = poses.ndim == 1
-    poses = poses.reshape(-1, 3)
-    hx, hy = (float(v) for v in half_extents)
-    x, y, theta = poses[:, 0], poses[:, 1], poses[:, 2]
-    clearance = np.full(len(poses), np.inf)
-    if len(scene.circles):
-        clearance = np.minimum(clearance,
-                               _rectangle_circle(x, y, theta, hx, hy, scene.circles).min(axis=1))
-    if len(scene.boxes):
-        clearance = np.minimum(clearance,
-                               _rectangle_rectangle(x, y, theta, hx, hy, scene.boxes).min(axis=1))
+    each = obstacle_clearances(scene, poses, half_extents)
+    clearance = each.min(axis=1, initial=np.inf)
     return float(clearance[0]) if single else clearance
 
 

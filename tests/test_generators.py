@@ -27,6 +27,7 @@ PARAMS = {
     "half_turn_goal": {"kind": "L", "width": 1.2},
     "furniture": {"count": 30},
     "multi_door_room": {"doors": 3},
+    "barn": {"fill": 0.3},
 }
 
 

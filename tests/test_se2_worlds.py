@@ -1,6 +1,6 @@
-"""SE(2) worlds: the body's exact clearance, the lattice check, the five
-families and their witnesses, their parameters' bounds, mirrored twins, the
-suite and the OMPL reference script."""
+"""SE(2) worlds: the body's exact clearance, the lattice check, the six
+families (BARN-like ones among them) and their witnesses, their parameters'
+bounds, mirrored twins, the suites and the OMPL reference script."""
 
 import csv
 import importlib.util
@@ -50,6 +50,7 @@ SE2_PARAMS = {
     "half_turn_goal": [{"kind": "dead_end"}, {"kind": "L", "width": 1.1}, {"kind": "pocket"}],
     "furniture": [{"count": 30}, {"count": 80}],
     "multi_door_room": [{"doors": 2}, {"doors": 4, "clutter": 20}],
+    "barn": [{"fill": 0.2}, {"fill": 0.35, "smoothing": 4}],
 }
 COARSE = {"resolution": 0.05, "headings": 96}
 """A lattice fine enough for passages with 0.025 m of slack (the tests')."""
@@ -283,6 +284,8 @@ BAD_PARAMETERS = [
     ("multi_door_room", {"door_min": 1.3, "door_max": 1.2}, "multi_door_room.door_min",
      ">= 1.02 and <= 1.2"),
     ("furniture", {"mirror": "yes"}, "furniture.mirror", "true or false"),
+    ("barn", {"fill": 0.5}, "barn.fill", ">= 0.1 and <= 0.4"),
+    ("barn", {"smoothing": 7}, "barn.smoothing", "integer >= 0 and <= 6"),
 ]
 
 
@@ -312,14 +315,57 @@ def test_a_suite_with_a_bad_parameter_fails_in_one_line():
     assert "\n" not in str(error.value) and "bend.width must be >= 1.02" in str(error.value)
 
 
-def test_the_se2_suite_is_small_over_the_five_families_with_fresh_seeds():
-    suite = load_suite("se2")
-    assert {e.family for e in suite.entries} == set(SE2_BUILDERS)
+@pytest.mark.parametrize("name, families, first_seed", [
+    ("se2", set(SE2_BUILDERS) - {"barn"}, 1000),
+    ("se2_fresh", set(SE2_BUILDERS) - {"barn"}, 2000),
+    ("barn", {"barn"}, 3000),
+])
+def test_the_se2_suites_are_small_over_their_families_with_fresh_seeds(name, families,
+                                                                       first_seed):
+    suite = load_suite(name)
+    assert {e.family for e in suite.entries} == families
     assert 20 <= suite_size(suite) <= 60
     # Every family also runs mirrored twins.
-    assert {e.family for e in suite.entries if e.mirror_twins} == set(SE2_BUILDERS)
-    # Fresh seeds: none of the suite's seeds is one these tests build.
-    assert min(seed for e in suite.entries for seed in e.seeds) >= 1000
+    assert {e.family for e in suite.entries if e.mirror_twins} == families
+    # Fresh seeds: none of the suite's seeds is one these tests build, and no
+    # two suites share one.
+    seeds = [seed for e in suite.entries for seed in e.seeds]
+    assert first_seed <= min(seeds) and max(seeds) < first_seed + 1000
+
+
+def test_barn_automaton_follows_barns_rule():
+    from fpm_drake.generators import _cellular_automaton
+
+    rng = np.random.default_rng(0)
+    # No smoothing: the random fill at its share.
+    assert _cellular_automaton(rng, (200, 200), 0.25, 0).mean() == pytest.approx(0.25, abs=0.01)
+
+    class Fixed:
+        """A generator whose random() returns a fixed grid (filled where 0)."""
+
+        def __init__(self, grid):
+            self.grid = grid
+
+        def random(self, shape):
+            return np.where(self.grid, 0.0, 1.0)
+
+    grid = np.zeros((7, 7), dtype=bool)
+    grid[1, 1] = True                     # a lone cell: emptied (≤ 1 neighbour)
+    grid[4:7, 4:7] = True                 # a 3 × 3 block, its centre removed
+    grid[5, 5] = False
+    grid[4, 1] = grid[4, 2] = True        # a pair: each has 1 neighbour, emptied
+    once = _cellular_automaton(Fixed(grid), grid.shape, 0.5, 1)
+    assert not once[1, 1] and not once[4, 1] and not once[4, 2]
+    assert once[5, 5]                     # 8 filled neighbours: filled
+    assert once[4:7, 4:7].all()           # block cells keep ≥ 2 neighbours
+    # The world: cells become boxes, more with more fill; none on the way.
+    sparse, _ = generate_with_witness("barn", fill=0.1, seed=4)
+    dense, witness = generate_with_witness("barn", fill=0.4, seed=4)
+    assert 0 < len(sparse.world.boxes) < len(dense.world.boxes)
+    cells = dense.world.planar_scene(0.0).boxes
+    cells = cells[np.isclose(cells[:, 4], 0.15)]  # the cells' runs, not the walls
+    assert len(cells) and np.allclose(cells[:, 2], 0.0)
+    assert np.allclose(np.remainder(cells[:, 1], 0.3), 0.15)
 
 
 def _reference_module():
