@@ -6,10 +6,11 @@ Sections: the decision cost against obstacles × directions; sensing and plant
 stepping; one replan of the path guidance and a control step in closed loop;
 the closed loop's real-time factor (plant and kinematic modes); batch
 throughput against worker count (process pool and Dask); the gap-width sweep,
-and per robot model; the random suite; moving obstacles and other robots; junction meetings over
-12 seeds; the safety campaign; and
-the long run (``--only NAME,…`` reruns those sections and keeps the others
-from ``--out``). ``--quick`` runs fewer repeats and seeds (for a check that
+and per robot model; the SE(2) worlds, on fresh seeds and BARN-like, beside an
+SE(2) planner's bound; the random suite; moving obstacles and other robots;
+junction meetings over 12 seeds; the safety campaign; and the long run
+(``--only NAME,…`` reruns those sections and keeps the others from
+``--out``). ``--quick`` runs fewer repeats and seeds (for a check that
 the script works, not for the record).
 """
 

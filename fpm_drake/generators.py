@@ -25,8 +25,8 @@ Families (:data:`FAMILIES`):
   option (y → −y): ``bend`` (closed L and Z corridors), ``door_then_turn``
   (a door, then at once a sideways corridor), ``half_turn_goal`` (a goal a
   half turn away in a narrow place: dead end, L, pocket), ``furniture``
-  (columns and boxes of random yaw in a room) and ``multi_door_room`` (a
-  room with several doors and clutter), and ``barn`` (BARN's cellular-
+  (columns and boxes of random yaw in a room), ``multi_door_room`` (a
+  room with several doors and clutter) and ``barn`` (BARN's cellular-
   automaton clutter, scaled ×2).
 """
 
@@ -638,8 +638,8 @@ SE2_BOUNDS = {
                         "door_max": Bounds(low="door_min", high=3.0),
                         "clutter": Bounds(integer=True, low=0, high=60), "mirror": _FLAG},
     "barn": {"fill": Bounds(low=0.1, high=0.4), "smoothing": Bounds(integer=True, low=0, high=6),
-             "columns": Bounds(integer=True, low=20, high=120),
-             "rows": Bounds(integer=True, low=14, high=120), "mirror": _FLAG},
+             "columns": Bounds(integer=True, low=20, high=80),
+             "rows": Bounds(integer=True, low=14, high=80), "mirror": _FLAG},
 }
 """SE(2) family → parameter → its :class:`~fpm_drake.fpm.validation.Bounds`
 (a range end given as a name is that sibling parameter's value): the one
@@ -1531,7 +1531,8 @@ def barn(fill: float = 0.25, smoothing: int = 3, columns: int = 40, rows: int = 
         near = (obstacle_clearances(scene, densify(witness, step)) < needed).any(axis=0)
         filled[tuple(cells[near].T)] = False
         world = WorldSpec(walls=walls, boxes=_row_boxes(filled, BARN_CELL, "cell"))
-        scenario = _scenario(f"barn_f{fill:.2f}_k{int(smoothing)}_s{seed}",
+        size = "" if (columns, rows) == (40, 24) else f"_g{int(columns)}x{int(rows)}"
+        scenario = _scenario(f"barn_f{fill:.2f}_k{int(smoothing)}{size}_s{seed}",
                              f"a {length:g} × {width:g} m room of {int(filled.sum())} filled "
                              f"{BARN_CELL:g} m cells (BARN's automaton, fill {fill:g}, "
                              f"{int(smoothing)} rounds)", witness[0], witness[-1], world,

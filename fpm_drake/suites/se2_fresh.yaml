@@ -1,7 +1,8 @@
 # The se2 suite's families on other seeds (issue 30): 2000 and up, which no
 # test, tuning or earlier measurement used - the check that the se2 suite's
 # numbers are the capability's, not its seeds'. The same families, grids and
-# mirrored twins as se2.yaml, two to three seeds where it has one to two.
+# mirrored twins as se2.yaml, with a seed more for the L bends, the 1.2 m
+# door then turn and the half-turn goal at the end of an L.
 # benchmarks/se2_reference.py writes each world's bound time beside it.
 # Default capability, kinematic mode: 49 runs.
 name: se2_fresh
