@@ -58,6 +58,7 @@ from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planner import path_following
 from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
+from fpm_drake.fpm.se2 import route
 from fpm_drake.fpm.tracking import Tracks
 
 try:
@@ -613,6 +614,26 @@ def _detect_obstacles_cases(rng, count):
     return out
 
 
+def _grid_cost_to_go_cases(rng, count):
+    out = []
+    for _ in range(count):
+        rows, columns = (int(v) for v in rng.integers(1, 30, 2))
+        kind = rng.random()
+        if kind < 0.3:  # few distinct costs: many paths of equal length
+            cost = rng.integers(1, 4, (rows, columns)).astype(float)
+        elif kind < 0.4:  # uniform: ties everywhere
+            cost = np.ones((rows, columns))
+        else:
+            cost = 1.0 + rng.random((rows, columns)) * float(_pick(rng, [0.5, 10.0, 100.0]))
+        cost[rng.random((rows, columns)) < rng.random() * 0.6] = math.inf
+        if rng.random() < 0.1:
+            cost[rng.random((rows, columns)) < 0.1] = math.nan
+        sources = rng.integers(0, rows * columns, int(rng.integers(0, 5)))
+        resolution = float(_pick(rng, [0.1, 0.05, 0.237]))
+        out.append((cost, resolution, sources))
+    return out
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -632,6 +653,7 @@ REFERENCES = {
     "update_tracks": tracking.update_tracks,
     "range_scan": planar_scene.range_scan,
     "detect_obstacles": planar_scene.detect_obstacles,
+    "grid_cost_to_go": route.grid_cost_to_go,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -647,6 +669,7 @@ CASE_MAKERS = {
     "update_tracks": _update_tracks_cases,
     "range_scan": _range_scan_cases,
     "detect_obstacles": _detect_obstacles_cases,
+    "grid_cost_to_go": _grid_cost_to_go_cases,
 }
 
 
@@ -743,6 +766,11 @@ BRANCHES = {
                          "scan points": (lambda a, r: len(r.radii) > r.num_circles, 0.3),
                          "dropped beams": (lambda a, r: bool(np.isnan(a[3].ranges).any()),
                                            0.1)},
+    "grid_cost_to_go": {
+        "reached": (lambda a, r: bool(np.isfinite(r).sum() > 1), 0.3),
+        "cut off": (lambda a, r: bool(np.isinf(r[np.isfinite(a[0].ravel())]).any()), 0.2),
+        "equal costs": (lambda a, r: bool(len(np.unique(a[0][np.isfinite(a[0])])) <= 3), 0.3),
+        "several sources": (lambda a, r: len(a[2]) > 1, 0.3)},
     "update_tracks": {"matched": (_matched, 0.3),
                       "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
                       "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),

@@ -35,7 +35,8 @@ from fpm_drake.fpm.directions import (
     grid_cos_sin,
     grid_unit_vectors,
 )
-from fpm_drake.fpm.planner import path_following
+from fpm_drake.fpm.planner import NEIGHBOURS, path_following
+from fpm_drake.fpm.se2 import route
 
 _NAN = math.nan
 
@@ -234,3 +235,19 @@ def detect_obstacles(scene, X_WR, sensing_range, scan, directions_R):
                                                        directions_R)
     p_RQ, radii, num_circles = result
     return planar_scene.DetectedObstacles(p_RQ, radii, int(num_circles), stamp=scan.stamp)
+
+
+_STEPS = np.array(NEIGHBOURS, dtype=np.int64)
+
+
+def grid_cost_to_go(cost, resolution, sources):
+    cost = np.asarray(cost)
+    result = NotImplemented
+    if cost.ndim == 2 and cost.dtype == np.float64 and math.isfinite(resolution):
+        # The reference's edge factors, in Python's arithmetic.
+        half = np.array([0.5 * resolution * math.hypot(di, dj) for di, dj in NEIGHBOURS])
+        result = _core.grid_cost_to_go(cost, _STEPS, half,
+                                       np.asarray(sources, dtype=np.int64).reshape(-1))
+    if result is NotImplemented:
+        return route.grid_cost_to_go.reference(cost, resolution, sources)
+    return result

@@ -255,4 +255,14 @@ size_t detect_obstacles(const double* circles, size_t num_circles, double x, dou
                         Values cos_R, Values sin_R, std::vector<double>* p_RQ,
                         std::vector<double>* radii);
 
+// --- se2/route.py ----------------------------------------------------------
+
+// grid_cost_to_go: ``cost`` (rows, columns) row-major, finite where a cell
+// is passable and then > 0; ``steps`` (di, dj) interleaved with their
+// ``half_lengths`` (half the step's length [m]); ``sources`` flat cells.
+// out: distance (rows * columns), +inf where no source joins.
+void grid_cost_to_go(const double* cost, long rows, long columns, const long* steps,
+                     const double* half_lengths, int num_steps, const long long* sources,
+                     size_t num_sources, double* distance);
+
 }  // namespace fpm

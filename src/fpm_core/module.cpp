@@ -335,7 +335,33 @@ py::object detect_obstacles(const Array& circles, double x, double y, double the
   return py::make_tuple(points, radii_out, in_range);
 }
 
+py::object grid_cost_to_go(const Array& cost, const Integers& steps, const Array& half_lengths,
+                           const Integers& sources) {
+  // The domain: a 2-D grid whose finite costs are > 0 (positive weights),
+  // steps (m, 2) with m half lengths > 0, sources on the grid.
+  if (cost.ndim() != 2 || steps.ndim() != 2 || steps.shape(1) != 2 ||
+      half_lengths.size() != steps.shape(0) || steps.shape(0) > 64)
+    return not_implemented();
+  const double* c = cost.data();
+  for (py::ssize_t k = 0; k < cost.size(); ++k)
+    if (std::isfinite(c[k]) && !(c[k] > 0.0)) return not_implemented();
+  for (py::ssize_t m = 0; m < half_lengths.size(); ++m)
+    if (!(half_lengths.data()[m] > 0.0) || !std::isfinite(half_lengths.data()[m]))
+      return not_implemented();
+  for (py::ssize_t k = 0; k < sources.size(); ++k)
+    if (sources.data()[k] < 0 || sources.data()[k] >= cost.size()) return not_implemented();
+  std::vector<long> step_values(static_cast<size_t>(steps.size()));
+  for (py::ssize_t k = 0; k < steps.size(); ++k) step_values[k] = static_cast<long>(steps.data()[k]);
+  py::array_t<double> distance(cost.size());
+  fpm::grid_cost_to_go(c, static_cast<long>(cost.shape(0)), static_cast<long>(cost.shape(1)),
+                       step_values.data(), half_lengths.data(),
+                       static_cast<int>(half_lengths.size()), sources.data(),
+                       static_cast<size_t>(sources.size()), distance.mutable_data());
+  return std::move(distance);
+}
+
 }  // namespace
+
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "The compiled per-step kernels of fpm_drake.fpm (see src/fpm_core/README.md).";
@@ -349,6 +375,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("MIN_DIRECTIONS") = fpm::kMinDirections;
   m.attr("MAX_DIRECTIONS") = fpm::kMaxDirections;
   m.def("translational_decision", &translational_decision);
+  m.def("grid_cost_to_go", &grid_cost_to_go);
   m.def("obstacle_pmfs", &obstacle_pmfs);
   m.def("swept_clearance", &swept_clearance);
   m.def("align", &align);

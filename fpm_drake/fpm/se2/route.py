@@ -26,6 +26,7 @@ import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse.csgraph import dijkstra
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.planner import NEIGHBOURS, CostModel, GridSpec, traversal_cost
 from fpm_drake.fpm.se2.state_space import axis_cells, cell_coordinates
 from fpm_drake.fpm.se2.validity import Footprint
@@ -84,6 +85,7 @@ def route_cost(clearance: np.ndarray, footprint: Footprint, least: float, safety
     return traversal_cost(clearance, model)
 
 
+@kernel
 def grid_cost_to_go(cost: np.ndarray, resolution: float, sources) -> np.ndarray:
     """(cells,) the cheapest 8-connected route cost from each cell to the
     nearest of ``sources`` (flat indices) over the cells of finite ``cost``
