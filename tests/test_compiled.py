@@ -36,6 +36,7 @@ import pytest
 
 from fpm_drake.fpm import (
     backend,
+    guidance_step,
     passage,
     planar_scene,
     rotational,
@@ -46,6 +47,7 @@ from fpm_drake.fpm import (
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
+from fpm_drake.fpm.guidance_step import _turn_backs
 from fpm_drake.fpm.parameters import (
     FpmParams,
     PassageParams,
@@ -58,7 +60,7 @@ from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planner import path_following
 from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
-from fpm_drake.fpm.se2 import route
+from fpm_drake.fpm.se2 import PosePath, route
 from fpm_drake.fpm.tracking import Tracks
 
 try:
@@ -634,6 +636,47 @@ def _grid_cost_to_go_cases(rng, count):
     return out
 
 
+def _random_pose_path(rng) -> tuple:
+    """A pose path and its Polyline: moves of about a cell, some turns in
+    place (no move), some moves back (a path out to turn and back), headings
+    unwrapped; random admissible and leads-on tables over K bins."""
+    n = int(_pick(rng, [1, 2, 3, 10, 40], [1, 1, 1, 3, 4]))
+    steps = rng.normal(0.0, 0.07, (n, 2)) + rng.normal(0.0, 0.05, 2)
+    steps[rng.random(n) < 0.15] = 0.0            # turns in place
+    flip = np.cumsum(rng.random(n) < 0.05) % 2 == 1
+    steps[flip] *= -1.0                           # the path turns back
+    positions = np.cumsum(steps, axis=0) + rng.uniform(-5, 5, 2)
+    headings = np.cumsum(rng.normal(0.0, 0.3, n)) + rng.uniform(-7, 7)
+    K = int(_pick(rng, [48, 72, 24]))
+    kind = rng.random()
+    constrained = (np.zeros(n, bool) if kind < 0.2 else np.ones(n, bool) if kind < 0.4
+                   else rng.random(n) < 0.5)
+    admissible = rng.random((n, K)) < _pick(rng, [0.3, 0.8, 1.0])
+    admissible[~constrained] = True
+    leads_on = admissible & (rng.random((n, K)) < _pick(rng, [0.5, 1.0]))
+    clearance = rng.uniform(0.0, 0.5, n)
+    clearance[rng.random(n) < 0.1] = math.inf
+    X_WR = np.column_stack([positions, headings])
+    poses = PosePath(X_WR, np.zeros(n), clearance, constrained, admissible,
+                     (np.arange(K) - K // 2) * (2.0 * math.pi / K), 0.2, False,
+                     bool(rng.random() < 0.2), False, 0.0, 0, 0, leads_on)
+    return poses, Polyline.of(positions)
+
+
+def _follow_poses_cases(rng, count):
+    out = []
+    for _ in range(count):
+        poses, path = _random_pose_path(rng)
+        k = int(rng.integers(len(poses.X_WR)))
+        position = poses.X_WR[k, :2] + rng.normal(0.0, _pick(rng, [0.0, 0.05, 0.5]), 2)
+        theta = float(_pick(rng, [poses.X_WR[k, 2], rng.uniform(-7, 7),
+                                  poses.X_WR[k, 2] + math.pi]))
+        previous = float(_pick(rng, [0.0, path.along[k], rng.uniform(0, path.total_length)]))
+        out.append((poses, path, position, theta, float(_pick(rng, [0.5, 1.5, 3.0])),
+                    float(_pick(rng, [0.1, 0.05])), previous))
+    return out
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -654,6 +697,7 @@ REFERENCES = {
     "range_scan": planar_scene.range_scan,
     "detect_obstacles": planar_scene.detect_obstacles,
     "grid_cost_to_go": route.grid_cost_to_go,
+    "follow_poses": guidance_step.follow_poses,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -670,6 +714,7 @@ CASE_MAKERS = {
     "range_scan": _range_scan_cases,
     "detect_obstacles": _detect_obstacles_cases,
     "grid_cost_to_go": _grid_cost_to_go_cases,
+    "follow_poses": _follow_poses_cases,
 }
 
 
@@ -771,6 +816,14 @@ BRANCHES = {
         "cut off": (lambda a, r: bool(np.isinf(r[np.isfinite(a[0].ravel())]).any()), 0.2),
         "equal costs": (lambda a, r: bool(len(np.unique(a[0][np.isfinite(a[0])])) <= 3), 0.3),
         "several sources": (lambda a, r: len(a[2]) > 1, 0.3)},
+    "follow_poses": {
+        "free heading": (lambda a, r: math.isnan(r.heading), 0.2),
+        "held": (lambda a, r: r.held, 0.1),
+        "held for a turn": (lambda a, r: r.held and not _turn_backs(a[1], 0, len(a[1].length))
+                            .size, 0.01),
+        "some bins refused": (lambda a, r: not r.admissible.all(), 0.2),
+        "a turn back": (lambda a, r: len(_turn_backs(a[1], 0, len(a[1].length))) > 0, 0.2),
+        "a turn in place": (lambda a, r: bool((a[1].length == 0.0).any()), 0.2)},
     "update_tracks": {"matched": (_matched, 0.3),
                       "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
                       "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),

@@ -20,6 +20,7 @@ import numpy as np
 
 from fpm_drake.fpm import (
     _core,
+    guidance_step,
     passage,
     planar_scene,
     rotational,
@@ -251,3 +252,19 @@ def grid_cost_to_go(cost, resolution, sources):
     if result is NotImplemented:
         return route.grid_cost_to_go.reference(cost, resolution, sources)
     return result
+
+
+def follow_poses(poses, path, position, theta, lookahead, resolution, previous):
+    result = _core.follow_poses(
+        poses.X_WR, poses.constrained, poses.admissible, poses.leads_on, poses.bin_headings,
+        poses.clearance, bool(poses.start_snapped), path.start, path.segment, path.length,
+        path.safe, path.along, float(position[0]), float(position[1]), float(theta),
+        float(lookahead), float(resolution), float(previous), guidance_step.HEADING_BINS,
+        guidance_step.TURN_TOLERANCE)
+    if result is NotImplemented:
+        return guidance_step.follow_poses.reference(poses, path, position, theta, lookahead,
+                                                    resolution, previous)
+    progress, heading, table, carrot, held, clearance = result
+    return guidance_step.PoseFollowing(
+        progress, heading, guidance_step.ALL_ADMISSIBLE if table is None else table, carrot,
+        bool(held), clearance)

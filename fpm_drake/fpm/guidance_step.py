@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import Goal, GuidanceStatus, RobotState, as_vector
 from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
@@ -308,8 +309,8 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     target = np.array([goal.x, goal.y, goal.theta], dtype=float)
     heading, admissible, kept = math.nan, ALL_ADMISSIBLE, math.nan
     if point is not None and memory.poses is not None:
-        follow = _follow_poses(memory.poses, memory.path, position, float(robot.theta),
-                               p.lookahead, occupancy.grid.resolution, memory.pose_progress)
+        follow = follow_poses(memory.poses, memory.path, position, float(robot.theta),
+                              p.lookahead, occupancy.grid.resolution, memory.pose_progress)
         memory.pose_progress = follow.progress
         heading, admissible, kept = follow.heading, follow.admissible, follow.clearance
         remaining = memory.path.total_length - follow.progress
@@ -507,8 +508,9 @@ def _progress(path: Polyline, position, previous: float, lookahead: float,
     return float(along[k0 + k] + t[k] * path.length[k0 + k])
 
 
-def _follow_poses(poses: PosePath, path: Polyline, position, theta: float, lookahead: float,
-                  resolution: float, previous: float) -> PoseFollowing:
+@kernel
+def follow_poses(poses: PosePath, path: Polyline, position, theta: float, lookahead: float,
+                 resolution: float, previous: float) -> PoseFollowing:
     """The robot's progress, planned heading, admissible bins and carrot on
     ``poses`` at ``position`` with heading ``theta`` (module docstring).
 

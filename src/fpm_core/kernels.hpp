@@ -265,4 +265,36 @@ void grid_cost_to_go(const double* cost, long rows, long columns, const long* st
                      const double* half_lengths, int num_steps, const long long* sources,
                      size_t num_sources, double* distance);
 
+// --- guidance_step.py -------------------------------------------------------
+
+// A pose path (n poses, K heading bins) and the Polyline of its positions
+// (``points`` = n points, n − 1 segments), row-major, finite.
+struct PosePathView {
+  const double* X_WR;          // n × 3
+  const bool* constrained;     // n
+  const bool* admissible;      // n × K
+  const bool* leads_on;        // n × K
+  const double* bin_headings;  // K
+  const double* clearance;     // n
+  bool start_snapped;
+  long poses, bins;
+  const double* start;    // (n − 1) × 2
+  const double* segment;  // (n − 1) × 2
+  const double* length;   // n − 1
+  const double* safe;     // n − 1
+  const double* along;    // n
+  long points;
+};
+
+struct PoseFollowingResult {
+  double progress, heading, carrot, clearance;
+  bool held, all_admissible, valid;
+};
+
+// follow_poses; out: ``admissible`` (heading_bins), unless all_admissible.
+// Not valid where the reference raises (a previous progress past the path).
+PoseFollowingResult follow_poses(const PosePathView& path, double x, double y, double theta,
+                                 double lookahead, double resolution, double previous,
+                                 int heading_bins, double turn_tolerance, double* admissible);
+
 }  // namespace fpm

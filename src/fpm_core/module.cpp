@@ -360,7 +360,47 @@ py::object grid_cost_to_go(const Array& cost, const Integers& steps, const Array
   return std::move(distance);
 }
 
+py::object follow_poses(const Array& X_WR, const Flags& constrained, const Flags& admissible,
+                        const Flags& leads_on, const Array& bin_headings,
+                        const Array& clearance, bool start_snapped, const Array& start,
+                        const Array& segment, const Array& length, const Array& safe,
+                        const Array& along, double x, double y, double theta, double lookahead,
+                        double resolution, double previous, int heading_bins,
+                        double turn_tolerance) {
+  // The domain: sizes that pair (n poses, the polyline of their n
+  // positions, K bins), finite numbers (the clearance may be infinite, not
+  // NaN), at least one pose.
+  const py::ssize_t n = X_WR.size() / 3, K = bin_headings.size();
+  if (n < 1 || X_WR.size() != 3 * n || constrained.size() != n || admissible.size() != n * K ||
+      leads_on.size() != n * K || K < 1 || clearance.size() != n || along.size() != n ||
+      start.size() != 2 * (n - 1) || segment.size() != 2 * (n - 1) || length.size() != n - 1 ||
+      safe.size() != n - 1 || heading_bins < 1 || heading_bins > 3600 ||
+      !fpm::all_finite(X_WR.data(), X_WR.size()) ||
+      !fpm::all_finite(bin_headings.data(), K) || !fpm::all_finite(start.data(), start.size()) ||
+      !fpm::all_finite(segment.data(), segment.size()) ||
+      !fpm::all_finite(length.data(), length.size()) ||
+      !fpm::all_finite(safe.data(), safe.size()) || !fpm::all_finite(along.data(), n) ||
+      !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(theta) ||
+      !std::isfinite(lookahead) || !std::isfinite(resolution) || !std::isfinite(previous))
+    return not_implemented();
+  for (py::ssize_t k = 0; k < n; ++k)
+    if (std::isnan(clearance.data()[k])) return not_implemented();
+  const fpm::PosePathView view{X_WR.data(),  constrained.data(), admissible.data(),
+                               leads_on.data(), bin_headings.data(), clearance.data(),
+                               start_snapped, static_cast<long>(n), static_cast<long>(K),
+                               start.data(), segment.data(), length.data(), safe.data(),
+                               along.data(), static_cast<long>(n)};
+  py::array_t<double> bins(heading_bins);
+  const fpm::PoseFollowingResult r =
+      fpm::follow_poses(view, x, y, theta, lookahead, resolution, previous, heading_bins,
+                        turn_tolerance, bins.mutable_data());
+  if (!r.valid) return not_implemented();
+  py::object table = r.all_admissible ? py::object(py::none()) : py::object(std::move(bins));
+  return py::make_tuple(r.progress, r.heading, table, r.carrot, r.held, r.clearance);
+}
+
 }  // namespace
+
 
 
 PYBIND11_MODULE(_core, m) {
@@ -376,6 +416,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("MAX_DIRECTIONS") = fpm::kMaxDirections;
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);
+  m.def("follow_poses", &follow_poses);
   m.def("obstacle_pmfs", &obstacle_pmfs);
   m.def("swept_clearance", &swept_clearance);
   m.def("align", &align);
