@@ -214,3 +214,30 @@ def test_passing_another_robot_the_notches_keep_the_shared_d_s():
     far_across = _robot_met((-2.3, 0.3), velocity=(0.0, -0.4))
     assert along(far_across) < 0.1
     assert along(_robot_met((-0.35, 0.3), velocity=(0.0, -0.4))) > 0.4
+
+
+def test_a_mover_in_sight_leaves_the_heading_to_the_reactive_laws():
+    """The pose path's heading is planned on the map, which does not show a
+    mover: while one is in sight (not another robot) the rotational target
+    is the reactive one; with no track, or with another robot in sight, it
+    is the plan's."""
+    from fpm_drake.fpm.commands import RotationalCommand
+    from fpm_drake.fpm.guidance_step import ALL_ADMISSIBLE
+
+    params = dataclasses.replace(PARAMS)
+    params.tracking = dataclasses.replace(params.tracking, enabled=True)
+    seen = observe_scene(params, PlanarScene(), np.array([0.0, 0.0, 0.0]), (6.0, 0.0, 0.0))
+    planned = dict(planned_heading=1.0, admissible_headings=ALL_ADMISSIBLE)
+
+    def desired(tracks):
+        memory = one_step(params, seen, tracks=tracks, **planned)
+        return RotationalCommand(*memory.rotational_command).desired_heading
+
+    mover = _robot_met((3.0, 2.0), velocity=(0.0, -0.4), agent=False)
+    robot = _robot_met((3.0, 2.0), velocity=(0.0, -0.4), agent=True)
+    assert desired(None) == pytest.approx(1.0, abs=1e-9)
+    assert desired(robot) == pytest.approx(1.0, abs=1e-9)
+    assert abs(desired(mover) - 1.0) > 0.5
+    # Far beyond the sensing range the mover does not count.
+    far = _robot_met((30.0, 2.0), velocity=(0.0, -0.4), agent=False)
+    assert desired(far) == pytest.approx(1.0, abs=1e-9)

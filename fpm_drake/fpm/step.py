@@ -556,7 +556,11 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     # plan's, else the usual one.
     held_r = RotationalCommand(*memory.rotational_command)
     target_R = alignment.target_R
-    if observation.planned_heading is not None:
+    # A mover in sight (not another robot): the map the plan was made on does
+    # not show it, and the heading is the reactive laws' (eqs. 16-20).
+    mover_near = tracks is not None and movers_in_sight(
+        tracks, robot_state, p.tracking, p.translational.sensing_range, robots=False)
+    if observation.planned_heading is not None and not mover_near:
         planned_R = _in_robot_frame(observation.planned_heading,
                                     theta)
         if planned_R is not None and (
