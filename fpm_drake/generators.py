@@ -38,6 +38,7 @@ import inspect
 import math
 
 import numpy as np
+from scipy.ndimage import convolve
 
 from fpm_drake.fpm.parameters import METHOD_I_CIRCLE_RADIUS, ControllerParams
 from fpm_drake.fpm.planar_scene import PlanarScene
@@ -1471,8 +1472,6 @@ def _cellular_automaton(rng, shape, fill: float, smoothing: int) -> np.ndarray:
     then ``smoothing`` rounds of its cellular automaton (a cell is filled next
     round where ≥ 5 of its 8 neighbours are, emptied where ≤ 1 is, and left as
     it is otherwise; outside the grid counts as empty)."""
-    from scipy.ndimage import convolve
-
     filled = rng.random(shape) < fill
     kernel = np.ones((3, 3), dtype=int)
     kernel[1, 1] = 0
