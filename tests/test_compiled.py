@@ -1048,3 +1048,20 @@ def test_a_closed_loop_run_is_the_same_on_both_backends():
             runs[name] = run(scenario, duration=3.0)
     assert (runs["numpy"]["backend"], runs["compiled"]["backend"]) == ("numpy", "compiled")
     assert runs["numpy"]["hash"] == runs["compiled"]["hash"]
+
+
+@needs_core
+def test_follow_poses_takes_a_nan_gap_first_as_argmin_does():
+    """Finite inputs whose projection overflows (a position near 1e308)
+    make a NaN gap; np.argmin picks the first NaN, and so does the twin."""
+    X_WR = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 10.0, 0.0]])
+    K = 72
+    poses = PosePath(X_WR, np.zeros(3), np.ones(3), np.ones(3, bool), np.ones((3, K), bool),
+                     (np.arange(K) - K // 2) * (2.0 * math.pi / K), 0.2, False, False, False,
+                     0.0, 0, 0, np.ones((3, K), bool))
+    path = Polyline.of(X_WR[:, :2])
+    with np.errstate(all="ignore"):
+        for position in ([1e308, -1e308], [-1e308, 1e308]):
+            args = (poses, path, np.array(position), 0.0, 100.0, 0.1, 0.0)
+            assert_identical(outcome(guidance_step.follow_poses.reference, *args),
+                             outcome(_compiled.follow_poses, *args))

@@ -77,7 +77,9 @@ double progress(const PosePathView& p, double x, double y, double previous, doub
     double t = ((x - a_x) * d_x + (y - a_y) * d_y) / (p.safe[k] * p.safe[k]);
     t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);  // np.clip (finite t)
     const double gap = std::hypot(a_x + t * d_x - x, a_y + t * d_y - y);
-    if (best < 0 || gap < best_gap) best = k, best_gap = gap, best_t = t;
+    // np.argmin: the first least, a NaN before any number.
+    if (best < 0 || (std::isnan(gap) && !std::isnan(best_gap)) || gap < best_gap)
+      best = k, best_gap = gap, best_t = t;
   }
   return p.along[best] + best_t * p.length[best];
 }
