@@ -401,8 +401,6 @@ py::object follow_poses(const Array& X_WR, const Flags& constrained, const Flags
 
 }  // namespace
 
-
-
 PYBIND11_MODULE(_core, m) {
   m.doc() = "The compiled per-step kernels of fpm_drake.fpm (see src/fpm_core/README.md).";
   m.attr("TIE_TOLERANCE") = fpm::kTieTolerance;

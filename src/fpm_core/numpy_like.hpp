@@ -5,6 +5,7 @@
 // multiply-add (-ffp-contract=off) and without -ffast-math (setup.py).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -117,6 +118,17 @@ inline Buffer buffer(size_t n) { return Buffer(new double[n]); }
 
 // The order numpy's sorts use for floats: NaN after everything, NaNs equal.
 inline bool npy_less(double a, double b) { return a < b || (b != b && a == a); }
+
+// np.searchsorted(values[:n], v, side="left" / "right") for sorted
+// ``values`` in npy_less order (bisect.bisect_left / bisect_right on finite
+// values); a NaN ``v`` sorts after everything.
+inline long np_search_left(const double* values, long n, double v) {
+  return static_cast<long>(std::lower_bound(values, values + n, v, npy_less) - values);
+}
+
+inline long np_search_right(const double* values, long n, double v) {
+  return static_cast<long>(std::upper_bound(values, values + n, v, npy_less) - values);
+}
 
 // np.argmax / np.argmin: the first extreme; the first NaN if there is one.
 inline long np_argmax(const double* v, long n) {

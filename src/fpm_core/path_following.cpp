@@ -13,19 +13,10 @@ namespace {
 constexpr double kMinCarrotDistance = 0.5;  // path_following.MIN_CARROT_DISTANCE
 constexpr double kLineOfSightSkip = 0.5;    // path_following.LINE_OF_SIGHT_SKIP
 
-// np.searchsorted(along, s, side="right") and bisect.bisect_right (the
-// same for a sorted, finite ``along``; a NaN ``s`` sorts after everything).
-long search_right(Values along, double s) {
-  const double* end = along.data + along.size;
-  return static_cast<long>(
-      std::upper_bound(along.data, end, s, [](double v, double a) { return npy_less(v, a); }) -
-      along.data);
-}
-
 // The segment a path length falls in, clamped (Polyline.at / point_at).
 long segment_at(const Polyline& line, double s) {
   const long last = static_cast<long>(line.segments) - 1;
-  const long m = search_right(line.along, s) - 1;
+  const long m = np_search_right(line.along.data, static_cast<long>(line.along.size), s) - 1;
   return m < 0 ? 0 : (m > last ? last : m);
 }
 

@@ -12,25 +12,6 @@ namespace {
 
 constexpr double kMovingLength = 1e-9;  // _turn_backs: segments of no length
 
-// np.searchsorted on a sorted, finite ``along`` (side "left" / "right").
-long search_left(const double* along, long size, double v) {
-  long lo = 0, hi = size;
-  while (lo < hi) {
-    const long mid = (lo + hi) / 2;
-    if (along[mid] < v) lo = mid + 1; else hi = mid;
-  }
-  return lo;
-}
-
-long search_right(const double* along, long size, double v) {
-  long lo = 0, hi = size;
-  while (lo < hi) {
-    const long mid = (lo + hi) / 2;
-    if (!(v < along[mid])) lo = mid + 1; else hi = mid;
-  }
-  return lo;
-}
-
 // _odd_wrap of an array element: angle − 2π·rint(angle / 2π).
 double odd_wrap_array(double angle) { return angle - kTwoPi * std::nearbyint(angle / kTwoPi); }
 
@@ -57,9 +38,9 @@ double progress(const PosePathView& p, double x, double y, double previous, doub
                 double resolution) {
   const long segments = p.points - 1;
   if (segments == 0) return 0.0;
-  long k0 = search_left(p.along, p.points, previous - resolution) - 1;
+  long k0 = np_search_left(p.along, p.points, previous - resolution) - 1;
   if (k0 < 0) k0 = 0;
-  long k1 = search_right(p.along, p.points, previous + lookahead);
+  long k1 = np_search_right(p.along, p.points, previous + lookahead);
   if (k1 > segments) k1 = segments;
   if (k1 < k0 + 1) k1 = k0 + 1;
   for (long b : turn_backs(p, k0, k1)) {
@@ -69,30 +50,28 @@ double progress(const PosePathView& p, double x, double y, double previous, doub
     }
   }
   if (k0 >= segments) return kNaN;  // no segment to search (the reference raises)
-  long best = -1;
-  double best_gap = 0.0, best_t = 0.0;
+  std::vector<double> t(static_cast<size_t>(k1 - k0)), gap(t.size());
   for (long k = k0; k < k1; ++k) {
     const double a_x = p.start[2 * k], a_y = p.start[2 * k + 1];
     const double d_x = p.segment[2 * k], d_y = p.segment[2 * k + 1];
-    double t = ((x - a_x) * d_x + (y - a_y) * d_y) / (p.safe[k] * p.safe[k]);
-    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);  // np.clip (finite t)
-    const double gap = std::hypot(a_x + t * d_x - x, a_y + t * d_y - y);
-    // np.argmin: the first least, a NaN before any number.
-    if (best < 0 || (std::isnan(gap) && !std::isnan(best_gap)) || gap < best_gap)
-      best = k, best_gap = gap, best_t = t;
+    double s = ((x - a_x) * d_x + (y - a_y) * d_y) / (p.safe[k] * p.safe[k]);
+    s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);  // np.clip (finite s)
+    t[k - k0] = s;
+    gap[k - k0] = std::hypot(a_x + s * d_x - x, a_y + s * d_y - y);
   }
-  return p.along[best] + best_t * p.length[best];
+  const long best = np_argmin(gap.data(), k1 - k0);
+  return p.along[k0 + best] + t[best] * p.length[k0 + best];
 }
 
 double least_clearance(const PosePathView& p, long first_index, double s_carrot) {
-  long first = search_left(p.along, p.points, p.along[first_index]);
+  long first = np_search_left(p.along, p.points, p.along[first_index]);
   if (p.start_snapped && first < 1) first = 1;
-  long last = search_right(p.along, p.points, s_carrot);
+  long last = np_search_right(p.along, p.points, s_carrot);
   if (last < first + 1) last = first + 1;
   if (last > p.poses) last = p.poses;
-  double least = kNaN;
-  for (long k = first; k < last; ++k)
-    if (k == first || p.clearance[k] < least) least = p.clearance[k];
+  if (last <= first) return kNaN;  // an empty stretch
+  double least = p.clearance[first];
+  for (long k = first + 1; k < last; ++k) least = np_minimum(least, p.clearance[k]);
   return least;
 }
 
@@ -107,9 +86,9 @@ PoseFollowingResult follow_poses(const PosePathView& p, double x, double y, doub
   r.valid = !std::isnan(r.progress);
   if (!r.valid) return r;
   const double s_here = r.progress;
-  long i = search_right(p.along, p.points, s_here + 0.5 * resolution) - 1;
+  long i = np_search_right(p.along, p.points, s_here + 0.5 * resolution) - 1;
   if (i < 0) i = 0;
-  long end = search_right(p.along, p.points, s_here + lookahead);
+  long end = np_search_right(p.along, p.points, s_here + lookahead);
   if (end < i + 1) end = i + 1;
   const double total = p.along[p.points - 1];
   double s_carrot = s_here + lookahead;
@@ -148,7 +127,7 @@ PoseFollowingResult follow_poses(const PosePathView& p, double x, double y, doub
       break;
     }
   }
-  long last = search_right(p.along, p.points, s_carrot);
+  long last = np_search_right(p.along, p.points, s_carrot);
   if (last < i + 1) last = i + 1;
   if (last > n) last = n;
   // _admissible_bins: each of the heading_bins as its nearest pose-path bin.
