@@ -1465,6 +1465,9 @@ def multi_door_room(doors: int = 2, door_min: float = 1.1, door_max: float = 1.2
 BARN_CELL = 0.3
 """[m] a :func:`barn` world's cell: BARN's 0.15 m scaled ×2 for a body twice
 the Jackal's width."""
+BARN_GRID = (40, 24)
+"""A :func:`barn` world's default columns × rows (12 × 7.2 m); a world of
+another size names it."""
 
 
 def _cellular_automaton(rng, shape, fill: float, smoothing: int) -> np.ndarray:
@@ -1496,9 +1499,9 @@ def _row_boxes(filled: np.ndarray, cell: float, prefix: str) -> list:
 
 
 @_se2_family
-def barn(fill: float = 0.25, smoothing: int = 3, columns: int = 40, rows: int = 24,
-         seed: int = 0, mirror: bool = False, method: str = "capsule",
-         mode: str = "kinematic", duration: float = 150.0):
+def barn(fill: float = 0.25, smoothing: int = 3, columns: int = BARN_GRID[0],
+         rows: int = BARN_GRID[1], seed: int = 0, mirror: bool = False,
+         method: str = "capsule", mode: str = "kinematic", duration: float = 150.0):
     """A BARN-like world (the Benchmark Autonomous Robot Navigation worlds of
     Perille et al., 2020): a closed room of ``columns`` × ``rows`` cells of
     BARN_CELL [m] filled by BARN's cellular automaton (:func:`_cellular_automaton`,
@@ -1530,7 +1533,7 @@ def barn(fill: float = 0.25, smoothing: int = 3, columns: int = 40, rows: int = 
         near = (obstacle_clearances(scene, densify(witness, step)) < needed).any(axis=0)
         filled[tuple(cells[near].T)] = False
         world = WorldSpec(walls=walls, boxes=_row_boxes(filled, BARN_CELL, "cell"))
-        size = "" if (columns, rows) == (40, 24) else f"_g{int(columns)}x{int(rows)}"
+        size = "" if (columns, rows) == BARN_GRID else f"_g{int(columns)}x{int(rows)}"
         scenario = _scenario(f"barn_f{fill:.2f}_k{int(smoothing)}{size}_s{seed}",
                              f"a {length:g} × {width:g} m room of {int(filled.sum())} filled "
                              f"{BARN_CELL:g} m cells (BARN's automaton, fill {fill:g}, "
