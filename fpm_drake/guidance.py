@@ -258,16 +258,18 @@ class PathGuidance(LeafSystem):
     path's footprint from the robot up to the carrot (NaN: no pose path),
     what the controller's notches keep where it is less than d_s.
     ``tracks`` (a :class:`fpm_drake.fpm.tracking.Tracks`) exists with
-    ``tracks=True``: another robot near a place where the robot is held
-    weighs that place's penalty.
+    ``tracking`` (the tracker's parameters) enabled: another robot near a
+    place where the robot is held weighs that place's penalty, and while a
+    mover is within ``sensing_range`` the carrot is not held for a turn.
     """
 
     def __init__(self, guidance, cost_model: CostModel, control_period: float, goal_W,
-                 capsule=None, safety_distance: float = 0.0, tracks: bool = False,
+                 capsule=None, safety_distance: float = 0.0, tracking=None,
                  sensing_range: float = math.inf):
         super().__init__()
+        tracks = tracking is not None and tracking.enabled
         self._config = GuidanceConfig(guidance, cost_model, capsule, safety_distance,
-                                      sensing_range)
+                                      sensing_range, tracking if tracks else None)
         self.occupancy_input = self.DeclareAbstractInputPort(
             "occupancy", AbstractValue.Make(OccupancyGrid(GridSpec((0.0, 0.0), 1.0, (1, 1)),
                                                           np.zeros((1, 1), bool),

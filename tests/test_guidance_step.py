@@ -202,6 +202,43 @@ def test_the_se2_carrot_carries_the_path_heading():
     assert output.admissible_headings.shape == (HEADING_BINS,)
 
 
+def test_a_mover_in_sight_does_not_hold_the_carrot_for_a_turn():
+    """Held before the turn into the dead end, the carrot waits where the
+    turn is planned. With a mover in sight (not another robot) the
+    controller leaves the heading to the reactive laws, so the carrot is a
+    lookahead on: a robot held for a turn it does not make would stand
+    between the movers."""
+    from fpm_drake.fpm.parameters import TrackingParams
+    from fpm_drake.fpm.tracking import Tracks
+
+    tracking = TrackingParams()
+    config = dataclasses.replace(SE2_CONFIG, tracking=tracking, sensing_range=4.0)
+    free, goal = room_and_dead_end(), (7.0, 0.0, -math.pi / 2)
+    here = np.array([2.5, 0.0, 0.0])
+
+    def carrot(tracks):
+        memory, _ = se2_step(GuidanceMemory(), (1.0, 0.0, 0.0), goal, free)
+        observation = GuidanceObservation(
+            time=0.0, robot_state=np.array([*here, 0.0, 0.0, 0.0]),
+            goal=np.asarray(goal, float), occupancy=se2_occupancy(free), tracks=tracks)
+        return guidance_step(config, memory, observation)[1].carrot
+
+    def track(position, velocity, agent=False):
+        return Tracks(np.array([0]), np.array([position], float), np.array([velocity], float),
+                      np.array([0.3]), np.array([0.0]), np.array([tracking.confirm_hits]), 1,
+                      np.array([agent]))
+
+    held = carrot(None)
+    assert math.dist(held[:2], here[:2]) < PARAMS.lookahead - 0.2  # held short
+    mover = carrot(track((2.5, 1.5), (0.5, 0.0)))
+    assert math.dist(mover[:2], here[:2]) == pytest.approx(PARAMS.lookahead, abs=1e-9)
+    # Another robot, a track standing still, or a mover beyond the sensing
+    # range: the carrot is held as without tracks.
+    for other in (track((2.5, 1.5), (0.5, 0.0), agent=True), track((2.5, 1.5), (0.0, 0.0)),
+                  track((2.5, 5.0), (0.5, 0.0))):
+        np.testing.assert_array_equal(carrot(other), held)
+
+
 def test_in_an_l_bend_the_planned_heading_turns_at_the_bend():
     goal = (5.0, 4.5, 0.0)
     _, seen = along_poses(goal, l_bend(), (1.0, 0.0, math.pi / 2))

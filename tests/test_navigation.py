@@ -223,14 +223,14 @@ def guidance_on(grid, goal, tracks=False):
     from pydrake.systems.analysis import Simulator
 
     from fpm_drake.fpm.guidance_step import OccupancyGrid
-    from fpm_drake.fpm.parameters import GuidanceParams
+    from fpm_drake.fpm.parameters import GuidanceParams, TrackingParams
     from fpm_drake.fpm.planner import cost_model_for
     from fpm_drake.guidance import PathGuidance
     from fpm_drake.signals import GuidanceStatus
 
     params = GuidanceParams(resolution=grid.resolution)
     guidance = PathGuidance(params, cost_model_for(FITTED, D_S, params), 0.05, goal,
-                            tracks=tracks)
+                            tracking=TrackingParams() if tracks else None)
     simulator = Simulator(guidance)
     context = simulator.get_mutable_context()
     guidance.goal_input.FixValue(context, goal)

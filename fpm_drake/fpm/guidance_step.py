@@ -50,7 +50,7 @@ from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.commands import Goal, GuidanceStatus, RobotState, as_vector
 from fpm_drake.fpm.heading_plan import HEADING_BINS, HeadingPlan, plan_headings, planned_heading
-from fpm_drake.fpm.parameters import GuidanceParams
+from fpm_drake.fpm.parameters import GuidanceParams, TrackingParams
 from fpm_drake.fpm.planner import (
     CostModel,
     GridSpec,
@@ -60,7 +60,7 @@ from fpm_drake.fpm.planner import (
     traversal_cost,
 )
 from fpm_drake.fpm.se2 import PosePath, footprint_for, plan_pose_path, pose_clearance
-from fpm_drake.fpm.tracking import Tracks
+from fpm_drake.fpm.tracking import Tracks, movers_in_sight
 from fpm_drake.fpm.values import SharedArrays
 
 PENALTY_RADIUS = 0.6
@@ -155,7 +155,10 @@ class GuidanceConfig:
         capsule: the robot's capsule for the heading plan, or None (no
             heading plan).
         safety_distance: [m] what the heading plan keeps.
-        sensing_range: [m] within it a penalised place is seen free.
+        sensing_range: [m] within it a penalised place is seen free, and a
+            mover is in sight.
+        tracking: the tracker's parameters (what moves), or None (no
+            tracks).
     """
 
     guidance: GuidanceParams
@@ -163,6 +166,7 @@ class GuidanceConfig:
     capsule: Capsule | None = None
     safety_distance: float = 0.0
     sensing_range: float = math.inf
+    tracking: TrackingParams | None = None
 
 
 @dataclass(frozen=True)
@@ -308,14 +312,23 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     remaining = math.inf if point is None else point.remaining
     target = np.array([goal.x, goal.y, goal.theta], dtype=float)
     heading, admissible, kept = math.nan, ALL_ADMISSIBLE, math.nan
+    mover_near = (tracks is not None and config.tracking is not None
+                  and movers_in_sight(tracks, observation.robot_state, config.tracking,
+                                      config.sensing_range, robots=False))
     if point is not None and memory.poses is not None:
         follow = follow_poses(memory.poses, memory.path, position, float(robot.theta),
                               p.lookahead, occupancy.grid.resolution, memory.pose_progress)
         memory.pose_progress = follow.progress
         heading, admissible, kept = follow.heading, follow.admissible, follow.clearance
         remaining = memory.path.total_length - follow.progress
-        there = memory.path.point_at(follow.carrot)
-        if follow.held:
+        # A mover in sight (not another robot): the controller leaves the
+        # plan's heading to the reactive laws (fpm.step), so the carrot is
+        # not held for a turn it will not make but is the lookahead on.
+        held = follow.held and not mover_near
+        there = memory.path.point_at(follow.carrot if held or not follow.held else
+                                     min(follow.progress + p.lookahead,
+                                         memory.path.total_length))
+        if held:
             # Held before a turn or where the path turns back: the carrot
             # there (the pose path keeps the footprint's clearance up to
             # it), with the heading to turn to, not stretched: the robot

@@ -174,7 +174,7 @@ def _add_guidance(builder, robot, prefix: str, config: NavigationConfig, scan, s
         guidance_params, cost_model_for(params.capsule, translational.safety_distance,
                                         guidance_params),
         params.control_period, goal_spec.as_array(), heading_capsule,
-        translational.safety_distance, tracks=params.tracking.enabled,
+        translational.safety_distance, tracking=params.tracking,
         sensing_range=translational.sensing_range))
     builder.Connect(scan, mapper.scan_input)
     builder.Connect(mapper.occupancy_output, planner.occupancy_input)
