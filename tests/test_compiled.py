@@ -60,7 +60,8 @@ from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planner import path_following
 from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
-from fpm_drake.fpm.se2 import PosePath, route
+from fpm_drake.fpm.se2 import PosePath, footprint_for, route, validity
+from fpm_drake.fpm.se2.state_space import axis_cells, cos_sin
 from fpm_drake.fpm.tracking import Tracks
 
 try:
@@ -677,6 +678,77 @@ def _follow_poses_cases(rng, count):
     return out
 
 
+def _first_blocked_cases(rng, count):
+    """The carrot's paths and maps (some cells on whole cells, repeated
+    points, a door in a wall), the robot on, beside, far off or past the
+    path; thresholds from none blocked to most."""
+    maps = _maps()
+    out = []
+    for _ in range(count):
+        points = np.cumsum(rng.normal(0.0, _pick(rng, [0.3, 0.05, 1.0]), (int(_pick(
+            rng, [1, 2, 5, 12, 40], [1, 2, 3, 3, 2])), 2)), axis=0)
+        points += rng.uniform(-2.0, 2.0, 2)
+        if rng.random() < 0.3:  # repeated points: zero-length segments
+            points = np.repeat(points, rng.integers(1, 3, len(points)), axis=0)
+        if rng.random() < 0.2:  # on whole cells and half way between them
+            points = np.round(points * 20.0) / 20.0
+        kind = rng.integers(4)
+        k = int(rng.integers(len(points)))
+        position = (points[k].copy() if kind == 0 else points[k] + rng.normal(0.0, 0.3, 2)
+                    if kind == 1 else rng.uniform(-8.0, 8.0, 2) if kind == 2
+                    else points[-1] + rng.normal(0.0, 0.05, 2))
+        grid, clearance = maps[rng.integers(len(maps))]
+        out.append((Polyline.of(points), clearance, grid, position,
+                    float(_pick(rng, [0.45, 0.1, 1.0, 3.0, 0.0]))))
+    return out
+
+
+def _centred_pose_clearance_cases(rng, count):
+    """Grids of odd and even sizes; poses on and off them, many on cell
+    centres and half way between (the lattice's own, where both nearest
+    cells are read), turned by multiples of π/2 (exact), of π/8 or at
+    random; the footprint of a random capsule, or a core of points on a
+    half-cell lattice."""
+    out = []
+    for _ in range(count):
+        rows, columns = (int(v) for v in rng.integers(1, 40, 2))
+        clearance = rng.uniform(0.0, 2.0, (rows, columns))
+        clearance[rng.random((rows, columns)) < 0.05] = math.inf
+        if rng.random() < 0.05:
+            clearance[rng.random((rows, columns)) < 0.05] = math.nan
+        resolution = float(_pick(rng, [0.1, 0.05, 0.237]))
+        grid = GridSpec((float(rng.uniform(-5, 5)), float(rng.uniform(-5, 5))), resolution,
+                        (rows, columns))
+        n = int(_pick(rng, [0, 1, 5, 40], [1, 3, 3, 3]))
+        spread = 0.5 * np.array([columns, rows]) + 5.0
+        positions = rng.uniform(-1.0, 1.0, (n, 2)) * spread
+        lattice = rng.random(n) < 0.6
+        positions[lattice] = np.round(positions[lattice] * 2.0) / 2.0
+        kind = rng.random()
+        angles = (rng.integers(-8, 9, n) * (math.pi / 2) if kind < 0.4
+                  else rng.integers(-16, 17, n) * (math.pi / 8) if kind < 0.6
+                  else rng.uniform(-7.0, 7.0, n))
+        poses = np.column_stack([positions, angles])
+        if rng.random() < 0.03 and n:
+            poses[int(rng.integers(n))] = _pick(rng, [[math.nan, 0.0, 0.0], [1e300, -1e300, 1.0],
+                                                      [0.0, math.inf, 0.0], [0.0, 0.0, math.nan]])
+        footprint = footprint_for(random_capsule(rng), resolution)
+        if rng.random() < 0.5:
+            core = rng.integers(-6, 7, (int(rng.integers(1, 12)), 2)) * (0.5 * resolution)
+            footprint = dataclasses.replace(footprint, core=core.astype(float))
+        out.append((clearance, grid, poses, footprint))
+    return out
+
+
+def _half_way(args, result):
+    # Some point lies half way between two cells: both are read.
+    clearance, grid, poses, footprint = args
+    cos, sin = cos_sin(poses[:, 2])
+    u = poses[:, None, :2] + validity.rotated(footprint.core, cos, sin) / grid.resolution
+    return any(np.any(low != high) for low, high in (axis_cells(u[..., 1], grid.shape[0]),
+                                                     axis_cells(u[..., 0], grid.shape[1])))
+
+
 def cases(kernel: str, count: int) -> list[tuple]:
     """``count`` random argument tuples for ``kernel`` (the same every run)."""
     rng = np.random.default_rng([SEED, KERNELS.index(kernel)])
@@ -698,6 +770,8 @@ REFERENCES = {
     "detect_obstacles": planar_scene.detect_obstacles,
     "grid_cost_to_go": route.grid_cost_to_go,
     "follow_poses": guidance_step.follow_poses,
+    "centred_pose_clearance": validity.centred_pose_clearance,
+    "first_blocked": guidance_step.first_blocked,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -715,6 +789,8 @@ CASE_MAKERS = {
     "detect_obstacles": _detect_obstacles_cases,
     "grid_cost_to_go": _grid_cost_to_go_cases,
     "follow_poses": _follow_poses_cases,
+    "centred_pose_clearance": _centred_pose_clearance_cases,
+    "first_blocked": _first_blocked_cases,
 }
 
 
@@ -824,6 +900,18 @@ BRANCHES = {
         "some bins refused": (lambda a, r: not r.admissible.all(), 0.2),
         "a turn back": (lambda a, r: len(_turn_backs(a[1], 0, len(a[1].length))) > 0, 0.2),
         "a turn in place": (lambda a, r: bool((a[1].length == 0.0).any()), 0.2)},
+    "first_blocked": {
+        "blocked": (lambda a, r: r is not None, 0.2),
+        "clear": (lambda a, r: r is None, 0.2),
+        "one point": (lambda a, r: len(a[0].points) == 1, 0.05),
+        "past the last segment": (lambda a, r: a[0].nearest(a[3])[0] == len(a[0].segment) - 1,
+                                  0.1),
+        "longer than the check": (lambda a, r: a[0].total_length - a[0].nearest(a[3])[1]
+                                  > guidance_step.BLOCKED_CHECK_DISTANCE, 0.15)},
+    "centred_pose_clearance": {
+        "half way between cells": (_half_way, 0.2),
+        "off the grid": (lambda a, r: bool((r == -a[3].radius).any()), 0.2),
+        "no pose": (lambda a, r: len(r) == 0, 0.05)},
     "update_tracks": {"matched": (_matched, 0.3),
                       "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
                       "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),

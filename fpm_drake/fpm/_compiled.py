@@ -37,7 +37,7 @@ from fpm_drake.fpm.directions import (
     grid_unit_vectors,
 )
 from fpm_drake.fpm.planner import NEIGHBOURS, path_following
-from fpm_drake.fpm.se2 import route
+from fpm_drake.fpm.se2 import route, validity
 
 _NAN = math.nan
 
@@ -251,6 +251,34 @@ def grid_cost_to_go(cost, resolution, sources):
                                        np.asarray(sources, dtype=np.int64).reshape(-1))
     if result is NotImplemented:
         return route.grid_cost_to_go.reference(cost, resolution, sources)
+    return result
+
+
+def centred_pose_clearance(clearance, grid, poses_U, footprint):
+    poses = np.asarray(poses_U, dtype=float).reshape(-1, 3)
+    clearance = np.asarray(clearance)
+    result = NotImplemented
+    if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
+        result = _core.centred_pose_clearance(clearance, int(grid.shape[0]), int(grid.shape[1]),
+                                              poses, footprint.core, float(footprint.radius),
+                                              float(grid.resolution))
+    if result is NotImplemented:
+        return validity.centred_pose_clearance.reference(clearance, grid, poses_U, footprint)
+    return result
+
+
+def first_blocked(path, clearance, grid, position, min_clearance):
+    clearance = np.asarray(clearance)
+    result = NotImplemented
+    if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
+        result = _core.first_blocked(
+            path.points, path.start, path.segment, path.safe, clearance, int(grid.shape[0]),
+            int(grid.shape[1]), float(grid.origin[0]), float(grid.origin[1]),
+            float(grid.resolution), float(position[0]), float(position[1]),
+            float(min_clearance), guidance_step.BLOCKED_CHECK_DISTANCE)
+    if result is NotImplemented:
+        return guidance_step.first_blocked.reference(path, clearance, grid, position,
+                                                     min_clearance)
     return result
 
 

@@ -692,7 +692,16 @@ def _blocked(config: GuidanceConfig, path, clearance, grid: GridSpec, position):
     """The first point of the next BLOCKED_CHECK_DISTANCE of the path that
     lies where the map's clearance is below the passable minimum, as (x,
     y), or None."""
+    return first_blocked(path, clearance, grid, position, config.cost_model.min_clearance)
+
+
+@kernel
+def first_blocked(path: Polyline, clearance: np.ndarray, grid: GridSpec, position,
+                  min_clearance: float) -> tuple[float, float] | None:
+    """The first point of ``path`` after the one nearest ``position``, within
+    BLOCKED_CHECK_DISTANCE of it along the path, whose cell of ``clearance``
+    (the map's, on ``grid``) is below ``min_clearance``, as (x, y), or None."""
     rows, columns, points = _ahead(path, grid, position)
-    blocked = np.flatnonzero(clearance[rows, columns] < config.cost_model.min_clearance)
+    blocked = np.flatnonzero(clearance[rows, columns] < min_clearance)
     return None if len(blocked) == 0 else (float(points[blocked[0]][0]),
                                            float(points[blocked[0]][1]))

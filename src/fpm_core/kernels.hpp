@@ -265,6 +265,17 @@ void grid_cost_to_go(const double* cost, long rows, long columns, const long* st
                      const double* half_lengths, int num_steps, const long long* sources,
                      size_t num_sources, double* distance);
 
+// --- se2/validity.py --------------------------------------------------------
+
+// centred_pose_clearance: ``clearance`` (rows, columns) row-major; ``n``
+// poses (n × 3: x, y in centred cell units, θ); the footprint's ``m`` core
+// points (m × 2) [m], m >= 1, and its radius. out: least (n), the least
+// clearance of the cells nearest the turned core points (both where a
+// point lies half way; 0 outside the grid), less the radius.
+void centred_pose_clearance(const double* clearance, long rows, long columns,
+                            const double* poses, long n, const double* core, long m,
+                            double radius, double resolution, double* least);
+
 // --- guidance_step.py -------------------------------------------------------
 
 // A pose path (n poses, K heading bins) and the Polyline of its positions
@@ -290,6 +301,15 @@ struct PoseFollowingResult {
   double progress, heading, carrot, clearance;
   bool held, all_admissible, valid;
 };
+
+// first_blocked: the polyline's ``points`` (n >= 1) and its n − 1 segments
+// (start, segment, safe length), finite; ``clearance`` (rows, columns) on
+// the grid with cell (0, 0) at (origin_x, origin_y). out: the first point
+// blocked, in ``blocked`` (x, y); false if none.
+bool first_blocked(const double* points, long n, const double* start, const double* segment,
+                   const double* safe, const double* clearance, long rows, long columns,
+                   double origin_x, double origin_y, double resolution, double x, double y,
+                   double min_clearance, double check_distance, double* blocked);
 
 // follow_poses; out: ``admissible`` (heading_bins), unless all_admissible.
 // Not valid where the reference raises (a previous progress past the path).

@@ -288,7 +288,6 @@ py::object update_tracks(const Integers& ids, const Array& position, const Array
 }
 
 
-using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
 
 // range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
 // that is not finite or not shaped (n, 3), (m, 5), (m,).
@@ -360,6 +359,45 @@ py::object grid_cost_to_go(const Array& cost, const Integers& steps, const Array
   return std::move(distance);
 }
 
+py::object centred_pose_clearance(const Array& clearance, long rows, long columns,
+                                  const Array& poses, const Array& core, double radius,
+                                  double resolution) {
+  // The domain: a grid of at least one cell that ``clearance`` fills, n
+  // poses (n, 3), a core of at least one point (m, 2).
+  const py::ssize_t n = poses.size() / 3, m = core.size() / 2;
+  if (rows < 1 || columns < 1 || clearance.size() != rows * columns || poses.size() != 3 * n ||
+      core.ndim() != 2 || core.shape(1) != 2 || m < 1)
+    return not_implemented();
+  py::array_t<double> least(n);
+  fpm::centred_pose_clearance(clearance.data(), rows, columns, poses.data(),
+                              static_cast<long>(n), core.data(), static_cast<long>(m), radius,
+                              resolution, least.mutable_data());
+  return std::move(least);
+}
+
+py::object first_blocked(const Array& points, const Array& start, const Array& segment,
+                         const Array& safe, const Array& clearance, long rows, long columns,
+                         double origin_x, double origin_y, double resolution, double x,
+                         double y, double min_clearance, double check_distance) {
+  // The domain: a polyline of at least one point, finite, with its
+  // segments; a grid of at least one cell that ``clearance`` fills; a
+  // finite position.
+  const py::ssize_t n = points.size() / 2;
+  if (n < 1 || points.size() != 2 * n || start.size() != 2 * (n - 1) ||
+      segment.size() != 2 * (n - 1) || safe.size() != n - 1 || rows < 1 || columns < 1 ||
+      clearance.size() != rows * columns || !fpm::all_finite(points.data(), points.size()) ||
+      !fpm::all_finite(start.data(), start.size()) ||
+      !fpm::all_finite(segment.data(), segment.size()) ||
+      !fpm::all_finite(safe.data(), safe.size()) || !std::isfinite(x) || !std::isfinite(y))
+    return not_implemented();
+  double blocked[2];
+  if (!fpm::first_blocked(points.data(), static_cast<long>(n), start.data(), segment.data(),
+                          safe.data(), clearance.data(), rows, columns, origin_x, origin_y,
+                          resolution, x, y, min_clearance, check_distance, blocked))
+    return py::none();
+  return py::make_tuple(blocked[0], blocked[1]);
+}
+
 py::object follow_poses(const Array& X_WR, const Flags& constrained, const Flags& admissible,
                         const Flags& leads_on, const Array& bin_headings,
                         const Array& clearance, bool start_snapped, const Array& start,
@@ -415,6 +453,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);
   m.def("follow_poses", &follow_poses);
+  m.def("first_blocked", &first_blocked);
+  m.def("centred_pose_clearance", &centred_pose_clearance);
   m.def("obstacle_pmfs", &obstacle_pmfs);
   m.def("swept_clearance", &swept_clearance);
   m.def("align", &align);

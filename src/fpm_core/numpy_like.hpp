@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -161,6 +162,13 @@ inline double np_max(const double* v, size_t n) {
     if (v[i] > m) m = v[i];
   }
   return m;
+}
+
+// ``ndarray.astype(np.int64)`` of one value on x86-64: the integer
+// indefinite (INT64_MIN) for NaN and for what int64 does not hold.
+inline long long np_as_int64(double v) {
+  if (!(v >= -9223372036854775808.0 && v < 9223372036854775808.0)) return LLONG_MIN;
+  return static_cast<long long>(v);
 }
 
 inline bool all_finite(const double* v, size_t n) {

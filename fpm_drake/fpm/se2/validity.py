@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.capsule import Capsule
 from fpm_drake.fpm.planner import GridSpec
 from fpm_drake.fpm.se2.state_space import (
@@ -375,6 +376,7 @@ def pose_clearance(clearance: np.ndarray, grid: GridSpec, poses_W, footprint: Fo
         [centred(grid, poses[:, :2]), poses[:, 2]]), footprint)
 
 
+@kernel
 def centred_pose_clearance(clearance: np.ndarray, grid: GridSpec, poses_U,
                            footprint: Footprint) -> np.ndarray:
     """:func:`pose_clearance` of poses (n, 3) whose positions are in centred
