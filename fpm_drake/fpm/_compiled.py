@@ -272,7 +272,8 @@ def first_blocked(path, clearance, grid, position, min_clearance):
     result = NotImplemented
     if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
         result = _core.first_blocked(
-            path.points, path.start, path.segment, path.safe, clearance, int(grid.shape[0]),
+            path.points, path.start, path.segment, path.length, path.safe, path.along,
+            clearance, int(grid.shape[0]),
             int(grid.shape[1]), float(grid.origin[0]), float(grid.origin[1]),
             float(grid.resolution), float(position[0]), float(position[1]),
             float(min_clearance), guidance_step.BLOCKED_CHECK_DISTANCE)

@@ -28,7 +28,8 @@ void axis_cells(double u, long count, long long* low, long long* high) {
 }
 
 // _read: the clearance of cell (r, k), 0 outside the grid.
-double read(const double* clearance, long rows, long columns, long long r, long long k) {
+double cell_clearance(const double* clearance, long rows, long columns, long long r,
+                      long long k) {
   return (r >= 0 && r < rows && k >= 0 && k < columns) ? clearance[r * columns + k] : 0.0;
 }
 
@@ -49,22 +50,22 @@ void centred_pose_clearance(const double* clearance, long rows, long columns,
                             const double* poses, long n, const double* core, long m,
                             double radius, double resolution, double* least) {
   for (long i = 0; i < n; ++i) {
-    double cos, sin;
-    cos_sin(poses[3 * i + 2], &cos, &sin);
+    double c, s;
+    cos_sin(poses[3 * i + 2], &c, &s);
     double smallest = 0.0;
     for (long j = 0; j < m; ++j) {
       const double x = core[2 * j], y = core[2 * j + 1];
       // rotated(core, cos, sin) / resolution, then put at the position.
-      const double u_x = poses[3 * i] + (x * cos - y * sin) / resolution;
-      const double u_y = poses[3 * i + 1] + (x * sin + y * cos) / resolution;
+      const double u_x = poses[3 * i] + (x * c - y * s) / resolution;
+      const double u_y = poses[3 * i + 1] + (x * s + y * c) / resolution;
       long long r0, r1, k0, k1;
       axis_cells(u_y, rows, &r0, &r1);
       axis_cells(u_x, columns, &k0, &k1);
-      double value = read(clearance, rows, columns, r0, k0);
+      double value = cell_clearance(clearance, rows, columns, r0, k0);
       if (r0 != r1 || k0 != k1) {  // half way: the other nearest cells, in the reference's order
-        value = np_minimum(value, read(clearance, rows, columns, r0, k1));
-        value = np_minimum(value, read(clearance, rows, columns, r1, k0));
-        value = np_minimum(value, read(clearance, rows, columns, r1, k1));
+        value = np_minimum(value, cell_clearance(clearance, rows, columns, r0, k1));
+        value = np_minimum(value, cell_clearance(clearance, rows, columns, r1, k0));
+        value = np_minimum(value, cell_clearance(clearance, rows, columns, r1, k1));
       }
       smallest = j == 0 ? value : np_minimum(smallest, value);
     }

@@ -184,6 +184,11 @@ struct GridMap {
   double sample(double x, double y) const;
 };
 
+// Polyline.nearest: the segment holding the path point nearest (p_x, p_y)
+// (the first of equals; NaN first, as np.argmin) and that point's fraction
+// along it, for a path of at least one segment.
+void nearest_on(const Polyline& line, double p_x, double p_y, long* segment, double* t);
+
 struct CarrotResult {
   double x, y;              // the carrot
   double ahead_x, ahead_y;  // from it to the point a lookahead further on
@@ -302,14 +307,11 @@ struct PoseFollowingResult {
   bool held, all_admissible, valid;
 };
 
-// first_blocked: the polyline's ``points`` (n >= 1) and its n − 1 segments
-// (start, segment, safe length), finite; ``clearance`` (rows, columns) on
-// the grid with cell (0, 0) at (origin_x, origin_y). out: the first point
+// first_blocked: ``line``, finite, and its segments + 1 ``points`` (one
+// point: no segment); ``map`` the clearance. out: the first point
 // blocked, in ``blocked`` (x, y); false if none.
-bool first_blocked(const double* points, long n, const double* start, const double* segment,
-                   const double* safe, const double* clearance, long rows, long columns,
-                   double origin_x, double origin_y, double resolution, double x, double y,
-                   double min_clearance, double check_distance, double* blocked);
+bool first_blocked(const Polyline& line, const double* points, const GridMap& map, double x,
+                   double y, double min_clearance, double check_distance, double* blocked);
 
 // follow_poses; out: ``admissible`` (heading_bins), unless all_admissible.
 // Not valid where the reference raises (a previous progress past the path).

@@ -288,7 +288,6 @@ py::object update_tracks(const Integers& ids, const Array& position, const Array
 }
 
 
-
 // range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
 // that is not finite or not shaped (n, 3), (m, 5), (m,).
 py::object range_scan(const Array& circles, const Array& boxes, const Flags& movable, double x,
@@ -363,10 +362,12 @@ py::object centred_pose_clearance(const Array& clearance, long rows, long column
                                   const Array& poses, const Array& core, double radius,
                                   double resolution) {
   // The domain: a grid of at least one cell that ``clearance`` fills, n
-  // poses (n, 3), a core of at least one point (m, 2).
+  // poses (n, 3), a core of at least one point (m, 2), a radius that is not
+  // zero (which of two equal zeros numpy's min keeps is its own: less a
+  // radius, both are the same number).
   const py::ssize_t n = poses.size() / 3, m = core.size() / 2;
   if (rows < 1 || columns < 1 || clearance.size() != rows * columns || poses.size() != 3 * n ||
-      core.ndim() != 2 || core.shape(1) != 2 || m < 1)
+      core.ndim() != 2 || core.shape(1) != 2 || m < 1 || radius == 0.0)
     return not_implemented();
   py::array_t<double> least(n);
   fpm::centred_pose_clearance(clearance.data(), rows, columns, poses.data(),
@@ -376,24 +377,29 @@ py::object centred_pose_clearance(const Array& clearance, long rows, long column
 }
 
 py::object first_blocked(const Array& points, const Array& start, const Array& segment,
-                         const Array& safe, const Array& clearance, long rows, long columns,
-                         double origin_x, double origin_y, double resolution, double x,
-                         double y, double min_clearance, double check_distance) {
-  // The domain: a polyline of at least one point, finite, with its
-  // segments; a grid of at least one cell that ``clearance`` fills; a
-  // finite position.
-  const py::ssize_t n = points.size() / 2;
-  if (n < 1 || points.size() != 2 * n || start.size() != 2 * (n - 1) ||
-      segment.size() != 2 * (n - 1) || safe.size() != n - 1 || rows < 1 || columns < 1 ||
+                         const Array& length, const Array& safe, const Array& along,
+                         const Array& clearance, long rows, long columns, double origin_x,
+                         double origin_y, double resolution, double x, double y,
+                         double min_clearance, double check_distance) {
+  // The domain: a polyline of at least one point, finite; a grid of at
+  // least one cell that ``clearance`` fills; a finite position.
+  const py::ssize_t segments = length.size();
+  if (points.size() != 2 * (segments + 1) || start.size() != 2 * segments ||
+      segment.size() != 2 * segments || safe.size() != segments ||
+      along.size() != segments + 1 || rows < 1 || columns < 1 ||
       clearance.size() != rows * columns || !fpm::all_finite(points.data(), points.size()) ||
       !fpm::all_finite(start.data(), start.size()) ||
       !fpm::all_finite(segment.data(), segment.size()) ||
-      !fpm::all_finite(safe.data(), safe.size()) || !std::isfinite(x) || !std::isfinite(y))
+      !fpm::all_finite(length.data(), length.size()) ||
+      !fpm::all_finite(safe.data(), safe.size()) ||
+      !fpm::all_finite(along.data(), along.size()) || !std::isfinite(x) || !std::isfinite(y))
     return not_implemented();
+  const fpm::Polyline line{start.data(), segment.data(), length.data(), safe.data(),
+                           values_of(along), static_cast<size_t>(segments)};
+  const fpm::GridMap map{origin_x, origin_y, resolution, rows, columns, clearance.data()};
   double blocked[2];
-  if (!fpm::first_blocked(points.data(), static_cast<long>(n), start.data(), segment.data(),
-                          safe.data(), clearance.data(), rows, columns, origin_x, origin_y,
-                          resolution, x, y, min_clearance, check_distance, blocked))
+  if (!fpm::first_blocked(line, points.data(), map, x, y, min_clearance, check_distance,
+                          blocked))
     return py::none();
   return py::make_tuple(blocked[0], blocked[1]);
 }

@@ -23,8 +23,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // np.minimum / np.maximum elementwise (SIMD and scalar loops alike, measured):
 // NaN in either operand propagates; between equal operands (+0 and -0) the
-// second is returned. The reductions along a short axis
-// (``x.min(axis=1)``) and ``np.minimum.at`` fold with the same operation.
+// second is returned. The reductions along an axis of up to four
+// (``x.min(axis=1)``) and ``np.minimum.at`` fold with the same operation;
+// over a longer one which of two equal zeros comes out is numpy's own.
 inline double np_minimum(double a, double b) { return (a < b || std::isnan(a)) ? a : b; }
 inline double np_maximum(double a, double b) { return (a > b || std::isnan(a)) ? a : b; }
 

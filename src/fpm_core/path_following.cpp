@@ -31,20 +31,26 @@ double GridMap::sample(double x, double y) const {
   return values[static_cast<size_t>(i) * static_cast<size_t>(columns) + static_cast<size_t>(j)];
 }
 
-CarrotResult carrot(const Polyline& line, double p_x, double p_y, double lookahead, double step,
-                    const GridMap* map, double min_clearance) {
+void nearest_on(const Polyline& line, double p_x, double p_y, long* segment, double* t) {
+  // Each segment's nearest point, the first nearest of all.
   const size_t segments = line.segments;
-  // Polyline.nearest: each segment's nearest point, the first nearest of all.
-  std::vector<double> t(segments), d(segments);
+  std::vector<double> fraction(segments), d(segments);
   for (size_t q = 0; q < segments; ++q) {
     const double a_x = line.start[2 * q], a_y = line.start[2 * q + 1];
     const double s_x = line.segment[2 * q], s_y = line.segment[2 * q + 1];
-    t[q] = np_clip(((p_x - a_x) * s_x + (p_y - a_y) * s_y) / (line.safe[q] * line.safe[q]), 0.0,
-                   1.0);
-    d[q] = std::hypot(a_x + t[q] * s_x - p_x, a_y + t[q] * s_y - p_y);
+    fraction[q] = np_clip(
+        ((p_x - a_x) * s_x + (p_y - a_y) * s_y) / (line.safe[q] * line.safe[q]), 0.0, 1.0);
+    d[q] = std::hypot(a_x + fraction[q] * s_x - p_x, a_y + fraction[q] * s_y - p_y);
   }
-  const long k = np_argmin(d.data(), static_cast<long>(segments));
-  const double t_k = t[static_cast<size_t>(k)];
+  *segment = np_argmin(d.data(), static_cast<long>(segments));
+  *t = fraction[static_cast<size_t>(*segment)];
+}
+
+CarrotResult carrot(const Polyline& line, double p_x, double p_y, double lookahead, double step,
+                    const GridMap* map, double min_clearance) {
+  long k;
+  double t_k;
+  nearest_on(line, p_x, p_y, &k, &t_k);
   const double s_here = line.along[static_cast<size_t>(k)] + t_k * line.length[k];
   const double end = line.along[line.along.size - 1];
   // The candidates: every ``step`` ahead up to the lookahead (Polyline.at).
