@@ -28,11 +28,13 @@ the plan's heading binds — the robot's own heading is not admissible there
 and the path's is more than TURN_TOLERANCE off it — (there it carries the
 path's heading and is not stretched): the robot moves on as fast as it
 turns, and turns where the plan placed the turn, but is not held where its
-heading would pass. Angles are wrapped oddly, so that a mirrored world gives
-the mirrored carrot and headings. A penalised place the
-pose path leads through is avoided by the 2-D plan (and its heading plan)
-when that finds a way round it; and with no pose path the 2-D plan is
-followed. With ``planner: grid`` each plan is a 2-D path and, with a
+heading would pass. While a mover (not another robot) is in sight, the
+controller leaves the heading to the reactive laws and the carrot is held
+for no turn, only where the path turns back. Angles are wrapped oddly, so
+that a mirrored world gives the mirrored carrot and headings. A penalised
+place the pose path leads through is avoided by the 2-D plan (and its
+heading plan) when that finds a way round it; and with no pose path the 2-D
+plan is followed. With ``planner: grid`` each plan is a 2-D path and, with a
 capsule, a heading plan (:func:`fpm_drake.fpm.heading_plan.plan_headings`);
 the step outputs its planned heading and admissible heading bins.
 """
@@ -312,33 +314,35 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     remaining = math.inf if point is None else point.remaining
     target = np.array([goal.x, goal.y, goal.theta], dtype=float)
     heading, admissible, kept = math.nan, ALL_ADMISSIBLE, math.nan
-    mover_near = (tracks is not None and config.tracking is not None
-                  and movers_in_sight(tracks, observation.robot_state, config.tracking,
-                                      config.sensing_range, robots=False))
     if point is not None and memory.poses is not None:
         follow = follow_poses(memory.poses, memory.path, position, float(robot.theta),
                               p.lookahead, occupancy.grid.resolution, memory.pose_progress)
         memory.pose_progress = follow.progress
         heading, admissible, kept = follow.heading, follow.admissible, follow.clearance
         remaining = memory.path.total_length - follow.progress
-        # A mover in sight (not another robot): the controller leaves the
-        # plan's heading to the reactive laws (fpm.step), so the carrot is
-        # not held for a turn it will not make but is the lookahead on.
-        held = follow.held and not mover_near
-        there = memory.path.point_at(follow.carrot if held or not follow.held else
-                                     min(follow.progress + p.lookahead,
-                                         memory.path.total_length))
+        s_carrot, held = follow.carrot, follow.held
+        if held and tracks is not None and config.tracking is not None and movers_in_sight(
+                tracks, observation.robot_state, config.tracking, config.sensing_range,
+                robots=False):
+            # A mover in sight (not another robot): the controller leaves the
+            # plan's heading to the reactive laws (fpm.step), so the carrot
+            # is not held for a turn it will not make.
+            s_carrot, held = _unheld_carrot(memory.path, follow.progress, p.lookahead,
+                                            occupancy.grid.resolution)
+        there = memory.path.point_at(s_carrot)
         if held:
             # Held before a turn or where the path turns back: the carrot
             # there (the pose path keeps the footprint's clearance up to
             # it), with the heading to turn to, not stretched: the robot
             # stops there unless it has turned.
             target = np.array([*there, heading if math.isfinite(heading)
-                               else _heading_at(memory.poses, memory.path, follow.carrot)])
+                               else _heading_at(memory.poses, memory.path, s_carrot)])
         elif remaining > p.lookahead:
             offset = np.asarray(there) - position
             reach = float(np.hypot(*offset))
             stretched = position + offset * max(1.0, p.lookahead / max(reach, 1e-9))
+            # The path's heading where follow_poses put the carrot (released
+            # from a turn hold: the heading the plan turns to next).
             target = np.array([stretched[0], stretched[1],
                                _heading_at(memory.poses, memory.path, follow.carrot)])
     elif point is not None and remaining > 0.0 and memory.headings is not None:
@@ -362,6 +366,22 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
     return memory, GuidanceOutput(carrot=target, status=status, planned_heading=heading,
                                   admissible_headings=admissible, planned_clearance=kept)
 
+
+
+def _unheld_carrot(path: Polyline, progress: float, lookahead: float, resolution: float
+                   ) -> tuple[float, bool]:
+    """(path length, held) of the carrot on a pose path with no hold for a
+    turn: the lookahead on from ``progress``, or held where the path turns
+    back before that (the robot goes there first, as :func:`follow_poses`
+    has it)."""
+    along = path.along
+    i = max(0, int(np.searchsorted(along, progress + 0.5 * resolution, side="right")) - 1)
+    end = max(int(np.searchsorted(along, progress + lookahead, side="right")), i + 1)
+    s_carrot = min(progress + lookahead, path.total_length)
+    backs = _turn_backs(path, i, end - 1)
+    if len(backs) and float(along[backs[0]]) < s_carrot:
+        return float(along[backs[0]]), True
+    return s_carrot, False
 
 
 def _moved_since_plan(config: GuidanceConfig, memory: GuidanceMemory, robot: RobotState,
