@@ -243,14 +243,17 @@ def test_with_a_mover_in_sight_the_carrot_is_still_held_where_the_path_turns_bac
     """Released from a turn hold, the carrot is the lookahead on, unless the
     path turns back before that: the robot goes out to the cusp first (a
     carrot past it would lie on the way back, behind the robot)."""
-    from fpm_drake.fpm.guidance_step import _unheld_carrot
+    from fpm_drake.fpm.guidance_step import _lookahead_carrot
+
+    def unheld(path, progress, lookahead, resolution):  # (path length, held)
+        return _lookahead_carrot(path, progress, lookahead, resolution)[2:]
 
     out_and_back = Polyline.of(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [0.3, 0.004],
                                          [-1.0, 0.004]]))
-    assert _unheld_carrot(out_and_back, 0.0, 1.5, 0.1) == (pytest.approx(0.6), True)
+    assert unheld(out_and_back, 0.0, 1.5, 0.1) == (pytest.approx(0.6), True)
     straight = Polyline.of(np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]))
-    assert _unheld_carrot(straight, 0.2, 1.5, 0.1) == (pytest.approx(1.7), False)
-    assert _unheld_carrot(straight, 2.5, 1.5, 0.1) == (pytest.approx(3.0), False)  # the end
+    assert unheld(straight, 0.2, 1.5, 0.1) == (pytest.approx(1.7), False)
+    assert unheld(straight, 2.5, 1.5, 0.1) == (pytest.approx(3.0), False)  # the end
 
 
 def test_in_an_l_bend_the_planned_heading_turns_at_the_bend():

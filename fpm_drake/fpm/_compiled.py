@@ -273,10 +273,9 @@ def first_blocked(path, clearance, grid, position, min_clearance):
     if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
         result = _core.first_blocked(
             path.points, path.start, path.segment, path.length, path.safe, path.along,
-            clearance, int(grid.shape[0]),
-            int(grid.shape[1]), float(grid.origin[0]), float(grid.origin[1]),
-            float(grid.resolution), float(position[0]), float(position[1]),
-            float(min_clearance), guidance_step.BLOCKED_CHECK_DISTANCE)
+            clearance, int(grid.shape[0]), int(grid.shape[1]), float(grid.origin[0]),
+            float(grid.origin[1]), float(grid.resolution), float(position[0]),
+            float(position[1]), float(min_clearance), guidance_step.BLOCKED_CHECK_DISTANCE)
     if result is NotImplemented:
         return guidance_step.first_blocked.reference(path, clearance, grid, position,
                                                      min_clearance)

@@ -327,8 +327,8 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
             # A mover in sight (not another robot): the controller leaves the
             # plan's heading to the reactive laws (fpm.step), so the carrot
             # is not held for a turn it will not make.
-            s_carrot, held = _unheld_carrot(memory.path, follow.progress, p.lookahead,
-                                            occupancy.grid.resolution)
+            _, _, s_carrot, held = _lookahead_carrot(memory.path, follow.progress,
+                                                     p.lookahead, occupancy.grid.resolution)
         there = memory.path.point_at(s_carrot)
         if held:
             # Held before a turn or where the path turns back: the carrot
@@ -368,20 +368,23 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
 
 
 
-def _unheld_carrot(path: Polyline, progress: float, lookahead: float, resolution: float
-                   ) -> tuple[float, bool]:
-    """(path length, held) of the carrot on a pose path with no hold for a
-    turn: the lookahead on from ``progress``, or held where the path turns
-    back before that (the robot goes there first, as :func:`follow_poses`
-    has it)."""
+def _lookahead_carrot(path: Polyline, s_here: float, lookahead: float, resolution: float
+                      ) -> tuple[int, int, float, bool]:
+    """(i, end, path length, held): the index of the robot's pose at path
+    length ``s_here`` (the last one up to half a cell beyond), the end of
+    the poses within ``lookahead`` of it, and the carrot before any hold for
+    a turn: the lookahead on, or held where the path turns back before that
+    (a move out to turn, and back: the robot goes there first)."""
     along = path.along
-    i = max(0, int(np.searchsorted(along, progress + 0.5 * resolution, side="right")) - 1)
-    end = max(int(np.searchsorted(along, progress + lookahead, side="right")), i + 1)
-    s_carrot = min(progress + lookahead, path.total_length)
+    i = max(0, int(np.searchsorted(along, s_here + 0.5 * resolution, side="right")) - 1)
+    end = max(int(np.searchsorted(along, s_here + lookahead, side="right")), i + 1)
+    s_carrot, held = min(s_here + lookahead, path.total_length), False
     backs = _turn_backs(path, i, end - 1)
-    if len(backs) and float(along[backs[0]]) < s_carrot:
-        return float(along[backs[0]]), True
-    return s_carrot, False
+    if len(backs):
+        cusp = float(along[backs[0]])
+        if cusp < s_carrot:
+            s_carrot, held = cusp, True
+    return i, end, s_carrot, held
 
 
 def _moved_since_plan(config: GuidanceConfig, memory: GuidanceMemory, robot: RobotState,
@@ -557,16 +560,7 @@ def follow_poses(poses: PosePath, path: Polyline, position, theta: float, lookah
     s_here = _progress(path, position, previous, lookahead, resolution)
     n = len(poses.X_WR)
     along = path.along
-    i = max(0, int(np.searchsorted(along, s_here + 0.5 * resolution, side="right")) - 1)
-    end = max(int(np.searchsorted(along, s_here + lookahead, side="right")), i + 1)
-    s_carrot, held = min(s_here + lookahead, path.total_length), False
-    # Where the path turns back (a move out to turn, and back): the robot
-    # goes there first.
-    backs = _turn_backs(path, i, end - 1)
-    if len(backs):
-        cusp = float(along[backs[0]])
-        if cusp < s_carrot:
-            s_carrot, held = cusp, True
+    i, end, s_carrot, held = _lookahead_carrot(path, s_here, lookahead, resolution)
     if not poses.constrained[i:end].any():
         return PoseFollowing(s_here, math.nan, ALL_ADMISSIBLE, s_carrot, held,
                              _least_clearance(poses, along, i, s_carrot))
