@@ -43,11 +43,13 @@ from fpm_drake.fpm import (
     safety,
     tracking,
     translational,
+    wheel_step,
 )
 from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.guidance_step import _turn_backs
+from fpm_drake.fpm.kinematics import wheel_jacobian
 from fpm_drake.fpm.parameters import (
     FpmParams,
     PassageParams,
@@ -740,6 +742,47 @@ def _centred_pose_clearance_cases(rng, count):
     return out
 
 
+def _wheel_step_cases(rng, count):
+    """Eq. (23)'s matrix and random ones of 3, 4 and 6 wheels; twists within
+    and beyond the wheels' limits, still, and a few not finite; wheels
+    measured still while both last commands turned them (suspect once
+    already, or not), measured at the threshold, NaN; failed wheels; the
+    first period, no lag."""
+    paper = wheel_jacobian(math.pi / 8, 0.38)
+    out = []
+    for _ in range(count):
+        n = int(_pick(rng, [4, 3, 6], [6, 1, 1]))
+        jacobian = (np.array(paper) if n == 4 and rng.random() < 0.5
+                    else rng.uniform(-1.0, 1.0, (n, 3)))
+        twist = rng.uniform(-1.0, 1.0, 3) * float(_pick(rng, [0.5, 2.0, 0.01]))
+        kind = rng.random()
+        if kind < 0.1:
+            twist[:] = 0.0
+        elif kind < 0.12:
+            twist[int(rng.integers(3))] = _pick(rng, [math.nan, math.inf, -0.0])
+        speeds = [rng.uniform(-1.2, 1.2, n) for _ in range(4)]  # measured, last, before, commands
+        measured, last_measured, last_command, before = speeds
+        suspects = np.zeros(n)
+        if rng.random() < 0.5:
+            w = int(rng.integers(n))
+            measured[w] = _pick(rng, [0.0, 0.005, -0.0, 0.01, 0.5])
+            last_command[w], before[w] = (float(_pick(rng, [0.5, -0.5, 0.04, 0.0]))
+                                          for _ in range(2))
+            suspects[w] = _pick(rng, [1.0, 0.0, 2.0])
+        if rng.random() < 0.05:
+            measured[int(rng.integers(n))] = math.nan
+        if rng.random() < 0.2:
+            measured[:] = 0.0
+        failed = int(rng.integers(1, n + 1)) if rng.random() < 0.1 else 0
+        response = wheel_step.STOPPED if failed and rng.random() < 0.9 else 0
+        out.append((jacobian, float(_pick(rng, [1.0, 0.5, 2.0])),
+                    float(_pick(rng, [0.05, 0.1])), float(_pick(rng, [0.05, 0.0, 0.2])),
+                    float(_pick(rng, [3.0, 0.0, 0.05, 0.1], [6, 1, 1, 1])), failed, response,
+                    suspects, last_measured, last_command, before, measured, twist,
+                    bool(rng.random() < 0.005)))
+    return out
+
+
 def _half_way(args, result):
     # Some point lies half way between two cells: both are read.
     clearance, grid, poses, footprint = args
@@ -772,6 +815,7 @@ REFERENCES = {
     "follow_poses": guidance_step.follow_poses,
     "centred_pose_clearance": validity.centred_pose_clearance,
     "first_blocked": guidance_step.first_blocked,
+    "wheel_step": wheel_step.wheel_step,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -791,6 +835,7 @@ CASE_MAKERS = {
     "follow_poses": _follow_poses_cases,
     "centred_pose_clearance": _centred_pose_clearance_cases,
     "first_blocked": _first_blocked_cases,
+    "wheel_step": _wheel_step_cases,
 }
 
 
@@ -912,6 +957,10 @@ BRANCHES = {
         "half way between cells": (_half_way, 0.2),
         "off the grid": (lambda a, r: bool((r == -a[3].radius).any()), 0.2),
         "no pose": (lambda a, r: len(r) == 0, 0.05)},
+    "wheel_step": {"a wheel found seized": (lambda a, r: r.failed_wheel != a[5], 0.02),
+                   "suspect": (lambda a, r: bool(r.suspect_counts.any()), 0.1),
+                   "saturated": (lambda a, r: r.scale > 1.0, 0.15),
+                   "stopped": (lambda a, r: r.response == wheel_step.STOPPED, 0.1)},
     "update_tracks": {"matched": (_matched, 0.3),
                       "forgotten": (lambda a, r: not set(a[0].ids) <= set(r.ids), 0.1),
                       "new tracks": (lambda a, r: r.next_id > a[0].next_id, 0.3),
@@ -994,6 +1043,8 @@ def test_the_cores_constants_are_the_references():
     assert _core.RANGE_UNKNOWN == rotational.RANGE_UNKNOWN
     assert (_core.MIN_DIRECTIONS, _core.MAX_DIRECTIONS) == (directions.MIN_DIRECTIONS,
                                                             directions.MAX_DIRECTIONS)
+    assert (_core.SEIZED_SPEED, _core.SEIZED_TURNING, _core.STOPPED) == (
+        wheel_step.SEIZED_SPEED, wheel_step.SEIZED_TURNING, wheel_step.STOPPED)
 
 
 def test_numpy_uses_the_c_library():

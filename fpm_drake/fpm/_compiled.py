@@ -29,6 +29,7 @@ from fpm_drake.fpm import (
     translational,
 )
 from fpm_drake.fpm import capsule as capsule_module
+from fpm_drake.fpm import wheel_step as wheel_step_module
 from fpm_drake.fpm.capsule import capsule_contour_on_grid
 from fpm_drake.fpm.directions import (
     MAX_DIRECTIONS,
@@ -296,3 +297,56 @@ def follow_poses(poses, path, position, theta, lookahead, resolution, previous):
     return guidance_step.PoseFollowing(
         progress, heading, guidance_step.ALL_ADMISSIBLE if table is None else table, carrot,
         bool(held), clearance)
+
+
+_PRODUCT_PROBES = 256
+_product_order_holds: dict = {}
+
+
+def product_order_holds(num_wheels: int) -> bool:
+    """Whether the core's wheel-speed sum (``_core.wheel_speeds``) gives numpy's
+    ``twist @ J.T`` bit for bit for ``num_wheels`` wheels on this machine.
+
+    numpy hands that product to its BLAS, whose summation order is the BLAS
+    kernel's for the CPU (OpenBLAS picks one at load time). The core sums in
+    the order the x86-64 AVX2 kernels use; on the first call for a wheel count
+    this compares both on random Jacobians and twists (signed zeros, tiny and
+    large magnitudes among them). Where they differ the wheel step runs its
+    numpy reference."""
+    holds = _product_order_holds.get(num_wheels)
+    if holds is None:
+        rng = np.random.default_rng(num_wheels)
+        holds = True
+        for k in range(_PRODUCT_PROBES):
+            magnitudes = 10.0 ** rng.integers(-8, 9, size=(num_wheels + 1, 3))
+            values = rng.standard_normal((num_wheels + 1, 3)) * magnitudes
+            if k % 4 == 0:  # zeros of either sign in the twist; every 8th one still
+                zero = rng.random(3) < (1.0 if k % 8 == 0 else 0.5)
+                values[-1, zero] = rng.choice([-0.0, 0.0], size=int(zero.sum()))
+            jacobian, twist = np.ascontiguousarray(values[:-1]), values[-1].copy()
+            compiled, numpy = _core.wheel_speeds(jacobian, twist), twist @ jacobian.T
+            if not (compiled.view(np.uint64) == numpy.view(np.uint64)).all():
+                holds = False
+                break
+        _product_order_holds[num_wheels] = holds
+    return holds
+
+
+def wheel_step(jacobian, max_wheel_speed, control_period, motor_time_constant, now,
+               failed_wheel, response, suspect_counts, last_measured, last_command,
+               command_before_last, measured, twist_R, roller_move=False):
+    result = NotImplemented
+    jacobian = np.asarray(jacobian, dtype=float)
+    if (jacobian.ndim == 2 and jacobian.flags.c_contiguous
+            and product_order_holds(len(jacobian))):
+        result = _core.wheel_step(
+            jacobian, max_wheel_speed, control_period, motor_time_constant, now,
+            int(failed_wheel), int(response), suspect_counts, last_measured, last_command,
+            command_before_last, measured, twist_R, bool(roller_move))
+    if result is NotImplemented:
+        return wheel_step_module.wheel_step.reference(
+            jacobian, max_wheel_speed, control_period, motor_time_constant, now, failed_wheel,
+            response, suspect_counts, last_measured, last_command, command_before_last,
+            measured, twist_R, roller_move)
+    twist, speeds, scale, failed, response, suspects = result
+    return wheel_step_module.WheelStep(twist, speeds, scale, failed, response, suspects)

@@ -26,10 +26,10 @@ order:
   held at 0 on a stale or blind scan or where turning would sweep the capsule
   into something (:func:`fpm_drake.fpm.safety.rotation_allowed`);
 - the wheel speeds of eq. (23), the whole twist scaled down when a wheel would
-  exceed its limit (:func:`fpm_drake.fpm.kinematics.saturate_twist`), and the
-  seized-wheel check: a wheel that stood still at two steps in a row while the
-  motor model says it should turn stops the robot, which then makes only
-  evasive moves along that wheel's rollers.
+  exceed its limit, and the seized-wheel check: a wheel that stood still at
+  two steps in a row while the motor model says it should turn stops the
+  robot, which then makes only evasive moves along that wheel's rollers
+  (:func:`fpm_drake.fpm.wheel_step.wheel_step`).
 
 With a NaN or infinite pose or goal the robot is held (STOPPED_INVALID_INPUT).
 """
@@ -59,7 +59,6 @@ from fpm_drake.fpm.commands import (
 from fpm_drake.fpm.decision import FpmDecision, passage_alignment
 from fpm_drake.fpm.directions import direction_grid, wrap_angle
 from fpm_drake.fpm.heading_plan import heading_bin
-from fpm_drake.fpm.kinematics import motor_response, saturate_twist
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.passage import AlignmentState, applies
 from fpm_drake.fpm.planar_scene import (
@@ -102,15 +101,8 @@ from fpm_drake.fpm.tracking import (
 )
 from fpm_drake.fpm.translational import translational_decision
 from fpm_drake.fpm.validation import ParameterError
+from fpm_drake.fpm.wheel_step import STOPPED, wheel_step
 
-SEIZED_SPEED = 0.01
-"""[m/s] a wheel measured slower than this ..."""
-SEIZED_TURNING = 0.05
-"""[m/s] ... while the motor model says it should turn faster than this (under
-the last command and the one before, either way), at two control steps with
-no step between at which it was measured turning, is seized."""
-STOPPED = 2
-"""The response to a seized wheel (:data:`fpm_drake.signals.ACTUATOR_STATUS`)."""
 MAKE_ROOM_TIME = 0.5
 """[s] making room for a robot met, the robot steps aside at the room left
 there over this time (at most v_max): it slows as it nears the wall ..."""
@@ -791,55 +783,23 @@ def _free_on_the_right(params: FpmParams, scan, p_RG) -> tuple[float, float | No
 def _wheel_step(params: FpmParams, wheels: OmniWheelParams, tau: float,
                 memory: ControllerMemory, now: float, translational_command,
                 rotational_command, measured, roller_move: bool = False) -> dict:
-    """Eq. (23) with saturation, and the seized-wheel check. A robot
-    stopped by a seized wheel (at an earlier step) makes only an evasive
-    move (``roller_move``: the translational command is one, chosen along
-    the seized wheel's rollers), no rotation, and only one that leaves that
-    wheel still."""
+    """The memory's wheel fields after :func:`fpm_drake.fpm.wheel_step.wheel_step`
+    for the step's commands (``roller_move``: the translational command is a
+    seized-wheel robot's evasive move along that wheel's rollers)."""
     status = ActuatorStatus(*memory.actuator_status)
-    failed, response = int(status.failed_wheel), int(status.response)
-    suspects = np.array(memory.suspect_counts)
-    period = params.control_period
-    if (failed == 0 and now > period
-            and (suspects.any() or np.abs(measured).min() < SEIZED_SPEED)):
-        # The motor model over one control period (the command is constant
-        # over it, so one exact step of the lag is the whole period). The
-        # measurement may lag the command by a step (a drive updated at the
-        # same instants as this controller reads it before it applies the
-        # new command): a wheel is suspect only if both the last command
-        # and the one before would have turned it (either way) — a wheel
-        # measured at zero just after it was first commanded to turn, or
-        # after a command to stop, is not seized.
-        last = memory.last_measured
-        predicted = [motor_response(last, np.array(getattr(memory, name)), period, tau,
-                                    wheels.max_wheel_speed)
-                     for name in ("last_command", "command_before_last")]
-        seized = ((np.abs(measured) < SEIZED_SPEED)
-                  & (np.minimum(np.abs(predicted[0]), np.abs(predicted[1])) > SEIZED_TURNING))
-        # Only a wheel measured turning is cleared: a step at which the
-        # model expects it to stand tells nothing, and must not reset the
-        # count (a seized wheel under a command that stops every third
-        # step would never be caught).
-        suspects = np.where(seized, suspects + 1,
-                            np.where(np.abs(measured) >= SEIZED_SPEED, 0.0, suspects))
-        if suspects.max() >= 2:
-            failed, response = int(np.argmax(suspects)) + 1, STOPPED
     translational = TranslationalCommand(*translational_command)
-    if response != STOPPED:
-        twist = np.array([translational.v_x, translational.v_y,
-                          RotationalCommand(*rotational_command).omega])
-    else:
-        twist = np.zeros(len(Twist._fields))
-        if roller_move:  # set only for a robot stopped at an earlier step
-            move = np.array([translational.v_x, translational.v_y, 0.0])
-            if abs(float(_wheel_row(wheels, failed - 1) @ move)) <= 1e-9:  # wheel kept still
-                twist = move
-    active = None if failed == 0 else [i for i in range(wheels.num_wheels) if i != failed - 1]
-    twist, speeds, scale = saturate_twist(twist, wheels.jacobian, wheels.max_wheel_speed,
-                                          active)
-    return {"wheel_speeds": speeds, "twist": twist, "saturation_scale": [float(scale)],
-            "actuator_status": as_vector(ActuatorStatus(failed_wheel=failed, response=response)),
-            "suspect_counts": suspects, "last_command": speeds,
+    wheels_now = wheel_step(
+        wheels.jacobian, wheels.max_wheel_speed, params.control_period, tau, now,
+        int(status.failed_wheel), int(status.response), memory.suspect_counts,
+        memory.last_measured, memory.last_command, memory.command_before_last, measured,
+        (translational.v_x, translational.v_y, RotationalCommand(*rotational_command).omega),
+        roller_move)
+    return {"wheel_speeds": wheels_now.wheel_speeds, "twist": wheels_now.twist,
+            "saturation_scale": [wheels_now.scale],
+            "actuator_status": as_vector(ActuatorStatus(failed_wheel=wheels_now.failed_wheel,
+                                                        response=wheels_now.response)),
+            "suspect_counts": wheels_now.suspect_counts,
+            "last_command": wheels_now.wheel_speeds,
             "command_before_last": np.array(memory.last_command),
             "last_measured": np.array(measured)}
 

@@ -15,5 +15,8 @@ constexpr double kNarrowHysteresis = 0.2;                   // passage.NARROW_HY
 constexpr double kRangeUnknown = 0.0;                       // rotational.RANGE_UNKNOWN
 constexpr long kMinDirections = 36;                         // directions.MIN_DIRECTIONS
 constexpr long kMaxDirections = 3600;                       // directions.MAX_DIRECTIONS
+constexpr double kSeizedSpeed = 0.01;                       // wheel_step.SEIZED_SPEED
+constexpr double kSeizedTurning = 0.05;                     // wheel_step.SEIZED_TURNING
+constexpr long kStopped = 2;                                // wheel_step.STOPPED
 
 }  // namespace fpm

@@ -319,4 +319,36 @@ PoseFollowingResult follow_poses(const PosePathView& path, double x, double y, d
                                  double lookahead, double resolution, double previous,
                                  int heading_bins, double turn_tolerance, double* admissible);
 
+// --- wheel_step.py --------------------------------------------------------
+
+// Eq. (23)'s wheel speeds ``twist @ J.T`` for J (n × 3, row-major), summed in
+// the order numpy's BLAS product sums a row of three on the x86-64 machines
+// this is built for: 0 + fma(J_i2, ω, fma(J_i0, v_x, J_i1·v_y)). The Python side
+// checks that order against numpy's product before it uses the kernel.
+void wheel_speeds(const double* jacobian, size_t n, const double* twist, double* speeds);
+
+struct WheelStepInputs {
+  const double* jacobian;  // n × 3
+  size_t wheels;
+  double max_wheel_speed, control_period, motor_time_constant, now;
+  long failed_wheel, response;
+  const double* suspect_counts;       // n
+  const double* last_measured;        // n
+  const double* last_command;         // n
+  const double* command_before_last;  // n
+  const double* measured;             // n
+  const double* twist;                // 3
+  bool roller_move;
+};
+
+struct WheelStepResult {
+  double scale;
+  long failed_wheel, response;
+  bool valid;  // false: a roller move, which the reference judges
+};
+
+// wheel_step; out: twist (3), wheel speeds (n), suspect counts (n).
+WheelStepResult wheel_step(const WheelStepInputs& in, double* twist, double* speeds,
+                           double* suspect_counts);
+
 }  // namespace fpm

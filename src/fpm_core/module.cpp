@@ -288,6 +288,47 @@ py::object update_tracks(const Integers& ids, const Array& position, const Array
 }
 
 
+// wheel_speeds: ``twist @ J.T`` in the kernel's order (for the order's check).
+py::object wheel_speeds(const Array& jacobian, const Array& twist) {
+  if (jacobian.ndim() != 2 || jacobian.shape(1) != 3 || twist.size() != 3)
+    return not_implemented();
+  const size_t n = static_cast<size_t>(jacobian.shape(0));
+  py::array_t<double> speeds(static_cast<py::ssize_t>(n));
+  fpm::wheel_speeds(jacobian.data(), n, twist.data(), speeds.mutable_data());
+  return speeds;
+}
+
+// wheel_step: (twist, wheel speeds, scale, failed wheel, response, suspect
+// counts), or NotImplemented for sizes that do not match, a failed wheel
+// that is not one, or a roller move.
+py::object wheel_step(const Array& jacobian, double max_wheel_speed, double control_period,
+                      double motor_time_constant, double now, long failed_wheel, long response,
+                      const Array& suspect_counts, const Array& last_measured,
+                      const Array& last_command, const Array& command_before_last,
+                      const Array& measured, const Array& twist, bool roller_move) {
+  if (jacobian.ndim() != 2 || jacobian.shape(1) != 3 || jacobian.shape(0) < 1 ||
+      twist.size() != 3)
+    return not_implemented();
+  const py::ssize_t n = jacobian.shape(0);
+  if (suspect_counts.size() != n || last_measured.size() != n || last_command.size() != n ||
+      command_before_last.size() != n || measured.size() != n || failed_wheel < 0 ||
+      failed_wheel > n)
+    return not_implemented();
+  const fpm::WheelStepInputs in{jacobian.data(),     static_cast<size_t>(n),
+                                max_wheel_speed,     control_period,
+                                motor_time_constant, now,
+                                failed_wheel,        response,
+                                suspect_counts.data(), last_measured.data(),
+                                last_command.data(), command_before_last.data(),
+                                measured.data(),     twist.data(),
+                                roller_move};
+  py::array_t<double> twist_out(3), speeds(n), suspects(n);
+  const fpm::WheelStepResult r = fpm::wheel_step(in, twist_out.mutable_data(),
+                                                 speeds.mutable_data(), suspects.mutable_data());
+  if (!r.valid) return not_implemented();
+  return py::make_tuple(twist_out, speeds, r.scale, r.failed_wheel, r.response, suspects);
+}
+
 // range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
 // that is not finite or not shaped (n, 3), (m, 5), (m,).
 py::object range_scan(const Array& circles, const Array& boxes, const Flags& movable, double x,
@@ -456,6 +497,9 @@ PYBIND11_MODULE(_core, m) {
   m.attr("RANGE_UNKNOWN") = fpm::kRangeUnknown;
   m.attr("MIN_DIRECTIONS") = fpm::kMinDirections;
   m.attr("MAX_DIRECTIONS") = fpm::kMaxDirections;
+  m.attr("SEIZED_SPEED") = fpm::kSeizedSpeed;
+  m.attr("SEIZED_TURNING") = fpm::kSeizedTurning;
+  m.attr("STOPPED") = fpm::kStopped;
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);
   m.def("follow_poses", &follow_poses);
@@ -470,6 +514,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("motion_allowed", &motion_allowed);
   m.def("carrot", &carrot);
   m.def("update_tracks", &update_tracks);
+  m.def("wheel_speeds", &wheel_speeds);
+  m.def("wheel_step", &wheel_step);
   m.def("range_scan", &range_scan);
   m.def("detect_obstacles", &detect_obstacles);
 }
