@@ -241,3 +241,32 @@ def test_a_mover_in_sight_leaves_the_heading_to_the_reactive_laws():
     # Far beyond the sensing range the mover does not count.
     far = _robot_met((30.0, 2.0), velocity=(0.0, -0.4), agent=False)
     assert desired(far) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_tracks_that_neither_move_nor_are_robots_change_no_decision(monkeypatch):
+    """A step skips the tracking rules (prediction, evasion, passing, making
+    room, the notches for ever) where no track is another robot or moves
+    (:meth:`Tracks.dynamic`). Run anyway on such tracks — standing ones
+    near the robot and the way, a fast one not yet confirmed — each rule
+    finds nothing to act on: the memory is the same bit for bit. Another
+    robot or a confirmed mover makes the tracks dynamic."""
+    from fpm_drake.fpm.tracking import Tracks
+
+    params = dataclasses.replace(PARAMS)
+    params.tracking = dataclasses.replace(params.tracking, enabled=True)
+    scene = PlanarScene(circles=[[1.5, 0.4, 0.3], [2.5, -0.6, 0.3], [0.0, 1.2, 0.2]])
+    seen = observe_scene(params, scene, np.array([0.0, 0.0, 0.2]), (4.0, 0.5, 0.0))
+    standing = _both(_robot_met((1.5, 0.4), agent=False), _robot_met((2.5, -0.6), agent=False),
+                     _robot_met((0.0, 1.2), velocity=(0.01, 0.0), agent=False))
+    unconfirmed = dataclasses.replace(_robot_met((1.0, -1.0), velocity=(0.0, 0.8), agent=False),
+                                      hits=np.array([1]))
+    for tracks in (standing, unconfirmed, Tracks()):
+        assert not tracks.dynamic(params.tracking)
+        skipped = one_step(params, seen, tracks=tracks)
+        with monkeypatch.context() as patched:
+            patched.setattr(Tracks, "dynamic", lambda self, params: True)
+            judged = one_step(params, seen, tracks=tracks)
+        for name, value in skipped.vectors().items():
+            assert np.array_equal(value, getattr(judged, name), equal_nan=True), name
+    assert _robot_met((1.0, 1.0), agent=True).dynamic(params.tracking)
+    assert _robot_met((1.0, 1.0), velocity=(0.3, 0.0), agent=False).dynamic(params.tracking)

@@ -386,10 +386,13 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     theta = float(state.theta)
     obstacles = observation.obstacles
     tracks = observation.tracks
+    # The tracks the tracking rules below act on: none unless one is another
+    # robot or moves (each rule would find nothing to act on).
+    live = tracks if tracks is not None and tracks.dynamic(p.tracking) else None
     v_robot_W = (float(state.v_x), float(state.v_y))
     seen = obstacles
-    if tracks is not None:
-        p_future, r_future = predicted_obstacles(tracks, robot_state, v_robot_W,
+    if live is not None:
+        p_future, r_future = predicted_obstacles(live, robot_state, v_robot_W,
                                                  p.tracking, p.capsule.reach)
         if len(r_future):
             seen = DetectedObstacles(np.vstack([obstacles.p_RQ, p_future]),
@@ -399,13 +402,13 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     p_RG_rotation = p_RG
     # Another robot met that the robot passes only side-on and with less
     # than d_s: the d_s both can keep (None: not so).
-    shared = _passing_safety_distance(p, tracks, robot_state, scan, p_RG)
+    shared = _passing_safety_distance(p, live, robot_state, scan, p_RG)
     passing = shared is not None
     keep = shared if passing else p.translational.safety_distance
-    if tracks is not None:
+    if live is not None:
         # Keep right, where there is room on the right (pressed against a
         # wall, the shifted target only holds the robot there).
-        shift = passing_offset(tracks, robot_state, p_RG, p.tracking)
+        shift = passing_offset(live, robot_state, p_RG, p.tracking)
         if shift.any() and _room_on_the_right(p, scan, p_RG, keep)[1] >= MAKE_ROOM_MIN:
             p_RG = p_RG + shift
     now = observation.time
@@ -415,8 +418,8 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     # Translation, eqs. (4)–(15), then the governor.
     held_t = TranslationalCommand(*memory.translational_command)
     # Something in sight moves: every notch is for ever (eq. 6).
-    for_ever = tracks is not None and movers_in_sight(tracks, robot_state, p.tracking,
-                                                      p.translational.sensing_range)
+    for_ever = live is not None and movers_in_sight(live, robot_state, p.tracking,
+                                                    p.translational.sensing_range)
     # The notches keep d_s, or what the pose path keeps where that is less
     # (not while a mover is in sight: the map does not show it).
     # Passing another robot side-on, the notches keep the shared d_s.
@@ -450,8 +453,8 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
             view, known, evading_status = (blind_view, coast(tracks, now,
                                                              p.tracking.blind_growth),
                                            EVADING_BLIND)
-        evasion = None if view is None else _evasion(
-                p,             known, robot_state, view, theta, v_x, v_y, directions,
+        evasion = None if view is None or live is None else _evasion(
+            p, known, robot_state, view, theta, v_x, v_y, directions,
             less_room=seized is not None)
         if evasion is not None and evasion[0] is not None:
             direction, speed = evasion
@@ -464,7 +467,8 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
             # but not a turn that sweeps the capsule toward the mover.
             boxed_in, risk = True, evasion[1]
         elif seized is None:
-            aside = _room_step(p, tracks, robot_state, scan, p_RG_rotation, keep)
+            aside = (None if live is None
+                     else _room_step(p, live, robot_state, scan, p_RG_rotation, keep))
             if aside is not None:
                 direction, speed = aside
                 v_x, v_y, own = speed * math.cos(direction), speed * math.sin(direction), \
@@ -550,8 +554,8 @@ def _decide(params: FpmParams, wheels: OmniWheelParams, tau: float, memory: Cont
     target_R = alignment.target_R
     # A mover in sight (not another robot): the map the plan was made on does
     # not show it, and the heading is the reactive laws' (eqs. 16-20).
-    mover_near = tracks is not None and movers_in_sight(
-        tracks, robot_state, p.tracking, p.translational.sensing_range, robots=False)
+    mover_near = live is not None and movers_in_sight(
+        live, robot_state, p.tracking, p.translational.sensing_range, robots=False)
     if observation.planned_heading is not None and not mover_near:
         planned_R = _in_robot_frame(observation.planned_heading,
                                     theta)

@@ -87,6 +87,13 @@ class Tracks(SharedArrays):
         evaded (other robots steer themselves, :func:`passing_offset`)."""
         return self.moving(params) & ~self.agent
 
+    def dynamic(self, params) -> bool:
+        """Whether a track is another robot or moves: without one the scene
+        is static, and no rule of the control step that reads the tracks
+        (prediction, evasion, passing, making room, the notches for ever)
+        finds anything to act on."""
+        return bool(len(self)) and bool((self.agent | self.moving(params)).any())
+
     def transient(self, params) -> np.ndarray:
         """Tracks not known to stand still: moving, not yet confirmed (just come
         into range), or another robot (which may drive off at any time) — what
