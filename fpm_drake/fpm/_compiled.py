@@ -316,14 +316,16 @@ def product_order_holds(num_wheels: int) -> bool:
     holds = _product_order_holds.get(num_wheels)
     if holds is None:
         rng = np.random.default_rng(num_wheels)
+        shape = (_PRODUCT_PROBES, num_wheels + 1, 3)
+        values = rng.standard_normal(shape) * 10.0 ** rng.integers(-8, 9, size=shape)
+        # Zeros of either sign in every fourth twist; every eighth one still.
+        zero = (rng.random((_PRODUCT_PROBES, 3)) < np.where(
+            np.arange(_PRODUCT_PROBES) % 8 == 0, 1.0, 0.5)[:, None])
+        zero[np.arange(_PRODUCT_PROBES) % 4 != 0] = False
+        values[:, -1][zero] = rng.choice([-0.0, 0.0], size=int(zero.sum()))
         holds = True
-        for k in range(_PRODUCT_PROBES):
-            magnitudes = 10.0 ** rng.integers(-8, 9, size=(num_wheels + 1, 3))
-            values = rng.standard_normal((num_wheels + 1, 3)) * magnitudes
-            if k % 4 == 0:  # zeros of either sign in the twist; every 8th one still
-                zero = rng.random(3) < (1.0 if k % 8 == 0 else 0.5)
-                values[-1, zero] = rng.choice([-0.0, 0.0], size=int(zero.sum()))
-            jacobian, twist = np.ascontiguousarray(values[:-1]), values[-1].copy()
+        for probe in values:
+            jacobian, twist = np.ascontiguousarray(probe[:-1]), probe[-1].copy()
             compiled, numpy = _core.wheel_speeds(jacobian, twist), twist @ jacobian.T
             if not (compiled.view(np.uint64) == numpy.view(np.uint64)).all():
                 holds = False
