@@ -783,6 +783,29 @@ def _wheel_step_cases(rng, count):
     return out
 
 
+def _poses_blocked_cases(rng, count):
+    """The pose paths of follow_poses on the carrot's maps, the robot's
+    place before, on, between and past the poses (NaN too); the clearance
+    the path keeps from none to most of its poses'; a random capsule's
+    footprint or a random core."""
+    maps = _maps()
+    out = []
+    for _ in range(count):
+        poses, path = _random_pose_path(rng)
+        poses = dataclasses.replace(poses, kept_clearance=float(_pick(rng, [0.0, 0.1, 0.2, 0.4])))
+        kind = rng.random()
+        progress = (float(rng.choice(path.along)) if kind < 0.3
+                    else math.nan if kind < 0.33
+                    else float(rng.uniform(-0.5, path.total_length + 0.5)))
+        grid, clearance = maps[rng.integers(len(maps))]
+        footprint = footprint_for(random_capsule(rng), grid.resolution)
+        if rng.random() < 0.3:
+            core = rng.integers(-6, 7, (int(rng.integers(1, 12)), 2)) * (0.5 * grid.resolution)
+            footprint = dataclasses.replace(footprint, core=core.astype(float))
+        out.append((poses, path, clearance, grid, progress, footprint))
+    return out
+
+
 def _half_way(args, result):
     # Some point lies half way between two cells: both are read.
     clearance, grid, poses, footprint = args
@@ -816,6 +839,7 @@ REFERENCES = {
     "centred_pose_clearance": validity.centred_pose_clearance,
     "first_blocked": guidance_step.first_blocked,
     "wheel_step": wheel_step.wheel_step,
+    "poses_blocked": guidance_step.poses_blocked,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -836,6 +860,7 @@ CASE_MAKERS = {
     "centred_pose_clearance": _centred_pose_clearance_cases,
     "first_blocked": _first_blocked_cases,
     "wheel_step": _wheel_step_cases,
+    "poses_blocked": _poses_blocked_cases,
 }
 
 
@@ -957,6 +982,8 @@ BRANCHES = {
         "half way between cells": (_half_way, 0.2),
         "off the grid": (lambda a, r: bool((r == -a[3].radius).any()), 0.2),
         "no pose": (lambda a, r: len(r) == 0, 0.05)},
+    "poses_blocked": {"blocked": (lambda a, r: r is True, 0.1),
+                      "clear": (lambda a, r: r is False, 0.2)},
     "wheel_step": {"a wheel found seized": (lambda a, r: r.failed_wheel != a[5], 0.02),
                    "suspect": (lambda a, r: bool(r.suspect_counts.any()), 0.1),
                    "saturated": (lambda a, r: r.scale > 1.0, 0.15),

@@ -283,6 +283,22 @@ def first_blocked(path, clearance, grid, position, min_clearance):
     return result
 
 
+def poses_blocked(poses, path, clearance, grid, progress, footprint):
+    clearance = np.asarray(clearance)
+    result = NotImplemented
+    if (clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape)
+            and len(path.along) == len(poses.X_WR)):
+        result = _core.poses_blocked(
+            path.along, poses.X_WR, poses.clearance, float(poses.kept_clearance),
+            float(progress), guidance_step.BLOCKED_CHECK_DISTANCE, clearance,
+            int(grid.shape[0]), int(grid.shape[1]), float(grid.origin[0]), float(grid.origin[1]),
+            float(grid.resolution), footprint.core, float(footprint.radius))
+    if result is NotImplemented:
+        return guidance_step.poses_blocked.reference(poses, path, clearance, grid, progress,
+                                                     footprint)
+    return result
+
+
 def follow_poses(poses, path, position, theta, lookahead, resolution, previous):
     result = _core.follow_poses(
         poses.X_WR, poses.constrained, poses.admissible, poses.leads_on, poses.bin_headings,

@@ -61,7 +61,13 @@ from fpm_drake.fpm.planner import (
     plan_path,
     traversal_cost,
 )
-from fpm_drake.fpm.se2 import PosePath, footprint_for, plan_pose_path, pose_clearance
+from fpm_drake.fpm.se2 import (
+    Footprint,
+    PosePath,
+    footprint_for,
+    plan_pose_path,
+    pose_clearance,
+)
 from fpm_drake.fpm.tracking import Tracks, movers_in_sight
 from fpm_drake.fpm.values import SharedArrays
 
@@ -238,8 +244,9 @@ def guidance_step(config: GuidanceConfig, old: GuidanceMemory, observation: Guid
             # path's footprint losing the clearance it was planned with (a
             # wall seen only now, where the first plan on a map of unknown
             # cells turns the body): replan at once.
-            replan = _poses_blocked(config, memory.poses, memory.path, clearance,
-                                    occupancy.grid, memory.pose_progress)
+            replan = poses_blocked(memory.poses, memory.path, clearance, occupancy.grid,
+                                   memory.pose_progress,
+                                   _footprint(config.capsule, occupancy.grid.resolution))
     point, penalised = None, False
     if memory.path is not None and not replan:
         point = _carrot_on(config, memory.path, clearance, occupancy.grid, position)
@@ -668,12 +675,14 @@ def _narrowest_ahead(path, clearance, grid: GridSpec, position) -> tuple:
     return float(points[k][0]), float(points[k][1])
 
 
-def _poses_blocked(config: GuidanceConfig, poses: PosePath, path: Polyline, clearance,
-                   grid: GridSpec, progress: float) -> bool:
+@kernel
+def poses_blocked(poses: PosePath, path: Polyline, clearance: np.ndarray, grid: GridSpec,
+                  progress: float, footprint: Footprint) -> bool:
     """Some pose of the next BLOCKED_CHECK_DISTANCE of the pose path beyond
     the robot's place (path length ``progress``) that kept the path's
     clearance when it was planned has lost more than half a cell of it on
-    the map ``clearance`` and keeps less than the path now."""
+    the map ``clearance`` and keeps less than the path now (the clearance of
+    ``footprint``, :func:`fpm_drake.fpm.se2.validity.pose_clearance`)."""
     along = path.along
     # From the first pose at the robot's place (a turn in place there too).
     first = max(0, int(np.searchsorted(along, progress, side="right")) - 1)
@@ -685,8 +694,7 @@ def _poses_blocked(config: GuidanceConfig, poses: PosePath, path: Polyline, clea
     ahead, planned = ahead[planned >= kept], planned[planned >= kept]
     if not len(ahead):
         return False
-    now = pose_clearance(clearance, grid, poses.X_WR[ahead],
-                         _footprint(config.capsule, grid.resolution))
+    now = pose_clearance(clearance, grid, poses.X_WR[ahead], footprint)
     slack = 0.5 * grid.resolution
     return bool(((now < kept - slack) & (now < planned - slack)).any())
 

@@ -313,6 +313,15 @@ struct PoseFollowingResult {
 bool first_blocked(const Polyline& line, const double* points, const GridMap& map, double x,
                    double y, double min_clearance, double check_distance, double* blocked);
 
+// poses_blocked: the pose path's ``n`` poses (X_WR n × 3, finite), their
+// path lengths ``along`` (n, sorted) and planned clearances; ``clearance``
+// (rows × columns) on the grid; the footprint's ``m`` core points and its
+// radius (not zero). n >= 1.
+bool poses_blocked(const double* along, long n, const double* X_WR, const double* planned,
+                   double kept, double progress, double check_distance, const double* clearance,
+                   long rows, long columns, double origin_x, double origin_y, double resolution,
+                   const double* core, long m, double radius);
+
 // follow_poses; out: ``admissible`` (heading_bins), unless all_admissible.
 // Not valid where the reference raises (a previous progress past the path).
 PoseFollowingResult follow_poses(const PosePathView& path, double x, double y, double theta,

@@ -417,6 +417,24 @@ py::object centred_pose_clearance(const Array& clearance, long rows, long column
   return std::move(least);
 }
 
+// poses_blocked: bool, or NotImplemented outside the domain (no pose, sizes
+// that do not match, a path or poses not finite, a zero radius).
+py::object poses_blocked(const Array& along, const Array& X_WR, const Array& planned,
+                         double kept, double progress, double check_distance,
+                         const Array& clearance, long rows, long columns, double origin_x,
+                         double origin_y, double resolution, const Array& core, double radius) {
+  const py::ssize_t n = along.size(), m = core.size() / 2;
+  if (n < 1 || X_WR.size() != 3 * n || planned.size() != n || rows < 1 || columns < 1 ||
+      clearance.size() != rows * columns || core.ndim() != 2 || core.shape(1) != 2 || m < 1 ||
+      radius == 0.0 || !fpm::all_finite(along.data(), n) ||
+      !fpm::all_finite(X_WR.data(), X_WR.size()))
+    return not_implemented();
+  return py::bool_(fpm::poses_blocked(along.data(), static_cast<long>(n), X_WR.data(),
+                                      planned.data(), kept, progress, check_distance,
+                                      clearance.data(), rows, columns, origin_x, origin_y,
+                                      resolution, core.data(), static_cast<long>(m), radius));
+}
+
 py::object first_blocked(const Array& points, const Array& start, const Array& segment,
                          const Array& length, const Array& safe, const Array& along,
                          const Array& clearance, long rows, long columns, double origin_x,
@@ -504,6 +522,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("grid_cost_to_go", &grid_cost_to_go);
   m.def("follow_poses", &follow_poses);
   m.def("first_blocked", &first_blocked);
+  m.def("poses_blocked", &poses_blocked);
   m.def("centred_pose_clearance", &centred_pose_clearance);
   m.def("obstacle_pmfs", &obstacle_pmfs);
   m.def("swept_clearance", &swept_clearance);

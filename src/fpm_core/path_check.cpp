@@ -1,6 +1,8 @@
-// fpm_drake/fpm/guidance_step.py: the check of the path ahead (first_blocked,
-// with _ahead, Polyline.nearest and GridSpec.cells).
+// fpm_drake/fpm/guidance_step.py: the checks of the path ahead (first_blocked,
+// with _ahead, Polyline.nearest and GridSpec.cells; poses_blocked, with
+// se2.validity.pose_clearance).
 #include <cmath>
+#include <vector>
 
 #include "kernels.hpp"
 #include "numpy_like.hpp"
@@ -29,6 +31,40 @@ bool first_blocked(const Polyline& line, const double* points, const GridMap& ma
       return true;
     }
   }
+  return false;
+}
+
+bool poses_blocked(const double* along, long n, const double* X_WR, const double* planned,
+                   double kept, double progress, double check_distance, const double* clearance,
+                   long rows, long columns, double origin_x, double origin_y, double resolution,
+                   const double* core, long m, double radius) {
+  // From the first pose at the robot's place (a turn in place there too).
+  long first = np_search_right(along, n, progress) - 1;
+  if (first < 0) first = 0;
+  first = np_search_left(along, n, along[first]);
+  const long last = np_search_right(along, n, progress + check_distance);
+  const long end = std::min(std::max(last, first + 1), n);
+  // The poses that kept the path's clearance when it was planned, in
+  // centred cell units (se2.state_space.centred, grid_centre).
+  const double c_x = origin_x + 0.5 * static_cast<double>(columns - 1) * resolution;
+  const double c_y = origin_y + 0.5 * static_cast<double>(rows - 1) * resolution;
+  std::vector<double> poses_U;
+  std::vector<double> kept_planned;
+  for (long i = first; i < end; ++i) {
+    if (!(planned[i] >= kept)) continue;
+    poses_U.push_back((X_WR[3 * i] - c_x) / resolution);
+    poses_U.push_back((X_WR[3 * i + 1] - c_y) / resolution);
+    poses_U.push_back(X_WR[3 * i + 2]);
+    kept_planned.push_back(planned[i]);
+  }
+  const long count = static_cast<long>(kept_planned.size());
+  if (count == 0) return false;
+  std::vector<double> now(static_cast<size_t>(count));
+  centred_pose_clearance(clearance, rows, columns, poses_U.data(), count, core, m, radius,
+                         resolution, now.data());
+  const double slack = 0.5 * resolution;
+  for (long j = 0; j < count; ++j)
+    if (now[j] < kept - slack && now[j] < kept_planned[j] - slack) return true;
   return false;
 }
 
