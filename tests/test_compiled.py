@@ -18,6 +18,7 @@ and ``math.hypot``, which differs, is computed in Python for both.
 ``cases(kernel, count)[index]`` rebuilds it.
 """
 
+import copy
 import ctypes
 import ctypes.util
 import dataclasses
@@ -37,10 +38,12 @@ import pytest
 from fpm_drake.fpm import (
     backend,
     guidance_step,
+    kinematics,
     passage,
     planar_scene,
     rotational,
     safety,
+    step,
     tracking,
     translational,
     wheel_step,
@@ -49,14 +52,18 @@ from fpm_drake.fpm import capsule as capsule_module
 from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.guidance_step import _turn_backs
+from fpm_drake.fpm.heading_plan import HEADING_BINS
 from fpm_drake.fpm.kinematics import wheel_jacobian
 from fpm_drake.fpm.parameters import (
     FpmParams,
+    GuidanceParams,
+    OmniWheelParams,
     PassageParams,
     RotationalParams,
     SafetyParams,
     TrackingParams,
     TranslationalParams,
+    WheelLayout,
 )
 from fpm_drake.fpm.passage import AlignmentState
 from fpm_drake.fpm.planner import path_following
@@ -64,6 +71,7 @@ from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
 from fpm_drake.fpm.se2 import PosePath, footprint_for, route, validity
 from fpm_drake.fpm.se2.state_space import axis_cells, cos_sin
+from fpm_drake.fpm.step import ControllerMemory, observe_scene
 from fpm_drake.fpm.tracking import Tracks
 
 try:
@@ -806,6 +814,119 @@ def _poses_blocked_cases(rng, count):
     return out
 
 
+@functools.cache
+def _step_pool() -> tuple:
+    """(params, wheels) for the control step's cases: the decision pool's
+    parameters with the governor on (as set, tight, off) and the guidance's
+    plan margin (default, none), on eq. (23)'s layouts and a three-wheel one."""
+    rng = np.random.default_rng([SEED, 3000])
+    angles = np.array([0.0, 2.0 * math.pi / 3, 4.0 * math.pi / 3])
+    radial = np.column_stack([np.cos(angles), np.sin(angles)])
+    governors = [SafetyParams(), SafetyParams(stop_clearance=0.1, slow_clearance=0.6,
+                                              sector_half_width=0.3, stale_timeout=0.08,
+                                              min_valid_fraction=0.8),
+                 SafetyParams(enabled=False)]
+    layouts = [OmniWheelParams(), OmniWheelParams(gradient_angle=0.6, half_diagonal=0.3,
+                                                  max_wheel_speed=0.4),
+               WheelLayout(rows=tuple(map(tuple, kinematics.wheel_rows(
+                   0.3 * radial, radial, np.full(3, math.pi / 2)))),
+                   wheel_radius=0.05, max_wheel_speed=0.8)]
+    out = []
+    for params in _pool("params")[:200]:
+        params = copy.copy(params)
+        params.safety = _pick(rng, governors, [3, 1, 1])
+        params.guidance = _pick(rng, [GuidanceParams(), GuidanceParams(plan_clearance_margin=-1.0)],
+                                [4, 1])
+        params.tracking = TrackingParams(enabled=True)
+        out.append((params, _pick(rng, layouts, [4, 1, 1])))
+    return tuple(out)
+
+
+def _standing_tracks(rng, scene) -> Tracks:
+    """Tracks of a scene's circles, standing (or creeping below the moving
+    speed), some not yet confirmed: none of them live."""
+    circles = scene.circles[:int(rng.integers(0, len(scene.circles) + 1))]
+    k = len(circles)
+    return Tracks(np.arange(k), circles[:, :2].copy(), rng.uniform(-0.01, 0.01, (k, 2)),
+                  circles[:, 2].copy(), np.zeros(k), rng.integers(1, 6, k), k,
+                  np.zeros(k, dtype=bool))
+
+
+def _control_step_cases(rng, count):
+    """Whole control steps: random scenes seen from random poses and speeds,
+    goals near and far; the memory of a robot under way (held directions,
+    turns, passage alignment on or off with its entry point, suspect and
+    failed wheels, a governor stop held for a while); stale and blacked-out
+    scans; a planned heading (NaN, +inf among them) with random admissible
+    bins, the pose path's clearance; no tracks, none, or standing ones."""
+    pool = _step_pool()
+    scenes = _scenes(rng, 300)
+    out = []
+    for _ in range(count):
+        params, wheels = pool[int(rng.integers(len(pool)))]
+        n, w = params.num_directions, wheels.num_wheels
+        scene, X_WR, _ = scenes[int(rng.integers(len(scenes)))]
+        speed = rng.normal(0.0, 0.3, 3) * float(_pick(rng, [1.0, 0.0]))
+        robot_state = np.concatenate([X_WR, speed])
+        goal = np.array([*(X_WR[:2] + rng.normal(0.0, _pick(rng, [3.0, 0.5, 0.05]), 2)),
+                         rng.uniform(-4.0, 4.0)])
+        if rng.random() < 0.03:
+            goal[:2] = X_WR[:2]  # at the goal
+        t = float(_pick(rng, [3.0, 0.0, 0.05, 12.0]))
+        seen = observe_scene(params, scene, X_WR, goal, t, robot_state,
+                             rng.uniform(-1.0, 1.0, w) * (rng.random(w) < 0.8))
+        scan = seen.scan
+        kind = rng.random()
+        if kind < 0.05:  # stale
+            scan = dataclasses.replace(scan, stamp=t - float(_pick(rng, [0.3, 1.0, 0.1])))
+        elif kind < 0.1:  # blacked out, partly or wholly
+            ranges = scan.ranges.copy()
+            ranges[rng.random(n) < _pick(rng, [0.6, 1.0, 0.3])] = math.nan
+            scan = dataclasses.replace(scan, ranges=ranges)
+        faulty = kind < 0.1
+        planned = {}
+        if rng.random() < 0.4:
+            planned = dict(planned_heading=float(_pick(rng, [rng.uniform(-4, 4), math.nan,
+                                                             math.inf], [78, 1, 1])),
+                           admissible_headings=(rng.random(HEADING_BINS) < _pick(
+                               rng, [0.5, 1.0, 0.1])).astype(float),
+                           planned_clearance=float(_pick(rng, [rng.uniform(0.0, 0.5), math.nan,
+                                                               0.2])))
+        elif rng.random() < 0.2:
+            planned = dict(planned_clearance=float(rng.uniform(0.0, 0.5)))
+        tracks = (None if faulty and rng.random() < 0.9 else
+                  _pick(rng, [None, Tracks(), _standing_tracks(rng, scene)]))
+        observation = dataclasses.replace(seen, scan=scan, tracks=tracks, **planned)
+        memory = ControllerMemory.initial(n, num_wheels=w)
+        held = {}
+        if rng.random() < 0.8:
+            theta = float(X_WR[2])
+            held["translational_command"] = np.array(
+                [*rng.normal(0.0, 0.3, 2), 0.0, 0.5, _pick(rng, [rng.uniform(-4, 4), math.nan])])
+            held["rotational_command"] = np.array(
+                [rng.normal(0.0, 0.5), 0.0, _pick(rng, [rng.uniform(-4, 4), math.nan]),
+                 theta])
+            aligning = float(rng.random() < 0.3)
+            held["alignment"] = np.array(
+                [aligning, _pick(rng, [1.0, -1.0, 0.0]) if aligning else 0.0,
+                 _pick(rng, [rng.uniform(-4, 4), math.nan]), math.nan,
+                 *(X_WR[:2] + rng.normal(0.0, 0.5, 2))])
+            held["last_command"] = rng.uniform(-1.0, 1.0, w)
+            held["command_before_last"] = rng.uniform(-1.0, 1.0, w)
+            held["last_measured"] = rng.uniform(-1.0, 1.0, w)
+            held["suspect_counts"] = (rng.random(w) < 0.1).astype(float)
+            # Stopped for a while, or up to the step before a jam's slide.
+            before_jam = round(step.JAM_TIME / params.control_period) - 2.0
+            held["stopped_steps"] = np.array([float(_pick(rng, [0.0, 5.0, before_jam],
+                                                          [8, 1, 1]))])
+            if rng.random() < 0.05:
+                held["actuator_status"] = np.array([float(rng.integers(1, w + 1)), 0.0])
+        memory = dataclasses.replace(memory, **held)
+        out.append((params, wheels, memory, observation,
+                    float(_pick(rng, [0.05, 0.0, 0.2]))))
+    return out
+
+
 def _half_way(args, result):
     # Some point lies half way between two cells: both are read.
     clearance, grid, poses, footprint = args
@@ -840,6 +961,7 @@ REFERENCES = {
     "first_blocked": guidance_step.first_blocked,
     "wheel_step": wheel_step.wheel_step,
     "poses_blocked": guidance_step.poses_blocked,
+    "control_step": step.control_step,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -861,6 +983,7 @@ CASE_MAKERS = {
     "first_blocked": _first_blocked_cases,
     "wheel_step": _wheel_step_cases,
     "poses_blocked": _poses_blocked_cases,
+    "control_step": _control_step_cases,
 }
 
 
@@ -982,6 +1105,19 @@ BRANCHES = {
         "half way between cells": (_half_way, 0.2),
         "off the grid": (lambda a, r: bool((r == -a[3].radius).any()), 0.2),
         "no pose": (lambda a, r: len(r) == 0, 0.05)},
+    "control_step": {
+        "aligning": (lambda a, r: r.alignment[0] == 1.0, 0.02),
+        "stopped by the governor": (
+            lambda a, r: r.translational_safety[0] == safety.STOPPED_OBSTACLE, 0.05),
+        "slowed": (lambda a, r: r.translational_safety[0] == safety.SLOWED, 0.01),
+        "a sensor fault": (lambda a, r: r.translational_safety[0] in (
+            safety.STOPPED_STALE, safety.STOPPED_BLACKOUT), 0.03),
+        "rotation held": (lambda a, r: r.rotational_safety[0] == safety.ROTATION_HELD, 0.01),
+        "a planned heading": (lambda a, r: a[3].planned_heading is not None
+                              and math.isfinite(a[3].planned_heading), 0.1),
+        "saturated": (lambda a, r: r.saturation_scale[0] > 1.0, 0.05),
+        "a wheel found seized": (lambda a, r: r.actuator_status[1] == wheel_step.STOPPED, 0.001),
+        "standing tracks": (lambda a, r: a[3].tracks is not None and len(a[3].tracks) > 0, 0.1)},
     "poses_blocked": {"blocked": (lambda a, r: r is True, 0.1),
                       "clear": (lambda a, r: r is False, 0.2)},
     "wheel_step": {"a wheel found seized": (lambda a, r: r.failed_wheel != a[5], 0.02),
@@ -1072,6 +1208,8 @@ def test_the_cores_constants_are_the_references():
                                                             directions.MAX_DIRECTIONS)
     assert (_core.SEIZED_SPEED, _core.SEIZED_TURNING, _core.STOPPED) == (
         wheel_step.SEIZED_SPEED, wheel_step.SEIZED_TURNING, wheel_step.STOPPED)
+    assert (_core.PLAN_CLEARANCE_FLOOR, _core.JAM_TIME) == (step.PLAN_CLEARANCE_FLOOR,
+                                                            step.JAM_TIME)
 
 
 def test_numpy_uses_the_c_library():

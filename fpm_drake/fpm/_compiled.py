@@ -25,6 +25,7 @@ from fpm_drake.fpm import (
     planar_scene,
     rotational,
     safety,
+    step,
     tracking,
     translational,
 )
@@ -368,3 +369,63 @@ def wheel_step(jacobian, max_wheel_speed, control_period, motor_time_constant, n
             measured, twist_R, roller_move)
     twist, speeds, scale, failed, response, suspects = result
     return wheel_step_module.WheelStep(twist, speeds, scale, failed, response, suspects)
+
+
+_MEMORY_SLICES: dict = {}
+
+
+def _memory_slices(wheels: int, n: int) -> list:
+    """The slices of the core's memory vector, ControllerMemory's fields in order."""
+    slices = _MEMORY_SLICES.get((wheels, n))
+    if slices is None:
+        sizes = [5, 4, 2, 2, 6, wheels, 3, 1, 2, wheels, wheels, wheels, wheels, 3 + n, 1]
+        ends = np.cumsum(sizes).tolist()
+        slices = [slice(end - size, end) for size, end in zip(sizes, ends)]
+        _MEMORY_SLICES[(wheels, n)] = slices
+    return slices
+
+
+def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
+    tracks = observation.tracks
+    jacobian = wheels.jacobian
+    actuator = memory.actuator_status
+    result = NotImplemented
+    if (memory.translational_mu_mix is None and MIN_DIRECTIONS <= params.num_directions
+            <= MAX_DIRECTIONS and (tracks is None or not tracks.dynamic(params.tracking))
+            and jacobian.dtype == np.float64 and jacobian.flags.c_contiguous
+            and math.isfinite(actuator[0]) and math.isfinite(actuator[1])
+            and product_order_holds(len(jacobian))):
+        t, r, a, s = params.translational, params.rotational, params.passage, params.safety
+        n, c = params.num_directions, params.capsule
+        numbers = np.array([
+            n, c.radius, c.left, c.right,
+            t.safety_distance, t.sensing_range, t.epsilon, t.eta, t.v_max, t.v_min,
+            t.hysteresis, t.approach_radius, t.recede_speed, r.goal_snap_radius,
+            t.approach_deceleration, params.control_period,
+            t.travel, params.guidance.plan_clearance_margin, passage.applies(params),
+            a.enter_gain, a.margin, a.exit_margin, a.slack, a.min_travel, a.horizon,
+            a.num_headings,
+            params.alpha, r.enabled, r.front_back_symmetric, r.window_half_width, r.omega_max,
+            r.omega_min, r.omega_gain, r.heading_deadband, r.hysteresis, r.goal_heading_radius,
+            s.enabled, s.stale_timeout, s.min_valid_fraction, s.sector_half_width,
+            s.stop_clearance, s.slow_clearance,
+            motor_time_constant, tracks is not None, wheels.max_wheel_speed], dtype=float)
+        scan, obstacles = observation.scan, observation.obstacles
+        planned = observation.planned_heading
+        kept = observation.planned_clearance
+        result = _core.control_step(
+            numbers, capsule_contour_on_grid(c, n), grid_unit_vectors(n), jacobian,
+            observation.time, observation.robot_state, observation.goal, obstacles.p_RQ,
+            obstacles.radii, scan.ranges, scan.stamp, scan.valid_fraction, scan.X_WR,
+            observation.measured_wheel_speeds, planned is not None,
+            _NAN if planned is None else planned, observation.admissible_headings,
+            kept is not None, _NAN if kept is None else kept,
+            memory.translational_command, memory.rotational_command, memory.alignment,
+            int(actuator[0]), int(actuator[1]), memory.suspect_counts, memory.last_command,
+            memory.command_before_last, memory.last_measured, memory.last_sight,
+            float(memory.stopped_steps[0]))
+    if result is NotImplemented:
+        return step.control_step.reference(params, wheels, memory, observation,
+                                           motor_time_constant)
+    return step.ControllerMemory(*(result[part] for part in _memory_slices(len(jacobian),
+                                                                           params.num_directions)))

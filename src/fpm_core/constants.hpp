@@ -18,5 +18,7 @@ constexpr long kMaxDirections = 3600;                       // directions.MAX_DI
 constexpr double kSeizedSpeed = 0.01;                       // wheel_step.SEIZED_SPEED
 constexpr double kSeizedTurning = 0.05;                     // wheel_step.SEIZED_TURNING
 constexpr long kStopped = 2;                                // wheel_step.STOPPED
+constexpr double kPlanClearanceFloor = 0.5;                 // step.PLAN_CLEARANCE_FLOOR
+constexpr double kJamTime = 2.0;                            // step.JAM_TIME
 
 }  // namespace fpm

@@ -360,4 +360,69 @@ struct WheelStepResult {
 WheelStepResult wheel_step(const WheelStepInputs& in, double* twist, double* speeds,
                            double* suspect_counts);
 
+// --- step.py --------------------------------------------------------------
+
+// The numbers control_step reads from its parameters (FpmParams, the
+// wheels, the drive's lag), with the tables made once per process in
+// Python: the capsule's contour and the beams' unit vectors on the grid.
+struct StepParams {
+  long n;
+  Capsule capsule;
+  const double* contour;  // capsule_contour_on_grid (n)
+  const double* units;    // grid_unit_vectors (n × 2)
+  TranslationalParams t;  // d_s the parameters' own
+  double travel;          // translational.travel
+  double plan_clearance_margin;
+  bool with_narrow;       // passage.applies
+  PassageParams passage;
+  RotationalParams r;     // alpha resolved (FpmParams.alpha)
+  bool safety_enabled;
+  double stale_timeout, min_valid_fraction, sector_half_width, stop_clearance, slow_clearance;
+  double control_period, tau;
+  bool tracking;          // tracks observed (none of them live)
+  const double* jacobian;  // wheels × 3
+  size_t wheels;
+  double max_wheel_speed;
+  double (*hypot)(double, double);  // Python's own math.hypot (not libm's)
+};
+
+struct StepObservation {
+  double time;
+  const double* robot_state;  // RobotState (6)
+  const double* goal;         // Goal (3)
+  Obstacles obstacles;        // finite
+  Values ranges;              // n
+  double scan_stamp, valid_fraction;
+  const double* scan_pose;    // the scan's X_WR (3)
+  const double* measured;     // wheels
+  bool has_planned_heading;
+  double planned_heading;
+  const double* admissible;   // heading_bins, with a planned heading
+  long heading_bins;
+  bool has_planned_clearance;
+  double planned_clearance;
+};
+
+// The held memory (ControllerMemory's fields; no seized wheel stopping the robot).
+struct StepMemory {
+  const double* translational_command;  // 5
+  const double* rotational_command;     // 4
+  const double* alignment;              // 6, its side finite
+  long failed_wheel, response;
+  const double* suspect_counts;         // wheels
+  const double* last_command;           // wheels
+  const double* command_before_last;    // wheels
+  const double* last_measured;          // wheels
+  const double* last_sight;             // 3 + n
+  double stopped_steps;
+};
+
+// control_step for a robot whose tracks (if any) hold no other robot and
+// nothing moving: out is the next memory, ControllerMemory's fields in order
+// without the PMFs (5 + 4 + 2 + 2 + 6 + wheels + 3 + 1 + 2 + 4·wheels + 3 + n
+// + 1). False, nothing meant, where the reference must run: the blind stand
+// with tracking, a jam's slide, inputs outside a kernel's domain.
+bool control_step(const StepParams& params, const StepObservation& observation,
+                  const StepMemory& memory, double* out);
+
 }  // namespace fpm

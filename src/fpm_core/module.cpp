@@ -288,6 +288,110 @@ py::object update_tracks(const Integers& ids, const Array& position, const Array
 }
 
 
+// Python's math.hypot, which is not the C library's (CPython sums the
+// squares in extended precision): what the reference's glue calls.
+PyObject* python_hypot_function = nullptr;
+
+double python_hypot(double x, double y) {
+  PyObject* a = PyFloat_FromDouble(x);
+  PyObject* b = PyFloat_FromDouble(y);
+  PyObject* r = PyObject_CallFunctionObjArgs(python_hypot_function, a, b, nullptr);
+  Py_DECREF(a);
+  Py_DECREF(b);
+  if (r == nullptr) throw py::error_already_set();
+  const double value = PyFloat_AsDouble(r);
+  Py_DECREF(r);
+  return value;
+}
+
+// The numbers of fpm::StepParams in the order _compiled.control_step lists them.
+constexpr py::ssize_t kStepNumbers = 45;
+
+// control_step: the next memory as one vector (ControllerMemory's fields in
+// order, no PMFs), or NotImplemented where the reference must run.
+py::object control_step(const Array& numbers, const Array& contour, const Array& units,
+                        const Array& jacobian, double time, const Array& robot_state,
+                        const Array& goal, const Array& p_RQ, const Array& radii,
+                        const Array& ranges, double scan_stamp, double valid_fraction,
+                        const Array& scan_pose, const Array& measured, bool has_planned_heading,
+                        double planned_heading, const py::object& admissible,
+                        bool has_planned_clearance, double planned_clearance,
+                        const Array& translational_command, const Array& rotational_command,
+                        const Array& alignment, long failed_wheel, long response,
+                        const Array& suspect_counts, const Array& last_command,
+                        const Array& command_before_last, const Array& last_measured,
+                        const Array& last_sight, double stopped_steps) {
+  if (numbers.size() != kStepNumbers) return not_implemented();
+  const double* v = numbers.data();
+  const long n = static_cast<long>(v[0]);
+  const py::ssize_t wheels = jacobian.ndim() == 2 ? jacobian.shape(0) : 0;
+  fpm::Obstacles obstacles{};
+  if (!grid_size_ok(n) || contour.size() != n || units.size() != 2 * n || ranges.size() != n ||
+      wheels < 1 || jacobian.shape(1) != 3 || robot_state.size() != 6 || goal.size() != 3 ||
+      scan_pose.size() != 3 || measured.size() != wheels ||
+      translational_command.size() != 5 || rotational_command.size() != 4 ||
+      alignment.size() != 6 || suspect_counts.size() != wheels ||
+      last_command.size() != wheels || command_before_last.size() != wheels ||
+      last_measured.size() != wheels || last_sight.size() != 3 + n ||
+      !obstacles_of(p_RQ, radii, true, &obstacles) ||
+      !fpm::all_finite(robot_state.data(), 6) || !fpm::all_finite(goal.data(), 3) ||
+      !std::isfinite(alignment.data()[1]) || failed_wheel < 0 || failed_wheel > wheels ||
+      (response == fpm::kStopped && failed_wheel != 0) ||
+      !std::isfinite(v[39]) ||                                   // sector_half_width
+      !std::isfinite(v[29]) || v[29] < 0.0 ||                    // window_half_width
+      v[25] > static_cast<double>(fpm::kMaxDirections))          // num_headings
+    return not_implemented();
+  Array bins;
+  const double* admissible_data = nullptr;
+  long heading_bins = 0;
+  if (has_planned_heading) {
+    if (admissible.is_none()) return not_implemented();
+    bins = Array::ensure(admissible);
+    if (!bins || bins.size() < 1) return not_implemented();
+    admissible_data = bins.data();
+    heading_bins = static_cast<long>(bins.size());
+  }
+  const fpm::TranslationalParams t{v[4], v[5], v[6],  v[7],  v[8],  v[9],
+                                   v[10], v[11], v[12], v[13], v[14], v[15]};
+  const fpm::PassageParams passage{v[4],  v[5],  v[6],  v[7],  v[19], v[20],
+                                   v[21], v[22], v[23], v[24], static_cast<long>(v[25])};
+  const fpm::RotationalParams r{v[5],  v[26], v[6],  v[7],  v[27] != 0.0, v[28] != 0.0,
+                                v[29], v[30], v[31], v[32], v[33],        v[34],
+                                v[35], v[13], v[15]};
+  const fpm::StepParams params{n,       fpm::Capsule{v[1], v[2], v[3]},
+                               contour.data(), units.data(),
+                               t,       v[16], v[17], v[18] != 0.0, passage, r,
+                               v[36] != 0.0, v[37], v[38], v[39], v[40], v[41],
+                               v[15],   v[42], v[43] != 0.0,
+                               jacobian.data(), static_cast<size_t>(wheels), v[44],
+                               &python_hypot};
+  const fpm::StepObservation observation{time,
+                                         robot_state.data(),
+                                         goal.data(),
+                                         obstacles,
+                                         values_of(ranges),
+                                         scan_stamp,
+                                         valid_fraction,
+                                         scan_pose.data(),
+                                         measured.data(),
+                                         has_planned_heading,
+                                         planned_heading,
+                                         admissible_data,
+                                         heading_bins,
+                                         has_planned_clearance,
+                                         planned_clearance};
+  const fpm::StepMemory memory{translational_command.data(), rotational_command.data(),
+                               alignment.data(),             failed_wheel,
+                               response,                     suspect_counts.data(),
+                               last_command.data(),          command_before_last.data(),
+                               last_measured.data(),         last_sight.data(),
+                               stopped_steps};
+  py::array_t<double> out(29 + 5 * wheels + n);
+  if (!fpm::control_step(params, observation, memory, out.mutable_data()))
+    return not_implemented();
+  return std::move(out);
+}
+
 // wheel_speeds: ``twist @ J.T`` in the kernel's order (for the order's check).
 py::object wheel_speeds(const Array& jacobian, const Array& twist) {
   if (jacobian.ndim() != 2 || jacobian.shape(1) != 3 || twist.size() != 3)
@@ -518,6 +622,9 @@ PYBIND11_MODULE(_core, m) {
   m.attr("SEIZED_SPEED") = fpm::kSeizedSpeed;
   m.attr("SEIZED_TURNING") = fpm::kSeizedTurning;
   m.attr("STOPPED") = fpm::kStopped;
+  m.attr("PLAN_CLEARANCE_FLOOR") = fpm::kPlanClearanceFloor;
+  m.attr("JAM_TIME") = fpm::kJamTime;
+  python_hypot_function = py::object(py::module_::import("math").attr("hypot")).release().ptr();
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);
   m.def("follow_poses", &follow_poses);
@@ -533,6 +640,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("motion_allowed", &motion_allowed);
   m.def("carrot", &carrot);
   m.def("update_tracks", &update_tracks);
+  m.def("control_step", &control_step);
   m.def("wheel_speeds", &wheel_speeds);
   m.def("wheel_step", &wheel_step);
   m.def("range_scan", &range_scan);
