@@ -21,6 +21,7 @@ from fpm_drake.fpm.heading_plan import HEADING_BINS
 from fpm_drake.fpm.parameters import FpmParams, OmniWheelParams
 from fpm_drake.fpm.step import (
     MEMORY_ONLY,
+    PMF_OUTPUTS,
     ControllerMemory,
     Observation,
     control_step,
@@ -105,6 +106,7 @@ class FpmController(LeafSystem):
         - twist
         - saturation_scale
         - actuator_status
+        - held
         - translational_mu_goal (optional)
         - translational_mu_obstacle (optional)
         - translational_mu_mix (optional)
@@ -112,11 +114,15 @@ class FpmController(LeafSystem):
         - rotational_mu_obstacle (optional)
         - rotational_mu_mix (optional)
         - rotational_h (optional)
+        - held_pmfs (optional)
 
     The step's :class:`~fpm_drake.fpm.step.ControllerMemory` is the discrete
-    state (one vector, each field a slice); every output is one of its fields,
-    held between steps (sample and hold, no direct feedthrough), and an
-    initialization event decides at t = 0.
+    state (one vector, each field a slice, in three state groups); every
+    output is one of its fields, held between steps (sample and hold, no
+    direct feedthrough), and an initialization event decides at t = 0.
+    ``held`` is the held outputs' group as one vector (``held_layout``: each
+    output's slice of it), ``held_pmfs`` the PMFs' (``pmf_layout``): state
+    output ports, for loggers.
     ``tracks`` exists with ``tracking.enabled``, ``planned_heading``,
     ``admissible_headings`` and ``planned_clearance`` with
     ``planned_heading`` (the path guidance's heading plan; an unconnected
@@ -153,22 +159,42 @@ class FpmController(LeafSystem):
             self.planned_clearance_input = self.DeclareVectorInputPort("planned_clearance", 1)
         initial = ControllerMemory.initial(n, keep_pmfs=publish_pmfs,
                                            num_wheels=wheels.num_wheels)
-        # The memory is one discrete state vector, each field a slice of it:
-        # one read and one write per step, whatever the number of fields.
+        # The memory is one vector, each field a slice of it, held as three
+        # discrete state groups, each a run of whole fields: the held
+        # outputs, what only the step reads, the PMFs (if kept). One read and
+        # one write per group and step, whatever the number of fields; the
+        # first and the last are state output ports too (``held``,
+        # ``held_pmfs``), which the loggers read without a Python call.
         vectors = initial.vectors()
         ends = np.cumsum([len(value) for value in vectors.values()])
         self._layout = {name: slice(int(end) - len(value), int(end))
                         for (name, value), end in zip(vectors.items(), ends)}
-        self._memory = self.DeclareDiscreteState(np.concatenate(list(vectors.values())))
+        flat = np.concatenate(list(vectors.values()))
+        self._groups = []  # (state group index, its slice of the memory vector)
+        self.held_layout, self.pmf_layout = {}, {}
+        for names, layout in (([f for f in vectors if f not in MEMORY_ONLY + PMF_OUTPUTS],
+                               self.held_layout),
+                              ([f for f in vectors if f in MEMORY_ONLY], None),
+                              ([f for f in vectors if f in PMF_OUTPUTS], self.pmf_layout)):
+            if not names:
+                continue
+            part = slice(self._layout[names[0]].start, self._layout[names[-1]].stop)
+            assert sum(len(vectors[f]) for f in names) == part.stop - part.start
+            group = self.DeclareDiscreteState(flat[part])
+            self._groups.append((group, part))
+            if layout is None:
+                continue
+            for name in names:
+                field = self._layout[name]
+                layout[name] = slice(field.start - part.start, field.stop - part.start)
+                self.DeclareVectorOutputPort(
+                    name, field.stop - field.start, self._held_output(group, layout[name]),
+                    prerequisites_of_calc={self.discrete_state_ticket(group)})
+            self.DeclareStateOutputPort("held" if layout is self.held_layout else "held_pmfs",
+                                        group)
         self._timing = declare_step_timing(self)
         self.DeclarePeriodicDiscreteUpdateEvent(params.control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        held = {self.discrete_state_ticket(self._memory)}
-        for name, part in self._layout.items():
-            if name not in MEMORY_ONLY:
-                self.DeclareVectorOutputPort(name, part.stop - part.start,
-                                             self._held_output(part),
-                                             prerequisites_of_calc=held)
 
     @property
     def params(self) -> FpmParams:
@@ -202,12 +228,13 @@ class FpmController(LeafSystem):
 
     def memory(self, context) -> ControllerMemory:
         """The held :class:`~fpm_drake.fpm.step.ControllerMemory`."""
-        held = np.array(context.get_discrete_state(self._memory).get_value())
-        return ControllerMemory(**{name: held[part] for name, part in self._layout.items()})
+        held = np.concatenate([context.get_discrete_state(group).get_value()
+                               for group, _ in self._groups])
+        return ControllerMemory(*(held[part] for part in self._layout.values()))
 
-    def _held_output(self, part: slice):
+    def _held_output(self, group: int, part: slice):
         def calc(context, output):
-            output.SetFromVector(context.get_discrete_state(self._memory).get_value()[part])
+            output.SetFromVector(context.get_discrete_state(group).get_value()[part])
         return calc
 
     def _update(self, context, discrete_state):
@@ -215,6 +242,7 @@ class FpmController(LeafSystem):
         start = time.perf_counter()
         memory = control_step(self._params, self._wheels, memory, observation, self._tau)
         self._timing.Eval(context).record(context, start)
-        discrete_state.get_mutable_vector(self._memory).SetFromVector(
-            np.concatenate(list(memory.vectors().values())))
+        held = np.concatenate(list(memory.vectors().values()))
+        for group, part in self._groups:
+            discrete_state.get_mutable_vector(group).SetFromVector(held[part])
         return EventStatus.Succeeded()

@@ -897,7 +897,7 @@ def _control_step_cases(rng, count):
         tracks = (None if faulty and rng.random() < 0.9 else
                   _pick(rng, [None, Tracks(), _standing_tracks(rng, scene)]))
         observation = dataclasses.replace(seen, scan=scan, tracks=tracks, **planned)
-        memory = ControllerMemory.initial(n, num_wheels=w)
+        memory = ControllerMemory.initial(n, keep_pmfs=bool(rng.random() < 0.3), num_wheels=w)
         held = {}
         if rng.random() < 0.8:
             theta = float(X_WR[2])
@@ -1117,7 +1117,8 @@ BRANCHES = {
                               and math.isfinite(a[3].planned_heading), 0.1),
         "saturated": (lambda a, r: r.saturation_scale[0] > 1.0, 0.05),
         "a wheel found seized": (lambda a, r: r.actuator_status[1] == wheel_step.STOPPED, 0.001),
-        "standing tracks": (lambda a, r: a[3].tracks is not None and len(a[3].tracks) > 0, 0.1)},
+        "standing tracks": (lambda a, r: a[3].tracks is not None and len(a[3].tracks) > 0, 0.1),
+        "PMFs kept": (lambda a, r: r.translational_mu_mix is not None, 0.2)},
     "poses_blocked": {"blocked": (lambda a, r: r is True, 0.1),
                       "clear": (lambda a, r: r is False, 0.2)},
     "wheel_step": {"a wheel found seized": (lambda a, r: r.failed_wheel != a[5], 0.02),

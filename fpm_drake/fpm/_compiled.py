@@ -316,7 +316,7 @@ def follow_poses(poses, path, position, theta, lookahead, resolution, previous):
         bool(held), clearance)
 
 
-_PRODUCT_PROBES = 256
+_PRODUCT_PROBES = 64
 _product_order_holds: dict = {}
 
 
@@ -374,14 +374,16 @@ def wheel_step(jacobian, max_wheel_speed, control_period, motor_time_constant, n
 _MEMORY_SLICES: dict = {}
 
 
-def _memory_slices(wheels: int, n: int) -> list:
-    """The slices of the core's memory vector, ControllerMemory's fields in order."""
-    slices = _MEMORY_SLICES.get((wheels, n))
+def _memory_slices(wheels: int, n: int, pmfs: bool) -> list:
+    """The slices of the core's memory vector, ControllerMemory's fields in
+    order (the PMFs last, if kept)."""
+    slices = _MEMORY_SLICES.get((wheels, n, pmfs))
     if slices is None:
-        sizes = [5, 4, 2, 2, 6, wheels, 3, 1, 2, wheels, wheels, wheels, wheels, 3 + n, 1]
+        sizes = ([5, 4, 2, 2, 6, wheels, 3, 1, 2, wheels, wheels, wheels, wheels, 3 + n, 1]
+                 + [n] * (len(step.PMF_OUTPUTS) if pmfs else 0))
         ends = np.cumsum(sizes).tolist()
         slices = [slice(end - size, end) for size, end in zip(sizes, ends)]
-        _MEMORY_SLICES[(wheels, n)] = slices
+        _MEMORY_SLICES[(wheels, n, pmfs)] = slices
     return slices
 
 
@@ -390,7 +392,8 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
     jacobian = wheels.jacobian
     actuator = memory.actuator_status
     result = NotImplemented
-    if (memory.translational_mu_mix is None and MIN_DIRECTIONS <= params.num_directions
+    pmfs = memory.translational_mu_mix is not None
+    if (MIN_DIRECTIONS <= params.num_directions
             <= MAX_DIRECTIONS and (tracks is None or not tracks.dynamic(params.tracking))
             and jacobian.dtype == np.float64 and jacobian.flags.c_contiguous
             and math.isfinite(actuator[0]) and math.isfinite(actuator[1])
@@ -423,9 +426,9 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
             memory.translational_command, memory.rotational_command, memory.alignment,
             int(actuator[0]), int(actuator[1]), memory.suspect_counts, memory.last_command,
             memory.command_before_last, memory.last_measured, memory.last_sight,
-            float(memory.stopped_steps[0]))
+            float(memory.stopped_steps[0]), pmfs)
     if result is NotImplemented:
         return step.control_step.reference(params, wheels, memory, observation,
                                            motor_time_constant)
-    return step.ControllerMemory(*(result[part] for part in _memory_slices(len(jacobian),
-                                                                           params.num_directions)))
+    return step.ControllerMemory(*(result[part] for part in _memory_slices(
+        len(jacobian), params.num_directions, pmfs)))

@@ -277,8 +277,8 @@ def control_step(params: FpmParams, wheels: OmniWheelParams, memory: ControllerM
     """One control step (module docstring): the memory after it, whose fields
     are the held outputs. ``motor_time_constant`` [s] is the drive's
     first-order lag τ, used to predict the coast after a step and the wheels'
-    response. (Its compiled twin takes the steps of a robot that keeps no
-    PMFs and tracks no other robot and nothing moving.)"""
+    response. (Its compiled twin takes the steps of a robot that tracks no
+    other robot and nothing moving.)"""
     return step_with_decision(params, wheels, memory, observation, motor_time_constant)[0]
 
 

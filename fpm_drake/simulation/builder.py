@@ -204,17 +204,13 @@ def _add_loggers(builder, world, navigations, scenario, log_pmfs: bool) -> dict:
     period = scenario.simulation.log_period
     main = navigations[0]
     robot, params = main.controllers, main.params
+    # The controller's channels are slices of its ``held`` state output:
+    # one logger, no Python call per channel and sample.
     sources = {
         "robot_state": main.ports.state,
         "wheel_speeds": main.ports.wheel_speeds,
         "clearance": main.sensors["clearance"],
-        "translational_command": robot.controller.GetOutputPort("translational_command"),
-        "rotational_command": robot.controller.GetOutputPort("rotational_command"),
-        "saturation_scale": robot.controller.GetOutputPort("saturation_scale"),
-        "translational_safety": robot.controller.GetOutputPort("translational_safety"),
-        "rotational_safety": robot.controller.GetOutputPort("rotational_safety"),
-        "actuator_status": robot.controller.GetOutputPort("actuator_status"),
-        "alignment": robot.controller.GetOutputPort("alignment"),
+        "held": robot.controller.GetOutputPort("held"),
     }
     if robot.guidance is not None:
         sources["carrot"] = robot.guidance.carrot_output
@@ -228,9 +224,8 @@ def _add_loggers(builder, world, navigations, scenario, log_pmfs: bool) -> dict:
         loggers["moving_obstacles"] = LogVectorOutput(
             world.moving_obstacles.positions_output, builder, period)
     if log_pmfs:
-        for name in PMF_CHANNELS:
-            loggers[name] = LogVectorOutput(robot.controller.GetOutputPort(name),
-                                            builder, params.control_period)
+        loggers["held_pmfs"] = LogVectorOutput(robot.controller.GetOutputPort("held_pmfs"),
+                                               builder, params.control_period)
     for system_name, logger in loggers.items():
         logger.set_name(f"log_{system_name}")
     return loggers

@@ -36,8 +36,11 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
     logs = {name: logger.FindLog(root_context) for name, logger in loop.loggers.items()}
     times = logs["robot_state"].sample_times()
     trajectory = {"t": times}
+    controller = loop.controller
+    held = logs["held"].data()
     for name in [*LOG_CHANNELS, *(c for c in GUIDANCE_CHANNELS if c in logs)]:
-        data = logs[name].data()
+        # A channel without its own logger is a slice of the controller's.
+        data = logs[name].data() if name in logs else held[controller.held_layout[name]]
         for row, column in enumerate(log_columns(name, num_wheels=data.shape[0])):
             trajectory[column] = data[row]
     for name in logs:
@@ -51,10 +54,10 @@ def _collect(loop: ClosedLoop, root_context) -> tuple[dict, dict]:
         for i in range(data.shape[0] // 2):
             trajectory[f"moving_{i}_x"], trajectory[f"moving_{i}_y"] = data[2 * i], data[2 * i + 1]
     pmfs = {}
-    if PMF_CHANNELS[0] in logs:
-        pmfs["pmf_t"] = logs[PMF_CHANNELS[0]].sample_times()
+    if "held_pmfs" in logs:
+        pmfs["pmf_t"] = logs["held_pmfs"].sample_times()
         for name in PMF_CHANNELS:
-            pmfs[name] = logs[name].data().T
+            pmfs[name] = logs["held_pmfs"].data()[controller.pmf_layout[name]].T
     return trajectory, pmfs
 
 

@@ -418,11 +418,12 @@ struct StepMemory {
 };
 
 // control_step for a robot whose tracks (if any) hold no other robot and
-// nothing moving: out is the next memory, ControllerMemory's fields in order
+// nothing moving (PMFs kept or not): out is the next memory, ControllerMemory's fields in order
 // without the PMFs (5 + 4 + 2 + 2 + 6 + wheels + 3 + 1 + 2 + 4·wheels + 3 + n
-// + 1). False, nothing meant, where the reference must run: the blind stand
-// with tracking, a jam's slide, inputs outside a kernel's domain.
+// + 1), and, if ``pmfs`` is not null, the step's PMFs there (PMF_OUTPUTS'
+// order, 7 × n). False, nothing meant, where the reference must run: the
+// blind stand with tracking, a jam's slide, inputs outside a kernel's domain.
 bool control_step(const StepParams& params, const StepObservation& observation,
-                  const StepMemory& memory, double* out);
+                  const StepMemory& memory, double* out, double* pmfs);
 
 }  // namespace fpm

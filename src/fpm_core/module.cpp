@@ -308,7 +308,7 @@ double python_hypot(double x, double y) {
 constexpr py::ssize_t kStepNumbers = 45;
 
 // control_step: the next memory as one vector (ControllerMemory's fields in
-// order, no PMFs), or NotImplemented where the reference must run.
+// order, the PMFs last if kept), or NotImplemented where the reference must run.
 py::object control_step(const Array& numbers, const Array& contour, const Array& units,
                         const Array& jacobian, double time, const Array& robot_state,
                         const Array& goal, const Array& p_RQ, const Array& radii,
@@ -320,7 +320,7 @@ py::object control_step(const Array& numbers, const Array& contour, const Array&
                         const Array& alignment, long failed_wheel, long response,
                         const Array& suspect_counts, const Array& last_command,
                         const Array& command_before_last, const Array& last_measured,
-                        const Array& last_sight, double stopped_steps) {
+                        const Array& last_sight, double stopped_steps, bool keep_pmfs) {
   if (numbers.size() != kStepNumbers) return not_implemented();
   const double* v = numbers.data();
   const long n = static_cast<long>(v[0]);
@@ -386,8 +386,10 @@ py::object control_step(const Array& numbers, const Array& contour, const Array&
                                last_command.data(),          command_before_last.data(),
                                last_measured.data(),         last_sight.data(),
                                stopped_steps};
-  py::array_t<double> out(29 + 5 * wheels + n);
-  if (!fpm::control_step(params, observation, memory, out.mutable_data()))
+  const py::ssize_t size = 29 + 5 * wheels + n;
+  py::array_t<double> out(size + (keep_pmfs ? 7 * n : 0));
+  double* data = out.mutable_data();
+  if (!fpm::control_step(params, observation, memory, data, keep_pmfs ? data + size : nullptr))
     return not_implemented();
   return std::move(out);
 }

@@ -59,7 +59,7 @@ void translation_scale(const StepParams& p, Values ranges, double direction, dou
 }  // namespace
 
 bool control_step(const StepParams& p, const StepObservation& o, const StepMemory& m,
-                  double* out) {
+                  double* out, double* pmfs) {
   const long n = p.n;
   const size_t wheels = p.wheels;
   const double* state = o.robot_state;
@@ -248,6 +248,12 @@ bool control_step(const StepParams& p, const StepObservation& o, const StepMemor
     for (long k = 0; k < 3 + n; ++k) last_sight[k] = m.last_sight[k];
   }
   stopped[0] = stopped_steps;
+  if (pmfs != nullptr) {  // PMF_OUTPUTS: μ_g^t, μ_o^t, μ_mix^t, μ_g^r, μ_o^r, μ_mix^r, h
+    const double* tables[7] = {mu_goal, mu_obstacle, mu_mix, r_mu, r_mu + n, r_mu + 2 * n,
+                               r_mu + 3 * n};
+    for (long k = 0; k < 7; ++k)
+      for (long i = 0; i < n; ++i) pmfs[k * n + i] = tables[k][i];
+  }
   return true;
 }
 
