@@ -27,8 +27,10 @@ log = loop.loggers["robot_state"].FindLog(context)
 theta = log.data()[2]
 print(f"largest |heading| on the way: {np.max(np.abs(theta)):.2f} rad")
 
-# Any control step's PMFs (the paper's Figs. 7, 9 and 12):
-mu_mix = loop.loggers["translational_mu_mix"].FindLog(context)
+# Any control step's PMFs (the paper's Figs. 7, 9 and 12): the controller's
+# held PMFs, one logged vector per step; pmf_layout says where each lies.
+pmfs = loop.loggers["held_pmfs"].FindLog(context)
+mu_mix = pmfs.data()[loop.controller.pmf_layout["translational_mu_mix"]]
 step = 100
-print(f"at t = {mu_mix.sample_times()[step]:.2f} s the translational mu_mix peaks at "
-      f"{np.max(mu_mix.data()[:, step]):.3f}")
+print(f"at t = {pmfs.sample_times()[step]:.2f} s the translational mu_mix peaks at "
+      f"{np.max(mu_mix[:, step]):.3f}")

@@ -156,3 +156,18 @@ def test_the_rest_of_a_control_step_is_matched_to_it_by_time():
     assert rest == pytest.approx([0.1 + 5.0, 0.2 + 6.0, 0.3, 0.4, 0.5, 0.6 + 7.0, 0.7, 0.8,
                                   0.9, 1.0 + 8.0])
     assert updates_at_control_steps(controller, [None, None], period) is None
+
+
+@pytest.mark.parametrize("example", ["closed_loop.py", "own_robot.py"])
+def test_the_examples_run(example):
+    """The README's Python examples run as written (they read the loggers
+    and the controller's layouts directly)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "examples" / example
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip()

@@ -1211,6 +1211,7 @@ def test_the_cores_constants_are_the_references():
         wheel_step.SEIZED_SPEED, wheel_step.SEIZED_TURNING, wheel_step.STOPPED)
     assert (_core.PLAN_CLEARANCE_FLOOR, _core.JAM_TIME) == (step.PLAN_CLEARANCE_FLOOR,
                                                             step.JAM_TIME)
+    assert _core.HEADING_BINS == HEADING_BINS
 
 
 def test_numpy_uses_the_c_library():
@@ -1370,3 +1371,36 @@ def test_follow_poses_takes_a_nan_gap_first_as_argmin_does():
             args = (poses, path, np.array(position), 0.0, 100.0, 0.1, 0.0)
             assert_identical(outcome(guidance_step.follow_poses.reference, *args),
                              outcome(_compiled.follow_poses, *args))
+
+
+@needs_core
+def test_the_whole_step_hands_back_what_it_does_not_take():
+    """Inputs the whole step's twin leaves to the reference give the
+    reference's answer or error: admissible bins not HEADING_BINS long (the
+    reference indexes 72 bins whatever their number), a heading so large
+    that its bin overflows, an actuator status or a side no C++ long holds
+    or of the wrong size, some PMFs kept but not all."""
+    base = next(a for a in cases("control_step", 400)
+                if a[3].tracks is None and a[2].translational_mu_mix is None)
+    params, wheels, memory, observation, tau = base
+    bins = dict(planned_heading=0.3, planned_clearance=None)
+    variants = [
+        (memory, dataclasses.replace(observation, admissible_headings=np.arange(144) % 2.0,
+                                     **bins)),
+        (memory, dataclasses.replace(observation, admissible_headings=np.ones(10), **bins)),
+        (memory, dataclasses.replace(observation, admissible_headings=np.ones((2, 72)),
+                                     **bins)),
+        (dataclasses.replace(memory, alignment=np.array([1.0, 1e300, 0.0, 0.0, 0.0, 0.0])),
+         observation),
+        (memory, dataclasses.replace(observation, robot_state=np.array(
+            [0.0, 0.0, 1.7e308, 0.0, 0.0, 0.0]), admissible_headings=np.ones(72), **bins)),
+        (dataclasses.replace(memory, actuator_status=np.array([1e30, 0.0])), observation),
+        (dataclasses.replace(memory, actuator_status=np.array([0.0, 0.0, 0.0])), observation),
+        (dataclasses.replace(memory, rotational_h=np.ones(params.num_directions)),
+         observation),
+    ]
+    reference = step.control_step.reference
+    with np.errstate(all="ignore"):
+        for held, seen in variants:
+            assert_identical(outcome(reference, params, wheels, held, seen, tau),
+                             outcome(_compiled.control_step, params, wheels, held, seen, tau))

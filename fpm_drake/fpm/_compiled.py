@@ -351,12 +351,18 @@ def product_order_holds(num_wheels: int) -> bool:
     return holds
 
 
+def _int_sized(value) -> bool:
+    """A finite number whose int() a C++ long holds (what the core takes)."""
+    return math.isfinite(value) and abs(value) < 4e18
+
+
 def wheel_step(jacobian, max_wheel_speed, control_period, motor_time_constant, now,
                failed_wheel, response, suspect_counts, last_measured, last_command,
                command_before_last, measured, twist_R, roller_move=False):
     result = NotImplemented
     jacobian = np.asarray(jacobian, dtype=float)
     if (jacobian.ndim == 2 and jacobian.flags.c_contiguous
+            and _int_sized(failed_wheel) and _int_sized(response)
             and product_order_holds(len(jacobian))):
         result = _core.wheel_step(
             jacobian, max_wheel_speed, control_period, motor_time_constant, now,
@@ -392,11 +398,12 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
     jacobian = wheels.jacobian
     actuator = memory.actuator_status
     result = NotImplemented
-    pmfs = memory.translational_mu_mix is not None
-    if (MIN_DIRECTIONS <= params.num_directions
-            <= MAX_DIRECTIONS and (tracks is None or not tracks.dynamic(params.tracking))
+    kept = [getattr(memory, name) is not None for name in step.PMF_OUTPUTS]
+    pmfs = all(kept)
+    if ((pmfs or not any(kept)) and MIN_DIRECTIONS <= params.num_directions <= MAX_DIRECTIONS
+            and (tracks is None or not tracks.dynamic(params.tracking))
             and jacobian.dtype == np.float64 and jacobian.flags.c_contiguous
-            and math.isfinite(actuator[0]) and math.isfinite(actuator[1])
+            and len(actuator) == 2 and _int_sized(actuator[0]) and _int_sized(actuator[1])
             and product_order_holds(len(jacobian))):
         t, r, a, s = params.translational, params.rotational, params.passage, params.safety
         n, c = params.num_directions, params.capsule
@@ -415,14 +422,14 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
             motor_time_constant, tracks is not None, wheels.max_wheel_speed], dtype=float)
         scan, obstacles = observation.scan, observation.obstacles
         planned = observation.planned_heading
-        kept = observation.planned_clearance
+        clearance = observation.planned_clearance
         result = _core.control_step(
             numbers, capsule_contour_on_grid(c, n), grid_unit_vectors(n), jacobian,
             observation.time, observation.robot_state, observation.goal, obstacles.p_RQ,
             obstacles.radii, scan.ranges, scan.stamp, scan.valid_fraction, scan.X_WR,
             observation.measured_wheel_speeds, planned is not None,
             _NAN if planned is None else planned, observation.admissible_headings,
-            kept is not None, _NAN if kept is None else kept,
+            clearance is not None, _NAN if clearance is None else clearance,
             memory.translational_command, memory.rotational_command, memory.alignment,
             int(actuator[0]), int(actuator[1]), memory.suspect_counts, memory.last_command,
             memory.command_before_last, memory.last_measured, memory.last_sight,

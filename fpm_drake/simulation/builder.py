@@ -47,7 +47,12 @@ class ClosedLoop:
         world: the :class:`fpm_drake.world.World` inside it.
         controller: the main robot's :class:`fpm_drake.controllers.FpmController`.
         guidance: its :class:`fpm_drake.guidance.PathGuidance` (None without).
-        loggers: name → VectorLogSink (see :data:`LOG_CHANNELS`).
+        loggers: name → VectorLogSink: ``robot_state``, ``wheel_speeds``
+            (measured), ``clearance``, ``held`` (the controller's held
+            outputs, one vector: its ``held_layout`` slices the other
+            :data:`LOG_CHANNELS` out), ``carrot`` and ``guidance`` with
+            guidance, ``held_pmfs`` with PMF logging (``pmf_layout``), the
+            other robots' ``NAME_state`` and ``moving_obstacles``.
         scenario: the scenario (with the method and mode it was built for).
         params: the FPM parameters the controller uses.
         visualizer: the MeshcatVisualizer, if built with a Meshcat.

@@ -20,5 +20,6 @@ constexpr double kSeizedTurning = 0.05;                     // wheel_step.SEIZED
 constexpr long kStopped = 2;                                // wheel_step.STOPPED
 constexpr double kPlanClearanceFloor = 0.5;                 // step.PLAN_CLEARANCE_FLOOR
 constexpr double kJamTime = 2.0;                            // step.JAM_TIME
+constexpr long kHeadingBins = 72;                           // heading_plan.HEADING_BINS
 
 }  // namespace fpm

@@ -397,8 +397,7 @@ struct StepObservation {
   const double* measured;     // wheels
   bool has_planned_heading;
   double planned_heading;
-  const double* admissible;   // heading_bins, with a planned heading
-  long heading_bins;
+  const double* admissible;   // HEADING_BINS, with a planned heading
   bool has_planned_clearance;
   double planned_clearance;
 };

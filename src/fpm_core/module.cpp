@@ -341,16 +341,17 @@ py::object control_step(const Array& numbers, const Array& contour, const Array&
       !std::isfinite(v[29]) || v[29] < 0.0 ||                    // window_half_width
       v[25] > static_cast<double>(fpm::kMaxDirections))          // num_headings
     return not_implemented();
+  // The heading plan's bins: HEADING_BINS of them, as the reference indexes.
   Array bins;
   const double* admissible_data = nullptr;
-  long heading_bins = 0;
   if (has_planned_heading) {
     if (admissible.is_none()) return not_implemented();
     bins = Array::ensure(admissible);
-    if (!bins || bins.size() < 1) return not_implemented();
+    if (!bins || bins.ndim() != 1 || bins.size() != fpm::kHeadingBins) return not_implemented();
     admissible_data = bins.data();
-    heading_bins = static_cast<long>(bins.size());
   }
+  // A side or wheel beyond what a long holds (the reference's int() is exact).
+  if (!(std::fabs(alignment.data()[1]) < 4e18)) return not_implemented();
   const fpm::TranslationalParams t{v[4], v[5], v[6],  v[7],  v[8],  v[9],
                                    v[10], v[11], v[12], v[13], v[14], v[15]};
   const fpm::PassageParams passage{v[4],  v[5],  v[6],  v[7],  v[19], v[20],
@@ -377,7 +378,6 @@ py::object control_step(const Array& numbers, const Array& contour, const Array&
                                          has_planned_heading,
                                          planned_heading,
                                          admissible_data,
-                                         heading_bins,
                                          has_planned_clearance,
                                          planned_clearance};
   const fpm::StepMemory memory{translational_command.data(), rotational_command.data(),
@@ -626,6 +626,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("STOPPED") = fpm::kStopped;
   m.attr("PLAN_CLEARANCE_FLOOR") = fpm::kPlanClearanceFloor;
   m.attr("JAM_TIME") = fpm::kJamTime;
+  m.attr("HEADING_BINS") = fpm::kHeadingBins;
   python_hypot_function = py::object(py::module_::import("math").attr("hypot")).release().ptr();
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);

@@ -182,11 +182,9 @@ bool control_step(const StepParams& p, const StepObservation& o, const StepMemor
     if (!std::isnan(o.planned_heading)) {  // (planned_R may still be NaN: inf)
       bool replace = !has_aligned;
       if (!replace) {  // heading_bin(theta + target_R)
-        const long bins = o.heading_bins;
-        const double angle = theta + aligned;
-        const long bin = floor_mod(py_round((angle + kPi) * static_cast<double>(bins) / (2.0 * kPi)),
-                                   bins);
-        replace = o.admissible[bin] == 0.0;
+        const double turns = (theta + aligned + kPi) * static_cast<double>(kHeadingBins) / (2.0 * kPi);
+        if (!std::isfinite(turns)) return false;  // round() raises there
+        replace = o.admissible[floor_mod(py_round(turns), kHeadingBins)] == 0.0;
       }
       if (replace) has_aligned = true, aligned = planned_R;
     }
