@@ -1,6 +1,6 @@
 // planar_scene.py: range_scan (the rays against circles and oriented
-// rectangles, all beams at once or windowed: both give these nearest
-// distances bit for bit) and detect_obstacles.
+// rectangles; windowed here and in numpy alike, and both give the nearest
+// distances of casting every beam, bit for bit) and detect_obstacles.
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -36,13 +36,33 @@ void range_scan(const Scene& scene, double x, double y, double theta, Values cos
     u_y[k] = s * cos_R[k] + c * sin_R[k];
   }
   // Circles that can be hit within the range: the nearest along each beam.
+  // Only the beams that can reach a circle are cast against it (its angular
+  // extent, asin(r/d), and three beams more): every other beam misses it
+  // (infinite distance), which leaves its nearest distance as it is.
   std::vector<double> to_circles(n, kInf);
+  const double beams_per_radian = static_cast<double>(n) / kTwoPi;
   for (size_t j = 0; j < scene.num_circles; ++j) {
     const double* circle = scene.circles + 3 * j;
-    if (!(std::hypot(circle[0] - x, circle[1] - y) < max_range + circle[2])) continue;
     const double c_x = circle[0] - x, c_y = circle[1] - y;
+    const double reach = max_range + circle[2];
+    // (far off along one axis: the hypot below cannot be within reach)
+    if (std::fabs(c_x) > 1.01 * reach + 1e-9 || std::fabs(c_y) > 1.01 * reach + 1e-9) continue;
+    if (!(std::hypot(c_x, c_y) < reach)) continue;
     const double c_j = c_x * c_x + c_y * c_y - circle[2] * circle[2];
-    for (size_t k = 0; k < n; ++k) {
+    long first = 0, count = static_cast<long>(n);
+    const double ratio = circle[2] / std::sqrt(c_x * c_x + c_y * c_y);
+    if (c_j > 0.0 && ratio < 0.999) {
+      const long half = static_cast<long>(std::ceil(std::asin(ratio) * beams_per_radian)) + 3;
+      if (2 * half + 1 < count) {
+        // The beam nearest the centre's bearing (robot frame), ψ_k = (2k − N)π/N.
+        const double bearing = std::atan2(c_y, c_x) - theta;
+        const long centre = static_cast<long>(std::floor((bearing + kPi) * beams_per_radian + 0.5));
+        first = centre - half, count = 2 * half + 1;
+      }
+    }
+    for (long i = 0; i < count; ++i) {
+      const size_t k = static_cast<size_t>(floor_mod(static_cast<double>(first + i),
+                                                     static_cast<long>(n)));
       double distance;
       if (c_j <= 0.0) {
         distance = 0.0;  // the origin in (or on) the circle
@@ -93,6 +113,10 @@ size_t detect_obstacles(const double* circles, size_t num_circles, double x, dou
   radii->clear();
   for (size_t j = 0; j < num_circles; ++j) {
     const double d_x = circles[3 * j] - x, d_y = circles[3 * j + 1] - y;
+    // (far off along one axis: the hypot below cannot be within range)
+    if (std::fabs(d_x) > 1.01 * sensing_range + 1e-9 ||
+        std::fabs(d_y) > 1.01 * sensing_range + 1e-9)
+      continue;
     const double p_x = c * d_x + s * d_y, p_y = -s * d_x + c * d_y;
     if (std::hypot(p_x, p_y) < sensing_range) {
       p_RQ->push_back(p_x);
