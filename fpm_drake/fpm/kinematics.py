@@ -170,16 +170,18 @@ def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:
         X_WR: (x, y, θ) [m, m, rad].
         twist_R: (v_x, v_y, ω) in the robot frame [m/s, m/s, rad/s].
     """
-    x, y, theta = X_WR
-    v_x, v_y, omega = twist_R
+    # Scalars as Python floats: math's sin and cos are the C library's, as
+    # numpy's float64 ones are here, at a tenth of a numpy scalar call.
+    x, y, theta = (float(v) for v in X_WR)
+    v_x, v_y, omega = (float(v) for v in twist_R)
     dtheta = omega * dt
     if abs(dtheta) < 1e-9:
         a, b = dt, 0.5 * omega * dt * dt  # series of sin(ωt)/ω and (1 − cos ωt)/ω
     else:
-        a, b = np.sin(dtheta) / omega, (1.0 - np.cos(dtheta)) / omega
+        a, b = math.sin(dtheta) / omega, (1.0 - math.cos(dtheta)) / omega
     # Displacement in the start frame, then rotated into the world.
     d_x, d_y = a * v_x - b * v_y, b * v_x + a * v_y
-    c, s = np.cos(theta), np.sin(theta)
+    c, s = math.cos(theta), math.sin(theta)
     return np.array([x + c * d_x - s * d_y, y + s * d_x + c * d_y, theta + dtheta])
 
 

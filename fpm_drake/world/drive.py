@@ -218,16 +218,16 @@ class KinematicOmniBase(LeafSystem):
         state = context.get_discrete_state(self._state).get_value()
         motors = self.wheel_speeds_input.Eval(context)
         new = np.empty(len(state))
-        new[:3] = integrate_body_twist(state[:3], self._forward @ motors, self._dt)
+        new[:3] = integrate_body_twist(state[:3].tolist(), (self._forward @ motors).tolist(),
+                                       self._dt)
         new[3:] = state[3:] + motors * (self._dt / self._wheels.wheel_radius)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_robot_state(self, context, output):
-        state = context.get_discrete_state(self._state).get_value()
-        v_x, v_y, omega = self._forward @ self.wheel_speeds_input.Eval(context)
-        c, s = math.cos(state[2]), math.sin(state[2])
-        output.SetFromVector([state[0], state[1], state[2], c * v_x - s * v_y,
-                              s * v_x + c * v_y, omega])
+        x, y, theta = context.get_discrete_state(self._state).get_value()[:3].tolist()
+        v_x, v_y, omega = (self._forward @ self.wheel_speeds_input.Eval(context)).tolist()
+        c, s = math.cos(theta), math.sin(theta)
+        output.SetFromVector([x, y, theta, c * v_x - s * v_y, s * v_x + c * v_y, omega])
 
 
 class PositionsAssembler(LeafSystem):
