@@ -158,6 +158,7 @@ def test_the_rest_of_a_control_step_is_matched_to_it_by_time():
     assert updates_at_control_steps(controller, [None, None], period) is None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", ["closed_loop.py", "own_robot.py"])
 def test_the_examples_run(example):
     """The README's Python examples run as written (they read the loggers

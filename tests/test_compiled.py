@@ -852,6 +852,18 @@ def _standing_tracks(rng, scene) -> Tracks:
                   np.zeros(k, dtype=bool))
 
 
+def _draw(rng, options, weights=None):
+    """One of ``options`` (with ``weights``), by one uniform draw: :func:`_pick`
+    for a generator that draws many (rng.choice costs ~25 µs a call)."""
+    weights = [1] * len(options) if weights is None else weights
+    left = rng.random() * sum(weights)
+    for option, weight in zip(options, weights):
+        left -= weight
+        if left < 0.0:
+            return option
+    return options[-1]
+
+
 def _control_step_cases(rng, count):
     """Whole control steps: random scenes seen from random poses and speeds,
     goals near and far; the memory of a robot under way (held directions,
@@ -861,55 +873,64 @@ def _control_step_cases(rng, count):
     bins, the pose path's clearance; no tracks, none, or standing ones."""
     pool = _step_pool()
     scenes = _scenes(rng, 300)
+    # What the sensors see (the costly part) from a fifth as many places as
+    # there are cases; the robot's speed, goal, time and wheels vary per case.
+    sights = []
+    for _ in range(max(1, count // 5)):
+        params, wheels = pool[int(rng.integers(len(pool)))]
+        scene, X_WR, _ = scenes[int(rng.integers(len(scenes)))]
+        sights.append((params, wheels, scene, X_WR,
+                       observe_scene(params, scene, X_WR, X_WR)))
     out = []
     for _ in range(count):
-        params, wheels = pool[int(rng.integers(len(pool)))]
+        params, wheels, scene, X_WR, sight = sights[int(rng.integers(len(sights)))]
         n, w = params.num_directions, wheels.num_wheels
-        scene, X_WR, _ = scenes[int(rng.integers(len(scenes)))]
-        speed = rng.normal(0.0, 0.3, 3) * float(_pick(rng, [1.0, 0.0]))
+        speed = rng.normal(0.0, 0.3, 3) * float(_draw(rng, [1.0, 0.0]))
         robot_state = np.concatenate([X_WR, speed])
-        goal = np.array([*(X_WR[:2] + rng.normal(0.0, _pick(rng, [3.0, 0.5, 0.05]), 2)),
+        goal = np.array([*(X_WR[:2] + rng.normal(0.0, _draw(rng, [3.0, 0.5, 0.05]), 2)),
                          rng.uniform(-4.0, 4.0)])
         if rng.random() < 0.03:
             goal[:2] = X_WR[:2]  # at the goal
-        t = float(_pick(rng, [3.0, 0.0, 0.05, 12.0]))
-        seen = observe_scene(params, scene, X_WR, goal, t, robot_state,
-                             rng.uniform(-1.0, 1.0, w) * (rng.random(w) < 0.8))
+        t = float(_draw(rng, [3.0, 0.0, 0.05, 12.0]))
+        seen = dataclasses.replace(
+            sight, time=t, robot_state=robot_state, goal=goal,
+            scan=dataclasses.replace(sight.scan, stamp=t),
+            measured_wheel_speeds=rng.uniform(-1.0, 1.0, w) * (rng.random(w) < 0.8))
         scan = seen.scan
         kind = rng.random()
         if kind < 0.05:  # stale
-            scan = dataclasses.replace(scan, stamp=t - float(_pick(rng, [0.3, 1.0, 0.1])))
+            scan = dataclasses.replace(scan, stamp=t - float(_draw(rng, [0.3, 1.0, 0.1])))
         elif kind < 0.1:  # blacked out, partly or wholly
             ranges = scan.ranges.copy()
-            ranges[rng.random(n) < _pick(rng, [0.6, 1.0, 0.3])] = math.nan
+            ranges[rng.random(n) < _draw(rng, [0.6, 1.0, 0.3])] = math.nan
             scan = dataclasses.replace(scan, ranges=ranges)
         faulty = kind < 0.1
         planned = {}
         if rng.random() < 0.4:
-            planned = dict(planned_heading=float(_pick(rng, [rng.uniform(-4, 4), math.nan,
+            planned = dict(planned_heading=float(_draw(rng, [rng.uniform(-4, 4), math.nan,
                                                              math.inf], [78, 1, 1])),
-                           admissible_headings=(rng.random(HEADING_BINS) < _pick(
+                           admissible_headings=(rng.random(HEADING_BINS) < _draw(
                                rng, [0.5, 1.0, 0.1])).astype(float),
-                           planned_clearance=float(_pick(rng, [rng.uniform(0.0, 0.5), math.nan,
+                           planned_clearance=float(_draw(rng, [rng.uniform(0.0, 0.5), math.nan,
                                                                0.2])))
         elif rng.random() < 0.2:
             planned = dict(planned_clearance=float(rng.uniform(0.0, 0.5)))
         tracks = (None if faulty and rng.random() < 0.9 else
-                  _pick(rng, [None, Tracks(), _standing_tracks(rng, scene)]))
+                  _draw(rng, [None, Tracks(), _standing_tracks(rng, scene)]))
         observation = dataclasses.replace(seen, scan=scan, tracks=tracks, **planned)
         memory = ControllerMemory.initial(n, keep_pmfs=bool(rng.random() < 0.3), num_wheels=w)
         held = {}
         if rng.random() < 0.8:
             theta = float(X_WR[2])
             held["translational_command"] = np.array(
-                [*rng.normal(0.0, 0.3, 2), 0.0, 0.5, _pick(rng, [rng.uniform(-4, 4), math.nan])])
+                [*rng.normal(0.0, 0.3, 2), 0.0, 0.5, _draw(rng, [rng.uniform(-4, 4), math.nan])])
             held["rotational_command"] = np.array(
-                [rng.normal(0.0, 0.5), 0.0, _pick(rng, [rng.uniform(-4, 4), math.nan]),
+                [rng.normal(0.0, 0.5), 0.0, _draw(rng, [rng.uniform(-4, 4), math.nan]),
                  theta])
             aligning = float(rng.random() < 0.3)
             held["alignment"] = np.array(
-                [aligning, _pick(rng, [1.0, -1.0, 0.0]) if aligning else 0.0,
-                 _pick(rng, [rng.uniform(-4, 4), math.nan]), math.nan,
+                [aligning, _draw(rng, [1.0, -1.0, 0.0]) if aligning else 0.0,
+                 _draw(rng, [rng.uniform(-4, 4), math.nan]), math.nan,
                  *(X_WR[:2] + rng.normal(0.0, 0.5, 2))])
             held["last_command"] = rng.uniform(-1.0, 1.0, w)
             held["command_before_last"] = rng.uniform(-1.0, 1.0, w)
@@ -917,13 +938,13 @@ def _control_step_cases(rng, count):
             held["suspect_counts"] = (rng.random(w) < 0.1).astype(float)
             # Stopped for a while, or up to the step before a jam's slide.
             before_jam = round(step.JAM_TIME / params.control_period) - 2.0
-            held["stopped_steps"] = np.array([float(_pick(rng, [0.0, 5.0, before_jam],
+            held["stopped_steps"] = np.array([float(_draw(rng, [0.0, 5.0, before_jam],
                                                           [8, 1, 1]))])
             if rng.random() < 0.05:
                 held["actuator_status"] = np.array([float(rng.integers(1, w + 1)), 0.0])
         memory = dataclasses.replace(memory, **held)
         out.append((params, wheels, memory, observation,
-                    float(_pick(rng, [0.05, 0.0, 0.2]))))
+                    float(_draw(rng, [0.05, 0.0, 0.2]))))
     return out
 
 
