@@ -87,12 +87,14 @@ def test_random_scene_against_sampling_oracle():
 
 @pytest.mark.parametrize("num_beams", [90, 360, 720])
 def test_windowed_circle_casting_equals_casting_every_beam(num_beams):
-    # Many columns (the windowed path), headings all round and far beyond ±π,
+    # Many columns (the windowed path), headings all round and far beyond ±π
+    # (to 1e300, where reducing θ by the float 2π would lose the beams),
     # the wrap at ±π, and a robot standing in a column: the same ranges bit
     # for bit as every circle against every beam.
     rng = np.random.default_rng(num_beams)
     directions = direction_grid(num_beams)
-    for heading in [*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 7 * math.pi, 1e3]:
+    for heading in [*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 7 * math.pi, 1e3, 1e14,
+                    -3e15, 1e300]:
         count = int(rng.integers(WINDOWED_CIRCLES, 300))
         circles = np.column_stack([rng.uniform(-6, 6, (count, 2)), rng.uniform(0.02, 0.8, count)])
         pose = (*rng.uniform(-1, 1, 2), heading)
@@ -114,7 +116,8 @@ def test_windowed_box_casting_equals_casting_every_beam(num_beams):
     # as every rectangle against every beam.
     rng = np.random.default_rng(num_beams)
     directions = direction_grid(num_beams)
-    for trial, heading in enumerate([*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 1e3]):
+    for trial, heading in enumerate([*rng.uniform(-4.0, 4.0, 40), math.pi, -math.pi, 1e3,
+                                     1e14, -3e15, 1e300]):
         count = int(rng.integers(WINDOWED_BOXES, 80))
         boxes = np.column_stack([rng.uniform(-5, 5, (count, 2)), rng.uniform(-4, 4, count),
                                  rng.uniform(0.0, 3.0, count), rng.uniform(0.0, 0.5, count)])

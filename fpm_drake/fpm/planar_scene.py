@@ -117,7 +117,10 @@ def _beam_window_pairs(bearing_W, low, high, theta: float, num_beams: int,
     at most all N; all N where ``every_beam``."""
     step = 2.0 * math.pi / num_beams
     # Grid beam k points at −π + k·step in the robot frame (direction_grid).
-    centre = (bearing_W - math.remainder(theta, 2.0 * math.pi) + math.pi) / step
+    # θ reduced as the beams are turned, by its cos and sin (math.remainder by
+    # the float 2π drifts off the true angle for a |θ| of 1e12 and more).
+    heading = math.atan2(math.sin(theta), math.cos(theta))
+    centre = (bearing_W - heading + math.pi) / step
     first = np.floor(centre + low / step - 1.0).astype(np.int64)
     count = np.minimum(np.ceil(centre + high / step + 1.0).astype(np.int64) - first + 1,
                        num_beams)

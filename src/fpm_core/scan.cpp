@@ -54,8 +54,9 @@ void range_scan(const Scene& scene, double x, double y, double theta, Values cos
     if (c_j > 0.0 && ratio < 0.999) {
       const long half = static_cast<long>(std::ceil(std::asin(ratio) * beams_per_radian)) + 3;
       if (2 * half + 1 < count) {
-        // The beam nearest the centre's bearing (robot frame), ψ_k = (2k − N)π/N.
-        const double bearing = std::atan2(c_y, c_x) - theta;
+        // The beam nearest the centre's bearing, ψ_k = (2k − N)π/N, in the
+        // robot frame the beams are turned by (c, s): in (−π, π] whatever θ.
+        const double bearing = std::atan2(-s * c_x + c * c_y, c * c_x + s * c_y);
         const long centre = static_cast<long>(std::floor((bearing + kPi) * beams_per_radian + 0.5));
         first = centre - half, count = 2 * half + 1;
       }
