@@ -1233,6 +1233,9 @@ def test_the_cores_constants_are_the_references():
     assert (_core.PLAN_CLEARANCE_FLOOR, _core.JAM_TIME) == (step.PLAN_CLEARANCE_FLOOR,
                                                             step.JAM_TIME)
     assert _core.HEADING_BINS == HEADING_BINS
+    assert _core.STATUS_CODES == (safety.OK, safety.SLOWED, safety.STOPPED_OBSTACLE,
+                                  safety.STOPPED_STALE, safety.STOPPED_BLACKOUT,
+                                  safety.ROTATION_HELD)
 
 
 def test_numpy_uses_the_c_library():

@@ -156,6 +156,10 @@ struct ScanReturns {
 // scan_returns; units are grid_unit_vectors (N × 2, row-major).
 ScanReturns scan_returns(const Capsule& capsule, Values ranges, const double* units);
 
+// Whether motion_allowed's samples of ``rotation`` and (t_x, t_y) are as few
+// as the reference can hold (finite, at most 1e7 either way): its domain.
+bool motion_samples_fit(long num_ranges, double rotation, double t_x, double t_y);
+
 // motion_allowed after its first two checks (a motion, a scan that sees).
 bool motion_allowed(const Capsule& capsule, const double* points, size_t count, double now,
                     long num_ranges, double rotation, double t_x, double t_y,

@@ -200,12 +200,10 @@ py::object scan_returns(const CapsuleTuple& capsule, const Array& ranges, const 
 py::object motion_allowed(const CapsuleTuple& capsule, const Array& points, double now,
                           long num_ranges, double rotation, double t_x, double t_y,
                           double stop_clearance) {
-  if (points.size() % 2 != 0 || num_ranges < 1 || !std::isfinite(rotation) ||
-      !std::isfinite(t_x) || !std::isfinite(t_y) || !fpm::all_finite(points.data(), points.size()))
-    return not_implemented();
   // As many samples as the reference takes: refuse what it could not hold either.
-  const double turn_steps = std::fabs(rotation) / (2.0 * fpm::kPi / static_cast<double>(num_ranges));
-  if (turn_steps > 1e7 || std::hypot(t_x, t_y) / 0.01 > 1e7) return not_implemented();
+  if (points.size() % 2 != 0 || !fpm::motion_samples_fit(num_ranges, rotation, t_x, t_y) ||
+      !fpm::all_finite(points.data(), points.size()))
+    return not_implemented();
   bool allowed;
   allowed = fpm::motion_allowed(capsule_of(capsule), points.data(),
                                 static_cast<size_t>(points.size() / 2), now, num_ranges,
@@ -627,6 +625,9 @@ PYBIND11_MODULE(_core, m) {
   m.attr("PLAN_CLEARANCE_FLOOR") = fpm::kPlanClearanceFloor;
   m.attr("JAM_TIME") = fpm::kJamTime;
   m.attr("HEADING_BINS") = fpm::kHeadingBins;
+  m.attr("STATUS_CODES") = py::make_tuple(fpm::kOk, fpm::kSlowed, fpm::kStoppedObstacle,
+                                          fpm::kStoppedStale, fpm::kStoppedBlackout,
+                                          fpm::kRotationHeld);
   python_hypot_function = py::object(py::module_::import("math").attr("hypot")).release().ptr();
   m.def("translational_decision", &translational_decision);
   m.def("grid_cost_to_go", &grid_cost_to_go);

@@ -51,6 +51,13 @@ ScanReturns scan_returns(const Capsule& capsule, Values ranges, const double* un
   return returns;
 }
 
+bool motion_samples_fit(long num_ranges, double rotation, double t_x, double t_y) {
+  if (num_ranges < 1 || !std::isfinite(rotation) || !std::isfinite(t_x) || !std::isfinite(t_y))
+    return false;
+  const double turn_steps = std::fabs(rotation) / (2.0 * kPi / static_cast<double>(num_ranges));
+  return !(turn_steps > 1e7 || std::hypot(t_x, t_y) / 0.01 > 1e7);
+}
+
 bool motion_allowed(const Capsule& capsule, const double* points, size_t count, double now,
                     long num_ranges, double rotation, double t_x, double t_y,
                     double stop_clearance) {

@@ -24,6 +24,12 @@ double slab_distance(double o_x, double o_y, double b_x, double b_y, double h_x,
   return inside ? 0.0 : (hit ? np_maximum(t_near, 0.0) : kInf);
 }
 
+// Far off along one axis: hypot(d_x, d_y) cannot be below ``reach`` (a
+// margin of 1 % against its rounding), so the caller skips it.
+bool far_off_axis(double d_x, double d_y, double reach) {
+  return std::fabs(d_x) > 1.01 * reach + 1e-9 || std::fabs(d_y) > 1.01 * reach + 1e-9;
+}
+
 }  // namespace
 
 void range_scan(const Scene& scene, double x, double y, double theta, Values cos_R, Values sin_R,
@@ -45,8 +51,7 @@ void range_scan(const Scene& scene, double x, double y, double theta, Values cos
     const double* circle = scene.circles + 3 * j;
     const double c_x = circle[0] - x, c_y = circle[1] - y;
     const double reach = max_range + circle[2];
-    // (far off along one axis: the hypot below cannot be within reach)
-    if (std::fabs(c_x) > 1.01 * reach + 1e-9 || std::fabs(c_y) > 1.01 * reach + 1e-9) continue;
+    if (far_off_axis(c_x, c_y, reach)) continue;
     if (!(std::hypot(c_x, c_y) < reach)) continue;
     const double c_j = c_x * c_x + c_y * c_y - circle[2] * circle[2];
     long first = 0, count = static_cast<long>(n);
@@ -114,10 +119,7 @@ size_t detect_obstacles(const double* circles, size_t num_circles, double x, dou
   radii->clear();
   for (size_t j = 0; j < num_circles; ++j) {
     const double d_x = circles[3 * j] - x, d_y = circles[3 * j + 1] - y;
-    // (far off along one axis: the hypot below cannot be within range)
-    if (std::fabs(d_x) > 1.01 * sensing_range + 1e-9 ||
-        std::fabs(d_y) > 1.01 * sensing_range + 1e-9)
-      continue;
+    if (far_off_axis(d_x, d_y, sensing_range)) continue;
     const double p_x = c * d_x + s * d_y, p_y = -s * d_x + c * d_y;
     if (std::hypot(p_x, p_y) < sensing_range) {
       p_RQ->push_back(p_x);

@@ -14,10 +14,6 @@ namespace fpm {
 
 namespace {
 
-// The governor's status codes (fpm.safety).
-constexpr long kOk = 0, kSlowed = 1, kStoppedObstacle = 2, kStoppedStale = 3,
-               kStoppedBlackout = 4, kRotationHeld = 5;
-
 // step._in_robot_frame: NaN stays NaN (the reference's None).
 double in_robot_frame(double angle_W, double theta) {
   return std::isnan(angle_W) ? kNaN : wrap_angle(angle_W - theta);
@@ -30,9 +26,7 @@ bool judged_motion(const StepParams& p, const ScanReturns& returns, double rotat
   if (rotation == 0.0 && t_x == 0.0 && t_y == 0.0) return true;
   if (!returns.seeing) return false;
   if (returns.points.empty()) return true;
-  const double turn_steps = std::fabs(rotation) / (2.0 * kPi / static_cast<double>(p.n));
-  if (!std::isfinite(rotation) || !std::isfinite(t_x) || !std::isfinite(t_y) ||
-      turn_steps > 1e7 || std::hypot(t_x, t_y) / 0.01 > 1e7) {
+  if (!motion_samples_fit(p.n, rotation, t_x, t_y)) {
     *valid = false;
     return false;
   }
@@ -181,10 +175,11 @@ bool control_step(const StepParams& p, const StepObservation& o, const StepMemor
     const double planned_R = in_robot_frame(o.planned_heading, theta);
     if (!std::isnan(o.planned_heading)) {  // (planned_R may still be NaN: inf)
       bool replace = !has_aligned;
-      if (!replace) {  // heading_bin(theta + target_R)
-        const double turns = (theta + aligned + kPi) * static_cast<double>(kHeadingBins) / (2.0 * kPi);
-        if (!std::isfinite(turns)) return false;  // round() raises there
-        replace = o.admissible[floor_mod(py_round(turns), kHeadingBins)] == 0.0;
+      if (!replace) {  // heading_bin(theta + target_R): the grid's index over the bins
+        const double angle = theta + aligned;
+        if (!std::isfinite((angle + kPi) * static_cast<double>(kHeadingBins) / kTwoPi))
+          return false;  // round() raises there
+        replace = o.admissible[grid_index(angle, kHeadingBins)] == 0.0;
       }
       if (replace) has_aligned = true, aligned = planned_R;
     }
