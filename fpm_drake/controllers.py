@@ -166,9 +166,7 @@ class FpmController(LeafSystem):
         # first and the last are state output ports too (``held``,
         # ``held_pmfs``), which the loggers read without a Python call.
         vectors = initial.vectors()
-        ends = np.cumsum([len(value) for value in vectors.values()])
-        self._layout = {name: slice(int(end) - len(value), int(end))
-                        for (name, value), end in zip(vectors.items(), ends)}
+        self._layout = ControllerMemory.layout(n, publish_pmfs, wheels.num_wheels)
         flat = np.concatenate(list(vectors.values()))
         self._groups = []  # (state group index, its slice of the memory vector)
         self.held_layout, self.pmf_layout = {}, {}

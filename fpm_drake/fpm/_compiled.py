@@ -256,11 +256,16 @@ def grid_cost_to_go(cost, resolution, sources):
     return result
 
 
+def _fills(clearance, grid) -> bool:
+    """``clearance`` is a float64 map of ``grid``'s shape (what the core reads)."""
+    return clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape)
+
+
 def centred_pose_clearance(clearance, grid, poses_U, footprint):
     poses = np.asarray(poses_U, dtype=float).reshape(-1, 3)
     clearance = np.asarray(clearance)
     result = NotImplemented
-    if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
+    if _fills(clearance, grid):
         result = _core.centred_pose_clearance(clearance, int(grid.shape[0]), int(grid.shape[1]),
                                               poses, footprint.core, float(footprint.radius),
                                               float(grid.resolution))
@@ -272,7 +277,7 @@ def centred_pose_clearance(clearance, grid, poses_U, footprint):
 def first_blocked(path, clearance, grid, position, min_clearance):
     clearance = np.asarray(clearance)
     result = NotImplemented
-    if clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape):
+    if _fills(clearance, grid):
         result = _core.first_blocked(
             path.points, path.start, path.segment, path.length, path.safe, path.along,
             clearance, int(grid.shape[0]), int(grid.shape[1]), float(grid.origin[0]),
@@ -287,8 +292,7 @@ def first_blocked(path, clearance, grid, position, min_clearance):
 def poses_blocked(poses, path, clearance, grid, progress, footprint):
     clearance = np.asarray(clearance)
     result = NotImplemented
-    if (clearance.dtype == np.float64 and clearance.shape == tuple(grid.shape)
-            and len(path.along) == len(poses.X_WR)):
+    if _fills(clearance, grid) and len(path.along) == len(poses.X_WR):
         result = _core.poses_blocked(
             path.along, poses.X_WR, poses.clearance, float(poses.kept_clearance),
             float(progress), guidance_step.BLOCKED_CHECK_DISTANCE, clearance,
@@ -377,22 +381,6 @@ def wheel_step(jacobian, max_wheel_speed, control_period, motor_time_constant, n
     return wheel_step_module.WheelStep(twist, speeds, scale, failed, response, suspects)
 
 
-_MEMORY_SLICES: dict = {}
-
-
-def _memory_slices(wheels: int, n: int, pmfs: bool) -> list:
-    """The slices of the core's memory vector, ControllerMemory's fields in
-    order (the PMFs last, if kept)."""
-    slices = _MEMORY_SLICES.get((wheels, n, pmfs))
-    if slices is None:
-        sizes = ([5, 4, 2, 2, 6, wheels, 3, 1, 2, wheels, wheels, wheels, wheels, 3 + n, 1]
-                 + [n] * (len(step.PMF_OUTPUTS) if pmfs else 0))
-        ends = np.cumsum(sizes).tolist()
-        slices = [slice(end - size, end) for size, end in zip(sizes, ends)]
-        _MEMORY_SLICES[(wheels, n, pmfs)] = slices
-    return slices
-
-
 def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
     tracks = observation.tracks
     jacobian = wheels.jacobian
@@ -437,5 +425,5 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
     if result is NotImplemented:
         return step.control_step.reference(params, wheels, memory, observation,
                                            motor_time_constant)
-    return step.ControllerMemory(*(result[part] for part in _memory_slices(
-        len(jacobian), params.num_directions, pmfs)))
+    layout = step.ControllerMemory.layout(params.num_directions, pmfs, len(jacobian))
+    return step.ControllerMemory(*(result[part] for part in layout.values()))

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -264,10 +265,26 @@ class ControllerMemory:
             last_measured=wheels, last_sight=np.full(3 + num_directions, np.nan),
             stopped_steps=np.zeros(1), **pmfs)
 
+    @staticmethod
+    def layout(num_directions: int, keep_pmfs: bool = False,
+               num_wheels: int = len(WheelSpeeds._fields)) -> dict:
+        """Field name → its slice of the memory as one vector (the fields in
+        order, the PMFs last where kept): how the controller holds it and the
+        compiled step writes it. Made once per size (do not change it)."""
+        return _memory_layout(num_directions, keep_pmfs, num_wheels)
+
     def vectors(self) -> dict:
         """Field name → vector, the PMFs only where kept."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if getattr(self, f.name) is not None}
+
+
+@functools.lru_cache(maxsize=64)
+def _memory_layout(num_directions: int, keep_pmfs: bool, num_wheels: int) -> dict:
+    vectors = ControllerMemory.initial(num_directions, keep_pmfs, num_wheels).vectors()
+    ends = np.cumsum([len(value) for value in vectors.values()]).tolist()
+    return {name: slice(end - len(value), end)
+            for (name, value), end in zip(vectors.items(), ends)}
 
 
 @backend.kernel
