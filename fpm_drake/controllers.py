@@ -166,7 +166,8 @@ class FpmController(LeafSystem):
         # first and the last are state output ports too (``held``,
         # ``held_pmfs``), which the loggers read without a Python call.
         vectors = initial.vectors()
-        self._layout = ControllerMemory.layout(n, publish_pmfs, wheels.num_wheels)
+        self._memory_size = (n, publish_pmfs, wheels.num_wheels)
+        self._layout = ControllerMemory.layout(*self._memory_size)
         flat = np.concatenate(list(vectors.values()))
         self._groups = []  # (state group index, its slice of the memory vector)
         self.held_layout, self.pmf_layout = {}, {}
@@ -226,13 +227,13 @@ class FpmController(LeafSystem):
 
     def memory(self, context) -> ControllerMemory:
         """The held :class:`~fpm_drake.fpm.step.ControllerMemory`."""
-        held = np.concatenate([context.get_discrete_state(group).get_value()
-                               for group, _ in self._groups])
-        return ControllerMemory(*(held[part] for part in self._layout.values()))
+        values = context.get_discrete_state()
+        held = np.concatenate([values.value(group) for group, _ in self._groups])
+        return ControllerMemory.from_vector(held, *self._memory_size)
 
     def _held_output(self, group: int, part: slice):
         def calc(context, output):
-            output.SetFromVector(context.get_discrete_state(group).get_value()[part])
+            output.SetFromVector(context.get_discrete_state().value(group)[part])
         return calc
 
     def _update(self, context, discrete_state):
@@ -240,7 +241,7 @@ class FpmController(LeafSystem):
         start = time.perf_counter()
         memory = control_step(self._params, self._wheels, memory, observation, self._tau)
         self._timing.Eval(context).record(context, start)
-        held = np.concatenate(list(memory.vectors().values()))
+        held = memory.as_vector()
         for group, part in self._groups:
-            discrete_state.get_mutable_vector(group).SetFromVector(held[part])
+            discrete_state.set_value(group, held[part])
         return EventStatus.Succeeded()

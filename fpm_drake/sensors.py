@@ -42,9 +42,8 @@ UPRIGHT_TOLERANCE = 1e-6
 
 def planar_pose(X_WF) -> np.ndarray:
     """(x, y, yaw) of a RigidTransform (the yaw of its x axis in the floor plane)."""
-    R = X_WF.rotation().matrix()
-    p = X_WF.translation()
-    return np.array([p[0], p[1], math.atan2(R[1, 0], R[0, 0])])
+    X = X_WF.GetAsMatrix34()
+    return np.array([X[0, 3], X[1, 3], math.atan2(X[1, 0], X[0, 0])])
 
 
 def _planar_primitive(shape, X_WG):

@@ -86,6 +86,30 @@ def test_the_step_is_a_function_of_its_inputs():
     np.testing.assert_array_equal(start.translational_mu_mix, 1.0)  # the input is not changed
 
 
+@pytest.mark.fast
+@pytest.mark.parametrize("keep_pmfs", [False, True])
+def test_a_memory_made_from_one_vector_is_views_of_it_and_gives_it_back(keep_pmfs):
+    scene = PlanarScene([[2.0, 0.3, 0.3]])
+    observation = observe(scene, np.array([0.0, 0.0, 0.2]), (4.0, 0.0, 0.0))
+    stepped = control_step(PARAMS, WHEELS, ControllerMemory.initial(
+        PARAMS.num_directions, keep_pmfs=keep_pmfs), observation)
+    joined = np.concatenate(list(stepped.vectors().values()))
+    memory = ControllerMemory.from_vector(joined.copy(), PARAMS.num_directions, keep_pmfs)
+    assert memory.vectors().keys() == stepped.vectors().keys()
+    for name, vector in stepped.vectors().items():
+        np.testing.assert_array_equal(getattr(memory, name), vector)
+    assert (memory.translational_mu_mix is None) == (not keep_pmfs)
+    vector = memory.as_vector()
+    assert np.shares_memory(vector, memory.twist)
+    vector[ControllerMemory.layout(PARAMS.num_directions, keep_pmfs)["twist"]] = 7.0
+    np.testing.assert_array_equal(memory.twist, 7.0)
+    # A copy with a field replaced is joined from its own fields.
+    replaced = dataclasses.replace(memory, stopped_steps=np.array([3.0]))
+    assert replaced.as_vector()[ControllerMemory.layout(
+        PARAMS.num_directions, keep_pmfs)["stopped_steps"]] == 3.0
+    assert memory.stopped_steps[0] != 3.0
+
+
 def test_the_notches_keep_what_the_pose_path_keeps_where_that_is_less_than_d_s():
     d_s = PARAMS.translational.safety_distance
     margin = PARAMS.guidance.plan_clearance_margin

@@ -425,5 +425,4 @@ def control_step(params, wheels, memory, observation, motor_time_constant=0.0):
     if result is NotImplemented:
         return step.control_step.reference(params, wheels, memory, observation,
                                            motor_time_constant)
-    layout = step.ControllerMemory.layout(params.num_directions, pmfs, len(jacobian))
-    return step.ControllerMemory(*(result[part] for part in layout.values()))
+    return step.ControllerMemory.from_vector(result, params.num_directions, pmfs, len(jacobian))

@@ -76,8 +76,7 @@ class PlanarScene:
 def valid_beams(ranges) -> np.ndarray:
     """True where a beam has a valid reading: not NaN and not negative (so −inf
     is invalid, while +inf — nothing within range — is valid)."""
-    ranges = np.asarray(ranges, dtype=float)
-    return ~np.isnan(ranges) & (ranges >= 0.0)
+    return np.asarray(ranges, dtype=float) >= 0.0  # False for NaN
 
 
 def ray_circle_distances(origin, directions_W, circles) -> np.ndarray:

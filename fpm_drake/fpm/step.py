@@ -273,10 +273,41 @@ class ControllerMemory:
         compiled step writes it. Made once per size (do not change it)."""
         return _memory_layout(num_directions, keep_pmfs, num_wheels)
 
+    @classmethod
+    def from_vector(cls, vector: np.ndarray, num_directions: int, keep_pmfs: bool = False,
+                    num_wheels: int = len(WheelSpeeds._fields)) -> ControllerMemory:
+        """The memory held as one vector laid out as :meth:`layout`: each
+        field a view of ``vector``, which :meth:`as_vector` gives back.
+
+        How the controller and the compiled step hand the memory on at every
+        step without splitting and joining it field by field."""
+        # Filled in as __init__ would (each field set once), without its
+        # per-field frozen-instance checks; ``_vector`` is not a field, so
+        # dataclasses.replace() drops it.
+        memory = cls.__new__(cls)
+        fields = memory.__dict__
+        for name, part in cls.layout(num_directions, keep_pmfs, num_wheels).items():
+            fields[name] = vector[part]
+        if not keep_pmfs:
+            fields.update(_NO_PMFS)
+        fields["_vector"] = vector
+        return memory
+
+    def as_vector(self) -> np.ndarray:
+        """The memory as one vector (:meth:`layout`): the one it was made
+        from by :meth:`from_vector`, else its fields joined."""
+        vector = self.__dict__.get("_vector")
+        if vector is None:
+            vector = np.concatenate(list(self.vectors().values()))
+        return vector
+
     def vectors(self) -> dict:
         """Field name → vector, the PMFs only where kept."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if getattr(self, f.name) is not None}
+
+
+_NO_PMFS = dict.fromkeys(PMF_OUTPUTS)
 
 
 @functools.lru_cache(maxsize=64)

@@ -215,16 +215,15 @@ class KinematicOmniBase(LeafSystem):
             np.concatenate([np.asarray(pose, float), np.asarray(wheel_angles, float)]))
 
     def _update(self, context, discrete_state):
-        state = context.get_discrete_state(self._state).get_value()
+        state = context.get_discrete_state_vector().value()
         motors = self.wheel_speeds_input.Eval(context)
-        new = np.empty(len(state))
-        new[:3] = integrate_body_twist(state[:3].tolist(), (self._forward @ motors).tolist(),
-                                       self._dt)
-        new[3:] = state[3:] + motors * (self._dt / self._wheels.wheel_radius)
-        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+        pose = integrate_body_twist(state[:3].tolist(), (self._forward @ motors).tolist(),
+                                    self._dt)
+        discrete_state.set_value(self._state, np.concatenate(
+            [pose, state[3:] + motors * (self._dt / self._wheels.wheel_radius)]))
 
     def _calc_robot_state(self, context, output):
-        x, y, theta = context.get_discrete_state(self._state).get_value()[:3].tolist()
+        x, y, theta = context.get_discrete_state_vector().value()[:3].tolist()
         v_x, v_y, omega = (self._forward @ self.wheel_speeds_input.Eval(context)).tolist()
         c, s = math.cos(theta), math.sin(theta)
         output.SetFromVector([x, y, theta, c * v_x - s * v_y, s * v_x + c * v_y, omega])
