@@ -115,7 +115,7 @@ def obstacle_clearances(scene: PlanarScene, poses, half_extents=BODY_HALF_EXTENT
     ≤ 0 where they touch or overlap.
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
-    hx, hy = (float(v) for v in half_extents)
+    hx, hy = map(float, half_extents)
     x, y, theta = poses[:, 0], poses[:, 1], poses[:, 2]
     parts = [np.empty((len(poses), 0))]
     if len(scene.circles):

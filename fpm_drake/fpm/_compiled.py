@@ -189,7 +189,7 @@ def carrot(path, position_W, lookahead, clearance=None, grid=None, min_clearance
                                                min_clearance)
     x, y, ahead_x, ahead_y, m, remaining, k = result
     if math.hypot(ahead_x, ahead_y) <= 1e-9:
-        ahead_x, ahead_y = (float(v) for v in line.segment[m])
+        ahead_x, ahead_y = map(float, line.segment[m])
     return path_following.Carrot(np.array([x, y]), math.atan2(ahead_y, ahead_x), remaining, k)
 
 
@@ -214,7 +214,7 @@ def range_scan(scene, X_WR, directions_R, max_range):
     directions_R = np.asarray(directions_R, dtype=float)
     result = NotImplemented
     if planar_scene._is_grid(directions_R):
-        x, y, theta = (float(v) for v in X_WR)
+        x, y, theta = map(float, X_WR)
         cos_R, sin_R = grid_cos_sin(len(directions_R))
         result = _core.range_scan(scene.circles, scene.boxes, scene.movable_boxes, x, y, theta,
                                   cos_R, sin_R, float(max_range))
@@ -229,7 +229,7 @@ def detect_obstacles(scene, X_WR, sensing_range, scan, directions_R):
     directions_R = np.asarray(directions_R)
     result = NotImplemented
     if planar_scene._is_grid(directions_R):
-        x, y, theta = (float(v) for v in X_WR)
+        x, y, theta = map(float, X_WR)
         cos_R, sin_R = grid_cos_sin(len(directions_R))
         result = _core.detect_obstacles(scene.circles, x, y, theta, float(sensing_range),
                                         scan.ranges, scan.hit_box, cos_R, sin_R)

@@ -172,8 +172,8 @@ def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:
     """
     # Scalars as Python floats: math's sin and cos are the C library's, as
     # numpy's float64 ones are here, at a tenth of a numpy scalar call.
-    x, y, theta = (float(v) for v in X_WR)
-    v_x, v_y, omega = (float(v) for v in twist_R)
+    x, y, theta = map(float, X_WR)
+    v_x, v_y, omega = map(float, twist_R)
     dtheta = omega * dt
     if abs(dtheta) < 1e-9:
         a, b = dt, 0.5 * omega * dt * dt  # series of sin(ωt)/ω and (1 − cos ωt)/ω

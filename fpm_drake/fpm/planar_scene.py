@@ -292,7 +292,7 @@ def range_scan(scene: PlanarScene, X_WR, directions_R, max_range: float) -> Rang
         directions_R: beam directions in the robot frame [rad, CCW].
         max_range: the range cap a [m].
     """
-    x, y, theta = (float(v) for v in X_WR)
+    x, y, theta = map(float, X_WR)
     directions_R = np.asarray(directions_R, dtype=float)
     n_beams = directions_R.shape[0]
     c, s = math.cos(theta), math.sin(theta)
@@ -388,7 +388,7 @@ class DetectedObstacles:
 
 def world_to_robot(points_W, X_WR) -> np.ndarray:
     """Expresses world points (…, 2) in the robot frame: p_RQ = R_WRᵀ(p_WQ − p_WR)."""
-    x, y, theta = (float(v) for v in X_WR)
+    x, y, theta = map(float, X_WR)
     c, s = math.cos(theta), math.sin(theta)
     p = np.asarray(points_W, dtype=float)
     d_x, d_y = p[..., 0] - x, p[..., 1] - y
@@ -402,7 +402,7 @@ def world_to_robot(points_W, X_WR) -> np.ndarray:
 def robot_to_world(points_R, X_WR) -> np.ndarray:
     """Expresses robot-frame points (…, 2) in the world: p_WQ = p_WR + R_WR p_RQ
     (the inverse of :func:`world_to_robot`)."""
-    x, y, theta = (float(v) for v in X_WR)
+    x, y, theta = map(float, X_WR)
     c, s = math.cos(theta), math.sin(theta)
     p = np.asarray(points_R, dtype=float)
     p_x, p_y = p[..., 0], p[..., 1]

@@ -92,7 +92,7 @@ def wheel_step(jacobian, max_wheel_speed: float, control_period: float,
                             np.where(np.abs(measured) >= SEIZED_SPEED, 0.0, suspects))
         if suspects.max() >= 2:
             failed, response = int(np.argmax(suspects)) + 1, STOPPED
-    v_x, v_y, omega = (float(v) for v in twist_R)
+    v_x, v_y, omega = map(float, twist_R)
     if response != STOPPED:
         twist = np.array([v_x, v_y, omega])
     else:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
 from fpm_drake.controllers import FpmController, GoalSequencer
 from fpm_drake.fpm.heading_plan import plans_headings
@@ -122,7 +122,8 @@ def add_fpm_controllers(*, builder, ports: RobotPorts, robot, config: Navigation
                         controller.admissible_headings_input)
         builder.Connect(guidance.planned_clearance_output, controller.planned_clearance_input)
     builder.Connect(ports.wheel_speeds, controller.measured_input)
-    builder.Connect(controller.GetOutputPort("wheel_speeds"), ports.wheel_speed_command)
+    builder.Connect(held_output(builder, controller, "wheel_speeds", f"{prefix}wheel_command"),
+                    ports.wheel_speed_command)
 
     # Add the tracker of moving obstacles (ours): the controller and the map
     # read its tracks.
@@ -141,6 +142,19 @@ def add_fpm_controllers(*, builder, ports: RobotPorts, robot, config: Navigation
         if guidance is not None and guidance.tracks_input is not None:
             builder.Connect(tracker.tracks_output, guidance.tracks_input)
     return RobotControllers(goal, goal_output, controller, mapper, guidance, tracker)
+
+
+def held_output(builder, controller: FpmController, name: str, system_name: str):
+    """The controller's held output ``name`` cut from its ``held`` state port by
+    a Demultiplexer named ``system_name``: the same values as the output port
+    of that name, read by C++ systems (the motors, at every step) without a
+    Python call."""
+    part = controller.held_layout[name]
+    held = controller.GetOutputPort("held")
+    sizes = [part.start, part.stop - part.start, held.size() - part.stop]
+    cut = builder.AddNamedSystem(system_name, Demultiplexer([size for size in sizes if size]))
+    builder.Connect(held, cut.get_input_port())
+    return cut.get_output_port(1 if part.start else 0)
 
 
 def _add_guidance(builder, robot, prefix: str, config: NavigationConfig, scan, state,

@@ -92,7 +92,7 @@ def record_progress(record: ProgressRecord, t: float, measure: float, pose, step
     backs off ratchet the measure down while it goes nowhere. Without
     guidance the measure cannot fall by more than that motion (the same
     weight), so there the condition changes nothing."""
-    x, y, theta = (float(v) for v in pose[:3])
+    x, y, theta = map(float, pose[:3])
     moved = math.inf
     if record.pose is not None:
         moved = math.hypot(x - record.pose[0], y - record.pose[1])
@@ -253,7 +253,7 @@ class RunMonitor:
             return EventStatus.Succeeded()
         self._next_check = t + self._check_period - 1e-9
         others_there = self._others_at_goals(root_context, t)
-        state = self._state_port.Eval(root_context)
+        state = self._state_port.Eval(root_context).tolist()
         if self._patrol:
             goal = self._goal_port.Eval(root_context)
             if not np.array_equal(goal, self._goal):  # the next waypoint: progress anew

@@ -5,6 +5,7 @@ integrates the commanded twist (kinematic mode)."""
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -139,7 +140,10 @@ class OmniBaseDrive(LeafSystem):
         wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
         self._wheel_gain = wheel_inertia / drive.tracking_time_constant
         self._wheel_v_in_state = (nq + self._wheel_v).tolist()
+        self._wheel_rows = list(zip(self._wheel_v.tolist(), self._wheel_v_in_state))
         self._forward_rows = _forward_matrix(wheels).tolist()
+        self._tau = drive.tracking_time_constant
+        self._max_force, self._max_torque = drive.max_force, drive.max_torque
         self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", wheels.num_wheels)
         self.state_input = self.DeclareVectorInputPort("plant_state", nx)
         self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
@@ -150,29 +154,27 @@ class OmniBaseDrive(LeafSystem):
         # numpy operations.
         x = self.state_input.Eval(context).tolist()
         motors = self.wheel_speeds_input.Eval(context).tolist()
-        v_x, v_y, omega = (sum(a * m for a, m in zip(row, motors)) for row in self._forward_rows)
+        v_x, v_y, omega = [sum(map(operator.mul, row, motors)) for row in self._forward_rows]
         theta = x[self._q_theta]
         c, s = math.cos(theta), math.sin(theta)
         desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
         k = self._v_base
-        tau = self._drive.tracking_time_constant
+        tau, max_force, max_torque = self._tau, self._max_force, self._max_torque
         # Feedback on the velocity error plus the feedforward of the desired
         # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
         # twist with ω ≠ 0 is tracked without lag in steady state.
         f_x = self._mass * ((desired_x - x[k]) / tau - omega * desired_y)
         f_y = self._mass * ((desired_y - x[k + 1]) / tau + omega * desired_x)
         norm = math.hypot(f_x, f_y)
-        if norm > self._drive.max_force:
-            f_x, f_y = f_x * self._drive.max_force / norm, f_y * self._drive.max_force / norm
-        torque = min(max(self._inertia / tau * (omega - x[k + 2]), -self._drive.max_torque),
-                     self._drive.max_torque)
+        if norm > max_force:
+            f_x, f_y = f_x * max_force / norm, f_y * max_force / norm
+        torque = min(max(self._inertia / tau * (omega - x[k + 2]), -max_torque), max_torque)
         generalized = [0.0] * self._nv
         base = self._base_v_index
         generalized[base:base + 3] = (f_x, f_y, torque)
-        radius = self._wheels.wheel_radius
-        for wheel, index in enumerate(self._wheel_v.tolist()):
-            generalized[index] = self._wheel_gain * (motors[wheel] / radius
-                                                     - x[self._wheel_v_in_state[wheel]])
+        radius, gain = self._wheels.wheel_radius, self._wheel_gain
+        for (index, in_state), motor in zip(self._wheel_rows, motors):
+            generalized[index] = gain * (motor / radius - x[in_state])
         output.SetFromVector(generalized)
 
 

@@ -35,7 +35,7 @@ def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directio
     ranges = np.asarray(ranges, dtype=float)
     valid = np.isfinite(ranges) & (ranges >= 0.0)
     ranges = np.where(valid, np.minimum(ranges, max_range), 0.0)
-    x, y, theta = (float(v) for v in X_WR[:3])
+    x, y, theta = map(float, X_WR[:3])
     angles = theta + np.asarray(directions_R, dtype=float)
     u_x, u_y = np.cos(angles), np.sin(angles)
     step = grid.resolution

@@ -157,5 +157,5 @@ def carrot(path, position_W, lookahead: float, clearance: np.ndarray | None = No
     ahead_x, ahead_y = line.point_at(min(float(arc[choice]) + lookahead, end))
     heading_x, heading_y = ahead_x - float(target[0]), ahead_y - float(target[1])
     if math.hypot(heading_x, heading_y) <= 1e-9:
-        heading_x, heading_y = (float(v) for v in line.segment[m])
+        heading_x, heading_y = map(float, line.segment[m])
     return Carrot(target, math.atan2(heading_y, heading_x), remaining, k)
