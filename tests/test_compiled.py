@@ -53,7 +53,7 @@ from fpm_drake.fpm.capsule import Capsule, capsule_signed_distance
 from fpm_drake.fpm.directions import direction_grid
 from fpm_drake.fpm.guidance_step import _turn_backs
 from fpm_drake.fpm.heading_plan import HEADING_BINS
-from fpm_drake.fpm.kinematics import wheel_jacobian
+from fpm_drake.fpm.kinematics import TrackingLaw, forward_kinematics, wheel_jacobian
 from fpm_drake.fpm.parameters import (
     FpmParams,
     GuidanceParams,
@@ -948,6 +948,71 @@ def _control_step_cases(rng, count):
     return out
 
 
+def _tracking_force_cases(rng, count):
+    """The drive's law for 3, 4 and 6 wheels (eq. 23's inverse or random rows),
+    the base anywhere in the plant's state; velocities that leave the force
+    or the torque within or beyond their limits, still, signed zeros, NaN; a
+    few laws whose indices fall outside the state (the reference's error),
+    an infinite heading (math.cos raises), NumPy floats in the law."""
+    paper = forward_kinematics(np.eye(4), wheel_jacobian(math.pi / 8, 0.38)).T
+    out = []
+    for _ in range(count):
+        n = int(_draw(rng, [4, 3, 6], [6, 1, 1]))
+        forward = (paper if n == 4 and rng.random() < 0.5
+                   else rng.uniform(-2.0, 2.0, (3, n)))
+        extra = int(_draw(rng, [0, 3, 6], [6, 1, 1]))  # other joints before the base
+        nq = nv = 3 + n + extra
+        base = int(rng.integers(0, extra + 1))
+        wheels = tuple((3 + extra + i, nq + 3 + extra + i) for i in range(n))
+        indices = dict(theta_index=base + 2, velocity_index=nq + base, force_index=base)
+        if rng.random() < 0.005:
+            indices[str(_draw(rng, list(indices)))] = nq + nv + 1
+        numbers = dict(mass=rng.uniform(5.0, 50.0), inertia=rng.uniform(0.5, 5.0),
+                       time_constant=float(_draw(rng, [0.05, 0.1, 0.02])),
+                       max_force=float(_draw(rng, [60.0, 5.0, 1e9])),
+                       max_torque=float(_draw(rng, [10.0, 1.0, 1e9])),
+                       wheel_gain=rng.uniform(1e-3, 0.1),
+                       wheel_radius=float(_draw(rng, [0.05, 0.1])))
+        if rng.random() < 0.1:
+            numbers = {k: np.float64(v) for k, v in numbers.items()}
+        law = TrackingLaw(forward=tuple(map(tuple, forward.tolist())), wheel_indices=wheels,
+                          num_velocities=nv, **indices, **numbers)
+        state = rng.normal(0.0, 1.0, nq + nv) * float(_draw(rng, [1.0, 20.0, 1e-3]))
+        state[base + 2] = rng.uniform(-10.0, 10.0)
+        motors = rng.uniform(-1.5, 1.5, n) * float(_draw(rng, [1.0, 0.1]))
+        kind = rng.random()
+        if kind < 0.1:
+            state[:] = 0.0
+            motors[:] = _draw(rng, [0.0, -0.0])
+        elif kind < 0.13:
+            state[int(rng.integers(len(state)))] = _draw(rng, [math.nan, -0.0, math.inf])
+        elif kind < 0.15:
+            motors[int(rng.integers(n))] = _draw(rng, [math.nan, -0.0, math.inf])
+        elif kind < 0.153:
+            state[base + 2] = _draw(rng, [math.inf, -math.inf])
+        out.append((law, state, motors))
+    return out
+
+
+def _base_force(args, result):
+    """(f_x, f_y, τ) of a result that has them where the law put them."""
+    law = args[0]
+    if not isinstance(result, np.ndarray) or len(result) != law.num_velocities:
+        return None
+    return result[law.force_index:law.force_index + 3].tolist()
+
+
+def _force_limited(args, result):
+    force = _base_force(args, result)
+    return (force is not None and args[0].max_force < 1e9
+            and math.isclose(math.hypot(*force[:2]), args[0].max_force))
+
+
+def _torque_limited(args, result):
+    force = _base_force(args, result)
+    return force is not None and abs(force[2]) == args[0].max_torque
+
+
 def _half_way(args, result):
     # Some point lies half way between two cells: both are read.
     clearance, grid, poses, footprint = args
@@ -983,6 +1048,7 @@ REFERENCES = {
     "wheel_step": wheel_step.wheel_step,
     "poses_blocked": guidance_step.poses_blocked,
     "control_step": step.control_step,
+    "tracking_force": kinematics.tracking_force,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -1005,6 +1071,7 @@ CASE_MAKERS = {
     "wheel_step": _wheel_step_cases,
     "poses_blocked": _poses_blocked_cases,
     "control_step": _control_step_cases,
+    "tracking_force": _tracking_force_cases,
 }
 
 
@@ -1077,6 +1144,9 @@ def _matched(args, result):
 
 BRANCHES = {
     # kernel: {what: (predicate of (args, reference result), least share of the cases)}
+    "tracking_force": {"force limited": (_force_limited, 0.1),
+                       "torque limited": (_torque_limited, 0.05),
+                       "raised": (lambda a, r: isinstance(r, tuple), 0.002)},
     "translational_decision": {"ties": (_ties, 0.05), "recede": (_receded, 0.0005),
                                "final approach": (_approached, 0.02),
                                "goal at the robot": (_at_the_goal, 0.05),

@@ -15,12 +15,14 @@ passed in.
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
 from fpm_drake.fpm import (
     _core,
     guidance_step,
+    kinematics,
     passage,
     planar_scene,
     rotational,
@@ -208,6 +210,52 @@ def update_tracks(tracks, centres, radii, t, params, agent=None):
     if result is NotImplemented:
         return tracking.update_tracks.reference(tracks, centres, radii, t, params, agent)
     return tracking.Tracks(*result, t)
+
+
+_TRACKING_LAWS: dict = {}  # id(law) → (law, its packed arrays or None)
+
+
+def _packed_law(law):
+    """(indices, numbers, forward) of a TrackingLaw for the core, made once
+    per law (it is frozen); None where the reference must judge it: an index
+    that is not an integer, a number that is not a float or an int, a zero
+    divisor (τ, the wheel radius: Python raises), rows or pairs of other
+    shapes."""
+    entry = _TRACKING_LAWS.get(id(law))
+    if entry is not None and entry[0] is law:
+        return entry[1]
+    numbers = (law.mass, law.inertia, law.time_constant, law.max_force, law.max_torque,
+               law.wheel_gain, law.wheel_radius)
+    packed = None
+    try:
+        forward = np.array(law.forward, dtype=float)
+        indices = [operator.index(v) for v in (law.theta_index, law.velocity_index,
+                                                law.force_index, law.num_velocities)]
+        for pair in law.wheel_indices:
+            if len(pair) != 2:
+                raise ValueError
+            indices += [operator.index(v) for v in pair]
+        if (all(isinstance(v, (float, int)) and not isinstance(v, bool) for v in numbers)
+                and law.time_constant != 0 and law.wheel_radius != 0
+                and all(type(row) in (tuple, list) for row in law.forward)):
+            packed = (np.array(indices, dtype=np.int64), np.array(numbers, dtype=float),
+                      forward)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    if len(_TRACKING_LAWS) >= 64:
+        _TRACKING_LAWS.clear()
+    _TRACKING_LAWS[id(law)] = (law, packed)
+    return packed
+
+
+def tracking_force(law, state, motor_speeds):
+    packed = _packed_law(law)
+    result = NotImplemented
+    if packed is not None:
+        result = _core.tracking_force(*packed, state, motor_speeds)
+    if result is NotImplemented:
+        return kinematics.tracking_force.reference(law, state, motor_speeds)
+    return result
 
 
 def range_scan(scene, X_WR, directions_R, max_range):

@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
+
+from fpm_drake.fpm.backend import kernel
 
 
 def wheel_angles(gradient_angle: float) -> np.ndarray:
@@ -161,6 +164,79 @@ def motor_response(wheel_speeds, command, dt: float, time_constant: float,
     if time_constant <= 0.0:
         return target
     return wheel_speeds + (1.0 - math.exp(-dt / time_constant)) * (target - wheel_speeds)
+
+
+@dataclass(frozen=True)
+class TrackingLaw:
+    """What the base's velocity-tracking force law (:func:`tracking_force`)
+    reads from the plant and the drive's config, once.
+
+    Attributes:
+        forward: the 3 rows of eq. (23)'s least-squares inverse (one entry
+            per wheel): motor speeds → body twist.
+        theta_index: θ's index in the plant state.
+        velocity_index: v_x's index in the plant state (v_y and ω follow).
+        force_index: the base's first generalized velocity (y and yaw follow).
+        wheel_indices: per wheel, (its joint's generalized velocity, that
+            velocity's index in the plant state).
+        num_velocities: the plant's nv.
+        mass, inertia: [kg], [kg m²] the robot's, yaw about the chassis origin.
+        time_constant: [s] τ of the tracking.
+        max_force, max_torque: [N], [N m] the limits on the xy force and the yaw torque.
+        wheel_gain: [N m s] the wheel joints' spin gain (their inertia over τ).
+        wheel_radius: [m].
+    """
+
+    forward: tuple
+    theta_index: int
+    velocity_index: int
+    force_index: int
+    wheel_indices: tuple
+    num_velocities: int
+    mass: float
+    inertia: float
+    time_constant: float
+    max_force: float
+    max_torque: float
+    wheel_gain: float
+    wheel_radius: float
+
+
+@kernel
+def tracking_force(law: TrackingLaw, state, motor_speeds) -> np.ndarray:
+    """The generalized force (nv) that makes the base follow its motors.
+
+    The motors' speeds give the body twist by forward kinematics (eq. 23's
+    least-squares inverse), rotated into the world; the force on the
+    PlanarJoint's coordinates is ``M·((v_des − v)/τ + ω × v_des)`` (the
+    second term feeds forward the turning of the desired world velocity; its
+    norm limited to ``max_force``), the yaw torque ``I/τ·(ω_des − ω)``
+    (limited to ``max_torque``); each wheel joint is driven toward its
+    motor's spin ``u/r``. Every other entry is 0. Plain floats, summed left
+    to right: the law runs after every plant step."""
+    x = np.asarray(state, dtype=float).tolist()
+    motors = np.asarray(motor_speeds, dtype=float).tolist()
+    twist = []
+    for row in law.forward:
+        total = 0.0
+        for a, m in zip(row, motors):
+            total += a * m
+        twist.append(total)
+    v_x, v_y, omega = twist
+    c, s = math.cos(x[law.theta_index]), math.sin(x[law.theta_index])
+    desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
+    k, tau, limit = law.velocity_index, law.time_constant, law.max_force
+    f_x = law.mass * ((desired_x - x[k]) / tau - omega * desired_y)
+    f_y = law.mass * ((desired_y - x[k + 1]) / tau + omega * desired_x)
+    norm = math.hypot(f_x, f_y)
+    if norm > limit:
+        f_x, f_y = f_x * limit / norm, f_y * limit / norm
+    torque = min(max(law.inertia / tau * (omega - x[k + 2]), -law.max_torque), law.max_torque)
+    generalized = [0.0] * law.num_velocities
+    generalized[law.force_index:law.force_index + 3] = (f_x, f_y, torque)
+    for (index, in_state), motor in zip(law.wheel_indices, motors):
+        generalized[index] = law.wheel_gain * (motor / law.wheel_radius - x[in_state])
+    return np.array(generalized)
 
 
 def integrate_body_twist(X_WR, twist_R, dt: float) -> np.ndarray:

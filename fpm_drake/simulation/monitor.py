@@ -122,6 +122,9 @@ def closing_speed_bound(loop: ClosedLoop) -> float:
     return fastest_point(robots[0]) + max(movers + others + [0.0])
 
 
+_SUCCEEDED = EventStatus.Succeeded()
+
+
 class RunMonitor:
     """The Simulator monitor: stops a run on goal, contact or lack of progress.
 
@@ -229,6 +232,10 @@ class RunMonitor:
 
     def __call__(self, root_context):
         t = root_context.get_time()
+        if t < self._next_clearance_check and t < self._next_check:
+            # (Most plant steps: nothing is due.)
+            self._in_contact = False
+            return _SUCCEEDED
         system = self._loop.diagram
         clearance = math.inf
         if t >= self._next_clearance_check:

@@ -5,7 +5,6 @@ integrates the commanded twist (kinematic mode)."""
 from __future__ import annotations
 
 import math
-import operator
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -15,7 +14,13 @@ from pydrake.geometry import (
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LinearSystem, Saturation
 
-from fpm_drake.fpm.kinematics import forward_kinematics, integrate_body_twist, passive_wheel_speed
+from fpm_drake.fpm.kinematics import (
+    TrackingLaw,
+    forward_kinematics,
+    integrate_body_twist,
+    passive_wheel_speed,
+    tracking_force,
+)
 from fpm_drake.fpm.parameters import OmniWheelParams
 from fpm_drake.robot_model import (
     RobotModel,
@@ -116,8 +121,9 @@ class OmniBaseDrive(LeafSystem):
     PlanarJoint's generalized coordinates is ``M·((v_des − v)/τ + ω × v_des)``
     (the second term feeds forward the turning of the desired world velocity;
     xy force limited to ``max_force``), the yaw torque ``I/τ·(ω_des − ω)``
-    (limited to ``max_torque``); the wheel joints spin at the motor speeds.
-    With no friction on the joints the tracking error vanishes in steady state.
+    (limited to ``max_torque``); the wheel joints spin at the motor speeds
+    (:func:`fpm_drake.fpm.kinematics.tracking_force`). With no friction on
+    the joints the tracking error vanishes in steady state.
 
     Inputs: ``wheel_speeds`` (n, the motors' speeds), ``plant_state``.
     Output: ``generalized_force`` (the plant's nv).
@@ -125,57 +131,30 @@ class OmniBaseDrive(LeafSystem):
 
     def __init__(self, plant, model: RobotModel, wheels: OmniWheelParams, drive):
         super().__init__()
-        self._wheels = wheels
-        self._drive = drive
-        self._nv = plant.num_velocities()
-        nx = plant.num_positions() + plant.num_velocities()
         nq = plant.num_positions()
         base = model.base_joint
-        self._q_theta = base.position_start() + 2
-        self._v_base = nq + base.velocity_start()
-        self._base_v_index = base.velocity_start()
-        self._wheel_v = np.array([j.velocity_start() for j in model.wheel_joints])
-        self._mass, self._inertia = _robot_mass_and_inertia(plant, model)
+        wheel_v = [j.velocity_start() for j in model.wheel_joints]
+        mass, inertia = _robot_mass_and_inertia(plant, model)
         wheel_body = model.wheel_joints[0].child_body()
         wheel_inertia = wheel_body.default_rotational_inertia().get_moments()[2]
-        self._wheel_gain = wheel_inertia / drive.tracking_time_constant
-        self._wheel_v_in_state = (nq + self._wheel_v).tolist()
-        self._wheel_rows = list(zip(self._wheel_v.tolist(), self._wheel_v_in_state))
-        self._forward_rows = _forward_matrix(wheels).tolist()
-        self._tau = drive.tracking_time_constant
-        self._max_force, self._max_torque = drive.max_force, drive.max_torque
+        tau = drive.tracking_time_constant
+        self._law = TrackingLaw(
+            forward=tuple(map(tuple, _forward_matrix(wheels).tolist())),
+            theta_index=base.position_start() + 2, velocity_index=nq + base.velocity_start(),
+            force_index=base.velocity_start(),
+            wheel_indices=tuple((v, nq + v) for v in wheel_v),
+            num_velocities=plant.num_velocities(), mass=float(mass), inertia=float(inertia),
+            time_constant=tau, max_force=drive.max_force, max_torque=drive.max_torque,
+            wheel_gain=float(wheel_inertia / tau), wheel_radius=wheels.wheel_radius)
         self.wheel_speeds_input = self.DeclareVectorInputPort("wheel_speeds", wheels.num_wheels)
-        self.state_input = self.DeclareVectorInputPort("plant_state", nx)
-        self.force_output = self.DeclareVectorOutputPort("generalized_force", self._nv,
-                                                         self._calc_force)
+        self.state_input = self.DeclareVectorInputPort(
+            "plant_state", plant.num_positions() + plant.num_velocities())
+        self.force_output = self.DeclareVectorOutputPort(
+            "generalized_force", plant.num_velocities(), self._calc_force)
 
     def _calc_force(self, context, output):
-        # Evaluated after every plant step: plain floats rather than small
-        # numpy operations.
-        x = self.state_input.Eval(context).tolist()
-        motors = self.wheel_speeds_input.Eval(context).tolist()
-        v_x, v_y, omega = [sum(map(operator.mul, row, motors)) for row in self._forward_rows]
-        theta = x[self._q_theta]
-        c, s = math.cos(theta), math.sin(theta)
-        desired_x, desired_y = c * v_x - s * v_y, s * v_x + c * v_y
-        k = self._v_base
-        tau, max_force, max_torque = self._tau, self._max_force, self._max_torque
-        # Feedback on the velocity error plus the feedforward of the desired
-        # world velocity's rotation (d/dt R(θ)v_R = ω × v_W), so that a body
-        # twist with ω ≠ 0 is tracked without lag in steady state.
-        f_x = self._mass * ((desired_x - x[k]) / tau - omega * desired_y)
-        f_y = self._mass * ((desired_y - x[k + 1]) / tau + omega * desired_x)
-        norm = math.hypot(f_x, f_y)
-        if norm > max_force:
-            f_x, f_y = f_x * max_force / norm, f_y * max_force / norm
-        torque = min(max(self._inertia / tau * (omega - x[k + 2]), -max_torque), max_torque)
-        generalized = [0.0] * self._nv
-        base = self._base_v_index
-        generalized[base:base + 3] = (f_x, f_y, torque)
-        radius, gain = self._wheels.wheel_radius, self._wheel_gain
-        for (index, in_state), motor in zip(self._wheel_rows, motors):
-            generalized[index] = gain * (motor / radius - x[in_state])
-        output.SetFromVector(generalized)
+        output.SetFromVector(tracking_force(self._law, self.state_input.Eval(context),
+                                            self.wheel_speeds_input.Eval(context)))
 
 
 class KinematicOmniBase(LeafSystem):

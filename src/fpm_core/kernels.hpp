@@ -364,6 +364,23 @@ struct WheelStepResult {
 WheelStepResult wheel_step(const WheelStepInputs& in, double* twist, double* speeds,
                            double* suspect_counts);
 
+// --- kinematics.py: tracking_force ---------------------------------------
+
+// kinematics.TrackingLaw, with the indices checked against the state and the
+// generalized force by the caller.
+struct TrackingLawView {
+  const double* forward;  // 3 × wheels, row-major
+  size_t wheels;
+  size_t theta_index, velocity_index, force_index, num_velocities;
+  const size_t* wheel_velocity;  // wheels
+  const size_t* wheel_state;     // wheels
+  double mass, inertia, time_constant, max_force, max_torque, wheel_gain, wheel_radius;
+};
+
+// tracking_force into ``generalized`` (num_velocities); ``hypot`` is Python's.
+void tracking_force(const TrackingLawView& law, const double* x, const double* motors,
+                    double (*hypot)(double, double), double* generalized);
+
 // --- step.py --------------------------------------------------------------
 
 // The numbers control_step reads from its parameters (FpmParams, the

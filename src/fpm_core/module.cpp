@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <tuple>
+#include <vector>
 
 #include "constants.hpp"
 #include "kernels.hpp"
@@ -433,6 +434,47 @@ py::object wheel_step(const Array& jacobian, double max_wheel_speed, double cont
   return py::make_tuple(twist_out, speeds, r.scale, r.failed_wheel, r.response, suspects);
 }
 
+// tracking_force: the generalized force, or NotImplemented where an index
+// falls outside the state or the force, or the sizes do not pair up (what the
+// reference's indexing and zips would make of it). ``indices``: θ, v_x, the
+// force's first, nv, then (velocity, state index) per wheel; ``numbers``:
+// mass, inertia, τ, the force and torque limits, the wheel gain and radius.
+py::object tracking_force(const Integers& indices, const Array& numbers, const Array& forward,
+                          const Array& x, const Array& motors) {
+  if (forward.ndim() != 2 || forward.shape(0) != 3 || x.ndim() != 1 || motors.ndim() != 1 ||
+      numbers.size() != 7 || indices.size() < 4)
+    return not_implemented();
+  const py::ssize_t wheels = forward.shape(1);
+  if (motors.size() != wheels || indices.size() != 4 + 2 * wheels) return not_implemented();
+  const long long* at = indices.data();
+  const long long states = x.size();
+  const long long theta = at[0], velocity = at[1], force = at[2], nv = at[3];
+  if (theta < 0 || theta >= states || velocity < 0 || velocity + 2 >= states || force < 0 ||
+      force + 3 > nv)
+    return not_implemented();
+  if (std::isinf(x.data()[theta])) return not_implemented();  // math.cos raises
+  std::vector<size_t> wheel_velocity(wheels), wheel_state(wheels);
+  for (py::ssize_t i = 0; i < wheels; ++i) {
+    const long long v = at[4 + 2 * i], in_state = at[5 + 2 * i];
+    if (v < 0 || v >= nv || in_state < 0 || in_state >= states) return not_implemented();
+    wheel_velocity[i] = static_cast<size_t>(v);
+    wheel_state[i] = static_cast<size_t>(in_state);
+  }
+  const double* n = numbers.data();
+  const fpm::TrackingLawView law{forward.data(),
+                                 static_cast<size_t>(wheels),
+                                 static_cast<size_t>(theta),
+                                 static_cast<size_t>(velocity),
+                                 static_cast<size_t>(force),
+                                 static_cast<size_t>(nv),
+                                 wheel_velocity.data(),
+                                 wheel_state.data(),
+                                 n[0], n[1], n[2], n[3], n[4], n[5], n[6]};
+  py::array_t<double> generalized(static_cast<py::ssize_t>(nv));
+  fpm::tracking_force(law, x.data(), motors.data(), &python_hypot, generalized.mutable_data());
+  return generalized;
+}
+
 // range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
 // that is not finite or not shaped (n, 3), (m, 5), (m,).
 py::object range_scan(const Array& circles, const Array& boxes, const Flags& movable, double x,
@@ -647,6 +689,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("control_step", &control_step);
   m.def("wheel_speeds", &wheel_speeds);
   m.def("wheel_step", &wheel_step);
+  m.def("tracking_force", &tracking_force);
   m.def("range_scan", &range_scan);
   m.def("detect_obstacles", &detect_obstacles);
 }
