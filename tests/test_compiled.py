@@ -66,7 +66,7 @@ from fpm_drake.fpm.parameters import (
     WheelLayout,
 )
 from fpm_drake.fpm.passage import AlignmentState
-from fpm_drake.fpm.planner import path_following
+from fpm_drake.fpm.planner import evidence, path_following
 from fpm_drake.fpm.planner.grid import GridSpec, clearance_map
 from fpm_drake.fpm.planner.path_following import Polyline
 from fpm_drake.fpm.se2 import PosePath, footprint_for, route, validity
@@ -1013,6 +1013,50 @@ def _torque_limited(args, result):
     return force is not None and abs(force[2]) == args[0].max_torque
 
 
+def _update_evidence_cases(rng, count):
+    """Grids of 5-120 cells a side at four resolutions, the robot in them or
+    outside; 37-360 beams on the grid of directions or anywhere; ranges
+    within, at and beyond the maximum, NaN, negative, infinite; movable hits;
+    an evidence grid already at its limits; a few with movers (the reference
+    alone runs those) or of another dtype."""
+    out = []
+    for _ in range(count):
+        resolution = float(_draw(rng, [0.05, 0.1, 0.025, 0.07]))
+        shape = (int(rng.integers(5, 121)), int(rng.integers(5, 121)))
+        grid = GridSpec((float(rng.uniform(-3, 3)), float(rng.uniform(-3, 3))), resolution,
+                        shape)
+        evidence_grid = rng.integers(-12, 13, shape).astype(np.int16)
+        if rng.random() < 0.003:
+            evidence_grid = evidence_grid.astype(np.int64)
+        n = int(_draw(rng, [360, 90, 180, 37]))
+        directions = direction_grid(n) if rng.random() < 0.7 else rng.uniform(-4.0, 4.0, n)
+        max_range = float(_draw(rng, [4.0, 2.0, 1.03, 0.3]))
+        ranges = rng.uniform(0.0, 1.2 * max_range, n)
+        for value, share in ((max_range, 0.2), (math.nan, 0.05), (-1.0, 0.02),
+                             (math.inf, 0.02), (-0.0, 0.01)):
+            ranges[rng.random(n) < share] = value
+        extent = np.array(grid.origin) + resolution * np.array(shape[::-1])
+        X_WR = np.array([*(rng.uniform(grid.origin, extent) if rng.random() < 0.8
+                           else rng.uniform(-4.0, 7.0, 2)), rng.uniform(-7, 7)])
+        movable = (rng.random(n) < 0.1) if rng.random() < 0.5 else None
+        movers = None
+        if rng.random() < 0.003:
+            movers = (X_WR[None, :2] + rng.normal(0.0, 1.0, (2, 2)), np.full(2, 0.3))
+        elif rng.random() < 0.1:
+            movers = (np.zeros((0, 2)), np.zeros(0))
+        out.append((evidence_grid, grid, X_WR, ranges, directions, max_range, movers, movable))
+    return out
+
+
+def _evidence_changed(args, result):
+    return isinstance(result, np.ndarray) and not np.array_equal(result, args[0])
+
+
+def _evidence_at_limit(args, result):
+    return isinstance(result, np.ndarray) and bool(
+        np.any((np.abs(result) == 12) & (result != args[0])))
+
+
 def _half_way(args, result):
     # Some point lies half way between two cells: both are read.
     clearance, grid, poses, footprint = args
@@ -1049,6 +1093,7 @@ REFERENCES = {
     "poses_blocked": guidance_step.poses_blocked,
     "control_step": step.control_step,
     "tracking_force": kinematics.tracking_force,
+    "update_evidence": evidence.update_evidence,
 }
 KERNELS = list(REFERENCES)
 CASE_MAKERS = {
@@ -1072,6 +1117,7 @@ CASE_MAKERS = {
     "poses_blocked": _poses_blocked_cases,
     "control_step": _control_step_cases,
     "tracking_force": _tracking_force_cases,
+    "update_evidence": _update_evidence_cases,
 }
 
 
@@ -1144,6 +1190,8 @@ def _matched(args, result):
 
 BRANCHES = {
     # kernel: {what: (predicate of (args, reference result), least share of the cases)}
+    "update_evidence": {"changed": (_evidence_changed, 0.7),
+                        "clamped at the limit": (_evidence_at_limit, 0.5)},
     "tracking_force": {"force limited": (_force_limited, 0.1),
                        "torque limited": (_torque_limited, 0.05),
                        "raised": (lambda a, r: isinstance(r, tuple), 0.002)},

@@ -40,7 +40,7 @@ from fpm_drake.fpm.directions import (
     grid_cos_sin,
     grid_unit_vectors,
 )
-from fpm_drake.fpm.planner import NEIGHBOURS, path_following
+from fpm_drake.fpm.planner import NEIGHBOURS, evidence, path_following
 from fpm_drake.fpm.se2 import route, validity
 
 _NAN = math.nan
@@ -256,6 +256,27 @@ def tracking_force(law, state, motor_speeds):
     if result is NotImplemented:
         return kinematics.tracking_force.reference(law, state, motor_speeds)
     return result
+
+
+def update_evidence(evidence_grid, grid, X_WR, ranges, directions_R, max_range, movers=None,
+                    movable=None):
+    result = NotImplemented
+    if (isinstance(evidence_grid, np.ndarray) and evidence_grid.dtype == np.int16
+            and evidence_grid.shape == tuple(grid.shape) and len(X_WR) >= 3
+            and (movers is None or not len(movers[0]))):
+        x, y, theta = map(float, X_WR[:3])
+        has_movable = movable is not None
+        result = _core.update_evidence(
+            evidence_grid, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution),
+            x, y, theta, ranges, directions_R, float(max_range),
+            movable if has_movable else _NO_FLAGS, has_movable)
+    if result is NotImplemented:
+        return evidence.update_evidence.reference(evidence_grid, grid, X_WR, ranges,
+                                                  directions_R, max_range, movers, movable)
+    return result
+
+
+_NO_FLAGS = np.zeros(0, dtype=bool)
 
 
 def range_scan(scene, X_WR, directions_R, max_range):

@@ -9,13 +9,20 @@ new one (new arrays, a new list) and ``set_value`` it. A clone may then share
 the arrays, and a shallow copy is enough.
 """
 
-import copy
-
 
 class SharedArrays:
     """Mixin for dataclasses held in abstract state whose updates never modify a
     held value (nor its arrays or lists) in place: ``copy.deepcopy`` makes a
-    shallow copy."""
+    shallow copy.
+
+    The shallow copy is what ``copy.copy`` makes of a dataclass (a new
+    instance with the same attribute dictionary), without the generic
+    ``__reduce_ex__`` round trip."""
+
+    def __copy__(self):
+        clone = object.__new__(type(self))
+        clone.__dict__.update(self.__dict__)
+        return clone
 
     def __deepcopy__(self, memo):
-        return copy.copy(self)
+        return self.__copy__()

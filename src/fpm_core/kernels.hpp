@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace fpm {
@@ -363,6 +364,32 @@ struct WheelStepResult {
 // wheel_step; out: twist (3), wheel speeds (n), suspect counts (n).
 WheelStepResult wheel_step(const WheelStepInputs& in, double* twist, double* speeds,
                            double* suspect_counts);
+
+// --- planner/evidence.py ---------------------------------------------------
+
+// planner.GridSpec: cell (0, 0)'s centre, the cell size, rows (y) × columns (x).
+struct EvidenceGrid {
+  double origin_x, origin_y, resolution;
+  size_t rows, columns;
+};
+
+// A range scan from (x, y, θ): ranges and robot-frame directions (beams),
+// the beams' movable flags (nullptr: none).
+struct EvidenceScan {
+  double x, y, theta;
+  const double* ranges;
+  const double* directions;
+  const bool* movable;
+  size_t beams;
+  double max_range;
+};
+
+// The length of numpy's arange(start, stop, step).
+size_t arange_length(double start, double stop, double step);
+
+// update_evidence with no movers, in place on ``evidence`` (rows × columns,
+// int16). The caller checks the pose, the resolution and the range finite.
+void update_evidence(const EvidenceGrid& grid, const EvidenceScan& scan, int16_t* evidence);
 
 // --- kinematics.py: tracking_force ---------------------------------------
 

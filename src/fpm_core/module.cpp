@@ -475,6 +475,34 @@ py::object tracking_force(const Integers& indices, const Array& numbers, const A
   return generalized;
 }
 
+// update_evidence: the new evidence grid (int16, rows × columns), or
+// NotImplemented for a pose, cell size or range that is not finite, a cell
+// size that is not positive, or sizes that do not pair up.
+py::object update_evidence(const py::array_t<int16_t, py::array::c_style | py::array::forcecast>& evidence,
+                           double origin_x, double origin_y, double resolution, double x,
+                           double y, double theta, const Array& ranges, const Array& directions,
+                           double max_range, const Flags& movable, bool has_movable) {
+  const py::ssize_t n = ranges.size();
+  if (evidence.ndim() != 2 || ranges.ndim() != 1 || directions.ndim() != 1 ||
+      directions.size() != n || (has_movable && movable.size() != n) ||
+      !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(theta) ||
+      !std::isfinite(origin_x) || !std::isfinite(origin_y) || !std::isfinite(max_range) ||
+      !(resolution > 0.0) || !std::isfinite(resolution))
+    return not_implemented();
+  for (py::ssize_t i = 0; i < n; ++i)
+    if (!std::isfinite(directions.data()[i])) return not_implemented();
+  const size_t rows = static_cast<size_t>(evidence.shape(0));
+  const size_t columns = static_cast<size_t>(evidence.shape(1));
+  py::array_t<int16_t> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
+  std::memcpy(out.mutable_data(), evidence.data(), rows * columns * sizeof(int16_t));
+  const fpm::EvidenceGrid grid{origin_x, origin_y, resolution, rows, columns};
+  const fpm::EvidenceScan scan{x,         y, theta, ranges.data(), directions.data(),
+                               has_movable ? movable.data() : nullptr, static_cast<size_t>(n),
+                               max_range};
+  fpm::update_evidence(grid, scan, out.mutable_data());
+  return out;
+}
+
 // range_scan: (ranges, hit_box, hit_movable), or NotImplemented for a scene
 // that is not finite or not shaped (n, 3), (m, 5), (m,).
 py::object range_scan(const Array& circles, const Array& boxes, const Flags& movable, double x,
@@ -690,6 +718,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("wheel_speeds", &wheel_speeds);
   m.def("wheel_step", &wheel_step);
   m.def("tracking_force", &tracking_force);
+  m.def("update_evidence", &update_evidence);
   m.def("range_scan", &range_scan);
   m.def("detect_obstacles", &detect_obstacles);
 }

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fpm_drake.fpm.backend import kernel
 from fpm_drake.fpm.planner.grid import GridSpec
 
 EVIDENCE_HIT = 3
@@ -20,6 +21,7 @@ evidence is positive. A static obstacle, hit in every scan, stays occupied; a
 moving one is cleared after a few scans see through where it was."""
 
 
+@kernel
 def update_evidence(evidence: np.ndarray, grid: GridSpec, X_WR, ranges, directions_R,
                     max_range: float, movers=None, movable=None) -> np.ndarray:
     """The evidence grid after one range scan from pose ``X_WR``: the end cell
