@@ -8,7 +8,9 @@ periodic update, the tracker's, and the path guidance's (the carrot, a replan
 when one is due, and the mapper's update when it falls on that step), not the
 simulated sensors' scan and detection (each system evaluates them before its
 clock starts): the ``control_step_ms_median`` of every run's metrics
-(``controller_step_ms_median`` is the controller alone).
+(``controller_step_ms_median`` is the controller alone). Beside it, each
+run's real-time factor (the whole closed loop: sensors, replans and Drake's
+stepping included; the best of the repeats).
 Each scenario is a generated one with the full default capability (sensed
 guidance, passage alignment, tracking), kinematic mode, no PMF logging; each
 is run ``repeats`` times one after the other and the least median is kept
@@ -35,6 +37,8 @@ def measure(family: str, seed: int, repeats: int) -> dict:
         for key in ("controller_step_ms_median", "control_step_ms_median",
                     "control_step_ms_max"):
             best[key] = min(best.get(key, float("inf")), summary[key])
+        best["real_time_factor"] = max(best.get("real_time_factor", 0.0),
+                                       summary["real_time_factor"])
     return best
 
 
@@ -52,7 +56,8 @@ def main():
     for row in rows:
         print(f"{row['family']} seed {row['seed']} ({row['outcome']}): control step "
               f"{row['control_step_ms_median']:.2f} ms (controller "
-              f"{row['controller_step_ms_median']:.2f} ms), max {row['control_step_ms_max']:.1f}")
+              f"{row['controller_step_ms_median']:.2f} ms), max {row['control_step_ms_max']:.1f}"
+              f" ms, {row['real_time_factor']:.0f}x real time")
 
 
 if __name__ == "__main__":

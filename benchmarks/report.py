@@ -205,8 +205,8 @@ def section_closed_loop(quick: bool) -> str:
               f"— {step_ms:.2f} ms each; 200× would need {needed_ms:.2f} ms); what "
               "`fpm-drake simulate` prints within 15 % of the benchmark — "
               f"{min(ratios):.2f} of it at worst ({'met' if within else 'NOT met'}). "
-              f"Issue 31 (compiled): kinematic ≥ 150× — {kinematic:.0f}× "
-              f"({'met' if kinematic >= 150 else 'NOT met'}); plant ≥ 60× — {plant:.0f}× "
+              f"Issue 31 (compiled): kinematic ≥ 150× — {kinematic:.1f}× "
+              f"({'met' if kinematic >= 150 else 'NOT met'}); plant ≥ 60× — {plant:.1f}× "
               f"({'met' if plant >= 60 else 'NOT met'}).\n")
 
 
@@ -414,12 +414,13 @@ def section_control_step(quick: bool) -> str:
     rows = [bench_control_step.measure(family, seed, repeats)
             for family, seed in bench_control_step.SCENARIOS]
     lines = ["| scenario | outcome | control step, median [ms] | FPM controller alone, median "
-             "[ms] | control step, max [ms] |", "|---|---|---:|---:|---:|"]
+             "[ms] | control step, max [ms] | real-time factor |", "|---|---|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['family']} seed {r['seed']} | {r['outcome']} | "
                      f"{r['control_step_ms_median']:.2f} | {r['controller_step_ms_median']:.2f} | "
-                     f"{r['control_step_ms_max']:.1f} |")
+                     f"{r['control_step_ms_max']:.1f} | {r['real_time_factor']:.0f}× |")
     worst = max(r["control_step_ms_median"] for r in rows)
+    office = next(r["real_time_factor"] for r in rows if r["family"] == "office_floor")
     return (header("Control step in closed loop",
                    f"python benchmarks/bench_control_step.py --repeats {repeats}")
             + "\nGenerated scenarios with the full default capability (sensed guidance, passage "
@@ -427,11 +428,15 @@ def section_control_step(quick: bool) -> str:
               "one instant: the FPM controller's update, the tracker's, and the path "
               "guidance's (carrot, replans, the mapper's update), not the simulated sensors' "
               "scan and detection; least median of "
-              f"{repeats} runs each.\n\n"
+              f"{repeats} runs each. The real-time factor is the whole closed loop's (the "
+              "sensors, the replans and Drake's stepping included), the best of the runs.\n\n"
             + "\n".join(lines)
             + f"\n\nTarget median ≤ 1 ms including guidance (issue 12) — worst here "
               f"{worst:.2f} ms ({'met' if worst <= 1.0 else 'NOT met'}); issue 31: ≤ 0.5 ms "
-              f"({'met' if worst <= 0.5 else 'NOT met'}). Where the time goes: "
+              f"({'met' if worst <= 0.5 else 'NOT met'}); a generated office floor with the full "
+              f"capability ≥ 100× real time — {office:.0f}× "
+              f"({'met' if office >= 100 else 'NOT met'}: its SE(2) replans, ~20 ms every "
+              "second, are about half of its wall time). Where the time goes: "
               "docs/design.md §6.8; the compiled core: §6.10.\n")
 
 
