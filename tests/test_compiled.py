@@ -1515,6 +1515,50 @@ def test_follow_poses_takes_a_nan_gap_first_as_argmin_does():
                              outcome(_compiled.follow_poses, *args))
 
 
+def _drive_law(**changes) -> TrackingLaw:
+    forward = forward_kinematics(np.eye(4), wheel_jacobian(math.pi / 8, 0.38)).T
+    law = dict(forward=tuple(map(tuple, forward.tolist())), theta_index=2, velocity_index=7,
+               force_index=0, wheel_indices=tuple((3 + i, 10 + i) for i in range(4)),
+               num_velocities=7, mass=20.0, inertia=2.0, time_constant=0.05, max_force=60.0,
+               max_torque=10.0, wheel_gain=0.01, wheel_radius=0.05)
+    return TrackingLaw(**{**law, **changes})
+
+
+@needs_core
+def test_the_drive_law_hands_back_what_it_does_not_take():
+    rng = np.random.default_rng(5)
+    state, motors = rng.normal(0.0, 1.0, 14), rng.uniform(-1.0, 1.0, 4)
+    forward = _drive_law().forward
+    odd_laws = [
+        # An index near 2**63 (a sum of it would overflow in C++).
+        _drive_law(force_index=2 ** 63 - 2), _drive_law(velocity_index=2 ** 63 - 2),
+        # A limit that is not positive, with no force to limit: Python divides by 0.
+        _drive_law(max_force=-1.0),
+        # Entries numpy would compute in float32, that Python cannot multiply,
+        # ints that Python divides exactly.
+        _drive_law(forward=tuple(tuple(np.float32(v) for v in row) for row in forward)),
+        _drive_law(forward=(("1",) * 4, *forward[1:])),
+        _drive_law(inertia=2 ** 54 + 1, time_constant=3),
+    ]
+    still = np.zeros(14)
+    for law in odd_laws:
+        for x in (state, still):
+            assert_identical(outcome(kinematics.tracking_force.reference, law, x, motors * 0.0
+                                     if x is still else motors),
+                             outcome(_compiled.tracking_force, law, x, motors * 0.0
+                                     if x is still else motors))
+    # A state that is not numbers: the reference's error.
+    assert_identical(outcome(kinematics.tracking_force.reference, _drive_law(), ["a"] * 14,
+                             motors),
+                     outcome(_compiled.tracking_force, _drive_law(), ["a"] * 14, motors))
+    # Rows held in lists can change after a call: the twin does not keep them.
+    law = _drive_law(forward=[list(row) for row in forward])
+    _compiled.tracking_force(law, state, motors)
+    law.forward[0][0] = 5.0
+    assert_identical(kinematics.tracking_force.reference(law, state, motors),
+                     _compiled.tracking_force(law, state, motors))
+
+
 @needs_core
 def test_the_whole_step_hands_back_what_it_does_not_take():
     """Inputs the whole step's twin leaves to the reference give the

@@ -3,6 +3,7 @@ commands from a fresh memory, how it holds the robot on bad input, the
 seized-wheel check over steps, and that the memory it returns is the next
 step's."""
 
+import copy
 import dataclasses
 import math
 
@@ -108,6 +109,11 @@ def test_a_memory_made_from_one_vector_is_views_of_it_and_gives_it_back(keep_pmf
     assert replaced.as_vector()[ControllerMemory.layout(
         PARAMS.num_directions, keep_pmfs)["stopped_steps"]] == 3.0
     assert memory.stopped_steps[0] != 3.0
+    # A copy holds its fields alone: written into, it still joins them.
+    copied = copy.deepcopy(memory)
+    copied.twist[:] = 9.0
+    np.testing.assert_array_equal(copied.as_vector()[ControllerMemory.layout(
+        PARAMS.num_directions, keep_pmfs)["twist"]], 9.0)
 
 
 def test_the_notches_keep_what_the_pose_path_keeps_where_that_is_less_than_d_s():

@@ -217,10 +217,12 @@ _TRACKING_LAWS: dict = {}  # id(law) → (law, its packed arrays or None)
 
 def _packed_law(law):
     """(indices, numbers, forward) of a TrackingLaw for the core, made once
-    per law (it is frozen); None where the reference must judge it: an index
-    that is not an integer, a number that is not a float or an int, a zero
-    divisor (τ, the wheel radius: Python raises), rows or pairs of other
-    shapes."""
+    per law (it is frozen, and only tuples are taken for its rows and
+    pairs); None where the reference must judge it: an index that is not an
+    integer, a number or row entry that is not a float or an int within
+    ±2⁵³ (Python divides ints exactly), a zero divisor (τ, the wheel
+    radius) or a force limit that is not positive (Python raises where it
+    divides by a zero norm), rows or pairs of other shapes or types."""
     entry = _TRACKING_LAWS.get(id(law))
     if entry is not None and entry[0] is law:
         return entry[1]
@@ -228,18 +230,17 @@ def _packed_law(law):
                law.wheel_gain, law.wheel_radius)
     packed = None
     try:
-        forward = np.array(law.forward, dtype=float)
-        indices = [operator.index(v) for v in (law.theta_index, law.velocity_index,
-                                                law.force_index, law.num_velocities)]
-        for pair in law.wheel_indices:
-            if len(pair) != 2:
-                raise ValueError
-            indices += [operator.index(v) for v in pair]
-        if (all(isinstance(v, (float, int)) and not isinstance(v, bool) for v in numbers)
-                and law.time_constant != 0 and law.wheel_radius != 0
-                and all(type(row) in (tuple, list) for row in law.forward)):
+        rows, pairs = law.forward, law.wheel_indices
+        if (type(rows) is tuple and all(type(row) is tuple for row in rows)
+                and type(pairs) is tuple and all(type(p) is tuple and len(p) == 2 for p in pairs)
+                and all(map(_plain_number, numbers)) and all(
+                    _plain_number(v) for row in rows for v in row)
+                and law.time_constant != 0 and law.wheel_radius != 0 and law.max_force > 0):
+            indices = [operator.index(v) for v in (law.theta_index, law.velocity_index,
+                                                    law.force_index, law.num_velocities)]
+            indices += [operator.index(v) for pair in pairs for v in pair]
             packed = (np.array(indices, dtype=np.int64), np.array(numbers, dtype=float),
-                      forward)
+                      np.array(rows, dtype=float))
     except (TypeError, ValueError, OverflowError):
         pass
     if len(_TRACKING_LAWS) >= 64:
@@ -248,10 +249,21 @@ def _packed_law(law):
     return packed
 
 
+def _plain_number(value) -> bool:
+    """A float, or an int a double holds exactly (Python's arithmetic on it
+    is then the core's)."""
+    if type(value) is int:
+        return abs(value) <= 2 ** 53
+    return isinstance(value, float)
+
+
 def tracking_force(law, state, motor_speeds):
     packed = _packed_law(law)
     result = NotImplemented
     if packed is not None:
+        # (As the reference converts them, with its errors.)
+        state = np.asarray(state, dtype=float)
+        motor_speeds = np.asarray(motor_speeds, dtype=float)
         result = _core.tracking_force(*packed, state, motor_speeds)
     if result is NotImplemented:
         return kinematics.tracking_force.reference(law, state, motor_speeds)

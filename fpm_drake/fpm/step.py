@@ -293,6 +293,13 @@ class ControllerMemory:
         fields["_vector"] = vector
         return memory
 
+    def __getstate__(self):
+        # A copy or a pickle holds the fields alone: its as_vector joins
+        # them, whatever is later written into them.
+        state = dict(self.__dict__)
+        state.pop("_vector", None)
+        return state
+
     def as_vector(self) -> np.ndarray:
         """The memory as one vector (:meth:`layout`): the one it was made
         from by :meth:`from_vector`, else its fields joined."""

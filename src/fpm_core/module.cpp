@@ -449,8 +449,9 @@ py::object tracking_force(const Integers& indices, const Array& numbers, const A
   const long long* at = indices.data();
   const long long states = x.size();
   const long long theta = at[0], velocity = at[1], force = at[2], nv = at[3];
-  if (theta < 0 || theta >= states || velocity < 0 || velocity + 2 >= states || force < 0 ||
-      force + 3 > nv)
+  // (Compared so that no sum can overflow.)
+  if (theta < 0 || theta >= states || velocity < 0 || velocity > states - 3 || force < 0 ||
+      nv < 3 || force > nv - 3)
     return not_implemented();
   if (std::isinf(x.data()[theta])) return not_implemented();  // math.cos raises
   std::vector<size_t> wheel_velocity(wheels), wheel_state(wheels);
