@@ -40,7 +40,8 @@ from fpm_drake.fpm.directions import (
     grid_cos_sin,
     grid_unit_vectors,
 )
-from fpm_drake.fpm.planner import NEIGHBOURS, evidence, path_following
+from fpm_drake.fpm.planner import NEIGHBOURS, path_following
+from fpm_drake.fpm.planner import evidence as evidence_module
 from fpm_drake.fpm.se2 import route, validity
 
 _NAN = math.nan
@@ -270,21 +271,21 @@ def tracking_force(law, state, motor_speeds):
     return result
 
 
-def update_evidence(evidence_grid, grid, X_WR, ranges, directions_R, max_range, movers=None,
+def update_evidence(evidence, grid, X_WR, ranges, directions_R, max_range, movers=None,
                     movable=None):
     result = NotImplemented
-    if (isinstance(evidence_grid, np.ndarray) and evidence_grid.dtype == np.int16
-            and evidence_grid.shape == tuple(grid.shape) and len(X_WR) >= 3
+    if (isinstance(evidence, np.ndarray) and evidence.dtype == np.int16
+            and evidence.shape == tuple(grid.shape) and len(X_WR) >= 3
             and (movers is None or not len(movers[0]))):
         x, y, theta = map(float, X_WR[:3])
         has_movable = movable is not None
         result = _core.update_evidence(
-            evidence_grid, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution),
+            evidence, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution),
             x, y, theta, ranges, directions_R, float(max_range),
             movable if has_movable else _NO_FLAGS, has_movable)
     if result is NotImplemented:
-        return evidence.update_evidence.reference(evidence_grid, grid, X_WR, ranges,
-                                                  directions_R, max_range, movers, movable)
+        return evidence_module.update_evidence.reference(evidence, grid, X_WR, ranges,
+                                                         directions_R, max_range, movers, movable)
     return result
 
 
