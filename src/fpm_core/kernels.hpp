@@ -148,6 +148,12 @@ RotationalResult rotational_decision(long num_directions, Values ranges, const d
 bool sector_clearance(Values ranges, const double* contour, double direction, double half_width,
                       double* clearance);
 
+// translation_scale: the factor in [0, 1] and the status (constants.hpp) for
+// moving along ``direction``, from the sector's clearance.
+void translation_scale(Values ranges, const double* contour, double direction, double half_width,
+                       double stop_clearance, double slow_clearance, double* scale,
+                       long* status);
+
 struct ScanReturns {
   std::vector<double> points;  // interleaved (x, y)
   double clearance;

@@ -1,6 +1,7 @@
 // fpm_drake/fpm/safety.py: the governor's clearance checks.
 #include <cmath>
 
+#include "constants.hpp"
 #include "kernels.hpp"
 #include "numpy_like.hpp"
 
@@ -83,6 +84,22 @@ bool motion_allowed(const Capsule& capsule, const double* points, size_t count, 
   }
   const double after = std::sqrt(least) - capsule.radius;
   return !(after < stop_clearance && after < now);
+}
+
+void translation_scale(Values ranges, const double* contour, double direction, double half_width,
+                       double stop_clearance, double slow_clearance, double* scale,
+                       long* status) {
+  double nearest = 0.0;
+  if (!sector_clearance(ranges, contour, direction, half_width, &nearest)) {
+    *scale = 0.0, *status = kStoppedBlackout;
+  } else if (nearest <= stop_clearance) {
+    *scale = 0.0, *status = kStoppedObstacle;
+  } else if (nearest >= slow_clearance) {
+    *scale = 1.0, *status = kOk;
+  } else {
+    *scale = (nearest - stop_clearance) / (slow_clearance - stop_clearance);
+    *status = kSlowed;
+  }
 }
 
 }  // namespace fpm

@@ -34,22 +34,6 @@ bool judged_motion(const StepParams& p, const ScanReturns& returns, double rotat
                         returns.clearance, p.n, rotation, t_x, t_y, p.stop_clearance);
 }
 
-// safety.translation_scale: (factor, status).
-void translation_scale(const StepParams& p, Values ranges, double direction, double* scale,
-                       long* status) {
-  double nearest = 0.0;
-  if (!sector_clearance(ranges, p.contour, direction, p.sector_half_width, &nearest)) {
-    *scale = 0.0, *status = kStoppedBlackout;
-  } else if (nearest <= p.stop_clearance) {
-    *scale = 0.0, *status = kStoppedObstacle;
-  } else if (nearest >= p.slow_clearance) {
-    *scale = 1.0, *status = kOk;
-  } else {
-    *scale = (nearest - p.stop_clearance) / (p.slow_clearance - p.stop_clearance);
-    *status = kSlowed;
-  }
-}
-
 }  // namespace
 
 bool control_step(const StepParams& p, const StepObservation& o, const StepMemory& m,
@@ -109,7 +93,8 @@ bool control_step(const StepParams& p, const StepObservation& o, const StepMemor
   if (p.safety_enabled) {
     if (fault == kOk) {
       long governed;
-      translation_scale(p, o.ranges, direction, &scale, &governed);
+      translation_scale(o.ranges, p.contour, direction, p.sector_half_width, p.stop_clearance,
+                        p.slow_clearance, &scale, &governed);
       status = governed != kOk ? governed : kOk;
       if (scale > 0.0 &&
           !judged_motion(p, returns, 0.0, scale * v_x * p.control_period + coast_x,
