@@ -72,6 +72,14 @@ def machine() -> str:
             f"drake {drake_version}, FPM backend {backend.backend()}")
 
 
+def _judged(met: bool, wanted_backend: str) -> str:
+    """"met" / "NOT met" for a target of one backend, or that this run's
+    backend is another (a compiled number does not meet a numpy target)."""
+    if backend.backend() != wanted_backend:
+        return f"not judged: this run's backend is {backend.backend()}"
+    return "met" if met else "NOT met"
+
+
 def header(title: str, command: str) -> str:
     return (f"## {title}\n\nMachine: {machine()}. Date: {datetime.date.today().isoformat()}. "
             f"Command: `{command}`.\n")
@@ -93,7 +101,7 @@ def section_decision(quick: bool) -> str:
               "`fpm_drake.fpm.decision.decide`, median over the repeats.\n\n" + "\n".join(table)
             + f"\n\nTargets at N = 360: ≤ 100 µs with 10 obstacles (issue 14: ≤ 50 µs in pure "
               f"numpy) — {at[(360, 10)]:.0f} µs "
-              f"({'met' if at[(360, 10)] <= 50 else 'NOT met'}); ≤ 300 µs with 100 — "
+              f"({_judged(at[(360, 10)] <= 50, 'numpy')}); ≤ 300 µs with 100 — "
               f"{at[(360, 100)]:.0f} µs ({'met' if at[(360, 100)] <= 300 else 'NOT met'}); "
               f"issue 31: ≤ 30 µs compiled with 10 — {at[(360, 10)]:.0f} µs "
               f"({'met' if at[(360, 10)] <= 30 else 'NOT met'}). "
@@ -199,7 +207,7 @@ def section_closed_loop(quick: bool) -> str:
             + "\n".join(cli_lines)
             + f"\n\nTargets (issue 14): plant ≥ 85× at a 10 ms step — {plant:.1f}× "
               f"({'met' if plant >= 85 else 'NOT met'}); kinematic ≥ 200× in pure numpy — "
-              f"{kinematic:.0f}× ({'met' if kinematic >= 200 else 'NOT met'}: a kinematic run "
+              f"{kinematic:.0f}× ({_judged(kinematic >= 200, 'numpy')}: a kinematic run "
               "is one Python control step per 0.05 s — the scan and detection, both "
               f"decisions, the safety governor, the IK, the base, the monitor and the loggers "
               f"— {step_ms:.2f} ms each; 200× would need {needed_ms:.2f} ms); what "

@@ -30,6 +30,7 @@ import os
 import struct
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -1551,12 +1552,53 @@ def test_the_drive_law_hands_back_what_it_does_not_take():
     assert_identical(outcome(kinematics.tracking_force.reference, _drive_law(), ["a"] * 14,
                              motors),
                      outcome(_compiled.tracking_force, _drive_law(), ["a"] * 14, motors))
+    # An int limit of 0 (Python's −0 is +0), a float subclass with its own
+    # arithmetic, a force longer than any plant's state.
+    class Odd(float):
+        def __mul__(self, other):
+            return float(self) * other + 1.0
+        __rmul__ = __mul__
+
+    for law in (_drive_law(max_torque=0), _drive_law(mass=Odd(20.0)),
+                _drive_law(num_velocities=2 ** 40)):
+        assert_identical(outcome(kinematics.tracking_force.reference, law, state, motors),
+                         outcome(_compiled.tracking_force, law, state, motors))
+    # A law of another type may change after a call: it is not kept.
+    duck = types.SimpleNamespace(**vars(_drive_law()))
+    _compiled.tracking_force(duck, state, motors)
+    duck.mass = 40.0
+    assert_identical(kinematics.tracking_force.reference(duck, state, motors),
+                     _compiled.tracking_force(duck, state, motors))
     # Rows held in lists can change after a call: the twin does not keep them.
     law = _drive_law(forward=[list(row) for row in forward])
     _compiled.tracking_force(law, state, motors)
     law.forward[0][0] = 5.0
     assert_identical(kinematics.tracking_force.reference(law, state, motors),
                      _compiled.tracking_force(law, state, motors))
+
+
+@needs_core
+def test_the_evidence_update_hands_back_what_it_does_not_take():
+    grid, evidence_grid = GridSpec((0.0, 0.0), 0.1, (1, 40)), np.zeros((1, 40), np.int16)
+    X_WR = [0.0, 0.0, 0.0]
+    odd = [
+        # So many samples a beam that the count would overflow, or the
+        # reference's beams × samples arrays not fit.
+        (evidence_grid, grid, X_WR, [2.0], [0.0], 2e18),
+        (np.zeros((1, 4), np.int16), GridSpec((0.0, 0.0), 1e-20, (1, 4)), X_WR, [0.5], [0.0],
+         1.0),
+        # float32 scalars keep some of the reference's arithmetic in float32.
+        (evidence_grid, grid, X_WR, [2.45000001], [0.0], np.float32(2.5)),
+        (evidence_grid, GridSpec((0.0, 0.0), np.float32(0.1), (1, 40)), X_WR, [2.45000001],
+         [0.0], 2.5),
+        # Flags that do not broadcast, a shape of floats, ranges that are not numbers.
+        (evidence_grid, grid, X_WR, [2.0, 1.0], [0.0, 1.0], 3.0, None, np.ones((2, 1), bool)),
+        (evidence_grid, GridSpec((0.0, 0.0), 0.1, (1.0, 40.0)), X_WR, [2.0], [0.0], 3.0),
+        (evidence_grid, grid, X_WR, ["a"], [0.0], 3.0),
+    ]
+    for args in odd:
+        assert_identical(outcome(evidence.update_evidence.reference, *args),
+                         outcome(_compiled.update_evidence, *args))
 
 
 @needs_core

@@ -219,14 +219,17 @@ _TRACKING_LAWS: dict = {}  # id(law) → (law, its packed arrays or None)
 def _packed_law(law):
     """(indices, numbers, forward) of a TrackingLaw for the core, made once
     per law (it is frozen, and only tuples are taken for its rows and
-    pairs); None where the reference must judge it: an index that is not an
-    integer, a number or row entry that is not a float or an int within
-    ±2⁵³ (Python divides ints exactly), a zero divisor (τ, the wheel
-    radius) or a force limit that is not positive (Python raises where it
-    divides by a zero norm), rows or pairs of other shapes or types."""
+    pairs); None where the reference must judge it: another type of law, an
+    index that is not an integer, a number that is not a double (an int
+    limit's −0 is +0 in Python), a row entry that is neither a double nor
+    an int within ±2⁵³, a zero divisor (τ, the wheel radius) or a force
+    limit that is not positive (Python raises where it divides by a zero
+    norm), rows or pairs of other shapes or types."""
     entry = _TRACKING_LAWS.get(id(law))
     if entry is not None and entry[0] is law:
         return entry[1]
+    if type(law) is not kinematics.TrackingLaw:
+        return None
     numbers = (law.mass, law.inertia, law.time_constant, law.max_force, law.max_torque,
                law.wheel_gain, law.wheel_radius)
     packed = None
@@ -234,7 +237,7 @@ def _packed_law(law):
         rows, pairs = law.forward, law.wheel_indices
         if (type(rows) is tuple and all(type(row) is tuple for row in rows)
                 and type(pairs) is tuple and all(type(p) is tuple and len(p) == 2 for p in pairs)
-                and all(map(_plain_number, numbers)) and all(
+                and all(type(v) in _DOUBLES for v in numbers) and all(
                     _plain_number(v) for row in rows for v in row)
                 and law.time_constant != 0 and law.wheel_radius != 0 and law.max_force > 0):
             indices = [operator.index(v) for v in (law.theta_index, law.velocity_index,
@@ -250,12 +253,15 @@ def _packed_law(law):
     return packed
 
 
+_DOUBLES = (float, np.float64)  # what Python computes with as the core does
+
+
 def _plain_number(value) -> bool:
-    """A float, or an int a double holds exactly (Python's arithmetic on it
+    """A double, or an int a double holds exactly (Python's arithmetic on it
     is then the core's)."""
     if type(value) is int:
         return abs(value) <= 2 ** 53
-    return isinstance(value, float)
+    return type(value) in _DOUBLES
 
 
 def tracking_force(law, state, motor_speeds):
@@ -274,15 +280,22 @@ def tracking_force(law, state, motor_speeds):
 def update_evidence(evidence, grid, X_WR, ranges, directions_R, max_range, movers=None,
                     movable=None):
     result = NotImplemented
+    # Scalars the reference computes with in double (a float32 cell size or
+    # range keeps some of its arithmetic in float32), a shape of integers.
     if (isinstance(evidence, np.ndarray) and evidence.dtype == np.int16
+            and all(type(v) in (int, np.int64) for v in grid.shape)
             and evidence.shape == tuple(grid.shape) and len(X_WR) >= 3
+            and all(type(v) in (*_DOUBLES, int) for v in (grid.resolution, max_range))
             and (movers is None or not len(movers[0]))):
         x, y, theta = map(float, X_WR[:3])
+        # (As the reference converts them, with its errors.)
+        ranges = np.asarray(ranges, dtype=float)
+        directions_R = np.asarray(directions_R, dtype=float)
         has_movable = movable is not None
         result = _core.update_evidence(
             evidence, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution),
             x, y, theta, ranges, directions_R, float(max_range),
-            movable if has_movable else _NO_FLAGS, has_movable)
+            np.asarray(movable, dtype=bool) if has_movable else _NO_FLAGS, has_movable)
     if result is NotImplemented:
         return evidence_module.update_evidence.reference(evidence, grid, X_WR, ranges,
                                                          directions_R, max_range, movers, movable)

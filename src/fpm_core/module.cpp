@@ -450,8 +450,9 @@ py::object tracking_force(const Integers& indices, const Array& numbers, const A
   const long long states = x.size();
   const long long theta = at[0], velocity = at[1], force = at[2], nv = at[3];
   // (Compared so that no sum can overflow.)
+  // (A force longer than the state is no plant's: the reference judges it.)
   if (theta < 0 || theta >= states || velocity < 0 || velocity > states - 3 || force < 0 ||
-      nv < 3 || force > nv - 3)
+      nv < 3 || force > nv - 3 || nv > states)
     return not_implemented();
   if (std::isinf(x.data()[theta])) return not_implemented();  // math.cos raises
   std::vector<size_t> wheel_velocity(wheels), wheel_state(wheels);
@@ -485,13 +486,17 @@ py::object update_evidence(const py::array_t<int16_t, py::array::c_style | py::a
                            double max_range, const Flags& movable, bool has_movable) {
   const py::ssize_t n = ranges.size();
   if (evidence.ndim() != 2 || ranges.ndim() != 1 || directions.ndim() != 1 ||
-      directions.size() != n || (has_movable && movable.size() != n) ||
+      directions.size() != n || (has_movable && (movable.ndim() != 1 || movable.size() != n)) ||
       !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(theta) ||
       !std::isfinite(origin_x) || !std::isfinite(origin_y) || !std::isfinite(max_range) ||
       !(resolution > 0.0) || !std::isfinite(resolution))
     return not_implemented();
   for (py::ssize_t i = 0; i < n; ++i)
     if (!std::isfinite(directions.data()[i])) return not_implemented();
+  // At most kMaxSamples samples a beam (the reference's arrays are beams ×
+  // samples; beyond this it may run out of memory, and the count overflows).
+  const double samples = std::ceil((max_range - 0.5 * resolution) / resolution);
+  if (!(samples <= kMaxSamples)) return not_implemented();
   const size_t rows = static_cast<size_t>(evidence.shape(0));
   const size_t columns = static_cast<size_t>(evidence.shape(1));
   py::array_t<int16_t> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
