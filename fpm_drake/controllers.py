@@ -167,7 +167,7 @@ class FpmController(LeafSystem):
         # ``held_pmfs``), which the loggers read without a Python call.
         vectors = initial.vectors()
         self._memory_size = (n, publish_pmfs, wheels.num_wheels)
-        self._layout = ControllerMemory.layout(*self._memory_size)
+        memory_layout = ControllerMemory.layout(*self._memory_size)
         flat = np.concatenate(list(vectors.values()))
         self._groups = []  # (state group index, its slice of the memory vector)
         self.held_layout, self.pmf_layout = {}, {}
@@ -177,14 +177,14 @@ class FpmController(LeafSystem):
                               ([f for f in vectors if f in PMF_OUTPUTS], self.pmf_layout)):
             if not names:
                 continue
-            part = slice(self._layout[names[0]].start, self._layout[names[-1]].stop)
+            part = slice(memory_layout[names[0]].start, memory_layout[names[-1]].stop)
             assert sum(len(vectors[f]) for f in names) == part.stop - part.start
             group = self.DeclareDiscreteState(flat[part])
             self._groups.append((group, part))
             if layout is None:
                 continue
             for name in names:
-                field = self._layout[name]
+                field = memory_layout[name]
                 layout[name] = slice(field.start - part.start, field.stop - part.start)
                 self.DeclareVectorOutputPort(
                     name, field.stop - field.start, self._held_output(group, layout[name]),

@@ -1352,6 +1352,8 @@ def test_the_cores_constants_are_the_references():
     assert (_core.PLAN_CLEARANCE_FLOOR, _core.JAM_TIME) == (step.PLAN_CLEARANCE_FLOOR,
                                                             step.JAM_TIME)
     assert _core.HEADING_BINS == HEADING_BINS
+    assert _core.EVIDENCE == (evidence.EVIDENCE_HIT, evidence.EVIDENCE_MISS,
+                              evidence.EVIDENCE_LIMIT)
     assert _core.STATUS_CODES == (safety.OK, safety.SLOWED, safety.STOPPED_OBSTACLE,
                                   safety.STOPPED_STALE, safety.STOPPED_BLACKOUT,
                                   safety.ROTATION_HELD)

@@ -116,14 +116,12 @@ class OmniBaseDrive(LeafSystem):
         output_ports:
         - generalized_force
 
-    The motors' speeds give the body twist by forward kinematics (eq. 23's
-    least-squares inverse), rotated into the world; the force on the
-    PlanarJoint's generalized coordinates is ``M·((v_des − v)/τ + ω × v_des)``
-    (the second term feeds forward the turning of the desired world velocity;
-    xy force limited to ``max_force``), the yaw torque ``I/τ·(ω_des − ω)``
-    (limited to ``max_torque``); the wheel joints spin at the motor speeds
-    (:func:`fpm_drake.fpm.kinematics.tracking_force`). With no friction on
-    the joints the tracking error vanishes in steady state.
+    The force is :func:`fpm_drake.fpm.kinematics.tracking_force`'s
+    velocity-tracking law (the twist of the motors' speeds followed with
+    ``M·((v_des − v)/τ + ω × v_des)`` and ``I/τ·(ω_des − ω)``, both limited;
+    the wheel joints spun at the motor speeds) over a ``TrackingLaw`` read
+    from the plant and the drive's config once. With no friction on the
+    joints the tracking error vanishes in steady state.
 
     Inputs: ``wheel_speeds`` (n, the motors' speeds), ``plant_state``.
     Output: ``generalized_force`` (the plant's nv).

@@ -21,6 +21,9 @@ constexpr long kStopped = 2;                                // wheel_step.STOPPE
 constexpr double kPlanClearanceFloor = 0.5;                 // step.PLAN_CLEARANCE_FLOOR
 constexpr double kJamTime = 2.0;                            // step.JAM_TIME
 constexpr long kHeadingBins = 72;                           // heading_plan.HEADING_BINS
+constexpr int kEvidenceHit = 3;                             // evidence.EVIDENCE_HIT
+constexpr int kEvidenceMiss = 1;                            // evidence.EVIDENCE_MISS
+constexpr int kEvidenceLimit = 12;                          // evidence.EVIDENCE_LIMIT
 // The governor's status codes (safety.OK, SLOWED, STOPPED_OBSTACLE, STOPPED_STALE,
 // STOPPED_BLACKOUT, ROTATION_HELD).
 constexpr long kOk = 0, kSlowed = 1, kStoppedObstacle = 2, kStoppedStale = 3,

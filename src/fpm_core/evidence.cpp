@@ -1,52 +1,30 @@
 // fpm_drake/fpm/planner/evidence.py: update_evidence without movers, operation
-// for operation (with GridSpec.flat_cells_xy and numpy's arange).
+// for operation (with GridSpec.flat_cells_xy, GridMap::cell, and numpy's arange).
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <vector>
 
+#include "constants.hpp"
 #include "kernels.hpp"
 #include "numpy_like.hpp"
 
 namespace fpm {
 
-namespace {
-
-constexpr int kEvidenceHit = 3, kEvidenceMiss = 1, kEvidenceLimit = 12;
-
-// The flat cell of (x, y), or -1 outside: np.rint, then numpy's cast to
-// int64 (a value beyond int64 becomes its minimum, outside the grid).
-long long flat_cell(const EvidenceGrid& g, double x, double y) {
-  const double i = py_round((y - g.origin_y) / g.resolution);
-  const double j = py_round((x - g.origin_x) / g.resolution);
-  if (!(i >= 0.0 && i < static_cast<double>(g.rows) && j >= 0.0 &&
-        j < static_cast<double>(g.columns)))
-    return -1;
-  return static_cast<long long>(i) * static_cast<long long>(g.columns) +
-         static_cast<long long>(j);
-}
-
-}  // namespace
-
-size_t arange_length(double start, double stop, double step) {
-  const double length = std::ceil((stop - start) / step);
-  return length > 0.0 ? static_cast<size_t>(length) : 0;
-}
-
-void update_evidence(const EvidenceGrid& g, const EvidenceScan& s, int16_t* evidence) {
+void update_evidence(const GridMap& g, const EvidenceScan& s, int16_t* evidence) {
   const size_t n = s.beams;
   const double step = g.resolution;
   // np.arange(0.5·step, max_range, step): the first two values, then
   // start + i·(second − start) (numpy's fill).
   const double start = 0.5 * step;
-  const size_t count = arange_length(start, s.max_range, step);
+  const size_t count = static_cast<size_t>(np_arange_count(start, s.max_range, step));
   std::vector<double> samples(count);
   if (count > 0) samples[0] = start;
   if (count > 1) samples[1] = start + step;
   const double delta = count > 1 ? samples[1] - start : 0.0;
   for (size_t i = 2; i < count; ++i) samples[i] = start + static_cast<double>(i) * delta;
 
-  const size_t cells = g.rows * g.columns;
+  const size_t cells = static_cast<size_t>(g.rows) * static_cast<size_t>(g.columns);
   // 1: hit this scan; 2: lost MISS this scan; 4: gained HIT this scan.
   std::vector<uint8_t> mark(cells, 0);
   std::vector<long long> free_cells, hit_cells;
@@ -59,11 +37,11 @@ void update_evidence(const EvidenceGrid& g, const EvidenceScan& s, int16_t* evid
     const double u_x = std::cos(angle), u_y = std::sin(angle);
     const double end = range - step;
     for (size_t i = 0; i < count && samples[i] < end; ++i) {
-      const long long c = flat_cell(g, s.x + u_x * samples[i], s.y + u_y * samples[i]);
+      const long long c = g.cell(s.x + u_x * samples[i], s.y + u_y * samples[i]);
       if (c >= 0) free_cells.push_back(c);
     }
     if (range < s.max_range - 0.5 * step && !(s.movable != nullptr && s.movable[b])) {
-      const long long c = flat_cell(g, s.x + u_x * range, s.y + u_y * range);
+      const long long c = g.cell(s.x + u_x * range, s.y + u_y * range);
       if (c >= 0) {
         hit_cells.push_back(c);
         mark[c] |= 1;

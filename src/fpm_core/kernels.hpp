@@ -191,6 +191,9 @@ struct GridMap {
   double origin_x, origin_y, resolution;
   long rows, columns;
   const double* values;
+  // GridSpec.flat_cells_xy at one point: the flat (row-major) index of the
+  // cell holding it, −1 outside (GridSpec._rounded_xy, then the grid's bounds).
+  long long cell(double x, double y) const;
   // GridSpec.sample at one point: the value of the cell holding it, +inf outside.
   double sample(double x, double y) const;
 };
@@ -373,12 +376,6 @@ WheelStepResult wheel_step(const WheelStepInputs& in, double* twist, double* spe
 
 // --- planner/evidence.py ---------------------------------------------------
 
-// planner.GridSpec: cell (0, 0)'s centre, the cell size, rows (y) × columns (x).
-struct EvidenceGrid {
-  double origin_x, origin_y, resolution;
-  size_t rows, columns;
-};
-
 // A range scan from (x, y, θ): ranges and robot-frame directions (beams),
 // the beams' movable flags (nullptr: none).
 struct EvidenceScan {
@@ -390,12 +387,10 @@ struct EvidenceScan {
   double max_range;
 };
 
-// The length of numpy's arange(start, stop, step).
-size_t arange_length(double start, double stop, double step);
-
-// update_evidence with no movers, in place on ``evidence`` (rows × columns,
-// int16). The caller checks the pose, the resolution and the range finite.
-void update_evidence(const EvidenceGrid& grid, const EvidenceScan& scan, int16_t* evidence);
+// update_evidence with no movers, in place on ``evidence`` (the grid's cells,
+// int16; ``grid.values`` unused). The caller checks the pose, the resolution
+// and the range finite, and the samples a beam (np_arange_count) bounded.
+void update_evidence(const GridMap& grid, const EvidenceScan& scan, int16_t* evidence);
 
 // --- kinematics.py: tracking_force ---------------------------------------
 

@@ -495,13 +495,14 @@ py::object update_evidence(const py::array_t<int16_t, py::array::c_style | py::a
     if (!std::isfinite(directions.data()[i])) return not_implemented();
   // At most kMaxSamples samples a beam (the reference's arrays are beams ×
   // samples; beyond this it may run out of memory, and the count overflows).
-  const double samples = std::ceil((max_range - 0.5 * resolution) / resolution);
-  if (!(samples <= kMaxSamples)) return not_implemented();
+  if (!(fpm::np_arange_count(0.5 * resolution, max_range, resolution) <= kMaxSamples))
+    return not_implemented();
   const size_t rows = static_cast<size_t>(evidence.shape(0));
   const size_t columns = static_cast<size_t>(evidence.shape(1));
   py::array_t<int16_t> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
   std::memcpy(out.mutable_data(), evidence.data(), rows * columns * sizeof(int16_t));
-  const fpm::EvidenceGrid grid{origin_x, origin_y, resolution, rows, columns};
+  const fpm::GridMap grid{origin_x, origin_y, resolution, static_cast<long>(rows),
+                          static_cast<long>(columns), nullptr};
   const fpm::EvidenceScan scan{x,         y, theta, ranges.data(), directions.data(),
                                has_movable ? movable.data() : nullptr, static_cast<size_t>(n),
                                max_range};
@@ -701,6 +702,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("PLAN_CLEARANCE_FLOOR") = fpm::kPlanClearanceFloor;
   m.attr("JAM_TIME") = fpm::kJamTime;
   m.attr("HEADING_BINS") = fpm::kHeadingBins;
+  m.attr("EVIDENCE") = py::make_tuple(fpm::kEvidenceHit, fpm::kEvidenceMiss, fpm::kEvidenceLimit);
   m.attr("STATUS_CODES") = py::make_tuple(fpm::kOk, fpm::kSlowed, fpm::kStoppedObstacle,
                                           fpm::kStoppedStale, fpm::kStoppedBlackout,
                                           fpm::kRotationHeld);

@@ -74,6 +74,13 @@ inline double wrap_angle(double angle) {
 // rounding mode of nearbyint is to nearest, ties to even.
 inline double py_round(double x) { return std::nearbyint(x); }
 
+// The length of np.arange(start, stop, step) for step > 0, as a double (0 if
+// empty; the caller bounds it before it counts with it).
+inline double np_arange_count(double start, double stop, double step) {
+  const double length = std::ceil((stop - start) / step);
+  return length > 0.0 ? length : 0.0;
+}
+
 // Python's floor modulo of an integer (held exactly in a double) by n > 0.
 inline long floor_mod(double integral, long n) {
   double m = std::fmod(integral, static_cast<double>(n));

@@ -22,13 +22,20 @@ long segment_at(const Polyline& line, double s) {
 
 }  // namespace
 
-double GridMap::sample(double x, double y) const {
-  // GridSpec._rounded_xy, then values[i, j] inside, ``outside`` (inf) beyond.
+long long GridMap::cell(double x, double y) const {
+  // GridSpec._rounded_xy; numpy's cast of a value beyond int64 (its minimum)
+  // is outside the grid too.
   const double i = std::nearbyint((y - origin_y) / resolution);
   const double j = std::nearbyint((x - origin_x) / resolution);
   if (!(i >= 0.0 && i < static_cast<double>(rows) && j >= 0.0 && j < static_cast<double>(columns)))
-    return kInf;
-  return values[static_cast<size_t>(i) * static_cast<size_t>(columns) + static_cast<size_t>(j)];
+    return -1;
+  return static_cast<long long>(i) * columns + static_cast<long long>(j);
+}
+
+double GridMap::sample(double x, double y) const {
+  // values[i, j] inside, ``outside`` (inf) beyond.
+  const long long c = cell(x, y);
+  return c < 0 ? kInf : values[c];
 }
 
 void nearest_on(const Polyline& line, double p_x, double p_y, long* segment, double* t) {
