@@ -1543,13 +1543,11 @@ def test_the_drive_law_hands_back_what_it_does_not_take():
         _drive_law(forward=(("1",) * 4, *forward[1:])),
         _drive_law(inertia=2 ** 54 + 1, time_constant=3),
     ]
-    still = np.zeros(14)
     for law in odd_laws:
-        for x in (state, still):
-            assert_identical(outcome(kinematics.tracking_force.reference, law, x, motors * 0.0
-                                     if x is still else motors),
-                             outcome(_compiled.tracking_force, law, x, motors * 0.0
-                                     if x is still else motors))
+        # Moving, and standing still (no force: the zero norm).
+        for x, speeds in ((state, motors), (np.zeros(14), np.zeros(4))):
+            assert_identical(outcome(kinematics.tracking_force.reference, law, x, speeds),
+                             outcome(_compiled.tracking_force, law, x, speeds))
     # A state that is not numbers: the reference's error.
     assert_identical(outcome(kinematics.tracking_force.reference, _drive_law(), ["a"] * 14,
                              motors),
